@@ -1,0 +1,38 @@
+# Shopfloor: the two commands a newcomer needs are `make demo` and `make test`.
+# Each sets up what it needs on first use (the virtual environment in .venv/,
+# including the llama-cpp-python build with portable CPU flags).
+SHELL := /bin/bash
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+# The default native llama.cpp build crashes on this machine's CPU (AMX): build portably.
+export CMAKE_ARGS ?= -DGGML_NATIVE=OFF -DGGML_AVX2=ON -DGGML_FMA=ON -DGGML_F16C=ON
+export LITELLM_LOCAL_MODEL_COST_MAP := True
+
+.PHONY: demo test venv lock schema clean-venv
+
+venv: $(STAMP)
+
+$(STAMP): requirements.lock pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --require-hashes -r requirements.lock
+	$(BIN)/python -m pip install -q --no-deps -e .
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/shopfloor demo
+
+test: $(STAMP)
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+schema: $(STAMP)
+	$(BIN)/shopfloor schema > schemas/plant.schema.json
+
+# Regenerate the hashed lockfile after changing pyproject.toml dependencies.
+lock:
+	uv pip compile pyproject.toml --extra test --generate-hashes --python-version 3.11 \
+	  --python-platform x86_64-unknown-linux-gnu -o requirements.lock
+
+clean-venv:
+	rm -rf $(VENV)

@@ -1,0 +1,247 @@
+"""The plant as data: pydantic models of the plant YAML (``extra="forbid"`` throughout).
+
+Load plants with :func:`shopfloor.plant.load_plant`; these models only describe the
+shape. Cross-references between parts are checked by :mod:`shopfloor.plant.checks`.
+"""
+from __future__ import annotations
+
+import re
+from functools import cached_property
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from shopfloor.plant.components import Component, ComponentBase
+
+Source = Literal["System", "Operator", "Manager"]
+Level = Literal["field", "control", "planning"]
+ParamType = Literal["string", "float", "int", "bool"]
+
+IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Param(_Strict):
+    name: str
+    type: ParamType
+    description: str = ""
+    enum: list[str | int | float] | None = Field(None, description="Acceptable values.")
+    min: float | None = None
+    max: float | None = None
+    typical: list[str | int | float] = Field(default_factory=list, description="Typical values.")
+    free_text: bool = Field(False, description="Human text: compared leniently in evaluation.")
+    max_length: int = Field(200, gt=0, description="Longest accepted string.")
+    required: bool = True
+
+    @field_validator("name")
+    @classmethod
+    def _ident(cls, v: str) -> str:
+        if not IDENT.match(v):
+            raise ValueError(f"parameter name {v!r} must be a Python identifier")
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "Param":
+        if self.enum is not None and self.free_text:
+            raise ValueError("a parameter cannot be both free_text and an enum")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            raise ValueError(f"min {self.min} is above max {self.max}")
+        if (self.min is not None or self.max is not None) and self.type not in ("float", "int"):
+            raise ValueError("min/max apply to float and int parameters only")
+        return self
+
+
+class Effect(_Strict):
+    type: str = Field(description="Effect kind from the effect registry, e.g. conveyor_run.")
+    component: str | None = Field(None, description="Component of this module it acts on.")
+    module: str | None = Field(None, description="Other module it addresses (robot_request).")
+    args: dict[str, Any] = Field(default_factory=dict, description="Fixed arguments.")
+
+
+class Function(_Strict):
+    name: str
+    description: str
+    params: list[Param] = Field(default_factory=list)
+    examples: list[str] = Field(default_factory=list, description="Typical example calls.")
+    effect: Effect
+    emits: list[str] = Field(default_factory=list, description="Event rule ids its effect may cause.")
+    call_style: Literal["positional", "keyword"] = Field(
+        "positional", description="How the canonical form writes its arguments."
+    )
+
+    @field_validator("name")
+    @classmethod
+    def _ident(cls, v: str) -> str:
+        if not IDENT.match(v):
+            raise ValueError(f"function name {v!r} must be a Python identifier")
+        return v
+
+    def signature(self) -> str:
+        return f"{self.name}({', '.join(p.name for p in self.params)})"
+
+    def param(self, name: str) -> Param | None:
+        return next((p for p in self.params if p.name == name), None)
+
+
+class Trigger(_Strict):
+    kind: str = Field(description="Trigger kind from the trigger registry.")
+    component: str | None = None
+    function: str | None = None
+    outcome: str | None = None
+    fault: str | None = None
+    after: float | None = Field(None, gt=0)
+    where: dict[str, Any] = Field(default_factory=dict, description="Data fields that must match.")
+
+
+class EventRule(_Strict):
+    id: str
+    trigger: Trigger
+    text: str = Field(description="Jinja template of the event sentence.")
+    source: Source = "System"
+    level: Level = "control"
+    scopes: list[str] | None = Field(
+        None, description="Scopes it is logged under (module display names or MES); default: own."
+    )
+
+
+class SopStep(_Strict):
+    text: str
+    when: str | None = Field(None, description="Event rule id this step answers.")
+    do: str | None = Field(None, description="The call this step makes (may hold {{ task.* }}).")
+
+
+class Procedure(_Strict):
+    name: str
+    title: str | None = None
+    steps: list[SopStep] = Field(min_length=1)
+
+
+class Fragment(_Strict):
+    """Structure shared by several modules (e.g. the transfer line); see ``Module.use``."""
+
+    description: str = ""
+    components: list[Component] = Field(default_factory=list)
+    functions: list[Function] = Field(default_factory=list)
+    events: list[EventRule] = Field(default_factory=list)
+
+
+class Module(_Strict):
+    name: str = Field(description="Display name as used in events, e.g. 'Storage Station'.")
+    role: str = Field(description="Role text of the operator prompt.")
+    capabilities: list[str] = Field(default_factory=list, description="Tasks it can do (manager).")
+    use: list[str] = Field(default_factory=list, description="Fragments whose parts it includes.")
+    origin: tuple[float, float] = (0.0, 0.0)
+    yaw_deg: float = 0.0
+    components: list[Component] = Field(default_factory=list)
+    functions: list[Function] = Field(default_factory=list)
+    events: list[EventRule] = Field(default_factory=list)
+    sop: list[Procedure] = Field(default_factory=list)
+    component_intro: str | None = Field(None, description="Opening line of the component section.")
+    inactivity_timeout: float | None = Field(None, gt=0)
+    expected_reactions: dict[str, str] = Field(
+        default_factory=dict, description="Fault kind → expected call (for the dataset teacher)."
+    )
+
+    # Resolved views (fragment parts first, own parts replacing same ids) are set by
+    # Plant after validation; see Plant._resolve.
+    @cached_property
+    def component_map(self) -> dict[str, ComponentBase]:
+        return {c.id: c for c in self.components}
+
+    @cached_property
+    def function_map(self) -> dict[str, Function]:
+        return {f.name: f for f in self.functions}
+
+    @cached_property
+    def event_map(self) -> dict[str, EventRule]:
+        return {e.id: e for e in self.events}
+
+
+class Selector(_Strict):
+    """One clause of a subscription; unset fields match anything."""
+
+    scopes: list[str] | None = Field(None, description="Event scopes (module display names, MES).")
+    sources: list[Source] | None = None
+    levels: list[Level] | None = None
+    patterns: list[str] | None = Field(None, description="Regexes on the text; any may match.")
+
+    @field_validator("patterns")
+    @classmethod
+    def _regex(cls, v: list[str] | None) -> list[str] | None:
+        for p in v or []:
+            try:
+                re.compile(p)
+            except re.error as exc:
+                raise ValueError(f"bad regex {p!r}: {exc}") from None
+        return v
+
+
+class Subscription(_Strict):
+    """The selective function S(agent): which events of the global log an agent sees.
+
+    An event is seen when it matches any ``include`` selector and no ``exclude`` one.
+    An empty ``include`` means: the control and planning events of the agent's own module.
+    """
+
+    include: list[Selector] = Field(default_factory=list)
+    exclude: list[Selector] = Field(default_factory=list)
+
+
+class Decoding(_Strict):
+    temperature: float = Field(0.0, ge=0)
+    max_tokens: int = Field(160, gt=0)
+    grammar: bool = Field(True, description="Constrain output to the module's function schema.")
+    seed: int = 0
+    timeout_s: float = Field(60.0, gt=0)
+    retries: int = Field(1, ge=0)
+
+
+class Agent(_Strict):
+    role: Literal["operator", "manager", "summarizer"]
+    module: str | None = Field(None, description="Module it operates (operators, manager).")
+    model: str = Field("default", description="Alias from `models:` or a litellm model string.")
+    template: str | None = Field(None, description="Prompt template; default <role>.j2.")
+    subscription: Subscription = Field(default_factory=Subscription)
+    trigger_sources: list[Source] = Field(default_factory=lambda: ["System", "Manager"])
+    decoding: Decoding = Field(default_factory=Decoding)
+
+    @property
+    def template_name(self) -> str:
+        return self.template or f"{self.role}.j2"
+
+
+class PlantInfo(_Strict):
+    name: str
+    description: str = ""
+    clock_start: str = Field("12:00:00", pattern=r"^\d{2}:\d{2}:\d{2}$")
+    prompts: str = Field("../prompts", description="Template folder, relative to the plant file.")
+    manager_scope: str = Field("MES", description="Scope of the manager's events.")
+
+
+class Plant(_Strict):
+    plant: PlantInfo
+    models: dict[str, str] = Field(default_factory=dict, description="Alias → litellm model.")
+    fragments: dict[str, Fragment] = Field(default_factory=dict)
+    modules: dict[str, Module] = Field(min_length=1)
+    agents: dict[str, Agent] = Field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.plant.name
+
+    def module_by_name(self, display_name: str) -> tuple[str, Module] | None:
+        """The (id, module) whose display name is ``display_name`` (case-insensitive)."""
+        key = display_name.strip().lower()
+        for mid, m in self.modules.items():
+            if m.name.lower() == key or mid.lower() == key:
+                return mid, m
+        return None
+
+    def scopes(self) -> list[str]:
+        return [m.name for m in self.modules.values()] + [self.plant.manager_scope]
+
+    def resolve_model(self, model: str) -> str:
+        return self.models.get(model, model)
