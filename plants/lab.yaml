@@ -18,6 +18,7 @@ fragments:
   # emergency stop, the explicit "nothing to do" answer and the generic faults.
   common:
     description: Task handling, alerts and generic faults shared by every module.
+    placement: after
     functions:
       - name: alert_to_supervisor
         description: >-
@@ -332,6 +333,15 @@ modules:
     use: [common, transfer_line, robot_handover]
     origin: [1.3, 0.0]
     components:
+      # The reference prompt's own wording for this station's line.
+      - {kind: conveyor, id: C1, start: [0.0, 0.0], end: [0.6, 0.0], speed: 0.1, feeds: C2,
+         description: "Conveyor C1 connects to the exit point of a storage station at one end. Conveyor C1 connects to an inspection point in between. Conveyor C1 connects to Conveyor C2 at the other end."}
+      - {kind: conveyor, id: C2, start: [0.65, 0.0], end: [1.25, 0.0], speed: 0.1,
+         description: "Conveyor C2 connects to the Conveyor C1 at one end. Conveyor C2 connects to an export verification point in between. Conveyor C2 connects to Conveyor C4 in between. Conveyor C2 connects to Conveyor C3 in between. Conveyor C2 connects to the entrance point of a storage station at the other end."}
+      - {kind: proximity_sensor, id: BG56, conveyor: C1, at: 0.03,
+         description: "BG56 is a proximity sensor located at one end of the Conveyor C1; it can detect the presence of a workpiece near the exit point of a storage station."}
+      - {kind: proximity_sensor, id: BG27, conveyor: C2, at: 0.57,
+         description: "BG27 is a proximity sensor located at one end of the Conveyor C2; it can detect the presence of a workpiece near the entrance point of a storage station."}
       - {kind: process_machine, id: inspector, process: inspection, holder: H2, position: [0.33, 0.15], duration: 4.0,
          description: "An inspection unit checks the workpiece held at Holder H2 of the inspection point."}
     functions:

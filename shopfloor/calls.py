@@ -1,6 +1,6 @@
 """Function calls as text: parse (with ``ast``, never ``eval``), validate, canonicalise.
 
-``parse_call("conveyor_1_run('forward', 13)")`` gives a :class:`Call`;
+``parse_call("belt_run('forward', 13)")`` gives a :class:`Call`;
 ``bind_call(call, functions)`` checks it against a module's declared functions and gives
 a :class:`BoundCall` whose :meth:`~BoundCall.canonical` text is the one form used for
 logging and for equality (quote style, spacing, ``13`` vs ``13.0`` and positional vs

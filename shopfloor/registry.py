@@ -15,7 +15,7 @@ T = TypeVar("T")
 
 def did_you_mean(name: str, choices: list[str] | tuple[str, ...] | set[str]) -> str:
     """`` Did you mean 'x'?`` for the closest choice, or an empty string."""
-    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
+    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.5)
     return f" Did you mean {close[0]!r}?" if close else ""
 
 

@@ -104,7 +104,7 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
         rloc = base + ("events", i)
         t = rule.trigger
         if t.kind not in TRIGGERS:
-            yield rloc + ("trigger", "on"), _unknown("trigger kind", t.kind, TRIGGERS.names())
+            yield rloc + ("trigger", "kind"), _unknown("trigger kind", t.kind, TRIGGERS.names())
             continue
         spec = TRIGGERS.get(t.kind)
         for need in spec.needs:

@@ -21,7 +21,7 @@ class _Strict(BaseModel):
 
 
 class ComponentBase(_Strict):
-    id: str = Field(description="Identifier used in events and functions, e.g. 'C1', 'BG56'.")
+    id: str = Field(description="Identifier used in events and functions, e.g. 'C1', 'PE1'.")
     description: str = Field(description="One or two sentences for the operator prompt.")
     group: str | None = Field(
         default=None, description="Prompt grouping (conveyors, sensors, actuators...); defaults by kind."

@@ -81,7 +81,12 @@ class LoadedPlant:
         return (base / self.plant.plant.prompts).resolve()
 
     def where(self, loc: Loc) -> str:
-        return str(self.positions.find(self.origins.get(tuple(loc), tuple(loc))))
+        """file:line:col of a resolved-plant location (fragment parts point into the fragment)."""
+        loc = tuple(loc)
+        for n in range(len(loc), 0, -1):
+            if loc[:n] in self.origins:
+                return str(self.positions.find(self.origins[loc[:n]] + loc[n:]))
+        return str(self.positions.find(loc))
 
 
 def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[Loc, str]]]:
@@ -95,7 +100,8 @@ def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[
     for mid, module in plant.modules.items():
         update = {}
         for section, key in keys.items():
-            merged: dict[str, tuple[object, Loc]] = {}
+            before: dict[str, tuple[object, Loc]] = {}
+            after: dict[str, tuple[object, Loc]] = {}
             for u, frag_name in enumerate(module.use):
                 frag = plant.fragments.get(frag_name)
                 if frag is None:
@@ -104,12 +110,19 @@ def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[
                                        f"unknown fragment {frag_name!r}."
                                        f"{did_you_mean(frag_name, list(plant.fragments))}"))
                     continue
+                target = before if frag.placement == "before" else after
                 for i, item in enumerate(getattr(frag, section)):
-                    merged[getattr(item, key)] = (item, ("fragments", frag_name, section, i))
-            for i, item in enumerate(getattr(module, section)):
-                merged[getattr(item, key)] = (item, ("modules", mid, section, i))
-            update[section] = [item for item, _ in merged.values()]
-            for i, (_, origin) in enumerate(merged.values()):
+                    target[getattr(item, key)] = (item, ("fragments", frag_name, section, i))
+            own = {getattr(item, key): (item, ("modules", mid, section, i))
+                   for i, item in enumerate(getattr(module, section))}
+            # An own part replaces a fragment part of the same id in place.
+            for part in (before, after):
+                for k in list(part):
+                    if k in own:
+                        part[k] = own.pop(k)
+            merged = list(before.values()) + list(own.values()) + list(after.values())
+            update[section] = [item for item, _ in merged]
+            for i, (_, origin) in enumerate(merged):
                 origins[("modules", mid, section, i)] = origin
         modules[mid] = module.model_copy(update=update)
     return plant.model_copy(update={"modules": modules}), origins, errors
@@ -173,57 +186,45 @@ def parse_plant(text: str, file: str = "<string>", path: Path | None = None,
 
 def _allowed_fields(plant_data: dict, loc: Loc) -> list[str]:
     """Field names the model at ``loc`` accepts (for unknown-field hints)."""
-    from pydantic import BaseModel
-
-    from shopfloor.plant.components import COMPONENT_KINDS
-
-    model: type[BaseModel] | None = Plant
-    node: object = plant_data
-    for part in loc:
-        if model is None:
-            return []
-        node = node[part] if isinstance(node, (dict, list)) else None
-        if isinstance(part, int):
-            continue
-        field_info = model.model_fields.get(part) if isinstance(part, str) else None
-        if field_info is None:
-            return []
-        model = _model_of(field_info.annotation)
-        if model is None and isinstance(node, dict):
-            continue
-        if model == "component":
-            kind = node.get("kind") if isinstance(node, dict) else None
-            model = COMPONENT_KINDS.get(kind) if kind in COMPONENT_KINDS else None
-    if isinstance(node, list) or model is None:
-        pass
-    if model == "component":
-        kind = node.get("kind") if isinstance(node, dict) else None
-        model = COMPONENT_KINDS.get(kind) if kind in COMPONENT_KINDS else None
-    return sorted(model.model_fields) if model is not None and model != "component" else []
-
-
-def _model_of(annotation):
-    """The pydantic model inside list[M] / dict[str, M] / M (or 'component' for the union)."""
     import typing
 
     from pydantic import BaseModel
 
-    args = typing.get_args(annotation)
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    origin = typing.get_origin(annotation)
-    if origin in (list, dict):
-        inner = args[-1]
-        if typing.get_origin(inner) is typing.Annotated:
-            return "component"
-        return _model_of(inner)
-    if origin is typing.Annotated:
-        return "component"
-    for a in args:
-        m = _model_of(a)
-        if m is not None:
-            return m
-    return None
+    from shopfloor.plant.components import COMPONENT_KINDS
+
+    def model_for(annotation, node):
+        """The pydantic model an annotation gives for data ``node`` (None if not a model)."""
+        if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+            return annotation
+        if typing.get_origin(annotation) is typing.Annotated:  # the component union
+            kind = node.get("kind") if isinstance(node, dict) else None
+            return COMPONENT_KINDS.get(kind) if kind in COMPONENT_KINDS else None
+        for arg in typing.get_args(annotation):
+            m = model_for(arg, node)
+            if m is not None:
+                return m
+        return None
+
+    annotation: object = Plant
+    node: object = plant_data
+    for part in loc:
+        try:
+            node = node[part]  # type: ignore[index]
+        except (KeyError, IndexError, TypeError):
+            return []
+        if isinstance(part, int):
+            continue  # list item: same annotation (list[M]) narrows below
+        model = model_for(annotation, None)
+        if model is None or part not in model.model_fields:
+            # dict[str, M] values are addressed by their key
+            args = typing.get_args(annotation)
+            annotation = args[-1] if args else None
+            if annotation is None:
+                return []
+            continue
+        annotation = model.model_fields[part].annotation
+    model = model_for(annotation, node)
+    return sorted(model.model_fields) if model is not None else []
 
 
 def load_plant(path: str | Path, check_files: bool = True) -> LoadedPlant:

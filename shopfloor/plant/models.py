@@ -123,13 +123,16 @@ class Fragment(_Strict):
     """Structure shared by several modules (e.g. the transfer line); see ``Module.use``."""
 
     description: str = ""
+    placement: Literal["before", "after"] = Field(
+        "before", description="Whether its parts come before or after the module's own parts."
+    )
     components: list[Component] = Field(default_factory=list)
     functions: list[Function] = Field(default_factory=list)
     events: list[EventRule] = Field(default_factory=list)
 
 
 class Module(_Strict):
-    name: str = Field(description="Display name as used in events, e.g. 'Storage Station'.")
+    name: str = Field(description="Display name as used in events, e.g. 'Sorting Cell'.")
     role: str = Field(description="Role text of the operator prompt.")
     capabilities: list[str] = Field(default_factory=list, description="Tasks it can do (manager).")
     use: list[str] = Field(default_factory=list, description="Fragments whose parts it includes.")

@@ -1,0 +1,232 @@
+"""Every payload on the bus: versioned pydantic models encoded as JSON.
+
+``encode(model)`` gives bytes; ``decode(Model, bytes)`` validates them back and raises
+:class:`PayloadError` with the model name on anything malformed.
+"""
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal, TypeVar, Union
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from shopfloor.events import Event
+
+M = TypeVar("M", bound=BaseModel)
+
+
+class PayloadError(ValueError):
+    pass
+
+
+class Payload(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    v: Literal[1] = 1
+
+
+def encode(model: BaseModel) -> bytes:
+    return model.model_dump_json().encode()
+
+
+def decode(model: type[M], data: bytes | bytearray | memoryview | str) -> M:
+    try:
+        if not isinstance(data, str):
+            data = bytes(data).decode("utf-8")
+        return model.model_validate_json(data)
+    except (ValidationError, UnicodeDecodeError) as exc:
+        raise PayloadError(f"malformed {model.__name__} payload: {exc}") from None
+
+
+# --- Twin ---------------------------------------------------------------------------
+
+class ComponentState(Payload):
+    """A component's state; ``state`` keys depend on the kind (running, occupied, open...)."""
+
+    t: float
+    module: str
+    component: str
+    kind: str
+    state: dict[str, Any]
+
+
+class WorkpieceState(Payload):
+    id: str
+    kind: Literal["workpiece", "carrier"]
+    position: tuple[float, float, float]
+    data: dict[str, Any] = Field(default_factory=dict)
+
+
+class Snapshot(Payload):
+    t: float
+    components: list[ComponentState]
+    workpieces: list[WorkpieceState] = Field(default_factory=list)
+
+
+class Clock(Payload):
+    t: float
+    mode: Literal["realtime", "fast", "lockstep"]
+    paused: bool = False
+
+
+class StateChange(Payload):
+    """A component's field changed (``rising``/``falling`` triggers read the main field)."""
+
+    type: Literal["state"] = "state"
+    tseq: int
+    t: float
+    module: str
+    component: str
+    field: str
+    old: Any = None
+    new: Any = None
+    data: dict[str, Any] = Field(default_factory=dict, description="e.g. {'object': 'carrier'}")
+
+
+class Outcome(Payload):
+    """A function effect reported a named outcome (see the effect registry)."""
+
+    type: Literal["outcome"] = "outcome"
+    tseq: int
+    t: float
+    module: str
+    component: str | None = None
+    function: str | None = None
+    outcome: str
+    data: dict[str, Any] = Field(default_factory=dict)
+    request_id: str | None = None
+
+
+class CallAccepted(Payload):
+    """An operator's call was accepted for execution (logged as '<Module> calls function: ...')."""
+
+    type: Literal["call"] = "call"
+    tseq: int
+    t: float
+    module: str
+    call: str
+    agent: str | None = None
+    request_id: str
+
+
+class Request(Payload):
+    """A module addressed another (``robot_request``): the target's ``request`` trigger."""
+
+    type: Literal["request"] = "request"
+    tseq: int
+    t: float
+    module: str  # target module id
+    data: dict[str, Any] = Field(default_factory=dict)  # e.g. {'station': <requesting module's name>}
+
+
+class Fault(Payload):
+    """A fault with no function outcome (power loss, communication)."""
+
+    type: Literal["fault"] = "fault"
+    tseq: int
+    t: float
+    module: str
+    fault: str
+    data: dict[str, Any] = Field(default_factory=dict)
+
+
+Observation = Annotated[Union[StateChange, Outcome, CallAccepted, Request, Fault],
+                        Field(discriminator="type")]
+
+
+class ObservationBatch(Payload):
+    """Observations of one simulation step, in causal order."""
+
+    items: list[Observation]
+
+
+class CommandRequest(Payload):
+    request_id: str = Field(min_length=1, max_length=128)
+    module: str
+    call: str = Field(max_length=4000)
+    agent: str | None = None
+    reason: str | None = Field(None, max_length=2000)
+
+
+class CommandReply(Payload):
+    request_id: str
+    accepted: bool
+    canonical: str | None = None
+    error_code: str | None = None
+    message: str = ""
+    t: float | None = None
+
+
+class FaultInjection(Payload):
+    module: str
+    component: str | None = None
+    fault: str
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class LockstepFlag(Payload):
+    agent: str
+    pending: bool
+    answers_seq: int | None = None
+
+
+# --- Event log ------------------------------------------------------------------------
+
+class EventBatch(Payload):
+    events: list[Event]
+
+
+class EventQuery(Payload):
+    since_seq: int = Field(-1, description="Return events with seq > since_seq.")
+    agent: str | None = Field(None, description="Filter by this agent's subscription.")
+    limit: int = Field(10_000, gt=0)
+
+
+class EventQueryReply(Payload):
+    events: list[Event]
+    last_seq: int
+    more: bool = False
+
+
+# --- Agents -----------------------------------------------------------------------------
+
+class TaskAssignment(Payload):
+    order_id: str
+    task_id: str
+    module: str
+    task: str
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class Decision(Payload):
+    agent: str
+    model: str
+    prompt_digest: str
+    answers_seq: int
+    raw_output: str
+    reason: str | None = None
+    call: str | None = None
+    valid: bool
+    error: str | None = None
+    executed: bool = False
+    latency_s: float
+    prompt_tokens: int | None = None
+    completion_tokens: int | None = None
+    t: float | None = None
+
+
+class Order(Payload):
+    order_id: str
+    text: str = Field(max_length=2000)
+
+
+class OrderStatus(Payload):
+    order_id: str
+    state: Literal["planning", "running", "completed", "failed", "stopped"]
+    message: str = ""
+    tasks: list[TaskAssignment] = Field(default_factory=list)
+    current: int | None = None
+
+
+class Summary(Payload):
+    order_id: str | None = None
+    text: str
+    t: float | None = None

@@ -1,0 +1,167 @@
+"""Render the agents' prompts from the plant and the Jinja templates in ``prompts/``.
+
+Templates use ``StrictUndefined``: a missing variable is an error, never an empty string.
+:meth:`PromptRenderer.operator_parts` splits a prompt into its static prefix (everything
+before the event log, cacheable) and the dynamic rest.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import jinja2
+
+from shopfloor.events import Event, format_event_log
+from shopfloor.plant.components import DEFAULT_GROUPS
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.plant.models import Module, Param
+
+_SPLIT = "\x00EVENTS\x00"
+
+_NUMBER_WORDS = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"]
+
+_GROUP_INTROS = {
+    "conveyors": ("There {are} {n} conveyor{s} in this automation module. "
+                  "They are used to transport the workpiece:"),
+    "sensors": "There are several sensors along the conveyors:",
+    "actuators": "There are several actuators along the conveyors:",
+    "machines": "There are further machines in this automation module:",
+}
+_GROUP_ORDER = ["conveyors", "sensors", "actuators", "machines"]
+
+
+def _number(n: int) -> str:
+    return _NUMBER_WORDS[n] if n < len(_NUMBER_WORDS) else str(n)
+
+
+def _quote(v) -> str:
+    return f'"{v}"' if isinstance(v, str) else (str(int(v)) if isinstance(v, float) and v.is_integer() else str(v))
+
+
+def _and_list(items: list[str], word: str) -> str:
+    if len(items) <= 1:
+        return "".join(items)
+    return ", ".join(items[:-1]) + f"{',' if len(items) > 2 else ''} {word} " + items[-1]
+
+
+def param_hint(p: Param) -> str:
+    """The 'Acceptable values ...' / 'Typical values ...' tail of a parameter line."""
+    out = ""
+    sep = "" if p.description.endswith((".", "!", "?")) or not p.description else "."
+    if p.enum:
+        out += f"{sep} Acceptable values are {_and_list([_quote(e) for e in p.enum], 'or')}."
+        sep = ""
+    if p.min is not None or p.max is not None:
+        lo = "" if p.min is None else f"at least {_quote(p.min)}"
+        hi = "" if p.max is None else f"at most {_quote(p.max)}"
+        out += f"{sep} Values are {' and '.join(x for x in (lo, hi) if x)}."
+        sep = ""
+    if p.typical:
+        out += f"{sep} Typical values are {_and_list([_quote(t) for t in p.typical], 'and')}."
+    return out
+
+
+@dataclass
+class ComponentGroup:
+    name: str
+    intro: str
+    components: list
+
+
+class PromptRenderer:
+    def __init__(self, loaded: LoadedPlant, prompts_dir: str | Path | None = None) -> None:
+        self.loaded = loaded
+        self.plant = loaded.plant
+        self.env = jinja2.Environment(
+            loader=jinja2.FileSystemLoader(str(prompts_dir or loaded.prompts_dir)),
+            undefined=jinja2.StrictUndefined,
+            trim_blocks=True,
+            lstrip_blocks=True,
+            keep_trailing_newline=False,
+            autoescape=False,
+        )
+        self.env.globals["param_hint"] = param_hint
+
+    # --- context ------------------------------------------------------------------
+    def component_groups(self, module: Module) -> list[ComponentGroup]:
+        groups: dict[str, list] = {}
+        for c in module.components:
+            groups.setdefault(c.group or DEFAULT_GROUPS.get(c.kind, "machines"), []).append(c)
+        ordered = [g for g in _GROUP_ORDER if g in groups] + [g for g in groups if g not in _GROUP_ORDER]
+        out = []
+        for g in ordered:
+            items = groups[g]
+            n = len(items)
+            intro = _GROUP_INTROS.get(g, f"{g.capitalize()}:").format(
+                are="is" if n == 1 else "are", n=_number(n), s="" if n == 1 else "s")
+            if g == "conveyors" and module.component_intro:
+                intro = module.component_intro
+            out.append(ComponentGroup(g, intro, items))
+        return out
+
+    def _agent_module(self, agent_or_module: str) -> tuple[str, Module]:
+        plant = self.plant
+        if agent_or_module in plant.modules:
+            return agent_or_module, plant.modules[agent_or_module]
+        agent = plant.agents.get(agent_or_module)
+        if agent is not None and agent.module:
+            return agent.module, plant.modules[agent.module]
+        from shopfloor.registry import UnknownName, did_you_mean
+
+        choices = list(plant.modules) + [a for a, ag in plant.agents.items() if ag.module]
+        raise UnknownName(f"unknown module or operator agent {agent_or_module!r}."
+                          f"{did_you_mean(agent_or_module, choices)} Known: {', '.join(choices)}")
+
+    def _template_for(self, module_id: str, default: str) -> str:
+        for agent in self.plant.agents.values():
+            if agent.module == module_id and agent.role == "operator":
+                return agent.template_name
+        return default
+
+    # --- rendering ----------------------------------------------------------------
+    def operator_parts(self, agent_or_module: str, events: list[Event] | str,
+                       retry_error: str | None = None) -> tuple[str, str]:
+        """(static prefix, dynamic rest) of an operator prompt; their concatenation is the prompt."""
+        module_id, module = self._agent_module(agent_or_module)
+        template = self.env.get_template(self._template_for(module_id, "operator.j2"))
+        text = template.render(
+            plant=self.plant, module=module, module_id=module_id,
+            component_groups=self.component_groups(module), functions=module.functions,
+            events_text=_SPLIT, retry_error=retry_error,
+        )
+        events_text = events if isinstance(events, str) else format_event_log(events)
+        if _SPLIT not in text:
+            raise ValueError("the operator template must render {{ events_text }}")
+        prefix, rest = text.split(_SPLIT, 1)
+        return prefix, events_text + rest
+
+    def operator(self, agent_or_module: str, events: list[Event] | str,
+                 retry_error: str | None = None) -> str:
+        prefix, rest = self.operator_parts(agent_or_module, events, retry_error)
+        return prefix + rest
+
+    def manager(self, order: str, events: list[Event] | str = "") -> str:
+        agent = next((a for a in self.plant.agents.values() if a.role == "manager"), None)
+        template = self.env.get_template(agent.template_name if agent else "manager.j2")
+        modules = [{"id": mid, "module": m} for mid, m in self.plant.modules.items()]
+        events_text = events if isinstance(events, str) else format_event_log(events)
+        return template.render(plant=self.plant, modules=modules, order=order, events_text=events_text)
+
+    def summarizer(self, events: list[Event] | str, order: str | None = None) -> str:
+        agent = next((a for a in self.plant.agents.values() if a.role == "summarizer"), None)
+        template = self.env.get_template(agent.template_name if agent else "summarizer.j2")
+        events_text = events if isinstance(events, str) else format_event_log(events)
+        return template.render(plant=self.plant, order=order, events_text=events_text)
+
+    def for_agent(self, agent_id: str, events: list[Event] | str = "", order: str = "") -> str:
+        agent = self.plant.agents[agent_id]
+        if agent.role == "operator":
+            return self.operator(agent_id, events)
+        if agent.role == "manager":
+            return self.manager(order or "(no order yet)", events)
+        return self.summarizer(events, order or None)
+
+
+def digest(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

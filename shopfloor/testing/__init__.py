@@ -1,0 +1,7 @@
+"""Test helpers: in-process Zenoh sessions, waiting on conditions, scripted stand-ins.
+
+Nothing here is used by production code paths; a scripted model is never a default.
+"""
+from shopfloor.testing.wait import wait_until
+
+__all__ = ["wait_until"]
