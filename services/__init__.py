@@ -1,0 +1,1 @@
+"""The Shopfloor services: twin, observer, agent runner, summarizer."""

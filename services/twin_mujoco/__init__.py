@@ -1,0 +1,1 @@
+"""Shopfloor service."""
