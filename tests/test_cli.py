@@ -1,0 +1,69 @@
+"""The command line: validate, prompt, schema."""
+from __future__ import annotations
+
+import json
+
+from typer.testing import CliRunner
+
+from shopfloor.cli import app
+
+from .conftest import PLANTS, ROOT
+
+runner = CliRunner()
+
+
+def test_validate_ok_for_every_plant():
+    result = runner.invoke(app, ["validate", *map(str, PLANTS)])
+    assert result.exit_code == 0, result.output
+    assert result.output.count("ok: ") == len(PLANTS)
+
+
+def test_validate_broken_plant_is_one_line_per_problem_and_exit_1(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("plant: {name: x}\nmodules:\n  m: {name: M, role: r, componets: []}\n")
+    result = runner.invoke(app, ["validate", str(bad)])
+    assert result.exit_code == 1
+    assert f"{bad}:3:" in result.output
+    assert "Did you mean 'components'?" in result.output
+
+
+def test_validate_missing_file(tmp_path):
+    result = runner.invoke(app, ["validate", str(tmp_path / "nope.yaml")])
+    assert result.exit_code == 1
+    assert "cannot read plant file" in result.output
+
+
+def test_prompt_for_a_module_with_events(tmp_path):
+    events = tmp_path / "events.txt"
+    events.write_text("[Inspection Station][System][00:01:41] BG56 detects a workpiece at the infeed of conveyor C1.\n")
+    result = runner.invoke(app, ["prompt", str(ROOT / "plants" / "lab.yaml"), "--module", "inspection_station",
+                                 "--events", str(events)])
+    assert result.exit_code == 0, result.output
+    assert "BG56 detects a workpiece" in result.output
+    assert result.output.startswith("# Your role definition:")
+
+
+def test_prompt_unknown_module_says_did_you_mean():
+    result = runner.invoke(app, ["prompt", str(ROOT / "plants" / "lab.yaml"), "--module", "inspection_statoin"])
+    assert result.exit_code == 1
+    assert "Did you mean 'inspection_station'?" in result.output
+
+
+def test_prompt_bad_events_file(tmp_path):
+    events = tmp_path / "events.txt"
+    events.write_text("not an event\n")
+    result = runner.invoke(app, ["prompt", str(ROOT / "plants" / "lab.yaml"), "-m", "robot", "-e", str(events)])
+    assert result.exit_code == 1
+    assert "not an event line" in result.output
+
+
+def test_schema_prints_json():
+    result = runner.invoke(app, ["schema"])
+    assert result.exit_code == 0
+    assert json.loads(result.output)["title"] == "Shopfloor plant"
+
+
+def test_help_explains_each_command():
+    for cmd in ("validate", "prompt", "schema"):
+        result = runner.invoke(app, [cmd, "--help"])
+        assert result.exit_code == 0 and len(result.output) > 100

@@ -1,0 +1,106 @@
+"""Every agent's prompt renders for every plant; the operator prompt carries the reference's content."""
+from __future__ import annotations
+
+import re
+
+import jinja2
+import pytest
+
+from shopfloor.events import Event, parse_event_log
+from shopfloor.plant import load_plant
+from shopfloor.prompts import PromptRenderer
+
+from .conftest import PLANTS, SHARED
+
+
+@pytest.mark.parametrize("path", PLANTS, ids=lambda p: p.stem)
+def test_each_agent_prompt_renders(path):
+    lp = load_plant(path)
+    r = PromptRenderer(lp)
+    scope = next(iter(lp.plant.modules.values())).name
+    events = [Event(t=100, scope=scope, source="System", text="something happened.")]
+    for aid, agent in lp.plant.agents.items():
+        text = r.for_agent(aid, events, order="do the thing")
+        assert len(text) > 200, aid
+        if agent.role == "operator":
+            module = lp.plant.modules[agent.module]
+            assert module.name in text
+            for fn in module.functions:
+                assert fn.signature() in text
+            assert text.rstrip().endswith("Output:")
+            assert "something happened." in text
+
+
+@pytest.mark.parametrize("path", PLANTS, ids=lambda p: p.stem)
+def test_static_prefix_does_not_depend_on_events(path):
+    lp = load_plant(path)
+    r = PromptRenderer(lp)
+    mid = next(iter(lp.plant.modules))
+    p1, rest1 = r.operator_parts(mid, "[X][System][00:00:01] a")
+    p2, rest2 = r.operator_parts(mid, "[X][System][00:00:02] b")
+    assert p1 == p2 and rest1 != rest2
+    assert "[X][System][00:00:01] a" not in p1
+
+
+def test_strict_undefined(tmp_path, lab):
+    (tmp_path / "operator.j2").write_text("{{ module.name }} {{ no_such_variable }} {{ events_text }}")
+    r = PromptRenderer(lab, prompts_dir=tmp_path)
+    with pytest.raises(jinja2.UndefinedError):
+        r.operator("inspection_station", "")
+
+
+def test_retry_error_appears_in_prompt(lab):
+    text = PromptRenderer(lab).operator("inspection_station", "", retry_error="unknown function 'x'")
+    assert "unknown function 'x'" in text
+
+
+REFERENCE = SHARED / "reference" / "llm4ias" / "inspection_station_prompt.txt"
+
+
+def _ours(lab):
+    return PromptRenderer(lab).operator("inspection_station", "")
+
+
+def test_inspection_prompt_carries_every_piece_of_the_reference(lab):
+    if not REFERENCE.is_file():
+        pytest.skip(f"{REFERENCE} not present")
+    ref = REFERENCE.read_text()
+    ours = _ours(lab)
+    # Section headings, in the same order.
+    headings = [h for h in re.findall(r"^# (.+?):?$", ref, re.M)]
+    positions = [ours.find(h.rstrip(":")) for h in headings]
+    assert all(p >= 0 for p in positions), list(zip(headings, positions))
+    assert positions == sorted(positions)
+    # Every component, function and parameter the reference names.
+    ref_body = ref.split("# Auxiliary Instruction:")[0]
+    tokens = set(re.findall(r"\b(?:BG\d\d|TF\d\d|[CHS][1-4])\b", ref_body))
+    tokens |= set(re.findall(r"^([A-Za-z_0-9]+)\(", ref_body, re.M))
+    tokens |= {"forward", "reverse", "divert", "continue", "3 seconds", "2, 8, and 13"}
+    missing = sorted(t for t in tokens if t not in ours)
+    assert not missing, f"missing from our prompt: {missing}"
+    # Every SOP step: its sensor/action words appear in our SOP in the same order.
+    ref_sop = ref.split("# Standard operation procedure:")[1].split("# Auxiliary")[0]
+    our_sop = ours.split("# Standard operation procedure:")[1].split("# Auxiliary")[0]
+    ref_steps = [s for s in ref_sop.splitlines() if s.startswith("- ")]
+    our_steps = [s for s in our_sop.splitlines() if s.startswith("- ")]
+    assert len(our_steps) == len(ref_steps)
+    for a, b in zip(ref_steps, our_steps):
+        keys = set(re.findall(r"\b(?:BG\d\d|H\d|\d+ seconds)\b", a))
+        assert keys <= set(re.findall(r"\b(?:BG\d\d|H\d|\d+ seconds)\b", b)), (a, b)
+    # The auxiliary instruction, line for line.
+    aux = ref.split("# Auxiliary Instruction:")[1].split("Input:\n[")[0]
+    for line in aux.strip().splitlines():
+        if line.strip():
+            assert line.strip() in ours, line
+
+
+def test_manager_prompt_lists_modules_and_quotes_the_order(lab):
+    text = PromptRenderer(lab).manager("paint it red")
+    for m in lab.plant.modules.values():
+        assert m.name in text
+    assert "«« paint it red »»" in text
+
+
+def test_summarizer_prompt_holds_the_log(lab):
+    events = parse_event_log("[Robot][System][12:00:00] The workpiece is unloaded.")
+    assert "[Robot][System][12:00:00] The workpiece is unloaded." in PromptRenderer(lab).summarizer(events)
