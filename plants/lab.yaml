@@ -71,6 +71,10 @@ fragments:
         trigger: {kind: timeout, after: 60}
         text: "Inactivity timeout."
 
+    expected_reactions:
+      electrical_failure: "alert_to_supervisor('Electrical failure')"
+      inactivity_timeout: "alert_to_supervisor('Timeout')"
+
   # The transfer line every station has (datasheet: "The transfer line").
   transfer_line:
     description: Four time-driven conveyors with holders H1-H3, switch S1 and sensors.
@@ -196,6 +200,16 @@ fragments:
       - {id: s1_continue, trigger: {kind: outcome, component: S1, outcome: set, where: {action: continue}}, text: "Switch is set to let the workpieces continue."}
       - {id: s1_failed, trigger: {kind: outcome, component: S1, outcome: failed}, text: "Switch fails to divert."}
 
+    expected_reactions:
+      c1_failed: "alert_to_supervisor('conveyor C1 failure')"
+      c2_failed: "alert_to_supervisor('conveyor C2 failure')"
+      c3_failed: "alert_to_supervisor('conveyor C3 failure')"
+      c4_failed: "alert_to_supervisor('conveyor C4 failure')"
+      h1_failed: "alert_to_supervisor('Holder H1 failure')"
+      h2_failed: "alert_to_supervisor('Holder H2 failure')"
+      h3_failed: "alert_to_supervisor('Holder H3 failure')"
+      s1_failed: "alert_to_supervisor('Switch S1 failure')"
+
   # What a station that hands workpieces to the transport robot adds.
   robot_handover:
     functions:
@@ -207,6 +221,8 @@ fragments:
          text: "A request was sent to the robot to pick up and transport the workpiece."}
       - {id: robot_request_failed, trigger: {kind: outcome, function: transport_robot_request, outcome: failed},
          text: "The request fails to be sent to the robot."}
+    expected_reactions:
+      robot_request_failed: "alert_to_supervisor('Communication failure')"
 
 modules:
   storage_station:
@@ -295,6 +311,12 @@ modules:
          text: "This workpiece is verified to export from the storage station."}
       - {id: export_rejected, trigger: {kind: outcome, function: export_verify, outcome: not_verified},
          text: "This workpiece is not verified to export from the storage station."}
+    expected_reactions:
+      inventory_missing: "alert_to_supervisor('{{ data.description }} not available')"
+      no_free_shelf: "alert_to_supervisor('No free storage shelf')"
+      pick_failed: "alert_to_supervisor('robot_arm failure')"
+      place_failed: "alert_to_supervisor('robot_arm failure')"
+      rfid_failed: "alert_to_supervisor('TF81 reading failure')"
     sop:
       - name: retrieval
         title: Retrieval task (a carrier arrives empty and leaves with the workpiece)
@@ -321,7 +343,7 @@ modules:
           - {when: bg51_on, do: "import_verify('{{ task.workpiece }}')", text: "When the sensor BG51 detects the workpiece at the holder H2, verify the workpiece against the import task."}
           - {when: rfid_verified, do: "query_free_storage_shelf()", text: "When the workpiece is verified, query a free storage shelf."}
           - {when: free_shelf, do: "robot_arm_pick('carrier')", text: "When a free shelf is known, let the robot arm pick the workpiece from the carrier."}
-          - {when: pick_finished, do: "robot_arm_place('{{ memory.free_shelf }}')", text: "When the picking is complete, let the robot arm place the workpiece onto the free shelf."}
+          - {when: pick_finished, do: "robot_arm_place('{{ memory.free_shelf.position }}')", text: "When the picking is complete, let the robot arm place the workpiece onto the free shelf."}
           - {when: place_finished, do: "robot_arm_reset()", text: "When the placing is complete, reset the robot arm."}
 
   inspection_station:
@@ -363,6 +385,9 @@ modules:
          text: "The workpiece is successfully checked."}
       - {id: inspection_failed, trigger: {kind: outcome, function: request_inspection_service, outcome: failed},
          text: "The inspection of the workpiece has failed."}
+    expected_reactions:
+      info_failed: "alert_to_supervisor('TF81 reading failure')"
+      inspection_failed: "alert_to_supervisor('Inspection failure')"
     sop:
       - name: inspection
         title: Inspection task
@@ -430,6 +455,10 @@ modules:
       - {id: cnc_failed, trigger: {kind: outcome, function: run_CNC, outcome: failed}, text: "CNC processing has encountered unexpected events and stopped."}
       - {id: cnc_unloaded, trigger: {kind: outcome, function: unload_workpiece, outcome: unloaded},
          text: "The workpiece is unloaded out of CNC machine."}
+    expected_reactions:
+      cnc_not_verified: "alert_to_supervisor('Workpiece not verified for CNC')"
+      cnc_not_ready: "alert_to_supervisor('CNC station not ready')"
+      cnc_failed: "alert_to_supervisor('CNC processing failure')"
     sop:
       - name: machining
         title: Machining task
@@ -502,6 +531,10 @@ modules:
          text: "Painting process has encountered unexpected events and stopped."}
       - {id: paint_unloaded, trigger: {kind: outcome, function: unload_workpiece, outcome: unloaded},
          text: "The workpiece is unloaded out of painting machine."}
+    expected_reactions:
+      paint_not_verified: "alert_to_supervisor('Workpiece not verified for painting')"
+      paint_not_ready: "alert_to_supervisor('Painting station not ready')"
+      paint_failed: "alert_to_supervisor('Painting failure')"
     sop:
       - name: painting
         title: Painting task
@@ -569,6 +602,10 @@ modules:
          text: "The workpiece is unloaded."}
       - {id: unload_failed, trigger: {kind: outcome, function: unload, outcome: failed},
          text: "Robot fails to unload the workpiece."}
+    expected_reactions:
+      navigation_failed: "alert_to_supervisor('Communication failure')"
+      load_failed: "alert_to_supervisor('loading failure')"
+      unload_failed: "alert_to_supervisor('unloading failure')"
     sop:
       - name: transport
         title: Transport task

@@ -89,6 +89,8 @@ modules:
           - {when: parcel_left_gate, do: "run_belts('forward', 6)", text: "When the parcel has left the gate, run the belts forward for 6 seconds."}
     expected_reactions:
       gate_stuck: "call_operator('gate failure')"
+      tag_failed: "call_operator('tag unreadable')"
+      belts_failed: "call_operator('belt failure')"
 
 agents:
   sorter_operator:

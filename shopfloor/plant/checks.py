@@ -134,8 +134,9 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
             if step.do is not None:
                 yield from _check_call_text(step.do, m, sloc + ("do",))
 
-    for fault, call in m.expected_reactions.items():
-        yield from _check_call_text(call, m, base + ("expected_reactions", fault))
+    for rule_ref, call in m.expected_reactions.items():
+        yield from _check_rule_ref(plant, m, rule_ref, base + ("expected_reactions", rule_ref))
+        yield from _check_call_text(call, m, base + ("expected_reactions", rule_ref))
 
 
 def _check_rule_ref(plant: Plant, m: Module, ref: str, loc: Loc) -> Iterator[Finding]:

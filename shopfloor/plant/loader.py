@@ -124,6 +124,13 @@ def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[
             update[section] = [item for item, _ in merged]
             for i, (_, origin) in enumerate(merged):
                 origins[("modules", mid, section, i)] = origin
+        reactions: dict[str, str] = {}
+        for frag_name in module.use:
+            frag = plant.fragments.get(frag_name)
+            if frag is not None:
+                reactions.update(frag.expected_reactions)
+        reactions.update(module.expected_reactions)
+        update["expected_reactions"] = reactions
         modules[mid] = module.model_copy(update=update)
     return plant.model_copy(update={"modules": modules}), origins, errors
 

@@ -129,6 +129,9 @@ class Fragment(_Strict):
     components: list[Component] = Field(default_factory=list)
     functions: list[Function] = Field(default_factory=list)
     events: list[EventRule] = Field(default_factory=list)
+    expected_reactions: dict[str, str] = Field(
+        default_factory=dict, description="Event rule id → expected call (see Module)."
+    )
 
 
 class Module(_Strict):
@@ -145,7 +148,10 @@ class Module(_Strict):
     component_intro: str | None = Field(None, description="Opening line of the component section.")
     inactivity_timeout: float | None = Field(None, gt=0)
     expected_reactions: dict[str, str] = Field(
-        default_factory=dict, description="Fault kind → expected call (for the dataset teacher)."
+        default_factory=dict,
+        description="Event rule id (or module_id.rule_id) of a fault the SOP does not cover → the "
+                    "expected call, e.g. h2_failed: \"alert_to_supervisor('Holder H2 failure')\". "
+                    "The SOP program and the dataset teacher answer with it.",
     )
 
     # Resolved views (fragment parts first, own parts replacing same ids) are set by
