@@ -1,0 +1,258 @@
+"""The SOP as a program: what plain automation would do, from the plant's own declarations.
+
+:class:`RuleMatcher` reads event lines back into (rule, variables) using the rules' text
+templates, so logs without structured data (imported or hand-written) can be understood.
+:class:`SopProgram` answers an event history with the call of the SOP step whose ``when``
+names the newest event's rule (rendering its ``do`` template with the task, the event's
+data and the data of earlier events), or the module's declared expected reaction to a
+fault. It is the "SOP program" baseline of evaluation, the teacher of the dataset
+generator and, wrapped in :mod:`shopfloor.testing`, the scripted stand-in of plumbing tests.
+"""
+from __future__ import annotations
+
+import ast
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+import jinja2
+
+from shopfloor.events import Event
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.plant.models import EventRule, Module, Procedure, SopStep
+
+_EXPR = re.compile(r"\{\{\s*(.*?)\s*\}\}")
+_SIMPLE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$")
+_ENV = jinja2.Environment(undefined=jinja2.StrictUndefined)
+
+
+def _strip_marks(v: str) -> str:
+    v = v.strip()
+    if v.startswith("««") and v.endswith("»»"):
+        v = v[2:-2].strip()
+    return v
+
+
+@dataclass(frozen=True)
+class CompiledRule:
+    ref: str  # rule id, or module_id.rule_id for another module's rule
+    rule: EventRule
+    regex: re.Pattern
+    names: tuple[str | None, ...]
+    literal: int  # literal characters: more literal text = more specific
+
+    def match(self, text: str) -> dict[str, Any] | None:
+        m = self.regex.match(text)
+        if not m:
+            return None
+        out: dict[str, Any] = {"data": {}}
+        for i, name in enumerate(self.names):
+            if name is None:
+                continue
+            value = _strip_marks(m.group(i + 1))
+            if "." in name:
+                head, tail = name.split(".", 1)
+                out.setdefault(head, {})[tail] = value
+            else:
+                out[name] = value
+        return out
+
+
+def _literal_pattern(text: str) -> str:
+    """Literal template text, tolerant of the slips of real logs: case, an extra or missing
+    'the', quotes around values, spacing and the final full stop."""
+    out = []
+    for word in re.split(r"(\s+)", text):
+        if not word:
+            continue
+        if word.isspace():
+            out.append(r"\s+(?:the\s+)?")
+        elif word.lower() == "the":
+            out.append(r"(?:the)?")
+        else:
+            out.append(re.escape(word).replace("'", "'?").replace(r"\.", r"\.?"))
+    return "".join(out)
+
+
+def _compile(ref: str, rule: EventRule) -> CompiledRule:
+    pattern, names, literal, pos = "", [], 0, 0
+    for m in _EXPR.finditer(rule.text):
+        lit = rule.text[pos:m.start()]
+        pattern += _literal_pattern(lit)
+        literal += len(lit)
+        pattern += "'?(.+?)'?"
+        names.append(m.group(1) if _SIMPLE.match(m.group(1)) else None)
+        pos = m.end()
+    tail = rule.text[pos:]
+    pattern += _literal_pattern(tail)
+    literal += len(tail)
+    pattern = pattern.replace(r"\s+(?:the\s+)?(?:the)?\s+(?:the\s+)?", r"\s+(?:the\s+)?")
+    return CompiledRule(ref, rule, re.compile("^" + pattern + r"\s*$", re.I), tuple(names), literal)
+
+
+class RuleMatcher:
+    """Recognise the event lines of one module's scope (its own rules and others' rules logged there)."""
+
+    def __init__(self, loaded: LoadedPlant, module_id: str) -> None:
+        plant = loaded.plant
+        self.module_id = module_id
+        me = plant.modules[module_id]
+        rules: list[CompiledRule] = []
+        for mid, m in plant.modules.items():
+            for rule in m.events:
+                scopes = rule.scopes
+                if mid == module_id:
+                    if scopes is None or me.name in scopes or any("{{" in s for s in scopes):
+                        rules.append(_compile(rule.id, rule))
+                elif scopes and (me.name in scopes or any("{{" in s for s in scopes)):
+                    rules.append(_compile(f"{mid}.{rule.id}", rule))
+        self.rules = sorted(rules, key=lambda r: -r.literal)
+
+    def match(self, text: str) -> tuple[CompiledRule, dict[str, Any]] | None:
+        for r in self.rules:
+            got = r.match(text.strip())
+            if got is not None:
+                return r, got
+        return None
+
+
+_QUOTED = re.compile(r"'([^']+)'|\"([^\"]+)\"")
+_PAIR = re.compile(r"['\"]?([A-Za-z_][A-Za-z0-9_]*)['\"]?\s*[:=]\s*('[^']*'|\"[^\"]*\"|[-+0-9.]+|[A-Za-z_]+)")
+
+
+def task_variables(task: str, params: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Variables of a task for SOP templates: its text, declared params, and what the text says.
+
+    ``workpiece`` is the first quoted phrase; ``destination`` what follows the last " to ";
+    ``origin`` what follows "from"; ``key: value`` / ``key=value`` pairs become variables.
+    """
+    out: dict[str, Any] = {"text": task}
+    q = _QUOTED.search(task)
+    if q:
+        out["workpiece"] = q.group(1) or q.group(2)
+    for key, raw in _PAIR.findall(task):
+        try:
+            value = ast.literal_eval(raw)
+        except (ValueError, SyntaxError):
+            value = raw
+        out[key] = value
+    m = re.search(r"\bfrom (?:the )?(.+?)(?: and |,|\.$|$)", task)
+    if m:
+        out["origin"] = m.group(1).strip()
+    m = re.search(r".*\bto (?:the )?([^,]+?)\.?$", task)
+    if m:
+        out["destination"] = m.group(1).strip()
+    out.update(params or {})
+    return out
+
+
+@dataclass
+class SopAnswer:
+    call: str | None
+    reason: str
+    step: SopStep | None = None
+    rule: str | None = None
+    kind: str = "sop"  # sop | unexpected | idle
+
+
+@dataclass
+class _Seen:
+    event: Event
+    rule: CompiledRule | None
+    variables: dict[str, Any] = field(default_factory=dict)
+
+
+class SopProgram:
+    """Plain automation for one module, read from its SOP and expected reactions."""
+
+    def __init__(self, loaded: LoadedPlant, module_id: str) -> None:
+        self.loaded = loaded
+        self.module_id = module_id
+        self.module: Module = loaded.plant.modules[module_id]
+        self.matcher = RuleMatcher(loaded, module_id)
+        self._idle_fn = next((f.name for f in self.module.functions if f.effect.type == "no_action"), None)
+
+    # --- reading the history --------------------------------------------------------
+    def _read(self, history: list[Event]) -> list[_Seen]:
+        seen = []
+        for e in history:
+            got = self.matcher.match(e.text)
+            if got is None:
+                seen.append(_Seen(e, None))
+                continue
+            rule, variables = got
+            if e.data:  # structured data from the observer wins over text recovery
+                variables = {**variables, "data": {**variables.get("data", {}), **e.data.get("data", e.data)}}
+            seen.append(_Seen(e, rule, variables))
+        return seen
+
+    def _procedure(self, task_text: str) -> Procedure | None:
+        procs = self.module.sop
+        if not procs:
+            return None
+        if len(procs) == 1 or not task_text:
+            return procs[0]
+        words = {w[:5] for w in re.findall(r"[a-z]+", task_text.lower()) if len(w) > 3}
+
+        def score(p: Procedure) -> int:
+            own = {w[:5] for w in re.findall(r"[a-z]+", f"{p.name} {p.title or ''}".lower()) if len(w) > 3}
+            return len(words & own)
+
+        return max(procs, key=score)
+
+    def decide(self, history: list[Event]) -> SopAnswer:
+        seen = self._read(history)
+        task_text, task_params = "", {}
+        memory: dict[str, Any] = {}
+        for s in seen:
+            if s.rule is None:
+                continue
+            if s.rule.rule.trigger.kind in ("task_assigned", "task_received"):
+                task_text = str(s.variables.get("task", task_text))
+                task_params = s.event.data.get("params", {}) if s.event.data else {}
+            memory[s.rule.ref.split(".")[-1]] = s.variables.get("data", {})
+        proc = self._procedure(task_text)
+        # Progress: the index of the last step whose call was made.
+        last_index = -1
+        calls = [s for s in seen if s.rule is not None and s.rule.rule.trigger.kind == "call"]
+        if proc is not None:
+            for s in calls:
+                name = str(s.variables.get("call", "")).split("(", 1)[0]
+                for i, step in enumerate(proc.steps):
+                    if i > last_index and step.do and step.do.split("(", 1)[0].strip() == name:
+                        last_index = i
+                        break
+        # The newest event that is not the log line of a call.
+        latest = next((s for s in reversed(seen)
+                       if s.rule is not None and s.rule.rule.trigger.kind != "call"), None)
+        if latest is None:
+            return self._idle("no recognised event to act on")
+        context = {"task": task_variables(task_text, task_params), "memory": memory,
+                   **{k: v for k, v in latest.variables.items()}}
+        context.setdefault("data", {})
+        ref = latest.rule.ref
+        reaction = self.module.expected_reactions.get(ref)
+        if reaction is not None:
+            return self._render(reaction, context, None, ref, "unexpected",
+                                f"{latest.event.text} The procedure does not cover this: alert.")
+        if proc is not None:
+            matching = [(i, st) for i, st in enumerate(proc.steps) if st.when == ref]
+            later = [(i, st) for i, st in matching if i > last_index]
+            chosen = (later or matching or [None])[0]
+            if chosen is not None:
+                _, step = chosen
+                if step.do is None:
+                    return SopAnswer(None, step.text, step, ref, "sop")
+                return self._render(step.do, context, step, ref, "sop", step.text)
+        return self._idle(f"no SOP step answers {latest.event.text!r}")
+
+    def _render(self, template: str, context: dict, step: SopStep | None, ref: str, kind: str,
+                reason: str) -> SopAnswer:
+        try:
+            call = _ENV.from_string(template).render(**context)
+        except jinja2.UndefinedError as exc:
+            return SopAnswer(None, f"cannot fill {template!r}: {exc.message}", step, ref, kind)
+        return SopAnswer(call, reason, step, ref, kind)
+
+    def _idle(self, reason: str) -> SopAnswer:
+        return SopAnswer(f"{self._idle_fn}()" if self._idle_fn else None, reason, None, None, "idle")
