@@ -319,6 +319,7 @@ modules:
       rfid_failed: "alert_to_supervisor('TF81 reading failure')"
     sop:
       - name: retrieval
+        done: [bg27_off]
         title: Retrieval task (a carrier arrives empty and leaves with the workpiece)
         steps:
           - {when: bg56_on, do: "conveyor_1_run('forward', 13)", text: "When the sensor BG56 detects the carrier at the infeed of conveyor C1, transport it on conveyor C1 for 13 seconds to the holder H2."}
@@ -337,6 +338,7 @@ modules:
           - {when: export_rejected, do: "alert_to_supervisor('export verification failed')", text: "When the workpiece is not verified to export, alert the supervisor."}
           - {when: bg27_on, do: "conveyor_2_run('forward', 2)", text: "When the sensor BG27 detects the workpiece at the outlet of conveyor C2, transport it on conveyor C2 for 2 seconds."}
       - name: import
+        done: [reset_finished]
         title: Import task (a workpiece arrives to be stored)
         steps:
           - {when: bg56_on, do: "conveyor_1_run('forward', 13)", text: "When the sensor BG56 detects the workpiece at the infeed of conveyor C1, transport it on conveyor C1 for 13 seconds to the holder H2."}
@@ -390,6 +392,7 @@ modules:
       inspection_failed: "alert_to_supervisor('Inspection failure')"
     sop:
       - name: inspection
+        done: [robot.loaded]
         title: Inspection task
         steps:
           - {when: bg56_on, do: "conveyor_1_run('forward', 13)", text: "When the sensor BG56 detects the workpiece at the infeed of conveyor C1, transport the workpiece on conveyor C1 for 13 seconds to the inspection point."}
@@ -410,9 +413,9 @@ modules:
     role: >-
       responsible for machining workpieces (drilling and milling) according to the task's
       parameters and managing material transport on conveyors within the CNC Station
-    capabilities: ["process the workpiece with the parameter {'material': ..., 'processing': 'Drilling'|'Milling', 'spindle_rpm': ..., 'cutting_depth': ..., 'cutting_length': ...}"]
+    capabilities: ["process the workpiece with the parameter {'material': <material>, 'processing': 'Drilling' or 'Milling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}"]
     use: [common, transfer_line, robot_handover]
-    origin: [0.0, 2.0]
+    origin: [1.3, 2.0]
     components:
       - {kind: process_machine, id: cnc, process: cnc, holder: H1, position: [0.95, 0.2], duration: 12.0,
          description: "A CNC machine next to Holder H1 drills or mills the workpiece loaded into it."}
@@ -461,6 +464,7 @@ modules:
       cnc_failed: "alert_to_supervisor('CNC processing failure')"
     sop:
       - name: machining
+        done: [robot.loaded]
         title: Machining task
         steps:
           - {when: bg56_on, do: "conveyor_1_run('forward', 13)", text: "When the sensor BG56 detects the workpiece at the infeed of conveyor C1, transport it on conveyor C1 for 13 seconds to the holder H2."}
@@ -471,7 +475,7 @@ modules:
           - {when: bg57_on, do: "conveyor_1_run('forward', 2)", text: "When the sensor BG57 detects the workpiece at the outlet of conveyor C1, transport it on conveyor C1 for 2 seconds."}
           - {when: bg26_on, do: "conveyor_2_run('forward', 13)", text: "When the sensor BG26 detects the workpiece at the infeed of conveyor C2, transport it on conveyor C2 for 13 seconds."}
           - {when: bg21_on, do: "load_workpiece()", text: "When the workpiece arrives at sensor BG21, load it into the CNC machine."}
-          - {when: cnc_loaded, do: "run_CNC(tool='{{ task.tool }}', spindle_rpm={{ task.spindle_rpm }}, cutting_depth={{ task.cutting_depth }}, cutting_length={{ task.cutting_length }})", text: "When the workpiece is loaded, run the CNC process with the task's parameters as keyword arguments (tool 'drill' for Drilling, 'mill' for Milling)."}
+          - {when: cnc_loaded, do: "run_CNC(tool='{{ 'mill' if task.processing == 'Milling' else 'drill' }}', spindle_rpm={{ task.spindle_rpm }}, cutting_depth={{ task.cutting_depth }}, cutting_length={{ task.cutting_length }})", text: "When the workpiece is loaded, run the CNC process with the task's parameters as keyword arguments (tool 'drill' for Drilling, 'mill' for Milling)."}
           - {when: cnc_finished, do: "unload_workpiece()", text: "When the CNC processing is finished, unload the workpiece."}
           - {when: cnc_unloaded, do: "transport_robot_request()", text: "When the workpiece is unloaded, request a transport robot to pick up the workpiece."}
           - {when: robot.docked_station, do: "switch_actuate('divert')", text: "When the transport robot has docked with the CNC Station, actuate the switch to divert and direct the path to conveyor C4."}
@@ -484,11 +488,14 @@ modules:
     role: >-
       responsible for painting workpieces delivered by the transport robot according to the
       task's colour and mode and managing material transport on conveyors within the Painting Station
-    capabilities: ["paint the workpiece with the parameter {'color': ..., 'mode': ...}"]
+    capabilities: ["paint the workpiece with the parameter {'color': <color>, 'mode': <full, triangle, stripe or dot>}"]
     use: [common, transfer_line]
-    origin: [1.3, 2.0]
+    origin: [0.0, 2.0]
     components:
-      # In the Painting Station the workpiece loops from C2's outlet back to C1's infeed.
+      # In the Painting Station the workpiece loops from C2's outlet back to C1's infeed,
+      # and C1's outlet hands the painted workpiece over to the CNC Station next to it.
+      - {kind: conveyor, id: C1, start: [0.0, 0.0], end: [0.6, 0.0], speed: 0.1, feeds: cnc_station.C1,
+         description: "Conveyor C1 connects to the outlet of Conveyor C2 at one end. Conveyor C1 connects to the painting point at Holder H2 in between. Conveyor C1 connects to the infeed of the CNC Station at the other end."}
       - {kind: conveyor, id: C2, start: [0.65, 0.0], end: [1.25, 0.0], speed: 0.1, feeds: C1,
          description: "Conveyor C2 connects to Conveyor C1 at one end. Conveyor C2 connects to a verification point at Holder H1 in between, to Conveyor C3 in between and back to the infeed of Conveyor C1 at the other end."}
       - {kind: process_machine, id: painter, process: painting, holder: H2, position: [0.33, 0.15], duration: 10.0,
@@ -537,6 +544,7 @@ modules:
       paint_failed: "alert_to_supervisor('Painting failure')"
     sop:
       - name: painting
+        done: [bg57_off]
         title: Painting task
         steps:
           - {when: robot.docked_station, do: "conveyor_3_run('forward', 8)", text: "When the robot has docked with the Painting Station, transport the workpiece on conveyor C3 for 8 seconds."}
@@ -561,6 +569,7 @@ modules:
       and to the user, docking at a station's exit conveyor C4 to load and at its entrance
       conveyor C3 to unload
     capabilities: ["load the workpiece from <station> and transport it to <station or user>"]
+    task_start: with_previous
     use: [common]
     origin: [3.0, 1.0]
     components:
@@ -608,12 +617,24 @@ modules:
       unload_failed: "alert_to_supervisor('unloading failure')"
     sop:
       - name: transport
+        done: [unloaded]
         title: Transport task
         steps:
           - {when: request_received, do: "navigate_to('{{ data.station }}')", text: "When a request is received from a station, navigate to the requesting station."}
           - {when: docked_empty, do: "load()", text: "When the robot has docked with the pick-up station, load the workpiece."}
           - {when: loaded, do: "navigate_to('{{ task.destination }}')", text: "When the workpiece is securely loaded, navigate to the destination of the task."}
           - {when: docked_loaded, do: "unload()", text: "When the robot has docked with the destination, unload the workpiece."}
+
+# A worked example for the manager prompt (not the demo's order).
+planning_examples:
+  - order: take a black metal cube out of storage, inspect it, mill it, paint it blue with stripes and bring it to me
+    tasks:
+      - {module: storage_station, task: "retrieve a 'black metal cube' from the storage station."}
+      - {module: inspection_station, task: "inspect the workpiece and load the workpiece on transport robot."}
+      - {module: robot, task: "load the workpiece from Inspection Station and transport it to Painting Station."}
+      - {module: painting_station, task: "paint the workpiece with the parameter {'color': 'blue', 'mode': 'stripe'}."}
+      - {module: cnc_station, task: "process the workpiece with the parameter {'material': 'Metal', 'processing': 'Milling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}."}
+      - {module: robot, task: "load the workpiece from CNC Station and transport it to user."}
 
 agents:
   storage_operator: {role: operator, module: storage_station}

@@ -127,6 +127,8 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
             yield rloc + ("text",), f"template syntax error: {exc.message}"
 
     for p, proc in enumerate(m.sop):
+        for j, ref in enumerate(proc.done):
+            yield from _check_rule_ref(plant, m, ref, base + ("sop", p, "done", j))
         for s, step in enumerate(proc.steps):
             sloc = base + ("sop", p, "steps", s)
             if step.when is not None:
@@ -188,6 +190,11 @@ def check_references(plant: Plant) -> list[Finding]:
     for mid, m in plant.modules.items():
         findings.extend(_check_module(plant, mid, m))
     scopes = plant.scopes()
+    for i, ex in enumerate(plant.planning_examples):
+        for j, t in enumerate(ex.tasks):
+            if t.module not in plant.modules:
+                findings.append((("planning_examples", i, "tasks", j, "module"),
+                                 _unknown("module", t.module, list(plant.modules))))
     for aid, agent in plant.agents.items():
         aloc: Loc = ("agents", aid)
         if agent.module is not None and agent.module not in plant.modules:

@@ -117,6 +117,10 @@ class Procedure(_Strict):
     name: str
     title: str | None = None
     steps: list[SopStep] = Field(min_length=1)
+    done: list[str] = Field(
+        default_factory=list,
+        description="Event rule refs (rule_id or module_id.rule_id) that complete a task of this procedure.",
+    )
 
 
 class Fragment(_Strict):
@@ -147,6 +151,11 @@ class Module(_Strict):
     sop: list[Procedure] = Field(default_factory=list)
     component_intro: str | None = Field(None, description="Opening line of the component section.")
     inactivity_timeout: float | None = Field(None, gt=0)
+    task_start: Literal["after_previous", "with_previous"] = Field(
+        "after_previous",
+        description="with_previous: its tasks are assigned together with the plan's preceding task "
+                    "(e.g. a transport that must be on its way while the station works).",
+    )
     expected_reactions: dict[str, str] = Field(
         default_factory=dict,
         description="Event rule id (or module_id.rule_id) of a fault the SOP does not cover → the "
@@ -213,13 +222,30 @@ class Agent(_Strict):
     module: str | None = Field(None, description="Module it operates (operators, manager).")
     model: str = Field("default", description="Alias from `models:` or a litellm model string.")
     template: str | None = Field(None, description="Prompt template; default <role>.j2.")
+    history: int = Field(40, gt=0, description="Most recent subscribed events shown in the prompt.")
     subscription: Subscription = Field(default_factory=Subscription)
-    trigger_sources: list[Source] = Field(default_factory=lambda: ["System", "Manager"])
+    trigger_sources: list[Source] = Field(
+        default_factory=lambda: ["System", "Manager", "Operator"],
+        description="Sources of events that start a decision. The log line of a call "
+                    "('<Module> calls function: ...') never does.",
+    )
     decoding: Decoding = Field(default_factory=Decoding)
 
     @property
     def template_name(self) -> str:
         return self.template or f"{self.role}.j2"
+
+
+class PlannedTask(_Strict):
+    module: str
+    task: str
+
+
+class PlanningExample(_Strict):
+    """A worked example for the manager prompt, written by the plant engineer."""
+
+    order: str
+    tasks: list[PlannedTask] = Field(min_length=1)
 
 
 class PlantInfo(_Strict):
@@ -236,6 +262,7 @@ class Plant(_Strict):
     fragments: dict[str, Fragment] = Field(default_factory=dict)
     modules: dict[str, Module] = Field(min_length=1)
     agents: dict[str, Agent] = Field(default_factory=dict)
+    planning_examples: list[PlanningExample] = Field(default_factory=list)
 
     @property
     def name(self) -> str:
