@@ -1,0 +1,169 @@
+"""The generic operator agent: events in its subscription → prompt → model → validated call.
+
+:class:`OperatorAgent` holds no bus: it is fed events (``observe``), decides when a
+triggering event is pending (``decide``) and hands a validated call to an ``execute``
+callable (the twin's command queryable on the bus, or the twin itself in-process). Bad
+output never reaches ``execute``: malformed JSON, unknown functions, another module's
+functions, wrong types and out-of-range values are rejected with a precise message; the
+model gets one bounded retry with that message in its prompt, then the agent raises the
+module's alert function itself.
+"""
+from __future__ import annotations
+
+import logging
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from shopfloor.bus.payloads import CommandReply, CommandRequest, Decision
+from shopfloor.calls import as_python
+from shopfloor.events import Event, subscribed
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.prompts import PromptRenderer, digest
+from services.agent_runner.answers import AnswerError, parse_answer
+from services.agent_runner.backend import ModelBackend, ModelRequest
+
+log = logging.getLogger("shopfloor.agent")
+
+Executor = Callable[[CommandRequest], CommandReply]
+
+
+@dataclass
+class DecisionOutcome:
+    decision: Decision
+    reply: CommandReply | None
+
+
+class OperatorAgent:
+    def __init__(self, loaded: LoadedPlant, agent_id: str, backend: ModelBackend,
+                 renderer: PromptRenderer | None = None, model_errors_retries: int = 2) -> None:
+        self.loaded = loaded
+        self.agent_id = agent_id
+        self.agent = loaded.plant.agents[agent_id]
+        if self.agent.role != "operator" or self.agent.module is None:
+            raise ValueError(f"agent {agent_id!r} is not an operator of a module")
+        self.module_id = self.agent.module
+        self.module = loaded.plant.modules[self.module_id]
+        self.model = loaded.plant.resolve_model(self.agent.model)
+        self.backend = backend
+        self.renderer = renderer or PromptRenderer(loaded)
+        self.history: list[Event] = []
+        self._pending_seq: int | None = None
+        self._last_seq = -1
+        self.model_errors_retries = model_errors_retries
+        self._call_rules = {(mid, r.id) for mid, m in loaded.plant.modules.items()
+                            for r in m.events if r.trigger.kind == "call"}
+        self._alert_fn = next((f for f in self.module.functions if f.effect.type == "alert"), None)
+        self._idle_fns = {f.name for f in self.module.functions if f.effect.type == "no_action"}
+
+    # --- events -------------------------------------------------------------------
+    def sees(self, event: Event) -> bool:
+        return subscribed(self.agent.subscription, event, own_scope=self.module.name)
+
+    def _triggers(self, event: Event) -> bool:
+        if event.source not in self.agent.trigger_sources:
+            return False
+        if event.rule is not None and (event.module or "", event.rule) in self._call_rules:
+            return False
+        return not event.text.startswith(f"{self.module.name} calls function:")
+
+    def observe(self, events: list[Event]) -> None:
+        """Take new events of the global log (in seq order); mark a decision due if one triggers."""
+        for e in events:
+            if e.seq <= self._last_seq:
+                continue  # already seen (history and live can overlap)
+            self._last_seq = e.seq
+            if not self.sees(e):
+                continue
+            self.history.append(e)
+            if self._triggers(e):
+                self._pending_seq = e.seq
+
+    @property
+    def pending(self) -> bool:
+        return self._pending_seq is not None
+
+    @property
+    def last_seq(self) -> int:
+        return self._last_seq
+
+    # --- deciding -----------------------------------------------------------------
+    def _ask(self, events: list[Event], retry_error: str | None) -> tuple[str, int | None, int | None, float]:
+        prefix, rest = self.renderer.operator_parts(self.agent_id, events, retry_error=retry_error)
+        request = ModelRequest(model=self.model, prefix=prefix, rest=rest, functions=self.module.functions,
+                               decoding=self.agent.decoding, role="operator", response="call",
+                               module_id=self.module_id, events=events)
+        last_exc: Exception | None = None
+        for attempt in range(self.model_errors_retries + 1):
+            try:
+                t0 = time.monotonic()
+                reply = self.backend.complete(request)
+                return reply.text, reply.prompt_tokens, reply.completion_tokens, reply.latency_s or (
+                    time.monotonic() - t0)
+            except Exception as exc:  # model errors, timeouts, rate limits: bounded retries
+                last_exc = exc
+                log.warning("%s: model error (attempt %d): %s", self.agent_id, attempt + 1, exc)
+                time.sleep(min(0.2 * 2 ** attempt, 2.0))
+        raise RuntimeError(f"model {self.model!r} failed {self.model_errors_retries + 1} times: {last_exc}")
+
+    def decide(self, execute: Executor, t: float | None = None) -> DecisionOutcome | None:
+        """Make the pending decision, if any; execute a valid call; return the record."""
+        if self._pending_seq is None:
+            return None
+        answers_seq = self._pending_seq
+        self._pending_seq = None
+        events = self.history[-self.agent.history:]
+        prompt_digest = digest(self.renderer.operator(self.agent_id, events))
+        raw, error, answer = "", None, None
+        tokens_in = tokens_out = None
+        latency = 0.0
+        retry_error = None
+        for _ in range(self.agent.decoding.retries + 1):
+            try:
+                raw, tin, tout, lat = self._ask(events, retry_error)
+            except RuntimeError as exc:
+                error = str(exc)
+                break
+            tokens_in = (tokens_in or 0) + (tin or 0) if tin is not None else tokens_in
+            tokens_out = (tokens_out or 0) + (tout or 0) if tout is not None else tokens_out
+            latency += lat
+            try:
+                answer = parse_answer(raw, self.module.function_map)
+                error = None
+                break
+            except AnswerError as exc:
+                error = str(exc)
+                retry_error = error
+        if answer is None:
+            return self._escalate(execute, answers_seq, raw, error or "no answer", prompt_digest,
+                                  latency, tokens_in, tokens_out, t)
+        canonical = answer.call.canonical()
+        decision = dict(agent=self.agent_id, model=self.model, prompt_digest=prompt_digest,
+                        answers_seq=answers_seq, raw_output=raw[:4000], reason=answer.reason, call=canonical,
+                        valid=True, latency_s=latency, prompt_tokens=tokens_in,
+                        completion_tokens=tokens_out, t=t)
+        if answer.call.name in self._idle_fns:
+            return DecisionOutcome(Decision(**decision, executed=False), None)
+        reply = execute(CommandRequest(request_id=uuid.uuid4().hex, module=self.module_id, call=canonical,
+                                       agent=self.agent_id, reason=answer.reason))
+        return DecisionOutcome(Decision(**decision, executed=reply.accepted,
+                                        error=None if reply.accepted else reply.message), reply)
+
+    def _escalate(self, execute: Executor, answers_seq: int, raw: str, error: str, prompt_digest: str,
+                  latency: float, tokens_in, tokens_out, t) -> DecisionOutcome:
+        """No valid answer after the retry: the runner alerts the supervisor on its own."""
+        log.warning("%s: no valid command (%s); alerting the supervisor", self.agent_id, error)
+        reply = None
+        call = None
+        if self._alert_fn is not None:
+            reason_param = self._alert_fn.params[0].name if self._alert_fn.params else None
+            text = f"{self.agent_id}: no valid command from the model"
+            call = f"{self._alert_fn.name}({as_python(text)})" if reason_param else f"{self._alert_fn.name}()"
+            reply = execute(CommandRequest(request_id=uuid.uuid4().hex, module=self.module_id, call=call,
+                                           agent=self.agent_id, reason=error[:500]))
+        decision = Decision(agent=self.agent_id, model=self.model, prompt_digest=prompt_digest,
+                            answers_seq=answers_seq, raw_output=raw[:4000], reason=None, call=call,
+                            valid=False, error=error[:2000], executed=bool(reply and reply.accepted),
+                            latency_s=latency, prompt_tokens=tokens_in, completion_tokens=tokens_out, t=t)
+        return DecisionOutcome(decision, reply)

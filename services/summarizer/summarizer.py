@@ -1,0 +1,112 @@
+"""The summarization agent: reports to the user what the plant did.
+
+Every summary has two parts: facts computed from the event log (tasks done, calls made,
+alerts and failures, time taken), which are always right, and the model's narrative,
+which reads the same log through ``prompts/summarizer.j2``.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+from shopfloor.bus.payloads import Summary
+from shopfloor.events import Event, format_clock, subscribed
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.plant.models import Decoding
+from shopfloor.prompts import PromptRenderer
+from services.agent_runner.backend import ModelBackend, ModelRequest
+
+log = logging.getLogger("shopfloor.summarizer")
+
+FAILURE_OUTCOMES = {"failed", "not_found", "not_verified", "not_ready", "none"}
+
+
+@dataclass
+class Facts:
+    start: float | None
+    end: float | None
+    calls: int
+    tasks: list[str]
+    alerts: list[str]
+    failures: list[str]
+
+    def text(self) -> str:
+        took = f"{self.end - self.start:.0f} s of plant time ({format_clock(self.start)} to {format_clock(self.end)})" \
+            if self.start is not None and self.end is not None else "no time"
+        lines = [f"Tasks assigned: {len(self.tasks)}; operator calls: {self.calls}; took {took}."]
+        lines += [f"Failure: {f}" for f in self.failures]
+        lines += [f"Alert: {a}" for a in self.alerts]
+        if not self.failures and not self.alerts:
+            lines.append("No failures or alerts.")
+        return "\n".join(lines)
+
+
+class Summarizer:
+    def __init__(self, loaded: LoadedPlant, backend: ModelBackend | None, renderer: PromptRenderer | None = None,
+                 agent_id: str | None = None) -> None:
+        self.loaded = loaded
+        self.plant = loaded.plant
+        self.backend = backend
+        self.renderer = renderer or PromptRenderer(loaded)
+        self.agent_id = agent_id or next((a for a, ag in self.plant.agents.items() if ag.role == "summarizer"), None)
+        agent = self.plant.agents.get(self.agent_id) if self.agent_id else None
+        self.agent = agent
+        self.model = self.plant.resolve_model(agent.model if agent else "default")
+        self.decoding = agent.decoding if agent else Decoding(max_tokens=200)
+        self.events: list[Event] = []
+        self._kinds = {}
+        for m in self.plant.modules.values():
+            for r in m.events:
+                effect = None
+                if r.trigger.function and r.trigger.function in m.function_map:
+                    effect = m.function_map[r.trigger.function].effect.type
+                elif r.trigger.component:
+                    effect = next((f.effect.type for f in m.functions if f.effect.component == r.trigger.component), None)
+                self._kinds[(m.name, r.id)] = (r.trigger.kind, r.trigger.outcome, effect)
+
+    def observe(self, events: list[Event]) -> None:
+        for e in events:
+            if self.agent is None or subscribed(self.agent.subscription, e):
+                self.events.append(e)
+
+    def facts(self, events: list[Event] | None = None) -> Facts:
+        events = self.events if events is None else events
+        calls = tasks = 0
+        task_list, alerts, failures = [], [], []
+        for e in events:
+            if e.rule is None:
+                continue
+            found = self._kinds.get((e.scope, e.rule))
+            if found is None:  # a rule of another module logged in this scope
+                found = next((v for (_, rid), v in self._kinds.items() if rid == e.rule), (None, None, None))
+            kind, outcome, effect = found
+            if kind == "call":
+                calls += 1
+            elif kind == "task_assigned" and e.scope != self.plant.plant.manager_scope:
+                task_list.append(f"{e.scope}: {e.text}")
+            elif effect == "alert":
+                alerts.append(f"[{e.scope}] {e.text}")
+            elif kind in ("fault", "timeout") or (kind == "outcome" and outcome in FAILURE_OUTCOMES):
+                failures.append(f"[{e.scope}][{format_clock(e.t)}] {e.text}")
+        start = events[0].t if events else None
+        end = events[-1].t if events else None
+        return Facts(start, end, calls, task_list, alerts, failures)
+
+    def summarize(self, order_id: str | None = None, order: str | None = None,
+                  events: list[Event] | None = None) -> Summary:
+        events = self.events if events is None else events
+        facts = self.facts(events)
+        narrative = ""
+        if self.backend is not None and events:
+            prompt = self.renderer.summarizer(events[-200:], order)
+            request = ModelRequest(model=self.model, prefix=prompt, rest="", functions=None,
+                                   decoding=self.decoding, role="summarizer", response="text", events=events)
+            try:
+                t0 = time.monotonic()
+                narrative = self.backend.complete(request).text.strip()
+                log.info("summary in %.1fs", time.monotonic() - t0)
+            except Exception as exc:
+                narrative = f"(the summarizer's model failed: {exc})"
+        text = facts.text() + (f"\n\nSummary: {narrative}" if narrative else "")
+        return Summary(order_id=order_id, text=text, t=facts.end)
