@@ -89,6 +89,7 @@ class RobotArm(ComponentBase):
     pick_time: float = Field(2.0, gt=0)
     place_time: float = Field(1.0, gt=0)
     reset_time: float = Field(2.0, gt=0)
+    grip_time: float = Field(1.0, gt=0, description="Time to close the gripper once at the position (s).")
     storage: str = Field(description="Shelf storage it serves.")
     carrier_at: str = Field(description="Holder where the carrier is served ('carrier' position).")
 
@@ -130,6 +131,12 @@ class MobileRobot(ComponentBase):
     destinations: dict[str, Vec2] = Field(
         default_factory=dict, description="Named places other than station docks, e.g. user."
     )
+    load_from: str | None = Field(
+        None, description="Conveyor id (in every station) at whose outlet end the robot docks to load; "
+                          "default: the conveyor a switch diverts to.")
+    unload_to: str | None = Field(
+        None, description="Conveyor id (in every station) at whose infeed end the robot docks to unload; "
+                          "default: a conveyor no other conveyor feeds that joins another one part-way.")
 
 
 Component = Annotated[
