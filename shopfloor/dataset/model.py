@@ -1,0 +1,136 @@
+"""Test points, test cases, test suites and datasets (the paper's evaluation data).
+
+A test point is what an agent had seen (``history``) and the ``new`` events it must
+answer; the prompt is rendered from the plant and the templates at use time, not stored.
+A test case adds the reference answer and its type (``sop`` or ``unexpected``). A suite
+holds the cases of one operational scenario. A dataset is a directory of suites in JSON
+Lines with a ``manifest.json``.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from collections import Counter
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from shopfloor.events import Event
+
+CaseType = Literal["sop", "unexpected"]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class TestPoint(_Model):
+    __test__ = False  # not a pytest class
+    module: str = Field(description="Module id of the agent that answers.")
+    agent: str | None = Field(None, description="Agent id, when known.")
+    history: list[Event] = Field(default_factory=list, description="Events seen before.")
+    new: list[Event] = Field(min_length=1, description="The new events to answer.")
+
+    @property
+    def events(self) -> list[Event]:
+        return self.history + self.new
+
+
+class TestCase(_Model):
+    __test__ = False
+    v: Literal[1] = 1
+    id: str
+    point: TestPoint
+    expected: str = Field(description="Reference call, canonical text.")
+    reason: str = ""
+    type: CaseType
+    tags: dict[str, str] = Field(default_factory=dict)
+    prompt: str | None = Field(None, description="A rendered copy, for export only.")
+
+
+class Manifest(_Model):
+    v: Literal[1] = 1
+    plant: str
+    plant_digest: str
+    generator: str
+    seed: int | None = None
+    params: dict[str, Any] = Field(default_factory=dict)
+    suites: dict[str, int] = Field(default_factory=dict, description="Suite name → number of cases.")
+    counts: dict[str, dict[str, int]] = Field(default_factory=dict)
+
+
+def split_new_events(events: list[Event], module_name: str) -> tuple[list[Event], list[Event]]:
+    """Split a log into (history, new): new = the events after the module's last call."""
+    last_call = -1
+    for i, e in enumerate(events):
+        if e.source == "Operator" and e.text.startswith(f"{module_name} calls function:"):
+            last_call = i
+    if last_call == -1 or last_call == len(events) - 1:
+        return events[:-1], events[-1:]
+    return events[: last_call + 1], events[last_call + 1:]
+
+
+def counts(cases: list[TestCase]) -> dict[str, dict[str, int]]:
+    return {
+        "type": dict(Counter(c.type for c in cases)),
+        "module": dict(Counter(c.point.module for c in cases)),
+        "fault": dict(Counter(c.tags["fault"] for c in cases if "fault" in c.tags)),
+        "total": {"cases": len(cases)},
+    }
+
+
+def write_suite(directory: Path, name: str, cases: list[TestCase]) -> Path:
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{name}.jsonl"
+    with path.open("w", encoding="utf-8") as f:
+        for c in cases:
+            f.write(c.model_dump_json(exclude_none=True) + "\n")
+    return path
+
+
+def write_dataset(directory: Path, suites: dict[str, list[TestCase]], manifest: Manifest) -> Manifest:
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    for old in directory.glob("*.jsonl"):
+        old.unlink()
+    for name, cases in suites.items():
+        write_suite(directory, name, cases)
+    all_cases = [c for cs in suites.values() for c in cs]
+    manifest = manifest.model_copy(update={"suites": {n: len(c) for n, c in suites.items()},
+                                           "counts": counts(all_cases)})
+    (directory / "manifest.json").write_text(manifest.model_dump_json(indent=2) + "\n", encoding="utf-8")
+    return manifest
+
+
+def read_dataset(directory: Path) -> tuple[Manifest | None, dict[str, list[TestCase]]]:
+    directory = Path(directory)
+    manifest = None
+    mpath = directory / "manifest.json"
+    if mpath.is_file():
+        manifest = Manifest.model_validate_json(mpath.read_text(encoding="utf-8"))
+    suites = {}
+    for path in sorted(directory.glob("*.jsonl")):
+        cases = []
+        for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if line.strip():
+                try:
+                    cases.append(TestCase.model_validate_json(line))
+                except ValueError as exc:
+                    raise ValueError(f"{path}:{i}: not a test case: {str(exc)[:300]}") from None
+        suites[path.stem] = cases
+    return manifest, suites
+
+
+def split_of(suite: str, seed: int = 0, ratios: tuple[float, float, float] = (0.8, 0.1, 0.1)) -> str:
+    """train / validation / test for a whole suite (so no scenario leaks across splits)."""
+    h = int(hashlib.sha256(f"{seed}:{suite}".encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
+    if h < ratios[0]:
+        return "train"
+    if h < ratios[0] + ratios[1]:
+        return "validation"
+    return "test"
+
+
+def answer_json(reason: str, command: str) -> str:
+    return json.dumps({"reason": reason, "command": command}, ensure_ascii=False)
