@@ -114,6 +114,125 @@ def schema() -> None:
     typer.echo(json.dumps(plant_json_schema(), indent=2, sort_keys=True))
 
 
+dataset_app = typer.Typer(help="Datasets of test cases: import, export, generate, record.", no_args_is_help=True)
+app.add_typer(dataset_app, name="dataset")
+
+
+def _load_cases(loaded, dataset: Path):
+    """Cases of a dataset directory, or of a file in the reference JSON Lines format."""
+    from shopfloor.dataset import read_dataset
+    from shopfloor.dataset.importer import import_reference_jsonl
+
+    if dataset.is_dir():
+        try:
+            _, suites = read_dataset(dataset)
+        except ValueError as exc:
+            fail(str(exc))
+        if not suites:
+            fail(f"{dataset}: no suites (*.jsonl) in this directory")
+        return suites
+    if not dataset.is_file():
+        fail(f"{dataset}: no such dataset directory or file")
+    report = import_reference_jsonl(dataset, loaded)
+    for p in report.problems:
+        typer.echo(f"warning: {p}", err=True)
+    if not report.cases:
+        fail(f"{dataset}: no importable test cases")
+    return {dataset.stem: report.cases}
+
+
+@dataset_app.command("import")
+def dataset_import(
+    file: Path = typer.Argument(..., help="Reference-format JSON Lines (agent, id, type, events, expected_command, reference_reason)."),
+    plant: Path = typer.Option(..., "--plant", "-p", help="Plant YAML the test points belong to."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Dataset directory (default datasets/<plant>-imported)."),
+) -> None:
+    """Import test points of the reference work as a dataset suite. Unknown agents or
+    functions are reported, never guessed; exit 1 if any line was not imported."""
+    from shopfloor.dataset import Manifest, write_dataset
+    from shopfloor.dataset.importer import import_reference_jsonl
+
+    lp = _load(plant)
+    if not file.is_file():
+        fail(f"{file}: no such file")
+    report = import_reference_jsonl(file, lp)
+    for p in report.problems:
+        typer.echo(f"error: {p}", err=True)
+    out = out or Path("datasets") / f"{lp.plant.name}-imported"
+    manifest = write_dataset(out, {file.stem: report.cases},
+                             Manifest(plant=lp.plant.name, plant_digest=lp.digest, generator="import",
+                                      params={"source": file.name}))
+    typer.echo(f"imported {len(report.cases)} cases into {out} ({manifest.counts['type']})")
+    if report.problems:
+        raise typer.Exit(1)
+
+
+@dataset_app.command("export")
+def dataset_export(
+    dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory or reference-format file."),
+    plant: Path = typer.Option(..., "--plant", "-p"),
+    fmt: str = typer.Option("trl", "--format", "-f", help="openai | trl | hf"),
+    out: Path = typer.Option(..., "--out", "-o", help="Output directory."),
+    seed: int = typer.Option(0, help="Seed of the train/validation/test split by suite."),
+) -> None:
+    """Export for fine-tuning: OpenAI chat JSONL, TRL prompt/completion JSONL (loss on the
+    completion only) or a Hugging Face datasets folder; split by suite."""
+    from shopfloor.dataset.export import export
+
+    lp = _load(plant)
+    suites = _load_cases(lp, dataset)
+    try:
+        counts = export(lp, suites, fmt, out, seed=seed)
+    except (ValueError, RuntimeError) as exc:
+        fail(str(exc))
+    typer.echo(f"wrote {fmt} export to {out}: {counts}")
+
+
+@app.command("eval")
+def eval_cmd(
+    plant: Path = typer.Option(..., "--plant", "-p"),
+    dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory or reference-format file."),
+    model: list[str] = typer.Option(["sop-program"], "--model", "-m",
+                                    help="Model strings (litellm, local/...), or sop-program for the SOP baseline."),
+    json_out: Optional[Path] = typer.Option(None, "--json", help="Write the report(s) as JSON here."),
+    judge: Optional[str] = typer.Option(None, help="Judge model for reason plausibility (off when unset)."),
+    no_grammar: bool = typer.Option(False, "--no-grammar", help="Free-form decoding (no constraint)."),
+    concurrency: int = typer.Option(1, help="Parallel requests (remote models)."),
+    split: Optional[str] = typer.Option(None, help="Only this split of a dataset directory (train|validation|test)."),
+) -> None:
+    """Score models on test cases: strict and lenient command correctness, reason
+    similarity (and plausibility with --judge), split all / sop / unexpected."""
+    from shopfloor.dataset.evaluate import Judge, evaluate, misses, model_answerer, sop_program_answerer, table
+    from shopfloor.dataset.model import split_of
+
+    lp = _load(plant)
+    suites = _load_cases(lp, dataset)
+    cases = [c for name, cs in sorted(suites.items()) if split is None or split_of(name) == split for c in cs]
+    if not cases:
+        fail("no test cases selected")
+    reports = []
+    judge_obj = None
+    if judge:
+        from services.agent_runner.backends import backend_for
+
+        judge_obj = Judge(backend_for(judge), judge)
+    for m in model:
+        if m == "sop-program":
+            answerer = sop_program_answerer(lp)
+        else:
+            from services.agent_runner.backends import backend_for
+
+            answerer = model_answerer(lp, backend_for(lp.plant.resolve_model(m)), lp.plant.resolve_model(m),
+                                      grammar=not no_grammar)
+        report = evaluate(lp, cases, answerer, m, str(dataset), judge=judge_obj, concurrency=concurrency)
+        reports.append(report)
+        typer.echo(misses(report))
+    typer.echo(table(reports))
+    if json_out:
+        json_out.parent.mkdir(parents=True, exist_ok=True)
+        json_out.write_text(json.dumps(reports[0] if len(reports) == 1 else reports, indent=2, ensure_ascii=False))
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -104,9 +104,11 @@ class Judge:
 
 
 def evaluate(loaded: LoadedPlant, cases: list[TestCase], answerer: Answerer, model: str, dataset: str,
-             judge: Judge | None = None, concurrency: int = 1, progress: bool = True) -> dict:
+             judge: Judge | None = None, concurrency: int = 1, progress: bool | None = None) -> dict:
     """Score ``answerer`` on ``cases``; return the report (see the module docstring)."""
     results: list[dict | None] = [None] * len(cases)
+    if progress is None:
+        progress = sys.stderr.isatty()
 
     def one(i: int) -> None:
         case = cases[i]
