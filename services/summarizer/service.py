@@ -1,0 +1,72 @@
+"""The summarizer on the bus: follows the whole log; writes a summary when asked and when
+an order ends (completed, stopped or failed), published on the summaries key."""
+from __future__ import annotations
+
+import queue
+import threading
+
+import zenoh
+
+from shopfloor.bus.keys import Keys
+from shopfloor.bus.payloads import OrderStatus, Summary, decode, encode
+from shopfloor.bus.service import Service
+from shopfloor.plant.loader import LoadedPlant
+from services.agent_runner.backend import ModelBackend
+from services.summarizer.summarizer import Summarizer
+
+FINAL = {"completed", "stopped", "failed"}
+
+
+class SummarizerService(Service):
+    kind = "summarizer"
+
+    def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant, backend: ModelBackend | None,
+                 name: str = "summarizer", echo=None) -> None:
+        super().__init__(session, keys, name)
+        self.summarizer = Summarizer(loaded, backend)
+        self._queue: queue.Queue = queue.Queue()
+        self._thread: threading.Thread | None = None
+        self._client = None
+        self._orders: dict[str, str] = {}
+        self.summaries: list[Summary] = []
+        self.echo = echo
+
+    def _on_start(self) -> None:
+        from services.observer.client import EventLogClient
+
+        self._pub = self.declare_publisher(self.keys.summaries)
+        self.declare_subscriber(self.keys.order_status, lambda s: self._queue.put(("status", s.payload.to_bytes())))
+        self.declare_subscriber(self.keys.summary_request, lambda s: self._queue.put(("request", None)))
+        self._thread = threading.Thread(target=self.guard(self._run), name="summarizer", daemon=True)
+        self._thread.start()
+        self._client = EventLogClient(self.session, self.keys, self.summarizer.loaded).start(
+            lambda e: self._queue.put(("event", e)))
+
+    def _on_stop(self) -> None:
+        if self._client is not None:
+            self._client.stop()
+        self._queue.put(None)
+        if self._thread is not None:
+            self._thread.join(timeout=60)
+
+    def _emit(self, order_id: str | None) -> None:
+        summary = self.summarizer.summarize(order_id=order_id, order=self._orders.get(order_id or ""))
+        self.summaries.append(summary)
+        self._pub.put(encode(summary))
+        if self.echo:
+            self.echo(summary.text)
+
+    def _run(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            kind, value = item
+            if kind == "event":
+                self.summarizer.observe([value])
+            elif kind == "request":
+                self._emit(None)
+            else:
+                status = decode(OrderStatus, value)
+                if status.state in FINAL:
+                    self._emit(status.order_id)
