@@ -7,15 +7,16 @@ before the event log, cacheable) and the dynamic rest.
 from __future__ import annotations
 
 import hashlib
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import jinja2
 
-from shopfloor.events import Event, format_event_log
+from shopfloor.events import Event, EventParseError, format_event_log, parse_event_line
 from shopfloor.plant.components import DEFAULT_GROUPS
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.plant.models import Module, Param
+from shopfloor.plant.models import Module, Param, Procedure, SopStep
 
 _SPLIT = "\x00EVENTS\x00"
 
@@ -60,6 +61,88 @@ def param_hint(p: Param) -> str:
     if p.typical:
         out += f"{sep} Typical values are {_and_list([_quote(t) for t in p.typical], 'and')}."
     return out
+
+
+@dataclass(frozen=True)
+class LatestEventHint:
+    """What a small model needs next to the log: the task, the newest event, its SOP step(s).
+
+    Derived only from the plant (event rule templates and SOP ``when`` rules), never from
+    expected answers. ``steps`` is empty when no SOP step answers the event."""
+
+    task: str | None
+    event: str | None
+    steps: tuple[str, ...] = ()
+
+
+def _events_of(events: list[Event] | str) -> list[Event]:
+    if not isinstance(events, str):
+        return list(events)
+    out = []
+    for line in events.splitlines():
+        if line.strip():
+            try:
+                out.append(parse_event_line(line, seq=len(out)))
+            except EventParseError:
+                continue
+    return out
+
+
+def _choose_procedure(procs: list[Procedure], task_text: str) -> Procedure | None:
+    """The procedure whose name/title shares the most word stems with the task."""
+    if not procs:
+        return None
+    if len(procs) == 1 or not task_text:
+        return procs[0] if len(procs) == 1 else None
+    words = {w[:5] for w in re.findall(r"[a-z]+", task_text.lower()) if len(w) > 3}
+
+    def score(p: Procedure) -> int:
+        return len(words & {w[:5] for w in re.findall(r"[a-z]+", f"{p.name} {p.title or ''}".lower())
+                            if len(w) > 3})
+
+    best = max(procs, key=score)
+    return best if score(best) > 0 else None
+
+
+def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> LatestEventHint:
+    """The task, the newest event that is not the log line of a call, and the SOP steps for it."""
+    from shopfloor.sop import RuleMatcher  # reads event lines back into rules
+
+    module = loaded.plant.modules[module_id]
+    matcher = RuleMatcher(loaded, module_id)
+    seen = []
+    for e in _events_of(events):
+        got = matcher.match(e.text)
+        seen.append((e, got[0] if got else None, got[1] if got else {}))
+    task = None
+    for e, rule, variables in seen:
+        if rule is not None and rule.rule.trigger.kind in ("task_assigned", "task_received"):
+            task = str(variables.get("task") or e.text)
+    calls = [str(v.get("call", "")).split("(", 1)[0].strip() for _, r, v in seen
+             if r is not None and r.rule.trigger.kind == "call"]
+    latest = next(((e, r) for e, r, _ in reversed(seen) if r is None or r.rule.trigger.kind != "call"), None)
+    if latest is None:
+        return LatestEventHint(task, None)
+    event, rule = latest
+    if rule is None:
+        return LatestEventHint(task, event.text)
+    proc = _choose_procedure(module.sop, task or "")
+    ordered = ([proc] if proc else []) + [p for p in module.sop if p is not proc]
+    for p in ordered:
+        matching = [(i, st) for i, st in enumerate(p.steps) if st.when == rule.ref]
+        if not matching:
+            continue
+        # Progress through the procedure: the step after the last one whose call was made.
+        done = -1
+        for name in calls:
+            for i, st in enumerate(p.steps):
+                if i > done and st.do and st.do.split("(", 1)[0].strip() == name:
+                    done = i
+                    break
+        later = [st for i, st in matching if i > done]
+        steps: list[SopStep] = later[:1] or [st for _, st in matching][:2]
+        return LatestEventHint(task, event.text, tuple(st.text for st in steps))
+    return LatestEventHint(task, event.text)
 
 
 @dataclass
@@ -121,14 +204,18 @@ class PromptRenderer:
 
     # --- rendering ----------------------------------------------------------------
     def operator_parts(self, agent_or_module: str, events: list[Event] | str,
-                       retry_error: str | None = None) -> tuple[str, str]:
-        """(static prefix, dynamic rest) of an operator prompt; their concatenation is the prompt."""
+                       retry_error: str | None = None, *, hint: bool = False) -> tuple[str, str]:
+        """(static prefix, dynamic rest) of an operator prompt; their concatenation is the prompt.
+
+        ``hint``: after the event log, name the current task, the latest event and the SOP
+        step for it (:func:`latest_event_hint`), where a small model attends most."""
         module_id, module = self._agent_module(agent_or_module)
         template = self.env.get_template(self._template_for(module_id, "operator.j2"))
         text = template.render(
             plant=self.plant, module=module, module_id=module_id,
             component_groups=self.component_groups(module), functions=module.functions,
             events_text=_SPLIT, retry_error=retry_error,
+            hint=latest_event_hint(self.loaded, module_id, events) if hint else None,
         )
         events_text = events if isinstance(events, str) else format_event_log(events)
         if _SPLIT not in text:
@@ -137,8 +224,8 @@ class PromptRenderer:
         return prefix, events_text + rest
 
     def operator(self, agent_or_module: str, events: list[Event] | str,
-                 retry_error: str | None = None) -> str:
-        prefix, rest = self.operator_parts(agent_or_module, events, retry_error)
+                 retry_error: str | None = None, *, hint: bool = False) -> str:
+        prefix, rest = self.operator_parts(agent_or_module, events, retry_error, hint=hint)
         return prefix + rest
 
     def manager(self, order: str, events: list[Event] | str = "") -> str:

@@ -54,7 +54,7 @@ class OrderState:
 
     def status(self) -> OrderStatus:
         tasks = [t.assignment for st in self.stages for t in st]
-        return OrderStatus(order_id=self.order_id, state=self.state, message=self.message, tasks=tasks,
+        return OrderStatus(order_id=self.order_id, state=self.state, text=self.text, message=self.message, tasks=tasks,
                            current=self.stage if self.stage >= 0 else None)
 
 

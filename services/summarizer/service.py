@@ -68,5 +68,6 @@ class SummarizerService(Service):
                 self._emit(None)
             else:
                 status = decode(OrderStatus, value)
+                self._orders[status.order_id] = status.text
                 if status.state in FINAL:
                     self._emit(status.order_id)
