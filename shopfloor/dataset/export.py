@@ -58,8 +58,13 @@ def export(loaded: LoadedPlant, suites: dict[str, list[TestCase]], fmt: str, out
             import datasets
         except ImportError:
             raise RuntimeError("the hf format needs the `datasets` package: pip install -e '.[train]'") from None
-        dd = datasets.DatasetDict({name: datasets.Dataset.from_list(rows(loaded, cs, "trl"))
-                                   for name, cs in splits.items()})
+        columns = ("prompt", "completion", "id", "type", "module")
+
+        def table(cs: list[TestCase]):
+            data = rows(loaded, cs, "trl")
+            return datasets.Dataset.from_dict({c: [r[c] for r in data] for c in columns})
+
+        dd = datasets.DatasetDict({name: table(cs) for name, cs in splits.items()})
         dd.save_to_disk(str(out))
         return {k: len(v) for k, v in splits.items()}
     for name, cs in splits.items():
