@@ -64,7 +64,8 @@ def export(loaded: LoadedPlant, suites: dict[str, list[TestCase]], fmt: str, out
             data = rows(loaded, cs, "trl")
             return datasets.Dataset.from_dict({c: [r[c] for r in data] for c in columns})
 
-        dd = datasets.DatasetDict({name: table(cs) for name, cs in splits.items()})
+        # An empty split does not load back in datasets 5.x: leave it out.
+        dd = datasets.DatasetDict({name: table(cs) for name, cs in splits.items() if cs})
         dd.save_to_disk(str(out))
         return {k: len(v) for k, v in splits.items()}
     for name, cs in splits.items():
