@@ -233,6 +233,169 @@ def eval_cmd(
         json_out.write_text(json.dumps(reports[0] if len(reports) == 1 else reports, indent=2, ensure_ascii=False))
 
 
+def _bus(mode: str, listen: list[str], connect: list[str]):
+    from shopfloor.bus.config import BusConfig
+
+    try:
+        return BusConfig(mode=mode, listen=listen, connect=connect)
+    except ValueError as exc:
+        fail(f"bad bus settings: {exc}")
+
+
+def _run_dir(run_dir: Optional[Path]) -> Path:
+    import time as _time
+
+    d = run_dir or Path("runs") / _time.strftime("%Y%m%d-%H%M%S")
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+MODE_HELP = "Zenoh mode: peer, client (through a router) or router."
+
+
+@app.command()
+def up(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    service: list[str] = typer.Option(["all"], "--service", "-s",
+                                      help="twin, observer, agents, manager, summarizer, recorder, or all."),
+    scenario: Optional[Path] = typer.Option(None, help="Scenario YAML (twin)."),
+    clock: str = typer.Option("fast", help="realtime | fast | lockstep (twin and agents)."),
+    seed: int = typer.Option(0),
+    model: Optional[str] = typer.Option(None, help="Use this model for every agent."),
+    run_dir: Optional[Path] = typer.Option(None, help="Where the event log and recording go (default runs/<timestamp>)."),
+    mode: str = typer.Option("peer", help=MODE_HELP),
+    listen: list[str] = typer.Option([], help="Zenoh listen endpoint, e.g. tcp/0.0.0.0:7447 (repeatable)."),
+    connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to (repeatable)."),
+    duration: Optional[float] = typer.Option(None, help="Stop after this many wall seconds (default: until Ctrl-C)."),
+) -> None:
+    """Run services on the bus: one alone (they find each other over Zenoh, across hosts
+    through a router) or all in one process."""
+    import signal
+    import threading
+
+    from shopfloor.app import UpContext, build
+    from shopfloor.bus.keys import Keys
+    from shopfloor.registry import UnknownName
+
+    lp = _load(plant)
+    cfg = _bus(mode, listen, connect)
+    rd = _run_dir(run_dir)
+    stop = threading.Event()
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    with cfg.open() as session:
+        ctx = UpContext(lp, session, Keys(lp.plant.name), rd, scenario=scenario, clock=clock, seed=seed,
+                        model=model, echo=typer.echo)
+        try:
+            services = build(ctx, service)
+        except UnknownName as exc:
+            fail(str(exc))
+        started = []
+        try:
+            for svc in services:
+                svc.start()
+                started.append(svc)
+                typer.echo(f"started {svc.kind} ({svc.name})", err=True)
+            stop.wait(duration)
+        finally:
+            for svc in reversed(started):
+                svc.stop()
+
+
+log_app = typer.Typer(help="The event log: follow it live or export a run's log.", no_args_is_help=True)
+app.add_typer(log_app, name="log")
+
+
+@log_app.command("tail")
+def log_tail(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    scope: Optional[str] = typer.Option(None, help="Only this scope (a module's display name or the MES)."),
+    agent: Optional[str] = typer.Option(None, help="Only what this agent's subscription lets it see."),
+    last: int = typer.Option(0, help="First print this many earlier lines."),
+    mode: str = typer.Option("peer", help=MODE_HELP),
+    connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    duration: Optional[float] = typer.Option(None, help="Stop after this many seconds."),
+) -> None:
+    """Print live event lines in the reference format."""
+    import signal
+    import threading
+
+    from services.observer import tail_log
+    from shopfloor.bus.keys import Keys
+
+    lp = _load(plant)
+    stop = threading.Event()
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    if duration:
+        threading.Timer(duration, stop.set).start()
+    with _bus(mode, [], connect).open() as session:
+        tail_log(session, Keys(lp.plant.name), lp, scope=scope, agent=agent, out=typer.echo, stop_event=stop, last=last)
+
+
+@log_app.command("export")
+def log_export(
+    run: Path = typer.Argument(..., help="A run directory (runs/<timestamp>) or its events.jsonl."),
+    fmt: str = typer.Option("lines", "--format", "-f", help="lines | jsonl"),
+) -> None:
+    """Print a run's event log as reference-format lines or JSON Lines."""
+    from services.observer import export_log
+
+    try:
+        typer.echo(export_log(run, fmt), nl=False)
+    except (OSError, ValueError) as exc:
+        fail(str(exc))
+
+
+@app.command()
+def order(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    text: str = typer.Argument(..., help="The order in plain language."),
+    mode: str = typer.Option("peer", help=MODE_HELP),
+    connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    wait: float = typer.Option(0.0, help="Wait this many seconds for the order to end, printing its status."),
+) -> None:
+    """Send an order to the manager over the bus."""
+    import threading
+    import uuid
+
+    from shopfloor.bus.keys import Keys
+    from shopfloor.bus.payloads import Order, OrderStatus, decode, encode
+    from shopfloor.bus.service import RELIABLE
+
+    lp = _load(plant)
+    keys = Keys(lp.plant.name)
+    done = threading.Event()
+    oid = uuid.uuid4().hex[:8]
+
+    def on_status(sample) -> None:
+        st = decode(OrderStatus, sample.payload.to_bytes())
+        if st.order_id == oid:
+            typer.echo(f"order {oid}: {st.state} {st.message}")
+            if st.state in ("completed", "stopped", "failed"):
+                done.set()
+
+    with _bus(mode, [], connect).open() as session:
+        sub = session.declare_subscriber(keys.order_status, on_status)
+        try:
+            session.put(keys.orders, encode(Order(order_id=oid, text=text)), **RELIABLE)
+            typer.echo(f"order {oid} sent")
+            if wait:
+                done.wait(wait)
+        finally:
+            sub.undeclare()
+
+
+@app.command()
+def view(run: Path = typer.Argument(..., help="A run directory or its run.rrd.")) -> None:
+    """Open a run's Rerun recording in the viewer, or say how to."""
+    from shopfloor.recording import view_run
+
+    try:
+        typer.echo(view_run(run))
+    except (OSError, ValueError) as exc:
+        fail(str(exc))
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -1,0 +1,104 @@
+"""Composition root: which services exist and how ``shopfloor up`` builds them.
+
+``SERVICES`` maps a service name to a factory ``(ctx) -> Service``; ``all`` is every one
+of them on one Zenoh session. Factories import their service lazily so that running one
+service does not load the others (MuJoCo, llama.cpp).
+"""
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import zenoh
+
+from shopfloor.bus.keys import Keys
+from shopfloor.bus.service import Service
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.registry import Registry
+
+os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+
+
+@dataclass
+class UpContext:
+    loaded: LoadedPlant
+    session: zenoh.Session
+    keys: Keys
+    run_dir: Path
+    scenario: Path | None = None
+    clock: str = "fast"
+    seed: int = 0
+    model: str | None = None  # overrides every agent's model
+    agents: list[str] | None = None
+    echo: Callable[[str], object] | None = None
+    backend_for: Callable | None = None
+    extra: dict = field(default_factory=dict)
+
+    def backend(self, model: str):
+        from services.agent_runner.backends import backend_for
+
+        return (self.backend_for or backend_for)(self.model or model)
+
+
+SERVICES: Registry[Callable[[UpContext], Service]] = Registry("service")
+
+
+@SERVICES.register("twin")
+def _twin(ctx: UpContext) -> Service:
+    from services.twin_mujoco import build_twin_service
+
+    return build_twin_service(ctx.loaded, ctx.session, ctx.keys, scenario_path=ctx.scenario, clock=ctx.clock,
+                              seed=ctx.seed)
+
+
+@SERVICES.register("observer")
+def _observer(ctx: UpContext) -> Service:
+    from services.observer import build_observer_service
+
+    return build_observer_service(ctx.loaded, ctx.session, ctx.keys, ctx.run_dir)
+
+
+@SERVICES.register("recorder")
+def _recorder(ctx: UpContext) -> Service:
+    from shopfloor.recording import build_recorder_service
+
+    return build_recorder_service(ctx.loaded, ctx.session, ctx.keys, ctx.run_dir / "run.rrd")
+
+
+@SERVICES.register("agents")
+def _agents(ctx: UpContext) -> Service:
+    from services.agent_runner.service import AgentRunnerService
+
+    return AgentRunnerService(ctx.session, ctx.keys, ctx.loaded, ctx.backend, agents=ctx.agents,
+                              lockstep=ctx.clock == "lockstep")
+
+
+@SERVICES.register("manager")
+def _manager(ctx: UpContext) -> Service:
+    from services.agent_runner.service import ManagerService
+
+    agent = next((a for a in ctx.loaded.plant.agents.values() if a.role == "manager"), None)
+    return ManagerService(ctx.session, ctx.keys, ctx.loaded, ctx.backend(
+        ctx.loaded.plant.resolve_model(agent.model if agent else "default")))
+
+
+@SERVICES.register("summarizer")
+def _summarizer(ctx: UpContext) -> Service:
+    from services.summarizer.service import SummarizerService
+
+    agent = next((a for a in ctx.loaded.plant.agents.values() if a.role == "summarizer"), None)
+    return SummarizerService(ctx.session, ctx.keys, ctx.loaded, ctx.backend(
+        ctx.loaded.plant.resolve_model(agent.model if agent else "default")), echo=ctx.echo)
+
+
+# Start order: the log first (so nothing is missed), the twin last.
+ORDER = ["observer", "recorder", "summarizer", "manager", "agents", "twin"]
+
+
+def build(ctx: UpContext, names: list[str]) -> list[Service]:
+    wanted = ORDER if "all" in names else names
+    for n in wanted:
+        SERVICES.get(n)  # unknown names fail before anything starts
+    return [SERVICES.get(n)(ctx) for n in ORDER if n in wanted]
