@@ -172,6 +172,9 @@ class SopProgram:
         self.matcher = RuleMatcher(loaded, module_id)
         self._idle_fn = next((f.name for f in self.module.functions if f.effect.type == "no_action"), None)
 
+    #: How many steps past the last executed one may answer an event.
+    lookahead = 3
+
     # --- reading the history --------------------------------------------------------
     def _read(self, history: list[Event]) -> list[_Seen]:
         seen = []
@@ -236,9 +239,10 @@ class SopProgram:
             return self._render(reaction, context, None, ref, "unexpected",
                                 f"{latest.event.text} The procedure does not cover this: alert.")
         if proc is not None:
-            matching = [(i, st) for i, st in enumerate(proc.steps) if st.when == ref]
-            later = [(i, st) for i, st in matching if i > last_index]
-            chosen = (later or matching or [None])[0]
+            # Only the next few steps of the procedure can answer: a conveyor that starts for
+            # the first leg must not trigger the holder release of a later leg.
+            window = range(last_index + 1, last_index + 1 + self.lookahead)
+            chosen = next(((i, st) for i, st in enumerate(proc.steps) if st.when == ref and i in window), None)
             if chosen is not None:
                 _, step = chosen
                 if step.do is None:

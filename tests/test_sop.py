@@ -1,0 +1,87 @@
+"""The SOP program: reading event lines back into rules, answering from the SOP."""
+from __future__ import annotations
+
+from shopfloor.events import parse_event_log
+from shopfloor.sop import RuleMatcher, SopProgram, task_variables
+
+RETRIEVAL = """\
+[Storage Station][Manager][12:04:23] task assigned: retrieve a 'white plastic cylinder' from the storage station.
+[Storage Station][System][12:04:23] task received: retrieve a 'white plastic cylinder' from the storage station.
+[Storage Station][System][12:04:23] BG56 detects a carrier at the infeed of conveyor C1."""
+
+
+def _answer(lab, module, text):
+    return SopProgram(lab, module).decide(parse_event_log(text))
+
+
+def test_matcher_recovers_rule_and_variables(lab):
+    m = RuleMatcher(lab, "storage_station")
+    rule, v = m.match("The 'white plastic cylinder' is located at shelf 'A_13'.")
+    assert rule.ref == "inventory_found" and v["data"] == {"description": "white plastic cylinder", "position": "A_13"}
+    rule, v = m.match("BG56 detects a carrier at the infeed of conveyor C1.")
+    assert rule.ref == "bg56_on" and v["object"] == "carrier"
+    # Slips of real logs: case, a missing 'the', missing quotes.
+    assert m.match("BG27 detects a workpiece at the outlet of conveyor C2.")[0].ref == "bg27_on"
+    assert m.match("Inactivity Timeout.")[0].ref == "inactivity_timeout"
+    assert m.match("Robot arm has successfully completed placing the workpiece onto the position A_13.")[0].ref == "place_finished"
+    assert m.match("Something else entirely.") is None
+
+
+def test_matcher_sees_other_modules_rules_logged_in_its_scope(lab):
+    rule, v = RuleMatcher(lab, "painting_station").match("Robot has docked with Painting Station.")
+    assert rule.ref == "robot.docked_station"
+
+
+def test_sop_step_answers_with_filled_template(lab):
+    a = _answer(lab, "storage_station", RETRIEVAL)
+    assert a.call == "conveyor_1_run('forward', 13)" and a.kind == "sop"
+    a = _answer(lab, "storage_station", RETRIEVAL + """
+[Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
+[Storage Station][Operator][12:04:45] Conveyor C1 starts running for 13 seconds.
+[Storage Station][System][12:04:48] BG51 detects a carrier at the holder H2 on conveyor C1.""")
+    assert a.call == "query_inventory_workpiece_position('white plastic cylinder')"
+
+
+def test_an_event_of_a_later_leg_does_not_jump_ahead(lab):
+    # C1 starting for the first leg must not release H2 (that answers C1's start after verification).
+    a = _answer(lab, "storage_station", RETRIEVAL + """
+[Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
+[Storage Station][Operator][12:04:45] Conveyor C1 starts running for 13 seconds.""")
+    assert a.call == "no_action()" and a.kind == "idle"
+
+
+def test_declared_fault_reaction(lab):
+    a = _answer(lab, "storage_station", RETRIEVAL + """
+[Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
+[Storage Station][System][12:04:45] Conveyor C1 fails to move forward.""")
+    assert a.call == "alert_to_supervisor('conveyor C1 failure')" and a.kind == "unexpected"
+    a = _answer(lab, "storage_station", RETRIEVAL + """
+[Storage Station][System][12:04:48] No 'white plastic cylinder' is available in the storage station.""")
+    assert a.call == "alert_to_supervisor('white plastic cylinder not available')"
+
+
+def test_procedure_is_chosen_by_the_task(lab):
+    text = """\
+[Storage Station][Manager][12:04:23] task assigned: import a 'red plastic cylinder' into the storage station.
+[Storage Station][System][12:04:23] BG56 detects a workpiece at the infeed of conveyor C1.
+[Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
+[Storage Station][System][12:04:48] BG51 detects a workpiece at the holder H2 on conveyor C1."""
+    assert _answer(lab, "storage_station", text).call == "import_verify('red plastic cylinder')"
+
+
+def test_task_variables():
+    v = task_variables("load the workpiece from Inspection Station and transport it to Painting Station")
+    assert v["origin"] == "Inspection Station" and v["destination"] == "Painting Station"
+    v = task_variables("process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', "
+                       "'spindle_rpm': 1200, 'cutting_depth': 1.0}")
+    assert v["processing"] == "Drilling" and v["spindle_rpm"] == 1200 and v["cutting_depth"] == 1.0
+    assert task_variables("retrieve a 'black metal cube' from the storage station")["workpiece"] == "black metal cube"
+
+
+def test_keyword_call_of_the_cnc_step(lab):
+    text = """\
+[CNC Station][Manager][12:08:00] task assigned: process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}.
+[CNC Station][Operator][12:08:30] CNC Station calls function: load_workpiece().
+[CNC Station][System][12:08:32] The workpiece is loaded into CNC machine."""
+    a = _answer(lab, "cnc_station", text)
+    assert a.call == "run_CNC(tool='drill', spindle_rpm=1200, cutting_depth=1.0, cutting_length=12)"
