@@ -2,6 +2,9 @@
 # Each sets up what it needs on first use (the virtual environment in .venv/,
 # including the llama-cpp-python build with portable CPU flags).
 SHELL := /bin/bash
+.SHELLFLAGS := -o pipefail -c
+# pip warns about every missing local index folder this machine's pip config names: hide that noise.
+QUIET := 2>&1 | { grep -v "WARNING: Location '" || true; }
 PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
@@ -16,8 +19,8 @@ venv: $(STAMP)
 
 $(STAMP): requirements.lock pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --require-hashes -r requirements.lock
-	$(BIN)/python -m pip install -q --no-deps -e .
+	$(BIN)/python -m pip install -q --require-hashes -r requirements.lock $(QUIET)
+	$(BIN)/python -m pip install -q --no-deps -e . $(QUIET)
 	touch $(STAMP)
 
 demo: $(STAMP)
