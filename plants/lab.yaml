@@ -1,6 +1,8 @@
 # The reference modular lab plant (../shared/reference/plant_datasheet.md).
 # Function names, parameters and event sentences are the datasheet's, letter for letter.
-# Geometry is in metres in each module's local frame; belts run at 0.1 m/s.
+# Geometry is in metres in each module's local frame; belts run at 0.1 m/s. Positions along the
+# belts are calibrated in the twin so that the SOP's run times (13 s, 8 s, 2 s) move a carrier
+# from sensor to sensor; the robot travels about 60 s between stations.
 plant:
   name: lab
   description: >-
@@ -79,39 +81,39 @@ fragments:
   transfer_line:
     description: Four time-driven conveyors with holders H1-H3, switch S1 and sensors.
     components:
-      - {kind: conveyor, id: C1, start: [0.0, 0.0], end: [0.6, 0.0], speed: 0.1, feeds: C2,
+      - {kind: conveyor, id: C1, start: [0.0, 0.0], end: [0.8, 0.0], speed: 0.1, feeds: C2,
          description: "Conveyor C1 runs from the station's infeed to the processing point at Holder H2 in between and connects to Conveyor C2 at the other end."}
-      - {kind: conveyor, id: C2, start: [0.65, 0.0], end: [1.25, 0.0], speed: 0.1,
+      - {kind: conveyor, id: C2, start: [0.85, 0.0], end: [1.75, 0.0], speed: 0.1,
          description: "Conveyor C2 connects to Conveyor C1 at one end. Conveyor C2 connects to an export verification point at Holder H1 in between, to Conveyor C4 through Switch S1 and to Conveyor C3 in between."}
-      - {kind: conveyor, id: C3, start: [0.75, 0.45], end: [0.75, 0.05], speed: 0.1, feeds: C2, feeds_at: 0.1,
+      - {kind: conveyor, id: C3, start: [1.0, 0.45], end: [1.0, 0.05], speed: 0.1, feeds: C2, feeds_at: 0.15,
          description: "Conveyor C3 connects to the entrance of the station, where the transport robot unloads, at one end. Conveyor C3 connects to Conveyor C2 at the other end."}
-      - {kind: conveyor, id: C4, start: [1.05, -0.05], end: [1.05, -0.45], speed: 0.1,
+      - {kind: conveyor, id: C4, start: [1.35, -0.05], end: [1.35, -0.45], speed: 0.1,
          description: "Conveyor C4 connects to Conveyor C2 at one end and to the exit of the station, where the transport robot loads, at the other end."}
       - {kind: proximity_sensor, id: BG56, conveyor: C1, at: 0.03,
          description: "BG56 is a proximity sensor located at the infeed end of the Conveyor C1; it can detect the presence of a workpiece or a carrier."}
-      - {kind: proximity_sensor, id: BG51, conveyor: C1, at: 0.33,
+      - {kind: proximity_sensor, id: BG51, conveyor: C1, at: 0.4,
          description: "BG51 is a proximity sensor located in the middle of the Conveyor C1 at the Holder H2; it can detect the presence of a workpiece or a carrier."}
-      - {kind: rfid_reader, id: TF81, conveyor: C1, at: 0.33,
+      - {kind: rfid_reader, id: TF81, conveyor: C1, at: 0.4,
          description: "TF81 is an RFID sensor located in the middle of the Conveyor C1 at Holder H2; it can read the workpiece information."}
-      - {kind: proximity_sensor, id: BG57, conveyor: C1, at: 0.57,
+      - {kind: proximity_sensor, id: BG57, conveyor: C1, at: 0.77,
          description: "BG57 is a proximity sensor located at the outlet end of the Conveyor C1; it can detect the presence of a workpiece."}
       - {kind: proximity_sensor, id: BG26, conveyor: C2, at: 0.03,
          description: "BG26 is a proximity sensor located at the infeed end of the Conveyor C2; it can detect the presence of a workpiece."}
-      - {kind: proximity_sensor, id: BG21, conveyor: C2, at: 0.3,
+      - {kind: proximity_sensor, id: BG21, conveyor: C2, at: 0.4,
          description: "BG21 is a proximity sensor located in the middle of the Conveyor C2; it can detect the presence of a workpiece before Holder H1 of the export verification point."}
-      - {kind: proximity_sensor, id: BG27, conveyor: C2, at: 0.57,
+      - {kind: proximity_sensor, id: BG27, conveyor: C2, at: 0.87,
          description: "BG27 is a proximity sensor located at the outlet end of the Conveyor C2; it can detect the presence of a workpiece."}
       - {kind: proximity_sensor, id: BG41, conveyor: C3, at: 0.3,
          description: "BG41 is a proximity sensor located in the middle of the Conveyor C3; it can detect the presence of a workpiece before Holder H3."}
       - {kind: proximity_sensor, id: BG42, conveyor: C4, at: 0.2,
          description: "BG42 is a proximity sensor located in the middle of the Conveyor C4; it can detect the presence of a workpiece."}
-      - {kind: holder, id: H1, conveyor: C2, at: 0.3, release_time: 3.0,
+      - {kind: holder, id: H1, conveyor: C2, at: 0.4, release_time: 3.0,
          description: "H1 is a holder located in the middle of the Conveyor C2; Holder H1 can hold the workpiece in position, preparing it for export. Holder H1 is normally at holding position."}
-      - {kind: holder, id: H2, conveyor: C1, at: 0.33, release_time: 3.0,
+      - {kind: holder, id: H2, conveyor: C1, at: 0.4, release_time: 3.0,
          description: "H2 is a holder located in the middle of the Conveyor C1; Holder H2 can hold the workpiece in position, fixing it at the processing point. Holder H2 is normally at holding position."}
       - {kind: holder, id: H3, conveyor: C3, at: 0.3, release_time: 3.0,
          description: "H3 is a holder located in the middle of the Conveyor C3; Holder H3 can hold the workpiece in position. Holder H3 is normally at holding position."}
-      - {kind: switch, id: S1, conveyor: C2, at: 0.4, divert_to: C4,
+      - {kind: switch, id: S1, conveyor: C2, at: 0.5, divert_to: C4,
          description: "S1 is a switch located in the middle of the Conveyor C2 and after the Holder H1; Switch S1 can divert the workpiece path from Conveyor C2 to Conveyor C4 if actuated."}
     functions:
       - &conveyor_run
@@ -238,11 +240,11 @@ modules:
     origin: [0.0, 0.0]
     components:
       # The retrieved workpiece leaves the storage station towards the Inspection Station.
-      - {kind: conveyor, id: C2, start: [0.65, 0.0], end: [1.25, 0.0], speed: 0.1, feeds: inspection_station.C1,
+      - {kind: conveyor, id: C2, start: [0.85, 0.0], end: [1.75, 0.0], speed: 0.1, feeds: inspection_station.C1,
          description: "Conveyor C2 connects to Conveyor C1 at one end. Conveyor C2 connects to an export verification point at Holder H1 in between and to the exit point of the storage station towards the Inspection Station at the other end."}
       - {kind: shelf_storage, id: shelves, origin: [0.1, 0.4], rows: [A, B, C], columns: [11, 12, 13, 14, 15],
          description: "The shelf storage holds workpieces at positions such as A_13 (rows A to C, columns 11 to 15)."}
-      - {kind: robot_arm, id: arm, base: [0.33, 0.25], storage: shelves, carrier_at: H2,
+      - {kind: robot_arm, id: arm, base: [0.4, 0.22], storage: shelves, carrier_at: H2,
          pick_time: 2.0, place_time: 1.0, reset_time: 2.0,
          description: "A robot arm moves workpieces between the shelves and the carrier held at Holder H2."}
     functions:
@@ -355,18 +357,18 @@ modules:
       managing material transport on conveyors within the Inspection Station
     capabilities: ["inspect the workpiece and load the workpiece on transport robot"]
     use: [common, transfer_line, robot_handover]
-    origin: [1.3, 0.0]
+    origin: [1.8, 0.0]
     components:
       # The reference prompt's own wording for this station's line.
-      - {kind: conveyor, id: C1, start: [0.0, 0.0], end: [0.6, 0.0], speed: 0.1, feeds: C2,
+      - {kind: conveyor, id: C1, start: [0.0, 0.0], end: [0.8, 0.0], speed: 0.1, feeds: C2,
          description: "Conveyor C1 connects to the exit point of a storage station at one end. Conveyor C1 connects to an inspection point in between. Conveyor C1 connects to Conveyor C2 at the other end."}
-      - {kind: conveyor, id: C2, start: [0.65, 0.0], end: [1.25, 0.0], speed: 0.1,
+      - {kind: conveyor, id: C2, start: [0.85, 0.0], end: [1.75, 0.0], speed: 0.1,
          description: "Conveyor C2 connects to the Conveyor C1 at one end. Conveyor C2 connects to an export verification point in between. Conveyor C2 connects to Conveyor C4 in between. Conveyor C2 connects to Conveyor C3 in between. Conveyor C2 connects to the entrance point of a storage station at the other end."}
       - {kind: proximity_sensor, id: BG56, conveyor: C1, at: 0.03,
          description: "BG56 is a proximity sensor located at one end of the Conveyor C1; it can detect the presence of a workpiece near the exit point of a storage station."}
-      - {kind: proximity_sensor, id: BG27, conveyor: C2, at: 0.57,
+      - {kind: proximity_sensor, id: BG27, conveyor: C2, at: 0.87,
          description: "BG27 is a proximity sensor located at one end of the Conveyor C2; it can detect the presence of a workpiece near the entrance point of a storage station."}
-      - {kind: process_machine, id: inspector, process: inspection, holder: H2, position: [0.33, 0.15], duration: 4.0,
+      - {kind: process_machine, id: inspector, process: inspection, holder: H2, position: [0.4, 0.15], duration: 4.0,
          description: "An inspection unit checks the workpiece held at Holder H2 of the inspection point."}
     functions:
       - name: RFID_read_workpiece_info
@@ -415,9 +417,9 @@ modules:
       parameters and managing material transport on conveyors within the CNC Station
     capabilities: ["process the workpiece with the parameter {'material': <material>, 'processing': 'Drilling' or 'Milling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}"]
     use: [common, transfer_line, robot_handover]
-    origin: [1.3, 2.0]
+    origin: [1.8, 2.0]
     components:
-      - {kind: process_machine, id: cnc, process: cnc, holder: H1, position: [0.95, 0.2], duration: 12.0,
+      - {kind: process_machine, id: cnc, process: cnc, holder: H1, position: [1.25, 0.2], duration: 12.0,
          description: "A CNC machine next to Holder H1 drills or mills the workpiece loaded into it."}
     functions:
       - name: workpiece_check_cnc
@@ -494,11 +496,11 @@ modules:
     components:
       # In the Painting Station the workpiece loops from C2's outlet back to C1's infeed,
       # and C1's outlet hands the painted workpiece over to the CNC Station next to it.
-      - {kind: conveyor, id: C1, start: [0.0, 0.0], end: [0.6, 0.0], speed: 0.1, feeds: cnc_station.C1,
+      - {kind: conveyor, id: C1, start: [0.0, 0.0], end: [0.8, 0.0], speed: 0.1, feeds: cnc_station.C1,
          description: "Conveyor C1 connects to the outlet of Conveyor C2 at one end. Conveyor C1 connects to the painting point at Holder H2 in between. Conveyor C1 connects to the infeed of the CNC Station at the other end."}
-      - {kind: conveyor, id: C2, start: [0.65, 0.0], end: [1.25, 0.0], speed: 0.1, feeds: C1,
+      - {kind: conveyor, id: C2, start: [0.85, 0.0], end: [1.75, 0.0], speed: 0.1, feeds: C1,
          description: "Conveyor C2 connects to Conveyor C1 at one end. Conveyor C2 connects to a verification point at Holder H1 in between, to Conveyor C3 in between and back to the infeed of Conveyor C1 at the other end."}
-      - {kind: process_machine, id: painter, process: painting, holder: H2, position: [0.33, 0.15], duration: 10.0,
+      - {kind: process_machine, id: painter, process: painting, holder: H2, position: [0.4, 0.15], duration: 10.0,
          description: "A painting machine next to Holder H2 paints the workpiece loaded into it."}
     functions:
       - name: workpiece_check_painting
@@ -571,10 +573,10 @@ modules:
     capabilities: ["load the workpiece from <station> and transport it to <station or user>"]
     task_start: with_previous
     use: [common]
-    origin: [3.0, 1.0]
+    origin: [5.0, 1.0]
     components:
-      - {kind: mobile_robot, id: robotino, speed: 0.08, home: [0.0, 0.0], load_time: 2.0, unload_time: 2.0,
-         destinations: {user: [1.0, 3.0], base: [0.0, 0.0]},
+      - {kind: mobile_robot, id: robotino, speed: 0.04, home: [0.0, 0.0], load_time: 2.0, unload_time: 2.0,
+         destinations: {user: [-0.5, 2.0], base: [0.0, 0.0]}, load_from: C4, unload_to: C3,
          description: "A mobile transport robot that navigates between the stations, the user and its base, and loads or unloads one workpiece at a time."}
     functions:
       - name: navigate_to
