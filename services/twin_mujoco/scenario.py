@@ -1,0 +1,286 @@
+"""Scenario files: what is in the plant when an episode starts and what happens to it.
+
+A scenario names its plant, the initial shelf inventory, the objects (carriers and
+workpieces) that arrive on conveyors, the user's order and the faults to inject. It is
+read with :func:`shopfloor.yamlpos.load_yaml_file` and validated by pydantic models with
+``extra="forbid"``; errors read ``plants/scenarios/x.yaml:12:5: faults[0].fault: ...``.
+Times are seconds after the plant's ``clock_start`` or absolute ``"HH:MM:SS"`` strings.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from shopfloor.yamlpos import YamlSyntaxError, load_yaml, load_yaml_file
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+TimeSpec = float | str
+
+
+def parse_time(value: TimeSpec, clock_start: float) -> float:
+    """Seconds since midnight of a scenario time: a number is an offset from clock_start."""
+    if isinstance(value, str):
+        from shopfloor.events import parse_clock
+
+        return parse_clock(value)
+    return clock_start + float(value)
+
+
+def _check_time(v: TimeSpec) -> TimeSpec:
+    if isinstance(v, str):
+        from shopfloor.events import parse_clock
+
+        try:
+            parse_clock(v)
+        except ValueError:
+            raise ValueError(f"time {v!r} is neither seconds after the clock start nor 'HH:MM:SS'") from None
+    elif v < 0:
+        raise ValueError("a time offset cannot be negative")
+    return v
+
+
+class ObjectSpec(_Strict):
+    """A workpiece or a carrier and the data it carries."""
+
+    id: str | None = Field(None, description="Object id; default: generated (wp1, carrier1, ...).")
+    kind: Literal["workpiece", "carrier"] = "workpiece"
+    description: str | None = Field(None, description="e.g. 'white plastic cylinder'.")
+    colour: str | None = None
+    material: str | None = None
+    shape: Literal["cylinder", "box", "cube"] = "cylinder"
+    rfid: str | None = Field(None, description="Text of its RFID tag (default: built from the data).")
+    params: dict[str, Any] = Field(default_factory=dict, description="Processing parameters.")
+    data: dict[str, Any] = Field(default_factory=dict, description="Any further data kept on the object.")
+    carrying: "ObjectSpec | None" = Field(None, description="A workpiece sitting on this carrier.")
+
+    @model_validator(mode="after")
+    def _carrying(self) -> "ObjectSpec":
+        if self.carrying is not None:
+            if self.kind != "carrier":
+                raise ValueError("only a carrier can carry a workpiece")
+            if self.carrying.kind != "workpiece":
+                raise ValueError("a carrier carries a workpiece, not another carrier")
+            if self.carrying.carrying is not None:
+                raise ValueError("a workpiece carries nothing")
+        return self
+
+    def default_description(self) -> str:
+        if self.description:
+            return self.description
+        if self.kind == "carrier":
+            return "carrier"
+        parts = [p for p in (self.colour, self.material, self.shape) if p]
+        return " ".join(parts) or "workpiece"
+
+
+class InventoryItem(_Strict):
+    module: str
+    storage: str | None = Field(None, description="Shelf storage id; default: the module's only one.")
+    position: str = Field(description="Shelf id such as 'A_13'.")
+    workpiece: ObjectSpec
+
+
+class Arrival(_Strict):
+    t: TimeSpec = Field(0.0, description="When it appears (s after clock start, or 'HH:MM:SS').")
+    module: str
+    conveyor: str
+    at: float | str = Field(0.05, description="Distance along the conveyor (m), or a component on it.")
+    object: ObjectSpec
+
+    _t = field_validator("t")(classmethod(lambda cls, v: _check_time(v)))
+
+
+class CallTrigger(_Strict):
+    function: str
+    n: int = Field(1, ge=1, description="The n-th call of the function activates the fault.")
+    module: str | None = Field(None, description="Module of the function; default: the fault's module.")
+
+
+class FaultSpec(_Strict):
+    fault: str = Field(description="Fault kind (see services.twin_mujoco.faults.FAULTS).")
+    module: str
+    component: str | None = None
+    t: TimeSpec | None = Field(None, description="Activation time; default: at start unless a trigger is set.")
+    on_call: CallTrigger | None = Field(None, description="Activate at the n-th call of a function.")
+    on_sensor: str | None = Field(None, description="Activate the next time this sensor should fire.")
+    duration: float | None = Field(None, gt=0, description="How long it lasts (s); default: for good.")
+    params: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("t")
+    @classmethod
+    def _t(cls, v):
+        return None if v is None else _check_time(v)
+
+    @model_validator(mode="after")
+    def _one_trigger(self) -> "FaultSpec":
+        if sum(x is not None for x in (self.t, self.on_call, self.on_sensor)) > 1:
+            raise ValueError("give at most one of t, on_call and on_sensor")
+        return self
+
+
+class Scenario(_Strict):
+    plant: str = Field(description="Name of the plant (its `plant.name`).")
+    description: str = ""
+    seed: int | None = Field(None, description="Default seed for random choices.")
+    order: str | None = Field(None, description="The user's order text.")
+    inventory: list[InventoryItem] = Field(default_factory=list)
+    arrivals: list[Arrival] = Field(default_factory=list)
+    faults: list[FaultSpec] = Field(default_factory=list)
+
+
+class ScenarioError(ValueError):
+    """A scenario file is broken; ``problems`` are ``file:line:col: path: message`` lines."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = problems
+        super().__init__("\n".join(problems))
+
+
+def _fmt_loc(loc) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else ("." if out else "") + str(part)
+    return out
+
+
+def parse_scenario(text: str, file: str = "<string>", plant=None) -> Scenario:
+    """Validate scenario text (and, given ``plant``, its references to the plant)."""
+    try:
+        data, positions = load_yaml(text, file)
+    except YamlSyntaxError as exc:
+        raise ScenarioError([str(exc)]) from None
+    return _validate(data, positions, file, plant)
+
+
+def load_scenario(path: str | Path, plant=None) -> Scenario:
+    """Load and validate a scenario file; raise :class:`ScenarioError` naming file:line:col.
+
+    With ``plant`` (a :class:`~shopfloor.plant.models.Plant`), the modules, conveyors,
+    shelves and faults it names are checked against that plant as well.
+    """
+    try:
+        data, positions = load_yaml_file(path)
+    except YamlSyntaxError as exc:
+        raise ScenarioError([str(exc)]) from None
+    return _validate(data, positions, str(path), plant)
+
+
+def _validate(data, positions, file: str, plant=None) -> Scenario:
+    scenario = _validate_schema(data, positions, file)
+    if plant is not None:
+        problems = check_against_plant(scenario, plant)
+        if problems:
+            raise ScenarioError([f"{positions.find(loc)}: {_fmt_loc(loc)}: {msg}" for loc, msg in problems])
+    return scenario
+
+
+def _validate_schema(data, positions, file: str) -> Scenario:
+    if not isinstance(data, dict):
+        raise ScenarioError([f"{file}:1:1: a scenario is a mapping with `plant:` at the top"])
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        problems = []
+        for err in exc.errors():
+            loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p.startswith("function-"))))
+            msg = err["msg"]
+            if err["type"] == "extra_forbidden":
+                from shopfloor.registry import did_you_mean
+
+                msg = f"unknown field {loc[-1]!r}.{did_you_mean(str(loc[-1]), _fields_at(loc[:-1]))}"
+            problems.append(f"{positions.find(loc)}: {_fmt_loc(loc)}: {msg}")
+        raise ScenarioError(problems) from None
+
+
+def _fields_at(loc) -> list[str]:
+    model: type[BaseModel] = Scenario
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part)
+        if field is None:
+            return []
+        ann = field.annotation
+        import typing
+
+        nxt = None
+        for a in (ann, *typing.get_args(ann)):
+            for b in (a, *typing.get_args(a)):
+                if isinstance(b, type) and issubclass(b, BaseModel):
+                    nxt = b
+        if nxt is None:
+            return []
+        model = nxt
+    return sorted(model.model_fields)
+
+
+def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
+    """Cross references of a scenario against its plant: ``(loc, message)`` for each problem."""
+    from shopfloor.registry import did_you_mean
+
+    from services.twin_mujoco.faults import FAULTS
+
+    out: list[tuple[tuple, str]] = []
+    if scenario.plant != plant.name:
+        out.append((("plant",), f"the scenario is for plant {scenario.plant!r}, not {plant.name!r}"))
+
+    def module(where: tuple, mid: str):
+        m = plant.modules.get(mid)
+        if m is None:
+            out.append((where + ("module",), f"unknown module {mid!r}.{did_you_mean(mid, list(plant.modules))}"))
+        return m
+
+    for i, item in enumerate(scenario.inventory):
+        m = module(("inventory", i), item.module)
+        if m is None:
+            continue
+        shelves = [c for c in m.components if c.kind == "shelf_storage"
+                   and (item.storage is None or c.id == item.storage)]
+        if not shelves:
+            out.append((('inventory', i,), f"module {item.module!r} has no shelf storage {item.storage or ''}".rstrip()))
+        elif item.position not in shelves[0].shelf_ids():
+            out.append((('inventory', i, 'position',), f"unknown shelf {item.position!r}."
+                       f"{did_you_mean(item.position, shelves[0].shelf_ids())}"))
+    for i, a in enumerate(scenario.arrivals):
+        m = module(("arrivals", i), a.module)
+        if m is None:
+            continue
+        c = m.component_map.get(a.conveyor)
+        if c is None or c.kind != "conveyor":
+            conveyors = [x.id for x in m.components if x.kind == "conveyor"]
+            out.append((('arrivals', i, 'conveyor',), f"unknown conveyor {a.conveyor!r}.{did_you_mean(a.conveyor, conveyors)}"))
+        elif isinstance(a.at, str):
+            on = m.component_map.get(a.at)
+            if on is None or getattr(on, "conveyor", None) != a.conveyor:
+                out.append((('arrivals', i, 'at',), f"{a.at!r} is not a component on conveyor {a.conveyor!r}"))
+    for i, f in enumerate(scenario.faults):
+        if f.fault not in FAULTS:
+            out.append((('faults', i, 'fault',), f"unknown fault {f.fault!r}.{did_you_mean(f.fault, FAULTS.names())} "
+                       f"Known: {', '.join(FAULTS.names())}"))
+            continue
+        m = module(("faults", i), f.module)
+        if m is None:
+            continue
+        spec = FAULTS.get(f.fault)
+        if spec.component_kind is not None:
+            c = m.component_map.get(f.component or "")
+            if c is None or c.kind != spec.component_kind:
+                ok = [x.id for x in m.components if x.kind == spec.component_kind]
+                out.append((('faults', i, 'component',), f"fault {f.fault!r} needs a {spec.component_kind} of "
+                           f"{f.module!r}; one of {', '.join(ok) or '(none)'}"))
+        if f.on_call is not None:
+            fm = plant.modules.get(f.on_call.module or f.module)
+            if fm is not None and f.on_call.function not in fm.function_map:
+                out.append((('faults', i, 'on_call', 'function',), f"unknown function {f.on_call.function!r}."
+                           f"{did_you_mean(f.on_call.function, list(fm.function_map))}"))
+        if f.on_sensor is not None:
+            c = m.component_map.get(f.on_sensor)
+            if c is None or c.kind != "proximity_sensor":
+                out.append((('faults', i, 'on_sensor',), f"{f.on_sensor!r} is not a proximity sensor of {f.module!r}"))
+    return out
