@@ -36,7 +36,9 @@ def rule_levels(plant: Any) -> dict[tuple[str | None, str], str]:
     negative outcome (``not_*``, ``none``) give WARN. ``(None, rule id)`` is kept too, for
     events that carry no module.
     """
-    plant = getattr(plant, "plant", plant)  # LoadedPlant or Plant
+    from shopfloor.plant.loader import LoadedPlant
+
+    plant = plant.plant if isinstance(plant, LoadedPlant) else plant
     out: dict[tuple[str | None, str], str] = {}
     for mid, module in plant.modules.items():
         for rule in module.events:

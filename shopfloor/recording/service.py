@@ -98,7 +98,9 @@ class RecorderService(Service):
 
 def build_recorder(loaded: Any, path: str | Path, plant_name: str | None = None, **options) -> RunRecorder:
     """A :class:`RunRecorder` for a loaded plant (agents, module names and fault rules from it)."""
-    plant = getattr(loaded, "plant", loaded)
+    from shopfloor.plant.loader import LoadedPlant
+
+    plant = loaded.plant if isinstance(loaded, LoadedPlant) else loaded
     options.setdefault("agents", list(plant.agents))
     options.setdefault("modules", {mid: m.name for mid, m in plant.modules.items()})
     options.setdefault("rule_levels", rule_levels(plant))
