@@ -96,6 +96,7 @@ class Observer:
         self._seen_problems: set[str] = set()
         self._tasks: dict[str, OpenTask] = {}
         self._objects: dict[tuple[str, str], Any] = {}
+        self._last_tseq = -1
         self._builtin: dict[tuple[str, str], CompiledRule] = {}
         for problem in self.rules.problems:
             self._report(problem)
@@ -140,6 +141,13 @@ class Observer:
         events = self.advance(obs.t, inclusive=False)
         self.now = max(self.now, obs.t)
         self.stats["observations"] += 1
+        if obs.tseq <= self._last_tseq:
+            # The twin numbers its observations in causal order; one from the past means
+            # the transport reordered them or the twin restarted.
+            self.stats["tseq_regressions"] += 1
+            self._report(f"observation tseq {obs.tseq} after {self._last_tseq} (twin restarted, or "
+                         f"observations arrived out of order)", once=True)
+        self._last_tseq = obs.tseq
         if obs.module not in self.plant.modules:
             self._report(f"observation for unknown module {obs.module!r} ({obs.type}); known: "
                          f"{', '.join(self.plant.modules)}", once=True)
