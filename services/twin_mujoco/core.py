@@ -72,7 +72,7 @@ class Twin:
     """The simulated plant. Not thread-safe: a caller serialises access (TwinService does)."""
 
     def __init__(self, loaded, scenario: Scenario | None = None, seed: int = 0, *,
-                 timestep: float = 0.01, control_dt: float = 0.05, keep_history: bool = True) -> None:
+                 timestep: float = 0.02, control_dt: float = 0.1, keep_history: bool = True) -> None:
         self.loaded = loaded
         self.plant = getattr(loaded, "plant", loaded)
         self.scenario = scenario or Scenario(plant=self.plant.name)
@@ -98,6 +98,7 @@ class Twin:
         self.tasks: dict[str, str] = {}
         self.settle = 0
         self.physics_steps = 0
+        self._chatter = 0
 
         # Behaviours, one per component, in plant order.
         self.behaviours: dict[tuple[str, str], Behaviour] = {}
@@ -161,6 +162,14 @@ class Twin:
         return self.t0 + self.ticks * self.control_dt
 
     time = now
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self.m
+
+    @property
+    def data(self) -> mujoco.MjData:
+        return self.d
 
     @property
     def elapsed(self) -> float:
@@ -328,7 +337,7 @@ class Twin:
             if o is base:
                 continue
             x, y, z = o.pos(self.d)
-            if math.hypot(x - bx, y - by) <= base.shape.half_xy and 0.0 <= z - o.shape.half_z - top <= 0.02:
+            if math.hypot(x - bx, y - by) <= base.shape.half_xy and -0.005 <= z - o.shape.half_z - top <= 0.02:
                 out.append(o)
         return out
 
@@ -388,6 +397,7 @@ class Twin:
         elif kind == "sensor_chatter":
             s = self.behaviours[(module, component)]
             s.chatter_next = self.now
+            self._chatter += 1
         if duration is not None:
             self.schedule(duration, lambda: None)  # wake the timer loop so expiry is seen on time
 
@@ -397,6 +407,7 @@ class Twin:
         elif f.kind == "sensor_chatter":
             s = self.behaviours[(f.module, f.component)]
             s.chatter_next = None
+            self._chatter -= 1
 
     # --- calls --------------------------------------------------------------------------
     def execute(self, call: str, module: str, request_id: str | None = None,
@@ -601,42 +612,49 @@ class Twin:
         self._s_lat = np.array([s.conveyor.line.width / 2 + 0.03 for s in S], float)
         self._s_top = np.array([s.conveyor.line.top for s in S], float)
         self._raw = np.zeros(len(S), bool)
-        self._raw_wp = np.zeros(len(S), bool)
 
     def _sense(self) -> None:
         if not self.sensors:
             return
         objs = self.free_objects()
+        n = len(self.sensors)
         if objs:
-            P = np.array([o.pos(self.d) for o in objs])
+            P = self.d.qpos[np.array([o.qadr for o in objs])[:, None] + np.arange(3)]
             half = np.array([o.shape.half_xy for o in objs])
+            rel_x = P[:, 0][None, :] - self._s_start[:, :1]
+            rel_y = P[:, 1][None, :] - self._s_start[:, 1:]
+            s = rel_x * self._s_dir[:, :1] + rel_y * self._s_dir[:, 1:]
+            lat = rel_x * self._s_nrm[:, :1] + rel_y * self._s_nrm[:, 1:]
+            dz = P[:, 2][None, :] - self._s_top[:, None]
+            occ = ((np.abs(s - self._s_at[:, None]) <= self._s_rng[:, None] + half[None, :])
+                   & (np.abs(lat) <= self._s_lat[:, None]) & (dz > 0.0) & (dz < 0.15))
+            raw = occ.any(axis=1)
+        else:
+            occ = None
+            raw = np.zeros(n, bool)
+        changed = np.nonzero(raw != self._raw)[0].tolist()
+        occupied_now = np.nonzero(raw)[0].tolist()
+        idx = set(changed)
+        if self._chatter:
+            idx.update(i for i, sn in enumerate(self.sensors) if sn.chatter_next is not None)
+        kinds: dict[int, str] = {}
+        if occupied_now and occ is not None:
+            # What an occupied sensor sees: 'workpiece' if one is in its zone or rides on a carrier there.
             is_wp = np.array([o.kind == "workpiece" for o in objs])
-            if len(objs) > 1:  # a carrier with a workpiece on it counts as a workpiece
+            if not is_wp.all() and is_wp.any():
                 hz = np.array([o.shape.half_z for o in objs])
                 dxy = np.hypot(P[None, :, 0] - P[:, None, 0], P[None, :, 1] - P[:, None, 1])
                 gap = (P[None, :, 2] - hz[None, :]) - (P[:, None, 2] + hz[:, None])
                 rides = (dxy <= half[:, None]) & (gap >= -0.005) & (gap <= 0.02)
                 is_wp = is_wp | (rides & is_wp[None, :]).any(axis=1)
-            dx = P[None, :, 0] - self._s_start[:, None, 0]
-            dy = P[None, :, 1] - self._s_start[:, None, 1]
-            s = dx * self._s_dir[:, None, 0] + dy * self._s_dir[:, None, 1]
-            lat = dx * self._s_nrm[:, None, 0] + dy * self._s_nrm[:, None, 1]
-            dz = P[None, :, 2] - self._s_top[:, None]
-            occ = ((np.abs(s - self._s_at[:, None]) <= self._s_rng[:, None] + half[None, :])
-                   & (np.abs(lat) <= self._s_lat[:, None]) & (dz > 0.0) & (dz < 0.15))
-            raw = occ.any(axis=1)
-            raw_wp = (occ & is_wp[None, :]).any(axis=1)
-        else:
-            raw = np.zeros(len(self.sensors), bool)
-            raw_wp = raw
-        changed = (raw != self._raw) | (raw_wp != self._raw_wp)
-        idx = set(np.nonzero(changed)[0].tolist())
-        for i, sn in enumerate(self.sensors):
-            if sn.chatter_next is not None:
-                idx.add(i)
-        self._raw, self._raw_wp = raw, raw_wp
+            wp = (occ & is_wp[None, :]).any(axis=1)
+            for i in occupied_now:
+                kinds[i] = "workpiece" if wp[i] else "carrier"
+                if self.sensors[i].object != kinds[i]:
+                    idx.add(i)
+        self._raw = raw
         for i in sorted(idx):
-            self._sensor_update(self.sensors[i], bool(raw[i]), "workpiece" if raw_wp[i] else "carrier")
+            self._sensor_update(self.sensors[i], bool(raw[i]), kinds.get(i, "carrier"))
 
     def _sensor_update(self, sn: SensorBehaviour, raw: bool, kind: str) -> None:
         if sn.module in self.unpowered:

@@ -628,7 +628,8 @@ def _robot_load(ctx: EffectContext) -> None:
             robot.changed()
             ctx.outcome("failed")
             return
-        base = found[-1][1]
+        riders = {r.id for _, o in found for r in tw.stack_on(o)}
+        base = [o for _, o in found if o.id not in riders][-1]
         stack = [base] + tw.stack_on(base)
         bz = base.pos(tw.d)[2]
         robot.carrying = stack

@@ -31,7 +31,6 @@ class Shape:
 
 
 CARRIER = Shape("box", 0.03, 0.01, 0.10)
-RIM_HEIGHT = 0.006
 SHAPES = {
     "cylinder": Shape("cylinder", 0.02, 0.02, 0.05),
     "box": Shape("box", 0.02, 0.02, 0.05),
@@ -94,13 +93,6 @@ class SimObject:
         else:
             mj.geom(b, common, name=f"{self.name}/body", type="cylinder", size=(s.half_xy, s.half_z),
                     mass=s.mass, rgba=rgba)
-        if self.kind == "carrier":  # a low rim keeps a workpiece in place
-            h, t, r = s.half_xy, 0.003, RIM_HEIGHT / 2
-            z = s.half_z + r
-            for name, pos, size in (("n", (0, h - t, z), (h, t, r)), ("s", (0, -h + t, z), (h, t, r)),
-                                    ("e", (h - t, 0, z), (t, h - 2 * t, r)), ("w", (-h + t, 0, z), (t, h - 2 * t, r))):
-                mj.geom(b, common, name=f"{self.name}/rim_{name}", type="box", pos=pos, size=size,
-                        mass=0.005, rgba=rgba)
         mj.site(f"{self.name}/site", (0, 0, 0), parent=b, size="0.002", group="5")
         for axis, gear in (("x", "1 0 0 0 0 0"), ("y", "0 1 0 0 0 0")):
             mj.element(mj.actuator, "general", name=f"{self.name}/drive_{axis}", site=f"{self.name}/site",
