@@ -1,1 +1,36 @@
-"""Shopfloor service."""
+"""The MuJoCo digital twin of a plant (service ``twin``).
+
+- :class:`Twin` (``core``): the simulation in-process, no bus: ``step(dt)``, ``run_until(t)``,
+  ``execute(call, module, request_id)``, ``drain()`` / ``history`` of observations.
+- :class:`TwinService` (``service``): the twin on the Zenoh bus.
+- :func:`build_twin_service`: what ``shopfloor up ... --service twin`` calls.
+- Scenarios (``scenario``): :func:`load_scenario`; faults (``faults``): :data:`FAULTS`.
+- Registries: :data:`BEHAVIOURS` (component kind → behaviour), :data:`EFFECT_IMPLS`
+  (effect type → implementation).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from services.twin_mujoco.behaviours import BEHAVIOURS
+from services.twin_mujoco.core import Twin
+from services.twin_mujoco.effects import EFFECT_IMPLS
+from services.twin_mujoco.faults import FAULTS
+from services.twin_mujoco.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
+from services.twin_mujoco.service import CLOCK_MODES, TwinService
+
+__all__ = ["BEHAVIOURS", "CLOCK_MODES", "EFFECT_IMPLS", "FAULTS", "Scenario", "ScenarioError", "Twin",
+           "TwinService", "build_twin_service", "load_scenario", "parse_scenario"]
+
+
+def build_twin_service(loaded, session, keys, scenario_path: str | Path | None = None, clock: str = "fast",
+                       seed: int = 0, **options) -> TwinService:
+    """A :class:`TwinService` for ``loaded`` (a LoadedPlant) on ``session``; not started.
+
+    ``scenario_path``: a scenario file (checked against the plant; ScenarioError names
+    file:line); None: an empty plant. ``clock``: realtime | fast | lockstep. ``options``
+    go to TwinService (realtime_factor, snapshot_period, lockstep_grace, name).
+    """
+    scenario = load_scenario(scenario_path, plant=loaded.plant) if scenario_path is not None else None
+    twin = Twin(loaded, scenario, seed=seed, keep_history=False)
+    return TwinService(session, keys, twin, clock=clock, **options)
