@@ -404,6 +404,10 @@ class Twin:
     def _on_fault_cleared(self, f) -> None:
         if f.kind == "electrical":
             self.unpowered.discard(f.module)
+            for i, sn in enumerate(self.sensors):  # powered again: read every sensor afresh
+                if sn.module == f.module:
+                    self._raw[i] = not self._raw[i]
+                    sn.raw = sn.occupied
         elif f.kind == "sensor_chatter":
             s = self.behaviours[(f.module, f.component)]
             s.chatter_next = None
@@ -664,6 +668,8 @@ class Twin:
         if rising:
             for p in self.faults.due_by_sensor(sn.module, sn.id):
                 self.activate_fault(p.kind, p.module, p.component, p.duration, p.params)
+            if sn.module in self.unpowered:  # the fault it triggered took the power
+                return
         value, obj = raw, (kind if raw else None)
         if self.faults.active("sensor_dead", sn.module, sn.id):
             value = False
