@@ -1,0 +1,124 @@
+"""The twin on a real Zenoh bus (two in-process sessions on loopback)."""
+from __future__ import annotations
+
+import threading
+
+from shopfloor.bus.keys import Keys
+from shopfloor.bus.payloads import (
+    Clock, CommandReply, CommandRequest, ComponentState, FaultInjection, LockstepFlag, ObservationBatch, Snapshot,
+    decode, encode,
+)
+from shopfloor.testing import wait_until
+from services.twin_mujoco import TwinService, build_twin_service
+
+from .conftest import ROOT
+from .twin_helpers import carrier_at, twin_with
+
+INSP = "inspection_station"
+
+
+class Collector:
+    def __init__(self, model):
+        self.model = model
+        self.items: list = []
+        self.lock = threading.Lock()
+
+    def __call__(self, sample) -> None:
+        item = decode(self.model, sample.payload.to_bytes())
+        with self.lock:
+            self.items.append(item)
+
+    def snapshot(self) -> list:
+        with self.lock:
+            return list(self.items)
+
+
+def observations(col: Collector) -> list:
+    return [o for batch in col.snapshot() for o in batch.items]
+
+
+def command(session, keys: Keys, module: str, call: str, request_id: str) -> CommandReply:
+    req = CommandRequest(request_id=request_id, module=module, call=call, agent="tester")
+    for reply in session.get(keys.command(module), payload=encode(req), timeout=10):
+        if reply.ok is not None:
+            return decode(CommandReply, reply.ok.payload.to_bytes())
+    raise AssertionError(f"no reply from the twin to {call}")
+
+
+def test_a_call_through_the_queryable_is_observed_on_the_bus(lab, zenoh_pair):
+    twin_side, client = zenoh_pair
+    keys = Keys(lab.plant.name)
+    obs, states, snaps, clocks = (Collector(ObservationBatch), Collector(ComponentState), Collector(Snapshot),
+                                  Collector(Clock))
+    subs = [client.declare_subscriber(keys.observations, obs), client.declare_subscriber(keys.state_all, states),
+            client.declare_subscriber(keys.snapshot, snaps), client.declare_subscriber(keys.clock, clocks)]
+    twin = twin_with(lab, "arrivals:\n" + carrier_at(INSP, t=0.5), keep_history=False)
+    service = TwinService(twin_side, keys, twin, clock="lockstep", lockstep_grace=0.0)
+    try:
+        with service:
+            def pause():  # repeat the put until the twin's subscription has reached the client
+                client.put(keys.lockstep("tester"), encode(LockstepFlag(agent="tester", pending=True)))
+                return service._paused
+
+            wait_until(pause, timeout=10, interval=0.05, message="the lockstep clock to pause")
+            paused_at = twin.now
+            assert wait_until(lambda: any(c.paused for c in clocks.snapshot()), timeout=10)
+            reply = command(client, keys, INSP, "conveyor_1_run('forward', 13)", "bus-1")
+            assert reply.accepted and reply.canonical == "conveyor_1_run('forward', 13)"
+            assert reply.t == paused_at and twin.now == paused_at, "time stands still while a decision is pending"
+            again = command(client, keys, INSP, "conveyor_1_run('forward', 13)", "bus-1")
+            assert again == reply
+            bad = command(client, keys, INSP, "conveyor_1_run('sideways', 13)", "bus-2")
+            assert not bad.accepted and bad.error_code == "enum"
+            wrong = command(client, keys, "robot", "conveyor_1_run('forward', 13)", "bus-3")
+            assert not wrong.accepted and wrong.error_code == "unknown_function"
+
+            client.put(keys.lockstep("tester"), encode(LockstepFlag(agent="tester", pending=False)))
+
+            def arrived():
+                return any(o.type == "state" and o.component == "BG51" and o.new for o in observations(obs))
+
+            wait_until(arrived, timeout=20, message="BG51 to see the carrier on the bus")
+            items = observations(obs)
+            calls = [o for o in items if o.type == "call"]
+            assert [c.request_id for c in calls] == ["bus-1"] and calls[0].agent == "tester"
+            started = next(o for o in items if o.type == "outcome" and o.outcome == "started")
+            assert calls[0].tseq < started.tseq and started.data == {"direction": "forward", "time": 13}
+            assert [o.tseq for o in items] == sorted(o.tseq for o in items), "observations arrive in tseq order"
+            wait_until(lambda: any(s.component == "C1" and s.module == INSP and s.state["running"]
+                                   for s in states.snapshot()), timeout=10, message="C1's state")
+            wait_until(lambda: snaps.snapshot(), timeout=10, message="a snapshot")
+            assert {c.component for c in snaps.snapshot()[-1].components} >= {"C1", "BG51", "H2"}
+
+            client.put(keys.faults, encode(FaultInjection(module=INSP, fault="electrical")))
+            wait_until(lambda: any(o.type == "fault" and o.fault == "electrical" for o in observations(obs)),
+                       timeout=10, message="the electrical fault")
+            assert not service.errors
+    finally:
+        for s in subs:
+            s.undeclare()
+
+
+def test_build_twin_service_with_a_scenario(lab, zenoh_session):
+    keys = Keys(lab.plant.name)
+    service = build_twin_service(lab, zenoh_session, keys,
+                                 scenario_path=ROOT / "plants" / "scenarios" / "lab_default.yaml", clock="fast")
+    assert isinstance(service, TwinService) and service.clock == "fast"
+    assert service.twin.scenario.order.startswith("take a white plastic cylinder")
+    with service:
+        wait_until(lambda: service.twin.elapsed > 30, timeout=20, message="the fast clock to run")
+    assert not service.running and not service.errors
+    assert any(o.active and o.kind == "carrier" for o in service.twin.objects)
+
+
+def test_realtime_clock_follows_the_wall_clock(lab, zenoh_session):
+    import time
+
+    keys = Keys(lab.plant.name)
+    service = TwinService(zenoh_session, keys, twin_with(lab, keep_history=False), clock="realtime",
+                          realtime_factor=20.0)
+    with service:
+        t0 = time.monotonic()
+        wait_until(lambda: service.twin.elapsed >= 4.0, timeout=10, message="4 simulated seconds")
+        wall = time.monotonic() - t0
+    assert wall >= 0.15, "20x real time: 4 simulated seconds take about 0.2 wall seconds"
