@@ -168,7 +168,9 @@ class RunRecorder:
                  rule_levels: dict[tuple[str | None, str], str] | None = None,
                  pose_rate_hz: float = 10.0, pos_eps: float = 1e-4, angle_eps: float = 1e-3,
                  recording_id: str | uuid.UUID | None = None, application_id: str | None = None,
-                 blueprint: bool | Any = True, queue_size: int = 100_000) -> None:
+                 blueprint: bool | Any = True, queue_size: int = 100_000,
+                 flush_tick_s: float = 5.0, flush_bytes: int = 8 * 1024 * 1024,
+                 column_chunk_s: float = 30.0) -> None:
         if pose_rate_hz <= 0:
             raise ValueError("pose_rate_hz must be positive")
         self.path = recording_path(path)
@@ -182,6 +184,9 @@ class RunRecorder:
         self.recording_id = str(recording_id or run_recording_id(self.path.parent))
         self.application_id = application_id or f"shopfloor-{plant_name}"
         self.blueprint = blueprint
+        self.flush_tick_s = float(flush_tick_s)
+        self.flush_bytes = int(flush_bytes)
+        self.column_chunk_s = float(column_chunk_s)
         self.stats: Counter[str] = Counter()
         self.errors: list[str] = []
         self._queue: queue.Queue = queue.Queue(maxsize=queue_size)
@@ -198,7 +203,15 @@ class RunRecorder:
         # Writer-thread state.
         self._rec = None
         self._sim_t: float | None = None
+        self._wall = time.time()
         self._last_pose: dict[str, Pose] = {}
+        # Poses and component states are buffered per entity and written as one column
+        # chunk per `column_chunk_s` of simulated time: the per-chunk overhead would
+        # otherwise dominate a long run's file (many entities, few rows each).
+        self._cols: dict[tuple[str, str], tuple[list, list, list]] = {}
+        self._cols_t0: float | None = None
+        self._cols_wall0 = 0.0
+        self._cols_rows = 0
         self._fixed: set[str] = set()
         self._deferred_poses: dict[str, Pose] = {}
         self._last_state: dict[tuple[str, ...], Any] = {}
@@ -361,7 +374,11 @@ class RunRecorder:
         import rerun as rr
 
         try:
-            rec = rr.RecordingStream(application_id=self.application_id, recording_id=self.recording_id)
+            # Bigger chunks than Rerun's default (200 ms): each body's poses of ~10 s go into
+            # one chunk, which keeps a long run's file small.
+            batcher = rr.ChunkBatcherConfig(flush_tick=self.flush_tick_s, flush_num_bytes=self.flush_bytes)
+            rec = rr.RecordingStream(application_id=self.application_id, recording_id=self.recording_id,
+                                     batcher_config=batcher)
             bp = None
             if self.blueprint is True:
                 bp = default_blueprint(self.agents, self.modules)
@@ -389,6 +406,7 @@ class RunRecorder:
                 kind, wall, payload = item
                 if kind == "flush":
                     try:
+                        self._flush_columns()
                         rec.flush(timeout_sec=30)
                     finally:
                         payload.set()
@@ -405,6 +423,7 @@ class RunRecorder:
                             self.errors.append(msg)
         finally:
             try:
+                self._flush_columns()
                 rec.flush(timeout_sec=60)
             except Exception as exc:  # noqa: BLE001
                 log.warning("recorder: flush failed: %s", exc)
@@ -430,6 +449,7 @@ class RunRecorder:
         else:
             rec.disable_timeline(SIM_TIME)
         rec.set_time(WALL_TIME, timestamp=wall)
+        self._wall = wall
         if self._deferred_poses and self._sim_t is not None:
             deferred, self._deferred_poses = self._deferred_poses, {}
             self._write_poses(deferred)
@@ -498,11 +518,9 @@ class RunRecorder:
                     self._rec.log(entity, rr.SeriesLines(
                         names=[".".join(path)],
                         interpolation_mode=rr.components.InterpolationMode.StepAfter), static=True)
-                self._rec.log(entity, rr.Scalars(float(value)))
-            elif value is None:
-                self._rec.log(entity, rr.Clear(recursive=False))
+                self._column(tuple(entity), "scalar", float(value))
             else:
-                self._rec.log(entity, rr.TextLog(_short(f"{'.'.join(path)} = {value}", 500), level="DEBUG"))
+                self._column(tuple(entity), "text", (_short(f"{'.'.join(path)} = {value}", 500), "DEBUG"))
 
     # 3D --------------------------------------------------------------------------------
     def _w_model(self, wall: float, payload: tuple[float | None, list[SceneGeom]]) -> None:
@@ -539,9 +557,10 @@ class RunRecorder:
         self._write_poses(poses)
 
     def _write_poses(self, poses: Mapping[str, Pose]) -> None:
-        import rerun as rr
-
-        rec = self._rec
+        t = self._sim_t
+        if t is None:
+            self._deferred_poses.update(poses)
+            return
         for name, (pos, quat) in poses.items():
             if name in self._fixed:
                 continue
@@ -551,8 +570,50 @@ class RunRecorder:
                 if dp < self.pos_eps and _quat_angle(last[1], quat) < self.angle_eps:
                     continue
             self._last_pose[name] = (pos, quat)
-            rec.log(["world", name], rr.Transform3D(translation=list(pos), quaternion=rr.Quaternion(xyzw=_xyzw(quat))))
+            self._column(("world", name), "transform", (pos, _xyzw(quat)))
             self.stats["transforms"] += 1
+
+    def _column(self, parts: tuple[str, ...], kind: str, value: Any) -> None:
+        """Buffer one row of ``kind`` (transform, scalar, text) for ``parts`` at the current times."""
+        t = self._sim_t
+        if self._cols_t0 is not None and (t is None or t < self._cols_t0 - self.column_chunk_s  # a new episode
+                                          or t - self._cols_t0 >= self.column_chunk_s
+                                          or self._wall - self._cols_wall0 >= 2 * self.column_chunk_s
+                                          or self._cols_rows >= 200_000):
+            self._flush_columns()
+        if t is None:  # no simulated time yet: write it at once, on the wall-clock timeline only
+            self._cols[(_entity(parts), kind)] = ([None], [self._wall], [value])
+            self._flush_columns()
+            return
+        buf = self._cols.get((_entity(parts), kind))
+        if buf is None:
+            buf = self._cols[(_entity(parts), kind)] = ([], [], [])
+        buf[0].append(t)
+        buf[1].append(self._wall)
+        buf[2].append(value)
+        self._cols_rows += 1
+        if self._cols_t0 is None:
+            self._cols_t0, self._cols_wall0 = t, self._wall
+
+    def _flush_columns(self) -> None:
+        import rerun as rr
+
+        rec = self._rec
+        for (entity, kind), (ts, walls, values) in self._cols.items():
+            indexes = [rr.TimeColumn(WALL_TIME, timestamp=np.asarray(walls, dtype=np.float64))]
+            if ts[0] is not None:
+                indexes.insert(0, rr.TimeColumn(SIM_TIME, duration=np.asarray(ts, dtype=np.float64)))
+            if kind == "transform":
+                columns = rr.Transform3D.columns(translation=np.asarray([v[0] for v in values], dtype=np.float32),
+                                                 quaternion=np.asarray([v[1] for v in values], dtype=np.float32))
+            elif kind == "scalar":
+                columns = rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64))
+            else:
+                columns = rr.TextLog.columns(text=[v[0] for v in values], level=[v[1] for v in values])
+            rec.send_columns(entity, indexes=indexes, columns=columns)
+        self._cols.clear()
+        self._cols_t0 = None
+        self._cols_rows = 0
 
     def _w_workpieces(self, wall: float, payload: tuple[float, list[Any]]) -> None:
         import rerun as rr
@@ -589,6 +650,12 @@ class RunRecorder:
         entity, text, level, t = payload
         self._at(t, wall)
         self._rec.log(entity, rr.TextLog(_short(text), level=level))
+
+
+def _entity(parts: Iterable[str]) -> str:
+    import rerun as rr
+
+    return "/".join(rr.escape_entity_path_part(str(p)) for p in parts)
 
 
 def _flatten(state: Mapping[str, Any], prefix: tuple[str, ...] = (), depth: int = 0):
