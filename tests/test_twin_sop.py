@@ -190,3 +190,17 @@ def test_painting_and_cnc_results_are_stored_on_the_workpiece(lab):
     assert wp.data["drilled"] is True
     carrier = twin.object("carrier1")
     assert twin.stack_on(carrier) == [wp], "the workpiece is back on its carrier"
+
+
+def test_emergency_stop_halts_the_module(lab):
+    twin = twin_with(lab, "arrivals:\n" + carrier_at(INSP))
+    call(twin, "conveyor_1_run('forward', 13)", INSP)
+    call(twin, "release_holder_H2()", INSP)
+    twin.run_for(1)
+    call(twin, "emergency_stop()", INSP)
+    until(twin, outcome(INSP, "emergency_stop", "stopped"), 0.1)
+    twin.run_for(1)
+    assert not twin.behaviours[(INSP, "C1")].running and not twin.behaviours[(INSP, "H2")].open
+    p = twin.object("carrier1").pos(twin.d).copy()
+    twin.run_for(5)
+    assert abs(twin.object("carrier1").pos(twin.d)[0] - p[0]) < 1e-3

@@ -702,6 +702,8 @@ def _emergency_stop(ctx: EffectContext) -> None:
         if b.module == ctx.module and hasattr(b, "busy"):
             b.busy = False
             b.changed()
+        if b.module == ctx.module and isinstance(b, HolderBehaviour) and b.open:
+            b.close_timer = ctx.later(0.0, lambda h=b: _holder_close(ctx, h))  # holders fail safe: closed
     ctx.outcome("stopped")
 
 
