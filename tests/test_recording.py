@@ -253,3 +253,22 @@ def test_two_parts_of_one_run_share_the_recording_id(tmp_path):
     a, b = read_recording(tmp_path / "run.rrd"), read_recording(tmp_path / "twin.rrd")
     assert a.recording_id == b.recording_id and b.blueprints == 0
     assert view_mod.run_recordings(tmp_path)[0].name == "run.rrd"
+
+
+def test_the_twin_can_be_recorded_when_it_builds(tmp_path, lab):
+    """Optional: the MuJoCo twin (services/twin_mujoco) is worked on in parallel."""
+    try:
+        from services.twin_mujoco.core import Twin
+
+        twin = Twin(lab)
+        twin_model(twin)
+    except Exception as exc:  # noqa: BLE001 - its API is not final
+        pytest.skip(f"the twin does not build here: {exc!r}")
+    with RunRecorder(tmp_path, lab.plant.plant.name) as rec:
+        rec.log_model(twin)
+        for _ in range(5):
+            twin.step()
+            rec.log_twin(twin)
+    assert rec.errors == []
+    c = read_recording(tmp_path)
+    assert len(c.under("world")) > 3 and c.static_entities

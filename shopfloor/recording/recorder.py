@@ -333,6 +333,21 @@ class RunRecorder:
             ids = self._moving_cache[id(model)] = moving_bodies(model)
         self.log_poses(t, body_poses(model, data, bodies=ids))
 
+    def log_twin(self, twin: Any, t: float | None = None) -> None:
+        """The body poses of a twin-like object holding an ``mjModel``/``mjData`` (see
+        :func:`shopfloor.recording.scene.twin_model`) at ``t`` or its ``now`` (simulated
+        seconds since midnight). Log its geometry once with :meth:`log_model` (``twin``)."""
+        from shopfloor.recording.scene import twin_model
+
+        model, data = twin_model(twin)
+        if data is None:
+            raise TypeError(f"{type(twin).__name__} holds no mujoco.MjData")
+        if t is None:
+            t = getattr(twin, "now", None)
+            if t is None:
+                raise TypeError(f"{type(twin).__name__} has no simulated time `now`; pass t")
+        self.log_mujoco(float(t), model, data)
+
     def log_model(self, model: Any, t: float | None = None) -> None:
         """Static geometry: a list of :class:`SceneGeom`, an ``mjModel``, or a twin holding one.
 
