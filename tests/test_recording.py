@@ -122,6 +122,9 @@ def test_a_short_run_is_recorded_and_read_back(tmp_path, tiny):
     c = read_recording(run_dir)
     assert {"sim_time", "wall_time"} <= c.timelines
     assert c.blueprints == 1
+    views = {(kind, origin) for kind, _, origin in c.views}
+    assert {("3D", "world"), ("TextLog", "events"), ("TextLog", "agents"), ("TextLog", "agents/cell_op"),
+            ("TimeSeries", "plant/cell")} <= views
     # 3D: static geometry per body, the falling body's poses downsampled, the fixed one static.
     for entity in ("/world", "/world/world/planes", "/world/table/boxes", "/world/crate/boxes",
                    "/world/crate/capsules", "/world/crate/cylinders", "/world/crate/spheres",

@@ -2,7 +2,8 @@
 
 - :class:`RunRecorder`: one ``runs/<ts>/run.rrd`` per run, written by one logger thread
   fed through a queue (``log_event``, ``log_decision``, ``log_component_state``,
-  ``log_poses``, ``log_model``, ``log_workpieces``, ``log_snapshot``).
+  ``log_poses``, ``log_mujoco``, ``log_twin``, ``log_model``, ``log_workpieces``,
+  ``log_snapshot``).
 - :class:`RecorderService` / :func:`build_recorder_service`: the same from the bus.
 - :func:`mujoco_scene`, :func:`body_poses`: any MuJoCo model's geometry and body poses.
 - :func:`view_run`: open a recording in the viewer, or say how.

@@ -31,6 +31,8 @@ class RecordingContents:
     translations: dict[str, list[tuple[float | None, tuple[float, ...]]]] = field(
         default_factory=lambda: defaultdict(list))
     values: dict[str, list[dict[str, Any]]] = field(default_factory=lambda: defaultdict(list))
+    # the blueprint's views: (kind such as "3D"/"TextLog"/"TimeSeries", name, origin)
+    views: list[tuple[str, str | None, str | None]] = field(default_factory=list)
 
     def under(self, prefix: str) -> set[str]:
         prefix = "/" + prefix.strip("/")
@@ -62,6 +64,24 @@ def read_recording(path: str | Path) -> RecordingContents:
         raise ValueError(f"{p} holds no recording")
     out = RecordingContents(path=p, application_id=recs[0].application_id, recording_id=recs[0].recording_id,
                             blueprints=len(reader.blueprints()))
+    for bp in reader.blueprints()[:1]:
+        for chunk in reader.stream(store=bp).to_chunks():
+            if not chunk.entity_path.startswith("/view/"):
+                continue
+            rb = chunk.to_record_batch()
+            names = rb.schema.names
+            if "ViewBlueprint:class_identifier" not in names:
+                continue
+
+            def first(col: str, i: int) -> Any:
+                if col not in names:
+                    return None
+                v = rb.column(col)[i].as_py()
+                return v[0] if isinstance(v, list) and v else v
+
+            for i in range(rb.num_rows):
+                out.views.append((first("ViewBlueprint:class_identifier", i), first("ViewBlueprint:display_name", i),
+                                  first("ViewBlueprint:space_origin", i)))
     for chunk in reader.stream().to_chunks():
         ent = chunk.entity_path
         if ent.startswith("/__"):

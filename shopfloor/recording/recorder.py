@@ -23,6 +23,7 @@ share a recording id, so ``rerun runs/<ts>/*.rrd`` shows them as one recording.
 """
 from __future__ import annotations
 
+import atexit
 import logging
 import math
 import queue
@@ -234,12 +235,14 @@ class RunRecorder:
             self._running = False
             self._thread.join(timeout=5)
             raise RuntimeError(f"cannot write the recording {self.path}: {self._open_error}") from self._open_error
+        atexit.register(self.stop)  # a process that forgets stop() still gets a complete file
         return self
 
     def stop(self, timeout: float = 60.0) -> None:
         """Write what is queued (the last pending poses included), close the file."""
         if not self._running:
             return
+        atexit.unregister(self.stop)
         with self._pose_lock:
             pending, self._pending_poses = self._pending_poses, None
         if pending is not None:
