@@ -295,24 +295,56 @@ class Twin:
                        yaw=conv.line.yaw)
 
     def place(self, obj: SimObject, xyz, yaw: float = 0.0) -> None:
-        """Put an object down at ``xyz`` (at rest, under physics)."""
-        if obj.attached is not None:
-            obj.attached = None
-            obj.set_carried(self.m, self.d, False)
+        """Put an object down at ``xyz`` (at rest, under physics; on a carrier, riding it)."""
+        self._detach(obj)
         obj.active = True
         obj.owner = None
         obj.set_pose(self.m, self.d, xyz, yaw)
         self.settle = max(self.settle, 20)
+        base = self._carrier_below(obj, xyz)
+        if base is not None:
+            self.ride(obj, base)
+
+    def _detach(self, obj: SimObject) -> None:
+        if obj.attached is not None:
+            obj.attached = None
+            obj.riding = None
+            obj.set_carried(self.m, self.d, False)
+
+    def _carrier_below(self, obj: SimObject, xyz) -> SimObject | None:
+        for c in self.objects:
+            if c is obj or c.kind != "carrier" or not c.active or c.attached is not None:
+                continue
+            cx, cy, cz = c.pos(self.d)
+            gap = (xyz[2] - obj.shape.half_z) - (cz + c.shape.half_z)
+            if math.hypot(xyz[0] - cx, xyz[1] - cy) <= c.shape.half_xy and -0.005 <= gap <= 0.01:
+                return c
+        return None
+
+    def ride(self, obj: SimObject, base: SimObject) -> None:
+        """Let ``obj`` sit on carrier ``base``: it moves with it (kinematically, no contacts).
+
+        A workpiece on a carrier is carried along exactly; simulating it as a second free
+        body would only add contacts (and cost) without changing what any sensor sees.
+        """
+        dz = base.shape.half_z + obj.shape.half_z + 0.0005
+        self.attach(obj, lambda: base.pos(self.d), (0.0, 0.0, dz))
+        obj.riding = base
 
     def attach(self, obj: SimObject, anchor: Callable[[], np.ndarray], offset=(0.0, 0.0, 0.0)) -> None:
         """Carry an object kinematically at ``anchor() + offset``."""
         obj.attached = (anchor, np.asarray(offset, float))
+        obj.riding = None
         obj.owner = None
         obj.set_carried(self.m, self.d, True)
         obj.set_pose(self.m, self.d, anchor() + obj.attached[1])
 
     def free_objects(self) -> list[SimObject]:
-        return [o for o in self.objects if o.active and o.attached is None]
+        """Objects in the plant that are not held by an arm, a machine or the robot."""
+        return [o for o in self.objects if o.active and (o.attached is None or o.riding is not None)]
+
+    def riders(self, base: SimObject) -> list[SimObject]:
+        return [o for o in self.objects if o.riding is base]
 
     def on_line(self, conveyor: ConveyorBehaviour, s_lo: float, s_hi: float, lateral: float | None = None,
                 height: float = 0.15) -> list[tuple[float, SimObject]]:
@@ -552,6 +584,9 @@ class Twin:
             bottom = z - o.shape.half_z
             if abs(bottom - ln.top) > 0.015 or abs(lat) > ln.width / 2 + 0.04:
                 o.owner = self._belt_under(o, x, y, z)
+                if o.owner is None:  # it fell: what rode on it falls as well
+                    for r in self.riders(o):
+                        self._detach(r)
                 continue
             forward = c.direction == "forward"
             if forward:
@@ -616,23 +651,32 @@ class Twin:
         self._s_lat = np.array([s.conveyor.line.width / 2 + 0.03 for s in S], float)
         self._s_top = np.array([s.conveyor.line.top for s in S], float)
         self._raw = np.zeros(len(S), bool)
+        self._s_off = (self._s_start * self._s_dir).sum(axis=1)
+        self._s_loff = (self._s_start * self._s_nrm).sum(axis=1)
+        self._sense_key: tuple = ()
+        self._sense_idx = None
+        self._sense_half = np.zeros((0, 1))
 
     def _sense(self) -> None:
         if not self.sensors:
             return
         objs = self.free_objects()
         n = len(self.sensors)
+        key = tuple(o.qadr for o in objs)
+        if key != self._sense_key:
+            self._sense_key = key
+            self._sense_idx = (np.array(key, dtype=int)[:, None] + np.arange(3)) if key else None
+            self._sense_half = np.array([o.shape.half_xy for o in objs])[:, None]
         if objs:
-            P = self.d.qpos[np.array([o.qadr for o in objs])[:, None] + np.arange(3)]
-            half = np.array([o.shape.half_xy for o in objs])
-            rel_x = P[:, 0][None, :] - self._s_start[:, :1]
-            rel_y = P[:, 1][None, :] - self._s_start[:, 1:]
-            s = rel_x * self._s_dir[:, :1] + rel_y * self._s_dir[:, 1:]
-            lat = rel_x * self._s_nrm[:, :1] + rel_y * self._s_nrm[:, 1:]
-            dz = P[:, 2][None, :] - self._s_top[:, None]
-            occ = ((np.abs(s - self._s_at[:, None]) <= self._s_rng[:, None] + half[None, :])
-                   & (np.abs(lat) <= self._s_lat[:, None]) & (dz > 0.0) & (dz < 0.15))
-            raw = occ.any(axis=1)
+            P = self.d.qpos[self._sense_idx]
+            xy = P[:, :2]
+            s = xy @ self._s_dir.T - self._s_off  # (objects, sensors): distance along each belt
+            lat = xy @ self._s_nrm.T - self._s_loff
+            dz = P[:, 2:3] - self._s_top
+            occ = ((np.abs(s - self._s_at) <= self._s_rng + self._sense_half)
+                   & (np.abs(lat) <= self._s_lat) & (dz > 0.0) & (dz < 0.15))
+            raw = occ.any(axis=0)
+            occ = occ.T
         else:
             occ = None
             raw = np.zeros(n, bool)
@@ -644,13 +688,8 @@ class Twin:
         kinds: dict[int, str] = {}
         if occupied_now and occ is not None:
             # What an occupied sensor sees: 'workpiece' if one is in its zone or rides on a carrier there.
-            is_wp = np.array([o.kind == "workpiece" for o in objs])
-            if not is_wp.all() and is_wp.any():
-                hz = np.array([o.shape.half_z for o in objs])
-                dxy = np.hypot(P[None, :, 0] - P[:, None, 0], P[None, :, 1] - P[:, None, 1])
-                gap = (P[None, :, 2] - hz[None, :]) - (P[:, None, 2] + hz[:, None])
-                rides = (dxy <= half[:, None]) & (gap >= -0.005) & (gap <= 0.02)
-                is_wp = is_wp | (rides & is_wp[None, :]).any(axis=1)
+            loaded = {id(o.riding) for o in objs if o.riding is not None and o.kind == "workpiece"}
+            is_wp = np.array([o.kind == "workpiece" or id(o) in loaded for o in objs])
             wp = (occ & is_wp[None, :]).any(axis=1)
             for i in occupied_now:
                 kinds[i] = "workpiece" if wp[i] else "carrier"

@@ -66,6 +66,7 @@ class SimObject:
     active: bool = False  # in the plant (not parked)
     owner: Any = None  # the ConveyorBehaviour driving it
     attached: Any = None  # (anchor callable, offset) while carried kinematically
+    riding: "SimObject | None" = None  # the carrier it sits on (carried with it, kinematically)
     drive_on: bool = False
 
     @property
