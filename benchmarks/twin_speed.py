@@ -24,6 +24,8 @@ from shopfloor.plant import load_plant  # noqa: E402
 from services.twin_mujoco.core import Twin  # noqa: E402
 from services.twin_mujoco.scenario import Arrival, ObjectSpec, Scenario  # noqa: E402
 
+PERIOD = 8.0  # simulated s between rounds of calls
+
 
 def scenario_for(plant, n_objects: int) -> Scenario:
     """``n_objects`` carriers with workpieces, spread over the stations' first belts."""
@@ -46,7 +48,7 @@ def keep_moving(twin: Twin, k: int) -> None:
         for fn in m.functions:
             t = fn.effect.type
             if t == "conveyor_run":
-                twin.execute(f"{fn.name}('forward', 6)", mid, f"bench-{k}-{mid}-{fn.name}")
+                twin.execute(f"{fn.name}('forward', {PERIOD + 1:g})", mid, f"bench-{k}-{mid}-{fn.name}")
             elif t == "holder_release":
                 twin.execute(f"{fn.name}()", mid, f"bench-{k}-{mid}-{fn.name}")
             elif t == "switch_set":
@@ -84,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     build_s = time.perf_counter() - t_build
     twin.run_for(3.0)
     twin.drain()
-    period = 5.0
+    period = PERIOD
     steps0 = twin.physics_steps
     sim0 = twin.elapsed
     moving_ticks = 0
@@ -95,11 +97,12 @@ def main(argv: list[str] | None = None) -> int:
     while twin.elapsed - sim0 < args.seconds:
         keep_moving(twin, k)
         k += 1
-        for _ in range(int(round(period / twin.control_dt))):
+        for i in range(int(round(period / twin.control_dt))):
             twin.step()
-            ticks += 1
-            moving_ticks += sum(1 for o in twin.objects if o.kind == "carrier" and o.owner is not None
-                                and (o.owner.velocity() != 0).any())
+            if i % 10 == 0:  # sample how many objects ride a running belt
+                ticks += 1
+                moving_ticks += sum(1 for o in twin.objects if o.kind == "carrier" and o.owner is not None
+                                    and (o.owner.velocity() != 0).any())
     wall = time.perf_counter() - wall0
     cpu = time.process_time() - cpu0
     sim = twin.elapsed - sim0

@@ -122,3 +122,21 @@ def test_realtime_clock_follows_the_wall_clock(lab, zenoh_session):
         wait_until(lambda: service.twin.elapsed >= 4.0, timeout=10, message="4 simulated seconds")
         wall = time.monotonic() - t0
     assert wall >= 0.15, "20x real time: 4 simulated seconds take about 0.2 wall seconds"
+
+
+def test_bad_bus_input_is_reported_not_fatal(lab, zenoh_pair):
+    twin_side, client = zenoh_pair
+    keys = Keys(lab.plant.name)
+    service = TwinService(twin_side, keys, twin_with(lab, keep_history=False), clock="fast")
+    with service:
+        def rejected():
+            client.put(keys.faults, encode(FaultInjection(module="nowhere", fault="electrical")))
+            return service.rejected_faults
+
+        wait_until(rejected, timeout=10, interval=0.05, message="the bad injection to be rejected")
+        for reply in client.get(keys.command(INSP), payload=b"not json", timeout=10):
+            assert reply.ok is not None
+            bad = decode(CommandReply, reply.ok.payload.to_bytes())
+            assert not bad.accepted and bad.error_code == "payload"
+        assert command(client, keys, INSP, "no_action()", "ok-1").accepted
+    assert not service.errors

@@ -38,7 +38,7 @@ from services.twin_mujoco.behaviours import (
 from services.twin_mujoco.faults import FAULTS, FaultBook, PendingFault
 from services.twin_mujoco.model import Frame, Mjcf
 from services.twin_mujoco.objects import CARRIER, SHAPES, SimObject, default_tag
-from services.twin_mujoco.scenario import ObjectSpec, Scenario, parse_time
+from services.twin_mujoco.scenario import ObjectSpec, Scenario, ScenarioError, check_against_plant, parse_time
 
 #: Effects that work without power (a human is told; nothing is actuated).
 POWERLESS_OK = {"alert", "no_action", "emergency_stop"}
@@ -72,10 +72,13 @@ class Twin:
     """The simulated plant. Not thread-safe: a caller serialises access (TwinService does)."""
 
     def __init__(self, loaded, scenario: Scenario | None = None, seed: int = 0, *,
-                 timestep: float = 0.02, control_dt: float = 0.1, keep_history: bool = True) -> None:
+                 timestep: float = 0.025, control_dt: float = 0.1, keep_history: bool = True) -> None:
         self.loaded = loaded
         self.plant = getattr(loaded, "plant", loaded)
         self.scenario = scenario or Scenario(plant=self.plant.name)
+        problems = check_against_plant(self.scenario, self.plant)
+        if problems:
+            raise ScenarioError([f"scenario: {'.'.join(str(x) for x in loc)}: {msg}" for loc, msg in problems])
         self.seed = seed
         self.rng = random.Random(seed)
         self.timestep = timestep

@@ -65,7 +65,8 @@ class TwinService(Service):
         self._last_snapshot = float("-inf")
         self._last_snapshot_wall = float("-inf")
         self._paused = False
-        self._hold = threading.Event()  # set: the simulation thread does not advance (tests, pause())
+        self._hold = threading.Event()
+        self.rejected_faults: list[str] = []  # set: the simulation thread does not advance (tests, pause())
 
     # --- lifecycle --------------------------------------------------------------------
     def _on_start(self) -> None:
@@ -123,13 +124,21 @@ class TwinService(Service):
         query.reply(query.key_expr, encode(reply))
 
     def _on_fault(self, sample: zenoh.Sample) -> None:
-        inj = decode(FaultInjection, sample.payload.to_bytes())
-        with self.sim_lock:
-            self.twin.inject(inj)
-            self._publish()
+        try:
+            inj = decode(FaultInjection, sample.payload.to_bytes())
+            with self.sim_lock:
+                self.twin.inject(inj)
+                self._publish()
+        except (PayloadError, KeyError, ValueError) as exc:  # bad input is reported, never fatal
+            log.warning("twin/%s: fault injection ignored: %s", self.name, exc)
+            self.rejected_faults.append(str(exc))
 
     def _on_lockstep(self, sample: zenoh.Sample) -> None:
-        flag = decode(LockstepFlag, sample.payload.to_bytes())
+        try:
+            flag = decode(LockstepFlag, sample.payload.to_bytes())
+        except PayloadError as exc:
+            log.warning("twin/%s: %s", self.name, exc)
+            return
         with self._lock:
             if flag.pending:
                 self.pending[flag.agent] = True
@@ -137,7 +146,11 @@ class TwinService(Service):
                 self.pending.pop(flag.agent, None)
 
     def _on_task(self, sample: zenoh.Sample) -> None:
-        task = decode(TaskAssignment, sample.payload.to_bytes())
+        try:
+            task = decode(TaskAssignment, sample.payload.to_bytes())
+        except PayloadError as exc:
+            log.warning("twin/%s: %s", self.name, exc)
+            return
         with self.sim_lock:
             self.twin.set_task(task.module, task.task)
 
