@@ -145,9 +145,14 @@ class EventLog:
         log's ``fsync`` setting for this call). When this returns, the events are
         acknowledged. On a write error nothing of the batch is kept.
         """
+        return self.append_json(events, sync=sync)[0]
+
+    def append_json(self, events: Iterable[Event], *, sync: bool | None = None
+                    ) -> tuple[list[Event], list[str]]:
+        """:meth:`append`, also returning each stamped event's JSON (as written to the file)."""
         events = list(events)
         if not events:
-            return []
+            return [], []
         with self._lock:
             if not self._opened:
                 raise EventLogError("the event log is not open (call open() or use `with`)")
@@ -158,8 +163,9 @@ class EventLog:
                 last_t = max(ev.t, last_t)
                 stamped.append(ev.model_copy(update={"seq": seq, "t": last_t}))
                 seq += 1
+            texts = [e.model_dump_json() for e in stamped]
             if self._fh is not None:
-                blob = "".join(e.model_dump_json() + "\n" for e in stamped).encode("utf-8")
+                blob = ("\n".join(texts) + "\n").encode("utf-8")
                 try:
                     view = memoryview(blob)
                     while view:
@@ -178,14 +184,21 @@ class EventLog:
                 self._size += len(blob)
             self._events.extend(stamped)
             self._last_t = last_t
-            return stamped
+            return stamped, texts
 
     def sync(self) -> None:
-        """fsync what was appended with ``sync=False``."""
+        """fsync what was appended with ``sync=False``.
+
+        The fsync runs outside the log's lock, so appends and reads go on meanwhile;
+        do not call it concurrently with :meth:`close`.
+        """
         with self._lock:
-            if self._fh is not None:
-                os.fsync(self._fh.fileno())
-                self.fsyncs += 1
+            fh = self._fh
+            if fh is None:
+                return
+            fd = fh.fileno()
+        os.fsync(fd)
+        self.fsyncs += 1
 
     # --- reading --------------------------------------------------------------------
     @property

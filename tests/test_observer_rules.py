@@ -539,3 +539,30 @@ def test_storage_station_dev_point_prefix(lab, paper_dev):
     )
     got = [unquote(e.line()) for e in events if e.scope != "MES"]
     assert got == want
+
+
+@pytest.mark.parametrize("source", [
+    "BG56 detects a {{ object }} at the infeed of conveyor C1.",
+    "Conveyor C1 starts running for {{ data.time }} seconds.",
+    "{{ module }} calls function: {{ call }}.",
+    "Inactivity timeout.",
+    "{{ 'Robot' if data.loaded else 'The robot' }} has docked with {{ data.destination }}.",
+    "{{ data.time | int }} s",
+])
+def test_fast_templates_render_like_jinja(source):
+    from services.observer.rules import SubstitutionTemplate, compile_template, make_environment
+
+    env = make_environment()
+    ctx = {"object": "carrier", "data": {"time": 13.0, "loaded": True, "destination": "user"},
+           "module": "Cell", "call": "f('x', 2.5)"}
+    fast = compile_template(env, source)
+    assert fast.render(ctx) == env.from_string(source).render(ctx)
+    assert isinstance(fast, SubstitutionTemplate) == ("if" not in source and "|" not in source)
+    if "{{" in source:
+        import jinja2
+
+        for broken in ({}, {"data": {}}):
+            with pytest.raises(jinja2.UndefinedError):
+                env.from_string(source).render(broken)
+            with pytest.raises(jinja2.UndefinedError):
+                fast.render(broken)

@@ -139,12 +139,12 @@ def test_lost_live_batches_are_recovered_from_the_log(bus, lab, monkeypatch):
     sent = {"n": 0}
     real = service._publish
 
-    def lossy(events):  # drop every other batch, and the last one
+    def lossy(events, texts=None):  # drop every other batch, and the last one
         sent["n"] += 1
         if sent["n"] % 2 == 0:
             service._published_seq = events[-1].seq  # logged and queryable, but lost on the wire
             return
-        real(events)
+        real(events, texts)
 
     got = []
     client = EventLogClient(b, keys, lab, idle_check_s=0.1)
@@ -224,3 +224,42 @@ def test_export_a_run(bus, lab, tmp_path):
         export_log(tmp_path / "nothing", "lines")
     with pytest.raises(ValueError, match="unknown format"):
         export_log(tmp_path, "csv")
+
+
+def test_batch_payload_is_the_encoded_event_batch():
+    from services.observer.service import batch_payload
+    from shopfloor.bus.payloads import EventBatch
+    from shopfloor.events import Event
+
+    events = [Event(seq=i, t=1.5, scope="Robot", source="System", text=f"x{i}", data={"a": [1, {"b": None}]})
+              for i in range(3)]
+    assert batch_payload([e.model_dump_json() for e in events]) == encode(EventBatch(events=events))
+
+
+def test_a_client_that_cannot_keep_up_reports_it_and_still_misses_nothing(bus, lab):
+    service, b, keys, feeder = bus
+    gate = threading.Event()
+    got = []
+
+    def slow(event):
+        gate.wait(10)  # the consumer is stuck while the live stream keeps coming
+        got.append(event)
+
+    client = EventLogClient(b, keys, lab, max_buffer=4, lag_warning=2, idle_check_s=0.2)
+    client.start(slow)
+    try:
+        wait_until(client.history_done.is_set, message="the client to start")
+        feeder.send(1)
+        wait_until(lambda: len(service.log) == 3, message="the first batch")
+        for i in range(12):
+            feeder.send(1)
+            wait_until(lambda: len(service.log) == 3 * (i + 2), message="a batch")
+        wait_until(lambda: client.overruns >= 1, message="the client to notice it is behind")
+        assert client.lagging
+        gate.set()
+        assert client.wait_for(service.log.last_seq, timeout=10)
+        assert [e.seq for e in got] == list(range(len(service.log)))
+        wait_until(lambda: not client.lagging, message="the lag flag to clear")
+    finally:
+        gate.set()
+        client.stop()

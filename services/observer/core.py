@@ -47,7 +47,9 @@ from shopfloor.events import Event, parse_clock
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import EventRule, Plant, Trigger
 
-from services.observer.rules import MAIN_STATE, CompiledRule, Rendering, RuleBook, UNTRUSTED_DATA_KEYS
+from services.observer.rules import (
+    MAIN_STATE, UNTRUSTED_DATA_KEYS, CompiledRule, Rendering, RuleBook, compile_template,
+)
 
 log = logging.getLogger("shopfloor.observer")
 
@@ -104,7 +106,7 @@ class Observer:
             for mid in self.plant.modules:
                 if not self.rules.has_rules(kind, mid):
                     self._builtin[(kind, mid)] = CompiledRule(
-                        mid, rule, -1, self.rules.env.from_string(rule.text),
+                        mid, rule, -1, compile_template(self.rules.env, rule.text),
                         (self.plant.modules[mid].name,),
                         (self.rules.resolve_scope(self.plant.modules[mid].name),))
 

@@ -67,6 +67,64 @@ def make_environment() -> jinja2.Environment:
                               finalize=_finalize, keep_trailing_newline=False)
 
 
+class SubstitutionTemplate:
+    """A template that only substitutes ``{{ name }}`` and ``{{ name.attr }}``: rendered
+    without Jinja's per-render context set-up (most event sentences are like this), with
+    the same results and the same ``UndefinedError`` for a missing name."""
+
+    def __init__(self, parts: list[tuple[str, str | None] | str]) -> None:
+        self.parts = parts
+
+    def render(self, ctx: dict[str, Any]) -> str:
+        out = []
+        for part in self.parts:
+            if isinstance(part, str):
+                out.append(part)
+                continue
+            name, attr = part
+            try:
+                value = ctx[name]
+            except KeyError:
+                raise jinja2.UndefinedError(f"{name!r} is undefined") from None
+            if attr is not None:
+                if isinstance(value, dict):
+                    if attr not in value:
+                        raise jinja2.UndefinedError(f"'dict object' has no attribute {attr!r}")
+                    value = value[attr]
+                else:
+                    try:
+                        value = getattr(value, attr)
+                    except AttributeError:
+                        raise jinja2.UndefinedError(
+                            f"{type(value).__name__!r} object has no attribute {attr!r}") from None
+            value = _finalize(value)
+            out.append(value if isinstance(value, str) else str(value))
+        return "".join(out)
+
+
+def compile_template(env: jinja2.Environment, source: str) -> jinja2.Template | SubstitutionTemplate:
+    """Compile once; plain substitutions get the fast path, anything else is Jinja."""
+    from jinja2 import nodes
+
+    tree = env.parse(source)  # raises TemplateSyntaxError like from_string
+    parts: list[tuple[str, str | None] | str] = []
+    simple = all(isinstance(n, nodes.Output) for n in tree.body)
+    for out in tree.body if simple else ():
+        for node in out.nodes:
+            if isinstance(node, nodes.TemplateData):
+                parts.append(node.data)
+            elif isinstance(node, nodes.Name) and node.ctx == "load":
+                parts.append((node.name, None))
+            elif isinstance(node, nodes.Getattr) and isinstance(node.node, nodes.Name) and node.ctx == "load":
+                parts.append((node.node.name, node.attr))
+            else:
+                simple = False
+                break
+    if not simple:
+        return env.from_string(source)
+    return SubstitutionTemplate(parts)
+
+
 @dataclass(frozen=True)
 class Resolved:
     """A scope name resolved against the plant."""
@@ -80,8 +138,8 @@ class CompiledRule:
     module_id: str
     rule: EventRule
     order: int
-    text: jinja2.Template
-    scopes: tuple[str | jinja2.Template, ...]  # literal names or templates
+    text: jinja2.Template | SubstitutionTemplate
+    scopes: tuple[str | jinja2.Template | SubstitutionTemplate, ...]  # literal names or templates
     static_scopes: tuple[Resolved | None, ...]  # resolved literals (None: a template)
 
     @property
@@ -141,12 +199,12 @@ class RuleBook:
                                  f"observer; the rule never fires")
             return
         try:
-            text = self.env.from_string(rule.text)
+            text = compile_template(self.env, rule.text)
             scopes: list[str | jinja2.Template] = []
             static: list[Resolved | None] = []
             for s in rule.scopes or [module.name]:
                 if "{{" in s or "{%" in s:
-                    scopes.append(self.env.from_string(s))
+                    scopes.append(compile_template(self.env, s))
                     static.append(None)
                 else:
                     res = self.resolve_scope(s)
@@ -266,4 +324,5 @@ def iter_rules(book: RuleBook) -> Iterator[CompiledRule]:
 
 
 __all__ = ["CompiledRule", "INDEX_KEY", "MAIN_STATE", "Rendering", "Resolved",
-           "RuleBook", "UNTRUSTED_DATA_KEYS", "Untrusted", "make_environment"]
+           "RuleBook", "SubstitutionTemplate", "UNTRUSTED_DATA_KEYS", "Untrusted", "compile_template",
+           "make_environment"]

@@ -12,9 +12,12 @@ write and one fsync (group commit), and only then publishes them, as one EventBa
 drain, in sequence order. So a published event is always in the log, and a subscriber
 that sees a gap in ``seq`` can fetch the missing events from the queryable.
 
-``durability``: ``"fsync"`` (default) publishes after the fsync; ``"flush"`` publishes
-after the write reaches the OS (safe against a crash of this process, ``kill -9``
-included) and fsyncs right after publishing, for lower latency on slow disks.
+``durability``: ``"fsync"`` (default) publishes after the fsync. ``"flush"`` publishes as
+soon as the write has reached the OS, which a crash of this process (``kill -9``
+included) cannot undo, and a background thread fsyncs right after (one fsync for all
+that was written meanwhile); only a power loss or kernel crash in that window of a few
+milliseconds could lose events that were already published. Use it where the disk's
+fsync is slow and latency matters.
 """
 from __future__ import annotations
 
@@ -48,6 +51,11 @@ _STOP = object()
 _DECODERS = {"obs": ObservationBatch, "task": TaskAssignment, "clock": Clock, "status": OrderStatus}
 
 
+def batch_payload(event_texts: list[str]) -> bytes:
+    """The EventBatch payload of events given as their JSON (same bytes as ``encode``)."""
+    return ('{"v":1,"events":[' + ",".join(event_texts) + "]}").encode()
+
+
 class ObserverService(Service):
     """The data observer and keeper of the global event log (see the module docstring)."""
 
@@ -75,6 +83,9 @@ class ObserverService(Service):
         self._publisher: zenoh.Publisher | None = None
         self._filters: dict[str, object] = {}
         self._published_seq = -1
+        self._sync_wanted = threading.Event()
+        self._syncer: threading.Thread | None = None
+        self._syncing = False
 
     # --- lifecycle --------------------------------------------------------------------
     def _on_start(self) -> None:
@@ -85,6 +96,10 @@ class ObserverService(Service):
         self.declare_queryable(self.keys.event_log, self._on_query)
         self._worker = threading.Thread(target=self._run, name=f"observer-{self.name}", daemon=True)
         self._worker.start()
+        if self.durability == "flush":
+            self._syncing = True
+            self._syncer = threading.Thread(target=self._sync_loop, name=f"observer-sync-{self.name}", daemon=True)
+            self._syncer.start()
         for key, tag in ((self.keys.observations, "obs"), (self.keys.tasks_all, "task"),
                          (self.keys.clock, "clock"), (self.keys.order_status, "status")):
             self._inputs.append(self.declare_subscriber(key, self._enqueuer(tag)))
@@ -103,6 +118,11 @@ class ObserverService(Service):
             self._queue.put(_STOP)
             self._worker.join(timeout=30)
             self._worker = None
+        if self._syncer is not None:
+            self._syncing = False
+            self._sync_wanted.set()
+            self._syncer.join(timeout=30)
+            self._syncer = None
         self.log.close()
 
     # --- inputs -----------------------------------------------------------------------
@@ -180,19 +200,47 @@ class ObserverService(Service):
         if not events:
             return
         durable = self.durability == "fsync"
-        stamped = self.log.append(events, sync=durable)
-        self._publish(stamped)
+        stamped, texts = self.log.append_json(events, sync=durable)
+        self._publish(stamped, texts)
         if not durable:
-            self.log.sync()
+            self._sync_wanted.set()
 
-    def _publish(self, events: list[Event]) -> None:
+    def _sync_loop(self) -> None:
+        """``flush`` durability: fsync soon after publishing, off the worker's path.
+
+        Requests made while an fsync runs are served by the next one (group commit).
+        """
+        while True:
+            self._sync_wanted.wait()
+            self._sync_wanted.clear()
+            try:
+                self.log.sync()
+                self.stats["background_fsyncs"] += 1
+            except OSError:
+                msg = "observer: fsync of the event log failed"
+                log.exception(msg)
+                with self._lock:
+                    self.errors.append(msg)
+            if not self._syncing:
+                return
+
+    def _publish(self, events: list[Event], texts: list[str] | None = None) -> None:
+        """Publish ``events`` (already logged) as EventBatch payloads, in order.
+
+        ``texts`` are the events' JSON as the log wrote them: the batch payload is put
+        together from them instead of serialising every event a second time.
+        """
         assert self._publisher is not None
         for i in range(0, len(events), self.publish_chunk):
             chunk = events[i: i + self.publish_chunk]
+            if texts is not None:
+                payload = batch_payload(texts[i: i + self.publish_chunk])
+            else:
+                payload = encode(EventBatch(events=chunk))
             # Set first: a subscriber that sees this batch and queries for a gap before
             # it must find everything up to here in the queryable's answer.
             self._published_seq = chunk[-1].seq
-            self._publisher.put(encode(EventBatch(events=chunk)))
+            self._publisher.put(payload)
             self.stats["batches_published"] += 1
             self.stats["events_published"] += len(chunk)
 
