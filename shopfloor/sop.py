@@ -23,7 +23,25 @@ from shopfloor.plant.models import EventRule, Module, Procedure, SopStep
 
 _EXPR = re.compile(r"\{\{\s*(.*?)\s*\}\}")
 _SIMPLE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$")
-_ENV = jinja2.Environment(undefined=jinja2.StrictUndefined)
+def _call_safe(value: Any) -> Any:
+    """Values go inside quoted call arguments: escape what would end the string."""
+    if isinstance(value, str):
+        return value.replace("\\", "\\\\").replace("'", "\\'")
+    return value
+
+
+_ENV = jinja2.Environment(undefined=jinja2.StrictUndefined, finalize=_call_safe)
+
+
+def plain(value: Any) -> Any:
+    """Event data with untrusted-text markers ({"untrusted": text}) unwrapped."""
+    if isinstance(value, dict):
+        if set(value) == {"untrusted"}:
+            return value["untrusted"]
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [plain(v) for v in value]
+    return value
 
 
 def _strip_marks(v: str) -> str:
@@ -172,8 +190,84 @@ class SopProgram:
         self.matcher = RuleMatcher(loaded, module_id)
         self._idle_fn = next((f.name for f in self.module.functions if f.effect.type == "no_action"), None)
 
-    #: How many steps past the last executed one may answer an event.
-    lookahead = 3
+    def _effect_functions(self) -> dict[str, set[str]]:
+        """Rule ref → the functions whose *immediate* effect it reports (the first outcome
+        their effect declares: started, released, set...), for logs that miss call lines."""
+        if not hasattr(self, "_effects_cache"):
+            from shopfloor.plant.effects import EFFECTS
+
+            out: dict[str, set[str]] = {}
+            for rule in self.module.events:
+                t = rule.trigger
+                if t.kind != "outcome":
+                    continue
+                fns = {f.name for f in self.module.functions
+                       if (t.function is None or f.name == t.function)
+                       and (t.component is None or f.effect.component == t.component)
+                       and f.effect.type in EFFECTS and EFFECTS.get(f.effect.type).outcomes[:1] == (t.outcome,)}
+                if fns:
+                    out[rule.id] = fns
+            self._effects_cache = out
+        return self._effects_cache
+
+    def _progress(self, proc: Procedure, seen: list["_Seen"]) -> int:
+        """Index of the last step carried out: from call lines, or from the immediate effect
+        of a call whose line the log lacks (real logs miss some)."""
+        last_index = -1
+        last_call: str | None = None
+        effects = self._effect_functions()
+
+        def advance(name: str) -> None:
+            nonlocal last_index
+            for i, step in enumerate(proc.steps):
+                if i > last_index and step.do and step.do.split("(", 1)[0].strip() == name:
+                    last_index = i
+                    return
+
+        for s in seen:
+            if s.rule is None:
+                continue
+            if s.rule.rule.trigger.kind == "call":
+                last_call = str(s.variables.get("call", "")).split("(", 1)[0].strip()
+                advance(last_call)
+                continue
+            fns = effects.get(s.rule.ref, set())
+            if fns and last_call not in fns:
+                # The effect of a call that is not the last one logged: its line is missing.
+                candidates = [st.do.split("(", 1)[0].strip() for st in proc.steps[last_index + 1:]
+                              if st.do and st.do.split("(", 1)[0].strip() in fns]
+                if candidates:
+                    advance(candidates[0])
+                    last_call = candidates[0]
+        return last_index
+
+    def _outcome_key(self, ref: str | None):
+        """What a rule reports the outcome of (function or component), or None."""
+        if ref is None:
+            return None
+        owner, rid = ref.split(".", 1) if "." in ref else (self.module_id, ref)
+        rule = self.loaded.plant.modules[owner].event_map.get(rid)
+        if rule is None or rule.trigger.kind != "outcome":
+            return None
+        return owner, rule.trigger.function or rule.trigger.component, rule.trigger.outcome
+
+    def _next_steps(self, proc: Procedure, last_index: int) -> set[int]:
+        """The steps that may answer now: the next one, and the other outcomes of the same
+        function (a branch: export verified / not verified); a branch not taken is skipped."""
+
+        def alternative(a, b) -> bool:
+            return a is not None and b is not None and a[:2] == b[:2] and a[2] != b[2]
+
+        nxt = last_index + 1
+        passed = [self._outcome_key(st.when) for st in proc.steps[:nxt]]
+        while nxt < len(proc.steps) and any(alternative(self._outcome_key(proc.steps[nxt].when), k)
+                                            for k in passed):
+            nxt += 1
+        if nxt >= len(proc.steps):
+            return set()
+        key = self._outcome_key(proc.steps[nxt].when)
+        return {nxt} | {i for i, st in enumerate(proc.steps)
+                        if i > nxt and alternative(self._outcome_key(st.when), key)}
 
     # --- reading the history --------------------------------------------------------
     def _read(self, history: list[Event]) -> list[_Seen]:
@@ -185,7 +279,8 @@ class SopProgram:
                 continue
             rule, variables = got
             if e.data:  # structured data from the observer wins over text recovery
-                variables = {**variables, "data": {**variables.get("data", {}), **e.data.get("data", e.data)}}
+                data = plain(e.data)
+                variables = {**variables, "data": {**variables.get("data", {}), **data.get("data", data)}}
             seen.append(_Seen(e, rule, variables))
         return seen
 
@@ -212,19 +307,10 @@ class SopProgram:
                 continue
             if s.rule.rule.trigger.kind in ("task_assigned", "task_received"):
                 task_text = str(s.variables.get("task", task_text))
-                task_params = s.event.data.get("params", {}) if s.event.data else {}
+                task_params = plain(s.event.data.get("params", {})) if s.event.data else {}
             memory[s.rule.ref.split(".")[-1]] = s.variables.get("data", {})
         proc = self._procedure(task_text)
-        # Progress: the index of the last step whose call was made.
-        last_index = -1
-        calls = [s for s in seen if s.rule is not None and s.rule.rule.trigger.kind == "call"]
-        if proc is not None:
-            for s in calls:
-                name = str(s.variables.get("call", "")).split("(", 1)[0]
-                for i, step in enumerate(proc.steps):
-                    if i > last_index and step.do and step.do.split("(", 1)[0].strip() == name:
-                        last_index = i
-                        break
+        last_index = self._progress(proc, seen) if proc is not None else -1
         # The newest event that is not the log line of a call.
         latest = next((s for s in reversed(seen)
                        if s.rule is not None and s.rule.rule.trigger.kind != "call"), None)
@@ -239,9 +325,10 @@ class SopProgram:
             return self._render(reaction, context, None, ref, "unexpected",
                                 f"{latest.event.text} The procedure does not cover this: alert.")
         if proc is not None:
-            # Only the next few steps of the procedure can answer: a conveyor that starts for
-            # the first leg must not trigger the holder release of a later leg.
-            window = range(last_index + 1, last_index + 1 + self.lookahead)
+            # Only the next step can answer (a conveyor that starts for the first leg must not
+            # trigger the holder release of a later leg), or a step that answers another
+            # outcome of the same function (export verified / not verified).
+            window = self._next_steps(proc, last_index)
             chosen = next(((i, st) for i, st in enumerate(proc.steps) if st.when == ref and i in window), None)
             if chosen is not None:
                 _, step = chosen

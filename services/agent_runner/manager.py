@@ -79,6 +79,8 @@ class Manager:
         self.decoding = agent.decoding if agent else Decoding()
         self.model = self.plant.resolve_model(agent.model if agent else "default")
         self.orders: dict[str, OrderState] = {}
+        #: Called with each task as it completes (e.g. to close the module's open task).
+        self.on_task_done = None
         self._programs = {mid: SopProgram(loaded, mid) for mid in self.plant.modules}
 
     # --- planning -----------------------------------------------------------------
@@ -197,6 +199,8 @@ class Manager:
                     if any(e.scope in scopes and rule.match(e.text) is not None for rule, scopes in t.done_rules):
                         t.done = True
                         log.info("task done: %s (%s)", t.assignment.task, e.text)
+                        if self.on_task_done is not None:
+                            self.on_task_done(t.assignment)
                 if all(t.done for t in stage):
                     due.extend(self._advance(state))
                     if state.state != "running":

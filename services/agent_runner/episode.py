@@ -1,0 +1,247 @@
+"""A whole order through the plant in one process, in lockstep: the closed loop.
+
+Twin, observer, operator agents, manager and summarizer run in one thread. Simulated
+time stands still while any agent has a decision pending, so an episode is
+deterministic whatever the model's latency: the same seed, scenario and answers give the
+same event log. Everything is written under the run directory: ``events.jsonl`` (the
+observer's persistent log), ``decisions.jsonl``, ``run.rrd`` (Rerun), ``summary.txt`` and
+``outcome.json``. With a Zenoh session given, every event and decision is also published
+on the bus (so ``shopfloor log tail`` and a separate recorder can follow the run).
+"""
+from __future__ import annotations
+
+import json
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from shopfloor.bus.payloads import Clock, CommandReply, CommandRequest, Decision, EventBatch, encode
+from shopfloor.events import Event
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.prompts import PromptRenderer
+from services.agent_runner.backend import ModelBackend
+from services.agent_runner.manager import Manager
+from services.agent_runner.operator import OperatorAgent
+from services.summarizer.summarizer import Summarizer
+
+log = logging.getLogger("shopfloor.episode")
+
+#: Decisions in a row without simulated time moving before the clock is advanced anyway.
+MAX_DECISIONS_AT_ONE_TIME = 12
+
+
+@dataclass
+class EpisodeResult:
+    state: str  # completed | stopped | failed | timeout
+    message: str
+    sim_seconds: float
+    wall_seconds: float
+    events: int
+    decisions: int
+    valid_decisions: int
+    executed: int
+    tasks_done: int
+    tasks_total: int
+    summary: str = ""
+    run_dir: str | None = None
+    decision_latency_s: list[float] = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        d = dict(self.__dict__)
+        lat = sorted(d.pop("decision_latency_s"))
+        d["decision_latency_p50_s"] = lat[len(lat) // 2] if lat else None
+        d["decision_latency_p95_s"] = lat[int(len(lat) * 0.95)] if lat else None
+        return d
+
+
+class Episode:
+    def __init__(self, loaded: LoadedPlant, backend_for: Callable[[str], ModelBackend], *,
+                 scenario=None, seed: int = 0, model: str | None = None, run_dir: Path | None = None,
+                 echo: Callable[[str], object] | None = None, record: bool = True, session=None,
+                 step_s: float = 0.1, pose_period_s: float = 0.2) -> None:
+        from services.observer import Observer
+        from services.twin_mujoco import Twin
+        from shopfloor.eventlog import EventLog
+
+        self.loaded = loaded
+        self.plant = loaded.plant
+        self.run_dir = Path(run_dir) if run_dir else None
+        self.echo = echo
+        self.step_s = step_s
+        self.pose_period_s = pose_period_s
+        self.twin = Twin(loaded, scenario, seed=seed)
+        self.scenario = scenario
+        log_path = self.run_dir / "events.jsonl" if self.run_dir else None
+        self.observer = Observer(loaded, log=EventLog(log_path).open() if log_path else None)
+        renderer = PromptRenderer(loaded)
+
+        def backend(m: str) -> ModelBackend:
+            return backend_for(model or self.plant.resolve_model(m))
+
+        self.agents = [OperatorAgent(loaded, a, backend(ag.model), renderer)
+                       for a, ag in self.plant.agents.items() if ag.role == "operator"]
+        manager_agent = next((ag for ag in self.plant.agents.values() if ag.role == "manager"), None)
+        self.manager = Manager(loaded, backend(manager_agent.model if manager_agent else "default"), renderer)
+        self.manager.on_task_done = lambda task: self.observer.close_task(task.module)
+        summ_agent = next((ag for ag in self.plant.agents.values() if ag.role == "summarizer"), None)
+        self.summarizer = Summarizer(loaded, backend(summ_agent.model if summ_agent else "default"), renderer)
+        self.events: list[Event] = []
+        self.decisions: list[Decision] = []
+        self._decisions_file = open(self.run_dir / "decisions.jsonl", "w") if self.run_dir else None
+        self.recorder = None
+        if record and self.run_dir is not None:
+            from shopfloor.recording import RunRecorder
+
+            self.recorder = RunRecorder(self.run_dir / "run.rrd", self.plant.name,
+                                        agents=[a.agent_id for a in self.agents]).start()
+            self.recorder.log_model(self.twin)
+        self.session = session
+        self._pubs = None
+        if session is not None:
+            from shopfloor.bus.keys import Keys
+            from shopfloor.bus.service import RELIABLE
+
+            keys = Keys(self.plant.name)
+            self._pubs = {"events": session.declare_publisher(keys.events, **RELIABLE),
+                          **{a.agent_id: session.declare_publisher(keys.decisions(a.agent_id), **RELIABLE)
+                             for a in self.agents}}
+
+    # --- plumbing -------------------------------------------------------------------
+    def _feed(self, *items) -> list[Event]:
+        """Observer input → events, handed to every consumer (and the manager's due tasks)."""
+        new = self.observer.feed(*items)
+        while new:
+            self.events.extend(new)
+            if self.echo:
+                for e in new:
+                    self.echo(e.line())
+            if self.recorder:
+                self.recorder.log_events(new)
+            if self._pubs:
+                self._pubs["events"].put(encode(EventBatch(events=new)))
+            for a in self.agents:
+                a.observe(new)
+            self.summarizer.observe(new)
+            due = self.manager.observe(new)
+            new = self._assign(due) if due else []
+        return new
+
+    def _assign(self, tasks) -> list[Event]:
+        events = []
+        for t in tasks:
+            self.twin.set_task(t.module, t.task)
+            out = self.observer.feed(t)
+            events.extend(out)
+            self.manager.mark_assigned(t.order_id, t.task_id, out[-1].seq if out else (
+                self.events[-1].seq if self.events else -1))
+        return events
+
+    def _execute(self, request: CommandRequest) -> CommandReply:
+        return self.twin.execute(request.call, request.module, request.request_id, request.agent)
+
+    def _record_decision(self, d: Decision) -> None:
+        self.decisions.append(d)
+        if self._decisions_file:
+            self._decisions_file.write(d.model_dump_json() + "\n")
+            self._decisions_file.flush()
+        if self.recorder:
+            self.recorder.log_decision(d)
+        if self._pubs:
+            self._pubs[d.agent].put(encode(d))
+        if self.echo and (not d.valid or d.executed):
+            status = "" if d.valid else f"  [invalid: {d.error}]"
+            self.echo(f"    ↳ {d.agent} ({d.latency_s:.1f}s): {d.call}{status}")
+
+    # --- the loop -------------------------------------------------------------------
+    def run(self, order: str | None = None, max_sim_s: float = 1800.0) -> EpisodeResult:
+        wall0 = time.monotonic()
+        t0 = self.twin.now
+        order = order or (self.scenario.order if self.scenario is not None else None)
+        if not order:
+            raise ValueError("no order: give one or use a scenario that has one")
+        state = self.manager.plan(order, order_id="order-1")
+        self._feed(self.twin.drain())
+        if state.state == "planning":
+            self._feed()  # nothing yet; assignments follow
+            first = self.manager.start(state.order_id)
+            new = self._assign(first)
+            self._feed_events(new)
+        last_pose = -1e9
+        while state.state == "running" and self.twin.now - t0 < max_sim_s:
+            at_once = 0
+            while any(a.pending for a in self.agents) and at_once < MAX_DECISIONS_AT_ONE_TIME:
+                for agent in self.agents:
+                    if not agent.pending:
+                        continue
+                    outcome = agent.decide(self._execute, t=self.twin.now)
+                    self._record_decision(outcome.decision)
+                    self._feed(self.twin.drain())
+                    at_once += 1
+                if state.state != "running":
+                    break
+            if state.state != "running":
+                break
+            obs = self.twin.step(self.step_s)
+            self._feed(obs, Clock(t=self.twin.now, mode="lockstep"))
+            if self.recorder and self.twin.now - last_pose >= self.pose_period_s:
+                self.recorder.log_twin(self.twin)
+                last_pose = self.twin.now
+        if state.state == "running":
+            state.state, state.message = "timeout", f"the order did not finish within {max_sim_s:.0f} s of plant time"
+        return self._finish(state, wall0, t0)
+
+    def _feed_events(self, new: list[Event]) -> None:
+        """Hand events that were already logged (task assignments) to the consumers."""
+        while new:
+            self.events.extend(new)
+            if self.echo:
+                for e in new:
+                    self.echo(e.line())
+            if self.recorder:
+                self.recorder.log_events(new)
+            if self._pubs:
+                self._pubs["events"].put(encode(EventBatch(events=new)))
+            for a in self.agents:
+                a.observe(new)
+            self.summarizer.observe(new)
+            due = self.manager.observe(new)
+            new = self._assign(due) if due else []
+
+    def _finish(self, state, wall0: float, t0: float) -> EpisodeResult:
+        self.observer.feed(state.status())
+        summary = self.summarizer.summarize(order_id=state.order_id, order=state.text)
+        tasks = [t for st in state.stages for t in st]
+        result = EpisodeResult(
+            state=state.state, message=state.message, sim_seconds=round(self.twin.now - t0, 1),
+            wall_seconds=round(time.monotonic() - wall0, 1), events=len(self.events),
+            decisions=len(self.decisions), valid_decisions=sum(d.valid for d in self.decisions),
+            executed=sum(d.executed for d in self.decisions), tasks_done=sum(t.done for t in tasks),
+            tasks_total=len(tasks), summary=summary.text, run_dir=str(self.run_dir) if self.run_dir else None,
+            decision_latency_s=[d.latency_s for d in self.decisions])
+        if self.run_dir:
+            (self.run_dir / "summary.txt").write_text(summary.text + "\n")
+            (self.run_dir / "outcome.json").write_text(json.dumps(
+                {**result.as_dict(), "plan": [t.assignment.model_dump() for t in tasks],
+                 "plan_raw": state.plan_raw}, indent=2) + "\n")
+        return result
+
+    def close(self) -> None:
+        if self._decisions_file:
+            self._decisions_file.close()
+            self._decisions_file = None
+        if self.recorder:
+            self.recorder.stop()
+            self.recorder = None
+        if self._pubs:
+            for p in self._pubs.values():
+                p.undeclare()
+            self._pubs = None
+        self.observer.log.close() if hasattr(self.observer.log, "close") else None
+
+    def __enter__(self) -> "Episode":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
