@@ -396,6 +396,48 @@ def view(run: Path = typer.Argument(..., help="A run directory or its run.rrd.")
         fail(str(exc))
 
 
+@app.command()
+def demo(
+    plant: Path = typer.Option(Path("plants/lab.yaml"), help="Plant YAML file."),
+    scenario: Path = typer.Option(Path("plants/scenarios/lab_default.yaml"), help="Scenario with the order."),
+    order_text: Optional[str] = typer.Option(None, "--order", help="Order text (default: the scenario's)."),
+    model: Optional[str] = typer.Option(None, help="Use this model for every agent (default: the plant's)."),
+    seed: int = typer.Option(0),
+    max_sim_s: float = typer.Option(1800.0, help="Give up after this much plant time (s)."),
+    run_dir: Optional[Path] = typer.Option(None, help="Default runs/<timestamp>."),
+    quiet: bool = typer.Option(False, help="Do not print the live event log."),
+) -> None:
+    """The whole plant, all agents, the embedded local model, lockstep clock: runs the
+    scenario's order and prints the live event log, the summary and an honest outcome.
+    Writes events.jsonl, decisions.jsonl, run.rrd, summary.txt and outcome.json."""
+    from services.agent_runner.backends import backend_for
+    from services.agent_runner.episode import Episode
+    from services.twin_mujoco import ScenarioError, load_scenario
+
+    lp = _load(plant)
+    try:
+        sc = load_scenario(scenario, plant=lp.plant)
+    except ScenarioError as exc:
+        fail(str(exc))
+    rd = _run_dir(run_dir)
+    typer.echo(f"Shopfloor demo: plant {lp.plant.name!r}, scenario {scenario}, run directory {rd}", err=True)
+    models = sorted({model or lp.plant.resolve_model(a.model) for a in lp.plant.agents.values()})
+    typer.echo(f"models: {', '.join(models)}; clock: lockstep", err=True)
+    with Episode(lp, backend_for, scenario=sc, seed=seed, model=model, run_dir=rd,
+                 echo=None if quiet else typer.echo) as ep:
+        result = ep.run(order_text, max_sim_s=max_sim_s)
+    typer.echo("\n=== Summary ===")
+    typer.echo(result.summary)
+    typer.echo("\n=== Outcome ===")
+    verdict = {"completed": "ORDER COMPLETED"}.get(result.state, f"ORDER NOT COMPLETED ({result.state})")
+    typer.echo(f"{verdict}: {result.message}")
+    typer.echo(f"tasks done {result.tasks_done}/{result.tasks_total}; {result.decisions} decisions "
+               f"({result.valid_decisions} valid, {result.executed} executed); {result.sim_seconds:.0f} s plant time "
+               f"in {result.wall_seconds:.0f} s wall")
+    typer.echo(f"event log: {rd / 'events.jsonl'}; decisions: {rd / 'decisions.jsonl'}; recording: {rd / 'run.rrd'} "
+               f"(open with: shopfloor view {rd})")
+
+
 def main() -> None:  # pragma: no cover
     app()
 
