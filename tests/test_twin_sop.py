@@ -204,3 +204,18 @@ def test_emergency_stop_halts_the_module(lab):
     p = twin.object("carrier1").pos(twin.d).copy()
     twin.run_for(5)
     assert abs(twin.object("carrier1").pos(twin.d)[0] - p[0]) < 1e-3
+
+
+def test_a_holder_closes_behind_a_waiting_carrier_but_not_onto_a_passing_one(lab):
+    twin = twin_with(lab, "arrivals:\n" + carrier_at(INSP, at="BG51"))
+    twin.run_for(0.5)
+    call(twin, "release_holder_H2()", INSP)
+    raised = until(twin, outcome(INSP, "H2", "raised"), 4)
+    assert raised.t == pytest.approx(twin.t0 + 3.5, abs=0.11), "a carrier that does not move does not block it"
+    call(twin, "release_holder_H2()", INSP)
+    call(twin, "conveyor_1_run('forward', 0.5)", INSP)
+    twin.run_for(4)
+    assert twin.behaviours[(INSP, "H2")].open, "it stays open while the carrier stands over the plate"
+    call(twin, "conveyor_1_run('forward', 2)", INSP)
+    later = until(twin, outcome(INSP, "H2", "raised"), 2)
+    assert later.t > raised.t + 4

@@ -126,7 +126,10 @@ def _holder_release(ctx: EffectContext) -> None:
 def _holder_close(ctx: EffectContext, h: HolderBehaviour) -> None:
     """Raise the stop plate; wait while an object is still over it."""
     tw = ctx.twin
-    over = tw.on_line(h.conveyor, h.gate_s - 0.035, h.gate_s + 0.035)
+    from services.twin_mujoco.behaviours import GATE_HALF
+
+    near = tw.on_line(h.conveyor, h.gate_s - 0.1, h.gate_s + 0.1)
+    over = [o for s, o in near if abs(s - h.gate_s) < o.shape.half_xy + GATE_HALF - 0.002]
     if over:
         h.close_timer = ctx.later(tw.control_dt, lambda: _holder_close(ctx, h))
         return
