@@ -199,3 +199,11 @@ def test_sensors_read_again_when_power_returns(lab):
     until(twin, lambda o: o.type == "fault", 6)
     seen = until(twin, edge(INSP, "BG51"), 6)
     assert seen.data == {"object": "workpiece"}
+
+
+def test_a_bad_injection_names_what_is_wrong(lab):
+    twin = twin_with(lab)
+    with pytest.raises(KeyError, match="needs a holder of 'inspection_station'.*H1"):
+        twin.inject(FaultInjection(module=INSP, component="C1", fault="holder_stuck"))
+    with pytest.raises(KeyError, match="Did you mean 'inspection_station'"):
+        twin.inject(FaultInjection(module="inspection_statoin", fault="electrical"))

@@ -394,9 +394,20 @@ class Twin:
 
     def inject(self, injection: FaultInjection) -> None:
         """A runtime fault (``FaultInjection``); params may hold duration, on_call, on_sensor."""
-        FAULTS.get(injection.fault)
+        spec = FAULTS.get(injection.fault)
         if injection.module not in self.plant.modules:
-            raise KeyError(f"unknown module {injection.module!r}")
+            from shopfloor.registry import UnknownName, did_you_mean
+
+            raise UnknownName(f"unknown module {injection.module!r}."
+                              f"{did_you_mean(injection.module, list(self.plant.modules))}")
+        if spec.component_kind is not None:
+            b = self.behaviours.get((injection.module, injection.component or ""))
+            if b is None or b.kind != spec.component_kind:
+                from shopfloor.registry import UnknownName
+
+                ok = [c for (m, c), x in self.behaviours.items() if m == injection.module and x.kind == spec.component_kind]
+                raise UnknownName(f"fault {injection.fault!r} needs a {spec.component_kind} of {injection.module!r} "
+                                  f"as component, one of: {', '.join(ok) or '(none)'}")
         p = dict(injection.params)
         duration = p.pop("duration", None)
         call = p.pop("on_call", None)
