@@ -30,9 +30,8 @@ from shopfloor.bus.payloads import (
 )
 from shopfloor.calls import CallError, bind_call, parse_call
 from shopfloor.events import parse_clock
-from shopfloor.plant.effects import EFFECTS
 from services.twin_mujoco.behaviours import (
-    BEHAVIOURS, Behaviour, ConveyorBehaviour, HolderBehaviour, MobileRobotBehaviour,
+    BEHAVIOURS, Behaviour, ConveyorBehaviour, HolderBehaviour,
     SensorBehaviour, ShelfBehaviour,
 )
 from services.twin_mujoco.faults import FAULTS, FaultBook, PendingFault
