@@ -573,9 +573,9 @@ modules:
     capabilities: ["load the workpiece from <station> and transport it to <station or user>"]
     task_start: with_previous
     use: [common]
-    origin: [5.0, 1.0]
+    origin: [5.6, 1.2]
     components:
-      - {kind: mobile_robot, id: robotino, speed: 0.04, home: [0.0, 0.0], load_time: 2.0, unload_time: 2.0,
+      - {kind: mobile_robot, id: robotino, speed: 0.05, home: [0.0, 0.0], load_time: 2.0, unload_time: 2.0,
          destinations: {user: [-0.5, 2.0], base: [0.0, 0.0]}, load_from: C4, unload_to: C3,
          description: "A mobile transport robot that navigates between the stations, the user and its base, and loads or unloads one workpiece at a time."}
     functions:
