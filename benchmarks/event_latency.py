@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -272,6 +273,7 @@ def orchestrate(args) -> dict:
     raw = baseline(args, work, env) if args.baseline else []
     result = {
         "p50_ms": round(pct(lat, 50), 3), "p99_ms": round(pct(lat, 99), 3), "max_ms": round(max(lat), 3),
+        "p90_ms": round(pct(lat, 90), 3), "p95_ms": round(pct(lat, 95), 3),
         "events_per_second": round(len(burst_recv) / span_s, 1),
         "latency_events": len(lat), "latency_missing": (lat_b - lat_a) - len(lat), "rate": args.rate,
         "burst_events": len(burst_recv), "burst_missing": (b_b - b_a) - len(burst_recv),
@@ -282,8 +284,12 @@ def orchestrate(args) -> dict:
         "logged_events": lines, "fsync_median_ms": round(fsync_probe(log_dir), 3),
         "cpus": os.cpu_count(), "loadavg_1min": round(os.getloadavg()[0], 2),
     }
+    if not args.keep:
+        shutil.rmtree(work, ignore_errors=True)
+        shutil.rmtree(log_dir, ignore_errors=True)
     if raw:
-        result.update(baseline_p50_ms=round(pct(raw, 50), 3), baseline_p99_ms=round(pct(raw, 99), 3),
+        result.update(baseline_p50_ms=round(pct(raw, 50), 3), baseline_p95_ms=round(pct(raw, 95), 3),
+                      baseline_p99_ms=round(pct(raw, 99), 3),
                       baseline_max_ms=round(max(raw), 3))
     if args.trace:
         result["latency_trace_ms"] = [round(x, 3) for x in lat]
@@ -306,6 +312,7 @@ def main() -> None:
     ap.add_argument("--durability", choices=["fsync", "flush"], default="fsync")
     ap.add_argument("--log-dir", default=None, help="where the observer's log goes (default: a temp dir)")
     ap.add_argument("--json", default=None, help="write the figures here")
+    ap.add_argument("--keep", action="store_true", help="keep the temporary folders and the log")
     ap.add_argument("--trace", action="store_true", help="also write every latency of the latency phase")
     ap.add_argument("--no-baseline", dest="baseline", action="store_false",
                     help="skip the raw Zenoh put→callback baseline at the same rate")
@@ -319,13 +326,15 @@ def main() -> None:
     result = orchestrate(args)
     print(f"latency ({result['latency_events']} events at {args.rate:g}/s, durability={args.durability}, "
           f"log in {result['log_dir']}, fsync median {result['fsync_median_ms']} ms):")
-    print(f"  p50 {result['p50_ms']:.3f} ms   p99 {result['p99_ms']:.3f} ms   max {result['max_ms']:.3f} ms")
+    print(f"  p50 {result['p50_ms']:.3f} ms   p90 {result['p90_ms']:.3f} ms   p95 {result['p95_ms']:.3f} ms   "
+          f"p99 {result['p99_ms']:.3f} ms   max {result['max_ms']:.3f} ms")
     print(f"saturation ({result['burst_events']} events, batch {args.batch}): "
           f"{result['events_per_second']:.0f} events/s sustained "
           f"(publisher {result['burst_publish_rate']:.0f}/s; latency under load p50 {result['burst_p50_ms']} ms, "
           f"p99 {result['burst_p99_ms']} ms); missing {result['latency_missing'] + result['burst_missing']}")
     if raw_line := result.get("baseline_p99_ms"):
         print(f"baseline, raw Zenoh put → callback at the same rate, no observer: p50 {result['baseline_p50_ms']:.3f} ms"
+              f"   p95 {result['baseline_p95_ms']:.3f} ms"
               f"   p99 {raw_line:.3f} ms   max {result['baseline_max_ms']:.3f} ms   "
               f"(load average {result['loadavg_1min']} on {result['cpus']} CPUs)")
     if args.json:
