@@ -70,7 +70,7 @@ fragments:
         trigger: {kind: fault, fault: electrical}
         text: "Electrical failure."
       - id: inactivity_timeout
-        trigger: {kind: timeout, after: 60}
+        trigger: {kind: timeout, after: 120}
         text: "Inactivity timeout."
 
     expected_reactions:
@@ -500,7 +500,7 @@ modules:
          description: "Conveyor C1 connects to the outlet of Conveyor C2 at one end. Conveyor C1 connects to the painting point at Holder H2 in between. Conveyor C1 connects to the infeed of the CNC Station at the other end."}
       - {kind: conveyor, id: C2, start: [0.85, 0.0], end: [1.75, 0.0], speed: 0.1, feeds: C1,
          description: "Conveyor C2 connects to Conveyor C1 at one end. Conveyor C2 connects to a verification point at Holder H1 in between, to Conveyor C3 in between and back to the infeed of Conveyor C1 at the other end."}
-      - {kind: process_machine, id: painter, process: painting, holder: H2, position: [0.4, 0.15], duration: 10.0,
+      - {kind: process_machine, id: painter, process: painting, holder: H2, position: [0.4, 0.15], duration: 4.0, load_time: 1.0,
          description: "A painting machine next to Holder H2 paints the workpiece loaded into it."}
     functions:
       - name: workpiece_check_painting
@@ -593,6 +593,8 @@ modules:
         description: This function is used to unload the workpiece from the robot onto the docked station.
         effect: {type: robot_unload, component: robotino}
     events:
+      # A trip between stations takes about a minute: wait longer before calling it inactivity.
+      - {id: inactivity_timeout, trigger: {kind: timeout, after: 180}, text: "Inactivity timeout."}
       - {id: request_received, trigger: {kind: request}, source: Operator,
          text: "Robot received a request from {{ data.station }} to transport workpieces."}
       - {id: navigating, trigger: {kind: outcome, function: navigate_to, outcome: started},

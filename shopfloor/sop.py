@@ -300,6 +300,17 @@ class SopProgram:
 
     def decide(self, history: list[Event]) -> SopAnswer:
         seen = self._read(history)
+        # A second task starts the procedure over: what came before it was the first task's.
+        # (The first task may arrive after its procedure began: a station can start on a
+        # workpiece delivered before the manager assigns the task.)
+        starts = [i for i, s in enumerate(seen) if s.rule is not None
+                  and s.rule.rule.trigger.kind in ("task_assigned", "task_received")]
+        if starts:
+            first = starts[-1]
+            while first > 0 and first - 1 in starts:
+                first -= 1
+            if any(i < first for i in starts):
+                seen = seen[first:]
         task_text, task_params = "", {}
         memory: dict[str, Any] = {}
         for s in seen:
@@ -311,31 +322,35 @@ class SopProgram:
             memory[s.rule.ref.split(".")[-1]] = s.variables.get("data", {})
         proc = self._procedure(task_text)
         last_index = self._progress(proc, seen) if proc is not None else -1
-        # The newest event that is not the log line of a call.
-        latest = next((s for s in reversed(seen)
-                       if s.rule is not None and s.rule.rule.trigger.kind != "call"), None)
-        if latest is None:
+        # The events since the last call line: the newest one that a step (or a declared
+        # fault reaction) answers is the one to act on (events that arrive together are
+        # answered in one decision).
+        last_call = max((i for i, s in enumerate(seen) if s.rule is not None
+                         and s.rule.rule.trigger.kind == "call"), default=-1)
+        fresh = [s for s in seen[last_call + 1:] if s.rule is not None] or \
+            [s for s in seen if s.rule is not None and s.rule.rule.trigger.kind != "call"][-1:]
+        if not fresh:
             return self._idle("no recognised event to act on")
-        context = {"task": task_variables(task_text, task_params), "memory": memory,
-                   **{k: v for k, v in latest.variables.items()}}
-        context.setdefault("data", {})
-        ref = latest.rule.ref
-        reaction = self.module.expected_reactions.get(ref)
-        if reaction is not None:
-            return self._render(reaction, context, None, ref, "unexpected",
-                                f"{latest.event.text} The procedure does not cover this: alert.")
-        if proc is not None:
+        window = self._next_steps(proc, last_index) if proc is not None else set()
+        for s in reversed(fresh):
+            context = {"task": task_variables(task_text, task_params), "memory": memory, **s.variables}
+            context.setdefault("data", {})
+            ref = s.rule.ref
+            reaction = self.module.expected_reactions.get(ref)
+            if reaction is not None:
+                return self._render(reaction, context, None, ref, "unexpected",
+                                    f"{s.event.text} The procedure does not cover this: alert.")
+            if proc is None:
+                continue
             # Only the next step can answer (a conveyor that starts for the first leg must not
             # trigger the holder release of a later leg), or a step that answers another
             # outcome of the same function (export verified / not verified).
-            window = self._next_steps(proc, last_index)
-            chosen = next(((i, st) for i, st in enumerate(proc.steps) if st.when == ref and i in window), None)
+            chosen = next((st for i, st in enumerate(proc.steps) if st.when == ref and i in window), None)
             if chosen is not None:
-                _, step = chosen
-                if step.do is None:
-                    return SopAnswer(None, step.text, step, ref, "sop")
-                return self._render(step.do, context, step, ref, "sop", step.text)
-        return self._idle(f"no SOP step answers {latest.event.text!r}")
+                if chosen.do is None:
+                    return SopAnswer(None, chosen.text, chosen, ref, "sop")
+                return self._render(chosen.do, context, chosen, ref, "sop", chosen.text)
+        return self._idle(f"no SOP step answers {fresh[-1].event.text!r}")
 
     def _render(self, template: str, context: dict, step: SopStep | None, ref: str, kind: str,
                 reason: str) -> SopAnswer:

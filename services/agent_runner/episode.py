@@ -60,7 +60,8 @@ class Episode:
     def __init__(self, loaded: LoadedPlant, backend_for: Callable[[str], ModelBackend], *,
                  scenario=None, seed: int = 0, model: str | None = None, run_dir: Path | None = None,
                  echo: Callable[[str], object] | None = None, record: bool = True, session=None,
-                 step_s: float = 0.1, pose_period_s: float = 0.2) -> None:
+                 step_s: float = 0.1, pose_period_s: float = 0.2,
+                 on_decision: Callable | None = None) -> None:
         from services.observer import Observer
         from services.twin_mujoco import Twin
         from shopfloor.eventlog import EventLog
@@ -74,6 +75,8 @@ class Episode:
         self.twin = Twin(loaded, scenario, seed=seed)
         self.scenario = scenario
         log_path = self.run_dir / "events.jsonl" if self.run_dir else None
+        if log_path is not None and log_path.exists():
+            raise FileExistsError(f"{log_path} exists: an episode needs a fresh run directory")
         self.observer = Observer(loaded, log=EventLog(log_path).open() if log_path else None)
         renderer = PromptRenderer(loaded)
 
@@ -97,6 +100,7 @@ class Episode:
             self.recorder = RunRecorder(self.run_dir / "run.rrd", self.plant.name,
                                         agents=[a.agent_id for a in self.agents]).start()
             self.recorder.log_model(self.twin)
+        self.on_decision = on_decision
         self.session = session
         self._pubs = None
         if session is not None:
@@ -177,6 +181,8 @@ class Episode:
                         continue
                     outcome = agent.decide(self._execute, t=self.twin.now)
                     self._record_decision(outcome.decision)
+                    if self.on_decision is not None:
+                        self.on_decision(agent, agent.last_events, outcome)
                     self._feed(self.twin.drain())
                     at_once += 1
                 if state.state != "running":

@@ -49,6 +49,7 @@ class OperatorAgent:
         self.backend = backend
         self.renderer = renderer or PromptRenderer(loaded)
         self.history: list[Event] = []
+        self.last_events: list[Event] = []
         self._pending_seq: int | None = None
         self._last_seq = -1
         self.model_errors_retries = model_errors_retries
@@ -114,6 +115,7 @@ class OperatorAgent:
         answers_seq = self._pending_seq
         self._pending_seq = None
         events = self.history[-self.agent.history:]
+        self.last_events = events  # what this decision's prompt showed (for datasets)
         prompt_digest = digest(self.renderer.operator(self.agent_id, events))
         raw, error, answer = "", None, None
         tokens_in = tokens_out = None

@@ -614,6 +614,11 @@ def _navigate(ctx: EffectContext) -> None:
     ctx.later(travel, arrived)
 
 
+#: How long a load waits for a workpiece still travelling down the exit conveyor (s).
+LOAD_WAIT_S = 15.0
+LOAD_POLL_S = 0.5
+
+
 @effect("robot_load")
 def _robot_load(ctx: EffectContext) -> None:
     tw = ctx.twin
@@ -622,11 +627,17 @@ def _robot_load(ctx: EffectContext) -> None:
         ctx.outcome("failed")
         return
     robot.busy = True
+    deadline = tw.now + robot.comp.load_time + LOAD_WAIT_S
 
     def done() -> None:
-        robot.busy = False
         conv = robot.dock[2] if robot.dock and robot.dock[0] == "load" else None
         found = tw.on_line(conv, conv.line.length - 0.25, conv.line.length + 0.06) if conv is not None else []
+        if not found and conv is not None and tw.now < deadline and not ctx.fault("robot_load_fail", robot.id):
+            # The robot's transfer takes a workpiece that is still on its way down the exit
+            # conveyor (as in the reference logs, where the load follows BG42).
+            ctx.later(LOAD_POLL_S, done)
+            return
+        robot.busy = False
         if not found or ctx.fault("robot_load_fail", robot.id):
             robot.changed()
             ctx.outcome("failed")

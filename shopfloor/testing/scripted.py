@@ -1,52 +1,34 @@
 """Scripted model stand-ins for plumbing tests. Never a default; never a model's result.
 
-:class:`ScriptedBackend` answers operator requests with the plant's own SOP program
-(:class:`shopfloor.sop.SopProgram`), manager requests with a plan given by the test, and
-summaries with a fixed sentence. :class:`CannedBackend` replays given raw outputs (for
-fuzzing the runner's defences).
+:class:`ScriptedBackend` answers operator requests with the plant's own SOP program (the
+SOP teacher), manager requests with a plan given by the test, and summaries with a fixed
+sentence. :class:`CannedBackend` replays given raw outputs (for fuzzing the runner's
+defences).
 """
 from __future__ import annotations
 
-import json
 from collections.abc import Iterable, Iterator
 
-from shopfloor.plant.loader import LoadedPlant
-from shopfloor.sop import SopProgram
+from services.agent_runner.backend import ModelReply
+from services.agent_runner.teacher import SopTeacher
 
 
-class ScriptedBackend:
+class ScriptedBackend(SopTeacher):
     name = "scripted"
 
-    def __init__(self, loaded: LoadedPlant, plans: dict[str, list[dict]] | None = None,
-                 default_plan: list[dict] | None = None) -> None:
-        self.loaded = loaded
-        self.plans = plans or {}
-        self.default_plan = default_plan
-        self._programs: dict[str, SopProgram] = {}
+    def __init__(self, loaded, plans=None, default_plan=None) -> None:
+        super().__init__(loaded, plans, default_plan)
         self.requests = []
 
     def complete(self, request):
-        from services.agent_runner.backend import ModelReply
-
         self.requests.append(request)
-        if request.response == "call":
-            prog = self._programs.get(request.module_id)
-            if prog is None:
-                prog = self._programs[request.module_id] = SopProgram(self.loaded, request.module_id)
-            answer = prog.decide(request.events)
-            command = answer.call or "no_action()"
-            return ModelReply(json.dumps({"reason": answer.reason[:200], "command": command}))
-        if request.response == "plan":
-            order = request.extra.get("order", "")
-            tasks = self.plans.get(order, self.default_plan)
-            if tasks is None:
-                raise RuntimeError(f"no scripted plan for order {order!r}")
-            return ModelReply(json.dumps({"reason": "scripted plan", "tasks": tasks}))
-        return ModelReply("Scripted summary.")
+        if request.response == "text":
+            return ModelReply("Scripted summary.")
+        return super().complete(request)
 
 
 class CannedBackend:
-    """Replays ``outputs`` one per request (cycling), for fuzz tests of output handling."""
+    """Replays ``outputs`` one per request, for fuzz tests of output handling."""
 
     name = "canned"
 
@@ -55,7 +37,5 @@ class CannedBackend:
         self.calls = 0
 
     def complete(self, request):
-        from services.agent_runner.backend import ModelReply
-
         self.calls += 1
         return ModelReply(next(self._outputs))

@@ -1,0 +1,199 @@
+"""Create test cases at scale by operating the twin with the SOP teacher.
+
+A generator spec (``plants/generators/<plant>.yaml``) holds recipes: Jinja templates of a
+scenario, its order and its plan, with variables to draw, plus fault templates. For each
+scenario the generator draws a recipe and its variables from the seed, injects one fault
+in a ``fault_rate`` share of the scenarios, runs the episode in lockstep with every agent
+answered by the SOP teacher, and records every decision point as a test case: the events
+the agent's prompt showed, split into history and the new events since its last call,
+and the teacher's call. Answers to faults the SOP does not cover are ``unexpected``;
+"nothing to do" answers are kept at ``idle_rate``. One suite per scenario.
+"""
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import yaml
+from pydantic import BaseModel, ConfigDict, Field
+
+from shopfloor.dataset.model import Manifest, TestCase, TestPoint, split_new_events, write_dataset
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.yamlpos import load_yaml_file
+
+_ENV = jinja2.Environment(undefined=jinja2.StrictUndefined)
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Recipe(_Strict):
+    name: str
+    weight: float = Field(1.0, gt=0)
+    order: str
+    plan: list[dict[str, str]] = Field(min_length=1)
+    scenario: str = Field(description="Jinja template of a scenario file.")
+
+
+class GeneratorSpec(_Strict):
+    plant: str
+    variables: dict[str, list[Any]] = Field(default_factory=dict)
+    recipes: list[Recipe] = Field(min_length=1)
+    fault_rate: float = Field(0.5, ge=0, le=1)
+    faults: list[dict[str, Any]] = Field(default_factory=list)
+    fault_variables: dict[str, list[Any]] = Field(default_factory=dict)
+
+
+def load_spec(path: Path) -> GeneratorSpec:
+    from pydantic import ValidationError
+
+    data, positions = load_yaml_file(path)
+    try:
+        return GeneratorSpec.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = tuple(err["loc"])
+        raise ValueError(f"{positions.find(loc)}: {'.'.join(map(str, loc))}: {err['msg']}") from None
+
+
+def _render(value: Any, variables: dict) -> Any:
+    if isinstance(value, str):
+        return _ENV.from_string(value).render(**variables) if "{" in value else value
+    if isinstance(value, dict):
+        return {k: _render(v, variables) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_render(v, variables) for v in value]
+    return value
+
+
+def _coerce(value: Any) -> Any:
+    """Rendered templates are strings; numbers in fault fields should be numbers again."""
+    if isinstance(value, dict):
+        return {k: _coerce(v) for k, v in value.items()}
+    if isinstance(value, str):
+        try:
+            return yaml.safe_load(value) if value.strip() and value.strip()[0].isdigit() else value
+        except yaml.YAMLError:
+            return value
+    return value
+
+
+@dataclass
+class Draw:
+    index: int
+    recipe: Recipe
+    variables: dict
+    order: str
+    plan: list[dict]
+    scenario_text: str
+    fault: dict | None
+
+    @property
+    def name(self) -> str:
+        tag = self.fault["fault"] if self.fault else "normal"
+        return f"{self.index:04d}-{self.recipe.name}-{tag}"
+
+
+def draw(spec: GeneratorSpec, rng: random.Random, index: int, fault_kind: str | None = None) -> Draw:
+    recipe = rng.choices(spec.recipes, weights=[r.weight for r in spec.recipes])[0]
+    variables = {k: rng.choice(v) for k, v in spec.variables.items()}
+    fault = None
+    if fault_kind is not None or (spec.faults and rng.random() < spec.fault_rate):
+        fv = {**variables, **{k: rng.choice(v) for k, v in spec.fault_variables.items()}}
+        candidates = [f for f in spec.faults if fault_kind is None or f["fault"] == fault_kind]
+        fault = _coerce(_render(rng.choice(candidates), fv))
+    order = " ".join(_render(recipe.order, variables).split())
+    plan = _render(recipe.plan, variables)
+    scenario_text = _render(recipe.scenario, variables)
+    return Draw(index, recipe, variables, order, plan, scenario_text, fault)
+
+
+@dataclass
+class GenerateStats:
+    scenarios: int = 0
+    completed: int = 0
+    stopped: int = 0
+    other: int = 0
+    decisions: int = 0
+    kept: int = 0
+    failures: list[str] = field(default_factory=list)
+
+
+def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: random.Random,
+             max_sim_s: float = 1500.0) -> tuple[list[TestCase], str]:
+    """Run one drawn scenario with the SOP teacher; return its cases and the episode state."""
+    from services.agent_runner.episode import Episode
+    from services.agent_runner.teacher import SopTeacher
+    from services.twin_mujoco import parse_scenario
+
+    data = yaml.safe_load(d.scenario_text)
+    data["order"] = d.order
+    data["seed"] = seed
+    if d.fault:
+        data.setdefault("faults", []).append(d.fault)
+    scenario = parse_scenario(yaml.safe_dump(data, sort_keys=False), f"<{d.name}>", plant=loaded.plant)
+    teacher = SopTeacher(loaded, default_plan=d.plan)
+    cases: list[TestCase] = []
+
+    def on_decision(agent, events, outcome) -> None:
+        answer = teacher.last.get(agent.module_id)
+        if answer is None or not outcome.decision.valid:
+            return
+        if answer.kind == "idle" and rng.random() >= idle_rate:
+            return
+        history, new = split_new_events(list(events), agent.module.name)
+        if not new:
+            return
+        tags = {"station": agent.module.name, "scenario": d.name, "recipe": d.recipe.name}
+        if answer.kind == "idle":
+            tags["idle"] = "true"
+        if d.fault:
+            tags["scenario_fault"] = d.fault["fault"]
+            if answer.kind == "unexpected":
+                tags["fault"] = d.fault["fault"]
+        cases.append(TestCase(
+            id=f"{d.name}-{len(cases):03d}", point=TestPoint(module=agent.module_id, agent=agent.agent_id,
+                                                           history=history, new=new),
+            expected=outcome.decision.call, reason=answer.reason[:300],
+            type="unexpected" if answer.kind == "unexpected" else "sop", tags=tags))
+
+    with Episode(loaded, lambda m: teacher, scenario=scenario, seed=seed, record=False,
+                 on_decision=on_decision) as ep:
+        result = ep.run(d.order, max_sim_s=max_sim_s)
+    return cases, result.state
+
+
+def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int, seed: int = 0,
+             idle_rate: float = 0.15, every_fault: bool = True, progress=None) -> tuple[Manifest, GenerateStats]:
+    """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``."""
+    rng = random.Random(seed)
+    stats = GenerateStats()
+    suites: dict[str, list[TestCase]] = {}
+    kinds = sorted({f["fault"] for f in spec.faults}) if every_fault else []
+    for i in range(scenarios):
+        forced = kinds[i] if i < len(kinds) else None  # the first scenarios cover every fault kind
+        d = draw(spec, rng, i, fault_kind=forced)
+        try:
+            cases, state = run_draw(loaded, d, seed + i, idle_rate, random.Random(seed * 100_003 + i))
+        except Exception as exc:  # a broken draw is reported, not fatal
+            stats.failures.append(f"{d.name}: {exc}")
+            continue
+        stats.scenarios += 1
+        stats.completed += state == "completed"
+        stats.stopped += state == "stopped"
+        stats.other += state not in ("completed", "stopped")
+        stats.kept += len(cases)
+        if cases:
+            suites[d.name] = cases
+        if progress:
+            progress(i + 1, scenarios, d.name, state, len(cases))
+    manifest = Manifest(plant=loaded.plant.name, plant_digest=loaded.digest, generator="sop-teacher-on-twin",
+                        seed=seed, params={"scenarios": scenarios, "idle_rate": idle_rate,
+                                           "fault_rate": spec.fault_rate, "recipes": [r.name for r in spec.recipes],
+                                           "completed": stats.completed, "stopped": stats.stopped,
+                                           "other": stats.other, "failures": stats.failures[:20]})
+    return write_dataset(out, suites, manifest), stats
