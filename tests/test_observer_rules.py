@@ -402,9 +402,9 @@ INSPECTION_LOG = f"""\
 [Inspection Station][Operator][12:05:07] Inspection Station calls function: release_holder_H1().
 [Inspection Station][System][12:05:07] Holder H1 is released.
 [Inspection Station][System][12:05:08] A workpiece passes BG21.
+[Inspection Station][Operator][12:05:08] Inspection Station calls function: conveyor_4_run('forward', 8).
+[Inspection Station][Operator][12:05:08] Conveyor C4 starts running for 8 seconds.
 [Inspection Station][System][12:05:10] Holder H1 is raised.
-[Inspection Station][Operator][12:05:11] Inspection Station calls function: conveyor_4_run('forward', 8).
-[Inspection Station][Operator][12:05:11] Conveyor C4 starts running for 8 seconds.
 [Inspection Station][System][12:05:13] BG42 detects a workpiece on conveyor C4."""
 
 
@@ -476,9 +476,9 @@ def inspection_sop_observations(t0: float) -> list:
         *run(2, 8),
         *release("H1"),
         tw.at(1).edge("BG21", False),
+        *run(4, 8, dt=0),
         *wait(2), *raised("H1"),
-        *run(4, 8),
-        tw.at(2).edge("BG42", True),
+        tw.at(3).edge("BG42", True),
     ]
 
 
