@@ -73,6 +73,11 @@ class LatestEventHint:
     task: str | None
     event: str | None
     steps: tuple[str, ...] = ()
+    calls: tuple[str, ...] = ()  # the steps' calls; template variables shown as "..."
+
+
+_TEMPLATE_VAR = re.compile(r"\{\{.*?\}\}")
+HINTS = ("none", "step", "call")
 
 
 def _events_of(events: list[Event] | str) -> list[Event]:
@@ -141,7 +146,8 @@ def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] |
                     break
         later = [st for i, st in matching if i > done]
         steps: list[SopStep] = later[:1] or [st for _, st in matching][:2]
-        return LatestEventHint(task, event.text, tuple(st.text for st in steps))
+        calls = tuple(_TEMPLATE_VAR.sub("...", st.do) for st in steps if st.do)
+        return LatestEventHint(task, event.text, tuple(st.text for st in steps), calls)
     return LatestEventHint(task, event.text)
 
 
@@ -204,18 +210,23 @@ class PromptRenderer:
 
     # --- rendering ----------------------------------------------------------------
     def operator_parts(self, agent_or_module: str, events: list[Event] | str,
-                       retry_error: str | None = None, *, hint: bool = False) -> tuple[str, str]:
+                       retry_error: str | None = None, *, hint: bool | str = False) -> tuple[str, str]:
         """(static prefix, dynamic rest) of an operator prompt; their concatenation is the prompt.
 
-        ``hint``: after the event log, name the current task, the latest event and the SOP
-        step for it (:func:`latest_event_hint`), where a small model attends most."""
+        ``hint`` (one of :data:`HINTS`; True means ``step``): after the event log, name the
+        current task, the latest event and the SOP step for it (:func:`latest_event_hint`),
+        where a small model attends most; ``call`` adds the step's call as the SOP writes it."""
+        level = {True: "step", False: "none", None: "none"}.get(hint, hint)  # type: ignore[arg-type]
+        if level not in HINTS:
+            raise ValueError(f"hint must be one of {HINTS}, got {hint!r}")
         module_id, module = self._agent_module(agent_or_module)
         template = self.env.get_template(self._template_for(module_id, "operator.j2"))
         text = template.render(
             plant=self.plant, module=module, module_id=module_id,
             component_groups=self.component_groups(module), functions=module.functions,
             events_text=_SPLIT, retry_error=retry_error,
-            hint=latest_event_hint(self.loaded, module_id, events) if hint else None,
+            hint=latest_event_hint(self.loaded, module_id, events) if level != "none" else None,
+            hint_calls=level == "call",
         )
         events_text = events if isinstance(events, str) else format_event_log(events)
         if _SPLIT not in text:
@@ -224,7 +235,7 @@ class PromptRenderer:
         return prefix, events_text + rest
 
     def operator(self, agent_or_module: str, events: list[Event] | str,
-                 retry_error: str | None = None, *, hint: bool = False) -> str:
+                 retry_error: str | None = None, *, hint: bool | str = False) -> str:
         prefix, rest = self.operator_parts(agent_or_module, events, retry_error, hint=hint)
         return prefix + rest
 
