@@ -20,7 +20,7 @@ What produces events (each through the plant's event rules, in declaration order
   observer's current simulated time (the newest time it has seen).
 - Inactivity: a module has an *open task* from its assignment until a new assignment
   replaces it, :meth:`Observer.close_task` is called, or an ``OrderStatus`` says the task
-  is done (the order is completed/failed/stopped, or ``current`` moved past it). When a
+  is done (the order is completed/failed/stopped/timed out, or ``current`` moved past it). When a
   module with an open task has had no event in its scope for ``after`` simulated
   seconds, each ``timeout`` rule fires once, stamped at the deadline; it fires again
   only after new activity. Simulated time advances with observations and ``Clock``.
@@ -64,7 +64,7 @@ BUILTIN_RULES: dict[str, EventRule] = {
                                source="Manager", level="planning", text="task assigned: {{ task }}."),
 }
 
-_FINAL_ORDER_STATES = frozenset({"completed", "failed", "stopped"})
+_FINAL_ORDER_STATES = frozenset({"completed", "failed", "stopped", "timeout"})
 
 
 @dataclass
