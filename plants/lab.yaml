@@ -500,7 +500,7 @@ modules:
          description: "Conveyor C1 connects to the outlet of Conveyor C2 at one end. Conveyor C1 connects to the painting point at Holder H2 in between. Conveyor C1 connects to the infeed of the CNC Station at the other end."}
       - {kind: conveyor, id: C2, start: [0.85, 0.0], end: [1.75, 0.0], speed: 0.1, feeds: C1,
          description: "Conveyor C2 connects to Conveyor C1 at one end. Conveyor C2 connects to a verification point at Holder H1 in between, to Conveyor C3 in between and back to the infeed of Conveyor C1 at the other end."}
-      - {kind: process_machine, id: painter, process: painting, holder: H2, position: [0.4, 0.15], duration: 4.0, load_time: 1.0,
+      - {kind: process_machine, id: painter, process: painting, holder: H2, position: [0.4, 0.15], duration: 3.0, load_time: 1.0,
          description: "A painting machine next to Holder H2 paints the workpiece loaded into it."}
     functions:
       - name: workpiece_check_painting

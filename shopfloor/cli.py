@@ -167,6 +167,38 @@ def dataset_import(
         raise typer.Exit(1)
 
 
+@dataset_app.command("generate")
+def dataset_generate(
+    plant: Path = typer.Option(..., "--plant", "-p"),
+    spec: Path = typer.Option(..., "--spec", help="Generator spec (plants/generators/<plant>.yaml)."),
+    scenarios: int = typer.Option(100, help="Number of randomised scenarios (one suite each)."),
+    seed: int = typer.Option(0),
+    idle_rate: float = typer.Option(0.15, help="Share of 'nothing to do' decision points kept."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Default datasets/<plant>."),
+    max_cases: Optional[int] = typer.Option(None, help="Cap on the number of cases kept."),
+) -> None:
+    """Generate test suites by operating the twin with the SOP teacher on randomised
+    scenarios with injected faults; reproducible from the seed (see the manifest)."""
+    from shopfloor.dataset.generate import generate, load_spec
+
+    lp = _load(plant)
+    try:
+        sp = load_spec(spec)
+    except (ValueError, OSError) as exc:
+        fail(str(exc))
+    out = out or Path("datasets") / lp.plant.name
+
+    def progress(i, n, name, state, kept):
+        typer.echo(f"[{i}/{n}] {name}: {state}, {kept} cases", err=True)
+
+    manifest, stats = generate(lp, sp, out, scenarios, seed=seed, idle_rate=idle_rate,
+                               max_cases=max_cases, progress=progress)
+    typer.echo(f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
+               f"types {manifest.counts['type']}; faults {manifest.counts['fault']}")
+    for f in stats.failures:
+        typer.echo(f"warning: scenario failed: {f}", err=True)
+
+
 @dataset_app.command("export")
 def dataset_export(
     dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory or reference-format file."),

@@ -54,7 +54,8 @@ recipes:
         - {t: {{ arrival }}, module: storage_station, conveyor: C1, at: BG56, object: {kind: carrier}}
 
   - name: retrieval_missing
-    weight: 0.3
+    weight: 0.4
+    situation: workpiece_missing
     order: take a {{ workpiece.description }} out of storage and bring it to me
     plan:
       - {module: storage_station, task: "retrieve a '{{ workpiece.description }}' from the storage station"}
@@ -82,7 +83,8 @@ recipes:
         - {t: {{ arrival }}, module: storage_station, conveyor: C1, at: BG56,
            object: {kind: carrier, carrying: {description: {{ workpiece.description }}, colour: {{ workpiece.colour }}, material: {{ workpiece.material }}, shape: {{ workpiece.shape }}}}}
 
-fault_rate: 0.6
+fault_rate: 0.85
+unexpected_ratio: 0.3
 faults:
   - {fault: conveyor_stuck, module: "{{ station }}", component: "{{ conveyor }}", on_call: {function: "conveyor_{{ conveyor[1] }}_run", n: 1}}
   - {fault: holder_stuck, module: "{{ station }}", component: "{{ holder }}", on_call: {function: "release_holder_{{ holder }}", n: 1}}

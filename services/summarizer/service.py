@@ -14,7 +14,7 @@ from shopfloor.plant.loader import LoadedPlant
 from services.agent_runner.backend import ModelBackend
 from services.summarizer.summarizer import Summarizer
 
-FINAL = {"completed", "stopped", "failed"}
+FINAL = {"completed", "stopped", "failed", "timeout"}
 
 
 class SummarizerService(Service):

@@ -220,7 +220,7 @@ class Order(Payload):
 
 class OrderStatus(Payload):
     order_id: str
-    state: Literal["planning", "running", "completed", "failed", "stopped"]
+    state: Literal["planning", "running", "completed", "failed", "stopped", "timeout"]
     text: str = Field("", max_length=2000, description="The order's text.")
     message: str = ""
     tasks: list[TaskAssignment] = Field(default_factory=list)

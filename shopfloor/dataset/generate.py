@@ -37,6 +37,8 @@ class Recipe(_Strict):
     order: str
     plan: list[dict[str, str]] = Field(min_length=1)
     scenario: str = Field(description="Jinja template of a scenario file.")
+    situation: str | None = Field(None, description="Tag of the unexpected situation the recipe itself makes "
+                                                    "(e.g. a requested workpiece that is not in storage).")
 
 
 class GeneratorSpec(_Strict):
@@ -44,6 +46,7 @@ class GeneratorSpec(_Strict):
     variables: dict[str, list[Any]] = Field(default_factory=dict)
     recipes: list[Recipe] = Field(min_length=1)
     fault_rate: float = Field(0.5, ge=0, le=1)
+    unexpected_ratio: float = Field(0.3, gt=0, lt=1, description="Share of unexpected cases after balancing.")
     faults: list[dict[str, Any]] = Field(default_factory=list)
     fault_variables: dict[str, list[Any]] = Field(default_factory=dict)
 
@@ -151,10 +154,11 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         tags = {"station": agent.module.name, "scenario": d.name, "recipe": d.recipe.name}
         if answer.kind == "idle":
             tags["idle"] = "true"
-        if d.fault:
-            tags["scenario_fault"] = d.fault["fault"]
+        situation = d.fault["fault"] if d.fault else d.recipe.situation
+        if situation:
+            tags["scenario_fault"] = situation
             if answer.kind == "unexpected":
-                tags["fault"] = d.fault["fault"]
+                tags["fault"] = situation
         cases.append(TestCase(
             id=f"{d.name}-{len(cases):03d}", point=TestPoint(module=agent.module_id, agent=agent.agent_id,
                                                            history=history, new=new),
@@ -167,8 +171,35 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
     return cases, result.state
 
 
+def balance(suites: dict[str, list[TestCase]], ratio: float, rng: random.Random,
+            max_cases: int | None = None) -> dict[str, list[TestCase]]:
+    """Keep every unexpected case and a stratified sample of the sop ones (by module and
+    function, so rare steps stay) so that unexpected cases make up about ``ratio``."""
+    cases = [c for cs in suites.values() for c in cs]
+    unexpected = [c for c in cases if c.type == "unexpected"]
+    sop = [c for c in cases if c.type == "sop"]
+    target = int(len(unexpected) * (1 - ratio) / ratio) if unexpected else len(sop)
+    if max_cases is not None:
+        target = min(target, max(0, max_cases - len(unexpected)))
+    strata: dict[tuple[str, str], list[TestCase]] = {}
+    for c in sop:
+        strata.setdefault((c.point.module, c.expected.split("(", 1)[0]), []).append(c)
+    for group in strata.values():
+        rng.shuffle(group)
+    kept: list[TestCase] = []
+    keys = sorted(strata)
+    while len(kept) < target and any(strata[k] for k in keys):
+        for k in keys:  # round robin over strata
+            if strata[k] and len(kept) < target:
+                kept.append(strata[k].pop())
+    keep_ids = {c.id for c in kept} | {c.id for c in unexpected}
+    out = {name: [c for c in cs if c.id in keep_ids] for name, cs in suites.items()}
+    return {name: cs for name, cs in out.items() if cs}
+
+
 def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int, seed: int = 0,
-             idle_rate: float = 0.15, every_fault: bool = True, progress=None) -> tuple[Manifest, GenerateStats]:
+             idle_rate: float = 0.15, every_fault: bool = True, max_cases: int | None = None,
+             progress=None) -> tuple[Manifest, GenerateStats]:
     """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``."""
     rng = random.Random(seed)
     stats = GenerateStats()
@@ -186,14 +217,18 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
         stats.completed += state == "completed"
         stats.stopped += state == "stopped"
         stats.other += state not in ("completed", "stopped")
-        stats.kept += len(cases)
+        stats.decisions += len(cases)
         if cases:
             suites[d.name] = cases
         if progress:
             progress(i + 1, scenarios, d.name, state, len(cases))
+    suites = balance(suites, spec.unexpected_ratio, random.Random(seed + 7), max_cases)
+    stats.kept = sum(len(cs) for cs in suites.values())
     manifest = Manifest(plant=loaded.plant.name, plant_digest=loaded.digest, generator="sop-teacher-on-twin",
                         seed=seed, params={"scenarios": scenarios, "idle_rate": idle_rate,
-                                           "fault_rate": spec.fault_rate, "recipes": [r.name for r in spec.recipes],
-                                           "completed": stats.completed, "stopped": stats.stopped,
-                                           "other": stats.other, "failures": stats.failures[:20]})
+                                           "fault_rate": spec.fault_rate, "unexpected_ratio": spec.unexpected_ratio,
+                                           "max_cases": max_cases, "recipes": [r.name for r in spec.recipes],
+                                           "decision_points": stats.decisions, "completed": stats.completed,
+                                           "stopped": stats.stopped, "other": stats.other,
+                                           "failures": stats.failures[:20]})
     return write_dataset(out, suites, manifest), stats
