@@ -1,0 +1,74 @@
+"""The model card of a trained model: ``card.json`` (for programs) and ``card.md`` (for people)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+
+def write_card(out: Path, card: dict) -> tuple[Path, Path]:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    j = out / "card.json"
+    j.write_text(json.dumps(card, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    m = out / "card.md"
+    m.write_text(card_markdown(card), encoding="utf-8")
+    return j, m
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.4f}"
+    return str(v)
+
+
+def card_markdown(card: dict) -> str:
+    hp = card.get("hyperparameters", {})
+    data = card.get("data", {})
+    lines = [
+        f"# {card.get('name')}",
+        "",
+        f"Fine-tuned `{card.get('base')}` ({card.get('method')}) for the operator agents of plant "
+        f"`{data.get('plant')}`. Model string: `{card.get('model_string') or '-'}`.",
+        "",
+        "## Data",
+        f"- dataset: `{data.get('dataset')}`, manifest sha256 `{data.get('manifest_sha256') or '-'}`",
+        f"- plant digest `{data.get('plant_digest')}`, split by suite (seed {data.get('split_seed')}): "
+        + ", ".join(f"{k} {v}" for k, v in (data.get("cases") or {}).items()),
+        f"- trained on {data.get('train', {}).get('examples')} examples"
+        f" ({data.get('train', {}).get('shortened', 0)} shown fewer history events, "
+        f"{data.get('train', {}).get('skipped', 0)} skipped) with at most {hp.get('max_tokens')} tokens each"
+        + (f"; --limit {data.get('limit')}" if data.get("limit") else ""),
+        f"- loss on the completion only (prompt tokens masked); completion layout: {data.get('completion_layout')}",
+        "",
+        "## Training",
+        f"- seed {card.get('seed')}, {hp.get('epochs')} epoch(s), lr {hp.get('lr')}, {hp.get('schedule')} schedule, "
+        f"warmup {hp.get('warmup_ratio')}, gradient accumulation {hp.get('grad_accum')}, clip {hp.get('max_grad_norm')}, "
+        f"precision {hp.get('precision')}, device {hp.get('device')}",
+    ]
+    if card.get("method") == "lora":
+        lines.append(f"- LoRA r {hp.get('lora_r')}, alpha {hp.get('lora_alpha')}, dropout {hp.get('lora_dropout')} "
+                     f"on {', '.join(hp.get('lora_targets', []))}; {card.get('trainable_parameters')} trainable parameters")
+    wall = card.get("wall_seconds", {})
+    lines += [
+        f"- wall time {_fmt(wall.get('total'))} s (training {_fmt(wall.get('train'))} s), "
+        f"peak memory {_fmt(card.get('peak_rss_gb'))} GB",
+        "",
+        "| epoch | train loss | validation loss | token accuracy | command strict | command lenient | n |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for e in card.get("epochs", []):
+        v = e.get("validation", {})
+        c = v.get("command", {})
+        lines.append(f"| {e['epoch']} | {_fmt(e.get('train_loss'))} | {_fmt(v.get('loss'))} | "
+                     f"{_fmt(v.get('token_accuracy'))} | {_fmt(c.get('strict'))} | {_fmt(c.get('lenient'))} | "
+                     f"{_fmt(c.get('n'))} |")
+    art = card.get("artifacts", {})
+    lines += ["", "## Files"]
+    for k, v in art.items():
+        lines.append(f"- {k}: `{v}`" if not isinstance(v, dict) else
+                     f"- {k}: `{v.get('path')}` ({v.get('bytes')} bytes, sha256 `{v.get('sha256', '')[:16]}`)")
+    if card.get("notes"):
+        lines += ["", "## Notes"] + [f"- {n}" for n in card["notes"]]
+    return "\n".join(lines) + "\n"

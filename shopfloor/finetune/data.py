@@ -1,0 +1,220 @@
+"""Training examples from a dataset: prompt and completion token ids, with the prompt masked.
+
+The prompt is rendered from the plant and the templates now (exactly as
+:func:`shopfloor.dataset.export.render_case` does) and tokenized the way the embedded
+runtime does (``shopfloor.llm.local``): the static prefix with BOS, then the event log
+and the rest without, so the model trains on the token sequence it will see. The
+completion is the answer in the layout of the runtime's answer grammar and of the
+prompt's own example (``{"reason":"...", "command":"..."}``) followed by EOS; only its
+tokens carry labels (:data:`IGNORE` elsewhere).
+
+Too long examples (``max_tokens``) are re-rendered with fewer events of the history,
+oldest first (the new events are always kept); one that does not fit even then is
+skipped. Both are counted in :class:`BuildReport`.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+from shopfloor.calls import CallError, canonical_text
+from shopfloor.dataset.export import split_cases
+from shopfloor.dataset.model import TestCase, read_dataset, split_of
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.prompts import PromptRenderer
+
+IGNORE = -100  # label of a position without loss (PyTorch's cross-entropy ignore_index)
+REASON_MAX = 120  # the answer grammar's default reason length (shopfloor.llm.grammar)
+# Characters the answer grammar never lets a reason hold: quotes, backslashes, controls.
+_REASON_FORBIDDEN = re.compile(r'["\\\x00-\x1f\x7f]+')
+
+
+class Tokenizer(Protocol):
+    """What training needs of a tokenizer (see :mod:`shopfloor.finetune.tokenization`)."""
+
+    eos_id: int
+
+    def encode(self, text: str, bos: bool = False) -> list[int]: ...
+
+    def decode(self, ids: Sequence[int]) -> str: ...
+
+
+def grammar_reason(reason: str, limit: int = REASON_MAX) -> str:
+    """The reason as the answer grammar can write it: one line, no quotes, at most ``limit``."""
+    text = _REASON_FORBIDDEN.sub(" ", reason.replace('"', "'")).strip()
+    text = re.sub(r"\s{2,}", " ", text)
+    if len(text) > limit:
+        cut = text[:limit].rsplit(" ", 1)[0] if " " in text[:limit] else text[:limit]
+        text = cut.rstrip(" ,;:")
+    return text or "SOP step"
+
+
+def completion_text(reason: str, command: str) -> str:
+    """The answer in the runtime grammar's layout: ``{"reason":"...", "command":"..."}``."""
+    return '{"reason":"' + grammar_reason(reason) + '", "command":"' + command + '"}'
+
+
+@dataclass
+class Example:
+    """One case as token ids: ``input_ids = prompt_ids + completion_ids`` (EOS last)."""
+
+    id: str
+    module: str
+    type: str
+    expected: str
+    prompt_ids: list[int]
+    completion_ids: list[int]
+    history_dropped: int = 0
+
+    @property
+    def input_ids(self) -> list[int]:
+        return self.prompt_ids + self.completion_ids
+
+    @property
+    def labels(self) -> list[int]:
+        """:data:`IGNORE` on every prompt token, the token itself on every completion token."""
+        return [IGNORE] * len(self.prompt_ids) + list(self.completion_ids)
+
+    def __len__(self) -> int:
+        return len(self.prompt_ids) + len(self.completion_ids)
+
+
+@dataclass
+class BuildReport:
+    examples: int = 0
+    shortened: int = 0  # re-rendered with fewer history events
+    history_events_dropped: int = 0
+    skipped: list[str] = field(default_factory=list)  # ids that do not fit even with no history
+    max_len: int = 0
+    mean_len: float = 0.0
+
+    def as_dict(self) -> dict:
+        return {"examples": self.examples, "shortened": self.shortened,
+                "history_events_dropped": self.history_events_dropped,
+                "skipped": len(self.skipped), "skipped_ids": self.skipped[:50],
+                "max_tokens_seen": self.max_len, "mean_tokens": round(self.mean_len, 1)}
+
+
+class ExampleBuilder:
+    """Renders and tokenizes cases of one plant (prefix tokens cached per module)."""
+
+    def __init__(self, loaded: LoadedPlant, tokenizer: Tokenizer, max_tokens: int | None = None) -> None:
+        self.loaded = loaded
+        self.tokenizer = tokenizer
+        self.max_tokens = max_tokens
+        self.renderer = PromptRenderer(loaded)
+        self._prefix_ids: dict[str, list[int]] = {}
+
+    def prompt_ids(self, case: TestCase, history_keep: int | None = None) -> list[int]:
+        """Token ids of the case's prompt, showing only the last ``history_keep`` history events."""
+        point = case.point
+        history = point.history if history_keep is None else point.history[len(point.history) - history_keep:]
+        prefix, rest = self.renderer.operator_parts(point.agent or point.module, history + point.new)
+        ids = self._prefix_ids.get(prefix)
+        if ids is None:
+            ids = self._prefix_ids.setdefault(prefix, self.tokenizer.encode(prefix, bos=True))
+        return ids + self.tokenizer.encode(rest)
+
+    def completion_ids(self, case: TestCase) -> list[int]:
+        functions = self.loaded.plant.modules[case.point.module].function_map
+        try:
+            command = canonical_text(case.expected, functions)
+        except CallError as exc:
+            raise ValueError(f"case {case.id}: expected call {case.expected!r} is not a call: {exc}") from None
+        return self.tokenizer.encode(completion_text(case.reason, command)) + [self.tokenizer.eos_id]
+
+    def build(self, case: TestCase) -> Example | None:
+        """The case as an :class:`Example`, shortened to ``max_tokens``; None if it cannot fit."""
+        completion = self.completion_ids(case)
+        prompt = self.prompt_ids(case)
+        n_history = len(case.point.history)
+        keep = n_history
+        limit = self.max_tokens
+        if limit is not None and len(prompt) + len(completion) > limit:
+            # The longest suffix of the history that fits (binary search on the count kept).
+            lo, hi, best = 0, n_history - 1, None
+            while lo <= hi:
+                mid = (lo + hi) // 2
+                ids = self.prompt_ids(case, mid)
+                if len(ids) + len(completion) <= limit:
+                    best, lo = (mid, ids), mid + 1
+                else:
+                    hi = mid - 1
+            if best is None:
+                return None
+            keep, prompt = best
+        return Example(case.id, case.point.module, case.type, case.expected, prompt, completion,
+                       history_dropped=n_history - keep)
+
+    def build_all(self, cases: Sequence[TestCase]) -> tuple[list[Example], BuildReport]:
+        report = BuildReport()
+        out: list[Example] = []
+        for case in cases:
+            ex = self.build(case)
+            if ex is None:
+                report.skipped.append(case.id)
+                continue
+            if ex.history_dropped:
+                report.shortened += 1
+                report.history_events_dropped += ex.history_dropped
+            out.append(ex)
+        report.examples = len(out)
+        if out:
+            report.max_len = max(len(e) for e in out)
+            report.mean_len = sum(len(e) for e in out) / len(out)
+        return out, report
+
+
+def manifest_digest(dataset: Path) -> str | None:
+    """sha256 of the dataset's ``manifest.json`` (what the card records), None without one."""
+    path = Path(dataset) / "manifest.json"
+    if not path.is_file():
+        return None
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@dataclass
+class DatasetSplits:
+    train: list[TestCase]
+    validation: list[TestCase]
+    test: list[TestCase]
+    suites: dict[str, str]  # suite → split
+    manifest: dict | None
+
+    def counts(self) -> dict[str, int]:
+        return {"train": len(self.train), "validation": len(self.validation), "test": len(self.test)}
+
+
+def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0) -> DatasetSplits:
+    """The suites of ``dataset`` split by suite (:func:`shopfloor.dataset.export.split_cases`).
+
+    ``split_seed`` 0 is the split ``shopfloor dataset export`` and ``shopfloor eval
+    --split`` use, so the validation and test suites are the same ones there.
+
+    Checks that the dataset was made for this plant (by name) and that its cases name
+    modules of the plant."""
+    dataset = Path(dataset)
+    if not dataset.is_dir():
+        raise FileNotFoundError(f"{dataset}: no such dataset directory (expected suites *.jsonl and "
+                                "manifest.json, as `shopfloor dataset` writes them)")
+    manifest, suites = read_dataset(dataset)
+    if not suites:
+        raise ValueError(f"{dataset}: no suites (*.jsonl) in this directory")
+    plant = loaded.plant
+    if manifest is not None and manifest.plant != plant.name:
+        raise ValueError(f"{dataset}: made for plant {manifest.plant!r}, not {plant.name!r}; "
+                         f"pass --plant plants/{manifest.plant}.yaml")
+    for name, cases in suites.items():
+        for c in cases:
+            if c.point.module not in plant.modules:
+                raise ValueError(f"{dataset}/{name}.jsonl: case {c.id} names module {c.point.module!r}, "
+                                 f"which plant {plant.name!r} does not have")
+    split = split_cases(suites, split_seed)
+    owner = {name: split_of(name, split_seed) for name in suites}
+    return DatasetSplits(split["train"], split["validation"], split["test"], owner,
+                         json.loads(manifest.model_dump_json()) if manifest else None)

@@ -1,0 +1,252 @@
+"""``shopfloor finetune``: train the embedded model on a dataset and put it back into the runtime.
+
+:func:`finetune_main` loads the plant and the dataset (split by suite), the base model
+from its GGUF file (dequantized once, cached) and llama.cpp's tokenizer, trains LoRA
+(or all weights) with the loss on the completions, evaluates on the validation split
+every epoch, and writes ``<out>/``: ``peft/`` (the adapter for transformers),
+``adapter.gguf`` (the adapter for llama.cpp), ``card.json`` and ``card.md``.
+:func:`run_finetune` is the same with the model and tokenizer given (tests use a tiny one).
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import importlib.metadata
+import json
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from shopfloor.finetune.card import write_card
+from shopfloor.finetune.data import BuildReport, DatasetSplits, ExampleBuilder, Tokenizer, load_splits, manifest_digest
+from shopfloor.finetune.registry import BASES, check_name, models_dir
+from shopfloor.finetune.train import TrainConfig, _stderr, seed_everything, train
+
+METHODS = ("lora", "full")
+DEVICES = ("cpu", "cuda")
+DEFAULT_MAX_TOKENS = 3072
+
+
+def _versions() -> dict:
+    out = {"python": sys.version.split()[0]}
+    for pkg in ("torch", "transformers", "peft", "llama_cpp_python", "gguf"):
+        try:
+            out[pkg] = importlib.metadata.version(pkg)
+        except importlib.metadata.PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def _git_commit() -> str | None:
+    root = Path(__file__).resolve().parents[2]
+    try:
+        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if rev.returncode != 0:
+        return None
+    return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
+def _file_info(path: Path) -> dict:
+    data = path.read_bytes()
+    return {"path": path.name, "bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+
+
+def peak_rss_gb() -> float:
+    return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6, 2)  # KiB on Linux
+
+
+def check_options(method: str, device: str, epochs: int, max_tokens: int | None) -> None:
+    if method not in METHODS:
+        raise ValueError(f"method {method!r}: choose one of {', '.join(METHODS)}")
+    if device not in DEVICES:
+        raise ValueError(f"device {device!r}: choose one of {', '.join(DEVICES)}")
+    if epochs < 1:
+        raise ValueError("epochs must be at least 1")
+    if max_tokens is not None and max_tokens < 64:
+        raise ValueError(f"max_tokens {max_tokens}: too small for a prompt and an answer")
+
+
+def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, config: TrainConfig, out: Path, *,
+                 base: str, dataset: Path, max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None,
+                 base_info: dict | None = None, convert=None, log=_stderr) -> dict:
+    """Train ``model`` (already wrapped with LoRA for ``method='lora'``) and write ``out``.
+
+    ``convert(peft_dir, out_dir) -> dict`` puts the adapter into the runtime's format
+    (None: no runtime files). Returns the card."""
+    t0 = time.perf_counter()
+    out = Path(out)
+    notes: list[str] = []
+    builder = ExampleBuilder(loaded, tokenizer, max_tokens)
+    train_cases = splits.train[:limit] if limit else splits.train
+    train_ex, train_rep = builder.build_all(train_cases)
+    val_ex, val_rep = builder.build_all(splits.validation)
+    for name, rep in (("train", train_rep), ("validation", val_rep)):
+        if rep.shortened or rep.skipped:
+            log(f"{name}: {rep.shortened} example(s) shown with fewer history events "
+                f"({rep.history_events_dropped} events left out), {len(rep.skipped)} skipped: longer than "
+                f"{max_tokens} tokens even without history")
+    if not splits.validation:
+        notes.append("no validation split: no validation loss or command accuracy")
+    log(f"training on {len(train_ex)} examples (mean {train_rep.mean_len:.0f}, max {train_rep.max_len} tokens), "
+        f"validating on {len(val_ex)}; {config.method}, {config.epochs} epoch(s), device {config.device}")
+    seed_everything(config.seed)
+    t_train = time.perf_counter()
+    history = train(model, tokenizer, train_ex, val_ex, loaded, config, log=log)
+    train_s = time.perf_counter() - t_train
+
+    out.mkdir(parents=True, exist_ok=True)
+    artifacts: dict = {}
+    runtime = None
+    if config.method == "lora":
+        peft_dir = out / "peft"
+        model.save_pretrained(str(peft_dir))
+        artifacts["peft"] = "peft/"
+        if convert is not None:
+            t_conv = time.perf_counter()
+            runtime = convert(peft_dir, out)
+            runtime["seconds"] = round(time.perf_counter() - t_conv, 1)
+            artifacts["adapter"] = _file_info(out / "adapter.gguf")
+        else:
+            notes.append("not converted for the embedded runtime (no converter given)")
+    else:
+        full_dir = out / "model"
+        model.save_pretrained(str(full_dir))
+        artifacts["model"] = "model/"
+        notes.append("full fine-tuning writes a transformers checkpoint (model/); the embedded runtime "
+                     "runs LoRA adapters of a GGUF base only, so this model is not runnable as local/...")
+    answers = [{"epoch": e.epoch, "answers": e.validation.pop("answers", [])} for e in history]
+    if any(a["answers"] for a in answers):
+        (out / "validation_answers.json").write_text(json.dumps(answers, indent=2, ensure_ascii=False) + "\n")
+        artifacts["validation_answers"] = "validation_answers.json"
+    name = out.name
+    in_models = out.resolve().parent == models_dir().resolve()
+    model_string = f"local/{base}+{name}" if config.method == "lora" and convert is not None and in_models else None
+    if config.method == "lora" and convert is not None and not in_models:
+        notes.append(f"written outside {models_dir()}: local/{base}+{name} resolves only from there "
+                     f"(or set SHOPFLOOR_MODELS_DIR={out.resolve().parent})")
+    last = history[-1].validation if history else {}
+    hp = config.as_dict()
+    hp["max_tokens"] = max_tokens
+    if config.method == "lora":
+        from shopfloor.finetune.model import LORA_TARGETS
+
+        hp["lora_targets"] = list(LORA_TARGETS)
+    else:
+        for k in ("lora_r", "lora_alpha", "lora_dropout"):
+            hp.pop(k, None)
+    card = {
+        "v": 1,
+        "name": name,
+        "model_string": model_string,
+        "base": base,
+        "base_files": base_info or {},
+        "method": config.method,
+        "seed": config.seed,
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "code": _git_commit(),
+        "data": {
+            "dataset": str(dataset),
+            "manifest_sha256": manifest_digest(dataset),
+            "plant": loaded.plant.name,
+            "plant_digest": loaded.digest,
+            "split_seed": 0,
+            "cases": splits.counts(),
+            "limit": limit,
+            "train": train_rep.as_dict(),
+            "validation": val_rep.as_dict(),
+            "completion_layout": '{"reason":"...", "command":"<canonical call>"} + EOS (the answer grammar\'s)',
+        },
+        "hyperparameters": hp,
+        "trainable_parameters": sum(p.numel() for p in model.parameters() if p.requires_grad),
+        "epochs": [{"epoch": e.epoch, "train_loss": e.train_loss, "steps": e.steps, "seconds": e.seconds,
+                    "validation": e.validation} for e in history],
+        "validation": {"loss": last.get("loss"), "token_accuracy": last.get("token_accuracy"),
+                       "command": last.get("command")},
+        "wall_seconds": {"train": round(train_s, 1), "total": round(time.perf_counter() - t0, 1)},
+        "peak_rss_gb": peak_rss_gb(),
+        "runtime": runtime,
+        "artifacts": artifacts,
+        "versions": _versions(),
+        "notes": notes,
+    }
+    write_card(out, card)
+    log(f"wrote {out}/card.json" + (f"; run it as {model_string}" if model_string else ""))
+    return card
+
+
+def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method: str = "lora", epochs: int = 2,
+                  out: Path | None = None, device: str = "cpu", seed: int = 0, lr: float | None = None,
+                  max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None, *,
+                  grad_accum: int = 8, eval_generate: int = 8, max_steps: int | None = None,
+                  threads: int | None = None, precision: str = "bf16", outtype: str = "f16",
+                  log=_stderr) -> dict:
+    """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
+    ``models/<plant>-<method>``); return the card (also in ``out/card.json``).
+
+    Raises ``ValueError`` / ``FileNotFoundError`` with a message for people on bad input,
+    ``ImportError`` naming ``pip install -e '.[train]'`` without the training extra."""
+    t0 = time.perf_counter()
+    check_options(method, device, epochs, max_tokens)
+    try:
+        import torch  # noqa: F401
+        import transformers  # noqa: F401
+        import peft  # noqa: F401
+    except ImportError as exc:
+        raise ImportError(f"fine-tuning needs the training extra ({exc.name} is missing): "
+                          "pip install -e '.[train]' or pip install -r requirements-train.txt") from None
+    import torch
+
+    from shopfloor.finetune.convert import convert_lora
+    from shopfloor.finetune.model import add_lora, dequantized_checkpoint, load_causal_lm
+    from shopfloor.finetune.tokenization import LlamaCppTokenizer
+    from shopfloor.plant.loader import load_plant
+
+    spec = BASES.get(base)
+    loaded = load_plant(Path(plant))
+    splits = load_splits(Path(dataset), loaded)
+    out = Path(out) if out is not None else models_dir() / f"{loaded.plant.name}-{method}"
+    check_name(out.name)
+    if device == "cuda" and not torch.cuda.is_available():
+        raise ValueError("device cuda: torch sees no CUDA device (torch.cuda.is_available() is False)")
+    if threads:
+        torch.set_num_threads(threads)
+    config = TrainConfig(method=method, epochs=epochs, lr=lr, grad_accum=grad_accum, seed=seed, device=device,
+                         precision=precision, threads=threads or torch.get_num_threads(),
+                         eval_generate=eval_generate, max_steps=max_steps)
+    checkpoint, gguf, gguf_sha = dequantized_checkpoint(spec, log=log)
+    tokenizer = LlamaCppTokenizer(gguf)
+    seed_everything(seed)
+    if method == "lora":
+        # Frozen base in bf16 (half the memory, no per-step casts), adapter weights in fp32.
+        dtype = torch.bfloat16 if precision == "bf16" else torch.float32
+        model = add_lora(load_causal_lm(checkpoint, dtype), config.lora_r, config.lora_alpha, config.lora_dropout)
+    else:
+        model = load_causal_lm(checkpoint, torch.float32)
+    model.to(device)
+    base_info = {"gguf": gguf.name, "gguf_sha256": gguf_sha, "checkpoint": str(checkpoint),
+                 "tokenizer": "llama.cpp (vocab of the GGUF file)"}
+
+    def convert(peft_dir: Path, out_dir: Path) -> dict:
+        from shopfloor.finetune.convert import converter_dir
+
+        conv = converter_dir()
+        convert_lora(peft_dir, checkpoint, out_dir / "adapter.gguf", outtype=outtype, converter=conv)
+        source = (conv / "SOURCE").read_text().strip() if (conv / "SOURCE").is_file() else None
+        return {"format": "gguf lora", "outtype": outtype, "load": "Llama(model_path=<base gguf>, lora_path=adapter.gguf)",
+                "converter": f"{conv.name}/convert_lora_to_gguf.py", "converter_source": source}
+
+    try:
+        card = run_finetune(model, tokenizer, loaded, splits, config, out, base=base, dataset=Path(dataset),
+                            max_tokens=max_tokens, limit=limit, base_info=base_info,
+                            convert=convert if method == "lora" else None, log=log)
+    finally:
+        tokenizer.close()
+    card["wall_seconds"]["with_loading"] = round(time.perf_counter() - t0, 1)
+    write_card(out, card)
+    return card

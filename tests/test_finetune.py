@@ -1,0 +1,179 @@
+"""Fine-tuning without torch: names of trained models, examples with the prompt masked,
+``--max-tokens`` by showing fewer events, the SOP-walk sample dataset."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from shopfloor.calls import parse_and_bind
+from shopfloor.dataset import Manifest, TestCase, TestPoint, write_dataset
+from shopfloor.dataset.export import rows
+from shopfloor.events import Event
+from shopfloor.finetune import adapter_path, resolve_local_model, split_model_name
+from shopfloor.finetune.data import (IGNORE, REASON_MAX, ExampleBuilder, completion_text, grammar_reason,
+                                     load_splits, manifest_digest)
+from shopfloor.finetune.registry import BASES, models_dir, trained_models
+from shopfloor.finetune.sample import sample_dataset, sop_walk
+from shopfloor.registry import UnknownName
+from shopfloor.sop import SopProgram
+
+
+class CharTokenizer:
+    """One token per character (BOS 2, EOS 1): enough to check what is masked."""
+
+    eos_id = 1
+    bos_id = 2
+
+    def encode(self, text: str, bos: bool = False) -> list[int]:
+        return ([self.bos_id] if bos else []) + [ord(c) + 10 for c in text]
+
+    def decode(self, ids) -> str:
+        return "".join(chr(i - 10) for i in ids if i >= 10)
+
+
+def _case(lab, n_history: int = 0, expected="conveyor_1_run('forward', 13)", cid="c0") -> TestCase:
+    scope = "Inspection Station"
+    history = [Event(t=43440 + i, scope=scope, source="System", text=f"A workpiece passes BG{10 + i}.")
+               for i in range(n_history)]
+    new = [Event(t=43500, scope=scope, source="System", text="BG56 detects a workpiece at the infeed of conveyor C1.")]
+    return TestCase(id=cid, point=TestPoint(module="inspection_station", agent="inspection_operator",
+                                            history=history, new=new),
+                    expected=expected, reason='carrier at "the" infeed\n', type="sop")
+
+
+# --- names of trained models ------------------------------------------------------------
+
+def test_model_strings_split_into_base_and_trained_model():
+    assert split_model_name("local/gemma3-270m+lab-v1") == ("gemma3-270m", "lab-v1")
+    assert split_model_name("gemma3-270m") == ("gemma3-270m", None)
+    with pytest.raises(ValueError, match="nothing after"):
+        split_model_name("local/gemma3-270m+")
+
+
+def test_adapter_path_names_the_models_there_are(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(tmp_path))
+    assert models_dir() == tmp_path
+    (tmp_path / "lab-v1").mkdir()
+    (tmp_path / "lab-v1" / "adapter.gguf").write_bytes(b"GGUF")
+    (tmp_path / "lab-v1" / "card.json").write_text(json.dumps({"base": "gemma3-270m"}))
+    assert adapter_path("lab-v1") == tmp_path / "lab-v1" / "adapter.gguf"
+    assert trained_models() == ["lab-v1"]
+    with pytest.raises(UnknownName, match="Did you mean 'lab-v1'") as err:
+        adapter_path("lab-v2")
+    assert "shopfloor finetune" in str(err.value)
+    with pytest.raises(ValueError, match="letters, digits"):
+        adapter_path("../etc")
+
+
+def test_resolving_a_model_string_checks_the_base(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(tmp_path))
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "adapter.gguf").write_bytes(b"GGUF")
+    (tmp_path / "m" / "card.json").write_text(json.dumps({"base": "gemma3-270m"}))
+    files = resolve_local_model("local/gemma3-270m+m")
+    assert files.gguf.name.endswith(".gguf") and files.adapter == tmp_path / "m" / "adapter.gguf"
+    assert files.base == "gemma3-270m" and files.adapter_name == "m"
+    assert resolve_local_model("local/gemma3-270m").adapter is None
+    (tmp_path / "m" / "card.json").write_text(json.dumps({"base": "other-base"}))
+    with pytest.raises(ValueError, match="trained on base 'other-base'"):
+        resolve_local_model("local/gemma3-270m+m")
+    with pytest.raises(UnknownName, match="unknown fine-tuning base"):
+        resolve_local_model("local/gemma9+m")
+
+
+def test_bases_are_models_the_embedded_runtime_knows():
+    local = pytest.importorskip("shopfloor.llm.local")
+    assert set(BASES.names()) <= set(local.LOCAL_MODELS.names())
+
+
+# --- examples -----------------------------------------------------------------------------
+
+def test_only_completion_tokens_carry_labels(lab):
+    tok = CharTokenizer()
+    case = _case(lab, n_history=3)
+    ex = ExampleBuilder(lab, tok).build(case)
+    assert ex.input_ids == ex.prompt_ids + ex.completion_ids
+    labels = ex.labels
+    n_prompt = len(ex.prompt_ids)
+    assert labels[:n_prompt] == [IGNORE] * n_prompt
+    assert labels[n_prompt:] == ex.completion_ids and IGNORE not in labels[n_prompt:]
+    assert ex.completion_ids[-1] == tok.eos_id
+    # The prompt is the export's, tokenized as the runtime does (BOS first).
+    assert ex.prompt_ids[0] == tok.bos_id
+    assert tok.decode(ex.prompt_ids) == rows(lab, [case], "trl")[0]["prompt"]
+    answer = json.loads(tok.decode(ex.completion_ids))
+    assert answer == {"reason": "carrier at 'the' infeed", "command": "conveyor_1_run('forward', 13)"}
+
+
+def test_the_completion_has_the_answer_grammars_layout(lab):
+    text = completion_text("BG56 sees the carrier", "conveyor_1_run('forward', 13)")
+    assert text == '{"reason":"BG56 sees the carrier", "command":"conveyor_1_run(\'forward\', 13)"}'
+    long = grammar_reason("word " * 60)
+    assert len(long) <= REASON_MAX and not long.endswith(" ")
+    assert grammar_reason('a "quoted" \\ thing\n') == "a 'quoted' thing"
+    grammar = pytest.importorskip("shopfloor.llm.grammar")
+    fns = lab.plant.modules["inspection_station"].functions
+    assert grammar.call_grammar(fns).matches(text)
+
+
+def test_the_expected_call_is_written_canonically(lab):
+    tok = CharTokenizer()
+    ex = ExampleBuilder(lab, tok).build(_case(lab, expected='conveyor_1_run(direction="forward", time=13.0)'))
+    assert json.loads(tok.decode(ex.completion_ids))["command"] == "conveyor_1_run('forward', 13)"
+
+
+def test_max_tokens_shows_fewer_history_events_then_skips(lab):
+    tok = CharTokenizer()
+    case = _case(lab, n_history=20)
+    full = ExampleBuilder(lab, tok).build(case)
+    short = ExampleBuilder(lab, tok, max_tokens=len(full) - 100).build(case)
+    assert 0 < short.history_dropped < 20 and len(short) <= len(full) - 100
+    text = tok.decode(short.prompt_ids)
+    assert "BG56 detects a workpiece" in text  # the new event stays
+    assert "BG10." not in text and f"BG{10 + 19}." in text  # the oldest go first
+    none = ExampleBuilder(lab, tok, max_tokens=len(full) - 100).build(_case(lab, 0))
+    assert none.history_dropped == 0
+    examples, report = ExampleBuilder(lab, tok, max_tokens=200).build_all([case, _case(lab, 1, cid="c1")])
+    assert examples == [] and report.skipped == ["c0", "c1"]
+    _, report = ExampleBuilder(lab, tok, max_tokens=len(full) - 100).build_all([case, _case(lab, 0, cid="c1")])
+    assert report.shortened == 1 and report.history_events_dropped == short.history_dropped
+
+
+# --- data sets ------------------------------------------------------------------------------
+
+def test_splits_are_the_exports_and_the_manifest_is_hashed(lab, tmp_path):
+    suites = {f"s{i}": [_case(lab, 1, cid=f"s{i}-0")] for i in range(20)}
+    write_dataset(tmp_path / "d", suites, Manifest(plant="lab", plant_digest=lab.digest, generator="test"))
+    splits = load_splits(tmp_path / "d", lab)
+    from shopfloor.dataset.export import split_cases
+
+    assert splits.counts() == {k: len(v) for k, v in split_cases(suites, 0).items()}
+    digest = manifest_digest(tmp_path / "d")
+    assert digest and len(digest) == 64 and manifest_digest(tmp_path) is None
+    write_dataset(tmp_path / "o", suites, Manifest(plant="sorter", plant_digest="x", generator="test"))
+    with pytest.raises(ValueError, match="made for plant 'sorter'"):
+        load_splits(tmp_path / "o", lab)
+    with pytest.raises(FileNotFoundError, match="no such dataset directory"):
+        load_splits(tmp_path / "missing", lab)
+
+
+def test_sop_walk_cases_are_the_sop_programs_answers(lab):
+    cases = sop_walk(lab, "inspection_station", seed=1)
+    assert {c.type for c in cases} == {"sop", "unexpected"}
+    fm = lab.plant.modules["inspection_station"].function_map
+    program = SopProgram(lab, "inspection_station")
+    for c in cases:
+        parse_and_bind(c.expected, fm)
+        if c.type == "sop":
+            assert program.decide(c.point.events).call == c.expected
+    assert [c.expected for c in cases if c.type == "sop"][:2] == ["conveyor_1_run('forward', 13)",
+                                                                  "RFID_read_workpiece_info()"]
+    assert sop_walk(lab, "inspection_station", seed=1) == cases  # deterministic
+
+
+def test_sample_dataset_reads_back(lab, tmp_path):
+    m = sample_dataset(lab, tmp_path / "s", modules=["robot", "inspection_station"], walks=2)
+    assert set(m.counts["module"]) == {"robot", "inspection_station"}
+    splits = load_splits(tmp_path / "s", lab)
+    assert sum(splits.counts().values()) == m.counts["total"]["cases"]
