@@ -133,10 +133,10 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
     last = history[-1].validation if history else {}
     hp = config.as_dict()
     hp["max_tokens"] = max_tokens
-    if config.method == "lora":
-        from shopfloor.finetune.model import LORA_TARGETS
-
-        hp["lora_targets"] = list(LORA_TARGETS)
+    peft_config = getattr(model, "peft_config", {}).get("default")
+    if peft_config is not None:  # what the model has, whatever the config asked for
+        hp.update(lora_r=peft_config.r, lora_alpha=peft_config.lora_alpha, lora_dropout=peft_config.lora_dropout,
+                  lora_targets=sorted(peft_config.target_modules))
     else:
         for k in ("lora_r", "lora_alpha", "lora_dropout"):
             hp.pop(k, None)

@@ -245,7 +245,7 @@ def train(model, tokenizer: Tokenizer, train_examples: Sequence[Example], val_ex
                 with autocast(config):
                     loss, _, _ = completion_loss(model, train_examples[i], config.device)
                 (loss / len(group)).backward()
-                group_loss += float(loss) / len(group)
+                group_loss += float(loss.detach()) / len(group)
             torch.nn.utils.clip_grad_norm_(params, config.max_grad_norm)
             optimizer.step()
             scheduler.step()

@@ -1,0 +1,172 @@
+"""The training pipeline on a tiny randomly initialised Gemma 3 (same architecture, tiny
+dimensions) with a word-level tokenizer built here: runs in seconds. Skipped without the
+training extra (torch, transformers, peft)."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+torch = pytest.importorskip("torch")
+transformers = pytest.importorskip("transformers")
+pytest.importorskip("peft")
+tokenizers = pytest.importorskip("tokenizers")
+
+from shopfloor.dataset.export import rows  # noqa: E402
+from shopfloor.finetune.data import IGNORE, ExampleBuilder, load_splits  # noqa: E402
+from shopfloor.finetune.main import run_finetune  # noqa: E402
+from shopfloor.finetune.model import add_lora  # noqa: E402
+from shopfloor.finetune.sample import sample_dataset  # noqa: E402
+from shopfloor.finetune.tokenization import HFTokenizer  # noqa: E402
+from shopfloor.finetune.train import (TrainConfig, completion_loss, evaluate_loss, seed_everything,  # noqa: E402
+                                      supervised_tail, train)
+
+MODULES = ["robot", "inspection_station"]
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    """Tiny tensors: one thread is faster, and far faster when others load the CPU too."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
+
+
+@pytest.fixture(scope="module")
+def sample(lab, tmp_path_factory):
+    out = tmp_path_factory.mktemp("finetune") / "sample"
+    sample_dataset(lab, out, modules=MODULES, walks=4)
+    return out
+
+
+@pytest.fixture(scope="module")
+def tokenizer(lab, sample):
+    """A word-level tokenizer whose vocabulary is the sample's prompts and answers."""
+    from tokenizers import Tokenizer, models, pre_tokenizers
+    from transformers import PreTrainedTokenizerFast
+
+    splits = load_splits(sample, lab)
+    texts = [t for r in rows(lab, splits.train + splits.validation + splits.test, "trl")
+             for t in (r["prompt"], r["completion"])]
+    pre = pre_tokenizers.Whitespace()
+    vocab = {"[PAD]": 0, "[EOS]": 1, "[BOS]": 2, "[UNK]": 3}
+    for text in texts + ['{"reason":"x", "command":"y"}']:
+        for word, _ in pre.pre_tokenize_str(text):
+            vocab.setdefault(word, len(vocab))
+    tok = Tokenizer(models.WordLevel(vocab, unk_token="[UNK]"))
+    tok.pre_tokenizer = pre
+    fast = PreTrainedTokenizerFast(tokenizer_object=tok, bos_token="[BOS]", eos_token="[EOS]",
+                                   pad_token="[PAD]", unk_token="[UNK]")
+    return HFTokenizer(fast)
+
+
+def tiny_gemma3(vocab_size: int):
+    from transformers import Gemma3ForCausalLM, Gemma3TextConfig
+
+    config = Gemma3TextConfig(vocab_size=vocab_size, hidden_size=32, intermediate_size=64, num_hidden_layers=2,
+                              num_attention_heads=2, num_key_value_heads=1, head_dim=16, sliding_window=64,
+                              layer_types=["sliding_attention", "full_attention"], max_position_embeddings=4096,
+                              pad_token_id=0, eos_token_id=1, bos_token_id=2, query_pre_attn_scalar=16)
+    torch.manual_seed(0)
+    model = Gemma3ForCausalLM(config)
+    # Tied output layer: with the usual 0.02 init every logit is near 0 whatever the hidden
+    # state, and a frozen-embedding LoRA could never fit anything.
+    torch.nn.init.normal_(model.model.embed_tokens.weight, std=0.15)
+    return model
+
+
+@pytest.fixture()
+def examples(lab, sample, tokenizer):
+    splits = load_splits(sample, lab)
+    builder = ExampleBuilder(lab, tokenizer, max_tokens=4096)
+    train_ex, _ = builder.build_all(splits.train)
+    return sorted(train_ex, key=len), []  # shortest (the robot's) first: faster steps
+
+
+def vocab_size(tokenizer) -> int:
+    return len(tokenizer.tokenizer)
+
+
+def test_the_loss_is_on_the_completion_only_and_equals_the_full_sequence_loss(examples, tokenizer):
+    model = tiny_gemma3(vocab_size(tokenizer))
+    ex = examples[0][0]
+    labels = ex.labels
+    assert all(v == IGNORE for v in labels[:len(ex.prompt_ids)])
+    assert all(v != IGNORE for v in labels[len(ex.prompt_ids):])
+    k = supervised_tail(labels)
+    assert k == len(ex.completion_ids) + 1
+    model.eval()
+    with torch.no_grad():
+        tail, n, _ = completion_loss(model, ex)
+        full = model(input_ids=torch.tensor([ex.input_ids]), labels=torch.tensor([labels])).loss
+    assert n == len(ex.completion_ids)
+    assert torch.allclose(tail, full, atol=1e-5)
+    # Changing a prompt token's label (were it not masked) would change nothing: it is -100.
+    assert labels.count(IGNORE) == len(ex.prompt_ids)
+
+
+@pytest.mark.parametrize("method", ["lora", "full"])
+def test_the_loss_falls_on_a_small_set(examples, tokenizer, lab, method):
+    train_ex, _ = examples
+    small = train_ex[:4]
+    model = tiny_gemma3(vocab_size(tokenizer))
+    if method == "lora":
+        model = add_lora(model, r=8, alpha=16, dropout=0.0)
+    config = TrainConfig(method=method, epochs=6, lr=3e-2 if method == "lora" else 3e-3, grad_accum=2,
+                         warmup_ratio=0.0, eval_generate=0, precision="fp32", log_every=1000)
+    before = evaluate_loss(model, small, config)["loss"]
+    seed_everything(0)
+    history = train(model, tokenizer, small, small, lab, config, log=lambda m: None)
+    after = evaluate_loss(model, small, config)["loss"]
+    assert after < 0.8 * before, (before, after, [e.train_loss for e in history])
+    assert history[-1].train_loss < history[0].train_loss
+    assert [e.epoch for e in history] == list(range(1, 7)) and all(e.steps == 2 for e in history)
+
+
+def test_same_seed_same_losses(examples, tokenizer, lab):
+    train_ex, _ = examples
+
+    def run():
+        model = add_lora(tiny_gemma3(vocab_size(tokenizer)), r=4, alpha=8, dropout=0.1)
+        config = TrainConfig(epochs=2, lr=1e-2, grad_accum=2, eval_generate=0, precision="bf16", log_every=1000)
+        seed_everything(3)
+        return [e.train_loss for e in train(model, tokenizer, train_ex[:6], [], lab, config, log=lambda m: None)]
+
+    assert run() == run()
+
+
+def test_run_finetune_writes_the_adapter_and_the_card(examples, tokenizer, lab, sample, tmp_path):
+    splits = load_splits(sample, lab)
+    model = add_lora(tiny_gemma3(vocab_size(tokenizer)), r=4, alpha=8)
+    config = TrainConfig(epochs=2, lr=1e-2, grad_accum=4, eval_generate=2, max_new_tokens=8, precision="bf16")
+    if not splits.validation:  # a sample this small may hash every suite into train
+        splits.validation, splits.train = splits.train[-3:], splits.train[:-3]
+    converted = []
+
+    def convert(peft_dir, out_dir):
+        converted.append(peft_dir)
+        (out_dir / "adapter.gguf").write_bytes(b"GGUF stand-in")
+        return {"format": "test"}
+
+    out = tmp_path / "models" / "tiny"
+    logs = []
+    card = run_finetune(model, tokenizer, lab, splits, config, out, base="gemma3-270m", dataset=sample,
+                        max_tokens=2200, limit=10, base_info={"gguf": "tiny"}, convert=convert, log=logs.append)
+    on_disk = json.loads((out / "card.json").read_text())
+    assert on_disk == json.loads(json.dumps(card))
+    assert card["base"] == "gemma3-270m" and card["method"] == "lora" and card["seed"] == 0
+    assert len(card["data"]["manifest_sha256"]) == 64 and card["data"]["plant"] == "lab"
+    assert card["data"]["train"]["examples"] <= 10 and card["data"]["limit"] == 10
+    assert card["data"]["train"]["shortened"] + card["data"]["train"]["skipped"] > 0  # max_tokens bites
+    assert card["hyperparameters"]["lora_r"] == 4 and card["hyperparameters"]["max_tokens"] == 2200
+    assert [e["epoch"] for e in card["epochs"]] == [1, 2]
+    for e in card["epochs"]:
+        assert e["train_loss"] > 0 and e["validation"]["loss"] > 0
+        assert e["validation"]["command"]["n"] == 2 and 0 <= e["validation"]["command"]["strict"] <= 1
+    assert card["validation"]["token_accuracy"] is not None and card["wall_seconds"]["total"] > 0
+    assert (out / "peft" / "adapter_config.json").is_file() and converted == [out / "peft"]
+    assert card["artifacts"]["adapter"]["path"] == "adapter.gguf"
+    md = (out / "card.md").read_text()
+    assert "| epoch | train loss" in md and "manifest sha256" in md
+    assert any("fewer history events" in m for m in logs)
