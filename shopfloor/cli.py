@@ -167,6 +167,45 @@ def dataset_import(
         raise typer.Exit(1)
 
 
+@app.command()
+def record(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    scenario: Optional[Path] = typer.Option(None, help="Scenario YAML."),
+    script: Optional[Path] = typer.Option(None, help="A file of console lines instead of typing them."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Dataset directory (default datasets/<plant>-recorded)."),
+    suite: str = typer.Option("recorded", help="Suite name."),
+    seed: int = typer.Option(0),
+) -> None:
+    """Operate the plant by hand (twin and observer in lockstep) and record every call as a
+    test case: `<module> <call>  # reason` (`# !reason` marks it unexpected), `wait S`,
+    `until TEXT`, `task MODULE TEXT`, `log`, `describe TEXT`, `quit`."""
+    from shopfloor.dataset import Manifest, read_dataset, write_dataset
+    from shopfloor.dataset.record import Recorder
+    from services.twin_mujoco import ScenarioError, load_scenario
+
+    lp = _load(plant)
+    try:
+        sc = load_scenario(scenario, plant=lp.plant) if scenario else None
+    except ScenarioError as exc:
+        fail(str(exc))
+    rec = Recorder(lp, sc, seed=seed, out=typer.echo)
+    if script is not None:
+        try:
+            cases = rec.run_script(script.read_text(encoding="utf-8").splitlines())
+        except OSError as exc:
+            fail(f"{script}: cannot read: {exc.strerror}")
+    else:
+        cases = rec.console()
+    out = out or Path("datasets") / f"{lp.plant.name}-recorded"
+    suites = {}
+    if out.is_dir():
+        _, suites = read_dataset(out)
+    suites[suite] = cases
+    write_dataset(out, suites, Manifest(plant=lp.plant.name, plant_digest=lp.digest, generator="record",
+                                        seed=seed, params={"scenario": str(scenario) if scenario else None}))
+    typer.echo(f"recorded {len(cases)} cases into {out}/{suite}.jsonl")
+
+
 @dataset_app.command("generate")
 def dataset_generate(
     plant: Path = typer.Option(..., "--plant", "-p"),

@@ -83,7 +83,9 @@ class Episode:
         def backend(m: str) -> ModelBackend:
             return backend_for(model or self.plant.resolve_model(m))
 
-        self.agents = [OperatorAgent(loaded, a, backend(ag.model), renderer)
+        counter = iter(range(1, 1 << 62))
+        self.agents = [OperatorAgent(loaded, a, backend(ag.model), renderer,
+                                     request_ids=lambda a=a: f"{a}-{next(counter)}")
                        for a, ag in self.plant.agents.items() if ag.role == "operator"]
         manager_agent = next((ag for ag in self.plant.agents.values() if ag.role == "manager"), None)
         self.manager = Manager(loaded, backend(manager_agent.model if manager_agent else "default"), renderer)

@@ -37,7 +37,8 @@ class DecisionOutcome:
 
 class OperatorAgent:
     def __init__(self, loaded: LoadedPlant, agent_id: str, backend: ModelBackend,
-                 renderer: PromptRenderer | None = None, model_errors_retries: int = 2) -> None:
+                 renderer: PromptRenderer | None = None, model_errors_retries: int = 2,
+                 request_ids: Callable[[], str] | None = None) -> None:
         self.loaded = loaded
         self.agent_id = agent_id
         self.agent = loaded.plant.agents[agent_id]
@@ -53,6 +54,8 @@ class OperatorAgent:
         self._pending_seq: int | None = None
         self._last_seq = -1
         self.model_errors_retries = model_errors_retries
+        # Unique per call; an episode with its own twin passes a deterministic counter.
+        self.new_request_id = request_ids or (lambda: uuid.uuid4().hex)
         self._call_rules = {(mid, r.id) for mid, m in loaded.plant.modules.items()
                             for r in m.events if r.trigger.kind == "call"}
         self._alert_fn = next((f for f in self.module.functions if f.effect.type == "alert"), None)
@@ -147,7 +150,7 @@ class OperatorAgent:
                         completion_tokens=tokens_out, t=t)
         if answer.call.name in self._idle_fns:
             return DecisionOutcome(Decision(**decision, executed=False), None)
-        reply = execute(CommandRequest(request_id=uuid.uuid4().hex, module=self.module_id, call=canonical,
+        reply = execute(CommandRequest(request_id=self.new_request_id(), module=self.module_id, call=canonical,
                                        agent=self.agent_id, reason=answer.reason))
         return DecisionOutcome(Decision(**decision, executed=reply.accepted,
                                         error=None if reply.accepted else reply.message), reply)
@@ -162,7 +165,7 @@ class OperatorAgent:
             reason_param = self._alert_fn.params[0].name if self._alert_fn.params else None
             text = f"{self.agent_id}: no valid command from the model"
             call = f"{self._alert_fn.name}({as_python(text)})" if reason_param else f"{self._alert_fn.name}()"
-            reply = execute(CommandRequest(request_id=uuid.uuid4().hex, module=self.module_id, call=call,
+            reply = execute(CommandRequest(request_id=self.new_request_id(), module=self.module_id, call=call,
                                            agent=self.agent_id, reason=error[:500]))
         decision = Decision(agent=self.agent_id, model=self.model, prompt_digest=prompt_digest,
                             answers_seq=answers_seq, raw_output=raw[:4000], reason=None, call=call,

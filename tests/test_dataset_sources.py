@@ -1,0 +1,91 @@
+"""The ways to create data: by hand (a scripted console session) and from the SOP at scale."""
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from services.twin_mujoco import load_scenario
+from shopfloor.dataset import read_dataset
+from shopfloor.dataset.generate import draw, generate, load_spec
+from shopfloor.dataset.record import Recorder
+
+from .conftest import ROOT
+
+SCRIPT = """\
+describe inspect one workpiece by hand
+task inspection_station inspect the workpiece and load the workpiece on transport robot
+until BG56 detects
+inspection_station conveyor_1_run('forward', 13)  # workpiece at the infeed
+until BG51 detects
+inspection_station RFID_read_workpiece_info()  # workpiece at the inspection point
+inspection_station navigate_to('user')  # not this module's function: rejected, not recorded
+wait 2
+inspection_station alert_to_supervisor('test alert')  # !an unexpected case
+quit
+inspection_station conveyor_1_run('forward', 8)  # after quit: ignored
+"""
+
+
+def test_scripted_console_session_gives_the_expected_cases(lab):
+    sc = load_scenario(ROOT / "plants" / "scenarios" / "lab_inspection.yaml", plant=lab.plant)
+    out = []
+    cases = Recorder(lab, sc, out=out.append).run_script(SCRIPT.splitlines())
+    assert [(c.expected, c.type, c.reason) for c in cases] == [
+        ("conveyor_1_run('forward', 13)", "sop", "workpiece at the infeed"),
+        ("RFID_read_workpiece_info()", "sop", "workpiece at the inspection point"),
+        ("alert_to_supervisor('test alert')", "unexpected", "an unexpected case"),
+    ]
+    assert cases[0].point.new[-1].text == "BG56 detects a workpiece at the infeed of conveyor C1."
+    assert cases[1].point.new[-1].text == "BG51 detects a workpiece at the holder H2 on conveyor C1."
+    assert any(e.text.startswith("task assigned:") for e in cases[0].point.history)
+    assert all(c.tags["description"] == "inspect one workpiece by hand" for c in cases)
+    assert any(line.startswith("rejected: unknown function 'navigate_to'") for line in out)
+
+
+def test_console_completes_names_and_values(lab):
+    rec = Recorder(lab, None, out=lambda *_: None)
+    assert "conveyor_1_run(" in rec.completions("conv", "inspection_station conv")
+    assert rec.completions("'f", "inspection_station conveyor_1_run('f") == ["'forward'"]
+    assert "inspection_station" in rec.completions("insp", "insp")
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return load_spec(ROOT / "plants" / "generators" / "lab.yaml")
+
+
+def test_draws_are_reproducible_by_seed(spec):
+    a = [draw(spec, random.Random(5), i).name for i in range(10)]
+    b = [draw(spec, random.Random(5), i).name for i in range(10)]
+    c = [draw(spec, random.Random(6), i).name for i in range(10)]
+    assert a == b and a != c
+
+
+def test_generation_is_deterministic_and_labels_faults(lab, spec, tmp_path):
+    small = spec.model_copy(update={"faults": [f for f in spec.faults if f["fault"] in ("holder_stuck", "rfid_fail")]})
+    m1, _ = generate(lab, small, tmp_path / "a", scenarios=4, seed=3)
+    m2, _ = generate(lab, small, tmp_path / "b", scenarios=4, seed=3)
+    _, s1 = read_dataset(tmp_path / "a")
+    _, s2 = read_dataset(tmp_path / "b")
+    assert s1 == s2 and m1.counts == m2.counts
+    cases = [c for cs in s1.values() for c in cs]
+    unexpected = [c for c in cases if c.type == "unexpected"]
+    assert unexpected and all(c.expected.startswith("alert_to_supervisor(") for c in unexpected)
+    assert all(c.tags.get("fault") for c in unexpected)
+    assert m1.generator == "sop-teacher-on-twin" and m1.seed == 3 and m1.plant_digest == lab.digest
+
+
+def test_the_committed_dataset_meets_its_contract(lab):
+    manifest, suites = read_dataset(ROOT / "datasets" / "lab")
+    cases = [c for cs in suites.values() for c in cs]
+    assert len(cases) >= 300
+    assert set(manifest.counts["module"]) == set(lab.plant.modules)
+    assert manifest.counts["type"]["unexpected"] >= len(cases) / 4
+    from services.twin_mujoco import FAULTS
+
+    assert set(FAULTS.names()) <= set(manifest.counts["fault"])
+    for c in cases:  # every reference answer is a valid call of its module
+        from shopfloor.calls import parse_and_bind
+
+        parse_and_bind(c.expected, lab.plant.modules[c.point.module].function_map)
