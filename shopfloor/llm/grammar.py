@@ -207,6 +207,27 @@ class Grammar:
         """Whether ``text`` is in the grammar's language."""
         return self.regex.fullmatch(text) is not None
 
+    def max_length(self) -> int:
+        """The most characters an answer can have (so also the most tokens it can take)."""
+        return self._max_len(Ref("root"), set())
+
+    def _max_len(self, node: Node, active: set[str]) -> int:
+        if isinstance(node, Lit):
+            return len(node.text)
+        if isinstance(node, CharSet):
+            return 1
+        if isinstance(node, Ref):
+            if node.name in active:
+                raise GrammarError(f"rule {node.name!r} is recursive; its length is unbounded")
+            return self._max_len(self.rules[node.name], active | {node.name})
+        if isinstance(node, Seq):
+            return sum(self._max_len(i, active) for i in node.items)
+        if isinstance(node, Alt):
+            return max(self._max_len(o, active) for o in node.options)
+        if isinstance(node, Repeat):
+            return node.hi * self._max_len(node.item, active)
+        raise TypeError(node)
+
     # --- random members ---------------------------------------------------------------
     def sample(self, rng: random.Random) -> str:
         return self._sample(Ref("root"), rng)
@@ -364,7 +385,7 @@ class GrammarOptions:
     """
 
     reason_max: int = 120
-    string_max: int = 80
+    string_max: int = 60
     numbers: NumberPolicy = "range"
     strings: StringPolicy = "any"
     functions: tuple[str, ...] | None = None

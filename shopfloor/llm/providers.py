@@ -150,7 +150,11 @@ class LocalProvider:
         kwargs = dict(temperature=decoding.temperature, max_tokens=decoding.max_tokens, seed=decoding.seed)
         constrained = bool(decoding.grammar and grammar_functions)
         if constrained:
-            kwargs["grammar"] = call_grammar(grammar_functions, options).gbnf()
+            grammar = call_grammar(grammar_functions, options)
+            kwargs["grammar"] = grammar.gbnf()
+            # Every token is at least one character: room for the longest answer means a
+            # constrained answer is never cut off (short answers stop long before).
+            kwargs["max_tokens"] = max(decoding.max_tokens, grammar.max_length() + 1)
         else:
             kwargs.update(stop=FREE_FORM_STOPS, stop_on_json=True)
         t0 = time.perf_counter()

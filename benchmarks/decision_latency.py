@@ -1,0 +1,196 @@
+"""Decision latency of the embedded model on the operator prompts of a plant: cold and warm.
+
+    .venv/bin/python benchmarks/decision_latency.py [--per-module 4] [--json out.json]
+
+cold: the agent's static prompt prefix is not cached (every saved state dropped first);
+warm-same: the agent decided last, its prefix (and the events both logs share) is live;
+warm-restored: another agent decided in between; the prefix's saved state is restored.
+Event logs are the dev points' logs where --dev names a file that has them for a module,
+else synthetic logs walked along the module's SOP (rule texts rendered with sample data).
+Figures: latency p50/p95, prompt tokens, tokens served from the cache, new tokens
+evaluated and tokens generated, per decision.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import jinja2  # noqa: E402
+
+from shopfloor.events import Event, format_clock, parse_clock, parse_event_log  # noqa: E402
+from shopfloor.llm import decide, local_model, provider_for  # noqa: E402
+from shopfloor.plant import load_plant  # noqa: E402
+from shopfloor.plant.loader import LoadedPlant  # noqa: E402
+from shopfloor.plant.models import Decoding  # noqa: E402
+from shopfloor.prompts import PromptRenderer  # noqa: E402
+
+_ENV = jinja2.Environment()  # lenient: a sample value that is missing renders empty
+
+
+def _sample_data(loaded: LoadedPlant) -> dict:
+    modules = [m.name for m in loaded.plant.modules.values()]
+    return {"time": 8, "direction": "forward", "position": "A_13", "description": "white plastic cylinder",
+            "destination": modules[0], "station": modules[min(1, len(modules) - 1)], "info": "a white plastic cylinder",
+            "loaded": True, "reason": "failure", "action": "divert"}
+
+
+def synthetic_logs(loaded: LoadedPlant, module_id: str, n: int) -> list[list[Event]]:
+    """Logs after 1..n SOP steps of the module's first procedure: each step's event, then its call."""
+    plant = loaded.plant
+    module = plant.modules[module_id]
+    if not module.sop:
+        return []
+    call_rule = next((r for r in module.events if r.trigger.kind == "call"), None)
+    task = (module.capabilities or ["do the task"])[0]
+    ctx = {"object": "workpiece", "module": module.name, "task": task, "data": _sample_data(loaded)}
+    t = parse_clock(plant.plant.clock_start)
+    lines = [Event(t=t, scope=module.name, source="Manager", level="planning", text=f"task assigned: {task}.")]
+    logs = []
+    for step in module.sop[0].steps[:n]:
+        ref = step.when or ""
+        mid, rid = ref.split(".", 1) if "." in ref else (module_id, ref)
+        rule = plant.modules[mid].event_map.get(rid) if mid in plant.modules else None
+        if rule is None:
+            continue
+        t += 3
+        lines.append(Event(t=t, scope=module.name, source=rule.source, text=_ENV.from_string(rule.text).render(**ctx)))
+        logs.append(list(lines))
+        if step.do and call_rule is not None:
+            call = _ENV.from_string(step.do).render({**ctx, "task": {"workpiece": "white plastic cylinder"}})
+            t += 1
+            lines.append(Event(t=t, scope=module.name, source=call_rule.source,
+                               text=_ENV.from_string(call_rule.text).render({**ctx, "call": call})))
+    return logs
+
+
+def dev_logs(path: Path | None, loaded: LoadedPlant) -> dict[str, list[list[Event]]]:
+    out: dict[str, list[list[Event]]] = {}
+    if path is None or not path.is_file():
+        return out
+    for line in path.read_text().splitlines():
+        if not line.strip():
+            continue
+        point = json.loads(line)
+        found = loaded.plant.module_by_name(point["agent"])
+        if found:
+            out.setdefault(found[0], []).append(parse_event_log(point["events"]))
+    return out
+
+
+def pct(values: list[float], q: float) -> float | None:
+    if not values:
+        return None
+    values = sorted(values)
+    k = (len(values) - 1) * q
+    lo, hi = int(k), min(int(k) + 1, len(values) - 1)
+    return values[lo] + (values[hi] - values[lo]) * (k - lo)
+
+
+def summarize(samples: list[dict]) -> dict:
+    lat = [s["latency_s"] for s in samples]
+    mean = (lambda key: round(statistics.mean(s[key] for s in samples), 1)) if samples else (lambda key: None)
+    return {"n": len(samples), "p50_s": pct(lat, 0.5), "p95_s": pct(lat, 0.95),
+            "prompt_tokens": mean("prompt_tokens"), "cached_tokens": mean("cached_tokens"),
+            "new_tokens": mean("new_tokens"), "completion_tokens": mean("completion_tokens"),
+            "valid": sum(s["valid"] for s in samples)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--plant", default=str(ROOT / "plants" / "lab.yaml"))
+    ap.add_argument("--model", default="local/gemma3-270m")
+    ap.add_argument("--dev", default=str(ROOT.parent / "shared" / "benchmarks" / "paper_dev.jsonl"),
+                    help="dev points whose event logs to use (synthetic logs where absent)")
+    ap.add_argument("--per-module", type=int, default=4, help="decisions per module and phase")
+    ap.add_argument("--cold-per-module", type=int, default=1)
+    ap.add_argument("--free", action="store_true", help="free-form decoding (no grammar)")
+    ap.add_argument("--hint", default="none", choices=["none", "step", "call"])
+    ap.add_argument("--json", help="write the figures here")
+    args = ap.parse_args(argv)
+
+    provider, _ = provider_for(args.model)
+    if provider != "local":
+        print("cold/warm phases need the embedded model (local/...)", file=sys.stderr)
+        return 2
+    loaded = load_plant(args.plant)
+    renderer = PromptRenderer(loaded)
+    operators = [a.module for a in loaded.plant.agents.values() if a.role == "operator" and a.module]
+    from_dev = dev_logs(Path(args.dev) if args.dev else None, loaded)
+    n = args.per_module + args.cold_per_module + 1
+    logs = {}
+    for mid in operators:
+        dev = sorted(from_dev.get(mid, []), key=len)
+        logs[mid] = (dev[:: max(1, len(dev) // n)][:n] if dev else synthetic_logs(loaded, mid, n))
+    name = args.model.split("/", 1)[1]
+    model = local_model(name)
+    t0 = time.perf_counter()
+    _ = model.llama
+    load_s = time.perf_counter() - t0
+    decoding = Decoding(grammar=not args.free, max_tokens=160)
+
+    def one(mid: str, events: list[Event], phase: str) -> dict:
+        module = loaded.plant.modules[mid]
+        prefix, rest = renderer.operator_parts(mid, events, hint=args.hint)
+        decision, c, err = decide(args.model, prefix, rest, module.functions, decoding)
+        s = {"phase": phase, "module": mid, "latency_s": round(c.latency_s, 3), "prompt_tokens": c.prompt_tokens,
+             "cached_tokens": c.cached_tokens, "new_tokens": c.prompt_tokens - c.cached_tokens,
+             "completion_tokens": c.completion_tokens, "valid": decision is not None,
+             "prefix_tokens": model.count_tokens(prefix), "events": len(events)}
+        print(f"  {phase:<14} {mid:<20} {c.latency_s:6.2f}s prompt {c.prompt_tokens:5d} cached "
+              f"{c.cached_tokens:5d} out {c.completion_tokens:3d}", file=sys.stderr, flush=True)
+        return s
+
+    samples: list[dict] = []
+    # cold: nothing cached
+    for mid in operators:
+        for events in logs[mid][: args.cold_per_module]:
+            model.forget_prefixes()
+            samples.append(one(mid, events, "cold"))
+    # warm, same agent as the previous decision
+    for mid in operators:
+        model.forget_prefixes()
+        one(mid, logs[mid][0], "prime")
+        for events in logs[mid][1: 1 + args.per_module]:
+            samples.append(one(mid, events, "warm-same"))
+    # warm, another agent decided in between (saved prefix state restored)
+    for k in range(1, 1 + args.per_module):
+        for mid in operators:
+            if k < len(logs[mid]):
+                samples.append(one(mid, logs[mid][k], "warm-restored"))
+
+    phases = {p: summarize([s for s in samples if s["phase"] == p]) for p in ("cold", "warm-same", "warm-restored")}
+    prefix_tokens = {mid: next((s["prefix_tokens"] for s in samples if s["module"] == mid), None) for mid in operators}
+    threads = model.settings.n_threads
+    print(f"model {args.model} ({'grammar' if not args.free else 'free-form'}, hint {args.hint}), "
+          f"{threads} threads, load {load_s:.2f}s, load average {os.getloadavg()[0]:.1f}")
+    print(f"static prefix tokens: " + ", ".join(f"{m} {t}" for m, t in prefix_tokens.items()))
+    head = f"{'phase':<14} {'n':>3} {'p50 s':>7} {'p95 s':>7} {'prompt':>7} {'cached':>7} {'new':>6} {'out':>5}"
+    print(head)
+    print("-" * len(head))
+    for p, s in phases.items():
+        if s["n"]:
+            print(f"{p:<14} {s['n']:>3} {s['p50_s']:>7.2f} {s['p95_s']:>7.2f} {s['prompt_tokens']:>7} "
+                  f"{s['cached_tokens']:>7} {s['new_tokens']:>6} {s['completion_tokens']:>5}")
+    if args.json:
+        Path(args.json).write_text(json.dumps({
+            "model": args.model, "grammar": not args.free, "hint": args.hint, "threads": threads,
+            "load_s": round(load_s, 2), "load_avg": os.getloadavg(), "host": platform.node(),
+            "event_logs": "dev+synthetic" if from_dev else "synthetic", "prefix_tokens": prefix_tokens,
+            "phases": phases, "samples": samples}, indent=1))
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
