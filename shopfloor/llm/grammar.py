@@ -19,6 +19,7 @@ passes :func:`shopfloor.calls.parse_and_bind`.
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -237,7 +238,7 @@ class Grammar:
             return node.text
         if isinstance(node, CharSet):
             if node.negated:
-                return rng.choice([c for c in _SAMPLE_POOL if node.contains(c)])
+                return rng.choice(_pool(node))
             a, b = rng.choice(node.ranges)
             return chr(rng.randint(ord(a), ord(b)))
         if isinstance(node, Ref):
@@ -250,6 +251,11 @@ class Grammar:
             n = rng.choice([node.lo, node.hi, rng.randint(node.lo, node.hi)])
             return "".join(self._sample(node.item, rng) for _ in range(n))
         raise TypeError(node)
+
+
+@functools.lru_cache(maxsize=64)
+def _pool(node: CharSet) -> list[str]:
+    return [c for c in _SAMPLE_POOL if node.contains(c)]
 
 
 def _refs(node: Node) -> Iterable[str]:
@@ -446,8 +452,27 @@ def _in_range(p: Param, v: float) -> bool:
     return (p.min is None or v >= p.min) and (p.max is None or v <= p.max)
 
 
-def param_node(p: Param, options: GrammarOptions) -> Node:
-    """The values of one parameter, as they appear in the command's JSON string."""
+def _example_lengths(fn: Function) -> dict[str, int]:
+    """The longest string each parameter has in the function's declared examples."""
+    from shopfloor.calls import CallError, parse_and_bind
+
+    out: dict[str, int] = {}
+    for example in fn.examples:
+        try:
+            bound = parse_and_bind(example, {fn.name: fn})
+        except CallError:
+            continue
+        for k, v in bound.arguments:
+            if isinstance(v, str):
+                out[k] = max(out.get(k, 0), len(v))
+    return out
+
+
+def param_node(p: Param, options: GrammarOptions, example_length: int = 0) -> Node:
+    """The values of one parameter, as they appear in the command's JSON string.
+
+    Strings are bounded by ``options.string_max`` (or the longest declared example, if
+    longer) and the parameter's ``max_length``."""
     if p.enum is not None:
         return alt(_value_literal(e) for e in p.enum)
     if p.type == "bool":
@@ -473,7 +498,7 @@ def param_node(p: Param, options: GrammarOptions) -> Node:
                 return alt(literals)
             raise GrammarError(f"parameter {p.name!r}: no {p.type} value fits [{p.min}, {p.max}]") from None
     # string
-    limit = min(p.max_length, options.string_max)
+    limit = min(p.max_length, max(options.string_max, example_length))
     if options.strings == "observed" and not p.free_text:
         seen = [v for v in observed_strings(options.observed) if _string_ok(v, limit)]
         typical = [str(v) for v in p.typical if isinstance(v, str) and _string_ok(str(v), limit)]
@@ -540,9 +565,10 @@ def call_grammar(functions: Sequence[Function], options: GrammarOptions | None =
     call_refs: list[Node] = []
     for i, fn in enumerate(fns):
         values: dict[str, Node] = {}
+        lengths = _example_lengths(fn)
         for p in fn.params:
             name = _rule_name("v", i, f"{fn.name}-{p.name}")
-            rules[name] = param_node(p, options)
+            rules[name] = param_node(p, options, lengths.get(p.name, 0))
             values[p.name] = Ref(name)
         name = _rule_name("f", i, fn.name)
         rules[name] = seq(Lit(f"{fn.name}("), alt(_arg_lists(fn, values)), Lit(")"))
