@@ -234,7 +234,7 @@ modules:
       carriers, importing arriving workpieces into storage and managing material transport on
       conveyors within the Storage Station
     capabilities:
-      - "retrieve a '<workpiece>' from the storage station (an empty carrier arrives and leaves with it)"
+      - "retrieve a '<workpiece>' from the storage station"
       - "import a '<workpiece>' into the storage station"
     use: [common, transfer_line]
     origin: [0.0, 0.0]
@@ -415,7 +415,7 @@ modules:
     role: >-
       responsible for machining workpieces (drilling and milling) according to the task's
       parameters and managing material transport on conveyors within the CNC Station
-    capabilities: ["process the workpiece with the parameter {'material': <material>, 'processing': 'Drilling' or 'Milling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}"]
+    capabilities: ["process the workpiece with the parameter {'material': '<Plastic|Metal|Aluminium|Wood>', 'processing': '<Drilling|Milling>', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}"]
     use: [common, transfer_line, robot_handover]
     origin: [1.8, 2.0]
     components:
@@ -490,7 +490,7 @@ modules:
     role: >-
       responsible for painting workpieces delivered by the transport robot according to the
       task's colour and mode and managing material transport on conveyors within the Painting Station
-    capabilities: ["paint the workpiece with the parameter {'color': <color>, 'mode': <full, triangle, stripe or dot>}"]
+    capabilities: ["paint the workpiece with the parameter {'color': '<red|blue|green|yellow|white|black>', 'mode': '<full|triangle|stripe|dot>'}"]
     use: [common, transfer_line]
     origin: [0.0, 2.0]
     components:
@@ -570,8 +570,9 @@ modules:
       responsible for the mobile transport robot that carries workpieces between the stations
       and to the user, docking at a station's exit conveyor C4 to load and at its entrance
       conveyor C3 to unload
-    capabilities: ["load the workpiece from <station> and transport it to <station or user>"]
+    capabilities: ["load the workpiece from <Storage Station|Inspection Station|CNC Station|Painting Station> and transport it to <Storage Station|Inspection Station|CNC Station|Painting Station|user>"]
     task_start: with_previous
+    transport: true
     use: [common]
     origin: [5.6, 1.2]
     components:
@@ -633,12 +634,12 @@ modules:
 planning_examples:
   - order: take a black metal cube out of storage, inspect it, mill it, paint it blue with stripes and bring it to me
     tasks:
-      - {module: storage_station, task: "retrieve a 'black metal cube' from the storage station."}
-      - {module: inspection_station, task: "inspect the workpiece and load the workpiece on transport robot."}
-      - {module: robot, task: "load the workpiece from Inspection Station and transport it to Painting Station."}
-      - {module: painting_station, task: "paint the workpiece with the parameter {'color': 'blue', 'mode': 'stripe'}."}
-      - {module: cnc_station, task: "process the workpiece with the parameter {'material': 'Metal', 'processing': 'Milling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}."}
-      - {module: robot, task: "load the workpiece from CNC Station and transport it to user."}
+      - {module: storage_station, task: "retrieve a 'black metal cube' from the storage station"}
+      - {module: inspection_station, task: "inspect the workpiece and load the workpiece on transport robot"}
+      - {module: robot, task: "load the workpiece from Inspection Station and transport it to Painting Station"}
+      - {module: painting_station, task: "paint the workpiece with the parameter {'color': 'blue', 'mode': 'stripe'}"}
+      - {module: cnc_station, task: "process the workpiece with the parameter {'material': 'Metal', 'processing': 'Milling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}"}
+      - {module: robot, task: "load the workpiece from CNC Station and transport it to user"}
 
 agents:
   storage_operator: {role: operator, module: storage_station}

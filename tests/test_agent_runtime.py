@@ -220,6 +220,19 @@ def test_manager_plans_in_stages_and_advances_on_completion_events(lab):
     assert [a.module for a in due] == ["painting_station"]
 
 
+def test_manager_routes_transfers_from_the_conveyor_links(lab):
+    m = Manager(lab, None)
+    plan = [("storage_station", "retrieve x"), ("inspection_station", "inspect"),
+            ("robot", "load the workpiece from Storage Station and transport it to user"),
+            ("painting_station", "paint"), ("cnc_station", "process"),
+            ("robot", "load the workpiece from Storage Station and transport it to user")]
+    assert m.route(plan) == [
+        ("storage_station", "retrieve x"), ("inspection_station", "inspect"),
+        ("robot", "load the workpiece from Inspection Station and transport it to Painting Station"),
+        ("painting_station", "paint"), ("cnc_station", "process"),  # painting's C1 feeds the CNC Station
+        ("robot", "load the workpiece from CNC Station and transport it to user")]
+
+
 def test_manager_rejects_invalid_plans_honestly(lab):
     for raw in ["nonsense", '{"tasks": []}', '{"tasks": [{"module": "moon_base", "task": "x"}]}',
                 '{"tasks": [{"module": "robot"}]}']:

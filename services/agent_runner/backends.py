@@ -1,29 +1,67 @@
-"""Model backends by provider: ``local/...`` runs in-process, anything else goes through litellm.
+"""Model backends for the agents: every model string goes through :mod:`shopfloor.llm`.
 
-``backend_for(model)`` picks the backend from the model string's provider prefix through
-the ``BACKENDS`` registry (a dict from prefix to factory), so a new provider is one entry.
+``backend_for(model)`` gives a :class:`~services.agent_runner.backend.ModelBackend` for a
+litellm model string (``openai/gpt-4o``) or an embedded one (``local/gemma3-270m``).
+Operator answers are constrained to the module's calls (GBNF locally, a JSON schema
+remotely), manager plans to the plan shape with module ids from the plant, summaries are
+free text.
 """
 from __future__ import annotations
 
 import json
 import os
+import re
 import threading
 import time
-from collections.abc import Callable
 
-from shopfloor.registry import Registry
 from services.agent_runner.backend import ModelBackend, ModelReply, ModelRequest
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
-BACKENDS: Registry[Callable[[str], ModelBackend]] = Registry("model provider")
+PLAN_TASK_CHARS = 200
+PLAN_MAX_TASKS = 8
 
-CALL_SCHEMA = {
-    "type": "object",
-    "properties": {"reason": {"type": "string"}, "command": {"type": "string"}},
-    "required": ["reason", "command"],
-    "additionalProperties": False,
-}
+
+def _gbnf_literal(text: str) -> str:
+    return json.dumps(text)  # a JSON string literal is a valid GBNF literal
+
+
+_SLOT = re.compile(r"<([^<>]+)>")
+
+
+def _capability_rule(template: str) -> str:
+    """A capability template as GBNF: literal text, <a|b> alternatives, <name> free text."""
+    parts, pos = [], 0
+    for m in _SLOT.finditer(template):
+        if m.start() > pos:
+            parts.append(_gbnf_literal(template[pos:m.start()]))
+        options = m.group(1).split("|")
+        parts.append("(" + " | ".join(_gbnf_literal(o) for o in options) + ")" if len(options) > 1 else "slot")
+        pos = m.end()
+    if pos < len(template):
+        parts.append(_gbnf_literal(template[pos:]))
+    return " ".join(parts) or '""'
+
+
+def plan_gbnf(capabilities: dict[str, list[str]], max_tasks: int = PLAN_MAX_TASKS) -> str:
+    """GBNF of ``{"reason": "...", "tasks": [{"module": "<id>", "task": "..."}, ...]}`` where each
+    task is one of its module's capability templates (modules without any take free text)."""
+    rules, tasks = [], []
+    for i, (mid, caps) in enumerate(capabilities.items()):
+        body = " | ".join(f"({_capability_rule(c)})" for c in caps) if caps else "text"
+        rules.append(f"task{i} ::= " + r'"{\"module\": \"' + mid + r'\", \"task\": \"" (' + body + r') "\"}"')
+        tasks.append(f"task{i}")
+    return "\n".join([
+        r'root ::= "{\"reason\": \"" text80 "\", \"tasks\": [" task (", " task)' + f"{{0,{max_tasks - 1}}}" + ' "]}"',
+        "task ::= " + " | ".join(tasks),
+        *rules,
+        r'char ::= [^"\\\n]',
+        r"slot ::= [^\"'<>\\\n]{1,60}",
+        f"text ::= char{{1,{PLAN_TASK_CHARS}}}",
+        "text80 ::= char{0,80}",
+    ])
+
+
 PLAN_SCHEMA = {
     "type": "object",
     "properties": {
@@ -37,34 +75,48 @@ PLAN_SCHEMA = {
 }
 
 
-class LitellmBackend:
-    """Any litellm model; JSON answers are requested through ``response_format`` where supported."""
+class LlmBackend:
+    """Any model through :func:`shopfloor.llm.api.complete` (local or litellm)."""
 
     def __init__(self, model: str) -> None:
         self.model = model
 
     def complete(self, request: ModelRequest) -> ModelReply:
+        from shopfloor.llm.api import complete
+
+        if request.response == "plan":
+            return self._plan(request)
+        functions = request.functions if request.response == "call" else None
+        c = complete(request.model, request.prefix, request.rest, functions, request.decoding)
+        return ModelReply(c.text, c.prompt_tokens, c.completion_tokens, c.latency_s)
+
+    def _plan(self, request: ModelRequest) -> ModelReply:
+        capabilities = request.extra.get("capabilities") or {}
+        d = request.decoding
+        if request.model.startswith("local/") and d.grammar and capabilities:
+            from shopfloor.llm.local import local_model
+
+            grammar = plan_gbnf(capabilities)
+            max_tokens = max(d.max_tokens, 120 + PLAN_MAX_TASKS * (PLAN_TASK_CHARS + 40))
+            r = local_model(request.model.split("/", 1)[1]).complete(
+                request.prefix, request.rest, grammar=grammar, temperature=d.temperature,
+                max_tokens=max_tokens, seed=d.seed)
+            return ModelReply(r.text, r.prompt_tokens, r.completion_tokens, r.latency_s)
         import litellm
 
         kwargs = dict(model=request.model, messages=[{"role": "user", "content": request.prompt}],
-                      temperature=request.decoding.temperature, max_tokens=request.decoding.max_tokens,
-                      timeout=request.decoding.timeout_s)
-        schema = {"call": CALL_SCHEMA, "plan": PLAN_SCHEMA}.get(request.response)
-        if schema is not None and request.decoding.grammar:
-            try:
-                supported = litellm.supports_response_schema(model=request.model)
-            except Exception:
-                supported = False
-            if supported:
+                      temperature=d.temperature, max_tokens=max(d.max_tokens, 1500), timeout=d.timeout_s)
+        try:
+            if d.grammar and litellm.supports_response_schema(model=request.model):
                 kwargs["response_format"] = {"type": "json_schema", "json_schema": {
-                    "name": request.response, "schema": schema, "strict": True}}
+                    "name": "plan", "schema": PLAN_SCHEMA, "strict": True}}
+        except Exception:
+            pass
         t0 = time.monotonic()
         resp = litellm.completion(**kwargs)
         usage = getattr(resp, "usage", None)
-        return ModelReply(text=resp.choices[0].message.content or "",
-                          prompt_tokens=getattr(usage, "prompt_tokens", None),
-                          completion_tokens=getattr(usage, "completion_tokens", None),
-                          latency_s=time.monotonic() - t0)
+        return ModelReply(resp.choices[0].message.content or "", getattr(usage, "prompt_tokens", None),
+                          getattr(usage, "completion_tokens", None), time.monotonic() - t0)
 
 
 _cache: dict[str, ModelBackend] = {}
@@ -73,13 +125,7 @@ _lock = threading.Lock()
 
 def backend_for(model: str) -> ModelBackend:
     """The backend for a model string such as ``local/gemma3-270m`` or ``openai/gpt-4o``."""
-    provider = model.split("/", 1)[0] if "/" in model else ""
     with _lock:
         if model not in _cache:
-            factory = BACKENDS.get(provider) if provider in BACKENDS else LitellmBackend
-            _cache[model] = factory(model)
+            _cache[model] = LlmBackend(model)
         return _cache[model]
-
-
-def dumps(obj) -> str:
-    return json.dumps(obj, ensure_ascii=False)

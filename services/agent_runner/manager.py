@@ -91,13 +91,15 @@ class Manager:
         self.orders[order_id] = state
         prompt = self.renderer.manager(order_text)
         request = ModelRequest(model=self.model, prefix=prompt, rest="", functions=None, decoding=self.decoding,
-                               role="manager", response="plan", extra={"order": order_text,
-                                                                        "modules": list(self.plant.modules)})
+                               role="manager", response="plan", extra={
+                                   "order": order_text, "modules": list(self.plant.modules),
+                                   "capabilities": {mid: list(m.capabilities) for mid, m in self.plant.modules.items()
+                                                    if m.sop}})
         t0 = time.monotonic()
         try:
             reply = self.backend.complete(request)
             state.plan_raw = reply.text
-            state.stages = self._stages(self._validate(reply.text), order_id)
+            state.stages = self._stages(self.route(self._validate(reply.text)), order_id)
         except PlanError as exc:
             state.state, state.message = "failed", f"the plan is invalid: {exc}"
         except Exception as exc:  # model errors
@@ -133,6 +135,53 @@ class Manager:
             if not self.plant.modules[mid].sop:
                 raise PlanError(f"task {i}: module {mid!r} has no procedure to carry out a task")
             out.append((mid, text))
+        return out
+
+    # --- routing --------------------------------------------------------------------------
+    def _linked(self, a: str, b: str) -> bool:
+        """Whether a conveyor of module ``a`` feeds module ``b`` (no transport needed)."""
+        for c in self.plant.modules[a].components:
+            feeds = getattr(c, "feeds", None)
+            if feeds and "." in feeds and feeds.split(".", 1)[0] == b:
+                return True
+        return False
+
+    def route(self, tasks: list[tuple[str, str]]) -> list[tuple[str, str]]:
+        """The MES's logistics: between two consecutive module tasks that no conveyor links,
+        a transport task from the first to the second; the plan's own transport tasks are
+        replaced by these, and a final one (to a place outside the plant, e.g. the user) keeps
+        its destination with the right origin."""
+        transports = [mid for mid, m in self.plant.modules.items() if m.transport and m.capabilities]
+        if not transports:
+            return tasks
+        tmod = transports[0]
+        template = self.plant.modules[tmod].capabilities[0]
+        slots = list(re.finditer(r"<([^<>]+)>", template))
+        if len(slots) != 2:
+            return tasks
+
+        def transfer(src: str, dst: str) -> tuple[str, str]:
+            a, b = slots
+            return tmod, template[:a.start()] + src + template[a.end():b.start()] + dst + template[b.end():]
+
+        names = {m.name for m in self.plant.modules.values()}
+        stations = [(mid, text) for mid, text in tasks if not self.plant.modules[mid].transport]
+        final = None
+        if tasks and self.plant.modules[tasks[-1][0]].transport:
+            from shopfloor.sop import task_variables
+
+            dest = task_variables(tasks[-1][1]).get("destination")
+            if dest and dest not in names:
+                final = dest
+        out: list[tuple[str, str]] = []
+        for i, (mid, text) in enumerate(stations):
+            out.append((mid, text))
+            if i + 1 < len(stations):
+                nxt = stations[i + 1][0]
+                if nxt != mid and not self._linked(mid, nxt):
+                    out.append(transfer(self.plant.modules[mid].name, self.plant.modules[nxt].name))
+        if final and stations:
+            out.append(transfer(self.plant.modules[stations[-1][0]].name, final))
         return out
 
     def _done_rules(self, mid: str, text: str) -> list:

@@ -634,7 +634,7 @@ def _robot_load(ctx: EffectContext) -> None:
         found = tw.on_line(conv, conv.line.length - 0.25, conv.line.length + 0.06) if conv is not None else []
         if not found and conv is not None and tw.now < deadline and not ctx.fault("robot_load_fail", robot.id):
             # The robot's transfer takes a workpiece that is still on its way down the exit
-            # conveyor (as in the reference logs, where the load follows BG42).
+            # conveyor (as in the reference logs, where the load follows the exit sensor).
             ctx.later(LOAD_POLL_S, done)
             return
         robot.busy = False

@@ -141,7 +141,11 @@ class Fragment(_Strict):
 class Module(_Strict):
     name: str = Field(description="Display name as used in events, e.g. 'Sorting Cell'.")
     role: str = Field(description="Role text of the operator prompt.")
-    capabilities: list[str] = Field(default_factory=list, description="Tasks it can do (manager).")
+    capabilities: list[str] = Field(
+        default_factory=list,
+        description="Task templates the manager may assign: <name> is free text, <a|b|c> one of the "
+                    "alternatives (the manager's constrained decoding follows them).",
+    )
     use: list[str] = Field(default_factory=list, description="Fragments whose parts it includes.")
     origin: tuple[float, float] = (0.0, 0.0)
     yaw_deg: float = 0.0
@@ -151,6 +155,9 @@ class Module(_Strict):
     sop: list[Procedure] = Field(default_factory=list)
     component_intro: str | None = Field(None, description="Opening line of the component section.")
     inactivity_timeout: float | None = Field(None, gt=0)
+    transport: bool = Field(
+        False, description="Its tasks carry workpieces between modules: the manager routes them from the "
+                           "plant's conveyor links (its first capability has <from> and <to> slots).")
     task_start: Literal["after_previous", "with_previous"] = Field(
         "after_previous",
         description="with_previous: its tasks are assigned together with the plan's preceding task "
