@@ -61,6 +61,23 @@ def peak_rss_gb() -> float:
     return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6, 2)  # KiB on Linux
 
 
+def auto_threads(log=_stderr) -> int:
+    """torch threads for this machine now: one when other processes keep the cores busy.
+
+    Measured here (2 cores): with the load average at 4, one thread runs a LoRA step 3x
+    faster than two (each parallel region waits for the thread whose core is taken);
+    on an idle machine two are about 1.8x faster than one."""
+    import os
+
+    import torch
+
+    cores = torch.get_num_threads()
+    load = os.getloadavg()[0]
+    n = 1 if cores > 1 and load >= cores - 0.5 else cores
+    log(f"torch threads: {n} (load average {load:.1f} on {cores} cores; set threads= to choose)")
+    return n
+
+
 def check_options(method: str, device: str, epochs: int, max_tokens: int | None) -> None:
     if method not in METHODS:
         raise ValueError(f"method {method!r}: choose one of {', '.join(METHODS)}")
@@ -214,10 +231,10 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     check_name(out.name)
     if device == "cuda" and not torch.cuda.is_available():
         raise ValueError("device cuda: torch sees no CUDA device (torch.cuda.is_available() is False)")
-    if threads:
-        torch.set_num_threads(threads)
+    threads = threads or auto_threads(log)
+    torch.set_num_threads(threads)
     config = TrainConfig(method=method, epochs=epochs, lr=lr, grad_accum=grad_accum, seed=seed, device=device,
-                         precision=precision, threads=threads or torch.get_num_threads(),
+                         precision=precision, threads=threads,
                          eval_generate=eval_generate, max_steps=max_steps)
     checkpoint, gguf, gguf_sha = dequantized_checkpoint(spec, log=log)
     tokenizer = LlamaCppTokenizer(gguf)

@@ -4,10 +4,13 @@ One example per forward pass (prompts are long, batches would be mostly padding)
 gradient accumulation, AdamW, warmup then cosine or linear decay, gradient clipping.
 
 The output layer of a 262k-token vocabulary costs more than all transformer blocks, so
-logits are computed only for the supervised tail: with ``k`` = completion length + 1,
-``model(input_ids, logits_to_keep=k)`` gives the logits of the last prompt token and of
-every completion token, and the shifted cross-entropy on ``labels[-k:]`` equals the loss
-over the whole sequence (every earlier label is :data:`~shopfloor.finetune.data.IGNORE`).
+logits are computed only for the supervised tail: with ``k`` = completion length + 1, the
+logits of the last prompt token and of every completion token; the shifted cross-entropy
+on ``labels[-k:]`` equals the loss over the whole sequence (every earlier label is
+:data:`~shopfloor.finetune.data.IGNORE`). :func:`tail_logits` applies the output layer to
+those ``k`` hidden states as a 2-D matrix: ``model(input_ids, logits_to_keep=k)`` gives
+the same logits, but its 3-D matmul makes the backward pass copy the transposed
+262k x 640 embedding matrix every step (2.5 s of a 7 s step at 1k tokens, measured here).
 """
 from __future__ import annotations
 
@@ -92,6 +95,22 @@ def supervised_tail(labels: Sequence[int]) -> int:
     return len(labels) - first + 1 if first > 0 else len(labels)
 
 
+def tail_logits(model, input_ids, k: int):
+    """Logits ``[k, vocab]`` of the last ``k`` positions of ``input_ids`` (batch of one)."""
+    import torch
+
+    core = model.get_base_model() if hasattr(model, "get_base_model") else model  # under PEFT
+    body, head = getattr(core, "model", None), getattr(core, "lm_head", None)
+    if body is None or head is None:  # another layout: let the model slice
+        return model(input_ids=input_ids, logits_to_keep=k).logits[0, -k:]
+    hidden = body(input_ids=input_ids).last_hidden_state[0, -k:]
+    logits = head(hidden)
+    cap = getattr(core.config, "final_logit_softcapping", None)
+    if cap:
+        logits = torch.tanh(logits / cap) * cap
+    return logits
+
+
 def completion_loss(model, example: Example, device: str = "cpu"):
     """(mean loss over completion tokens, number of tokens, number predicted right)."""
     import torch
@@ -100,8 +119,7 @@ def completion_loss(model, example: Example, device: str = "cpu"):
     labels = example.labels
     k = supervised_tail(labels)
     ids = torch.tensor([example.input_ids], device=device)
-    out = model(input_ids=ids, logits_to_keep=k)
-    logits = out.logits[0, -k:][:-1].float()
+    logits = tail_logits(model, ids, k)[:-1].float()
     target = torch.tensor(labels[-k:][1:], device=device)
     loss = F.cross_entropy(logits, target, ignore_index=IGNORE)
     mask = target != IGNORE
