@@ -52,7 +52,9 @@ TECHNIQUES = {t.name: t for t in [
               grammar=True, hint="step", options=GrammarOptions(numbers="typical")),
     Technique("hint_observed", "as hint, and non-free strings / numbers limited to values seen in the log",
               grammar=True, hint="step", options=GrammarOptions(numbers="observed", strings="observed")),
-    Technique("hint_call", "as hint_observed, and the hint shows the SOP step's call (its template variables as ...)",
+    Technique("hint_call", "as hint_observed, and the hint shows the SOP step's answer in answer form "
+              "(call template variables as ...): the function comes from the SOP matcher, the model copies "
+              "and fills the arguments",
               grammar=True, hint="call", options=GrammarOptions(numbers="observed", strings="observed")),
 ]}
 DEFAULT = ["free", "grammar", "hint", "hint_observed", "hint_call"]

@@ -7,6 +7,7 @@ before the event log, cacheable) and the dynamic rest.
 from __future__ import annotations
 
 import hashlib
+import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -146,6 +147,7 @@ def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] |
                     break
         later = [st for i, st in matching if i > done]
         steps: list[SopStep] = later[:1] or [st for _, st in matching][:2]
+        steps = [st for st in steps if st.do] or steps
         calls = tuple(_TEMPLATE_VAR.sub("...", st.do) for st in steps if st.do)
         return LatestEventHint(task, event.text, tuple(st.text for st in steps), calls)
     return LatestEventHint(task, event.text)
@@ -171,6 +173,7 @@ class PromptRenderer:
             autoescape=False,
         )
         self.env.globals["param_hint"] = param_hint
+        self.env.filters["json_string"] = lambda v: json.dumps(str(v), ensure_ascii=False)
 
     # --- context ------------------------------------------------------------------
     def component_groups(self, module: Module) -> list[ComponentGroup]:

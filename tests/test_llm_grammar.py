@@ -208,3 +208,14 @@ def test_invalid_json_or_call_never_matches(lab):
                 parse_and_bind(json.loads(mutated)["command"], m.function_map)
             except (CallError, ValueError) as exc:  # pragma: no cover - would be a grammar bug
                 pytest.fail(f"grammar accepts an invalid answer {mutated!r}: {exc}")
+
+
+def test_observed_strings_narrow_long_enums_only(lab):
+    fns = lab.plant.modules["robot"].function_map
+    text = "task: load the workpiece from CNC Station and transport it to user."
+    g = call_grammar([fns["navigate_to"]], GrammarOptions(strings="observed", observed=text))
+    assert g.matches(_answer("navigate_to('user')")) and g.matches(_answer("navigate_to('CNC Station')"))
+    assert not g.matches(_answer("navigate_to('base')"))
+    fn = lab.plant.modules["storage_station"].function_map["conveyor_1_run"]
+    g = call_grammar([fn], GrammarOptions(strings="observed", observed="forward"))
+    assert g.matches(_answer("conveyor_1_run('reverse', 2)"))  # short enums stay whole

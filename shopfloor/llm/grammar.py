@@ -384,7 +384,8 @@ class GrammarOptions:
       ``observed`` the typical values and the in-range numbers that occur in the
       ``observed`` text (e.g. the event log: a task's ``spindle_rpm: 1500``).
     strings: ``any`` (bounded) for non-enum strings; ``observed`` restricts non-free-text,
-      non-enum strings to the quoted phrases of the observed text when there are any.
+      non-enum strings to the quoted phrases of the observed text when there are any, and
+      enums of more than :data:`OBSERVED_ENUM_MIN` values to those the text names.
     functions: only these function names (e.g. a chosen first stage), in schema order.
     start: ``object`` the whole answer; ``command`` only what follows an answer start
       ``{"reason":"...", "command":"`` that the prompt already holds (prefilled reason).
@@ -399,6 +400,9 @@ class GrammarOptions:
     fraction_digits: int = 2
     observed: str = field(default="", repr=False)
 
+
+# Enums longer than this are narrowed to the values the observed text names (strings="observed").
+OBSERVED_ENUM_MIN = 4
 
 # Numbers in running text: not part of identifiers (C1, PE3, A_13) or clock times.
 _CLOCK = re.compile(r"\[\d{1,2}:\d{2}:\d{2}\]")
@@ -420,7 +424,7 @@ def observed_strings(text: str) -> list[str]:
     out: list[str] = []
     for m in _QUOTED.finditer(text):
         v = m.group(1).strip()
-        if v and v not in out:
+        if any(c.isalnum() for c in v) and v not in out:  # not a placeholder such as '...'
             out.append(v)
     return out
 
@@ -474,7 +478,12 @@ def param_node(p: Param, options: GrammarOptions, example_length: int = 0) -> No
     Strings are bounded by ``options.string_max`` (or the longest declared example, if
     longer) and the parameter's ``max_length``."""
     if p.enum is not None:
-        return alt(_value_literal(e) for e in p.enum)
+        values = list(p.enum)
+        if options.strings == "observed" and len(values) > OBSERVED_ENUM_MIN:
+            # A long list of entities (shelves, destinations): the ones the log names.
+            seen = [e for e in values if re.search(rf"(?<!\w){re.escape(str(e))}(?!\w)", options.observed)]
+            values = seen or values
+        return alt(_value_literal(e) for e in values)
     if p.type == "bool":
         return alt([Lit("True"), Lit("False")])
     if p.type in ("int", "float"):
