@@ -1,7 +1,9 @@
 """Composition root: which services exist and how ``shopfloor up`` builds them.
 
 ``SERVICES`` maps a service name to a factory ``(ctx) -> Service``; ``all`` is every one
-of them on one Zenoh session. Factories import their service lazily so that running one
+of them on one Zenoh session. With ``clock="lockstep"`` the twin, observer, manager and
+agent runner form the lockstep barrier (``services/twin_mujoco/service.py``); the twin's
+time starts with the first task assignment. Factories import their service lazily so that running one
 service does not load the others (MuJoCo, llama.cpp).
 """
 from __future__ import annotations
@@ -34,7 +36,7 @@ class UpContext:
     agents: list[str] | None = None
     echo: Callable[[str], object] | None = None
     backend_for: Callable | None = None
-    extra: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)  # e.g. lockstep_start ("task" | "now"), lockstep_timeout (s)
 
     def backend(self, model: str):
         from services.agent_runner.backends import backend_for
@@ -49,8 +51,13 @@ SERVICES: Registry[Callable[[UpContext], Service]] = Registry("service")
 def _twin(ctx: UpContext) -> Service:
     from services.twin_mujoco import build_twin_service
 
+    options = {}
+    if ctx.clock == "lockstep":
+        # Time starts with the first task (the order), so the run does not depend on when it came.
+        options = dict(lockstep_start=ctx.extra.get("lockstep_start", "task"),
+                       lockstep_timeout=ctx.extra.get("lockstep_timeout", 120.0))
     return build_twin_service(ctx.loaded, ctx.session, ctx.keys, scenario_path=ctx.scenario, clock=ctx.clock,
-                              seed=ctx.seed)
+                              seed=ctx.seed, **options)
 
 
 @SERVICES.register("observer")
@@ -81,7 +88,7 @@ def _manager(ctx: UpContext) -> Service:
 
     agent = next((a for a in ctx.loaded.plant.agents.values() if a.role == "manager"), None)
     return ManagerService(ctx.session, ctx.keys, ctx.loaded, ctx.backend(
-        ctx.loaded.plant.resolve_model(agent.model if agent else "default")))
+        ctx.loaded.plant.resolve_model(agent.model if agent else "default")), lockstep=ctx.clock == "lockstep")
 
 
 @SERVICES.register("summarizer")

@@ -338,9 +338,13 @@ def up(
     listen: list[str] = typer.Option([], help="Zenoh listen endpoint, e.g. tcp/0.0.0.0:7447 (repeatable)."),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to (repeatable)."),
     duration: Optional[float] = typer.Option(None, help="Stop after this many wall seconds (default: until Ctrl-C)."),
+    lockstep_timeout: float = typer.Option(120.0, help="Lockstep: wall seconds the twin waits for a barrier "
+                                                        "before it warns and advances anyway."),
 ) -> None:
     """Run services on the bus: one alone (they find each other over Zenoh, across hosts
-    through a router) or all in one process."""
+    through a router) or all in one process. With --clock lockstep the plant's time
+    starts with the first task (send the order with `shopfloor order`) and moves only
+    when the observer, the manager and every agent have dealt with what happened."""
     import signal
     import threading
 
@@ -356,7 +360,7 @@ def up(
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     with cfg.open() as session:
         ctx = UpContext(lp, session, Keys(lp.plant.name), rd, scenario=scenario, clock=clock, seed=seed,
-                        model=model, echo=typer.echo)
+                        model=model, echo=typer.echo, extra={"lockstep_timeout": lockstep_timeout})
         try:
             services = build(ctx, service)
         except UnknownName as exc:
@@ -430,8 +434,8 @@ def order(
     import uuid
 
     from shopfloor.bus.keys import Keys
-    from shopfloor.bus.payloads import Order, OrderStatus, decode, encode
-    from shopfloor.bus.service import RELIABLE
+    from services.agent_runner.service import NoManager, send_order
+    from shopfloor.bus.payloads import Order, OrderStatus, decode
 
     lp = _load(plant)
     keys = Keys(lp.plant.name)
@@ -442,13 +446,16 @@ def order(
         st = decode(OrderStatus, sample.payload.to_bytes())
         if st.order_id == oid:
             typer.echo(f"order {oid}: {st.state} {st.message}")
-            if st.state in ("completed", "stopped", "failed"):
+            if st.state in ("completed", "stopped", "failed", "timeout"):
                 done.set()
 
     with _bus(mode, [], connect).open() as session:
         sub = session.declare_subscriber(keys.order_status, on_status)
         try:
-            session.put(keys.orders, encode(Order(order_id=oid, text=text)), **RELIABLE)
+            try:
+                send_order(session, keys, Order(order_id=oid, text=text))
+            except NoManager as exc:
+                fail(str(exc))
             typer.echo(f"order {oid} sent")
             if wait:
                 done.wait(wait)

@@ -20,10 +20,12 @@ What produces events (each through the plant's event rules, in declaration order
   observer's current simulated time (the newest time it has seen).
 - Inactivity: a module has an *open task* from its assignment until a new assignment
   replaces it, :meth:`Observer.close_task` is called, or an ``OrderStatus`` says the task
-  is done (the order is completed/failed/stopped/timed out, or ``current`` moved past it). When a
-  module with an open task has had no event in its scope for ``after`` simulated
-  seconds, each ``timeout`` rule fires once, stamped at the deadline; it fires again
-  only after new activity. Simulated time advances with observations and ``Clock``.
+  is done (the order is completed/failed/stopped/timed out, ``current`` moved past it, or
+  it is in ``done``). When a module with an open task has had no event in its scope for
+  ``after`` simulated seconds, each ``timeout`` rule fires once, stamped at the deadline;
+  it fires again only after new activity. Simulated time advances with observations and ``Clock`` (or an
+  ``ObservationBatch`` with ``clock`` set); :meth:`Observer.next_deadline` says when the
+  next timeout is due.
 
 A module without any ``call`` (or ``task_assigned``) rule still logs calls (tasks) with
 the built-in sentences of :data:`BUILTIN_RULES`, so the log holds everything that
@@ -99,6 +101,8 @@ class Observer:
         self._tasks: dict[str, OpenTask] = {}
         self._objects: dict[tuple[str, str], Any] = {}
         self._last_tseq = -1
+        #: The newest time a ``Clock`` (or a batch's ``clock``) moved this observer to.
+        self.clock_t: float | None = None
         self._builtin: dict[tuple[str, str], CompiledRule] = {}
         for problem in self.rules.problems:
             self._report(problem)
@@ -128,14 +132,20 @@ class Observer:
             out: list[Event] = []
             for obs in item.items:
                 out.extend(self.observe(obs))
+            if item.clock is not None:
+                out.extend(self._clock(item.clock))
             return out
         if isinstance(item, TaskAssignment):
             return self.assign(item)
         if isinstance(item, OrderStatus):
             return self.order_status(item)
         if isinstance(item, Clock):
-            return self.advance(item.t)
+            return self._clock(item.t)
         return self.observe(item)
+
+    def _clock(self, t: float) -> list[Event]:
+        self.clock_t = t if self.clock_t is None else max(self.clock_t, t)
+        return self.advance(t)
 
     # --- inputs ---------------------------------------------------------------------
     def observe(self, obs: Observation) -> list[Event]:
@@ -196,6 +206,7 @@ class Observer:
             done = {t.task_id for t in status.tasks} or {"*"}
         elif status.current is not None:
             done = {t.task_id for t in status.tasks[: status.current]}
+        done |= set(status.done)
         for mid, open_task in list(self._tasks.items()):
             if open_task.order_id == status.order_id and (open_task.task_id in done or "*" in done):
                 del self._tasks[mid]
@@ -207,6 +218,27 @@ class Observer:
 
     def open_tasks(self) -> dict[str, OpenTask]:
         return dict(self._tasks)
+
+    @property
+    def last_tseq(self) -> int:
+        """The twin sequence number of the last observation processed (-1: none)."""
+        return self._last_tseq
+
+    def next_deadline(self) -> float | None:
+        """The earliest simulated time at which an inactivity timeout would fire (None: none).
+
+        A ``Clock`` at or after it (``advance``) fires it; the lockstep twin uses this to
+        tell the observer the time exactly when a timeout is due, not at every step.
+        """
+        best = None
+        for mid, open_task in self._tasks.items():
+            for rule in self.rules.timeouts.get(mid, ()):
+                if rule.id in open_task.fired:
+                    continue
+                deadline = open_task.last_activity + float(rule.rule.trigger.after or 0.0)
+                if best is None or deadline < best:
+                    best = deadline
+        return best
 
     def advance(self, t: float, inclusive: bool = True) -> list[Event]:
         """Move simulated time to ``t``; inactivity timeouts due by then fire (at their deadline)."""

@@ -3,8 +3,17 @@
 Inputs (subscribers): ``keys.observations`` (ObservationBatch), ``keys.tasks_all``
 (TaskAssignment), ``keys.clock`` (Clock: advances simulated time for inactivity
 timeouts), ``keys.order_status`` (OrderStatus: closes finished tasks).
-Outputs: ``keys.events`` (EventBatch, reliable, congestion control BLOCK) and the
-queryable ``keys.event_log`` (EventQuery → EventQueryReply).
+Outputs: ``keys.events`` (EventBatch, reliable, congestion control BLOCK), the
+queryable ``keys.event_log`` (EventQuery → EventQueryReply) and ``keys.lockstep_watermark``
+(ObserverWatermark).
+
+Watermark (the observer's part of the lockstep barrier, see
+``services/twin_mujoco/service.py``): after every batch it has handled, and once at start,
+the worker publishes what it has handled: the last twin ``tseq``, the last event ``seq``
+(published before the watermark), how many task assignments and order statuses it has
+processed, the newest clock time, and the next inactivity deadline. The twin compares
+these with what it and the manager have sent, so it knows when every input has become
+events; the participants' flags then say when every event has been reacted to.
 
 Zenoh callbacks only enqueue the raw payloads, in arrival order. One worker thread
 drains the queue, turns everything it took into events, appends them to the log in one
@@ -33,8 +42,8 @@ import zenoh
 
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (
-    Clock, EventBatch, EventQuery, EventQueryReply, ObservationBatch, OrderStatus, PayloadError,
-    TaskAssignment, decode, encode,
+    Clock, EventBatch, EventQuery, EventQueryReply, ObservationBatch, ObserverWatermark, OrderStatus,
+    PayloadError, TaskAssignment, decode, encode,
 )
 from shopfloor.bus.service import Service
 from shopfloor.eventlog import EventLog
@@ -81,6 +90,7 @@ class ObserverService(Service):
         self._worker: threading.Thread | None = None
         self._inputs: list[zenoh.Subscriber] = []
         self._publisher: zenoh.Publisher | None = None
+        self._wm_publisher: zenoh.Publisher | None = None
         self._filters: dict[str, object] = {}
         self._published_seq = -1
         self._sync_wanted = threading.Event()
@@ -93,6 +103,7 @@ class ObserverService(Service):
         self.observer = Observer(self.plant, self.log, mark_untrusted=self.mark_untrusted)
         self._published_seq = self.log.last_seq
         self._publisher = self.declare_publisher(self.keys.events)
+        self._wm_publisher = self.declare_publisher(self.keys.lockstep_watermark)
         self.declare_queryable(self.keys.event_log, self._on_query)
         self._worker = threading.Thread(target=self._run, name=f"observer-{self.name}", daemon=True)
         self._worker.start()
@@ -103,6 +114,8 @@ class ObserverService(Service):
         for key, tag in ((self.keys.observations, "obs"), (self.keys.tasks_all, "task"),
                          (self.keys.clock, "clock"), (self.keys.order_status, "status")):
             self._inputs.append(self.declare_subscriber(key, self._enqueuer(tag)))
+        self._queue.put(("noop", None))  # the first watermark registers this observer with a lockstep twin
+        self.watch_alive("twin", lambda _name: self._queue.put(("noop", None)))  # and with a later one
 
     def _on_stop(self) -> None:
         # Stop the inputs first, then let the worker finish what it has, then close the log.
@@ -189,6 +202,8 @@ class ObserverService(Service):
         assert self.observer is not None
         events: list[Event] = []
         for tag, raw in items:
+            if tag == "noop":
+                continue
             try:
                 payload = raw if not isinstance(raw, bytes) else decode(_DECODERS[tag], raw)
             except PayloadError as exc:
@@ -197,13 +212,27 @@ class ObserverService(Service):
                 continue
             self.stats[f"in_{tag}"] += 1
             events.extend(self.observer.process(payload))  # type: ignore[arg-type]
-        if not events:
-            return
-        durable = self.durability == "fsync"
-        stamped, texts = self.log.append_json(events, sync=durable)
-        self._publish(stamped, texts)
-        if not durable:
-            self._sync_wanted.set()
+        if events:
+            durable = self.durability == "fsync"
+            stamped, texts = self.log.append_json(events, sync=durable)
+            self._publish(stamped, texts)
+            if not durable:
+                self._sync_wanted.set()
+        self._publish_watermark()
+
+    def watermark(self) -> ObserverWatermark:
+        """What this observer has handled so far (see :class:`ObserverWatermark`)."""
+        assert self.observer is not None
+        return ObserverWatermark(observer=self.name, tseq=self.observer.last_tseq, seq=self._published_seq,
+                                 tasks=self.stats["in_task"], statuses=self.stats["in_status"],
+                                 clock_t=self.observer.clock_t, next_deadline=self.observer.next_deadline(),
+                                 t=self.observer.now)
+
+    def _publish_watermark(self) -> None:
+        """After the events of a batch: the lockstep twin's barrier waits for this."""
+        if self._wm_publisher is not None:
+            self._wm_publisher.put(encode(self.watermark()))
+            self.stats["watermarks_published"] += 1
 
     def _sync_loop(self) -> None:
         """``flush`` durability: fsync soon after publishing, off the worker's path.

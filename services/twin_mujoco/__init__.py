@@ -29,7 +29,8 @@ def build_twin_service(loaded, session, keys, scenario_path: str | Path | None =
 
     ``scenario_path``: a scenario file (checked against the plant; ScenarioError names
     file:line); None: an empty plant. ``clock``: realtime | fast | lockstep. ``options``
-    go to TwinService (realtime_factor, snapshot_period, lockstep_grace, name).
+    go to TwinService (realtime_factor, snapshot_period, lockstep_start, lockstep_timeout,
+    lockstep_max_decisions, name).
     """
     scenario = load_scenario(scenario_path, plant=loaded.plant) if scenario_path is not None else None
     twin = Twin(loaded, scenario, seed=seed, keep_history=False)

@@ -65,6 +65,16 @@ class Keys:
     def lockstep_all(self) -> str:
         return f"{self.root}/lockstep/*"
 
+    @property
+    def lockstep_watermark(self) -> str:
+        """The observer's progress (``ObserverWatermark``), published after every batch it handles."""
+        return f"{self.root}/barrier/watermark"
+
+    @property
+    def lockstep_turn(self) -> str:
+        """The twin grants one operator at a time its decision (``LockstepTurn``, lockstep clock)."""
+        return f"{self.root}/barrier/turn"
+
     # Observer / event log
     @property
     def events(self) -> str:
@@ -110,6 +120,10 @@ class Keys:
     # Liveliness
     def alive(self, service: str, name: str) -> str:
         return f"{self.root}/alive/{_part(service)}/{_part(name)}"
+
+    def alive_of(self, service: str) -> str:
+        """The liveliness tokens of every instance of one kind of service."""
+        return f"{self.root}/alive/{_part(service)}/*"
 
     @property
     def alive_all(self) -> str:

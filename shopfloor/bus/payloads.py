@@ -133,9 +133,15 @@ Observation = Annotated[Union[StateChange, Outcome, CallAccepted, Request, Fault
 
 
 class ObservationBatch(Payload):
-    """Observations of one simulation step, in causal order."""
+    """Observations of one simulation step, in causal order.
+
+    ``clock``: after the items, the observer's clock moves to this simulated time (as a
+    ``Clock`` would), so inactivity timeouts due by then fire in the same step. The
+    lockstep twin sets it when the observer's watermark says a deadline is due.
+    """
 
     items: list[Observation]
+    clock: float | None = None
 
 
 class CommandRequest(Payload):
@@ -163,9 +169,56 @@ class FaultInjection(Payload):
 
 
 class LockstepFlag(Payload):
+    """A participant's state in the lockstep barrier, on ``keys.lockstep(agent)``.
+
+    A flag with ``role`` None is a plain hold: while ``pending`` the clock waits.
+    ``role`` "operator" or "manager" takes part in the barrier (see
+    ``services/twin_mujoco/service.py``): ``answers_seq`` is the last event seq the
+    participant has processed (every event of the log, not only its subscription), and
+    nothing it will do in reaction to events up to there is still to come. An operator
+    that is ``pending`` waits for its :class:`LockstepTurn`; ``deciding`` is the turn it
+    is deciding now, ``turn`` the last turn it has finished. A manager is ``pending``
+    while it plans an order; ``tasks`` and ``statuses`` count the task assignments and
+    order statuses it has published since it started.
+    """
+
     agent: str
     pending: bool
     answers_seq: int | None = None
+    role: Literal["operator", "manager"] | None = None
+    service: str | None = Field(None, description="'<kind>/<name>' of the publishing service (its liveliness).")
+    turn: int | None = None
+    deciding: int | None = None
+    tasks: int | None = None
+    statuses: int | None = None
+
+
+class LockstepTurn(Payload):
+    """The lockstep twin lets ``agent`` make its pending decision now (``keys.lockstep_turn``)."""
+
+    agent: str
+    turn: int
+    seq: int = Field(description="Everything up to this event seq is settled.")
+    t: float
+
+
+class ObserverWatermark(Payload):
+    """What the observer has handled, published on ``keys.lockstep_watermark`` after each batch.
+
+    ``tseq``: last twin observation processed; ``seq``: last event it logged and
+    published; ``tasks`` / ``statuses``: task assignments and order statuses processed
+    since it started; ``clock_t``: the newest clock time processed; ``next_deadline``:
+    the earliest simulated time at which an inactivity timeout would fire (None: none).
+    """
+
+    observer: str
+    tseq: int
+    seq: int
+    tasks: int = 0
+    statuses: int = 0
+    clock_t: float | None = None
+    next_deadline: float | None = None
+    t: float | None = None
 
 
 # --- Event log ------------------------------------------------------------------------
@@ -225,6 +278,7 @@ class OrderStatus(Payload):
     message: str = ""
     tasks: list[TaskAssignment] = Field(default_factory=list)
     current: int | None = None
+    done: list[str] = Field(default_factory=list, description="Ids of the tasks completed so far.")
 
 
 class Summary(Payload):

@@ -105,6 +105,19 @@ class Service:
         self._declared.append(sub)
         return sub
 
+    def watch_alive(self, kind: str, on_alive: Callable[[str], Any]) -> Any:
+        """Call ``on_alive(name)`` for each service of ``kind`` that is alive now or comes alive
+        (e.g. to register again with a twin that started after this service)."""
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            if sample.kind == zenoh.SampleKind.PUT:
+                on_alive(str(sample.key_expr).rsplit("/", 1)[-1])
+
+        sub = self.session.liveliness().declare_subscriber(self.keys.alive_of(kind), self.guard(on_sample),
+                                                           history=True)
+        self._declared.append(sub)
+        return sub
+
     def declare_queryable(self, key: str, callback: Callable[[zenoh.Query], Any]) -> zenoh.Queryable:
         q = self.session.declare_queryable(key, self.guard(callback))
         self._declared.append(q)
