@@ -40,10 +40,12 @@ passes do, it grants the next pending operator a ``LockstepTurn`` (at most
 ``lockstep_max_decisions`` at one simulated time, then time moves on anyway, like the
 episode). The operator decides, executes its call on the command queryable (whose
 observations raise the tseq the observer must reach) and flags ``turn`` done; the
-barrier then waits again. With no operator pending the twin steps one tick. When the
-watermark's ``next_deadline`` (the earliest inactivity timeout) is due at the new time,
-the step's ``ObservationBatch`` carries ``clock``, so the timeout fires in that step,
-as the episode's clock does; otherwise the observer's clock moves with observations.
+barrier then waits again. With no operator pending the twin steps one tick. A step's
+``ObservationBatch`` carries ``clock`` (the time after the step, as the episode feeds
+its observer a ``Clock`` after each step), so tasks assigned in reaction to it are
+stamped with that time; a step without observations publishes nothing, unless the
+watermark's ``next_deadline`` (the earliest inactivity timeout) is due by then: then an
+empty batch with ``clock`` makes the timeout fire in that step, as in the episode.
 
 ``lockstep_start="task"`` keeps time at the start until the first task assignment has
 been handled (a manager flag with ``tasks`` > 0, or any task when there is no manager),
@@ -439,10 +441,12 @@ class TwinService(Service):
                     obs = tw.step()
                     clock = None
                     if lockstep:
+                        # The observer's clock follows this step (as the episode's does) when the
+                        # step has observations, or an inactivity deadline is due by now.
                         with self._lock:
                             due = self._wm.next_deadline if self._wm is not None else None
-                        if due is not None and due <= tw.now:
-                            clock = tw.now  # the observer's clock reaches the deadline in this step
+                        if obs or (due is not None and due <= tw.now):
+                            clock = tw.now
                     self._publish(obs, clock=clock)
                 self.stats["steps"] += 1
                 time.sleep(0)  # let callbacks take the lock
