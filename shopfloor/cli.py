@@ -464,6 +464,37 @@ def order(
 
 
 @app.command()
+def finetune(
+    dataset: Path = typer.Option(Path("datasets/lab"), "--dataset", "-d", help="Dataset directory."),
+    plant: Path = typer.Option(Path("plants/lab.yaml"), "--plant", "-p"),
+    base: str = typer.Option("gemma3-270m", help="Embedded base model."),
+    method: str = typer.Option("lora", help="lora | full"),
+    epochs: int = typer.Option(2),
+    out: Optional[Path] = typer.Option(None, help="Output directory (default models/<plant>-<method>)."),
+    device: str = typer.Option("cpu", help="cpu | cuda"),
+    seed: int = typer.Option(0),
+    lr: Optional[float] = typer.Option(None, help="Learning rate (default 2e-4 LoRA, 2e-5 full)."),
+    max_tokens: int = typer.Option(4000, help="Longest example in tokens (history events are dropped to fit)."),
+    grad_accum: int = typer.Option(8, help="Examples per optimizer step."),
+    holdout_fault: Optional[str] = typer.Option(None, help="Keep scenarios with this fault kind out of training."),
+    limit: Optional[int] = typer.Option(None, help="Train on at most this many examples (smoke runs)."),
+) -> None:
+    """Fine-tune the embedded model on a dataset's train split (loss on the answer only),
+    validate every epoch, convert the adapter to GGUF and write a card; the result runs
+    as local/<base>+<name>. Needs the training extra: pip install -e '.[train]'."""
+    from shopfloor.finetune import finetune_main
+
+    try:
+        card = finetune_main(dataset, plant, base=base, method=method, epochs=epochs, out=out, device=device,
+                             seed=seed, lr=lr, max_tokens=max_tokens, limit=limit, grad_accum=grad_accum,
+                             holdout_fault=holdout_fault)
+    except (ImportError, ValueError, FileNotFoundError) as exc:
+        fail(str(exc))
+    typer.echo(json.dumps({"model": card.get("model_string"), "validation": card.get("validation"),
+                           "wall_seconds": card.get("wall_seconds")}, indent=2))
+
+
+@app.command()
 def view(run: Path = typer.Argument(..., help="A run directory or its run.rrd.")) -> None:
     """Open a run's Rerun recording in the viewer, or say how to."""
     from shopfloor.recording import view_run

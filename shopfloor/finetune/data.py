@@ -190,7 +190,8 @@ class DatasetSplits:
         return {"train": len(self.train), "validation": len(self.validation), "test": len(self.test)}
 
 
-def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0) -> DatasetSplits:
+def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0,
+                holdout_fault: str | None = None) -> DatasetSplits:
     """The suites of ``dataset`` split by suite (:func:`shopfloor.dataset.export.split_cases`).
 
     ``split_seed`` 0 is the split ``shopfloor dataset export`` and ``shopfloor eval
@@ -216,5 +217,8 @@ def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0) -> Data
                                  f"which plant {plant.name!r} does not have")
     split = split_cases(suites, split_seed)
     owner = {name: split_of(name, split_seed) for name in suites}
+    if holdout_fault:
+        # The overfitting check: no scenario with this fault reaches training at all.
+        split["train"] = [c for c in split["train"] if c.tags.get("scenario_fault") != holdout_fault]
     return DatasetSplits(split["train"], split["validation"], split["test"], owner,
                          json.loads(manifest.model_dump_json()) if manifest else None)

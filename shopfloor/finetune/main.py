@@ -202,7 +202,7 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None, *,
                   grad_accum: int = 8, eval_generate: int = 8, max_steps: int | None = None,
                   threads: int | None = None, precision: str = "bf16", outtype: str = "f16",
-                  log=_stderr) -> dict:
+                  holdout_fault: str | None = None, log=_stderr) -> dict:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
     ``models/<plant>-<method>``); return the card (also in ``out/card.json``).
 
@@ -226,7 +226,7 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
 
     spec = BASES.get(base)
     loaded = load_plant(Path(plant))
-    splits = load_splits(Path(dataset), loaded)
+    splits = load_splits(Path(dataset), loaded, holdout_fault=holdout_fault)
     out = Path(out) if out is not None else models_dir() / f"{loaded.plant.name}-{method}"
     check_name(out.name)
     if device == "cuda" and not torch.cuda.is_available():
@@ -265,5 +265,6 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     finally:
         tokenizer.close()
     card["wall_seconds"]["with_loading"] = round(time.perf_counter() - t0, 1)
+    card["data"]["holdout_fault"] = holdout_fault  # scenarios with this fault never reached training
     write_card(out, card)
     return card
