@@ -133,3 +133,9 @@ def test_litellm_completion_reaches_the_embedded_model(model, lab):
 def test_a_prompt_longer_than_the_context_is_refused(model):
     with pytest.raises(LocalModelError, match="exceeds the context"):
         model.complete("", "word " * (model.settings.n_ctx + 10), max_tokens=8)
+
+
+def test_generation_stops_at_the_timeout(model, lab):
+    prefix, rest = PromptRenderer(lab).operator_parts("robot", _robot_events())
+    result = model.complete(prefix, rest, max_tokens=64, timeout_s=1e-6)
+    assert result.finish_reason == "timeout" and result.completion_tokens == 0

@@ -264,11 +264,13 @@ class LocalModel:
     # --- completion ----------------------------------------------------------------------
     def complete(self, prefix: str, rest: str, *, grammar: str | None = None, temperature: float = 0.0,
                  max_tokens: int = 160, seed: int = 0, stop: list[str] | None = None,
-                 top_k: int = 40, stop_on_json: bool = False) -> LocalResult:
+                 top_k: int = 40, stop_on_json: bool = False, timeout_s: float | None = None) -> LocalResult:
         """Complete ``prefix + rest``; ``grammar`` (GBNF) constrains the output.
 
         Greedy when ``temperature`` is 0, else top-k sampling with ``seed``. ``stop_on_json``
-        ends the output once it holds a complete JSON object (free-form answers)."""
+        ends the output once it holds a complete JSON object (free-form answers).
+        ``timeout_s`` stops generating (finish reason ``timeout``) once that much time has
+        passed; the prompt itself is always evaluated."""
         if grammar is not None:
             self.check_grammar(grammar)
         with self._lock:
@@ -284,8 +286,9 @@ class LocalModel:
                     "SHOPFLOOR_LOCAL_N_CTX")
             cached = self._prepare(prefix_tokens, tokens, key)
             self._eval_prompt(tokens)
+            deadline = t0 + timeout_s if timeout_s else None
             text, n_out, finish = self._sample(grammar, max_tokens, temperature, seed, stop or [], top_k,
-                                               stop_on_json)
+                                               stop_on_json, deadline)
             latency = time.perf_counter() - t0
         return LocalResult(text, len(tokens), n_out, cached, latency, finish)
 
@@ -302,7 +305,8 @@ class LocalModel:
         llm.eval(tokens[keep:])
 
     def _sample(self, grammar: str | None, max_tokens: int, temperature: float, seed: int,
-                stop: list[str], top_k: int, stop_on_json: bool = False) -> tuple[str, int, str]:
+                stop: list[str], top_k: int, stop_on_json: bool = False,
+                deadline: float | None = None) -> tuple[str, int, str]:
         """Generate after the evaluated prompt.
 
         The grammar is checked on the most likely tokens first, one at a time (as llama.cpp's
@@ -372,6 +376,9 @@ class LocalModel:
         text = ""
         try:
             for _ in range(max_tokens):
+                if deadline is not None and time.perf_counter() > deadline:
+                    finish = "timeout"
+                    break
                 ptr = llama_cpp.llama_get_logits_ith(llm.ctx, -1)
                 logits = np.ctypeslib.as_array(ptr, shape=(n_vocab,))
                 token = pick(logits)

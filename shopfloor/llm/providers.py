@@ -111,11 +111,12 @@ def _local_llm():
                 prefix = "".join(_content(m) for m in messages if m.get("role") == "system")
                 rest = "".join(_content(m) for m in messages if m.get("role") != "system")
                 stop = p.get("stop") or []
+                limit = timeout if isinstance(timeout, (int, float)) else None
                 result = local_model(name).complete(
                     prefix, rest, grammar=p.get("grammar"), temperature=float(p.get("temperature") or 0.0),
                     max_tokens=int(p.get("max_tokens") or p.get("max_completion_tokens") or 160),
                     seed=int(p.get("seed") or 0), stop=[stop] if isinstance(stop, str) else list(stop),
-                    stop_on_json=bool(p.get("stop_on_json", False)),
+                    stop_on_json=bool(p.get("stop_on_json", False)), timeout_s=limit,
                 )
                 resp = model_response if model_response is not None else ModelResponse()
                 resp.model = f"local/{name}"
@@ -147,7 +148,8 @@ class LocalProvider:
         import litellm
 
         register_litellm_local()
-        kwargs = dict(temperature=decoding.temperature, max_tokens=decoding.max_tokens, seed=decoding.seed)
+        kwargs = dict(temperature=decoding.temperature, max_tokens=decoding.max_tokens, seed=decoding.seed,
+                      timeout=decoding.timeout_s)
         constrained = bool(decoding.grammar and grammar_functions)
         if constrained:
             grammar = call_grammar(grammar_functions, options)
