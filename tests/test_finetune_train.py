@@ -19,7 +19,7 @@ from shopfloor.finetune.model import add_lora  # noqa: E402
 from shopfloor.finetune.sample import sample_dataset  # noqa: E402
 from shopfloor.finetune.tokenization import HFTokenizer  # noqa: E402
 from shopfloor.finetune.train import (TrainConfig, completion_loss, evaluate_loss, seed_everything,  # noqa: E402
-                                      supervised_tail, train)
+                                      supervised_tail, tail_logits, train)
 
 MODULES = ["robot", "inspection_station"]
 
@@ -102,8 +102,16 @@ def test_the_loss_is_on_the_completion_only_and_equals_the_full_sequence_loss(ex
         full = model(input_ids=torch.tensor([ex.input_ids]), labels=torch.tensor([labels])).loss
     assert n == len(ex.completion_ids)
     assert torch.allclose(tail, full, atol=1e-5)
-    # Changing a prompt token's label (were it not masked) would change nothing: it is -100.
     assert labels.count(IGNORE) == len(ex.prompt_ids)
+    # The 2-D output layer on the tail gives the model's own logits_to_keep logits, under PEFT too.
+    lora = add_lora(model, r=4, alpha=8, dropout=0.0)
+    torch.nn.init.normal_(lora.base_model.model.model.layers[0].self_attn.q_proj.lora_B.default.weight)
+    lora.eval()
+    with torch.no_grad():
+        ids = torch.tensor([ex.input_ids])
+        mine = tail_logits(lora, ids, k)
+        theirs = lora(input_ids=ids, logits_to_keep=k).logits[0]
+    assert torch.allclose(mine, theirs, atol=1e-5)
 
 
 @pytest.mark.parametrize("method", ["lora", "full"])

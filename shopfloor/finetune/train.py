@@ -265,6 +265,7 @@ def train(model, tokenizer: Tokenizer, train_examples: Sequence[Example], val_ex
                 (loss / len(group)).backward()
                 group_loss += float(loss.detach()) / len(group)
             torch.nn.utils.clip_grad_norm_(params, config.max_grad_norm)
+            lr_used = scheduler.get_last_lr()[0]
             optimizer.step()
             scheduler.step()
             optimizer.zero_grad(set_to_none=True)
@@ -275,7 +276,7 @@ def train(model, tokenizer: Tokenizer, train_examples: Sequence[Example], val_ex
                 elapsed = time.perf_counter() - t_start
                 eta = elapsed / step * (total_steps - step)
                 log(f"epoch {epoch} step {step}/{total_steps} loss {group_loss:.4f} "
-                    f"lr {scheduler.get_last_lr()[0]:.2e} {dt / len(group):.2f} s/example eta {eta / 60:.1f} min")
+                    f"lr {lr_used:.2e} {dt / len(group):.2f} s/example eta {eta / 60:.1f} min")
         seconds = time.perf_counter() - t_epoch
         record = EpochRecord(epoch, round(sum(losses) / max(1, len(losses)), 5), len(losses), round(seconds, 1))
         if val_examples:

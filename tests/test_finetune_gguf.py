@@ -1,0 +1,112 @@
+"""The trained adapter runs in the embedded runtime: a LoRA adapter trained for one step on
+the real base, converted to GGUF, gives in llama.cpp (``Llama(model_path=<Q4_K_M base>,
+lora_path=adapter.gguf)``) the greedy answers that transformers + PEFT give.
+
+Slow (the real 270M base: ~1 min once to dequantize it into the cache, then 30-90 s
+depending on the load of the machine); skipped without the training extra or when the converter cannot be fetched."""
+from __future__ import annotations
+
+import pytest
+
+pytestmark = pytest.mark.slow
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("transformers")
+pytest.importorskip("peft")
+llama_cpp = pytest.importorskip("llama_cpp")
+
+from shopfloor.finetune.data import ExampleBuilder  # noqa: E402
+from shopfloor.finetune.train import TrainConfig, greedy_answer, parse_answer, seed_everything, train  # noqa: E402
+
+N_COMPARE = 2  # prompts compared
+PREFIX_TOKENS = 24  # greedy tokens that must agree exactly (the answer's start: reason and more)
+
+
+def llama_greedy(llm, prompt_ids: list[int], max_new: int) -> list[int]:
+    """Greedy tokens as ``shopfloor.llm.local`` samples them (argmax of the last logits)."""
+    import numpy as np
+
+    llm.reset()
+    llm.eval(list(prompt_ids))
+    out: list[int] = []
+    n_vocab = llm.n_vocab()
+    for _ in range(max_new):
+        logits = np.ctypeslib.as_array(llama_cpp.llama_get_logits_ith(llm.ctx, -1), shape=(n_vocab,))
+        token = int(np.argmax(logits))
+        if llama_cpp.llama_vocab_is_eog(llm._model.vocab, token):
+            break
+        out.append(token)
+        llm.eval([token])
+    return out
+
+
+@pytest.fixture(scope="module")
+def real_base():
+    from shopfloor.finetune.model import dequantized_checkpoint
+    from shopfloor.finetune.registry import BASES
+
+    try:
+        return dequantized_checkpoint(BASES.get("gemma3-270m"), log=lambda m: None)
+    except (ImportError, FileNotFoundError) as exc:
+        pytest.skip(f"no embedded base model: {exc}")
+
+
+def test_converted_adapter_answers_like_peft(lab, real_base, tmp_path):
+    from llama_cpp import Llama
+
+    from shopfloor.finetune.convert import ConverterError, convert_lora, converter_dir
+    from shopfloor.finetune.model import add_lora, load_causal_lm
+    from shopfloor.finetune.sample import sop_walk
+    from shopfloor.finetune.tokenization import LlamaCppTokenizer
+
+    try:
+        converter = converter_dir()
+    except ConverterError as exc:
+        pytest.skip(f"LoRA converter unavailable: {exc}")
+    checkpoint, gguf, _ = real_base
+    torch.set_num_threads(1 if torch.get_num_threads() > 1 else torch.get_num_threads())
+    tok = LlamaCppTokenizer(gguf)
+    try:
+        cases = sop_walk(lab, "robot", seed=0) + sop_walk(lab, "robot", seed=1)
+        examples, _ = ExampleBuilder(lab, tok, max_tokens=760).build_all(cases)
+    finally:
+        tok.close()
+    train_ex, compare = examples[:2], examples[-N_COMPARE:]
+    seed_everything(0)
+    model = add_lora(load_causal_lm(checkpoint, torch.float32), dropout=0.0)
+    config = TrainConfig(epochs=1, lr=1e-3, grad_accum=2, warmup_ratio=0.0, eval_generate=0, precision="bf16",
+                         log_every=1000)
+    train(model, None, train_ex, [], lab, config, log=lambda m: None)
+    peft_dir = tmp_path / "peft"
+    model.save_pretrained(str(peft_dir))
+    adapter = convert_lora(peft_dir, checkpoint, tmp_path / "adapter.gguf", outtype="f16", converter=converter)
+    assert adapter.stat().st_size < 20_000_000
+
+    fp32 = TrainConfig(precision="fp32", max_new_tokens=48)
+    # One thread: two stall badly whenever other processes take a core (measured: 7x slower decoding).
+    settings = dict(n_ctx=2048, n_threads=1, n_threads_batch=1, verbose=False)
+    llm = Llama(model_path=str(gguf), lora_path=str(adapter), **settings)
+    plain = Llama(model_path=str(gguf), **settings)
+    try:
+        tok = LlamaCppTokenizer(gguf)
+        for ex in compare:
+            want = greedy_answer(model, tok, ex.prompt_ids, fp32)
+            got_ids = llama_greedy(llm, ex.prompt_ids, fp32.max_new_tokens)
+            got = tok.decode(got_ids)
+            want_ids = tok.encode(want)
+            assert got_ids[:PREFIX_TOKENS] == want_ids[:PREFIX_TOKENS], (got, want)
+            assert parse_answer(got)[1] == parse_answer(want)[1], (got, want)
+        # The adapter changes the model (else agreement would prove nothing).
+        import numpy as np
+
+        def last_logits(m, ids):
+            m.reset()
+            m.eval(list(ids))
+            return np.ctypeslib.as_array(llama_cpp.llama_get_logits_ith(m.ctx, -1), shape=(m.n_vocab(),)).copy()
+
+        ids = compare[0].prompt_ids + compare[0].completion_ids[:3]
+        assert np.abs(last_logits(llm, ids) - last_logits(plain, ids)).max() > 0.5
+        tok.close()
+    finally:
+        llm.close()
+        plain.close()
