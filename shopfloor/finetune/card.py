@@ -52,8 +52,8 @@ def card_markdown(card: dict) -> str:
                      f"on {', '.join(hp.get('lora_targets', []))}; {card.get('trainable_parameters')} trainable parameters")
     wall = card.get("wall_seconds", {})
     lines += [
-        f"- wall time {_fmt(wall.get('total'))} s (training {_fmt(wall.get('train'))} s), "
-        f"peak memory {_fmt(card.get('peak_rss_gb'))} GB",
+        f"- wall time {wall.get('with_loading', wall.get('total'))} s (training {wall.get('train')} s), "
+        f"peak memory {card.get('peak_rss_gb')} GB, torch threads {hp.get('threads')}",
         "",
         "| epoch | train loss | validation loss | token accuracy | command strict | command lenient | n |",
         "|---|---|---|---|---|---|---|",

@@ -52,7 +52,11 @@ def sop_walk(loaded: LoadedPlant, module_id: str, *, seed: int = 0, procedure: i
     proc = module.sop[procedure % len(module.sop)]
     rng = random.Random(f"{seed}:{module_id}:{procedure}")
     workpiece = rng.choice(_WORKPIECES)
+    others = [m.name for mid, m in plant.modules.items() if mid != module_id] or [module.name]
+    pickup, destination = rng.sample(others, 2) if len(others) > 1 else (others[0], others[0])
     task = f"{proc.title or proc.name} of the '{workpiece}'"
+    if any("task.destination" in (st.do or "") for st in proc.steps):
+        task += f" from {pickup} to {destination}"
     program = SopProgram(loaded, module_id)
     agent = _operator_agent(loaded, module_id)
     t = parse_clock(plant.plant.clock_start) + rng.randint(0, 3600)
@@ -73,11 +77,11 @@ def sop_walk(loaded: LoadedPlant, module_id: str, *, seed: int = 0, procedure: i
         if found is None:
             continue
         t += rng.randint(1, 6)
-        data = {"info": workpiece, "description": workpiece, "destination": name, "loaded": False,
+        data = {"info": workpiece, "description": workpiece, "station": pickup, "destination": pickup,
                 "position": "A_13", "direction": "forward", **args}
         ev = event(found[1], found[0], data)
         answer = program.decide(events + [ev])
-        if answer.call is None:
+        if answer.call is None or answer.step is not step:  # the walk went off the procedure
             continue
         try:
             bound = parse_and_bind(answer.call, module.function_map)
