@@ -14,6 +14,9 @@ plant:
 
 models:
   default: local/gemma3-270m
+  # The operators' model: the embedded model with the LoRA adapter fine-tuned on datasets/lab
+  # (models/lab/card.md), prompted with the compact layout it was trained on.
+  operator: local/gemma3-270m+lab
 
 fragments:
   # Everything every module has: task events, the call log line, supervisor alert,
@@ -642,12 +645,12 @@ planning_examples:
       - {module: robot, task: "load the workpiece from CNC Station and transport it to user"}
 
 agents:
-  storage_operator: {role: operator, module: storage_station}
-  inspection_operator: {role: operator, module: inspection_station}
-  cnc_operator: {role: operator, module: cnc_station}
-  painting_operator: {role: operator, module: painting_station}
+  storage_operator: &operator {role: operator, module: storage_station, model: operator, template: operator_compact.j2, history: 20}
+  inspection_operator: {<<: *operator, module: inspection_station}
+  cnc_operator: {<<: *operator, module: cnc_station}
+  painting_operator: {<<: *operator, module: painting_station}
   robot_operator:
-    role: operator
+    <<: *operator
     module: robot
     subscription:
       include:

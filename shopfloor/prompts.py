@@ -205,10 +205,12 @@ class PromptRenderer:
         raise UnknownName(f"unknown module or operator agent {agent_or_module!r}."
                           f"{did_you_mean(agent_or_module, choices)} Known: {', '.join(choices)}")
 
-    def _template_for(self, module_id: str, default: str) -> str:
-        for agent in self.plant.agents.values():
-            if agent.module == module_id and agent.role == "operator":
-                return agent.template_name
+    def _template_for(self, agent_or_module: str, default: str) -> str:
+        """An agent id renders with that agent's template; a module id with the full
+        reference layout (``operator.j2``)."""
+        agent = self.plant.agents.get(agent_or_module)
+        if agent is not None and agent.role == "operator":
+            return agent.template_name
         return default
 
     # --- rendering ----------------------------------------------------------------
@@ -223,7 +225,7 @@ class PromptRenderer:
         if level not in HINTS:
             raise ValueError(f"hint must be one of {HINTS}, got {hint!r}")
         module_id, module = self._agent_module(agent_or_module)
-        template = self.env.get_template(self._template_for(module_id, "operator.j2"))
+        template = self.env.get_template(self._template_for(agent_or_module, "operator.j2"))
         text = template.render(
             plant=self.plant, module=module, module_id=module_id,
             component_groups=self.component_groups(module), functions=module.functions,

@@ -19,7 +19,10 @@ FORMATS = ("openai", "trl", "hf")
 
 
 def render_case(renderer: PromptRenderer, case: TestCase) -> tuple[str, str]:
-    prompt = renderer.operator(case.point.agent or case.point.module, case.point.events)
+    """The prompt the case's agent would get now (its template, its history window) and the answer."""
+    agent = renderer.plant.agents.get(case.point.agent or "")
+    events = case.point.events[-agent.history:] if agent is not None else case.point.events
+    prompt = renderer.operator(case.point.agent or case.point.module, events)
     return prompt, answer_json(case.reason, case.expected)
 
 
