@@ -157,17 +157,18 @@ def test_run_finetune_writes_the_adapter_and_the_card(examples, tokenizer, lab, 
         (out_dir / "adapter.gguf").write_bytes(b"GGUF stand-in")
         return {"format": "test"}
 
+    longest = max(len(ExampleBuilder(lab, tokenizer).build(c)) for c in splits.train[:10])
     out = tmp_path / "models" / "tiny"
     logs = []
     card = run_finetune(model, tokenizer, lab, splits, config, out, base="gemma3-270m", dataset=sample,
-                        max_tokens=2200, limit=10, base_info={"gguf": "tiny"}, convert=convert, log=logs.append)
+                        max_tokens=longest - 1, limit=10, base_info={"gguf": "tiny"}, convert=convert, log=logs.append)
     on_disk = json.loads((out / "card.json").read_text())
     assert on_disk == json.loads(json.dumps(card))
     assert card["base"] == "gemma3-270m" and card["method"] == "lora" and card["seed"] == 0
     assert len(card["data"]["manifest_sha256"]) == 64 and card["data"]["plant"] == "lab"
     assert card["data"]["train"]["examples"] <= 10 and card["data"]["limit"] == 10
     assert card["data"]["train"]["shortened"] + card["data"]["train"]["skipped"] > 0  # max_tokens bites
-    assert card["hyperparameters"]["lora_r"] == 4 and card["hyperparameters"]["max_tokens"] == 2200
+    assert card["hyperparameters"]["lora_r"] == 4 and card["hyperparameters"]["max_tokens"] == longest - 1
     assert [e["epoch"] for e in card["epochs"]] == [1, 2]
     for e in card["epochs"]:
         assert e["train_loss"] > 0 and e["validation"]["loss"] > 0
