@@ -67,9 +67,10 @@ def model_answerer(loaded: LoadedPlant, backend, model: str, grammar: bool = Tru
         agent_id = case.point.agent or mid
         agent = loaded.plant.agents.get(agent_id)
         decoding = (agent.decoding if agent else Decoding()).model_copy(update={"grammar": grammar})
-        prefix, rest = renderer.operator_parts(agent_id, case.point.events)
+        events = case.point.events[-agent.history:] if agent is not None else case.point.events
+        prefix, rest = renderer.operator_parts(agent_id, events)
         req = ModelRequest(model=model, prefix=prefix, rest=rest, functions=module.functions,
-                           decoding=decoding, module_id=mid, events=case.point.events)
+                           decoding=decoding, module_id=mid, events=events)
         t0 = time.perf_counter()
         reply = backend.complete(req)
         latency = reply.latency_s or time.perf_counter() - t0
