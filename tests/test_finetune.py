@@ -82,6 +82,18 @@ def test_resolving_a_model_string_checks_the_base(tmp_path, monkeypatch):
         resolve_local_model("local/gemma9+m")
 
 
+def test_a_fully_fine_tuned_model_resolves_to_its_own_gguf(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(tmp_path))
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "model.gguf").write_bytes(b"GGUF")
+    (tmp_path / "full" / "card.json").write_text(json.dumps({"base": "gemma3-270m", "method": "full"}))
+    files = resolve_local_model("local/gemma3-270m+full")
+    assert files.gguf == tmp_path / "full" / "model.gguf" and files.adapter is None
+    assert trained_models() == ["full"]
+    with pytest.raises(UnknownName, match="fully fine-tuned"):
+        adapter_path("full")
+
+
 def test_bases_are_models_the_embedded_runtime_knows():
     local = pytest.importorskip("shopfloor.llm.local")
     assert set(BASES.names()) <= set(local.LOCAL_MODELS.names())

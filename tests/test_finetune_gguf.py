@@ -110,3 +110,35 @@ def test_converted_adapter_answers_like_peft(lab, real_base, tmp_path):
     finally:
         llm.close()
         plain.close()
+
+
+def test_full_model_gguf_keeps_the_base_tokenizer_and_weights(real_base, tmp_path):
+    """The untrained base written as a whole model.gguf answers like the original file."""
+    import numpy as np
+    from llama_cpp import Llama
+
+    from shopfloor.finetune.convert import write_full_gguf
+    from shopfloor.finetune.model import load_causal_lm
+
+    checkpoint, gguf, _ = real_base
+    model = load_causal_lm(checkpoint, torch.float32)
+    out = write_full_gguf(model.state_dict(), gguf, tmp_path / "model.gguf", "q8_0", name="test")
+    del model
+    assert 200_000_000 < out.stat().st_size < 400_000_000
+    text = ("[Robot][Operator][12:04:00] Robot received a request from Storage Station to transport workpieces.\n\n"
+            'Output:\n{"reason":"')
+    settings = dict(n_ctx=512, n_threads=1, n_threads_batch=1, verbose=False)
+    answers, logits = [], []
+    for path in (gguf, out):
+        llm = Llama(model_path=str(path), **settings)
+        try:
+            ids = llm.tokenize(text.encode("utf-8"), add_bos=True, special=False)
+            answers.append((ids, llama_greedy(llm, ids, 8)))
+            llm.reset()
+            llm.eval(ids)
+            logits.append(np.ctypeslib.as_array(llama_cpp.llama_get_logits_ith(llm.ctx, -1),
+                                                shape=(llm.n_vocab(),)).copy())
+        finally:
+            llm.close()
+    assert answers[0] == answers[1]  # same tokens in, same greedy tokens out
+    assert np.corrcoef(logits[0], logits[1])[0, 1] > 0.99

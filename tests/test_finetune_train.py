@@ -152,8 +152,9 @@ def test_run_finetune_writes_the_adapter_and_the_card(examples, tokenizer, lab, 
         splits.validation, splits.train = splits.train[-3:], splits.train[:-3]
     converted = []
 
-    def convert(peft_dir, out_dir):
-        converted.append(peft_dir)
+    def convert(trained, out_dir):
+        assert (out_dir / "peft" / "adapter_config.json").is_file()  # saved before
+        converted.append(trained)
         (out_dir / "adapter.gguf").write_bytes(b"GGUF stand-in")
         return {"format": "test"}
 
@@ -174,8 +175,19 @@ def test_run_finetune_writes_the_adapter_and_the_card(examples, tokenizer, lab, 
         assert e["train_loss"] > 0 and e["validation"]["loss"] > 0
         assert e["validation"]["command"]["n"] == 2 and 0 <= e["validation"]["command"]["strict"] <= 1
     assert card["validation"]["token_accuracy"] is not None and card["wall_seconds"]["total"] > 0
-    assert (out / "peft" / "adapter_config.json").is_file() and converted == [out / "peft"]
+    assert (out / "peft" / "adapter_config.json").is_file() and converted == [model]
     assert card["artifacts"]["adapter"]["path"] == "adapter.gguf"
     md = (out / "card.md").read_text()
     assert "| epoch | train loss" in md and "manifest sha256" in md
     assert any("fewer history events" in m for m in logs)
+
+
+def test_full_fine_tuning_writes_a_checkpoint_and_the_card(examples, tokenizer, lab, sample, tmp_path):
+    splits = load_splits(sample, lab)
+    splits.validation, splits.train = [], splits.train[:4]
+    config = TrainConfig(method="full", epochs=1, lr=1e-3, grad_accum=2, eval_generate=0, precision="bf16")
+    card = run_finetune(tiny_gemma3(vocab_size(tokenizer)), tokenizer, lab, splits, config, tmp_path / "full",
+                        base="gemma3-270m", dataset=sample, max_tokens=None, log=lambda m: None)
+    assert (tmp_path / "full" / "model" / "config.json").is_file() and card["method"] == "full"
+    assert "lora_r" not in card["hyperparameters"] and card["trainable_parameters"] > 20_000
+    assert any("no validation split" in n for n in card["notes"]) and card["model_string"] is None

@@ -111,3 +111,76 @@ def convert_lora(peft_dir: Path, base_config_dir: Path, out: Path, outtype: str 
     if proc.returncode != 0 or not out.is_file():
         raise ConverterError(f"{SCRIPT} failed (exit {proc.returncode}): {(proc.stderr or proc.stdout)[-2000:]}")
     return out
+
+
+_QTYPES = {"q8_0": "Q8_0", "f16": "F16", "f32": "F32"}
+
+
+def write_full_gguf(state_dict: dict, base_gguf: Path, out: Path, outtype: str = "q8_0", name: str | None = None) -> Path:
+    """A complete GGUF model: the base GGUF file's metadata (tokenizer and all) with every
+    tensor replaced by the fine-tuned weights of ``state_dict`` (transformers names).
+
+    Keeping the base file's tokenizer is the point: a transformers checkpoint derived from
+    a GGUF file does not write back the same tokenizer. Matrices become ``outtype`` (``q8_0``
+    about 290 MB for Gemma 3 270M, or ``f16``, ``f32``), vectors stay float32. The inverse of
+    what transformers did on loading: Gemma's ``*norm.weight`` get their +1 back."""
+    import gguf
+    import numpy as np
+
+    if outtype not in _QTYPES:
+        raise ValueError(f"outtype {outtype!r}: choose one of {', '.join(_QTYPES)}")
+    qtype = getattr(gguf.GGMLQuantizationType, _QTYPES[outtype])
+    reader = gguf.GGUFReader(str(base_gguf))
+    arch = reader.fields["general.architecture"].contents()
+    try:
+        model_arch = next(a for a, n in gguf.MODEL_ARCH_NAMES.items() if n == arch)
+    except StopIteration:
+        raise ConverterError(f"{base_gguf}: architecture {arch!r} unknown to the gguf package") from None
+    n_blocks = int(reader.fields[f"{arch}.block_count"].contents())
+    names = gguf.get_tensor_name_map(model_arch, n_blocks)
+    by_gguf: dict = {}
+    for key, tensor in state_dict.items():
+        gname = names.get_name(key, try_suffixes=(".weight", ".bias"))
+        if gname is not None:
+            by_gguf.setdefault(gname, tensor)
+    missing = [t.name for t in reader.tensors if t.name not in by_gguf]
+    if missing:
+        raise ConverterError(f"no fine-tuned weights for {len(missing)} tensor(s) of {base_gguf.name}: {missing[:5]}")
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    writer = gguf.GGUFWriter(str(out), arch)
+    file_type = {"q8_0": gguf.LlamaFileType.MOSTLY_Q8_0, "f16": gguf.LlamaFileType.MOSTLY_F16,
+                 "f32": gguf.LlamaFileType.ALL_F32}[outtype]
+    for field in reader.fields.values():
+        if field.name == gguf.Keys.General.ARCHITECTURE or field.name.startswith("GGUF."):
+            continue
+        vtype = field.types[0]
+        sub = field.types[-1] if vtype == gguf.GGUFValueType.ARRAY else None
+        value = field.contents()
+        if field.name == gguf.Keys.General.FILE_TYPE:
+            value = int(file_type)
+        elif field.name == gguf.Keys.General.NAME and name:
+            value = f"{value} + {name}"
+        writer.add_key_value(field.name, value, vtype, sub_type=sub)
+    for t in reader.tensors:
+        data = by_gguf[t.name].detach().float().cpu().numpy()
+        shape = tuple(int(x) for x in reversed(t.shape))  # GGUF lists dimensions innermost first
+        if data.shape != shape:
+            if data.ndim == 2 and data.shape[1] == shape[1] and data.shape[0] >= shape[0]:
+                data = data[: shape[0]]  # vocabulary rows the GGUF file leaves out
+            else:
+                raise ConverterError(f"{t.name}: fine-tuned shape {data.shape}, GGUF shape {shape}")
+        if "norm.weight" in t.name:
+            data = data + 1.0
+        data = np.ascontiguousarray(data, dtype=np.float32)
+        if data.ndim == 1 or qtype == gguf.GGMLQuantizationType.F32 or data.shape[-1] % 32:
+            writer.add_tensor(t.name, data)
+        elif qtype == gguf.GGMLQuantizationType.F16:
+            writer.add_tensor(t.name, data.astype(np.float16))
+        else:
+            writer.add_tensor(t.name, gguf.quants.quantize(data, qtype), raw_dtype=qtype)
+    writer.write_header_to_file()
+    writer.write_kv_data_to_file()
+    writer.write_tensors_to_file()
+    writer.close()
+    return out

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from shopfloor.finetune.card import write_card
 from shopfloor.finetune.data import BuildReport, DatasetSplits, ExampleBuilder, Tokenizer, load_splits, manifest_digest
-from shopfloor.finetune.registry import BASES, check_name, models_dir
+from shopfloor.finetune.registry import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 from shopfloor.finetune.train import TrainConfig, _stderr, seed_everything, train
 
 METHODS = ("lora", "full")
@@ -94,8 +94,9 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
                  base_info: dict | None = None, convert=None, log=_stderr) -> dict:
     """Train ``model`` (already wrapped with LoRA for ``method='lora'``) and write ``out``.
 
-    ``convert(peft_dir, out_dir) -> dict`` puts the adapter into the runtime's format
-    (None: no runtime files). Returns the card."""
+    ``convert(model, out_dir) -> dict`` writes the runtime's file after ``peft/`` (LoRA) or
+    ``model/`` (full) is saved: ``adapter.gguf`` or ``model.gguf`` (None: no runtime files).
+    Returns the card."""
     t0 = time.perf_counter()
     out = Path(out)
     notes: list[str] = []
@@ -121,30 +122,27 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
     artifacts: dict = {}
     runtime = None
     if config.method == "lora":
-        peft_dir = out / "peft"
-        model.save_pretrained(str(peft_dir))
+        model.save_pretrained(str(out / "peft"))
         artifacts["peft"] = "peft/"
-        if convert is not None:
-            t_conv = time.perf_counter()
-            runtime = convert(peft_dir, out)
-            runtime["seconds"] = round(time.perf_counter() - t_conv, 1)
-            artifacts["adapter"] = _file_info(out / "adapter.gguf")
-        else:
-            notes.append("not converted for the embedded runtime (no converter given)")
     else:
-        full_dir = out / "model"
-        model.save_pretrained(str(full_dir))
+        model.save_pretrained(str(out / "model"))  # transformers checkpoint (to evaluate or train on)
         artifacts["model"] = "model/"
-        notes.append("full fine-tuning writes a transformers checkpoint (model/); the embedded runtime "
-                     "runs LoRA adapters of a GGUF base only, so this model is not runnable as local/...")
+    if convert is not None:
+        t_conv = time.perf_counter()
+        runtime = convert(model, out)
+        runtime["seconds"] = round(time.perf_counter() - t_conv, 1)
+        runtime_file = out / (ADAPTER_FILE if config.method == "lora" else FULL_MODEL_FILE)
+        artifacts["adapter" if config.method == "lora" else "gguf"] = _file_info(runtime_file)
+    else:
+        notes.append("not converted for the embedded runtime (no converter given)")
     answers = [{"epoch": e.epoch, "answers": e.validation.pop("answers", [])} for e in history]
     if any(a["answers"] for a in answers):
         (out / "validation_answers.json").write_text(json.dumps(answers, indent=2, ensure_ascii=False) + "\n")
         artifacts["validation_answers"] = "validation_answers.json"
     name = out.name
     in_models = out.resolve().parent == models_dir().resolve()
-    model_string = f"local/{base}+{name}" if config.method == "lora" and convert is not None and in_models else None
-    if config.method == "lora" and convert is not None and not in_models:
+    model_string = f"local/{base}+{name}" if convert is not None and in_models else None
+    if convert is not None and not in_models:
         notes.append(f"written outside {models_dir()}: local/{base}+{name} resolves only from there "
                      f"(or set SHOPFLOOR_MODELS_DIR={out.resolve().parent})")
     last = history[-1].validation if history else {}
@@ -249,11 +247,16 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     base_info = {"gguf": gguf.name, "gguf_sha256": gguf_sha, "checkpoint": str(checkpoint),
                  "tokenizer": "llama.cpp (vocab of the GGUF file)"}
 
-    def convert(peft_dir: Path, out_dir: Path) -> dict:
-        from shopfloor.finetune.convert import converter_dir
+    def convert(trained, out_dir: Path) -> dict:
+        from shopfloor.finetune.convert import converter_dir, write_full_gguf
 
+        if method == "full":
+            write_full_gguf(trained.state_dict(), gguf, out_dir / FULL_MODEL_FILE, outtype=full_outtype,
+                            name=out_dir.name)
+            return {"format": "gguf model", "outtype": full_outtype, "load": "Llama(model_path=model.gguf)",
+                    "tokenizer": f"metadata of {gguf.name}"}
         conv = converter_dir()
-        convert_lora(peft_dir, checkpoint, out_dir / "adapter.gguf", outtype=outtype, converter=conv)
+        convert_lora(out_dir / "peft", checkpoint, out_dir / ADAPTER_FILE, outtype=outtype, converter=conv)
         source = (conv / "SOURCE").read_text().strip() if (conv / "SOURCE").is_file() else None
         return {"format": "gguf lora", "outtype": outtype, "load": "Llama(model_path=<base gguf>, lora_path=adapter.gguf)",
                 "converter": f"{conv.name}/convert_lora_to_gguf.py", "converter_source": source}
@@ -261,7 +264,7 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     try:
         card = run_finetune(model, tokenizer, loaded, splits, config, out, base=base, dataset=Path(dataset),
                             max_tokens=max_tokens, limit=limit, base_info=base_info,
-                            convert=convert if method == "lora" else None, log=log)
+                            convert=convert, log=log)
     finally:
         tokenizer.close()
     card["wall_seconds"]["with_loading"] = round(time.perf_counter() - t0, 1)

@@ -20,7 +20,8 @@ from shopfloor.registry import Registry, UnknownName, did_you_mean
 
 #: Directory of trained models; ``SHOPFLOOR_MODELS_DIR`` overrides it.
 MODELS_ENV = "SHOPFLOOR_MODELS_DIR"
-ADAPTER_FILE = "adapter.gguf"
+ADAPTER_FILE = "adapter.gguf"  # LoRA: llama.cpp loads it on top of the base GGUF
+FULL_MODEL_FILE = "model.gguf"  # full fine-tuning: a whole model (the base's tokenizer kept)
 CARD_FILE = "card.json"
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
 
@@ -71,7 +72,7 @@ def trained_models(directory: Path | None = None) -> list[str]:
     d = directory or models_dir()
     if not d.is_dir():
         return []
-    return sorted(p.parent.name for p in d.glob(f"*/{ADAPTER_FILE}"))
+    return sorted({p.parent.name for f in (ADAPTER_FILE, FULL_MODEL_FILE) for p in d.glob(f"*/{f}")})
 
 
 def model_dir(name: str) -> Path:
@@ -85,6 +86,9 @@ def adapter_path(name: str) -> Path:
     there are when it does not exist."""
     path = model_dir(name) / ADAPTER_FILE
     if not path.is_file():
+        if (model_dir(name) / FULL_MODEL_FILE).is_file():
+            raise UnknownName(f"trained model {name!r} is fully fine-tuned ({model_dir(name) / FULL_MODEL_FILE}), "
+                              "not an adapter: use resolve_local_model() for the file to load")
         known = trained_models()
         raise UnknownName(
             f"no trained model {name!r}: {path} does not exist.{did_you_mean(name, known)} "
@@ -103,7 +107,9 @@ def read_card(name: str) -> dict:
 
 @dataclass(frozen=True)
 class LocalModelFiles:
-    """What llama.cpp loads for a local model string: ``Llama(model_path=gguf, lora_path=adapter)``."""
+    """What llama.cpp loads for a local model string: ``Llama(model_path=gguf, lora_path=adapter)``
+    (``adapter`` None: ``Llama(model_path=gguf)``; ``gguf`` is the trained model's own
+    ``model.gguf`` after full fine-tuning)."""
 
     base: str
     gguf: Path
@@ -127,9 +133,12 @@ def resolve_local_model(name: str) -> LocalModelFiles:
     spec = BASES.get(base)
     if adapter is None:
         return LocalModelFiles(base, spec.gguf())
-    path = adapter_path(adapter)
+    full = model_dir(adapter) / FULL_MODEL_FILE
+    path = None if full.is_file() and not (model_dir(adapter) / ADAPTER_FILE).is_file() else adapter_path(adapter)
     trained_on = read_card(adapter).get("base")
     if trained_on and trained_on != base:
         raise ValueError(f"model {name!r}: {adapter!r} was trained on base {trained_on!r}, not {base!r}; "
                          f"use local/{trained_on}+{adapter}")
+    if path is None:
+        return LocalModelFiles(base, full, None, adapter)
     return LocalModelFiles(base, spec.gguf(), path, adapter)
