@@ -59,15 +59,16 @@ def mesh(n: int) -> list:
     return sessions
 
 
-def episode_events(lab, tmp_path):
-    sc = load_scenario(SCENARIO, plant=lab.plant)
+def episode_events(lab, tmp_path, scenario=SCENARIO):
+    sc = load_scenario(scenario, plant=lab.plant)
     backend = ScriptedBackend(lab, default_plan=PLAN)
     run = tmp_path / "episode"
     run.mkdir()
     with Episode(lab, lambda model: backend, scenario=sc, seed=0, run_dir=run, record=False) as ep:
         result = ep.run(max_sim_s=1500)
-    assert result.state == "completed", result.message
-    return ep.events, sc.order
+    # The order's outcome is test_closed_loop's business; here the bus must give the same one.
+    assert result.state in ("completed", "stopped"), result.message
+    return ep.events, sc.order, result.state
 
 
 class StatusWatch:
@@ -93,30 +94,32 @@ def _key(e):
     return (e.seq, e.t, e.scope, e.source, e.level, e.text, e.rule, e.module, e.data)
 
 
-def run_order(client, keys: Keys, order: str, timeout: float) -> list:
-    """Put the order on the bus, wait for it to complete, return the whole event log."""
+def run_order(client, keys: Keys, order: str, expected_state: str, timeout: float) -> list:
+    """Put the order on the bus, wait for its final OrderStatus, return the whole event log."""
     watch = StatusWatch(client, keys)
     try:
         send_order(client, keys, Order(order_id=ORDER_ID, text=order))
         final = wait_until(lambda: watch.state(ORDER_ID) in ("completed", "failed", "stopped", "timeout")
                            and watch.state(ORDER_ID), timeout=timeout, interval=0.05,
                            message="the order to end")
-        assert final == "completed", final
+        assert final == expected_state, final
     finally:
         watch.close()
     events, _ = fetch_history(client, keys)
     return events
 
 
-def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path):
-    expected, order = episode_events(lab, tmp_path)
+@pytest.mark.parametrize("scenario", ["lab_default.yaml", "lab_holder_fault.yaml"])
+def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path, scenario):
+    scenario = ROOT / "plants" / "scenarios" / scenario
+    expected, order, state = episode_events(lab, tmp_path, scenario)
     keys = Keys(lab.plant.name)
     sessions = mesh(5)
     s_obs, s_twin, s_agents, s_manager, client = sessions
     backend = ScriptedBackend(lab, default_plan=PLAN)
     ids = itertools.count(1)  # the episode's request ids: one counter for all operators
     observer = build_observer_service(lab, s_obs, keys, tmp_path / "bus")
-    twin = build_twin_service(lab, s_twin, keys, scenario_path=SCENARIO, clock="lockstep", seed=0,
+    twin = build_twin_service(lab, s_twin, keys, scenario_path=scenario, clock="lockstep", seed=0,
                               lockstep_start="task", lockstep_timeout=60.0)
     agents = AgentRunnerService(s_agents, keys, lab, lambda model: backend, lockstep=True,
                                 request_ids=lambda agent: f"{agent}-{next(ids)}")
@@ -132,7 +135,7 @@ def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path):
         wait_until(lambda: {"manager", *[a.agent_id for a in agents.agents]} <= set(twin.flags)
                    and twin._wm is not None, timeout=20, message="the participants to register")
         assert twin.twin.elapsed == 0.0
-        events = run_order(client, keys, order, timeout=75)
+        events = run_order(client, keys, order, state, timeout=75)
         wall = time.monotonic() - t0
         for svc in started:
             assert not svc.errors, (svc.kind, svc.errors)
@@ -148,4 +151,79 @@ def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path):
     # Line for line: text, time, order, scope, source, and the data (tseq, request ids) too.
     assert [e.line() for e in got] == [e.line() for e in expected]
     assert [_key(e) for e in got] == [_key(e) for e in expected]
-    print(f"lockstep bus loop: {len(expected)} events equal to the episode's in {wall:.1f} s wall")
+    print(f"lockstep bus loop ({scenario.name}, {state}): {len(expected)} events equal to the episode's "
+          f"in {wall:.1f} s wall")
+
+
+def _without_request_ids(e):
+    data = {k: v for k, v in e.data.items() if k != "request_id"}
+    return (e.seq, e.t, e.scope, e.source, e.level, e.text, e.rule, e.module, data)
+
+
+def test_shopfloor_up_all_in_lockstep_and_an_order_from_another_session(lab, tmp_path, zenoh_pair):
+    """What ``shopfloor up plants/lab.yaml --service all --clock lockstep --scenario ...`` builds,
+    on one session, and ``shopfloor order`` from another: the same log as the episode (request
+    ids aside: the services draw random ones, unique per twin)."""
+    from shopfloor.app import UpContext, build
+
+    expected, order, state = episode_events(lab, tmp_path)
+    up_session, client = zenoh_pair
+    keys = Keys(lab.plant.name)
+    backend = ScriptedBackend(lab, default_plan=PLAN)
+    run_dir = tmp_path / "up"
+    run_dir.mkdir()
+    ctx = UpContext(lab, up_session, keys, run_dir, scenario=SCENARIO, clock="lockstep", seed=0,
+                    backend_for=lambda model: backend)
+    services = build(ctx, ["all"])
+    assert [s.kind for s in services] == ["observer", "recorder", "summarizer", "manager", "agent_runner", "twin"]
+    twin = services[-1]
+    assert twin.clock == "lockstep" and twin.lockstep_start == "task"
+    assert services[3].lockstep and services[4].lockstep
+    started = []
+    try:
+        for svc in services:
+            svc.start()
+            started.append(svc)
+        events = run_order(client, keys, order, state, timeout=75)
+        for svc in started:
+            assert not svc.errors, (svc.kind, svc.errors)
+        assert twin.barrier_timeouts == 0
+    finally:
+        for svc in reversed(started):
+            svc.stop()
+    got = events[: len(expected)]
+    assert [e.line() for e in got] == [e.line() for e in expected]
+    assert [_without_request_ids(e) for e in got] == [_without_request_ids(e) for e in expected]
+    assert (run_dir / "events.jsonl").stat().st_size > 0
+
+
+def test_fast_clock_smoke(lab, tmp_path, zenoh_pair):
+    """Fast mode is unchanged: no barrier, no turns; the agents decide as events come while
+    time runs on (so the outcome depends on latencies, and is not compared)."""
+    from shopfloor.app import UpContext, build
+
+    up_session, client = zenoh_pair
+    keys = Keys(lab.plant.name)
+    backend = ScriptedBackend(lab, default_plan=PLAN)
+    ctx = UpContext(lab, up_session, keys, tmp_path, scenario=SCENARIO, clock="fast", seed=0,
+                    backend_for=lambda model: backend)
+    services = build(ctx, ["observer", "manager", "agents", "twin"])
+    observer, manager, agents, twin = services
+    assert not manager.lockstep and not agents.lockstep and twin.clock == "fast"
+    watch = StatusWatch(client, keys)
+    try:
+        for svc in services:
+            svc.start()
+        send_order(client, keys, Order(order_id=ORDER_ID, text=load_scenario(SCENARIO, plant=lab.plant).order))
+        wait_until(lambda: agents.decisions >= 3 and twin.twin.elapsed > 60, timeout=30,
+                   message="the operators to act while time runs")
+        assert watch.state(ORDER_ID) is not None
+        assert twin.stats["turns"] == 0 and agents.turns == 0 and twin.barrier_timeouts == 0
+        for svc in services:
+            assert not svc.errors, (svc.kind, svc.errors)
+        events, _ = fetch_history(client, keys)
+        assert any("calls function" in e.text for e in events)
+    finally:
+        watch.close()
+        for svc in reversed(services):
+            svc.stop()
