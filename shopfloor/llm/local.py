@@ -106,9 +106,11 @@ def digest(text: str) -> str:
 class LocalModel:
     """One llama.cpp model with per-prefix KV states. Use :func:`local_model` to get one."""
 
-    def __init__(self, name: str, path_fn: Callable[[], str], settings: LocalSettings | None = None) -> None:
+    def __init__(self, name: str, path_fn: Callable[[], str], settings: LocalSettings | None = None,
+                 lora_path: str | None = None) -> None:
         self.name = name
         self._path_fn = path_fn
+        self.lora_path = lora_path  # a fine-tuned LoRA adapter (GGUF) applied on the base
         self.settings = settings or LocalSettings()
         self._lock = threading.RLock()
         self._llama = None
@@ -131,8 +133,13 @@ class LocalModel:
                     raise LocalModelError(f"local model {self.name!r}: no GGUF file at {path}")
                 t0 = time.perf_counter()
                 s = self.settings
+                extra = {}
+                if self.lora_path is not None:
+                    if not Path(self.lora_path).is_file():
+                        raise LocalModelError(f"local model {self.name!r}: no adapter at {self.lora_path}")
+                    extra["lora_path"] = str(self.lora_path)
                 self._llama = Llama(model_path=path, n_ctx=s.n_ctx, n_threads=s.n_threads,
-                                    n_threads_batch=s.n_threads, n_batch=s.n_batch, verbose=False)
+                                    n_threads_batch=s.n_threads, n_batch=s.n_batch, verbose=False, **extra)
                 self.load_s = time.perf_counter() - t0
             return self._llama
 
@@ -415,6 +422,14 @@ def local_model(name: str) -> LocalModel:
     with _MODELS_LOCK:
         model = _MODELS.get(name)
         if model is None:
-            model = LocalModel(name, LOCAL_MODELS.get(name), LocalSettings.from_env())
+            if "+" in name:  # <base>+<NAME>: a model fine-tuned with `shopfloor finetune` (models/NAME)
+                from shopfloor.finetune.registry import resolve_local_model
+
+                files = resolve_local_model(name)
+                gguf = str(files.gguf)
+                model = LocalModel(name, lambda: gguf, LocalSettings.from_env(),
+                                   lora_path=str(files.adapter) if files.adapter else None)
+            else:
+                model = LocalModel(name, LOCAL_MODELS.get(name), LocalSettings.from_env())
             _MODELS[name] = model
         return model
