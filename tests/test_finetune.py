@@ -118,6 +118,17 @@ def test_only_completion_tokens_carry_labels(lab):
     assert answer == {"reason": "carrier at 'the' infeed", "command": "conveyor_1_run('forward', 13)"}
 
 
+def test_the_agent_sees_its_history_window(lab):
+    tok = CharTokenizer()
+    case = _case(lab, n_history=45)
+    window = lab.plant.agents["inspection_operator"].history
+    ex = ExampleBuilder(lab, tok).build(case)
+    text = tok.decode(ex.prompt_ids)
+    assert text == rows(lab, [case], "trl")[0]["prompt"]
+    assert ex.history_dropped == 0  # the window is what the live agent sees, not a loss
+    assert f"BG{10 + 45 - window + 1}." in text and f"BG{10 + 45 - window}." not in text
+
+
 def test_the_completion_has_the_answer_grammars_layout(lab):
     text = completion_text("BG56 sees the carrier", "conveyor_1_run('forward', 13)")
     assert text == '{"reason":"BG56 sees the carrier", "command":"conveyor_1_run(\'forward\', 13)"}'

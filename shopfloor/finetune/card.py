@@ -41,6 +41,7 @@ def card_markdown(card: dict) -> str:
         f"{data.get('train', {}).get('skipped', 0)} skipped) with at most {hp.get('max_tokens')} tokens each"
         + (f"; --limit {data.get('limit')}" if data.get("limit") else ""),
         f"- loss on the completion only (prompt tokens masked); completion layout: {data.get('completion_layout')}",
+        *([f"- scenarios with fault `{data['holdout_fault']}` held out of training"] if data.get("holdout_fault") else []),
         "",
         "## Training",
         f"- seed {card.get('seed')}, {hp.get('epochs')} epoch(s), lr {hp.get('lr')}, {hp.get('schedule')} schedule, "

@@ -1,7 +1,8 @@
 """Training examples from a dataset: prompt and completion token ids, with the prompt masked.
 
-The prompt is rendered from the plant and the templates now (exactly as
-:func:`shopfloor.dataset.export.render_case` does) and tokenized the way the embedded
+The prompt is rendered from the plant and the templates now, exactly as
+:func:`shopfloor.dataset.export.render_case` does (the case's agent's template and
+history window), and tokenized the way the embedded
 runtime does (``shopfloor.llm.local``): the static prefix with BOS, then the event log
 and the rest without, so the model trains on the token sequence it will see. The
 completion is the answer in the layout of the runtime's answer grammar and of the
@@ -110,11 +111,22 @@ class ExampleBuilder:
         self.renderer = PromptRenderer(loaded)
         self._prefix_ids: dict[str, list[int]] = {}
 
+    def window(self, case: TestCase) -> tuple[list, list]:
+        """(history, new) events the case's agent is shown: its last ``history`` events, as
+        :func:`shopfloor.dataset.export.render_case` and the live agent show them."""
+        point = case.point
+        agent = self.loaded.plant.agents.get(point.agent or "")
+        events = point.events[-agent.history:] if agent is not None else point.events
+        n_new = min(len(point.new), len(events))
+        return events[:len(events) - n_new], events[len(events) - n_new:]
+
     def prompt_ids(self, case: TestCase, history_keep: int | None = None) -> list[int]:
         """Token ids of the case's prompt, showing only the last ``history_keep`` history events."""
         point = case.point
-        history = point.history if history_keep is None else point.history[len(point.history) - history_keep:]
-        prefix, rest = self.renderer.operator_parts(point.agent or point.module, history + point.new)
+        history, new = self.window(case)
+        if history_keep is not None:
+            history = history[len(history) - history_keep:]
+        prefix, rest = self.renderer.operator_parts(point.agent or point.module, history + new)
         ids = self._prefix_ids.get(prefix)
         if ids is None:
             ids = self._prefix_ids.setdefault(prefix, self.tokenizer.encode(prefix, bos=True))
@@ -132,7 +144,7 @@ class ExampleBuilder:
         """The case as an :class:`Example`, shortened to ``max_tokens``; None if it cannot fit."""
         completion = self.completion_ids(case)
         prompt = self.prompt_ids(case)
-        n_history = len(case.point.history)
+        n_history = len(self.window(case)[0])
         keep = n_history
         limit = self.max_tokens
         if limit is not None and len(prompt) + len(completion) > limit:
