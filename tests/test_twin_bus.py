@@ -5,8 +5,8 @@ import threading
 
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (
-    Clock, CommandReply, CommandRequest, ComponentState, FaultInjection, LockstepFlag, ObservationBatch, Snapshot,
-    decode, encode,
+    Clock, CommandReply, CommandRequest, ComponentState, FaultInjection, LockstepFlag, LockstepTurn, ObservationBatch,
+    Snapshot, TaskAssignment, decode, encode,
 )
 from shopfloor.testing import wait_until
 from services.twin_mujoco import TwinService, build_twin_service
@@ -139,4 +139,90 @@ def test_bad_bus_input_is_reported_not_fatal(lab, zenoh_pair):
             bad = decode(CommandReply, reply.ok.payload.to_bytes())
             assert not bad.accepted and bad.error_code == "payload"
         assert command(client, keys, INSP, "no_action()", "ok-1").accepted
+    assert not service.errors
+
+
+def _lockstep_twin(lab, session, keys, **options):
+    return TwinService(session, keys, twin_with(lab, "arrivals:\n" + carrier_at(INSP, t=0.5), keep_history=False),
+                       clock="lockstep", **options)
+
+
+def test_lockstep_barrier_gives_up_after_its_timeout_and_counts_it(lab, zenoh_pair):
+    """A participant that never catches up holds the clock only for ``lockstep_timeout``."""
+    from shopfloor.bus.payloads import ObserverWatermark
+
+    twin_side, client = zenoh_pair
+    keys = Keys(lab.plant.name)
+    service = _lockstep_twin(lab, twin_side, keys, lockstep_timeout=0.3)
+    with service:
+        def registered():  # repeat until the twin's subscriptions have reached the client
+            client.put(keys.lockstep_watermark, encode(ObserverWatermark(observer="fake", tseq=10**6, seq=5)))
+            client.put(keys.lockstep("ghost"), encode(LockstepFlag(agent="ghost", pending=False, answers_seq=2,
+                                                                   role="operator")))
+            return "ghost" in service.flags and service._wm is not None
+
+        wait_until(registered, timeout=10, interval=0.05, message="the fake participants to register")
+        assert service.blockers() == ["ghost at seq 2 < 5"]
+        wait_until(lambda: service.barrier_timeouts >= 1, timeout=10, message="the safety timeout")
+        assert service.twin.elapsed > 0, "the twin advanced after the timeout"
+    assert not service.errors
+
+
+def test_lockstep_waits_for_the_first_task_and_a_planning_manager_without_timeout(lab, zenoh_pair):
+    twin_side, client = zenoh_pair
+    keys = Keys(lab.plant.name)
+    service = _lockstep_twin(lab, twin_side, keys, lockstep_start="task", lockstep_timeout=0.2)
+    with service:
+        def planning():
+            client.put(keys.lockstep("manager"), encode(LockstepFlag(agent="manager", pending=True, answers_seq=-1,
+                                                                     role="manager", tasks=0, statuses=0)))
+            return "manager" in service.flags
+
+        wait_until(planning, timeout=10, interval=0.05, message="the manager to register")
+        import time
+
+        time.sleep(0.6)  # three timeouts' worth: a manager that says it is busy is waited for
+        assert service.twin.elapsed == 0.0 and service.barrier_timeouts == 0
+        client.put(keys.tasks(INSP), encode(TaskAssignment(order_id="o", task_id="o-0", module=INSP, task="inspect")))
+        client.put(keys.lockstep("manager"), encode(LockstepFlag(agent="manager", pending=False, answers_seq=-1,
+                                                                 role="manager", tasks=1, statuses=0)))
+        wait_until(lambda: service.twin.elapsed > 1.0, timeout=10, message="time to start with the first task")
+        assert service.barrier_timeouts == 0 and service.twin.tasks[INSP] == "inspect"
+    assert not service.errors
+
+
+def test_lockstep_turns_go_to_pending_operators_in_plant_order(lab, zenoh_pair):
+    """Settled, the twin lets one pending operator decide at a time, in the plant's order."""
+    twin_side, client = zenoh_pair
+    keys = Keys(lab.plant.name)
+    turns = Collector(LockstepTurn)
+    sub = client.declare_subscriber(keys.lockstep_turn, turns)
+    service = _lockstep_twin(lab, twin_side, keys)
+    ops = [a for a, ag in lab.plant.agents.items() if ag.role == "operator"]
+    first, second = ops[1], ops[3]
+    try:
+        with service:
+            def flag(agent, pending, turn=None):
+                client.put(keys.lockstep(agent), encode(LockstepFlag(agent=agent, pending=pending, answers_seq=-1,
+                                                                     role="operator", turn=turn)))
+
+            service.pause()  # both flags in before the twin looks
+
+            def both_pending():
+                flag(second, True)
+                flag(first, True)
+                return all(service.flags.get(a) is not None and service.flags[a].pending for a in (first, second))
+
+            wait_until(both_pending, timeout=10, interval=0.05, message="the operators to register")
+            service.resume()
+            got = wait_until(turns.snapshot, timeout=10, message="a turn")
+            assert got[0].agent == first and service.twin.now == got[0].t, "time stands still for the turn"
+            flag(first, False, turn=got[0].turn)
+            got = wait_until(lambda: [t for t in turns.snapshot() if t.agent == second], timeout=10,
+                             message="the second operator's turn")
+            flag(second, False, turn=got[0].turn)
+            wait_until(lambda: service.twin.elapsed > 0.5, timeout=10, message="time to move on")
+            assert service.stats["turns"] == 2
+    finally:
+        sub.undeclare()
     assert not service.errors
