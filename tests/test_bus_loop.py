@@ -135,6 +135,7 @@ def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path, scenario):
         wait_until(lambda: {"manager", *[a.agent_id for a in agents.agents]} <= set(twin.flags)
                    and twin._wm is not None, timeout=20, message="the participants to register")
         assert twin.twin.elapsed == 0.0
+        assert twin._listening == {observer.name}, "the observer was listening before the twin started"
         events = run_order(client, keys, order, state, timeout=75)
         wall = time.monotonic() - t0
         for svc in started:

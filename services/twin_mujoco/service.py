@@ -56,8 +56,8 @@ Safety: if the barrier is not settled for ``lockstep_timeout`` wall seconds whil
 reports being busy (a manager planning, an operator deciding its turn), the twin logs a
 warning with what it waits for, counts it in ``barrier_timeouts`` and advances one tick.
 A participant whose liveliness token goes away leaves the barrier; an observer that
-missed earlier observations is only held to those published after it registered. One
-observer per plant is assumed. In ``fast`` and ``realtime`` modes none of this applies.
+started after this twin (or restarted) is only held to what was sent after it
+registered. One observer per plant is assumed. In ``fast`` and ``realtime`` modes none of this applies.
 """
 from __future__ import annotations
 
@@ -126,6 +126,8 @@ class TwinService(Service):
         self._clock_pub_t: float | None = None  # newest clock time published to the observer
         self._forgiven_tseq = -1  # an observer that registered late is not held to these
         self._forgiven_clock: float | None = None
+        self._forgiven_tasks = 0  # ... nor to the assignments and statuses sent before
+        self._forgiven_statuses = 0
         self._tasks_seen = 0
         self._turn: LockstepTurn | None = None
         self._turns = 0
@@ -252,6 +254,9 @@ class TwinService(Service):
                 # before it listened: it is held to what follows only.
                 self._forgiven_tseq = self._last_tseq if wm.tseq < self._last_tseq else -1
                 self._forgiven_clock = self._clock_pub_t
+                managers = [f for f in self.flags.values() if f.role == "manager"]
+                self._forgiven_tasks = sum(f.tasks or 0 for f in managers) - wm.tasks
+                self._forgiven_statuses = sum(f.statuses or 0 for f in managers) - wm.statuses
                 if wm.tseq < self._last_tseq:
                     log.info("twin/%s: observer %s registered after tseq %d was published", self.name,
                              wm.observer, self._last_tseq)
@@ -331,6 +336,8 @@ class TwinService(Service):
         if (self._clock_pub_t is not None and self._clock_pub_t != self._forgiven_clock
                 and (wm.clock_t is None or wm.clock_t < self._clock_pub_t)):
             out.append(f"observer at clock {wm.clock_t} < {self._clock_pub_t}")
+        tasks -= self._forgiven_tasks
+        statuses -= self._forgiven_statuses
         if wm.tasks < tasks or wm.statuses < statuses:
             out.append(f"observer at {wm.tasks}/{tasks} tasks, {wm.statuses}/{statuses} order statuses")
         for f in flags.values():
