@@ -67,3 +67,23 @@ def test_help_explains_each_command():
     for cmd in ("validate", "prompt", "schema"):
         result = runner.invoke(app, [cmd, "--help"])
         assert result.exit_code == 0 and len(result.output) > 100
+
+
+def test_order_reaches_a_manager_on_the_bus(lab, bus_configs):
+    """``shopfloor order`` from its own Zenoh session: the order waits for a live manager,
+    reaches it, and the command prints the order's status."""
+    from services.agent_runner.service import ManagerService
+    from shopfloor.bus.keys import Keys
+    from shopfloor.testing import ScriptedBackend
+
+    listen, connect = bus_configs
+    plan = [{"module": "storage_station", "task": "retrieve a 'white plastic cylinder' from the storage station"}]
+    with listen.open() as session:
+        manager = ManagerService(session, Keys(lab.plant.name), lab, ScriptedBackend(lab, default_plan=plan))
+        with manager:
+            result = runner.invoke(app, ["order", str(ROOT / "plants" / "lab.yaml"), "bring me a cylinder",
+                                         "--connect", connect.connect[0], "--wait", "2"])
+        assert result.exit_code == 0, result.output
+        assert "sent" in result.output and ": running" in result.output, result.output
+        assert [s.state for s in manager.statuses] == ["planning", "running"]
+        assert manager.statuses[-1].tasks[0].task == plan[0]["task"]
