@@ -5,6 +5,11 @@ the scripted stand-in for the models.
 In lockstep the event log over the bus is line for line the in-process episode's (same
 scenario, seed and answers): the twin's barrier, not a wall-clock grace, decides when time
 moves and who decides next, so the wall-clock latencies of the bus do not show in the log.
+Everything is compared: seq, time, scope, source, level, text, rule and data (twin tseq,
+task ids and, where the runner is given the episode's scheme, request ids). The bus log is
+compared up to the episode's last event (the episode stops at the order's end; the bus
+plant runs on), and the order must end over the bus as it ended in the episode (whether
+the scripted operators complete the default order is test_closed_loop's concern).
 """
 from __future__ import annotations
 
@@ -24,8 +29,6 @@ from shopfloor.bus.payloads import Order, OrderStatus, decode
 from shopfloor.testing import ScriptedBackend, wait_until
 
 from .conftest import ROOT
-
-pytestmark = pytest.mark.slow
 
 SCENARIO = ROOT / "plants" / "scenarios" / "lab_default.yaml"
 PLAN = [
