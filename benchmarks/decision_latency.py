@@ -157,9 +157,8 @@ def main(argv: list[str] | None = None) -> int:
         for events in logs[mid][: args.cold_per_module]:
             model.forget_prefixes()
             samples.append(one(mid, events, "cold"))
-    # warm, same agent as the previous decision
+    # warm, same agent as the previous decision (the prime call makes it the previous one)
     for mid in operators:
-        model.forget_prefixes()
         one(mid, logs[mid][0], "prime")
         for events in logs[mid][1: 1 + args.per_module]:
             samples.append(one(mid, events, "warm-same"))
