@@ -25,6 +25,9 @@ class ModelRequest:
     response: str = "call"  # call: {"reason", "command"}; plan: {"reason", "tasks"}; text
     module_id: str | None = None
     events: list[Event] = field(default_factory=list)
+    #: Everything the agent has seen (the prompt shows only ``events``, its window); plain
+    #: automation answering in a model's place (the SOP teacher) reads the whole history.
+    history: list[Event] = field(default_factory=list)
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property

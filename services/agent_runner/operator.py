@@ -97,7 +97,7 @@ class OperatorAgent:
         prefix, rest = self.renderer.operator_parts(self.agent_id, events, retry_error=retry_error)
         request = ModelRequest(model=self.model, prefix=prefix, rest=rest, functions=self.module.functions,
                                decoding=self.agent.decoding, role="operator", response="call",
-                               module_id=self.module_id, events=events)
+                               module_id=self.module_id, events=events, history=list(self.history))
         last_exc: Exception | None = None
         for attempt in range(self.model_errors_retries + 1):
             try:

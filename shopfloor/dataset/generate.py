@@ -26,6 +26,9 @@ from shopfloor.yamlpos import load_yaml_file
 
 _ENV = jinja2.Environment(undefined=jinja2.StrictUndefined)
 
+#: Events of history a generated test point keeps (prompts show their agent's window of it).
+POINT_HISTORY = 60
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
@@ -148,7 +151,10 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
             return
         if answer.kind == "idle" and rng.random() >= idle_rate:
             return
-        history, new = split_new_events(list(events), agent.module.name)
+        # The point keeps more history than one prompt shows, so that agents with a longer
+        # window (another template, another model) can be evaluated on the same cases.
+        seen = [e for e in agent.history if e.seq <= events[-1].seq][-POINT_HISTORY:] if events else []
+        history, new = split_new_events(seen, agent.module.name)
         if not new:
             return
         tags = {"station": agent.module.name, "scenario": d.name, "recipe": d.recipe.name}
