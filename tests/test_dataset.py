@@ -113,6 +113,8 @@ def test_export_formats_hold_prompt_and_answer_only(lab, tmp_path, fmt):
 
 def test_hf_export_loads_with_datasets(lab, tmp_path):
     datasets = pytest.importorskip("datasets")
+    if not hasattr(datasets, "DatasetDict"):  # the repository's own datasets/ folder, not the library
+        pytest.skip("the Hugging Face datasets library is not installed")
     suites = {f"s{i}": [_case(i)] for i in range(6)}
     export(lab, suites, "hf", tmp_path / "hf")
     dd = datasets.load_from_disk(str(tmp_path / "hf"))

@@ -60,7 +60,9 @@ def export(loaded: LoadedPlant, suites: dict[str, list[TestCase]], fmt: str, out
         try:
             import datasets
         except ImportError:
-            raise RuntimeError("the hf format needs the `datasets` package: pip install -e '.[train]'") from None
+            datasets = None
+        if datasets is None or not hasattr(datasets, "DatasetDict"):  # not the library (e.g. a datasets/ folder)
+            raise RuntimeError("the hf format needs the `datasets` package: pip install -e '.[train]'")
         columns = ("prompt", "completion", "id", "type", "module")
 
         def table(cs: list[TestCase]):

@@ -53,6 +53,16 @@ def _ns_to_s(v: Any) -> float | None:
     return int(v) / 1e9
 
 
+def _pylist(column) -> list:
+    """Python values of an Arrow column; times as integer nanoseconds (converting them to
+    datetimes would need pandas for nanosecond resolution)."""
+    import pyarrow as pa
+
+    if pa.types.is_timestamp(column.type) or pa.types.is_duration(column.type):
+        column = column.cast(pa.int64())
+    return column.to_pylist()
+
+
 def read_recording(path: str | Path) -> RecordingContents:
     """Everything of a recording (``.rrd`` file or run directory) in plain Python values."""
     from rerun.chunk import RrdReader
@@ -92,7 +102,7 @@ def read_recording(path: str | Path) -> RecordingContents:
         out.timelines.update(chunk.timeline_names)
         rb = chunk.to_record_batch()
         names = rb.schema.names
-        cols = {n: rb.column(n).to_pylist() for n in names}
+        cols = {n: _pylist(rb.column(n)) for n in names}
         comps = [n for n in names if not n.startswith("rerun.controls") and n not in chunk.timeline_names]
         out.components[ent].update(comps)
         out.rows[ent] += rb.num_rows
