@@ -14,9 +14,9 @@ plant:
 
 models:
   default: local/gemma3-270m
-  # The operators' model: the embedded model with the LoRA adapter fine-tuned on datasets/lab
-  # (models/lab/card.md), prompted with the compact layout it was trained on.
-  operator: local/gemma3-270m+lab
+  # The operators' model, prompted with the compact layout (prompts/operator_compact.j2).
+  # With a fine-tuned adapter in models/NAME/ this becomes local/gemma3-270m+NAME.
+  operator: local/gemma3-270m
 
 fragments:
   # Everything every module has: task events, the call log line, supervisor alert,
