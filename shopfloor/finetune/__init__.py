@@ -8,6 +8,8 @@
   peft: ``pip install -e '.[train]'``): the training loop and the base model from its GGUF.
 - :mod:`~shopfloor.finetune.convert`: PEFT adapter → GGUF adapter with llama.cpp's converter.
 - :func:`finetune_main` (in :mod:`~shopfloor.finetune.main`): the ``shopfloor finetune`` command.
+- :mod:`~shopfloor.finetune.sample`: a small dataset walked from the SOP (smoke runs, tests);
+  :mod:`~shopfloor.finetune.bench`: seconds per LoRA step and peak memory on the real base.
 """
 from __future__ import annotations
 

@@ -204,6 +204,13 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
     ``models/<plant>-<method>``); return the card (also in ``out/card.json``).
 
+    ``lr`` None: 2e-4 for LoRA, 2e-5 for full. ``max_tokens``: longest example (prompt +
+    answer); longer ones show fewer history events, or are skipped. ``limit``: train on the
+    first N train cases only (smoke runs). ``threads`` None: chosen by the load average
+    (:func:`auto_threads`). ``outtype``: the GGUF adapter's type (f16; f32 also works);
+    ``full_outtype``: the full model's (q8_0, f16, f32). ``eval_generate``: validation
+    cases answered greedily each epoch for the command accuracy.
+
     Raises ``ValueError`` / ``FileNotFoundError`` with a message for people on bad input,
     ``ImportError`` naming ``pip install -e '.[train]'`` without the training extra."""
     t0 = time.perf_counter()
@@ -268,6 +275,8 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     finally:
         tokenizer.close()
     card["wall_seconds"]["with_loading"] = round(time.perf_counter() - t0, 1)
+    if device == "cuda":
+        card["peak_cuda_gb"] = round(torch.cuda.max_memory_allocated() / 1e9, 2)
     card["data"]["holdout_fault"] = holdout_fault  # scenarios with this fault never reached training
     write_card(out, card)
     return card
