@@ -14,8 +14,8 @@ plant:
 
 models:
   default: local/gemma3-270m
-  # The operators' model, prompted with the compact layout (prompts/operator_compact.j2).
-  # With a fine-tuned adapter in models/NAME/ this becomes local/gemma3-270m+NAME.
+  # The operators' model. With a fine-tuned adapter in models/NAME/ this becomes
+  # local/gemma3-270m+NAME (with `template: operator_compact.j2`, the layout it is trained on).
   operator: local/gemma3-270m
 
 fragments:
@@ -77,8 +77,8 @@ fragments:
         text: "Inactivity timeout."
 
     expected_reactions:
-      electrical_failure: "alert_to_supervisor('Electrical failure')"
-      inactivity_timeout: "alert_to_supervisor('Timeout')"
+      electrical_failure: "alert_to_supervisor('Electrical failure of the module')"
+      inactivity_timeout: "alert_to_supervisor('Inactivity timeout, no progress')"
 
   # The transfer line every station has (datasheet: "The transfer line").
   transfer_line:
@@ -206,14 +206,14 @@ fragments:
       - {id: s1_failed, trigger: {kind: outcome, component: S1, outcome: failed}, text: "Switch fails to divert."}
 
     expected_reactions:
-      c1_failed: "alert_to_supervisor('conveyor C1 failure')"
-      c2_failed: "alert_to_supervisor('conveyor C2 failure')"
-      c3_failed: "alert_to_supervisor('conveyor C3 failure')"
-      c4_failed: "alert_to_supervisor('conveyor C4 failure')"
-      h1_failed: "alert_to_supervisor('Holder H1 failure')"
-      h2_failed: "alert_to_supervisor('Holder H2 failure')"
-      h3_failed: "alert_to_supervisor('Holder H3 failure')"
-      s1_failed: "alert_to_supervisor('Switch S1 failure')"
+      c1_failed: "alert_to_supervisor('Conveyor C1 does not move')"
+      c2_failed: "alert_to_supervisor('Conveyor C2 does not move')"
+      c3_failed: "alert_to_supervisor('Conveyor C3 does not move')"
+      c4_failed: "alert_to_supervisor('Conveyor C4 does not move')"
+      h1_failed: "alert_to_supervisor('Holder H1 does not release')"
+      h2_failed: "alert_to_supervisor('Holder H2 does not release')"
+      h3_failed: "alert_to_supervisor('Holder H3 does not release')"
+      s1_failed: "alert_to_supervisor('Switch S1 does not divert')"
 
   # What a station that hands workpieces to the transport robot adds.
   robot_handover:
@@ -227,7 +227,7 @@ fragments:
       - {id: robot_request_failed, trigger: {kind: outcome, function: transport_robot_request, outcome: failed},
          text: "The request fails to be sent to the robot."}
     expected_reactions:
-      robot_request_failed: "alert_to_supervisor('Communication failure')"
+      robot_request_failed: "alert_to_supervisor('Request to the robot not sent')"
 
 modules:
   storage_station:
@@ -317,11 +317,11 @@ modules:
       - {id: export_rejected, trigger: {kind: outcome, function: export_verify, outcome: not_verified},
          text: "This workpiece is not verified to export from the storage station."}
     expected_reactions:
-      inventory_missing: "alert_to_supervisor('{{ data.description }} not available')"
+      inventory_missing: "alert_to_supervisor('Requested workpiece {{ data.description }} is not in storage')"
       no_free_shelf: "alert_to_supervisor('No free storage shelf')"
-      pick_failed: "alert_to_supervisor('robot_arm failure')"
-      place_failed: "alert_to_supervisor('robot_arm failure')"
-      rfid_failed: "alert_to_supervisor('TF81 reading failure')"
+      pick_failed: "alert_to_supervisor('Robot arm pick error')"
+      place_failed: "alert_to_supervisor('Robot arm place error')"
+      rfid_failed: "alert_to_supervisor('RFID reader TF81 cannot read the tag')"
     sop:
       - name: retrieval
         done: [bg27_off]
@@ -340,7 +340,7 @@ modules:
           - {when: bg21_on, do: "export_verify()", text: "When the workpiece arrives at the holder H1 (BG21), verify that it may be exported."}
           - {when: export_verified, do: "conveyor_2_run('forward', 8)", text: "When the workpiece is verified to export, transport it on conveyor C2 for 8 seconds."}
           - {when: c2_started, do: "release_holder_H1()", text: "When conveyor C2 starts running, release the holder H1."}
-          - {when: export_rejected, do: "alert_to_supervisor('export verification failed')", text: "When the workpiece is not verified to export, alert the supervisor."}
+          - {when: export_rejected, do: "alert_to_supervisor('Workpiece not cleared for export')", text: "When the workpiece is not verified to export, alert the supervisor."}
           - {when: bg27_on, do: "conveyor_2_run('forward', 2)", text: "When the sensor BG27 detects the workpiece at the outlet of conveyor C2, transport it on conveyor C2 for 2 seconds."}
       - name: import
         done: [reset_finished]
@@ -393,7 +393,7 @@ modules:
       - {id: inspection_failed, trigger: {kind: outcome, function: request_inspection_service, outcome: failed},
          text: "The inspection of the workpiece has failed."}
     expected_reactions:
-      info_failed: "alert_to_supervisor('TF81 reading failure')"
+      info_failed: "alert_to_supervisor('RFID reader TF81 cannot read the tag')"
       inspection_failed: "alert_to_supervisor('Inspection failure')"
     sop:
       - name: inspection
@@ -620,9 +620,9 @@ modules:
       - {id: unload_failed, trigger: {kind: outcome, function: unload, outcome: failed},
          text: "Robot fails to unload the workpiece."}
     expected_reactions:
-      navigation_failed: "alert_to_supervisor('Communication failure')"
-      load_failed: "alert_to_supervisor('loading failure')"
-      unload_failed: "alert_to_supervisor('unloading failure')"
+      navigation_failed: "alert_to_supervisor('Robot communication lost')"
+      load_failed: "alert_to_supervisor('Robot could not load the workpiece')"
+      unload_failed: "alert_to_supervisor('Robot could not unload the workpiece')"
     sop:
       - name: transport
         done: [unloaded]
@@ -645,7 +645,7 @@ planning_examples:
       - {module: robot, task: "load the workpiece from CNC Station and transport it to user"}
 
 agents:
-  storage_operator: &operator {role: operator, module: storage_station, model: operator, template: operator_compact.j2, history: 20}
+  storage_operator: &operator {role: operator, module: storage_station, model: operator}
   inspection_operator: {<<: *operator, module: inspection_station}
   cnc_operator: {<<: *operator, module: cnc_station}
   painting_operator: {<<: *operator, module: painting_station}

@@ -272,8 +272,14 @@ class SopProgram:
     # --- reading the history --------------------------------------------------------
     def _read(self, history: list[Event]) -> list[_Seen]:
         seen = []
+        cache = self.__dict__.setdefault("_match_cache", {})
+        if len(cache) > 50_000:
+            cache.clear()
         for e in history:
-            got = self.matcher.match(e.text)
+            key = e.text
+            if key not in cache:
+                cache[key] = self.matcher.match(e.text)
+            got = cache[key]
             if got is None:
                 seen.append(_Seen(e, None))
                 continue

@@ -54,10 +54,10 @@ def test_declared_fault_reaction(lab):
     a = _answer(lab, "storage_station", RETRIEVAL + """
 [Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
 [Storage Station][System][12:04:45] Conveyor C1 fails to move forward.""")
-    assert a.call == "alert_to_supervisor('conveyor C1 failure')" and a.kind == "unexpected"
+    assert a.call == "alert_to_supervisor('Conveyor C1 does not move')" and a.kind == "unexpected"
     a = _answer(lab, "storage_station", RETRIEVAL + """
 [Storage Station][System][12:04:48] No 'white plastic cylinder' is available in the storage station.""")
-    assert a.call == "alert_to_supervisor('white plastic cylinder not available')"
+    assert a.call == "alert_to_supervisor('Requested workpiece white plastic cylinder is not in storage')"
 
 
 def test_procedure_is_chosen_by_the_task(lab):

@@ -33,7 +33,7 @@ class SopTeacher:
 
     def complete(self, request: ModelRequest) -> ModelReply:
         if request.response == "call":
-            answer = self.program(request.module_id).decide(request.history or request.events)
+            answer = self.program(request.module_id).decide(request.events)
             self.last[request.module_id] = answer
             return ModelReply(json.dumps({"reason": answer.reason[:200], "command": answer.call or "no_action()"}))
         if request.response == "plan":

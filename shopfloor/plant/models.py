@@ -220,7 +220,8 @@ class Decoding(_Strict):
     max_tokens: int = Field(160, gt=0)
     grammar: bool = Field(True, description="Constrain output to the module's function schema.")
     seed: int = 0
-    timeout_s: float = Field(60.0, gt=0)
+    timeout_s: float = Field(300.0, gt=0, description="Longest a decision may take (an embedded model on a "
+                                                        "busy CPU evaluates a cold prompt slowly).")
     retries: int = Field(1, ge=0)
 
 
