@@ -117,22 +117,8 @@ class Episode:
     # --- plumbing -------------------------------------------------------------------
     def _feed(self, *items) -> list[Event]:
         """Observer input → events, handed to every consumer (and the manager's due tasks)."""
-        new = self.observer.feed(*items)
-        while new:
-            self.events.extend(new)
-            if self.echo:
-                for e in new:
-                    self.echo(e.line())
-            if self.recorder:
-                self.recorder.log_events(new)
-            if self._pubs:
-                self._pubs["events"].put(encode(EventBatch(events=new)))
-            for a in self.agents:
-                a.observe(new)
-            self.summarizer.observe(new)
-            due = self.manager.observe(new)
-            new = self._assign(due) if due else []
-        return new
+        self._feed_events(self.observer.feed(*items))
+        return []
 
     def _assign(self, tasks) -> list[Event]:
         events = []
