@@ -187,7 +187,7 @@ class Episode:
         return self._finish(state, wall0, t0)
 
     def _feed_events(self, new: list[Event]) -> None:
-        """Hand events that were already logged (task assignments) to the consumers."""
+        """Hand logged events to every consumer, then the events of the tasks that fall due."""
         while new:
             self.events.extend(new)
             if self.echo:
