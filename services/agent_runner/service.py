@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import logging
 import queue
-import threading
 from collections.abc import Callable
 
 import zenoh
@@ -39,7 +38,8 @@ import zenoh
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (CommandReply, CommandRequest, LockstepFlag, LockstepTurn, Order,
                                     OrderStatus, PayloadError, TaskAssignment, decode, encode)
-from shopfloor.bus.service import RELIABLE, Service
+from services.observer.client import LogWorkerService
+from shopfloor.bus.service import RELIABLE
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
@@ -96,7 +96,7 @@ def send_order(session: zenoh.Session, keys: Keys, order: Order, timeout: float 
         pub.undeclare()
 
 
-class AgentRunnerService(Service):
+class AgentRunnerService(LogWorkerService):
     kind = "agent_runner"
 
     def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant,
@@ -115,17 +115,12 @@ class AgentRunnerService(Service):
         self._by_id = {a.agent_id: a for a in self.agents}
         self.lockstep = lockstep
         self.command_timeout = command_timeout
-        self._queue: queue.Queue = queue.Queue()
-        self._thread: threading.Thread | None = None
-        self._client = None
         self._turns: dict[str, int] = {}
         self.decisions = 0
         self.turns = 0
         self.on_decision: Callable | None = None
 
     def _on_start(self) -> None:
-        from services.observer.client import EventLogClient
-
         self._pubs = {a.agent_id: self.declare_publisher(self.keys.decisions(a.agent_id)) for a in self.agents}
         self._flags = {a.agent_id: self.declare_publisher(self.keys.lockstep(a.agent_id)) for a in self.agents}
         if self.lockstep:
@@ -136,17 +131,7 @@ class AgentRunnerService(Service):
         for a in self.agents:
             self._flag(a)
         self._execute = bus_executor(self.session, self.keys, self.command_timeout)
-        self._thread = threading.Thread(target=self.guard(self._run), name="agent-runner", daemon=True)
-        self._thread.start()
-        self._client = EventLogClient(self.session, self.keys, self.loaded).start(
-            lambda e: self._queue.put(("event", e)))
-
-    def _on_stop(self) -> None:
-        if self._client is not None:
-            self._client.stop()
-        self._queue.put(None)
-        if self._thread is not None:
-            self._thread.join(timeout=30)
+        self._start_worker(self.loaded)
 
     def _on_turn(self, sample: zenoh.Sample) -> None:
         turn = decode(LockstepTurn, sample.payload.to_bytes())
@@ -228,7 +213,7 @@ class AgentRunnerService(Service):
         self._flag(agent)
 
 
-class ManagerService(Service):
+class ManagerService(LogWorkerService):
     kind = "manager"
 
     def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant, backend: ModelBackend,
@@ -239,9 +224,6 @@ class ManagerService(Service):
         self.manager.on_task_done = self._task_done
         self.lockstep = lockstep
         self.agent_id = self.manager.agent_id or name
-        self._queue: queue.Queue = queue.Queue()
-        self._thread: threading.Thread | None = None
-        self._client = None
         self._last_seq = -1
         self._tasks_published = 0
         self._statuses_published = 0
@@ -249,8 +231,6 @@ class ManagerService(Service):
         self.statuses: list[OrderStatus] = []
 
     def _on_start(self) -> None:
-        from services.observer.client import EventLogClient
-
         self._task_pubs = {mid: self.declare_publisher(self.keys.tasks(mid)) for mid in self.loaded.plant.modules}
         self._status_pub = self.declare_publisher(self.keys.order_status)
         if self.lockstep:
@@ -258,17 +238,7 @@ class ManagerService(Service):
             self._flag(pending=False)
             self.watch_alive("twin", lambda _name: self._queue.put(("flags", None)))
         self.declare_subscriber(self.keys.orders, self._on_order)
-        self._thread = threading.Thread(target=self.guard(self._run), name="manager", daemon=True)
-        self._thread.start()
-        self._client = EventLogClient(self.session, self.keys, self.loaded).start(
-            lambda e: self._queue.put(("event", e)))
-
-    def _on_stop(self) -> None:
-        if self._client is not None:
-            self._client.stop()
-        self._queue.put(None)
-        if self._thread is not None:
-            self._thread.join(timeout=30)
+        self._start_worker(self.loaded)
 
     def _on_order(self, sample: zenoh.Sample) -> None:
         self._queue.put(("order", decode(Order, sample.payload.to_bytes())))

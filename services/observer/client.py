@@ -27,6 +27,7 @@ queryable instead, so even then no event is lost silently.
 from __future__ import annotations
 
 import logging
+import queue
 import threading
 import time
 from collections import deque
@@ -35,6 +36,7 @@ from collections.abc import Callable
 import zenoh
 
 from shopfloor.bus.keys import Keys
+from shopfloor.bus.service import Service
 from shopfloor.bus.payloads import EventBatch, EventQuery, EventQueryReply, PayloadError, decode, encode
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
@@ -260,3 +262,36 @@ class EventLogClient:
         log.warning(msg)
         if len(self.errors) < 1000:
             self.errors.append(msg)
+
+
+class LogWorkerService(Service):
+    """A service whose work happens in one thread fed by a queue, with the event log
+    followed into that queue as ``("event", Event)`` items (history, then live).
+
+    Subclasses put their own items on ``self._queue``, call :meth:`_start_worker` last in
+    ``_on_start`` and implement ``_run`` (which returns on a ``None`` item).
+    """
+
+    join_timeout = 30.0
+
+    def __init__(self, session: zenoh.Session, keys: Keys, name: str | None = None) -> None:
+        super().__init__(session, keys, name)
+        self._queue: queue.Queue = queue.Queue()
+        self._thread: threading.Thread | None = None
+        self._client: EventLogClient | None = None
+
+    def _start_worker(self, plant: LoadedPlant | Plant) -> None:
+        self._thread = threading.Thread(target=self.guard(self._run), name=self.kind, daemon=True)
+        self._thread.start()
+        self._client = EventLogClient(self.session, self.keys, plant).start(
+            lambda e: self._queue.put(("event", e)))
+
+    def _on_stop(self) -> None:
+        if self._client is not None:
+            self._client.stop()
+        self._queue.put(None)
+        if self._thread is not None:
+            self._thread.join(timeout=self.join_timeout)
+
+    def _run(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError

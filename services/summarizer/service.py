@@ -2,14 +2,12 @@
 an order ends (completed, stopped or failed), published on the summaries key."""
 from __future__ import annotations
 
-import queue
-import threading
 
 import zenoh
 
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import OrderStatus, Summary, decode, encode
-from shopfloor.bus.service import Service
+from services.observer.client import LogWorkerService
 from shopfloor.plant.loader import LoadedPlant
 from services.agent_runner.backend import ModelBackend
 from services.summarizer.summarizer import Summarizer
@@ -17,37 +15,23 @@ from services.summarizer.summarizer import Summarizer
 FINAL = {"completed", "stopped", "failed", "timeout"}
 
 
-class SummarizerService(Service):
+class SummarizerService(LogWorkerService):
     kind = "summarizer"
+    join_timeout = 60.0
 
     def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant, backend: ModelBackend | None,
                  name: str = "summarizer", echo=None) -> None:
         super().__init__(session, keys, name)
         self.summarizer = Summarizer(loaded, backend)
-        self._queue: queue.Queue = queue.Queue()
-        self._thread: threading.Thread | None = None
-        self._client = None
         self._orders: dict[str, str] = {}
         self.summaries: list[Summary] = []
         self.echo = echo
 
     def _on_start(self) -> None:
-        from services.observer.client import EventLogClient
-
         self._pub = self.declare_publisher(self.keys.summaries)
         self.declare_subscriber(self.keys.order_status, lambda s: self._queue.put(("status", s.payload.to_bytes())))
         self.declare_subscriber(self.keys.summary_request, lambda s: self._queue.put(("request", None)))
-        self._thread = threading.Thread(target=self.guard(self._run), name="summarizer", daemon=True)
-        self._thread.start()
-        self._client = EventLogClient(self.session, self.keys, self.summarizer.loaded).start(
-            lambda e: self._queue.put(("event", e)))
-
-    def _on_stop(self) -> None:
-        if self._client is not None:
-            self._client.stop()
-        self._queue.put(None)
-        if self._thread is not None:
-            self._thread.join(timeout=60)
+        self._start_worker(self.summarizer.loaded)
 
     def _emit(self, order_id: str | None) -> None:
         summary = self.summarizer.summarize(order_id=order_id, order=self._orders.get(order_id or ""))
