@@ -2,8 +2,9 @@
 
 Three processes on tcp/127.0.0.1 (a free port, scouting off):
 
-- *observer*: ``python -m services.observer`` with a real log file (fsync per drained
-  batch by default);
+- *observer*: ``python -m services.observer`` with a real log file (published after the
+  write reaches the OS, fsync in the background: the default; ``--durability fsync``
+  publishes after the fsync);
 - *publisher* (the twin stand-in): StateChange observations of one proximity sensor of
   the plant, alternating on/off, each its own ObservationBatch;
 - *subscriber* (an agent stand-in): receives EventBatch on keys.events and decodes it.
@@ -309,7 +310,7 @@ def main() -> None:
     ap.add_argument("--rate", type=float, default=200.0, help="events per second in the latency phase")
     ap.add_argument("--burst", type=int, default=30000, help="events of the saturation phase")
     ap.add_argument("--batch", type=int, default=1, help="observations per ObservationBatch in the burst")
-    ap.add_argument("--durability", choices=["fsync", "flush"], default="fsync")
+    ap.add_argument("--durability", choices=["fsync", "flush"], default="flush")
     ap.add_argument("--log-dir", default=None, help="where the observer's log goes (default: a temp dir)")
     ap.add_argument("--json", default=None, help="write the figures here")
     ap.add_argument("--keep", action="store_true", help="keep the temporary folders and the log")

@@ -119,20 +119,20 @@ CHILD = textwrap.dedent("""
     import sys
     from shopfloor.eventlog import EventLog
     from shopfloor.events import Event
-    log = EventLog(sys.argv[1]).open()
+    log = EventLog(sys.argv[1], fsync=sys.argv[2] == "fsync").open()
     i = log.last_seq + 1
     while True:
         batch = [Event(t=float(i + k), scope="Cell", source="System", text=f"event {i + k}.")
                  for k in range(3)]
-        stamped = log.append(batch)           # returns after write + fsync: acknowledged
+        stamped = log.append(batch)           # returns after write (+ fsync): acknowledged
         print(" ".join(str(e.seq) for e in stamped), flush=True)
         i += 3
 """)
 
 
-def _run_child_and_kill(path: Path, at_least: int) -> list[int]:
+def _run_child_and_kill(path: Path, at_least: int, mode: str) -> list[int]:
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    child = subprocess.Popen([sys.executable, "-c", CHILD, str(path)], stdout=subprocess.PIPE,
+    child = subprocess.Popen([sys.executable, "-c", CHILD, str(path), mode], stdout=subprocess.PIPE,
                              env=env, cwd=ROOT, text=True)
     acked: list[int] = []
     deadline = time.monotonic() + 20
@@ -150,10 +150,12 @@ def _run_child_and_kill(path: Path, at_least: int) -> list[int]:
     return acked
 
 
-def test_acknowledged_events_survive_kill_9_and_the_sequence_continues(tmp_path):
+@pytest.mark.parametrize("mode", ["fsync", "flush"])
+def test_acknowledged_events_survive_kill_9_and_the_sequence_continues(tmp_path, mode):
+    """Both durabilities: a write that reached the OS is not undone by killing the process."""
     path = tmp_path / "events.jsonl"
-    acked = _run_child_and_kill(path, at_least=30)
-    acked += _run_child_and_kill(path, at_least=30)  # a second life after recovery, killed again
+    acked = _run_child_and_kill(path, at_least=30, mode=mode)
+    acked += _run_child_and_kill(path, at_least=30, mode=mode)  # a second life after recovery, killed again
     with EventLog(path) as log:
         seqs = [e.seq for e in log.since(-1)]
         assert seqs == list(range(len(seqs))), "gaps or duplicates after recovery"

@@ -21,7 +21,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--listen", action="append", default=[], help="Zenoh endpoint, e.g. tcp/127.0.0.1:7447")
     ap.add_argument("--connect", action="append", default=[], help="Zenoh endpoint to connect to")
     ap.add_argument("--mode", default="peer", choices=["peer", "client", "router"])
-    ap.add_argument("--durability", default="fsync", choices=["fsync", "flush"])
+    ap.add_argument("--durability", default="flush", choices=["fsync", "flush"])
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     try:

@@ -17,16 +17,17 @@ events; the participants' flags then say when every event has been reacted to.
 
 Zenoh callbacks only enqueue the raw payloads, in arrival order. One worker thread
 drains the queue, turns everything it took into events, appends them to the log in one
-write and one fsync (group commit), and only then publishes them, as one EventBatch per
-drain, in sequence order. So a published event is always in the log, and a subscriber
-that sees a gap in ``seq`` can fetch the missing events from the queryable.
+write (group commit), and only then publishes them, as one EventBatch per drain, in
+sequence order. So a published event is always in the log, and a subscriber that sees a
+gap in ``seq`` can fetch the missing events from the queryable.
 
-``durability``: ``"fsync"`` (default) publishes after the fsync. ``"flush"`` publishes as
-soon as the write has reached the OS, which a crash of this process (``kill -9``
-included) cannot undo, and a background thread fsyncs right after (one fsync for all
-that was written meanwhile); only a power loss or kernel crash in that window of a few
-milliseconds could lose events that were already published. Use it where the disk's
-fsync is slow and latency matters.
+``durability``: ``"flush"`` (default) publishes as soon as the write has reached the OS,
+which a crash of this process (``kill -9`` included) cannot undo, and a background
+thread fsyncs right after (one fsync for all that was written meanwhile); only a power
+loss or kernel crash in that window of a few milliseconds could lose events that were
+already published. ``"fsync"`` publishes only after the fsync, for power-loss
+durability of every published event, at the price of the disk's fsync time on every
+event's path (measured here: p90 9.5 ms against 1.1 ms, ``benchmarks/event_latency.py``).
 """
 from __future__ import annotations
 
@@ -72,7 +73,7 @@ class ObserverService(Service):
 
     def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant | Plant,
                  log_path: str | Path | EventLog | None, *, name: str | None = None,
-                 durability: Literal["fsync", "flush"] = "fsync", max_drain: int = 4096,
+                 durability: Literal["fsync", "flush"] = "flush", max_drain: int = 4096,
                  queue_size: int = 100_000, publish_chunk: int = 2000,
                  mark_untrusted: bool = True) -> None:
         super().__init__(session, keys, name)
