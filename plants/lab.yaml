@@ -645,7 +645,7 @@ planning_examples:
       - {module: robot, task: "load the workpiece from CNC Station and transport it to user"}
 
 agents:
-  storage_operator: &operator {role: operator, module: storage_station, model: operator}
+  storage_operator: &operator {role: operator, module: storage_station, model: operator, template: operator_compact.j2}
   inspection_operator: {<<: *operator, module: inspection_station}
   cnc_operator: {<<: *operator, module: cnc_station}
   painting_operator: {<<: *operator, module: painting_station}

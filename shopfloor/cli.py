@@ -270,6 +270,8 @@ def eval_cmd(
     no_grammar: bool = typer.Option(False, "--no-grammar", help="Free-form decoding (no constraint)."),
     concurrency: int = typer.Option(1, help="Parallel requests (remote models)."),
     split: Optional[str] = typer.Option(None, help="Only this split of a dataset directory (train|validation|test)."),
+    tag: list[str] = typer.Option([], "--tag", help="Only cases whose tag KEY has VALUE (KEY=VALUE, repeatable; "
+                                  "e.g. scenario_fault=switch_stuck)."),
 ) -> None:
     """Score models on test cases: strict and lenient command correctness, reason
     similarity (and plausibility with --judge), split all / sop / unexpected."""
@@ -278,7 +280,14 @@ def eval_cmd(
 
     lp = _load(plant)
     suites = _load_cases(lp, dataset)
-    cases = [c for name, cs in sorted(suites.items()) if split is None or split_of(name) == split for c in cs]
+    wanted: dict[str, str] = {}
+    for t in tag:
+        key, sep, value = t.partition("=")
+        if not sep or not key:
+            fail(f"--tag {t!r}: expected KEY=VALUE")
+        wanted[key] = value
+    cases = [c for name, cs in sorted(suites.items()) if split is None or split_of(name) == split for c in cs
+             if all(str(c.tags.get(k)) == v for k, v in wanted.items())]
     if not cases:
         fail("no test cases selected")
     reports = []

@@ -87,3 +87,30 @@ def test_order_reaches_a_manager_on_the_bus(lab, bus_configs):
         assert "sent" in result.output and ": running" in result.output, result.output
         assert [s.state for s in manager.statuses] == ["planning", "running"]
         assert manager.statuses[-1].tasks[0].task == plan[0]["task"]
+
+
+def test_eval_selects_cases_by_split_and_tag(tmp_path):
+    """`eval --split test --tag scenario_fault=...` scores only those cases (the held-out
+    fault check of the fine-tuning card uses it); a bad tag is a clear error."""
+    from shopfloor.dataset.model import read_dataset, split_of
+
+    dataset = ROOT / "datasets" / "lab"
+    _, suites = read_dataset(dataset)
+    fault = "switch_stuck"
+    want = [c for name, cs in suites.items() if split_of(name) == "test" for c in cs
+            if c.tags.get("scenario_fault") == fault]
+    assert want, "the committed dataset has test cases of this fault"
+    out = tmp_path / "report.json"
+    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(dataset),
+                                 "--split", "test", "--tag", f"scenario_fault={fault}", "--json", str(out)])
+    assert result.exit_code == 0, result.output
+    report = json.loads(out.read_text())
+    assert report["overall"]["n"] == len(want)
+    assert len(report["cases"]) == len(want)
+
+    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(dataset),
+                                 "--tag", "scenario_fault"])
+    assert result.exit_code != 0 and "KEY=VALUE" in result.output
+    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(dataset),
+                                 "--tag", "scenario_fault=no_such_fault"])
+    assert result.exit_code != 0 and "no test cases selected" in result.output
