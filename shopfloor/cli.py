@@ -272,6 +272,8 @@ def eval_cmd(
     split: Optional[str] = typer.Option(None, help="Only this split of a dataset directory (train|validation|test)."),
     tag: list[str] = typer.Option([], "--tag", help="Only cases whose tag KEY has VALUE (KEY=VALUE, repeatable; "
                                   "e.g. scenario_fault=switch_stuck)."),
+    card: Optional[Path] = typer.Option(None, help="A trained model's folder (models/NAME): add these results "
+                                        "to its card.json and card.md."),
 ) -> None:
     """Score models on test cases: strict and lenient command correctness, reason
     similarity (and plausibility with --judge), split all / sop / unexpected."""
@@ -308,6 +310,15 @@ def eval_cmd(
         reports.append(report)
         typer.echo(misses(report))
     typer.echo(table(reports))
+    if card is not None:
+        from shopfloor.finetune.card import add_evaluation
+
+        selection = {"dataset": str(dataset), "split": split, "tags": wanted, "grammar": not no_grammar}
+        try:
+            add_evaluation(card, reports, selection)
+        except (OSError, ValueError) as exc:
+            fail(f"--card {card}: {exc}")
+        typer.echo(f"added to {card / 'card.md'}")
     if json_out:
         json_out.parent.mkdir(parents=True, exist_ok=True)
         json_out.write_text(json.dumps(reports[0] if len(reports) == 1 else reports, indent=2, ensure_ascii=False))

@@ -114,3 +114,26 @@ def test_eval_selects_cases_by_split_and_tag(tmp_path):
     result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(dataset),
                                  "--tag", "scenario_fault=no_such_fault"])
     assert result.exit_code != 0 and "no test cases selected" in result.output
+
+
+def test_eval_card_records_the_results_in_the_models_card(tmp_path):
+    """`eval --card models/NAME` adds one row per model and selection to card.json and
+    card.md; the same selection again replaces its row; a folder without a card is an error."""
+    model_dir = tmp_path / "m"
+    model_dir.mkdir()
+    (model_dir / "card.json").write_text(json.dumps({"name": "m", "base": "gemma3-270m", "method": "lora"}))
+    args = ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(ROOT / "datasets" / "lab"),
+            "--split", "test", "--card", str(model_dir)]
+    for _ in range(2):
+        result = runner.invoke(app, args)
+        assert result.exit_code == 0, result.output
+    card = json.loads((model_dir / "card.json").read_text())
+    assert len(card["evaluation"]) == 1
+    row = card["evaluation"][0]
+    assert row["model"] == "sop-program" and row["split"] == "test" and row["grammar"] is True
+    assert row["overall"]["n"] == row["sop"]["n"] + row["unexpected"]["n"] > 0
+    md = (model_dir / "card.md").read_text()
+    assert "## Evaluation" in md and "`sop-program`" in md and "split test" in md
+
+    result = runner.invoke(app, [*args[:-1], str(tmp_path / "nocard")])
+    assert result.exit_code != 0 and "no card.json" in result.output

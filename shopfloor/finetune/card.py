@@ -15,6 +15,41 @@ def write_card(out: Path, card: dict) -> tuple[Path, Path]:
     return j, m
 
 
+def add_evaluation(out: Path, reports: list[dict], selection: dict) -> dict:
+    """Record evaluation reports (``shopfloor eval --card``) in the card of ``out``.
+
+    One row per model and selection (dataset, split, tags, grammar); a newer result for the
+    same model and selection replaces the older one. Returns the updated card."""
+    import datetime
+    import subprocess
+
+    path = Path(out) / "card.json"
+    if not path.is_file():
+        raise ValueError(f"no card.json in {out} (a folder written by `shopfloor finetune`)")
+    card = json.loads(path.read_text(encoding="utf-8"))
+    rows = card.setdefault("evaluation", [])
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                                timeout=10).stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        commit = None
+    for r in reports:
+        row = {**selection, "model": r["model"],
+               **{part: {k: r[part][k] for k in ("n", "strict", "lenient")} for part in ("overall", "sop", "unexpected")},
+               "date": datetime.date.today().isoformat(), "commit": commit}
+        key = lambda x: (x["model"], x["dataset"], x.get("split"), json.dumps(x.get("tags") or {}, sort_keys=True),
+                         x["grammar"])  # noqa: E731
+        rows[:] = [x for x in rows if key(x) != key(row)] + [row]
+    write_card(Path(out), card)
+    return card
+
+
+def _pct(block: dict) -> str:
+    if not block or not block.get("n"):
+        return "-"
+    return f"{block['strict'] * 100:.1f} / {block['lenient'] * 100:.1f} ({block['n']})"
+
+
 def _fmt(v) -> str:
     if v is None:
         return "-"
@@ -65,6 +100,18 @@ def card_markdown(card: dict) -> str:
         lines.append(f"| {e['epoch']} | {_fmt(e.get('train_loss'))} | {_fmt(v.get('loss'))} | "
                      f"{_fmt(v.get('token_accuracy'))} | {_fmt(c.get('strict'))} | {_fmt(c.get('lenient'))} | "
                      f"{_fmt(c.get('n'))} |")
+    if card.get("evaluation"):
+        lines += ["", "## Evaluation", "",
+                  "Command correctness, strict / lenient % (n), greedy; added by `shopfloor eval --card`. "
+                  "Selection: the dataset, its split (by suite, the split training used) and tags.", "",
+                  "| model | dataset | selection | decoding | overall | sop | unexpected |",
+                  "|---|---|---|---|---|---|---|"]
+        for e in card["evaluation"]:
+            sel = ", ".join([f"split {e['split']}"] if e.get("split") else []
+                            + [f"{k}={v}" for k, v in (e.get("tags") or {}).items()]) or "all"
+            lines.append(f"| `{e['model']}` | `{e['dataset']}` | {sel} | "
+                         f"{'grammar' if e['grammar'] else 'free-form'} | {_pct(e['overall'])} | {_pct(e['sop'])} | "
+                         f"{_pct(e['unexpected'])} |")
     art = card.get("artifacts", {})
     lines += ["", "## Files"]
     for k, v in art.items():
