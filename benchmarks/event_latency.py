@@ -18,6 +18,11 @@ events / time from the first put to the last event received).
     .venv/bin/python benchmarks/event_latency.py --json /tmp/latency.json
     .venv/bin/python benchmarks/event_latency.py --durability flush --log-dir /dev/shm
 
+Baselines at the same rate, without the observer: raw Zenoh put → callback (one hop), and
+put → a relay process that re-puts every sample → callback (two hops: the observer's
+topology with no work in the middle), so the host's own floor is printed beside the
+observer's figures.
+
 Prints p50 / p99 / max latency (ms) and events per second; ``--json`` writes
 ``p50_ms, p99_ms, max_ms, events_per_second`` and the details.
 """
@@ -151,16 +156,31 @@ def run_subscriber(args) -> None:
 
 
 def run_raw(args) -> None:
-    """Baseline without the observer: one put → one callback, same host, same rate."""
-    key = Keys("baseline").events
+    """Baselines without the observer: one put → one callback (``--hops 1``), or put →
+    a relay process that re-puts each sample → callback (``--hops 2``, the observer's
+    topology with no work in the middle). Same host, same rate."""
+    k_in, k_out = Keys("baseline").events, Keys("baseline").event_log
+    two = args.hops == 2
+    if args.role == "raw-relay":
+        with BusConfig(listen=[args.connect]).open() as session:
+            pub = session.declare_publisher(k_out, **RELIABLE)
+            sub = session.declare_subscriber(k_in, lambda sample: pub.put(sample.payload.to_bytes()))
+            print("ready", flush=True)
+            sys.stdin.read()  # until the orchestrator closes our stdin
+            sub.undeclare()
+            pub.undeclare()
+        return
     if args.role == "raw-subscriber":
         lat: list[float] = []
 
         def on_sample(sample) -> None:
             lat.append((time.monotonic_ns() - int(sample.payload.to_bytes())) / 1e6)
 
-        with BusConfig(listen=[args.connect]).open() as session:
-            sub = session.declare_subscriber(key, on_sample)
+        cfg = BusConfig(connect=[args.connect]) if two else BusConfig(listen=[args.connect])
+        with cfg.open() as session:
+            sub = session.declare_subscriber(k_out if two else k_in, on_sample)
+            if two:
+                time.sleep(0.5)  # the declaration reaches the relay
             print("ready", flush=True)
             deadline = time.monotonic() + 60
             while len(lat) < args.expect and time.monotonic() < deadline:
@@ -169,8 +189,9 @@ def run_raw(args) -> None:
         Path(args.out).write_text(json.dumps(lat))
         return
     with BusConfig(connect=[args.connect]).open() as session:
-        pub = session.declare_publisher(key, **RELIABLE)
+        pub = session.declare_publisher(k_in, **RELIABLE)
         wait_for(lambda: pub.matching_status.matching, 20, "the baseline subscriber")
+        time.sleep(0.3)
         nxt = time.perf_counter()
         for _ in range(args.expect):
             pub.put(str(time.monotonic_ns()).encode())
@@ -182,20 +203,33 @@ def run_raw(args) -> None:
         pub.undeclare()
 
 
-def baseline(args, work: Path, env: dict) -> list[float]:
+def baseline(args, work: Path, env: dict, hops: int = 1) -> list[float]:
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     me = [sys.executable, str(Path(__file__).resolve())]
-    common = ["--connect", endpoint, "--expect", str(args.events), "--rate", str(args.rate)]
-    sub = subprocess.Popen(me + ["--role", "raw-subscriber", *common, "--out", str(work / "raw.json")],
-                           cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+    common = ["--connect", endpoint, "--expect", str(args.events), "--rate", str(args.rate), "--hops", str(hops)]
+    procs = []
     try:
+        if hops == 2:
+            relay = subprocess.Popen(me + ["--role", "raw-relay", *common], cwd=ROOT, env=env,
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+            procs.append(relay)
+            if relay.stdout.readline().strip() != "ready":
+                raise SystemExit("the baseline relay did not start")
+        sub = subprocess.Popen(me + ["--role", "raw-subscriber", *common, "--out", str(work / "raw.json")],
+                               cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+        procs.append(sub)
         if sub.stdout.readline().strip() != "ready":
             raise SystemExit("the baseline subscriber did not start")
         subprocess.run(me + ["--role", "raw-publisher", *common], cwd=ROOT, env=env, timeout=300, check=True)
         sub.wait(timeout=120)
     finally:
-        if sub.poll() is None:
-            sub.kill()
+        for p in procs:
+            if p.stdin:
+                p.stdin.close()
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
     return json.loads((work / "raw.json").read_text())
 
 
@@ -272,6 +306,7 @@ def orchestrate(args) -> dict:
     span_s = (max(burst_recv) - sent[b_a]) / 1e9 if burst_recv else float("nan")
     lines = sum(1 for _ in open(log_dir / "events.jsonl"))
     raw = baseline(args, work, env) if args.baseline else []
+    raw2 = baseline(args, work, env, hops=2) if args.baseline else []
     result = {
         "p50_ms": round(pct(lat, 50), 3), "p99_ms": round(pct(lat, 99), 3), "max_ms": round(max(lat), 3),
         "p90_ms": round(pct(lat, 90), 3), "p95_ms": round(pct(lat, 95), 3),
@@ -292,6 +327,9 @@ def orchestrate(args) -> dict:
         result.update(baseline_p50_ms=round(pct(raw, 50), 3), baseline_p95_ms=round(pct(raw, 95), 3),
                       baseline_p99_ms=round(pct(raw, 99), 3),
                       baseline_max_ms=round(max(raw), 3))
+    if raw2:
+        result.update(baseline2_p50_ms=round(pct(raw2, 50), 3), baseline2_p95_ms=round(pct(raw2, 95), 3),
+                      baseline2_p99_ms=round(pct(raw2, 99), 3), baseline2_max_ms=round(max(raw2), 3))
     if args.trace:
         result["latency_trace_ms"] = [round(x, 3) for x in lat]
     return result
@@ -299,12 +337,14 @@ def orchestrate(args) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--role", choices=["orchestrate", "publisher", "subscriber", "raw-publisher", "raw-subscriber"],
+    ap.add_argument("--role", choices=["orchestrate", "publisher", "subscriber", "raw-publisher", "raw-subscriber",
+                                       "raw-relay"],
                     default="orchestrate")
     ap.add_argument("--plant", default=str(ROOT / "plants" / "lab.yaml"))
     ap.add_argument("--connect", default="")
     ap.add_argument("--out", default="")
     ap.add_argument("--expect", type=int, default=0)
+    ap.add_argument("--hops", type=int, choices=[1, 2], default=1, help=argparse.SUPPRESS)
     ap.add_argument("--events", type=int, default=2000, help="events of the latency phase")
     ap.add_argument("--warmup", type=int, default=200)
     ap.add_argument("--rate", type=float, default=200.0, help="events per second in the latency phase")
@@ -338,6 +378,10 @@ def main() -> None:
               f"   p95 {result['baseline_p95_ms']:.3f} ms"
               f"   p99 {raw_line:.3f} ms   max {result['baseline_max_ms']:.3f} ms   "
               f"(load average {result['loadavg_1min']} on {result['cpus']} CPUs)")
+    if "baseline2_p99_ms" in result:
+        print(f"baseline, raw Zenoh put → relay process → callback (the observer's two hops, no work): "
+              f"p50 {result['baseline2_p50_ms']:.3f} ms   p95 {result['baseline2_p95_ms']:.3f} ms   "
+              f"p99 {result['baseline2_p99_ms']:.3f} ms   max {result['baseline2_max_ms']:.3f} ms")
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
 
