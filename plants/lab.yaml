@@ -14,9 +14,11 @@ plant:
 
 models:
   default: local/gemma3-270m
-  # The operators' model. With a fine-tuned adapter in models/NAME/ this becomes
-  # local/gemma3-270m+NAME (with `template: operator_compact.j2`, the layout it is trained on).
-  operator: local/gemma3-270m
+  # The operators' model: Gemma 3 270M with the LoRA adapter fine-tuned on datasets/lab
+  # (models/lab/, recipe and evaluation in models/lab/card.md), on the prompt layout it was
+  # trained with (the agents' `template: operator_compact.j2`, history 40). The base model
+  # alone is local/gemma3-270m.
+  operator: local/gemma3-270m+lab
 
 fragments:
   # Everything every module has: task events, the call log line, supervisor alert,

@@ -83,6 +83,9 @@ def card_markdown(card: dict) -> str:
         f"warmup {hp.get('warmup_ratio')}, gradient accumulation {hp.get('grad_accum')}, clip {hp.get('max_grad_norm')}, "
         f"precision {hp.get('precision')}, device {hp.get('device')}",
     ]
+    if card.get("recipe"):
+        lines.append(f"- recipe: `{card['recipe']}` (the plant file fixes the prompt layout the "
+                     "examples are rendered with: each operator's template and history window)")
     if card.get("method") == "lora":
         lines.append(f"- LoRA r {hp.get('lora_r')}, alpha {hp.get('lora_alpha')}, dropout {hp.get('lora_dropout')} "
                      f"on {', '.join(hp.get('lora_targets', []))}; {card.get('trainable_parameters')} trainable parameters")

@@ -278,5 +278,19 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     if device == "cuda":
         card["peak_cuda_gb"] = round(torch.cuda.max_memory_allocated() / 1e9, 2)
     card["data"]["holdout_fault"] = holdout_fault  # scenarios with this fault never reached training
+    card["recipe"] = recipe(dataset=dataset, plant=plant, base=base, method=method, epochs=epochs, out=out,
+                            device=device, seed=seed, lr=card["hyperparameters"].get("lr"), max_tokens=max_tokens,
+                            grad_accum=grad_accum, holdout_fault=holdout_fault, limit=limit)
     write_card(out, card)
     return card
+
+
+def recipe(*, dataset, plant, base, method, epochs, out, device, seed, lr, max_tokens, grad_accum,
+           holdout_fault=None, limit=None) -> str:
+    """The ``shopfloor finetune`` command line that trains this model again (the card's recipe)."""
+    parts = ["shopfloor finetune", f"--dataset {dataset}", f"--plant {plant}", f"--base {base}",
+             f"--method {method}", f"--epochs {epochs}", f"--lr {lr:g}" if lr is not None else "",
+             f"--grad-accum {grad_accum}", f"--max-tokens {max_tokens}" if max_tokens else "",
+             f"--holdout-fault {holdout_fault}" if holdout_fault else "", f"--limit {limit}" if limit else "",
+             f"--seed {seed}", f"--device {device}", f"--out {out}"]
+    return " ".join(p for p in parts if p)
