@@ -105,7 +105,7 @@ def card_markdown(card: dict) -> str:
                      f"{_fmt(c.get('n'))} |")
     if card.get("evaluation"):
         lines += ["", "## Evaluation", "",
-                  "Command correctness, strict / lenient % (n), greedy; added by `shopfloor eval --card`. "
+                  "Command correctness, strict / lenient % (n), greedy; recorded by `shopfloor eval --card` (`add_evaluation`, here from the runs' `--json` reports). "
                   "Selection: the dataset, its split (by suite, the split training used) and tags.", "",
                   "| model | dataset | selection | decoding | overall | sop | unexpected |",
                   "|---|---|---|---|---|---|---|"]
