@@ -144,7 +144,11 @@ def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path, scenario):
         for svc in started:
             assert not svc.errors, (svc.kind, svc.errors)
         assert twin.barrier_timeouts == 0, twin.stats
-        assert agents.turns == twin.stats["turns"] > 0
+        assert twin.stats["turns"] > 0
+        # A turn granted as the order ended may still be on its way to the runner: every
+        # granted turn is taken, eventually.
+        wait_until(lambda: agents.turns == twin.stats["turns"], timeout=10,
+                   message=f"the runner to take every granted turn ({agents.turns} of {twin.stats['turns']})")
     finally:
         for svc in reversed(started):
             svc.stop()

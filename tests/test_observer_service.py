@@ -158,7 +158,9 @@ def test_lost_live_batches_are_recovered_from_the_log(bus, lab, monkeypatch):
         assert sent["n"] == 10
         assert client.wait_for(service.log.last_seq, timeout=10)
         assert [e.seq for e in got] == list(range(len(service.log)))
-        assert client.gaps_filled >= 3  # (events seen twice, live and queried, are dropped: `duplicates`)
+        # The lost batches never arrived live, so they came from the queryable; one query can
+        # fill several of them (events seen twice, live and queried, are dropped: `duplicates`).
+        assert client.gaps_filled >= 1
     finally:
         client.stop()
 
