@@ -498,6 +498,8 @@ def finetune(
     grad_accum: int = typer.Option(8, help="Examples per optimizer step."),
     holdout_fault: Optional[str] = typer.Option(None, help="Keep scenarios with this fault kind out of training."),
     limit: Optional[int] = typer.Option(None, help="Train on at most this many examples (smoke runs)."),
+    init_adapter: Optional[Path] = typer.Option(None, help="Go on training this LoRA model (models/NAME) "
+                                                "instead of a fresh adapter."),
 ) -> None:
     """Fine-tune the embedded model on a dataset's train split (loss on the answer only),
     validate every epoch, convert the adapter to GGUF and write a card; the result runs
@@ -507,7 +509,7 @@ def finetune(
     try:
         card = finetune_main(dataset, plant, base=base, method=method, epochs=epochs, out=out, device=device,
                              seed=seed, lr=lr, max_tokens=max_tokens, limit=limit, grad_accum=grad_accum,
-                             holdout_fault=holdout_fault)
+                             holdout_fault=holdout_fault, init_adapter=init_adapter)
     except (ImportError, ValueError, FileNotFoundError) as exc:
         fail(str(exc))
     typer.echo(json.dumps({"model": card.get("model_string"), "validation": card.get("validation"),

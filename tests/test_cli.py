@@ -137,3 +137,10 @@ def test_eval_card_records_the_results_in_the_models_card(tmp_path):
 
     result = runner.invoke(app, [*args[:-1], str(tmp_path / "nocard")])
     assert result.exit_code != 0 and "no card.json" in result.output
+
+
+def test_finetune_init_adapter_needs_lora(tmp_path):
+    result = runner.invoke(app, ["finetune", "--dataset", str(ROOT / "datasets" / "lab"), "--plant",
+                                 str(ROOT / "plants" / "lab.yaml"), "--method", "full",
+                                 "--init-adapter", str(tmp_path), "--out", str(tmp_path / "x")])
+    assert result.exit_code != 0 and "--method lora" in result.output

@@ -191,3 +191,48 @@ def test_full_fine_tuning_writes_a_checkpoint_and_the_card(examples, tokenizer, 
     assert (tmp_path / "full" / "model" / "config.json").is_file() and card["method"] == "full"
     assert "lora_r" not in card["hyperparameters"] and card["trainable_parameters"] > 20_000
     assert any("no validation split" in n for n in card["notes"]) and card["model_string"] is None
+
+
+def test_an_adapter_reloads_trainable_to_go_on_training(examples, tokenizer, tmp_path):
+    """`--init-adapter`: the saved adapter comes back with the same weights, trainable, and
+    a training step moves it; a folder without an adapter is a clear error."""
+    from shopfloor.finetune.model import load_lora
+
+    seed_everything(0)
+    trained = add_lora(tiny_gemma3(vocab_size(tokenizer)), r=4, alpha=8)
+    with torch.no_grad():
+        for name, p in trained.named_parameters():
+            if "lora_B" in name:
+                p.add_(0.01)  # a fresh adapter's B is zero: make it a trained-looking one
+    (tmp_path / "m").mkdir()
+    trained.save_pretrained(str(tmp_path / "m" / "peft"))
+    saved = {n: p.detach().clone() for n, p in trained.named_parameters() if p.requires_grad}
+
+    seed_everything(0)
+    again = load_lora(tiny_gemma3(vocab_size(tokenizer)), tmp_path / "m")
+    loaded = {n: p for n, p in again.named_parameters() if p.requires_grad}
+    assert set(loaded) == set(saved) and loaded
+    for n, p in loaded.items():
+        assert p.dtype == torch.float32 and torch.equal(p.detach(), saved[n]), n
+    ex = examples[0][0]
+    ids = torch.tensor([ex.input_ids])
+    labels = torch.tensor([ex.labels])
+    loss = again(input_ids=ids, labels=labels).loss
+    loss.backward()
+    assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in loaded.values())
+
+    with pytest.raises(FileNotFoundError, match="no LoRA adapter"):
+        load_lora(tiny_gemma3(vocab_size(tokenizer)), tmp_path / "empty")
+
+
+def test_the_recipe_names_every_choice():
+    from pathlib import Path
+
+    from shopfloor.finetune.main import recipe
+
+    r = recipe(dataset=Path("datasets/lab"), plant=Path("plants/lab.yaml"), base="gemma3-270m", method="lora",
+               epochs=1, out=Path("models/lab2"), device="cpu", seed=3, lr=1e-4, max_tokens=2500, grad_accum=4,
+               holdout_fault="switch_stuck", init_adapter=Path("models/lab"))
+    for part in ("--dataset datasets/lab", "--epochs 1", "--lr 0.0001", "--grad-accum 4", "--max-tokens 2500",
+                 "--holdout-fault switch_stuck", "--init-adapter models/lab", "--seed 3", "--out models/lab2"):
+        assert part in r, part

@@ -200,14 +200,15 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None, *,
                   grad_accum: int = 8, eval_generate: int = 8, max_steps: int | None = None,
                   threads: int | None = None, precision: str = "bf16", outtype: str = "f16",
-                  holdout_fault: str | None = None, log=_stderr) -> dict:
+                  holdout_fault: str | None = None, init_adapter: Path | None = None, log=_stderr) -> dict:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
     ``models/<plant>-<method>``); return the card (also in ``out/card.json``).
 
     ``lr`` None: 2e-4 for LoRA, 2e-5 for full. ``max_tokens``: longest example (prompt +
     answer); longer ones show fewer history events, or are skipped. ``limit``: train on the
     first N train cases only (smoke runs). ``threads`` None: chosen by the load average
-    (:func:`auto_threads`). ``outtype``: the GGUF adapter's type (f16; f32 also works);
+    (:func:`auto_threads`). ``init_adapter``: a trained LoRA model's folder (``models/NAME``)
+    to go on training instead of a fresh adapter (its rank, alpha and targets). ``outtype``: the GGUF adapter's type (f16; f32 also works);
     ``full_outtype``: the full model's (q8_0, f16, f32). ``eval_generate``: validation
     cases answered greedily each epoch for the command accuracy.
 
@@ -215,6 +216,9 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     ``ImportError`` naming ``pip install -e '.[train]'`` without the training extra."""
     t0 = time.perf_counter()
     check_options(method, device, epochs, max_tokens)
+    if init_adapter is not None and method != "lora":
+        raise ValueError("--init-adapter goes on training a LoRA adapter: use it with --method lora")
+    init_info = _init_info(Path(init_adapter)) if init_adapter is not None else None  # before out is rewritten
     try:
         import torch  # noqa: F401
         import transformers  # noqa: F401
@@ -225,7 +229,7 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     import torch
 
     from shopfloor.finetune.convert import convert_lora
-    from shopfloor.finetune.model import add_lora, dequantized_checkpoint, load_causal_lm
+    from shopfloor.finetune.model import add_lora, dequantized_checkpoint, load_causal_lm, load_lora
     from shopfloor.finetune.tokenization import LlamaCppTokenizer
     from shopfloor.plant.loader import load_plant
 
@@ -247,7 +251,10 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     if method == "lora":
         # Frozen base in bf16 (half the memory, no per-step casts), adapter weights in fp32.
         dtype = torch.bfloat16 if precision == "bf16" else torch.float32
-        model = add_lora(load_causal_lm(checkpoint, dtype), config.lora_r, config.lora_alpha, config.lora_dropout)
+        if init_adapter is not None:
+            model = load_lora(load_causal_lm(checkpoint, dtype), init_adapter)
+        else:
+            model = add_lora(load_causal_lm(checkpoint, dtype), config.lora_r, config.lora_alpha, config.lora_dropout)
     else:
         model = load_causal_lm(checkpoint, torch.float32)
     model.to(device)
@@ -278,19 +285,35 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     if device == "cuda":
         card["peak_cuda_gb"] = round(torch.cuda.max_memory_allocated() / 1e9, 2)
     card["data"]["holdout_fault"] = holdout_fault  # scenarios with this fault never reached training
+    if init_adapter is not None:
+        card["init_adapter"] = init_info
     card["recipe"] = recipe(dataset=dataset, plant=plant, base=base, method=method, epochs=epochs, out=out,
                             device=device, seed=seed, lr=card["hyperparameters"].get("lr"), max_tokens=max_tokens,
-                            grad_accum=grad_accum, holdout_fault=holdout_fault, limit=limit)
+                            grad_accum=grad_accum, holdout_fault=holdout_fault, limit=limit,
+                            init_adapter=init_adapter)
     write_card(out, card)
     return card
 
 
+def _init_info(folder: Path) -> dict:
+    """What the adapter training went on from: its folder, and its card's name, recipe and
+    adapter digest when it has one (so the card chain reproduces)."""
+    info: dict = {"path": str(folder)}
+    card = folder / "card.json"
+    if card.is_file():
+        prev = json.loads(card.read_text(encoding="utf-8"))
+        info.update(name=prev.get("name"), recipe=prev.get("recipe"),
+                    adapter_sha256=(prev.get("artifacts", {}).get("adapter") or {}).get("sha256"))
+    return info
+
+
 def recipe(*, dataset, plant, base, method, epochs, out, device, seed, lr, max_tokens, grad_accum,
-           holdout_fault=None, limit=None) -> str:
+           holdout_fault=None, limit=None, init_adapter=None) -> str:
     """The ``shopfloor finetune`` command line that trains this model again (the card's recipe)."""
     parts = ["shopfloor finetune", f"--dataset {dataset}", f"--plant {plant}", f"--base {base}",
              f"--method {method}", f"--epochs {epochs}", f"--lr {lr:g}" if lr is not None else "",
              f"--grad-accum {grad_accum}", f"--max-tokens {max_tokens}" if max_tokens else "",
              f"--holdout-fault {holdout_fault}" if holdout_fault else "", f"--limit {limit}" if limit else "",
+             f"--init-adapter {init_adapter}" if init_adapter else "",
              f"--seed {seed}", f"--device {device}", f"--out {out}"]
     return " ".join(p for p in parts if p)

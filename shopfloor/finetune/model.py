@@ -88,5 +88,25 @@ def add_lora(model, r: int = 16, alpha: int = 32, dropout: float = 0.05,
     return peft_model
 
 
+def load_lora(model, adapter_dir):
+    """Wrap ``model`` with a trained LoRA adapter (a ``peft/`` folder), trainable, to go on
+    training it (``shopfloor finetune --init-adapter models/NAME``): same rank, alpha and
+    targets as it was trained with, weights in float32."""
+    import torch
+    from peft import PeftModel
+
+    adapter_dir = Path(adapter_dir)
+    if (adapter_dir / "peft" / "adapter_config.json").is_file():
+        adapter_dir = adapter_dir / "peft"
+    if not (adapter_dir / "adapter_config.json").is_file():
+        raise FileNotFoundError(f"{adapter_dir}: no LoRA adapter here (expected adapter_config.json, or a "
+                                "model folder with peft/ as `shopfloor finetune` writes it)")
+    peft_model = PeftModel.from_pretrained(model, str(adapter_dir), is_trainable=True)
+    for p in peft_model.parameters():
+        if p.requires_grad and p.dtype != torch.float32:
+            p.data = p.data.float()
+    return peft_model
+
+
 def trainable_parameters(model) -> int:
     return sum(p.numel() for p in model.parameters() if p.requires_grad)
