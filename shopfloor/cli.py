@@ -215,6 +215,10 @@ def dataset_generate(
     idle_rate: float = typer.Option(0.15, help="Share of 'nothing to do' decision points kept."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Default datasets/<plant>."),
     max_cases: Optional[int] = typer.Option(None, help="Cap on the number of cases kept."),
+    unexpected_ratio: Optional[float] = typer.Option(None, help="Share of unexpected cases after balancing "
+                                                     "(default: the spec's)."),
+    idle_by_trigger: bool = typer.Option(False, "--idle-by-trigger",
+                                         help="Stratify 'nothing to do' cases by their triggering event too."),
 ) -> None:
     """Generate test suites by operating the twin with the SOP teacher on randomised
     scenarios with injected faults; reproducible from the seed (see the manifest)."""
@@ -223,6 +227,10 @@ def dataset_generate(
     lp = _load(plant)
     try:
         sp = load_spec(spec)
+        if unexpected_ratio is not None or idle_by_trigger:
+            sp = sp.model_validate({**sp.model_dump(), **({"unexpected_ratio": unexpected_ratio}
+                                                          if unexpected_ratio is not None else {}),
+                                    **({"idle_by_trigger": True} if idle_by_trigger else {})})
     except (ValueError, OSError) as exc:
         fail(str(exc))
     out = out or Path("datasets") / lp.plant.name

@@ -89,3 +89,27 @@ def test_the_committed_dataset_meets_its_contract(lab):
         from shopfloor.calls import parse_and_bind
 
         parse_and_bind(c.expected, lab.plant.modules[c.point.module].function_map)
+
+
+def test_balance_can_stratify_idle_cases_by_their_trigger():
+    """One stratum for every 'nothing to do' keeps arbitrary ones; by trigger, each kind of
+    idle moment (here: a task received, a conveyor starting) keeps its share."""
+    import random
+
+    from shopfloor.dataset import TestCase, TestPoint
+    from shopfloor.dataset.generate import balance
+    from shopfloor.events import Event
+
+    def case(i, rule, expected="no_action()", kind="sop", idle=True):
+        new = [Event(t=float(i), scope="Storage Station", source="System", text=f"e{i}.", rule=rule)]
+        return TestCase(id=f"c{i}", point=TestPoint(module="storage_station", new=new), expected=expected,
+                        type=kind, tags={"idle": "true"} if idle else {})
+
+    cases = [case(i, "conveyor_started") for i in range(40)] + [case(100 + i, "task_received") for i in range(3)]
+    cases += [case(200 + i, "fault", "alert_to_supervisor('x')", "unexpected", idle=False) for i in range(2)]
+    suites = {"s": cases}
+    by_fn = balance(suites, 0.5, random.Random(0))
+    by_trigger = balance(suites, 0.5, random.Random(0), idle_by_trigger=True)
+    rules = lambda out: sorted(c.point.new[-1].rule for c in out["s"] if c.type == "sop")  # noqa: E731
+    assert len(rules(by_fn)) == len(rules(by_trigger)) == 2
+    assert rules(by_trigger) == ["conveyor_started", "task_received"]

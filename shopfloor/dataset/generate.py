@@ -50,6 +50,8 @@ class GeneratorSpec(_Strict):
     recipes: list[Recipe] = Field(min_length=1)
     fault_rate: float = Field(0.5, ge=0, le=1)
     unexpected_ratio: float = Field(0.3, gt=0, lt=1, description="Share of unexpected cases after balancing.")
+    idle_by_trigger: bool = Field(False, description="Stratify 'nothing to do' cases by the event that triggered "
+                                                     "them too, not only by module and function.")
     faults: list[dict[str, Any]] = Field(default_factory=list)
     fault_variables: dict[str, list[Any]] = Field(default_factory=dict)
 
@@ -178,9 +180,14 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
 
 
 def balance(suites: dict[str, list[TestCase]], ratio: float, rng: random.Random,
-            max_cases: int | None = None) -> dict[str, list[TestCase]]:
+            max_cases: int | None = None, idle_by_trigger: bool = False) -> dict[str, list[TestCase]]:
     """Keep every unexpected case and a stratified sample of the sop ones (by module and
-    function, so rare steps stay) so that unexpected cases make up about ``ratio``."""
+    function, so rare steps stay) so that unexpected cases make up about ``ratio``.
+
+    ``idle_by_trigger``: stratify "nothing to do" cases by the event that triggered them
+    too. In a closed loop most decisions are no_action, after many different events (a task
+    received before the carrier, the module's own conveyor starting, a holder rising...),
+    and one stratum for all of them keeps a handful of arbitrary ones."""
     cases = [c for cs in suites.values() for c in cs]
     unexpected = [c for c in cases if c.type == "unexpected"]
     sop = [c for c in cases if c.type == "sop"]
@@ -189,7 +196,11 @@ def balance(suites: dict[str, list[TestCase]], ratio: float, rng: random.Random,
         target = min(target, max(0, max_cases - len(unexpected)))
     strata: dict[tuple[str, str], list[TestCase]] = {}
     for c in sop:
-        strata.setdefault((c.point.module, c.expected.split("(", 1)[0]), []).append(c)
+        fn = c.expected.split("(", 1)[0]
+        key = (c.point.module, fn)
+        if idle_by_trigger and c.tags.get("idle") == "true":
+            key = (c.point.module, fn, c.point.new[-1].rule or "")
+        strata.setdefault(key, []).append(c)
     for group in strata.values():
         rng.shuffle(group)
     kept: list[TestCase] = []
@@ -228,12 +239,14 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
             suites[d.name] = cases
         if progress:
             progress(i + 1, scenarios, d.name, state, len(cases))
-    suites = balance(suites, spec.unexpected_ratio, random.Random(seed + 7), max_cases)
+    suites = balance(suites, spec.unexpected_ratio, random.Random(seed + 7), max_cases,
+                     idle_by_trigger=spec.idle_by_trigger)
     stats.kept = sum(len(cs) for cs in suites.values())
     manifest = Manifest(plant=loaded.plant.name, plant_digest=loaded.digest, generator="sop-teacher-on-twin",
                         seed=seed, params={"scenarios": scenarios, "idle_rate": idle_rate,
                                            "fault_rate": spec.fault_rate, "unexpected_ratio": spec.unexpected_ratio,
                                            "max_cases": max_cases, "recipes": [r.name for r in spec.recipes],
+                                           **({"idle_by_trigger": True} if spec.idle_by_trigger else {}),
                                            "decision_points": stats.decisions, "completed": stats.completed,
                                            "stopped": stats.stopped, "other": stats.other,
                                            "failures": stats.failures[:20]})
