@@ -162,7 +162,9 @@ def test_lockstep_barrier_gives_up_after_its_timeout_and_counts_it(lab, zenoh_pa
             return "ghost" in service.flags and service._wm is not None
 
         wait_until(registered, timeout=10, interval=0.05, message="the fake participants to register")
-        assert service.blockers() == ["ghost at seq 2 < 5"]
+        # The ghost holds the barrier (once the 0.3 s timeout has let the clock tick, the fake
+        # observer, whose watermark carries no clock, is listed behind it too).
+        assert "ghost at seq 2 < 5" in service.blockers()
         wait_until(lambda: service.barrier_timeouts >= 1, timeout=10, message="the safety timeout")
         assert service.twin.elapsed > 0, "the twin advanced after the timeout"
     assert not service.errors
