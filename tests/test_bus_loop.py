@@ -28,19 +28,9 @@ from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import Order, OrderStatus, decode
 from shopfloor.testing import ScriptedBackend, wait_until
 
-from .conftest import ROOT
+from .conftest import LAB_PLAN as PLAN, ROOT
 
 SCENARIO = ROOT / "plants" / "scenarios" / "lab_default.yaml"
-PLAN = [
-    {"module": "storage_station", "task": "retrieve a 'white plastic cylinder' from the storage station"},
-    {"module": "inspection_station", "task": "inspect the workpiece and load the workpiece on transport robot"},
-    {"module": "robot", "task": "load the workpiece from Inspection Station and transport it to Painting Station"},
-    {"module": "painting_station", "task": "paint the workpiece with the parameter {'color': 'red', 'mode': 'triangle'}"},
-    {"module": "cnc_station", "task": "process the workpiece with the parameter {'material': 'Plastic', "
-                                      "'processing': 'Drilling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, "
-                                      "'cutting_length': 12}"},
-    {"module": "robot", "task": "load the workpiece from CNC Station and transport it to user"},
-]
 ORDER_ID = "order-1"  # the episode's order id (it shows in the events' data)
 
 

@@ -2,7 +2,22 @@
 from __future__ import annotations
 
 import json
+import subprocess
 from pathlib import Path
+
+
+def code_commit() -> str | None:
+    """The project's git commit (``-dirty`` with uncommitted changes to tracked files)."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if rev.returncode != 0:
+        return None
+    return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
 
 
 def write_card(out: Path, card: dict) -> tuple[Path, Path]:
@@ -21,24 +36,22 @@ def add_evaluation(out: Path, reports: list[dict], selection: dict) -> dict:
     One row per model and selection (dataset, split, tags, grammar); a newer result for the
     same model and selection replaces the older one. Returns the updated card."""
     import datetime
-    import subprocess
 
     path = Path(out) / "card.json"
     if not path.is_file():
         raise ValueError(f"no card.json in {out} (a folder written by `shopfloor finetune`)")
     card = json.loads(path.read_text(encoding="utf-8"))
     rows = card.setdefault("evaluation", [])
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                                timeout=10).stdout.strip() or None
-    except (OSError, subprocess.SubprocessError):
-        commit = None
+    commit = code_commit()
+
+    def key(x: dict) -> tuple:
+        return (x["model"], x["dataset"], x.get("split"), json.dumps(x.get("tags") or {}, sort_keys=True),
+                x["grammar"])
+
     for r in reports:
         row = {**selection, "model": r["model"],
                **{part: {k: r[part][k] for k in ("n", "strict", "lenient")} for part in ("overall", "sop", "unexpected")},
                "date": datetime.date.today().isoformat(), "commit": commit}
-        key = lambda x: (x["model"], x["dataset"], x.get("split"), json.dumps(x.get("tags") or {}, sort_keys=True),
-                         x["grammar"])  # noqa: E731
         rows[:] = [x for x in rows if key(x) != key(row)] + [row]
     write_card(Path(out), card)
     return card

@@ -14,12 +14,11 @@ import hashlib
 import importlib.metadata
 import json
 import resource
-import subprocess
 import sys
 import time
 from pathlib import Path
 
-from shopfloor.finetune.card import write_card
+from shopfloor.finetune.card import code_commit as _git_commit, write_card
 from shopfloor.finetune.data import BuildReport, DatasetSplits, ExampleBuilder, Tokenizer, load_splits, manifest_digest
 from shopfloor.finetune.registry import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 from shopfloor.finetune.train import TrainConfig, _stderr, seed_everything, train
@@ -37,19 +36,6 @@ def _versions() -> dict:
         except importlib.metadata.PackageNotFoundError:
             out[pkg] = None
     return out
-
-
-def _git_commit() -> str | None:
-    root = Path(__file__).resolve().parents[2]
-    try:
-        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=5)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    if rev.returncode != 0:
-        return None
-    return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
 
 
 def _file_info(path: Path) -> dict:
