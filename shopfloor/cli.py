@@ -219,6 +219,10 @@ def dataset_generate(
                                                      "(default: the spec's)."),
     idle_by_trigger: bool = typer.Option(False, "--idle-by-trigger",
                                          help="Stratify 'nothing to do' cases by their triggering event too."),
+    idle_turns: Optional[int] = typer.Option(None, help="Picks per balancing round for each module's 'nothing "
+                                             "to do' cases (default 1: a step's share)."),
+    fault_rate: Optional[float] = typer.Option(None, help="Share of scenarios with an injected fault "
+                                               "(default: the spec's)."),
 ) -> None:
     """Generate test suites by operating the twin with the SOP teacher on randomised
     scenarios with injected faults; reproducible from the seed (see the manifest)."""
@@ -227,10 +231,10 @@ def dataset_generate(
     lp = _load(plant)
     try:
         sp = load_spec(spec)
-        if unexpected_ratio is not None or idle_by_trigger:
-            sp = sp.model_validate({**sp.model_dump(), **({"unexpected_ratio": unexpected_ratio}
-                                                          if unexpected_ratio is not None else {}),
-                                    **({"idle_by_trigger": True} if idle_by_trigger else {})})
+        overrides = {k: v for k, v in (("unexpected_ratio", unexpected_ratio), ("fault_rate", fault_rate),
+                                       ("idle_by_trigger", idle_by_trigger or None), ("idle_turns", idle_turns)) if v is not None}
+        if overrides:
+            sp = sp.model_validate({**sp.model_dump(), **overrides})
     except (ValueError, OSError) as exc:
         fail(str(exc))
     out = out or Path("datasets") / lp.plant.name

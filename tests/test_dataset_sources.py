@@ -113,3 +113,28 @@ def test_balance_can_stratify_idle_cases_by_their_trigger():
     rules = lambda out: sorted(c.point.new[-1].rule for c in out["s"] if c.type == "sop")  # noqa: E731
     assert len(rules(by_fn)) == len(rules(by_trigger)) == 2
     assert rules(by_trigger) == ["conveyor_started", "task_received"]
+
+
+def test_balance_idle_turns_give_waiting_more_picks_per_round():
+    """With idle_turns 3 the idle stratum takes three picks a round, cycling its triggers;
+    an SOP step keeps one."""
+    import random
+
+    from shopfloor.dataset import TestCase, TestPoint
+    from shopfloor.dataset.generate import balance
+    from shopfloor.events import Event
+
+    def case(i, rule, expected, kind="sop", idle=False):
+        new = [Event(t=float(i), scope="Storage Station", source="System", text=f"e{i}.", rule=rule)]
+        return TestCase(id=f"c{i}", point=TestPoint(module="storage_station", new=new), expected=expected,
+                        type=kind, tags={"idle": "true"} if idle else {})
+
+    cases = [case(i, "bg56_on", "conveyor_1_run('forward', 13)") for i in range(20)]
+    cases += [case(100 + i, ["c1_started", "task_received", "bg51_off"][i % 3], "no_action()", idle=True)
+              for i in range(30)]
+    cases += [case(200 + i, "fault", "alert_to_supervisor('x')", "unexpected") for i in range(4)]
+    out = balance({"s": cases}, 0.5, random.Random(0), idle_by_trigger=True, idle_turns=3)
+    sop = [c for c in out["s"] if c.type == "sop"]
+    idle = [c for c in sop if c.expected == "no_action()"]
+    assert len(sop) == 4 and len(idle) == 3
+    assert sorted(c.point.new[-1].rule for c in idle) == ["bg51_off", "c1_started", "task_received"]

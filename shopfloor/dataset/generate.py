@@ -50,6 +50,8 @@ class GeneratorSpec(_Strict):
     recipes: list[Recipe] = Field(min_length=1)
     fault_rate: float = Field(0.5, ge=0, le=1)
     unexpected_ratio: float = Field(0.3, gt=0, lt=1, description="Share of unexpected cases after balancing.")
+    idle_turns: int = Field(1, ge=1, description="Picks per balancing round for a module's 'nothing to do' "
+                            "stratum (1: the same share as each SOP step).")
     idle_by_trigger: bool = Field(False, description="Stratify 'nothing to do' cases by the event that triggered "
                                                      "them too, not only by module and function.")
     faults: list[dict[str, Any]] = Field(default_factory=list)
@@ -180,14 +182,18 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
 
 
 def balance(suites: dict[str, list[TestCase]], ratio: float, rng: random.Random,
-            max_cases: int | None = None, idle_by_trigger: bool = False) -> dict[str, list[TestCase]]:
+            max_cases: int | None = None, idle_by_trigger: bool = False,
+            idle_turns: int = 1) -> dict[str, list[TestCase]]:
     """Keep every unexpected case and a stratified sample of the sop ones (by module and
     function, so rare steps stay) so that unexpected cases make up about ``ratio``.
 
-    ``idle_by_trigger``: stratify "nothing to do" cases by the event that triggered them
-    too. In a closed loop most decisions are no_action, after many different events (a task
-    received before the carrier, the module's own conveyor starting, a holder rising...),
-    and one stratum for all of them keeps a handful of arbitrary ones."""
+    ``idle_by_trigger``: take a module's "nothing to do" cases round robin over the event that
+    triggered them. In a closed loop most decisions are no_action, after many different events
+    (a task received before the carrier, the module's own conveyor starting, a holder
+    rising...), and a plain shuffle keeps a handful of arbitrary ones. The module's idle
+    stratum keeps its one share of the round robin over functions, so idle cases do not
+    crowd out the SOP steps; ``idle_turns`` gives it that many picks per round instead (in
+    a closed loop waiting is the commonest right answer)."""
     cases = [c for cs in suites.values() for c in cs]
     unexpected = [c for c in cases if c.type == "unexpected"]
     sop = [c for c in cases if c.type == "sop"]
@@ -197,21 +203,39 @@ def balance(suites: dict[str, list[TestCase]], ratio: float, rng: random.Random,
     strata: dict[tuple[str, str], list[TestCase]] = {}
     for c in sop:
         fn = c.expected.split("(", 1)[0]
-        key = (c.point.module, fn)
-        if idle_by_trigger and c.tags.get("idle") == "true":
-            key = (c.point.module, fn, c.point.new[-1].rule or "")
-        strata.setdefault(key, []).append(c)
-    for group in strata.values():
+        strata.setdefault((c.point.module, fn), []).append(c)
+    turns = {}
+    for key, group in strata.items():
         rng.shuffle(group)
+        idle = any(c.tags.get("idle") == "true" for c in group)
+        if idle_by_trigger and idle:
+            strata[key] = _interleave_by_trigger(group)
+        turns[key] = max(1, idle_turns) if idle else 1
     kept: list[TestCase] = []
     keys = sorted(strata)
     while len(kept) < target and any(strata[k] for k in keys):
         for k in keys:  # round robin over strata
-            if strata[k] and len(kept) < target:
-                kept.append(strata[k].pop())
+            for _ in range(turns[k]):
+                if strata[k] and len(kept) < target:
+                    kept.append(strata[k].pop())
     keep_ids = {c.id for c in kept} | {c.id for c in unexpected}
     out = {name: [c for c in cs if c.id in keep_ids] for name, cs in suites.items()}
     return {name: cs for name, cs in out.items() if cs}
+
+
+def _interleave_by_trigger(group: list[TestCase]) -> list[TestCase]:
+    """Reorder (for popping from the end) so that consecutive picks cycle through the
+    triggering events, most common first; order within a trigger is kept."""
+    by: dict[str, list[TestCase]] = {}
+    for c in group:
+        by.setdefault(c.point.new[-1].rule or "" if c.point.new else "", []).append(c)
+    queues = sorted(by.values(), key=lambda q: (-len(q), q[0].id))
+    picks: list[TestCase] = []
+    while any(queues):
+        for q in queues:
+            if q:
+                picks.append(q.pop())
+    return picks[::-1]
 
 
 def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int, seed: int = 0,
@@ -240,13 +264,14 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
         if progress:
             progress(i + 1, scenarios, d.name, state, len(cases))
     suites = balance(suites, spec.unexpected_ratio, random.Random(seed + 7), max_cases,
-                     idle_by_trigger=spec.idle_by_trigger)
+                     idle_by_trigger=spec.idle_by_trigger, idle_turns=spec.idle_turns)
     stats.kept = sum(len(cs) for cs in suites.values())
     manifest = Manifest(plant=loaded.plant.name, plant_digest=loaded.digest, generator="sop-teacher-on-twin",
                         seed=seed, params={"scenarios": scenarios, "idle_rate": idle_rate,
                                            "fault_rate": spec.fault_rate, "unexpected_ratio": spec.unexpected_ratio,
                                            "max_cases": max_cases, "recipes": [r.name for r in spec.recipes],
                                            **({"idle_by_trigger": True} if spec.idle_by_trigger else {}),
+                                           **({"idle_turns": spec.idle_turns} if spec.idle_turns != 1 else {}),
                                            "decision_points": stats.decisions, "completed": stats.completed,
                                            "stopped": stats.stopped, "other": stats.other,
                                            "failures": stats.failures[:20]})
