@@ -223,6 +223,9 @@ def dataset_generate(
                                              "to do' cases (default 1: a step's share)."),
     fault_rate: Optional[float] = typer.Option(None, help="Share of scenarios with an injected fault "
                                                "(default: the spec's)."),
+    learner: Optional[str] = typer.Option(None, help="On-policy data (DAgger): this model acts, the SOP "
+                                          "teacher labels the states it reaches; every wrong answer is kept."),
+    beta: float = typer.Option(0.0, help="With --learner: share of decisions the teacher makes instead."),
 ) -> None:
     """Generate test suites by operating the twin with the SOP teacher on randomised
     scenarios with injected faults; reproducible from the seed (see the manifest)."""
@@ -243,7 +246,7 @@ def dataset_generate(
         typer.echo(f"[{i}/{n}] {name}: {state}, {kept} cases", err=True)
 
     manifest, stats = generate(lp, sp, out, scenarios, seed=seed, idle_rate=idle_rate,
-                               max_cases=max_cases, progress=progress)
+                               max_cases=max_cases, progress=progress, learner=learner, beta=beta)
     typer.echo(f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
                f"types {manifest.counts['type']}; faults {manifest.counts['fault']}")
     for f in stats.failures:

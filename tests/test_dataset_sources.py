@@ -138,3 +138,33 @@ def test_balance_idle_turns_give_waiting_more_picks_per_round():
     idle = [c for c in sop if c.expected == "no_action()"]
     assert len(sop) == 4 and len(idle) == 3
     assert sorted(c.point.new[-1].rule for c in idle) == ["bg51_off", "c1_started", "task_received"]
+
+
+def test_on_policy_draw_labels_the_learners_states_with_the_teacher(lab, spec):
+    """DAgger plumbing: a stand-in learner that always waits acts on the twin; the teacher
+    labels the states it reaches, and where the learner was wrong the case keeps the
+    teacher's command, tagged so."""
+    import json
+
+    from services.agent_runner.backend import ModelReply
+    from shopfloor.dataset.generate import run_draw
+
+    class Waits:
+        def __init__(self):
+            self.models = []
+
+        def complete(self, request):
+            self.models.append(request.model)
+            return ModelReply(json.dumps({"reason": "waiting", "command": "no_action()"}))
+
+    learner = Waits()
+    calm, rng = spec.model_copy(update={"fault_rate": 0.0}), random.Random(1)
+    d = next(d for i in range(40) if (d := draw(calm, rng, i)).recipe.name == "import")
+    cases, _ = run_draw(lab, d, 1, idle_rate=0.0, rng=random.Random(0), max_sim_s=120,
+                        learner="stand-in/waits", learner_backend=learner)
+    assert learner.models and set(learner.models) == {"stand-in/waits"}
+    assert cases and all(c.tags["on_policy"] == "true" for c in cases)
+    wrong = [c for c in cases if c.tags["learner"] == "wrong"]
+    assert wrong and all(c.expected != "no_action()" for c in wrong)
+    # The learner never moved the carrier, so the teacher's first call is the infeed run, again and again.
+    assert wrong[0].expected.startswith("conveyor_1_run(")

@@ -11,6 +11,7 @@ and the teacher's call. Answers to faults the SOP does not cover are ``unexpecte
 """
 from __future__ import annotations
 
+import dataclasses
 import random
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +21,7 @@ import jinja2
 import yaml
 from pydantic import BaseModel, ConfigDict, Field
 
+from shopfloor.calls import calls_equal, canonical_text
 from shopfloor.dataset.model import Manifest, TestCase, TestPoint, split_new_events, write_dataset
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.yamlpos import load_yaml_file
@@ -133,9 +135,35 @@ class GenerateStats:
     failures: list[str] = field(default_factory=list)
 
 
+class OnPolicy:
+    """A backend for on-policy data (DAgger): the learner model acts (the SOP teacher, with
+    probability ``beta``), and the teacher labels every decision point the learner's actions
+    lead to, so the dataset holds the states a fine-tuned model really visits, its own
+    mistakes' consequences included, with the SOP program's answer for each."""
+
+    def __init__(self, teacher, learner, learner_model: str, beta: float, rng: random.Random) -> None:
+        self.teacher, self.learner, self.learner_model = teacher, learner, learner_model
+        self.beta, self.rng = beta, rng
+        #: The last learner answer per module (None where the teacher acted).
+        self.learner_said: dict[str, str | None] = {}
+
+    def complete(self, request):
+        taught = self.teacher.complete(request)  # also sets teacher.last (the label)
+        if request.response != "call":
+            return taught
+        if self.rng.random() < self.beta:
+            self.learner_said[request.module_id] = None
+            return taught
+        reply = self.learner.complete(dataclasses.replace(request, model=self.learner_model))
+        self.learner_said[request.module_id] = reply.text
+        return reply
+
+
 def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: random.Random,
-             max_sim_s: float = 1500.0) -> tuple[list[TestCase], str]:
-    """Run one drawn scenario with the SOP teacher; return its cases and the episode state."""
+             max_sim_s: float = 1500.0, learner: str | None = None,
+             beta: float = 0.0, learner_backend=None) -> tuple[list[TestCase], str]:
+    """Run one drawn scenario with the SOP teacher (or, with ``learner``, on policy: see
+    :class:`OnPolicy`); return its cases and the episode state."""
     from services.agent_runner.episode import Episode
     from services.agent_runner.teacher import SopTeacher
     from services.twin_mujoco import parse_scenario
@@ -147,13 +175,26 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         data.setdefault("faults", []).append(d.fault)
     scenario = parse_scenario(yaml.safe_dump(data, sort_keys=False), f"<{d.name}>", plant=loaded.plant)
     teacher = SopTeacher(loaded, default_plan=d.plan)
+    policy = None
+    if learner is not None:
+        from services.agent_runner.backends import backend_for
+
+        policy = OnPolicy(teacher, learner_backend or backend_for(learner), learner, beta,
+                          random.Random(rng.random()))
     cases: list[TestCase] = []
 
     def on_decision(agent, events, outcome) -> None:
         answer = teacher.last.get(agent.module_id)
         if answer is None or not outcome.decision.valid:
             return
-        if answer.kind == "idle" and rng.random() >= idle_rate:
+        fns = loaded.plant.modules[agent.module_id].function_map
+        label = canonical_text(answer.call or "no_action()", fns)
+        disagreed = None
+        if policy is not None:
+            said = policy.learner_said.get(agent.module_id)
+            disagreed = said is not None and not calls_equal(outcome.decision.call, label, fns)
+        # On policy, every point where the learner went wrong is kept.
+        if answer.kind == "idle" and not disagreed and rng.random() >= idle_rate:
             return
         # The point keeps more history than one prompt shows, so that agents with a longer
         # window (another template, another model) can be evaluated on the same cases.
@@ -164,6 +205,9 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         tags = {"station": agent.module.name, "scenario": d.name, "recipe": d.recipe.name}
         if answer.kind == "idle":
             tags["idle"] = "true"
+        if policy is not None:
+            tags["on_policy"] = "true"
+            tags["learner"] = "teacher" if disagreed is None else ("wrong" if disagreed else "right")
         situation = d.fault["fault"] if d.fault else d.recipe.situation
         if situation:
             tags["scenario_fault"] = situation
@@ -172,10 +216,10 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         cases.append(TestCase(
             id=f"{d.name}-{len(cases):03d}", point=TestPoint(module=agent.module_id, agent=agent.agent_id,
                                                            history=history, new=new),
-            expected=outcome.decision.call, reason=answer.reason[:300],
+            expected=label if policy is not None else outcome.decision.call, reason=answer.reason[:300],
             type="unexpected" if answer.kind == "unexpected" else "sop", tags=tags))
 
-    with Episode(loaded, lambda m: teacher, scenario=scenario, seed=seed, record=False,
+    with Episode(loaded, lambda m: policy or teacher, scenario=scenario, seed=seed, record=False,
                  on_decision=on_decision) as ep:
         result = ep.run(d.order, max_sim_s=max_sim_s)
     return cases, result.state
@@ -195,9 +239,12 @@ def balance(suites: dict[str, list[TestCase]], ratio: float, rng: random.Random,
     crowd out the SOP steps; ``idle_turns`` gives it that many picks per round instead (in
     a closed loop waiting is the commonest right answer)."""
     cases = [c for cs in suites.values() for c in cs]
-    unexpected = [c for c in cases if c.type == "unexpected"]
-    sop = [c for c in cases if c.type == "sop"]
-    target = int(len(unexpected) * (1 - ratio) / ratio) if unexpected else len(sop)
+    # On-policy points where the learner went wrong are kept like unexpected ones.
+    unexpected = [c for c in cases if c.type == "unexpected" or c.tags.get("learner") == "wrong"]
+    always = {c.id for c in unexpected}
+    sop = [c for c in cases if c.id not in always]
+    n_unexpected = sum(c.type == "unexpected" for c in unexpected)
+    target = int(n_unexpected * (1 - ratio) / ratio) if n_unexpected else len(sop)
     if max_cases is not None:
         target = min(target, max(0, max_cases - len(unexpected)))
     strata: dict[tuple[str, str], list[TestCase]] = {}
@@ -240,7 +287,7 @@ def _interleave_by_trigger(group: list[TestCase]) -> list[TestCase]:
 
 def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int, seed: int = 0,
              idle_rate: float = 0.15, every_fault: bool = True, max_cases: int | None = None,
-             progress=None) -> tuple[Manifest, GenerateStats]:
+             progress=None, learner: str | None = None, beta: float = 0.0) -> tuple[Manifest, GenerateStats]:
     """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``."""
     rng = random.Random(seed)
     stats = GenerateStats()
@@ -250,7 +297,8 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
         forced = kinds[i] if i < len(kinds) else None  # the first scenarios cover every fault kind
         d = draw(spec, rng, i, fault_kind=forced)
         try:
-            cases, state = run_draw(loaded, d, seed + i, idle_rate, random.Random(seed * 100_003 + i))
+            cases, state = run_draw(loaded, d, seed + i, idle_rate, random.Random(seed * 100_003 + i),
+                                    learner=learner, beta=beta)
         except Exception as exc:  # a broken draw is reported, not fatal
             stats.failures.append(f"{d.name}: {exc}")
             continue
@@ -266,12 +314,14 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
     suites = balance(suites, spec.unexpected_ratio, random.Random(seed + 7), max_cases,
                      idle_by_trigger=spec.idle_by_trigger, idle_turns=spec.idle_turns)
     stats.kept = sum(len(cs) for cs in suites.values())
-    manifest = Manifest(plant=loaded.plant.name, plant_digest=loaded.digest, generator="sop-teacher-on-twin",
+    generator = "sop-teacher-on-twin" + (" (on policy)" if learner else "")
+    manifest = Manifest(plant=loaded.plant.name, plant_digest=loaded.digest, generator=generator,
                         seed=seed, params={"scenarios": scenarios, "idle_rate": idle_rate,
                                            "fault_rate": spec.fault_rate, "unexpected_ratio": spec.unexpected_ratio,
                                            "max_cases": max_cases, "recipes": [r.name for r in spec.recipes],
                                            **({"idle_by_trigger": True} if spec.idle_by_trigger else {}),
                                            **({"idle_turns": spec.idle_turns} if spec.idle_turns != 1 else {}),
+                                           **({"learner": learner, "beta": beta} if learner else {}),
                                            "decision_points": stats.decisions, "completed": stats.completed,
                                            "stopped": stats.stopped, "other": stats.other,
                                            "failures": stats.failures[:20]})
