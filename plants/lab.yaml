@@ -609,7 +609,7 @@ modules:
          text: "The robot has docked with {{ data.destination }}."}
       - {id: docked_loaded, trigger: {kind: outcome, function: navigate_to, outcome: docked, where: {loaded: true}},
          text: "Robot has docked with {{ data.destination }}."}
-      - {id: docked_station, trigger: {kind: outcome, function: navigate_to, outcome: docked}, scopes: ["{{ data.destination }}"],
+      - {id: docked_station, trigger: {kind: outcome, function: navigate_to, outcome: docked}, scopes: ["{{ '' if data.destination == 'user' else data.destination }}"],
          text: "{{ 'Robot' if data.loaded else 'The robot' }} has docked with {{ data.destination }}."}
       - {id: navigation_failed, trigger: {kind: outcome, function: navigate_to, outcome: failed},
          text: "Communication failure."}

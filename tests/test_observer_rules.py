@@ -511,11 +511,12 @@ def test_inspection_log_is_the_datasheet_wording_once_unquoted(lab):
         assert sentence in texts
 
 
-def test_robot_docking_away_from_stations_is_reported_not_logged_in_a_fake_scope(lab):
+def test_robot_docking_away_from_stations_is_logged_for_the_robot_only(lab):
+    """The station copy of 'docked' renders no scope for the user: no event, no problem."""
     obs, tw = Observer(lab), Twin("robot", parse_clock("12:10:00"))
     out = obs.feed(tw.outcome("docked", "robotino", "navigate_to", destination="user", loaded=True))
     assert lines(out) == ["[Robot][System][12:10:00] Robot has docked with user."]
-    assert any("'user' is not a known scope" in p for p in obs.problems)
+    assert not obs.problems and obs.stats["not_logged"] == 0
 
 
 def test_storage_station_dev_point_prefix(lab, paper_dev):

@@ -305,6 +305,8 @@ class RuleBook:
                 except jinja2.TemplateError as exc:
                     out.problems.append(f"{rule.module_id}.{rule.id}: cannot render a scope: {exc}")
                     continue
+                if not name:  # a scope template may render empty: no event for it
+                    continue
                 res = self.resolve_scope(name)
                 if res is None:
                     out.problems.append(
