@@ -246,7 +246,8 @@ def dataset_generate(
         typer.echo(f"[{i}/{n}] {name}: {state}, {kept} cases", err=True)
 
     manifest, stats = generate(lp, sp, out, scenarios, seed=seed, idle_rate=idle_rate,
-                               max_cases=max_cases, progress=progress, learner=learner, beta=beta)
+                               max_cases=max_cases, progress=progress, learner=learner, beta=beta,
+                               every_fault=learner is None)
     typer.echo(f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
                f"types {manifest.counts['type']}; faults {manifest.counts['fault']}")
     for f in stats.failures:
