@@ -166,5 +166,7 @@ def test_on_policy_draw_labels_the_learners_states_with_the_teacher(lab, spec):
     assert cases and all(c.tags["on_policy"] == "true" for c in cases)
     wrong = [c for c in cases if c.tags["learner"] == "wrong"]
     assert wrong and all(c.expected != "no_action()" for c in wrong)
-    # The learner never moved the carrier, so the teacher's first call is the infeed run, again and again.
-    assert wrong[0].expected.startswith("conveyor_1_run(")
+    # The learner never moved the carrier: the teacher's call is the infeed run, and after that
+    # first mistake the module's points are no longer labelled.
+    assert len(wrong) == 1 and wrong[0].expected.startswith("conveyor_1_run(")
+    assert cases[-1] is wrong[0]

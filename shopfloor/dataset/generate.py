@@ -182,10 +182,11 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         policy = OnPolicy(teacher, learner_backend or backend_for(learner), learner, beta,
                           random.Random(rng.random()))
     cases: list[TestCase] = []
+    derailed: set[str] = set()
 
     def on_decision(agent, events, outcome) -> None:
         answer = teacher.last.get(agent.module_id)
-        if answer is None or not outcome.decision.valid:
+        if answer is None or not outcome.decision.valid or agent.module_id in derailed:
             return
         fns = loaded.plant.modules[agent.module_id].function_map
         label = canonical_text(answer.call or "no_action()", fns)
@@ -193,7 +194,11 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         if policy is not None:
             said = policy.learner_said.get(agent.module_id)
             disagreed = said is not None and not calls_equal(outcome.decision.call, label, fns)
-        # On policy, every point where the learner went wrong is kept.
+        # On policy, every point where the learner went wrong is kept; after a module's first
+        # wrong action its history is no longer one the SOP program reads reliably (it tracks
+        # progress by the calls made), so that module's later points are not labelled.
+        if disagreed:
+            derailed.add(agent.module_id)
         if answer.kind == "idle" and not disagreed and rng.random() >= idle_rate:
             return
         # The point keeps more history than one prompt shows, so that agents with a longer
