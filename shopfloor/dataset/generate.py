@@ -316,8 +316,9 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
             suites[d.name] = cases
         if progress:
             progress(i + 1, scenarios, d.name, state, len(cases))
-    suites = balance(suites, spec.unexpected_ratio, random.Random(seed + 7), max_cases,
-                     idle_by_trigger=spec.idle_by_trigger, idle_turns=spec.idle_turns)
+    if learner is None:  # on-policy points are kept as visited (idle ones sampled at idle_rate)
+        suites = balance(suites, spec.unexpected_ratio, random.Random(seed + 7), max_cases,
+                         idle_by_trigger=spec.idle_by_trigger, idle_turns=spec.idle_turns)
     stats.kept = sum(len(cs) for cs in suites.values())
     generator = "sop-teacher-on-twin" + (" (on policy)" if learner else "")
     manifest = Manifest(plant=loaded.plant.name, plant_digest=loaded.digest, generator=generator,
