@@ -218,7 +218,8 @@ def dataset_generate(
     unexpected_ratio: Optional[float] = typer.Option(None, help="Share of unexpected cases after balancing "
                                                      "(default: the spec's)."),
     idle_by_trigger: bool = typer.Option(False, "--idle-by-trigger",
-                                         help="Stratify 'nothing to do' cases by their triggering event too."),
+                                         help="Take each module's 'nothing to do' cases round robin over "
+                                         "their triggering events."),
     idle_turns: Optional[int] = typer.Option(None, help="Picks per balancing round for each module's 'nothing "
                                              "to do' cases (default 1: a step's share)."),
     fault_rate: Optional[float] = typer.Option(None, help="Share of scenarios with an injected fault "
@@ -234,8 +235,9 @@ def dataset_generate(
     lp = _load(plant)
     try:
         sp = load_spec(spec)
-        overrides = {k: v for k, v in (("unexpected_ratio", unexpected_ratio), ("fault_rate", fault_rate),
-                                       ("idle_by_trigger", idle_by_trigger or None), ("idle_turns", idle_turns)) if v is not None}
+        given = {"unexpected_ratio": unexpected_ratio, "fault_rate": fault_rate,
+                 "idle_by_trigger": idle_by_trigger or None, "idle_turns": idle_turns}
+        overrides = {k: v for k, v in given.items() if v is not None}
         if overrides:
             sp = sp.model_validate({**sp.model_dump(), **overrides})
     except (ValueError, OSError) as exc:

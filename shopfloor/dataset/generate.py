@@ -54,8 +54,8 @@ class GeneratorSpec(_Strict):
     unexpected_ratio: float = Field(0.3, gt=0, lt=1, description="Share of unexpected cases after balancing.")
     idle_turns: int = Field(1, ge=1, description="Picks per balancing round for a module's 'nothing to do' "
                             "stratum (1: the same share as each SOP step).")
-    idle_by_trigger: bool = Field(False, description="Stratify 'nothing to do' cases by the event that triggered "
-                                                     "them too, not only by module and function.")
+    idle_by_trigger: bool = Field(False, description="Take each module's 'nothing to do' cases round robin over "
+                                                     "the event that triggered them.")
     faults: list[dict[str, Any]] = Field(default_factory=list)
     fault_variables: dict[str, list[Any]] = Field(default_factory=dict)
 
@@ -188,10 +188,10 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         answer = teacher.last.get(agent.module_id)
         if answer is None or not outcome.decision.valid or agent.module_id in derailed:
             return
-        fns = loaded.plant.modules[agent.module_id].function_map
-        label = canonical_text(answer.call or "no_action()", fns)
-        disagreed = None
-        if policy is not None:
+        label, disagreed = outcome.decision.call, None
+        if policy is not None:  # the teacher's answer is the label, whoever acted
+            fns = loaded.plant.modules[agent.module_id].function_map
+            label = canonical_text(answer.call or "no_action()", fns)
             said = policy.learner_said.get(agent.module_id)
             disagreed = said is not None and not calls_equal(outcome.decision.call, label, fns)
         # On policy, every point where the learner went wrong is kept; after a module's first
@@ -221,7 +221,7 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         cases.append(TestCase(
             id=f"{d.name}-{len(cases):03d}", point=TestPoint(module=agent.module_id, agent=agent.agent_id,
                                                            history=history, new=new),
-            expected=label if policy is not None else outcome.decision.call, reason=answer.reason[:300],
+            expected=label, reason=answer.reason[:300],
             type="unexpected" if answer.kind == "unexpected" else "sop", tags=tags))
 
     with Episode(loaded, lambda m: policy or teacher, scenario=scenario, seed=seed, record=False,
@@ -244,18 +244,14 @@ def balance(suites: dict[str, list[TestCase]], ratio: float, rng: random.Random,
     crowd out the SOP steps; ``idle_turns`` gives it that many picks per round instead (in
     a closed loop waiting is the commonest right answer)."""
     cases = [c for cs in suites.values() for c in cs]
-    # On-policy points where the learner went wrong are kept like unexpected ones.
-    unexpected = [c for c in cases if c.type == "unexpected" or c.tags.get("learner") == "wrong"]
-    always = {c.id for c in unexpected}
-    sop = [c for c in cases if c.id not in always]
-    n_unexpected = sum(c.type == "unexpected" for c in unexpected)
-    target = int(n_unexpected * (1 - ratio) / ratio) if n_unexpected else len(sop)
+    unexpected = [c for c in cases if c.type == "unexpected"]
+    sop = [c for c in cases if c.type == "sop"]
+    target = int(len(unexpected) * (1 - ratio) / ratio) if unexpected else len(sop)
     if max_cases is not None:
         target = min(target, max(0, max_cases - len(unexpected)))
     strata: dict[tuple[str, str], list[TestCase]] = {}
     for c in sop:
-        fn = c.expected.split("(", 1)[0]
-        strata.setdefault((c.point.module, fn), []).append(c)
+        strata.setdefault((c.point.module, c.expected.split("(", 1)[0]), []).append(c)
     turns = {}
     for key, group in strata.items():
         rng.shuffle(group)
