@@ -318,6 +318,11 @@ modules:
          text: "This workpiece is verified to export from the storage station."}
       - {id: export_rejected, trigger: {kind: outcome, function: export_verify, outcome: not_verified},
          text: "This workpiece is not verified to export from the storage station."}
+    # The runner's safety shield: a call these refuse never reaches the plant (see Interlock).
+    interlocks:
+      - {id: arm_moving, text: "the robot arm is still moving",
+         blocks: [robot_arm_pick, robot_arm_place, robot_arm_reset], on_calls: [robot_arm_pick, robot_arm_place, robot_arm_reset],
+         until: [pick_finished, pick_failed, place_finished, place_failed, reset_finished], timeout_s: 30}
     expected_reactions:
       inventory_missing: "alert_to_supervisor('Requested workpiece {{ data.description }} is not in storage')"
       no_free_shelf: "alert_to_supervisor('No free storage shelf')"
@@ -465,6 +470,9 @@ modules:
       - {id: cnc_failed, trigger: {kind: outcome, function: run_CNC, outcome: failed}, text: "CNC processing has encountered unexpected events and stopped."}
       - {id: cnc_unloaded, trigger: {kind: outcome, function: unload_workpiece, outcome: unloaded},
          text: "The workpiece is unloaded out of CNC machine."}
+    interlocks:
+      - {id: cnc_running, text: "the CNC machine is processing",
+         blocks: [load_workpiece, run_CNC, unload_workpiece], on_calls: [run_CNC], until: [cnc_finished, cnc_failed], timeout_s: 300}
     expected_reactions:
       cnc_not_verified: "alert_to_supervisor('Workpiece not verified for CNC')"
       cnc_not_ready: "alert_to_supervisor('CNC station not ready')"
@@ -545,6 +553,9 @@ modules:
          text: "Painting process has encountered unexpected events and stopped."}
       - {id: paint_unloaded, trigger: {kind: outcome, function: unload_workpiece, outcome: unloaded},
          text: "The workpiece is unloaded out of painting machine."}
+    interlocks:
+      - {id: painting_running, text: "the painting machine is painting",
+         blocks: [load_workpiece, run_painting, unload_workpiece], on_calls: [run_painting], until: [paint_finished, paint_failed], timeout_s: 300}
     expected_reactions:
       paint_not_verified: "alert_to_supervisor('Workpiece not verified for painting')"
       paint_not_ready: "alert_to_supervisor('Painting station not ready')"
@@ -621,6 +632,11 @@ modules:
          text: "The workpiece is unloaded."}
       - {id: unload_failed, trigger: {kind: outcome, function: unload, outcome: failed},
          text: "Robot fails to unload the workpiece."}
+    interlocks:
+      - {id: robot_moving, text: "the robot is still on its way",
+         blocks: [navigate_to, load, unload], on_calls: [navigate_to], until: [docked_empty, docked_loaded, navigation_failed], timeout_s: 300}
+      - {id: robot_handling, text: "the robot is still loading or unloading",
+         blocks: [navigate_to, load, unload], on_calls: [load, unload], until: [loaded, load_failed, unloaded, unload_failed], timeout_s: 60}
     expected_reactions:
       navigation_failed: "alert_to_supervisor('Robot communication lost')"
       load_failed: "alert_to_supervisor('Robot could not load the workpiece')"

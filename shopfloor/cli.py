@@ -227,12 +227,17 @@ def dataset_generate(
     learner: Optional[str] = typer.Option(None, help="On-policy data (DAgger): this model acts, the SOP "
                                           "teacher labels the states it reaches; every wrong answer is kept."),
     beta: float = typer.Option(0.0, help="With --learner: share of decisions the teacher makes instead."),
+    intervene: bool = typer.Option(False, "--intervene", help="With --learner: where the learner is wrong, "
+                                   "execute the teacher's command instead, so every later mistake is "
+                                   "labelled too (not only a module's first)."),
 ) -> None:
     """Generate test suites by operating the twin with the SOP teacher on randomised
     scenarios with injected faults; reproducible from the seed (see the manifest)."""
     from shopfloor.dataset.generate import generate, load_spec
 
     lp = _load(plant)
+    if intervene and learner is None:
+        fail("--intervene needs --learner (it says what happens where the learner is wrong)")
     try:
         sp = load_spec(spec)
         given = {"unexpected_ratio": unexpected_ratio, "fault_rate": fault_rate,
@@ -249,7 +254,7 @@ def dataset_generate(
 
     manifest, stats = generate(lp, sp, out, scenarios, seed=seed, idle_rate=idle_rate,
                                max_cases=max_cases, progress=progress, learner=learner, beta=beta,
-                               every_fault=learner is None)
+                               intervene=intervene, every_fault=learner is None)
     typer.echo(f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
                f"types {manifest.counts['type']}; faults {manifest.counts['fault']}")
     for f in stats.failures:

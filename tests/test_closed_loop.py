@@ -26,6 +26,8 @@ def test_default_order_completes_through_all_five_modules(lab, tmp_path):
     assert result.state == "completed", result.message
     assert result.tasks_done == result.tasks_total == 6
     assert result.valid_decisions == result.decisions
+    # The plant's interlocks agree with its SOPs: the SOP never trips the safety shield.
+    assert not [d for d in ep.decisions if d.blocked_by], "an interlock refused an SOP step"
     scopes_acting = {e.scope for e in ep.events if "calls function:" in e.text}
     assert scopes_acting == {"Storage Station", "Inspection Station", "CNC Station", "Painting Station", "Robot"}
     texts = [e.text for e in ep.events]
@@ -63,3 +65,33 @@ def test_a_used_run_directory_is_refused(lab, tmp_path):
     (tmp_path / "events.jsonl").write_text("")
     with pytest.raises(FileExistsError):
         _episode(lab, "lab_default.yaml", tmp_path)
+
+
+def test_shield_refuses_a_call_while_its_interlock_is_engaged_and_the_order_goes_on(lab, tmp_path):
+    """A model that places as soon as the arm *starts* picking (the fine-tuned model's common
+    closed-loop mistake): the storage arm's interlock refuses the call before it reaches the
+    twin, the decision is recorded as blocked, and the SOP goes on at the next event."""
+    from services.agent_runner.backend import ModelReply
+
+    class PlacesEarly(ScriptedBackend):
+        def complete(self, request):
+            if request.response == "call" and request.events and request.events[-1].rule == "pick_started":
+                return ModelReply(json.dumps({"reason": "place it", "command": "robot_arm_place('carrier')"}))
+            return super().complete(request)
+
+    sc = load_scenario(ROOT / "plants" / "scenarios" / "lab_default.yaml", plant=lab.plant)
+    backend = PlacesEarly(lab, default_plan=PLAN)
+    with Episode(lab, lambda model: backend, scenario=sc, seed=0, run_dir=tmp_path, record=False) as ep:
+        result = ep.run(max_sim_s=1500)
+    assert result.state == "completed", result.message
+    blocked = [d for d in ep.decisions if d.blocked_by]
+    assert blocked and {d.blocked_by for d in blocked} == {"arm_moving"}
+    assert all(not d.executed and "arm is still moving" in d.error for d in blocked)
+    texts = [e.text for e in ep.events]
+    # The twin never saw the early call: no arm exception, and every place follows a finished pick.
+    assert not any("encountered an exception" in t for t in texts)
+    places = [i for i, t in enumerate(texts) if "calls function: robot_arm_place(" in t]
+    picked = [i for i, t in enumerate(texts) if t.startswith("Robot arm has successfully completed picking")]
+    assert places and all(any(p < i for p in picked) for i in places)
+    saved = [json.loads(line) for line in (tmp_path / "decisions.jsonl").read_text().splitlines()]
+    assert [d["blocked_by"] for d in saved if d.get("blocked_by")] == [d.blocked_by for d in blocked]

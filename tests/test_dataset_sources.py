@@ -170,3 +170,28 @@ def test_on_policy_draw_labels_the_learners_states_with_the_teacher(lab, spec):
     # first mistake the module's points are no longer labelled.
     assert len(wrong) == 1 and wrong[0].expected.startswith("conveyor_1_run(")
     assert cases[-1] is wrong[0]
+
+
+def test_on_policy_with_intervention_labels_every_mistake_and_keeps_the_episode_on_the_sop(lab, spec):
+    """With intervention, the teacher's command replaces each wrong answer of the learner: a
+    learner that always waits is corrected at every SOP step, the order still completes,
+    and each of those steps is a labelled mistake (not only the first)."""
+    import json
+
+    from services.agent_runner.backend import ModelReply
+    from shopfloor.dataset.generate import run_draw
+
+    class Waits:
+        def complete(self, request):
+            return ModelReply(json.dumps({"reason": "waiting", "command": "no_action()"}))
+
+    calm, rng = spec.model_copy(update={"fault_rate": 0.0}), random.Random(1)
+    d = next(d for i in range(40) if (d := draw(calm, rng, i)).recipe.name == "import")
+    cases, state = run_draw(lab, d, 1, idle_rate=0.0, rng=random.Random(0), max_sim_s=300,
+                            learner="stand-in/waits", learner_backend=Waits(), intervene=True)
+    wrong = [c for c in cases if c.tags["learner"] == "wrong"]
+    assert state == "completed", state
+    assert len(wrong) >= 5 and all(c.expected != "no_action()" for c in wrong)
+    right = [c for c in cases if c.tags["learner"] == "right"]
+    assert all(c.expected == "no_action()" for c in right)
+    assert wrong[0].expected.startswith("conveyor_1_run(")

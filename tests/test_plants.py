@@ -145,6 +145,16 @@ def test_good_fixture_loads():
      "plants/tiny.yaml:23:", "acceptable values: 'forward', 'reverse'"),
     ("do: \"belt_run('forward', 3)\"", "do: \"belt_runn('forward', 3)\"",
      "plants/tiny.yaml:23:", "Did you mean 'belt_run'?"),
+    # an interlock naming an undeclared function, an undeclared release rule, nothing engaging it
+    ("    sop:\n", "    interlocks:\n      - {id: busy, text: t, blocks: [belt_runn], on_calls: [belt_run], "
+     "until: [s1_on]}\n    sop:\n",
+     "plants/tiny.yaml:", "modules.cell.interlocks[0].blocks[0]: unknown function 'belt_runn'. Did you mean 'belt_run'?"),
+    ("    sop:\n", "    interlocks:\n      - {id: busy, text: t, blocks: [belt_run], on_calls: [belt_run], "
+     "until: [s1_of]}\n    sop:\n",
+     "plants/tiny.yaml:", "unknown event rule 's1_of'"),
+    ("    sop:\n", "    interlocks:\n      - {id: busy, text: t, blocks: [belt_run], "
+     "until: [s1_on]}\n    sop:\n",
+     "plants/tiny.yaml:", "needs `on_calls:` or `on_events:`"),
     # YAML syntax error keeps its position
     ("    role: responsible for a belt", "    role: [responsible for a belt",
      "plants/tiny.yaml:", "YAML syntax error"),

@@ -6,7 +6,8 @@ callable (the twin's command queryable on the bus, or the twin itself in-process
 output never reaches ``execute``: malformed JSON, unknown functions, another module's
 functions, wrong types and out-of-range values are rejected with a precise message; the
 model gets one bounded retry with that message in its prompt, then the agent raises the
-module's alert function itself.
+module's alert function itself. A valid call that the module's interlocks forbid now (the
+safety shield, :mod:`services.agent_runner.shield`) is recorded as blocked, not executed.
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer, digest
 from services.agent_runner.answers import AnswerError, parse_answer
 from services.agent_runner.backend import ModelBackend, ModelRequest
+from services.agent_runner.shield import Shield
 
 log = logging.getLogger("shopfloor.agent")
 
@@ -60,6 +62,7 @@ class OperatorAgent:
                             for r in m.events if r.trigger.kind == "call"}
         self._alert_fn = next((f for f in self.module.functions if f.effect.type == "alert"), None)
         self._idle_fns = {f.name for f in self.module.functions if f.effect.type == "no_action"}
+        self.shield = Shield(self.module_id, self.module)
 
     # --- events -------------------------------------------------------------------
     def sees(self, event: Event) -> bool:
@@ -78,6 +81,7 @@ class OperatorAgent:
             if e.seq <= self._last_seq:
                 continue  # already seen (history and live can overlap)
             self._last_seq = e.seq
+            self.shield.observe(e)  # interlock state is the plant's, whatever the subscription
             if not self.sees(e):
                 continue
             self.history.append(e)
@@ -150,6 +154,11 @@ class OperatorAgent:
                         completion_tokens=tokens_out, t=t)
         if answer.call.name in self._idle_fns:
             return DecisionOutcome(Decision(**decision, executed=False), None)
+        blocked = self.shield.check(answer.call.name, t)
+        if blocked is not None:  # never reaches the plant; the agent waits for its next event
+            lock_id, message = blocked
+            log.info("%s: %s refused: %s", self.agent_id, canonical, message)
+            return DecisionOutcome(Decision(**decision, executed=False, error=message, blocked_by=lock_id), None)
         reply = execute(CommandRequest(request_id=self.new_request_id(), module=self.module_id, call=canonical,
                                        agent=self.agent_id, reason=answer.reason))
         return DecisionOutcome(Decision(**decision, executed=reply.accepted,

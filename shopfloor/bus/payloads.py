@@ -260,6 +260,7 @@ class Decision(Payload):
     valid: bool
     error: str | None = None
     executed: bool = False
+    blocked_by: str | None = Field(None, description="The interlock of the safety shield that refused the call.")
     latency_s: float
     prompt_tokens: int | None = None
     completion_tokens: int | None = None

@@ -21,7 +21,7 @@ import jinja2
 import yaml
 from pydantic import BaseModel, ConfigDict, Field
 
-from shopfloor.calls import calls_equal, canonical_text
+from shopfloor.calls import calls_equal, calls_match_lenient, canonical_text
 from shopfloor.dataset.model import Manifest, TestCase, TestPoint, split_new_events, write_dataset
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.yamlpos import load_yaml_file
@@ -139,29 +139,47 @@ class OnPolicy:
     """A backend for on-policy data (DAgger): the learner model acts (the SOP teacher, with
     probability ``beta``), and the teacher labels every decision point the learner's actions
     lead to, so the dataset holds the states a fine-tuned model really visits, its own
-    mistakes' consequences included, with the SOP program's answer for each."""
+    mistakes' consequences included, with the SOP program's answer for each.
 
-    def __init__(self, teacher, learner, learner_model: str, beta: float, rng: random.Random) -> None:
+    ``intervene``: where the learner's answer does not match the teacher's (leniently: an
+    alert in other words is a match), the teacher's command is executed instead (expert
+    intervention, as in HG-DAgger). The episode then stays on a history the SOP program
+    reads reliably, so every later mistake of the learner is labelled too, deep into the
+    scenario, instead of only its first one."""
+
+    def __init__(self, teacher, learner, learner_model: str, beta: float, rng: random.Random,
+                 intervene: bool = False) -> None:
         self.teacher, self.learner, self.learner_model = teacher, learner, learner_model
-        self.beta, self.rng = beta, rng
-        #: The last learner answer per module (None where the teacher acted).
-        self.learner_said: dict[str, str | None] = {}
+        self.beta, self.rng, self.intervene = beta, rng, intervene
+        #: Per module, how the learner did on its last decision: None where the teacher
+        #: acted, True where its answer was wrong (strictly), False where it was right.
+        self.wrong: dict[str, bool | None] = {}
 
     def complete(self, request):
         taught = self.teacher.complete(request)  # also sets teacher.last (the label)
         if request.response != "call":
             return taught
         if self.rng.random() < self.beta:
-            self.learner_said[request.module_id] = None
+            self.wrong[request.module_id] = None
             return taught
         reply = self.learner.complete(dataclasses.replace(request, model=self.learner_model))
-        self.learner_said[request.module_id] = reply.text
+        fns = self.teacher.loaded.plant.modules[request.module_id].function_map
+        label = canonical_text(self.teacher.last[request.module_id].call or "no_action()", fns)
+        from services.agent_runner.answers import AnswerError, parse_answer
+
+        try:
+            said = parse_answer(reply.text, fns).call.canonical()
+        except AnswerError:
+            said = None
+        self.wrong[request.module_id] = said is None or not calls_equal(said, label, fns)
+        if self.intervene and (said is None or not calls_match_lenient(said, label, fns)):
+            return taught
         return reply
 
 
 def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: random.Random,
              max_sim_s: float = 1500.0, learner: str | None = None,
-             beta: float = 0.0, learner_backend=None) -> tuple[list[TestCase], str]:
+             beta: float = 0.0, learner_backend=None, intervene: bool = False) -> tuple[list[TestCase], str]:
     """Run one drawn scenario with the SOP teacher (or, with ``learner``, on policy: see
     :class:`OnPolicy`); return its cases and the episode state."""
     from services.agent_runner.episode import Episode
@@ -180,7 +198,7 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         from services.agent_runner.backends import backend_for
 
         policy = OnPolicy(teacher, learner_backend or backend_for(learner), learner, beta,
-                          random.Random(rng.random()))
+                          random.Random(rng.random()), intervene=intervene)
     cases: list[TestCase] = []
     derailed: set[str] = set()
 
@@ -192,12 +210,12 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         if policy is not None:  # the teacher's answer is the label, whoever acted
             fns = loaded.plant.modules[agent.module_id].function_map
             label = canonical_text(answer.call or "no_action()", fns)
-            said = policy.learner_said.get(agent.module_id)
-            disagreed = said is not None and not calls_equal(outcome.decision.call, label, fns)
-        # On policy, every point where the learner went wrong is kept; after a module's first
-        # wrong action its history is no longer one the SOP program reads reliably (it tracks
-        # progress by the calls made), so that module's later points are not labelled.
-        if disagreed:
+            disagreed = policy.wrong.get(agent.module_id)
+        # On policy, every point where the learner went wrong is kept. Without intervention,
+        # after a module's first wrong action its history is no longer one the SOP program
+        # reads reliably (it tracks progress by the calls made), so that module's later
+        # points are not labelled; with it, the teacher's command was executed instead.
+        if disagreed and not policy.intervene:
             derailed.add(agent.module_id)
         if answer.kind == "idle" and not disagreed and rng.random() >= idle_rate:
             return
@@ -288,7 +306,8 @@ def _interleave_by_trigger(group: list[TestCase]) -> list[TestCase]:
 
 def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int, seed: int = 0,
              idle_rate: float = 0.15, every_fault: bool = True, max_cases: int | None = None,
-             progress=None, learner: str | None = None, beta: float = 0.0) -> tuple[Manifest, GenerateStats]:
+             progress=None, learner: str | None = None, beta: float = 0.0,
+             intervene: bool = False) -> tuple[Manifest, GenerateStats]:
     """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``."""
     rng = random.Random(seed)
     stats = GenerateStats()
@@ -299,7 +318,7 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
         d = draw(spec, rng, i, fault_kind=forced)
         try:
             cases, state = run_draw(loaded, d, seed + i, idle_rate, random.Random(seed * 100_003 + i),
-                                    learner=learner, beta=beta)
+                                    learner=learner, beta=beta, intervene=intervene)
         except Exception as exc:  # a broken draw is reported, not fatal
             stats.failures.append(f"{d.name}: {exc}")
             continue
@@ -324,6 +343,7 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
                                            **({"idle_by_trigger": True} if spec.idle_by_trigger else {}),
                                            **({"idle_turns": spec.idle_turns} if spec.idle_turns != 1 else {}),
                                            **({"learner": learner, "beta": beta} if learner else {}),
+                                           **({"intervene": True} if learner and intervene else {}),
                                            "decision_points": stats.decisions, "completed": stats.completed,
                                            "stopped": stats.stopped, "other": stats.other,
                                            "failures": stats.failures[:20]})

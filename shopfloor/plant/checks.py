@@ -136,6 +136,18 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
             if step.do is not None:
                 yield from _check_call_text(step.do, m, sloc + ("do",))
 
+    yield from _duplicates(m.interlocks, "id", base + ("interlocks",), "interlock")
+    for i, lock in enumerate(m.interlocks):
+        lloc = base + ("interlocks", i)
+        for fld in ("blocks", "on_calls"):
+            for j, name in enumerate(getattr(lock, fld)):
+                if name not in m.function_map:
+                    yield lloc + (fld, j), _unknown("function", name, fn_names)
+        for fld in ("on_events", "until"):
+            for j, rid in enumerate(getattr(lock, fld)):
+                if rid not in m.event_map:
+                    yield lloc + (fld, j), _unknown("event rule", rid, rule_ids)
+
     for rule_ref, call in m.expected_reactions.items():
         yield from _check_rule_ref(plant, m, rule_ref, base + ("expected_reactions", rule_ref))
         yield from _check_call_text(call, m, base + ("expected_reactions", rule_ref))

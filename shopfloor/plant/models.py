@@ -123,6 +123,28 @@ class Procedure(_Strict):
     )
 
 
+class Interlock(_Strict):
+    """A safety interlock of the runner's shield: while engaged, calls to ``blocks`` never
+    reach the plant (the decision is recorded as blocked and the agent waits for its next
+    event). It is engaged when the module logs a call to one of ``on_calls`` or one of the
+    ``on_events`` rules, and released by one of the ``until`` rules (or, as a watchdog, after
+    ``timeout_s`` of plant time, for an outcome the plant reports with no event)."""
+
+    id: str
+    text: str = Field(description="What the interlock guards against, for people: 'the robot arm is moving'.")
+    blocks: list[str] = Field(min_length=1, description="Functions it refuses while engaged.")
+    on_calls: list[str] = Field(default_factory=list, description="Functions whose logged call engages it.")
+    on_events: list[str] = Field(default_factory=list, description="Event rule ids that engage it.")
+    until: list[str] = Field(min_length=1, description="Event rule ids that release it.")
+    timeout_s: float = Field(120.0, gt=0, description="Release after this much plant time without an `until` event.")
+
+    @model_validator(mode="after")
+    def _engaged_somehow(self) -> "Interlock":
+        if not self.on_calls and not self.on_events:
+            raise ValueError(f"interlock {self.id!r} needs `on_calls:` or `on_events:` (what engages it)")
+        return self
+
+
 class Fragment(_Strict):
     """Structure shared by several modules (e.g. the transfer line); see ``Module.use``."""
 
@@ -162,6 +184,10 @@ class Module(_Strict):
         "after_previous",
         description="with_previous: its tasks are assigned together with the plan's preceding task "
                     "(e.g. a transport that must be on its way while the station works).",
+    )
+    interlocks: list[Interlock] = Field(
+        default_factory=list,
+        description="The runner's safety shield for this module: calls refused while an interlock is engaged.",
     )
     expected_reactions: dict[str, str] = Field(
         default_factory=dict,
