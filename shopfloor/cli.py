@@ -508,7 +508,9 @@ def order(
 
 @app.command()
 def finetune(
-    dataset: Path = typer.Option(Path("datasets/lab"), "--dataset", "-d", help="Dataset directory."),
+    dataset: list[str] = typer.Option(["datasets/lab"], "--dataset", "-d",
+                                      help="Dataset directory; repeat for a mixture; PATH:N samples N of its "
+                                      "train cases (e.g. replay of an earlier stage's data)."),
     plant: Path = typer.Option(Path("plants/lab.yaml"), "--plant", "-p"),
     base: str = typer.Option("gemma3-270m", help="Embedded base model."),
     method: str = typer.Option("lora", help="lora | full"),

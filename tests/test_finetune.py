@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -17,6 +18,8 @@ from shopfloor.finetune.registry import BASES, models_dir, trained_models
 from shopfloor.finetune.sample import sample_dataset, sop_walk
 from shopfloor.registry import UnknownName
 from shopfloor.sop import SopProgram
+
+from .conftest import ROOT
 
 
 class CharTokenizer:
@@ -200,3 +203,34 @@ def test_sample_dataset_reads_back(lab, tmp_path):
     assert set(m.counts["module"]) == {"robot", "inspection_station"}
     splits = load_splits(tmp_path / "s", lab)
     assert sum(splits.counts().values()) == m.counts["total"]["cases"]
+
+
+def test_a_mixture_concatenates_datasets_and_samples_a_replay_part(lab, tmp_path):
+    """Several --dataset: each split by suite as alone (its test suites stay out of
+    training), PATH:N samples N train cases reproducibly; the card lists every part."""
+    from shopfloor.finetune.card import card_markdown
+    from shopfloor.finetune.data import DatasetPart, load_mixture, load_splits
+    from shopfloor.finetune.main import recipe
+
+    src = ROOT / "datasets" / "lab"
+    a = load_splits(src, lab)
+    parts = [DatasetPart.parse(src), DatasetPart.parse(f"{src}:25")]
+    assert parts[1] == DatasetPart(src, 25) and str(parts[1]) == f"{src}:25"
+    splits, info = load_mixture(parts, lab)
+    assert len(splits.train) == len(a.train) + 25
+    assert len(splits.test) == 2 * len(a.test)
+    sampled = splits.train[len(a.train):]
+    assert {c.id for c in sampled} <= {c.id for c in a.train}
+    again, _ = load_mixture(parts, lab)
+    assert [c.id for c in again.train] == [c.id for c in splits.train]
+    other, _ = load_mixture(parts, lab, sample_seed=1)
+    assert [c.id for c in other.train] != [c.id for c in splits.train]
+    assert info[1]["train_sample"] == 25 and info[1]["train_available"] == len(a.train)
+    with pytest.raises(ValueError, match="positive"):
+        DatasetPart.parse(f"{src}:0")
+    text = recipe(dataset=parts, plant=Path("plants/lab.yaml"), base="gemma3-270m", method="lora", epochs=1,
+                  out=Path("models/x"), device="cpu", seed=0, lr=1e-4, max_tokens=2500, grad_accum=4)
+    assert f"--dataset {src} --dataset {src}:25" in text
+    md = card_markdown({"name": "x", "data": {"dataset": " + ".join(map(str, parts)), "datasets": info},
+                        "hyperparameters": {}})
+    assert f"25 of its {len(a.train)} train cases" in md

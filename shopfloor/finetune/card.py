@@ -82,6 +82,11 @@ def card_markdown(card: dict) -> str:
         "",
         "## Data",
         f"- dataset: `{data.get('dataset')}`, manifest sha256 `{data.get('manifest_sha256') or '-'}`",
+        *(f"  - `{p['dataset']}`: manifest sha256 `{p.get('manifest_sha256') or '-'}`, "
+          + (f"{p['cases']['train']} of its {p['train_available']} train cases (seeded sample), "
+             if p.get("train_sample") else f"all {p['cases']['train']} train cases, ")
+          + f"validation {p['cases']['validation']}, test {p['cases']['test']}"
+          for p in data.get("datasets") or []),
         f"- plant digest `{data.get('plant_digest')}`, split by suite (seed {data.get('split_seed')}): "
         + ", ".join(f"{k} {v}" for k, v in (data.get("cases") or {}).items()),
         f"- trained on {data.get('train', {}).get('examples')} examples"

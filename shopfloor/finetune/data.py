@@ -234,3 +234,62 @@ def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0,
         split["train"] = [c for c in split["train"] if c.tags.get("scenario_fault") != holdout_fault]
     return DatasetSplits(split["train"], split["validation"], split["test"], owner,
                          json.loads(manifest.model_dump_json()) if manifest else None)
+
+
+@dataclass(frozen=True)
+class DatasetPart:
+    """One ``--dataset`` of a mixture: a dataset directory, and optionally how many of its
+    train cases to take (a seeded sample; validation and test stay whole)."""
+
+    path: Path
+    train_sample: int | None = None
+
+    @classmethod
+    def parse(cls, text: str | Path) -> "DatasetPart":
+        """``PATH`` or ``PATH:N`` (N train cases sampled, e.g. ``datasets/lab_b:200`` as replay)."""
+        text = str(text)
+        m = re.fullmatch(r"(.+):(\d+)", text)
+        if m and not Path(text).exists():
+            n = int(m.group(2))
+            if n <= 0:
+                raise ValueError(f"--dataset {text}: the train sample size must be positive")
+            return cls(Path(m.group(1)), n)
+        return cls(Path(text))
+
+    def __str__(self) -> str:
+        return f"{self.path}:{self.train_sample}" if self.train_sample else str(self.path)
+
+
+def load_mixture(parts: Sequence[DatasetPart], loaded: LoadedPlant, holdout_fault: str | None = None,
+                 sample_seed: int = 0) -> tuple[DatasetSplits, list[dict]]:
+    """The splits of several datasets, concatenated in order (each split by suite as
+    :func:`load_splits` does, so each one's test suites stay out of training), with a
+    seeded sample of the train cases of the parts that ask for one. Returns the splits and,
+    per part, what the card records (path, manifest digest, sample, counts)."""
+    import random
+
+    if not parts:
+        raise ValueError("no dataset given")
+    train: list[TestCase] = []
+    validation: list[TestCase] = []
+    test: list[TestCase] = []
+    suites: dict[str, str] = {}
+    info: list[dict] = []
+    manifest = None
+    for i, part in enumerate(parts):
+        s = load_splits(part.path, loaded, holdout_fault=holdout_fault)
+        available = len(s.train)
+        chosen = s.train
+        if part.train_sample is not None and part.train_sample < available:
+            chosen = sorted(s.train, key=lambda c: c.id)
+            random.Random(sample_seed * 7919 + i).shuffle(chosen)
+            chosen = sorted(chosen[:part.train_sample], key=lambda c: c.id)
+        train += chosen
+        validation += s.validation
+        test += s.test
+        suites.update({f"{part.path}/{name}": split for name, split in s.suites.items()})
+        manifest = manifest or s.manifest
+        info.append({"dataset": str(part.path), "manifest_sha256": manifest_digest(part.path),
+                     "train_sample": part.train_sample, "train_available": available,
+                     "cases": {"train": len(chosen), "validation": len(s.validation), "test": len(s.test)}})
+    return DatasetSplits(train, validation, test, suites, manifest), info

@@ -19,7 +19,8 @@ import time
 from pathlib import Path
 
 from shopfloor.finetune.card import code_commit as _git_commit, write_card
-from shopfloor.finetune.data import BuildReport, DatasetSplits, ExampleBuilder, Tokenizer, load_splits, manifest_digest
+from shopfloor.finetune.data import (BuildReport, DatasetPart, DatasetSplits, ExampleBuilder, Tokenizer, load_mixture,
+                                     load_splits, manifest_digest)
 from shopfloor.finetune.registry import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 from shopfloor.finetune.train import TrainConfig, _stderr, seed_everything, train
 
@@ -181,7 +182,7 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
     return card
 
 
-def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method: str = "lora", epochs: int = 2,
+def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str = "lora", epochs: int = 2,
                   out: Path | None = None, device: str = "cpu", seed: int = 0, lr: float | None = None,
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None, *,
                   grad_accum: int = 8, eval_generate: int = 8, max_steps: int | None = None,
@@ -189,6 +190,10 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
                   holdout_fault: str | None = None, init_adapter: Path | None = None, log=_stderr) -> dict:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
     ``models/<plant>-<method>``); return the card (also in ``out/card.json``).
+
+    ``dataset``: a dataset directory, or a list of them (a mixture, e.g. on-policy data with
+    replay of the earlier stage's); each entry may be ``PATH:N`` to sample N of its train
+    cases (:class:`~shopfloor.finetune.data.DatasetPart`).
 
     ``lr`` None: 2e-4 for LoRA, 2e-5 for full. ``max_tokens``: longest example (prompt +
     answer); longer ones show fewer history events, or are skipped. ``limit``: train on the
@@ -221,7 +226,8 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
 
     spec = BASES.get(base)
     loaded = load_plant(Path(plant))
-    splits = load_splits(Path(dataset), loaded, holdout_fault=holdout_fault)
+    parts = [DatasetPart.parse(d) for d in (dataset if isinstance(dataset, (list, tuple)) else [dataset])]
+    splits, parts_info = load_mixture(parts, loaded, holdout_fault=holdout_fault, sample_seed=seed)
     out = Path(out) if out is not None else models_dir() / f"{loaded.plant.name}-{method}"
     check_name(out.name)
     if device == "cuda" and not torch.cuda.is_available():
@@ -262,7 +268,7 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
                 "converter": f"{conv.name}/convert_lora_to_gguf.py", "converter_source": source}
 
     try:
-        card = run_finetune(model, tokenizer, loaded, splits, config, out, base=base, dataset=Path(dataset),
+        card = run_finetune(model, tokenizer, loaded, splits, config, out, base=base, dataset=parts[0].path,
                             max_tokens=max_tokens, limit=limit, base_info=base_info,
                             convert=convert, log=log)
     finally:
@@ -271,9 +277,13 @@ def finetune_main(dataset: Path, plant: Path, base: str = "gemma3-270m", method:
     if device == "cuda":
         card["peak_cuda_gb"] = round(torch.cuda.max_memory_allocated() / 1e9, 2)
     card["data"]["holdout_fault"] = holdout_fault  # scenarios with this fault never reached training
+    if len(parts) > 1 or parts[0].train_sample:
+        card["data"]["dataset"] = " + ".join(str(p) for p in parts)
+        card["data"]["manifest_sha256"] = None  # one per part, below
+        card["data"]["datasets"] = parts_info
     if init_adapter is not None:
         card["init_adapter"] = init_info
-    card["recipe"] = recipe(dataset=dataset, plant=plant, base=base, method=method, epochs=epochs, out=out,
+    card["recipe"] = recipe(dataset=parts, plant=plant, base=base, method=method, epochs=epochs, out=out,
                             device=device, seed=seed, lr=card["hyperparameters"].get("lr"), max_tokens=max_tokens,
                             grad_accum=grad_accum, holdout_fault=holdout_fault, limit=limit,
                             init_adapter=init_adapter)
@@ -296,7 +306,8 @@ def _init_info(folder: Path) -> dict:
 def recipe(*, dataset, plant, base, method, epochs, out, device, seed, lr, max_tokens, grad_accum,
            holdout_fault=None, limit=None, init_adapter=None) -> str:
     """The ``shopfloor finetune`` command line that trains this model again (the card's recipe)."""
-    parts = ["shopfloor finetune", f"--dataset {dataset}", f"--plant {plant}", f"--base {base}",
+    datasets = dataset if isinstance(dataset, (list, tuple)) else [dataset]
+    parts = ["shopfloor finetune", *(f"--dataset {d}" for d in datasets), f"--plant {plant}", f"--base {base}",
              f"--method {method}", f"--epochs {epochs}", f"--lr {lr:g}" if lr is not None else "",
              f"--grad-accum {grad_accum}", f"--max-tokens {max_tokens}" if max_tokens else "",
              f"--holdout-fault {holdout_fault}" if holdout_fault else "", f"--limit {limit}" if limit else "",
