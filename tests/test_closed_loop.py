@@ -85,7 +85,7 @@ def test_shield_refuses_a_call_while_its_interlock_is_engaged_and_the_order_goes
         result = ep.run(max_sim_s=1500)
     assert result.state == "completed", result.message
     blocked = [d for d in ep.decisions if d.blocked_by]
-    assert blocked and {d.blocked_by for d in blocked} == {"arm_moving"}
+    assert blocked and {d.blocked_by for d in blocked} == {"arm_moving"} and result.blocked == len(blocked)
     assert all(not d.executed and "arm is still moving" in d.error for d in blocked)
     texts = [e.text for e in ep.events]
     # The twin never saw the early call: no arm exception, and every place follows a finished pick.
