@@ -525,6 +525,11 @@ def finetune(
     limit: Optional[int] = typer.Option(None, help="Train on at most this many examples (smoke runs)."),
     init_adapter: Optional[Path] = typer.Option(None, help="Go on training this LoRA model (models/NAME) "
                                                 "instead of a fresh adapter."),
+    validation_limit: Optional[int] = typer.Option(None, help="Validate on a seeded sample of this many "
+                                                   "validation cases (each epoch's pass stays short)."),
+    threads: Optional[int] = typer.Option(None, help="Torch CPU threads (default: chosen by the load average)."),
+    oversample: Optional[str] = typer.Option(None, help="TAG=VALUE:K: train cases with this tag appear K times "
+                                             "(e.g. learner=wrong:4 for on-policy mistakes)."),
 ) -> None:
     """Fine-tune the embedded model on a dataset's train split (loss on the answer only),
     validate every epoch, convert the adapter to GGUF and write a card; the result runs
@@ -534,7 +539,8 @@ def finetune(
     try:
         card = finetune_main(dataset, plant, base=base, method=method, epochs=epochs, out=out, device=device,
                              seed=seed, lr=lr, max_tokens=max_tokens, limit=limit, grad_accum=grad_accum,
-                             holdout_fault=holdout_fault, init_adapter=init_adapter)
+                             holdout_fault=holdout_fault, init_adapter=init_adapter,
+                             validation_limit=validation_limit, threads=threads, oversample=oversample)
     except (ImportError, ValueError, FileNotFoundError) as exc:
         fail(str(exc))
     typer.echo(json.dumps({"model": card.get("model_string"), "validation": card.get("validation"),

@@ -210,7 +210,7 @@ def test_a_mixture_concatenates_datasets_and_samples_a_replay_part(lab, tmp_path
     training), PATH:N samples N train cases reproducibly; the card lists every part."""
     from shopfloor.finetune.card import card_markdown
     from shopfloor.finetune.data import DatasetPart, load_mixture, load_splits
-    from shopfloor.finetune.main import recipe
+    from shopfloor.finetune.main import parse_oversample, recipe
 
     src = ROOT / "datasets" / "lab"
     a = load_splits(src, lab)
@@ -229,8 +229,14 @@ def test_a_mixture_concatenates_datasets_and_samples_a_replay_part(lab, tmp_path
     with pytest.raises(ValueError, match="positive"):
         DatasetPart.parse(f"{src}:0")
     text = recipe(dataset=parts, plant=Path("plants/lab.yaml"), base="gemma3-270m", method="lora", epochs=1,
-                  out=Path("models/x"), device="cpu", seed=0, lr=1e-4, max_tokens=2500, grad_accum=4)
+                  out=Path("models/x"), device="cpu", seed=0, lr=1e-4, max_tokens=2500, grad_accum=4,
+                  validation_limit=80, oversample="learner=wrong:4")
     assert f"--dataset {src} --dataset {src}:25" in text
+    assert "--validation-limit 80" in text and "--oversample learner=wrong:4" in text
+    assert parse_oversample("learner=wrong:4") == ("learner", "wrong", 4)
+    for bad in ("learner=wrong", "learner:4", "learner=wrong:1"):
+        with pytest.raises(ValueError, match="TAG=VALUE:K"):
+            parse_oversample(bad)
     md = card_markdown({"name": "x", "data": {"dataset": " + ".join(map(str, parts)), "datasets": info},
                         "hyperparameters": {}})
     assert f"25 of its {len(a.train)} train cases" in md

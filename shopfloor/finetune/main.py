@@ -187,7 +187,8 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None, *,
                   grad_accum: int = 8, eval_generate: int = 8, max_steps: int | None = None,
                   threads: int | None = None, precision: str = "bf16", outtype: str = "f16",
-                  holdout_fault: str | None = None, init_adapter: Path | None = None, log=_stderr) -> dict:
+                  holdout_fault: str | None = None, init_adapter: Path | None = None,
+                  validation_limit: int | None = None, oversample: str | None = None, log=_stderr) -> dict:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
     ``models/<plant>-<method>``); return the card (also in ``out/card.json``).
 
@@ -228,6 +229,22 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     loaded = load_plant(Path(plant))
     parts = [DatasetPart.parse(d) for d in (dataset if isinstance(dataset, (list, tuple)) else [dataset])]
     splits, parts_info = load_mixture(parts, loaded, holdout_fault=holdout_fault, sample_seed=seed)
+    repeated = 0
+    if oversample:
+        key, value, times = parse_oversample(oversample)
+        extra = [c for c in splits.train if c.tags.get(key) == value] * (times - 1)
+        repeated = len(extra)
+        splits.train = splits.train + extra  # train() shuffles the order every epoch
+        log(f"oversample {oversample}: {repeated // max(1, times - 1)} train cases tagged {key}={value}, "
+            f"each {times} times")
+    validation_available = len(splits.validation)
+    if validation_limit is not None and validation_limit < validation_available:
+        # A seeded sample keeps each epoch's validation pass short on a CPU.
+        import random
+
+        chosen = list(splits.validation)
+        random.Random(seed).shuffle(chosen)
+        splits.validation = sorted(chosen[:validation_limit], key=lambda c: c.id)
     out = Path(out) if out is not None else models_dir() / f"{loaded.plant.name}-{method}"
     check_name(out.name)
     if device == "cuda" and not torch.cuda.is_available():
@@ -277,6 +294,10 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     if device == "cuda":
         card["peak_cuda_gb"] = round(torch.cuda.max_memory_allocated() / 1e9, 2)
     card["data"]["holdout_fault"] = holdout_fault  # scenarios with this fault never reached training
+    if oversample:
+        card["data"]["oversample"] = {"spec": oversample, "extra_examples": repeated}
+    if len(splits.validation) < validation_available:
+        card["data"]["validation_sample"] = {"cases": len(splits.validation), "of": validation_available}
     if len(parts) > 1 or parts[0].train_sample:
         card["data"]["dataset"] = " + ".join(str(p) for p in parts)
         card["data"]["manifest_sha256"] = None  # one per part, below
@@ -286,9 +307,20 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     card["recipe"] = recipe(dataset=parts, plant=plant, base=base, method=method, epochs=epochs, out=out,
                             device=device, seed=seed, lr=card["hyperparameters"].get("lr"), max_tokens=max_tokens,
                             grad_accum=grad_accum, holdout_fault=holdout_fault, limit=limit,
-                            init_adapter=init_adapter)
+                            init_adapter=init_adapter, validation_limit=validation_limit, oversample=oversample)
     write_card(out, card)
     return card
+
+
+def parse_oversample(text: str) -> tuple[str, str, int]:
+    """``TAG=VALUE:K`` → (tag, value, K): train cases with that tag appear K times (e.g.
+    ``learner=wrong:4``, the on-policy mistakes, few among many right answers)."""
+    import re
+
+    m = re.fullmatch(r"([A-Za-z_][\w.-]*)=([^:]+):(\d+)", text.strip())
+    if not m or int(m.group(3)) < 2:
+        raise ValueError(f"--oversample {text!r}: expected TAG=VALUE:K with K >= 2, e.g. learner=wrong:4")
+    return m.group(1), m.group(2), int(m.group(3))
 
 
 def _init_info(folder: Path) -> dict:
@@ -304,7 +336,7 @@ def _init_info(folder: Path) -> dict:
 
 
 def recipe(*, dataset, plant, base, method, epochs, out, device, seed, lr, max_tokens, grad_accum,
-           holdout_fault=None, limit=None, init_adapter=None) -> str:
+           holdout_fault=None, limit=None, init_adapter=None, validation_limit=None, oversample=None) -> str:
     """The ``shopfloor finetune`` command line that trains this model again (the card's recipe)."""
     datasets = dataset if isinstance(dataset, (list, tuple)) else [dataset]
     parts = ["shopfloor finetune", *(f"--dataset {d}" for d in datasets), f"--plant {plant}", f"--base {base}",
@@ -312,5 +344,7 @@ def recipe(*, dataset, plant, base, method, epochs, out, device, seed, lr, max_t
              f"--grad-accum {grad_accum}", f"--max-tokens {max_tokens}" if max_tokens else "",
              f"--holdout-fault {holdout_fault}" if holdout_fault else "", f"--limit {limit}" if limit else "",
              f"--init-adapter {init_adapter}" if init_adapter else "",
+             f"--validation-limit {validation_limit}" if validation_limit else "",
+             f"--oversample {oversample}" if oversample else "",
              f"--seed {seed}", f"--device {device}", f"--out {out}"]
     return " ".join(p for p in parts if p)
