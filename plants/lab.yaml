@@ -18,7 +18,7 @@ models:
   # (models/lab/, recipe and evaluation in models/lab/card.md), on the prompt layout it was
   # trained with (the agents' `template: operator_compact.j2`, history 40). The base model
   # alone is local/gemma3-270m.
-  operator: local/gemma3-270m+lab2
+  operator: local/gemma3-270m+lab3
 
 fragments:
   # Everything every module has: task events, the call log line, supervisor alert,
