@@ -95,6 +95,10 @@ def card_markdown(card: dict) -> str:
         + (f"; --limit {data.get('limit')}" if data.get("limit") else ""),
         f"- loss on the completion only (prompt tokens masked); completion layout: {data.get('completion_layout')}",
         *([f"- scenarios with fault `{data['holdout_fault']}` held out of training"] if data.get("holdout_fault") else []),
+        *([f"- oversampled `{data['oversample']['spec']}`: {data['oversample']['extra_examples']} extra examples"]
+          if data.get("oversample") else []),
+        *([f"- validated on a seeded sample of {data['validation_sample']['cases']} of the "
+           f"{data['validation_sample']['of']} validation cases"] if data.get("validation_sample") else []),
         "",
         "## Training",
         f"- seed {card.get('seed')}, {hp.get('epochs')} epoch(s), lr {hp.get('lr')}, {hp.get('schedule')} schedule, "
