@@ -15,6 +15,7 @@ agent ran in between; only the new tokens are evaluated.
 """
 from __future__ import annotations
 
+import atexit
 import ctypes
 import hashlib
 import json
@@ -22,12 +23,27 @@ import math
 import os
 import threading
 import time
+import weakref
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from shopfloor.llm.grammar import GrammarError
+
+# Models loaded in this process, freed before the interpreter tears down its modules: a
+# Llama left to the garbage collector at exit finds llama.cpp's bindings gone and prints a
+# traceback ("Exception ignored in Llama.__del__").
+_LOADED: "weakref.WeakSet[LocalModel]" = weakref.WeakSet()
+
+
+@atexit.register
+def _unload_all() -> None:
+    for model in list(_LOADED):
+        try:
+            model.unload()
+        except Exception:  # at exit, a model that cannot be freed is left to the OS
+            pass
 from shopfloor.registry import Registry
 
 
@@ -140,12 +156,21 @@ class LocalModel:
                     extra["lora_path"] = str(self.lora_path)
                 self._llama = Llama(model_path=path, n_ctx=s.n_ctx, n_threads=s.n_threads,
                                     n_threads_batch=s.n_threads, n_batch=s.n_batch, verbose=False, **extra)
+                _LOADED.add(self)
                 self.load_s = time.perf_counter() - t0
             return self._llama
 
     @property
     def loaded(self) -> bool:
         return self._llama is not None
+
+    def unload(self) -> None:
+        """Free the llama.cpp model now (it loads again on next use)."""
+        with self._lock:
+            llm, self._llama = self._llama, None
+            self._states.clear()
+            if llm is not None:
+                llm.close()
 
     def tokenize(self, text: str, bos: bool = False) -> list[int]:
         return self.llama.tokenize(text.encode("utf-8"), add_bos=bos, special=False)
