@@ -144,3 +144,18 @@ def test_finetune_init_adapter_needs_lora(tmp_path):
                                  str(ROOT / "plants" / "lab.yaml"), "--method", "full",
                                  "--init-adapter", str(tmp_path), "--out", str(tmp_path / "x")])
     assert result.exit_code != 0 and "--method lora" in result.output
+
+
+def test_generate_intervene_needs_a_learner(tmp_path):
+    result = runner.invoke(app, ["dataset", "generate", "--plant", str(ROOT / "plants" / "lab.yaml"),
+                                 "--spec", str(ROOT / "plants" / "generators" / "lab.yaml"), "--scenarios", "1",
+                                 "--intervene", "--out", str(tmp_path / "x")])
+    assert result.exit_code != 0 and "--intervene needs --learner" in result.output
+    assert not (tmp_path / "x").exists()
+
+
+def test_finetune_oversample_is_checked_before_any_loading(tmp_path):
+    result = runner.invoke(app, ["finetune", "--dataset", str(ROOT / "datasets" / "lab"), "--plant",
+                                 str(ROOT / "plants" / "lab.yaml"), "--oversample", "learner=wrong",
+                                 "--out", str(tmp_path / "x")])
+    assert result.exit_code != 0 and "TAG=VALUE:K" in result.output

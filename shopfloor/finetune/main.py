@@ -211,6 +211,7 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     if init_adapter is not None and method != "lora":
         raise ValueError("--init-adapter goes on training a LoRA adapter: use it with --method lora")
     init_info = _init_info(Path(init_adapter)) if init_adapter is not None else None  # before out is rewritten
+    wanted = parse_oversample(oversample) if oversample else None  # bad input fails before any loading
     try:
         import torch  # noqa: F401
         import transformers  # noqa: F401
@@ -230,8 +231,8 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     parts = [DatasetPart.parse(d) for d in (dataset if isinstance(dataset, (list, tuple)) else [dataset])]
     splits, parts_info = load_mixture(parts, loaded, holdout_fault=holdout_fault, sample_seed=seed)
     repeated = 0
-    if oversample:
-        key, value, times = parse_oversample(oversample)
+    if wanted is not None:
+        key, value, times = wanted
         extra = [c for c in splits.train if c.tags.get(key) == value] * (times - 1)
         repeated = len(extra)
         splits.train = splits.train + extra  # train() shuffles the order every epoch
