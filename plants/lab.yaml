@@ -14,10 +14,10 @@ plant:
 
 models:
   default: local/gemma3-270m
-  # The operators' model: Gemma 3 270M with the LoRA adapter fine-tuned on datasets/lab
-  # (models/lab/, recipe and evaluation in models/lab/card.md), on the prompt layout it was
-  # trained with (the agents' `template: operator_compact.j2`, history 40). The base model
-  # alone is local/gemma3-270m.
+  # The operators' model: Gemma 3 270M with the LoRA adapter of models/lab3/ (third stage of
+  # models/lab -> lab2 -> lab3; recipes and evaluation in each card), on the prompt layout it
+  # was trained with (the agents' `template: operator_compact.j2`, history 40). The base
+  # model alone is local/gemma3-270m.
   operator: local/gemma3-270m+lab3
 
 fragments:
