@@ -210,7 +210,8 @@ def test_a_mixture_concatenates_datasets_and_samples_a_replay_part(lab, tmp_path
     training), PATH:N samples N train cases reproducibly; the card lists every part."""
     from shopfloor.finetune.card import card_markdown
     from shopfloor.finetune.data import DatasetPart, load_mixture, load_splits
-    from shopfloor.finetune.main import parse_oversample, recipe
+    from shopfloor.finetune.data import parse_oversample
+    from shopfloor.finetune.main import recipe
 
     src = ROOT / "datasets" / "lab"
     a = load_splits(src, lab)
@@ -240,3 +241,19 @@ def test_a_mixture_concatenates_datasets_and_samples_a_replay_part(lab, tmp_path
     md = card_markdown({"name": "x", "data": {"dataset": " + ".join(map(str, parts)), "datasets": info},
                         "hyperparameters": {}})
     assert f"25 of its {len(a.train)} train cases" in md
+
+
+def test_reshape_repeats_tagged_train_cases_and_caps_validation(lab):
+    from shopfloor.finetune.data import load_splits, reshape
+
+    splits = load_splits(ROOT / "datasets" / "lab", lab)
+    train, validation = list(splits.train), list(splits.validation)
+    tagged = [c for c in train if c.tags.get("fault")]
+    assert tagged and len(validation) > 5
+    record = reshape(splits, ("fault", tagged[0].tags["fault"], 3), validation_limit=5, seed=1)
+    same = [c for c in train if c.tags.get("fault") == tagged[0].tags["fault"]]
+    assert len(splits.train) == len(train) + 2 * len(same)
+    assert record["oversample"] == {"spec": f"fault={tagged[0].tags['fault']}:3", "cases": len(same),
+                                    "extra_examples": 2 * len(same)}
+    assert len(splits.validation) == 5 and {c.id for c in splits.validation} <= {c.id for c in validation}
+    assert record["validation_sample"] == {"cases": 5, "of": len(validation)}

@@ -38,7 +38,7 @@ class Shield:
         if event.module != self.module_id or not self.interlocks:
             return
         called = None
-        if event.rule == "call" and isinstance(event.data, dict):
+        if event.rule == "call":  # the module's logged call: data.call is its text
             called = str(event.data.get("call", "")).split("(", 1)[0].strip() or None
         for lock in self.interlocks:
             if event.rule in lock.until:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import random
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -266,8 +267,6 @@ def load_mixture(parts: Sequence[DatasetPart], loaded: LoadedPlant, holdout_faul
     :func:`load_splits` does, so each one's test suites stay out of training), with a
     seeded sample of the train cases of the parts that ask for one. Returns the splits and,
     per part, what the card records (path, manifest digest, sample, counts)."""
-    import random
-
     if not parts:
         raise ValueError("no dataset given")
     train: list[TestCase] = []
@@ -293,3 +292,32 @@ def load_mixture(parts: Sequence[DatasetPart], loaded: LoadedPlant, holdout_faul
                      "train_sample": part.train_sample, "train_available": available,
                      "cases": {"train": len(chosen), "validation": len(s.validation), "test": len(s.test)}})
     return DatasetSplits(train, validation, test, suites, manifest), info
+
+
+def parse_oversample(text: str) -> tuple[str, str, int]:
+    """``TAG=VALUE:K`` → (tag, value, K): train cases with that tag appear K times (e.g.
+    ``learner=wrong:4``, the on-policy mistakes, few among many right answers)."""
+    m = re.fullmatch(r"([A-Za-z_][\w.-]*)=([^:]+):(\d+)", text.strip())
+    if not m or int(m.group(3)) < 2:
+        raise ValueError(f"--oversample {text!r}: expected TAG=VALUE:K with K >= 2, e.g. learner=wrong:4")
+    return m.group(1), m.group(2), int(m.group(3))
+
+
+def reshape(splits: DatasetSplits, oversample: tuple[str, str, int] | None = None,
+            validation_limit: int | None = None, seed: int = 0) -> dict:
+    """Oversample tagged train cases (repeated; training shuffles every epoch) and cap the
+    validation split at a seeded sample, in place; returns what the card records."""
+    record: dict = {}
+    if oversample is not None:
+        key, value, times = oversample
+        tagged = [c for c in splits.train if c.tags.get(key) == value]
+        splits.train = splits.train + tagged * (times - 1)
+        record["oversample"] = {"spec": f"{key}={value}:{times}", "cases": len(tagged),
+                                "extra_examples": len(tagged) * (times - 1)}
+    available = len(splits.validation)
+    if validation_limit is not None and validation_limit < available:
+        chosen = list(splits.validation)
+        random.Random(seed).shuffle(chosen)
+        splits.validation = sorted(chosen[:validation_limit], key=lambda c: c.id)
+        record["validation_sample"] = {"cases": validation_limit, "of": available}
+    return record

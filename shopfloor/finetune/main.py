@@ -20,7 +20,7 @@ from pathlib import Path
 
 from shopfloor.finetune.card import code_commit as _git_commit, write_card
 from shopfloor.finetune.data import (BuildReport, DatasetPart, DatasetSplits, ExampleBuilder, Tokenizer, load_mixture,
-                                     load_splits, manifest_digest)
+                                     manifest_digest, parse_oversample, reshape)
 from shopfloor.finetune.registry import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 from shopfloor.finetune.train import TrainConfig, _stderr, seed_everything, train
 
@@ -230,22 +230,10 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     loaded = load_plant(Path(plant))
     parts = [DatasetPart.parse(d) for d in (dataset if isinstance(dataset, (list, tuple)) else [dataset])]
     splits, parts_info = load_mixture(parts, loaded, holdout_fault=holdout_fault, sample_seed=seed)
-    repeated = 0
-    if wanted is not None:
-        key, value, times = wanted
-        extra = [c for c in splits.train if c.tags.get(key) == value] * (times - 1)
-        repeated = len(extra)
-        splits.train = splits.train + extra  # train() shuffles the order every epoch
-        log(f"oversample {oversample}: {repeated // max(1, times - 1)} train cases tagged {key}={value}, "
-            f"each {times} times")
-    validation_available = len(splits.validation)
-    if validation_limit is not None and validation_limit < validation_available:
-        # A seeded sample keeps each epoch's validation pass short on a CPU.
-        import random
-
-        chosen = list(splits.validation)
-        random.Random(seed).shuffle(chosen)
-        splits.validation = sorted(chosen[:validation_limit], key=lambda c: c.id)
+    selection = reshape(splits, wanted, validation_limit, seed)
+    if "oversample" in selection:
+        o = selection["oversample"]
+        log(f"oversample {o['spec']}: {o['cases']} train cases, {o['extra_examples']} extra examples")
     out = Path(out) if out is not None else models_dir() / f"{loaded.plant.name}-{method}"
     check_name(out.name)
     if device == "cuda" and not torch.cuda.is_available():
@@ -295,10 +283,7 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     if device == "cuda":
         card["peak_cuda_gb"] = round(torch.cuda.max_memory_allocated() / 1e9, 2)
     card["data"]["holdout_fault"] = holdout_fault  # scenarios with this fault never reached training
-    if oversample:
-        card["data"]["oversample"] = {"spec": oversample, "extra_examples": repeated}
-    if len(splits.validation) < validation_available:
-        card["data"]["validation_sample"] = {"cases": len(splits.validation), "of": validation_available}
+    card["data"].update(selection)
     if len(parts) > 1 or parts[0].train_sample:
         card["data"]["dataset"] = " + ".join(str(p) for p in parts)
         card["data"]["manifest_sha256"] = None  # one per part, below
@@ -311,17 +296,6 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
                             init_adapter=init_adapter, validation_limit=validation_limit, oversample=oversample)
     write_card(out, card)
     return card
-
-
-def parse_oversample(text: str) -> tuple[str, str, int]:
-    """``TAG=VALUE:K`` → (tag, value, K): train cases with that tag appear K times (e.g.
-    ``learner=wrong:4``, the on-policy mistakes, few among many right answers)."""
-    import re
-
-    m = re.fullmatch(r"([A-Za-z_][\w.-]*)=([^:]+):(\d+)", text.strip())
-    if not m or int(m.group(3)) < 2:
-        raise ValueError(f"--oversample {text!r}: expected TAG=VALUE:K with K >= 2, e.g. learner=wrong:4")
-    return m.group(1), m.group(2), int(m.group(3))
 
 
 def _init_info(folder: Path) -> dict:
