@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from shopfloor.finetune.card import code_commit as _git_commit, write_card
-from shopfloor.finetune.data import (BuildReport, DatasetPart, DatasetSplits, ExampleBuilder, Tokenizer, load_mixture,
+from shopfloor.finetune.data import (DatasetPart, DatasetSplits, ExampleBuilder, Tokenizer, load_mixture,
                                      manifest_digest, parse_oversample, reshape)
 from shopfloor.finetune.registry import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 from shopfloor.finetune.train import TrainConfig, _stderr, seed_everything, train
@@ -187,6 +187,7 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None, *,
                   grad_accum: int = 8, eval_generate: int = 8, max_steps: int | None = None,
                   threads: int | None = None, precision: str = "bf16", outtype: str = "f16",
+                  full_outtype: str = "q8_0",
                   holdout_fault: str | None = None, init_adapter: Path | None = None,
                   validation_limit: int | None = None, oversample: str | None = None, log=_stderr) -> dict:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
