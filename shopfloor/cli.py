@@ -261,6 +261,30 @@ def dataset_generate(
         typer.echo(f"warning: scenario failed: {f}", err=True)
 
 
+@dataset_app.command("plans")
+def dataset_plans(
+    plant: Path = typer.Option(..., "--plant", "-p"),
+    spec: Path = typer.Option(..., "--spec", help="Order spec (plants/generators/<plant>_orders.yaml)."),
+    n: int = typer.Option(400, "--n", help="Number of distinct orders."),
+    seed: int = typer.Option(0),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Default datasets/<plant>_plans."),
+) -> None:
+    """Orders and the plans that serve them, for the manager (MES) agent: drawn from the
+    spec's recipes and phrasings, each plan checked against the plant; the test split
+    holds phrasings training never sees."""
+    from shopfloor.dataset.plans import generate_plans, load_order_spec
+
+    lp = _load(plant)
+    if n < 1:
+        fail("--n must be at least 1")
+    out = out or Path("datasets") / f"{lp.plant.name}_plans"
+    try:
+        manifest = generate_plans(lp, load_order_spec(spec), out, n, seed=seed, spec_path=spec)
+    except (ValueError, OSError) as exc:
+        fail(str(exc))
+    typer.echo(f"wrote {out}: {n} orders; splits {manifest['counts']['split']}; recipes {manifest['counts']['recipe']}")
+
+
 @dataset_app.command("export")
 def dataset_export(
     dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory or reference-format file."),
@@ -304,13 +328,18 @@ def eval_cmd(
     from shopfloor.dataset.model import split_of
 
     lp = _load(plant)
-    suites = _load_cases(lp, dataset)
     wanted: dict[str, str] = {}
     for t in tag:
         key, sep, value = t.partition("=")
         if not sep or not key:
             fail(f"--tag {t!r}: expected KEY=VALUE")
         wanted[key] = value
+    from shopfloor.dataset.plans import is_plan_dataset
+
+    if dataset.is_dir() and is_plan_dataset(dataset):
+        _eval_plans(lp, dataset, model, split, wanted, not no_grammar, card, json_out)
+        return
+    suites = _load_cases(lp, dataset)
     cases = [c for name, cs in sorted(suites.items()) if split is None or split_of(name) == split for c in cs
              if all(str(c.tags.get(k)) == v for k, v in wanted.items())]
     if not cases:
@@ -339,6 +368,43 @@ def eval_cmd(
         selection = {"dataset": str(dataset), "split": split, "tags": wanted, "grammar": not no_grammar}
         try:
             add_evaluation(card, reports, selection)
+        except (OSError, ValueError) as exc:
+            fail(f"--card {card}: {exc}")
+        typer.echo(f"added to {card / 'card.md'}")
+    if json_out:
+        json_out.parent.mkdir(parents=True, exist_ok=True)
+        json_out.write_text(json.dumps(reports[0] if len(reports) == 1 else reports, indent=2, ensure_ascii=False))
+
+
+def _eval_plans(lp, dataset: Path, models: list[str], split: Optional[str], wanted: dict, grammar: bool,
+                card: Optional[Path], json_out: Optional[Path]) -> None:
+    """``shopfloor eval`` on a plan dataset: the manager plans each order; exact / valid plans."""
+    from services.agent_runner.backends import backend_for
+    from shopfloor.dataset.plans import evaluate_plans, load_plan_cases, plan_misses, plan_table
+
+    try:
+        _, cases = load_plan_cases(dataset, lp)
+    except (ValueError, OSError) as exc:
+        fail(str(exc))
+    cases = [c for c in cases if (split is None or c.split == split)
+             and all(str(c.tags.get(k)) == v for k, v in wanted.items())]
+    if not cases:
+        fail("no orders selected")
+    reports = []
+    for m in models:
+        if m == "sop-program":
+            fail("sop-program answers operator decisions; a plan dataset needs a model (-m MODEL)")
+        resolved = lp.plant.resolve_model(m)
+        report = evaluate_plans(lp, cases, backend_for(resolved), resolved, grammar=grammar, dataset=str(dataset))
+        report["model"] = m
+        reports.append(report)
+        typer.echo(plan_misses(report))
+    typer.echo(plan_table(reports))
+    if card is not None:
+        from shopfloor.finetune.card import add_evaluation
+
+        try:
+            add_evaluation(card, reports, {"dataset": str(dataset), "split": split, "tags": wanted, "grammar": grammar})
         except (OSError, ValueError) as exc:
             fail(f"--card {card}: {exc}")
         typer.echo(f"added to {card / 'card.md'}")

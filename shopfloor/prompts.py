@@ -251,6 +251,17 @@ class PromptRenderer:
         events_text = events if isinstance(events, str) else format_event_log(events)
         return template.render(plant=self.plant, modules=modules, order=order, events_text=events_text)
 
+    def manager_parts(self, order: str, events: list[Event] | str = "") -> tuple[str, str]:
+        """The manager prompt as (static prefix, order part): split before the last
+        ``Order: ««`` line, so the plant's part is the same for every order (the local
+        runtime caches it; fine-tuning tokenizes the two parts the same way). A template
+        without that line is all prefix."""
+        prompt = self.manager(order, events)
+        cut = prompt.rfind("Order: «« " + order)
+        if cut <= 0:
+            return prompt, ""
+        return prompt[:cut], prompt[cut:]
+
     def summarizer(self, events: list[Event] | str, order: str | None = None) -> str:
         agent = next((a for a in self.plant.agents.values() if a.role == "summarizer"), None)
         template = self.env.get_template(agent.template_name if agent else "summarizer.j2")

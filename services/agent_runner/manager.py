@@ -89,8 +89,8 @@ class Manager:
         order_id = order_id or uuid.uuid4().hex[:8]
         state = OrderState(order_id, order_text)
         self.orders[order_id] = state
-        prompt = self.renderer.manager(order_text)
-        request = ModelRequest(model=self.model, prefix=prompt, rest="", functions=None, decoding=self.decoding,
+        prefix, rest = self.renderer.manager_parts(order_text)
+        request = ModelRequest(model=self.model, prefix=prefix, rest=rest, functions=None, decoding=self.decoding,
                                role="manager", response="plan", extra={
                                    "order": order_text, "modules": list(self.plant.modules),
                                    "capabilities": {mid: list(m.capabilities) for mid, m in self.plant.modules.items()

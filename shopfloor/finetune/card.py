@@ -49,9 +49,14 @@ def add_evaluation(out: Path, reports: list[dict], selection: dict) -> dict:
                 x["grammar"])
 
     for r in reports:
-        row = {**selection, "model": r["model"],
-               **{part: {k: r[part][k] for k in ("n", "strict", "lenient")} for part in ("overall", "sop", "unexpected")},
-               "date": datetime.date.today().isoformat(), "commit": commit}
+        if r.get("kind") == "plans":  # the manager's plans (shopfloor.dataset.plans.evaluate_plans)
+            row = {**selection, "model": r["model"], "kind": "plans", "plans": dict(r["overall"]),
+                   "groups": r.get("groups", {}), "date": datetime.date.today().isoformat(), "commit": commit}
+        else:
+            row = {**selection, "model": r["model"],
+                   **{part: {k: r[part][k] for k in ("n", "strict", "lenient")}
+                      for part in ("overall", "sop", "unexpected")},
+                   "date": datetime.date.today().isoformat(), "commit": commit}
         rows[:] = [x for x in rows if key(x) != key(row)] + [row]
     write_card(Path(out), card)
     return card
@@ -77,7 +82,8 @@ def card_markdown(card: dict) -> str:
     lines = [
         f"# {card.get('name')}",
         "",
-        f"Fine-tuned `{card.get('base')}` ({card.get('method')}) for the operator agents of plant "
+        f"Fine-tuned `{card.get('base')}` ({card.get('method')}) for the "
+        f"{'manager (MES) agent' if 'tasks' in str(data.get('completion_layout')) else 'operator agents'} of plant "
         f"`{data.get('plant')}`. Model string: `{card.get('model_string') or '-'}`.",
         "",
         "## Data",
@@ -125,13 +131,28 @@ def card_markdown(card: dict) -> str:
         lines.append(f"| {e['epoch']} | {_fmt(e.get('train_loss'))} | {_fmt(v.get('loss'))} | "
                      f"{_fmt(v.get('token_accuracy'))} | {_fmt(c.get('strict'))} | {_fmt(c.get('lenient'))} | "
                      f"{_fmt(c.get('n'))} |")
-    if card.get("evaluation"):
+    plan_rows = [e for e in card.get("evaluation") or [] if e.get("kind") == "plans"]
+    command_rows = [e for e in card.get("evaluation") or [] if e.get("kind") != "plans"]
+    if plan_rows:
+        lines += ["", "## Plan evaluation", "",
+                  "The manager plans each order (greedy); exact: the routed plan equals the expected one; "
+                  "valid: the manager accepts it; same modules: the right stations in the right order. "
+                  "Recorded by `shopfloor eval --card` on a plan dataset.", "",
+                  "| model | dataset | selection | decoding | exact % | valid % | same modules % | n |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for e in plan_rows:
+            sel = ", ".join([f"split {e['split']}"] if e.get("split") else []
+                            + [f"{k}={v}" for k, v in (e.get("tags") or {}).items()]) or "all"
+            p = e["plans"]
+            lines.append(f"| `{e['model']}` | `{e['dataset']}` | {sel} | {'grammar' if e['grammar'] else 'free-form'} | "
+                         f"{p['exact'] * 100:.1f} | {p['valid'] * 100:.1f} | {p['modules'] * 100:.1f} | {p['n']} |")
+    if command_rows:
         lines += ["", "## Evaluation", "",
                   "Command correctness, strict / lenient % (n), greedy; recorded by `shopfloor eval --card` (`add_evaluation`, here from the runs' `--json` reports). "
                   "Selection: the dataset, its split (by suite, the split training used) and tags.", "",
                   "| model | dataset | selection | decoding | overall | sop | unexpected |",
                   "|---|---|---|---|---|---|---|"]
-        for e in card["evaluation"]:
+        for e in command_rows:
             sel = ", ".join([f"split {e['split']}"] if e.get("split") else []
                             + [f"{k}={v}" for k, v in (e.get("tags") or {}).items()]) or "all"
             lines.append(f"| `{e['model']}` | `{e['dataset']}` | {sel} | "

@@ -7,7 +7,9 @@ runtime does (``shopfloor.llm.local``): the static prefix with BOS, then the eve
 and the rest without, so the model trains on the token sequence it will see. The
 completion is the answer in the layout of the runtime's answer grammar and of the
 prompt's own example (``{"reason":"...", "command":"..."}``) followed by EOS; only its
-tokens carry labels (:data:`IGNORE` elsewhere).
+tokens carry labels (:data:`IGNORE` elsewhere). A plan dataset (``shopfloor dataset
+plans``) gives manager examples instead: the manager prompt for the order, and the plan
+in the plan grammar's layout (:meth:`ExampleBuilder.build_plan`).
 
 Too long examples (``max_tokens``) are re-rendered with fewer events of the history,
 oldest first (the new events are always kept); one that does not fit even then is
@@ -27,6 +29,7 @@ from typing import Protocol
 from shopfloor.calls import CallError, canonical_text
 from shopfloor.dataset.export import split_cases
 from shopfloor.dataset.model import TestCase, read_dataset, split_of
+from shopfloor.dataset.plans import PlanCase, is_plan_dataset, load_plan_cases, plan_json
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
 
@@ -141,8 +144,25 @@ class ExampleBuilder:
             raise ValueError(f"case {case.id}: expected call {case.expected!r} is not a call: {exc}") from None
         return self.tokenizer.encode(completion_text(case.reason, command)) + [self.tokenizer.eos_id]
 
-    def build(self, case: TestCase) -> Example | None:
+    def build_plan(self, case: PlanCase) -> Example | None:
+        """A manager case: the manager prompt for the order (its static prefix with BOS, the
+        order part without, as the runtime tokenizes them), the plan in the plan grammar's
+        layout + EOS as the completion; None if longer than ``max_tokens``."""
+        prefix, rest = self.renderer.manager_parts(case.order)
+        ids = self._prefix_ids.get(prefix)
+        if ids is None:
+            ids = self._prefix_ids.setdefault(prefix, self.tokenizer.encode(prefix, bos=True))
+        prompt = ids + self.tokenizer.encode(rest)
+        text = plan_json(case.reason, case.tasks)
+        completion = self.tokenizer.encode(text) + [self.tokenizer.eos_id]
+        if self.max_tokens is not None and len(prompt) + len(completion) > self.max_tokens:
+            return None
+        return Example(case.id, "manager", "plan", text, prompt, completion)
+
+    def build(self, case: TestCase | PlanCase) -> Example | None:
         """The case as an :class:`Example`, shortened to ``max_tokens``; None if it cannot fit."""
+        if isinstance(case, PlanCase):
+            return self.build_plan(case)
         completion = self.completion_ids(case)
         prompt = self.prompt_ids(case)
         n_history = len(self.window(case)[0])
@@ -216,6 +236,11 @@ def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0,
     if not dataset.is_dir():
         raise FileNotFoundError(f"{dataset}: no such dataset directory (expected suites *.jsonl and "
                                 "manifest.json, as `shopfloor dataset` writes them)")
+    if is_plan_dataset(dataset):
+        # Orders and plans for the manager: each case carries its split (test phrasings apart).
+        plan_manifest, cases = load_plan_cases(dataset, loaded)
+        by = {name: [c for c in cases if c.split == name] for name in ("train", "validation", "test")}
+        return DatasetSplits(by["train"], by["validation"], by["test"], {}, plan_manifest)
     manifest, suites = read_dataset(dataset)
     if not suites:
         raise ValueError(f"{dataset}: no suites (*.jsonl) in this directory")

@@ -162,7 +162,10 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
             "limit": limit,
             "train": train_rep.as_dict(),
             "validation": val_rep.as_dict(),
-            "completion_layout": '{"reason":"...", "command":"<canonical call>"} + EOS (the answer grammar\'s)',
+            "completion_layout": (
+                '{"reason": "...", "tasks": [{"module": "<id>", "task": "<text>"}, ...]} + EOS (the plan grammar\'s)'
+                if train_ex and all(e.type == "plan" for e in train_ex) else
+                '{"reason":"...", "command":"<canonical call>"} + EOS (the answer grammar\'s)'),
         },
         "hyperparameters": hp,
         "trainable_parameters": sum(p.numel() for p in model.parameters() if p.requires_grad),

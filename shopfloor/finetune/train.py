@@ -192,13 +192,25 @@ def spread(items: Sequence, n: int) -> list:
     return [items[i * len(items) // n] for i in range(n)]
 
 
-def greedy_answer(model, tokenizer: Tokenizer, prompt_ids: Sequence[int], config: TrainConfig) -> str:
+def _plan_tasks(text: str) -> list | None:
+    """The task list of a plan's JSON text, None if there is none."""
+    start = text.find("{")
+    try:
+        obj, _ = json.JSONDecoder().raw_decode(text, max(start, 0))
+    except ValueError:
+        return None
+    tasks = obj.get("tasks") if isinstance(obj, dict) else None
+    return tasks if isinstance(tasks, list) else None
+
+
+def greedy_answer(model, tokenizer: Tokenizer, prompt_ids: Sequence[int], config: TrainConfig,
+                  max_new_tokens: int | None = None) -> str:
     import torch
 
     ids = torch.tensor([list(prompt_ids)], device=config.device)
     with torch.no_grad(), autocast(config):
         out = model.generate(input_ids=ids, attention_mask=torch.ones_like(ids), do_sample=False,
-                             max_new_tokens=config.max_new_tokens, eos_token_id=tokenizer.eos_id,
+                             max_new_tokens=max_new_tokens or config.max_new_tokens, eos_token_id=tokenizer.eos_id,
                              pad_token_id=tokenizer.eos_id)
     new = [int(t) for t in out[0, ids.shape[1]:] if int(t) != tokenizer.eos_id]
     return tokenizer.decode(new)
@@ -212,6 +224,13 @@ def command_accuracy(model, tokenizer: Tokenizer, examples: Sequence[Example], l
     model.eval()
     rows = []
     for ex in examples:
+        if ex.type == "plan":  # a manager example: the plan, exactly
+            text = greedy_answer(model, tokenizer, ex.prompt_ids, config, len(ex.completion_ids) + 16)
+            want = _plan_tasks(ex.expected)
+            exact = want is not None and _plan_tasks(text) == want
+            rows.append({"id": ex.id, "expected": ex.expected, "got": text[:600], "strict": exact,
+                         "lenient": exact, "text": text[:600]})
+            continue
         text = greedy_answer(model, tokenizer, ex.prompt_ids, config)
         _, cmd = parse_answer(text)
         fm = loaded.plant.modules[ex.module].function_map
