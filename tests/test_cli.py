@@ -159,3 +159,37 @@ def test_finetune_oversample_is_checked_before_any_loading(tmp_path):
                                  str(ROOT / "plants" / "lab.yaml"), "--oversample", "learner=wrong",
                                  "--out", str(tmp_path / "x")])
     assert result.exit_code != 0 and "TAG=VALUE:K" in result.output
+
+
+def test_dataset_plans_then_eval_scores_the_manager_and_records_it_in_the_card(tmp_path, monkeypatch):
+    """`dataset plans` writes a plan dataset; `eval` on it plans each order with the manager
+    (here a canned stand-in answering the expected plan of the first test order, then
+    garbage) and records exact / valid plans in the card's own table."""
+    from services.agent_runner import backends
+    from shopfloor.dataset.plans import plan_json, read_plans
+    from shopfloor.testing import CannedBackend
+
+    out = tmp_path / "plans"
+    result = runner.invoke(app, ["dataset", "plans", "--plant", str(ROOT / "plants" / "lab.yaml"), "--spec",
+                                 str(ROOT / "plants" / "generators" / "lab_orders.yaml"), "--n", "30", "--seed", "2",
+                                 "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    _, cases = read_plans(out)
+    test = [c for c in cases if c.split == "test"]
+    assert test
+    monkeypatch.setattr(backends, "backend_for", lambda m: CannedBackend([plan_json("x", test[0].tasks)]
+                                                                         + ["garbage"] * 40))
+    model_dir = tmp_path / "m"
+    model_dir.mkdir()
+    (model_dir / "card.json").write_text(json.dumps({"name": "m", "base": "gemma3-270m", "method": "lora"}))
+    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(out),
+                                 "--split", "test", "-m", "canned/x", "--card", str(model_dir),
+                                 "--json", str(tmp_path / "r.json")])
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["overall"]["n"] == len(test) and report["overall"]["exact"] == round(1 / len(test), 4)
+    row = json.loads((model_dir / "card.json").read_text())["evaluation"][0]
+    assert row["kind"] == "plans" and row["plans"]["n"] == len(test)
+    assert "## Plan evaluation" in (model_dir / "card.md").read_text()
+    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(out)])
+    assert result.exit_code != 0 and "needs a model" in result.output

@@ -236,3 +236,41 @@ def test_the_recipe_names_every_choice():
     for part in ("--dataset datasets/lab", "--epochs 1", "--lr 0.0001", "--grad-accum 4", "--max-tokens 2500",
                  "--holdout-fault switch_stuck", "--init-adapter models/lab", "--seed 3", "--out models/lab2"):
         assert part in r, part
+
+
+def test_a_plan_dataset_trains_the_manager_and_scores_its_plans(lab, tmp_path):
+    """`finetune --dataset <plans>`: the examples are the manager prompt and the plan, the
+    validation generates plans and scores them exactly, and the card says it is the manager's."""
+    from tokenizers import Tokenizer, models, pre_tokenizers
+    from transformers import PreTrainedTokenizerFast
+
+    from shopfloor.dataset.plans import generate_plans, load_order_spec, plan_json
+    from shopfloor.prompts import PromptRenderer
+
+    from .conftest import ROOT
+
+    generate_plans(lab, load_order_spec(ROOT / "plants" / "generators" / "lab_orders.yaml"), tmp_path / "plans", 24,
+                   seed=5)
+    splits = load_splits(tmp_path / "plans", lab)
+    assert splits.train and splits.validation
+    renderer = PromptRenderer(lab)
+    pre = pre_tokenizers.Whitespace()
+    vocab = {"[PAD]": 0, "[EOS]": 1, "[BOS]": 2, "[UNK]": 3}
+    for c in splits.train + splits.validation:
+        for text in (renderer.manager(c.order), plan_json(c.reason, c.tasks)):
+            for word, _ in pre.pre_tokenize_str(text):
+                vocab.setdefault(word, len(vocab))
+    tok = Tokenizer(models.WordLevel(vocab, unk_token="[UNK]"))
+    tok.pre_tokenizer = pre
+    tokenizer = HFTokenizer(PreTrainedTokenizerFast(tokenizer_object=tok, bos_token="[BOS]", eos_token="[EOS]",
+                                                    pad_token="[PAD]", unk_token="[UNK]"))
+    ex = ExampleBuilder(lab, tokenizer).build(splits.train[0])
+    assert ex.type == "plan" and ex.labels.count(IGNORE) == len(ex.prompt_ids)
+    model = add_lora(tiny_gemma3(len(vocab)), r=4, alpha=8)
+    config = TrainConfig(epochs=1, lr=1e-2, grad_accum=4, eval_generate=2, precision="bf16")
+    card = run_finetune(model, tokenizer, lab, splits, config, tmp_path / "models" / "mes", base="gemma3-270m",
+                        dataset=tmp_path / "plans", limit=8, log=lambda m: None)
+    assert "tasks" in card["data"]["completion_layout"]
+    command = card["epochs"][0]["validation"]["command"]
+    assert command["n"] == 2 and command["strict"] == command["lenient"] in (0.0, 0.5, 1.0)
+    assert "manager (MES) agent" in (tmp_path / "models" / "mes" / "card.md").read_text()

@@ -111,7 +111,10 @@ class Manager:
         try:
             obj = parse_json_answer(raw)
         except AnswerError as exc:
-            raise PlanError(str(exc)) from None
+            # The parser's message names the operators' answer layout; a plan has its own.
+            message = str(exc).split("; expected", 1)[0]
+            raise PlanError(f'{message}; expected {{"reason": "...", "tasks": [{{"module": "<id>", '
+                            f'"task": "<text>"}}, ...]}}') from None
         tasks = obj.get("tasks")
         if not isinstance(tasks, list) or not tasks:
             raise PlanError('the answer has no non-empty "tasks" list')

@@ -93,7 +93,9 @@ def card_markdown(card: dict) -> str:
              if p.get("train_sample") else f"all {p['cases']['train']} train cases, ")
           + f"validation {p['cases']['validation']}, test {p['cases']['test']}"
           for p in data.get("datasets") or []),
-        f"- plant digest `{data.get('plant_digest')}`, split by suite (seed {data.get('split_seed')}): "
+        f"- plant digest `{data.get('plant_digest')}`, "
+        + ("split as the plan dataset states it (test phrasings apart): " if "tasks" in str(data.get("completion_layout"))
+           else f"split by suite (seed {data.get('split_seed')}): ")
         + ", ".join(f"{k} {v}" for k, v in (data.get("cases") or {}).items()),
         f"- trained on {data.get('train', {}).get('examples')} examples"
         f" ({data.get('train', {}).get('shortened', 0)} shown fewer history events, "
