@@ -19,6 +19,9 @@ models:
   # was trained with (the agents' `template: operator_compact.j2`, history 40). The base
   # model alone is local/gemma3-270m.
   operator: local/gemma3-270m+lab3
+  # The manager's model: the base with the LoRA adapter of models/mes/, trained on orders and
+  # their plans (datasets/lab_plans, made from plants/generators/lab_orders.yaml).
+  manager: local/gemma3-270m+mes
 
 fragments:
   # Everything every module has: task events, the call log line, supervisor alert,
@@ -490,7 +493,8 @@ modules:
           - {when: bg57_on, do: "conveyor_1_run('forward', 2)", text: "When the sensor BG57 detects the workpiece at the outlet of conveyor C1, transport it on conveyor C1 for 2 seconds."}
           - {when: bg26_on, do: "conveyor_2_run('forward', 13)", text: "When the sensor BG26 detects the workpiece at the infeed of conveyor C2, transport it on conveyor C2 for 13 seconds."}
           - {when: bg21_on, do: "load_workpiece()", text: "When the workpiece arrives at sensor BG21, load it into the CNC machine."}
-          - {when: cnc_loaded, do: "run_CNC(tool='{{ 'mill' if task.processing == 'Milling' else 'drill' }}', spindle_rpm={{ task.spindle_rpm }}, cutting_depth={{ task.cutting_depth }}, cutting_length={{ task.cutting_length }})", text: "When the workpiece is loaded, run the CNC process with the task's parameters as keyword arguments (tool 'drill' for Drilling, 'mill' for Milling)."}
+          - {when: cnc_loaded, do: "run_CNC(tool='{{ 'mill' if task.processing == 'Milling' else 'drill' }}', spindle_rpm={{ task.spindle_rpm }}, cutting_depth={{ task.cutting_depth }}, cutting_length={{ task.cutting_length }})", text: "When the workpiece is loaded, run the CNC process with the task's parameters as keyword arguments (tool 'drill' for Drilling, 'mill' for Milling).",
+             reason: "The workpiece is loaded and the task says {{ task.processing }}: run the CNC with tool '{{ 'mill' if task.processing == 'Milling' else 'drill' }}' and the task's parameters."}
           - {when: cnc_finished, do: "unload_workpiece()", text: "When the CNC processing is finished, unload the workpiece."}
           - {when: cnc_unloaded, do: "transport_robot_request()", text: "When the workpiece is unloaded, request a transport robot to pick up the workpiece."}
           - {when: robot.docked_station, do: "switch_actuate('divert')", text: "When the transport robot has docked with the CNC Station, actuate the switch to divert and direct the path to conveyor C4."}
@@ -676,6 +680,7 @@ agents:
         - {patterns: ["^BG42 detects"]}
   manager:
     role: manager
+    model: manager
     subscription:
       include: [{levels: [planning]}, {scopes: [MES]}]
   summarizer:

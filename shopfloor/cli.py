@@ -261,6 +261,50 @@ def dataset_generate(
         typer.echo(f"warning: scenario failed: {f}", err=True)
 
 
+@dataset_app.command("select")
+def dataset_select(
+    dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory."),
+    call: list[str] = typer.Option([], "--call", help="Keep cases whose expected call is of this function "
+                                   "(repeatable)."),
+    tag: list[str] = typer.Option([], "--tag", help="Keep cases whose tag KEY has VALUE (KEY=VALUE, repeatable)."),
+    out: Path = typer.Option(..., "--out", "-o"),
+) -> None:
+    """A dataset of some cases of another, suite by suite (so each case keeps its split):
+    e.g. every run_CNC decision of many generated scenarios, to train one step more."""
+    from shopfloor.dataset.model import read_dataset, write_dataset
+
+    if not call and not tag:
+        fail("nothing to select by: give --call and/or --tag")
+    wanted: dict[str, str] = {}
+    for t in tag:
+        key, sep, value = t.partition("=")
+        if not sep or not key:
+            fail(f"--tag {t!r}: expected KEY=VALUE")
+        wanted[key] = value
+    try:
+        manifest, suites = read_dataset(dataset)
+    except ValueError as exc:
+        fail(str(exc))
+    if manifest is None or not suites:
+        fail(f"{dataset}: not a dataset directory (manifest.json and suites *.jsonl)")
+    if out.resolve() == dataset.resolve():
+        fail("--out must differ from --dataset")
+    kept = {}
+    for name, cases in suites.items():
+        sel = [c for c in cases if (not call or c.expected.split("(", 1)[0].strip() in call)
+               and all(str(c.tags.get(k)) == v for k, v in wanted.items())]
+        if sel:
+            kept[name] = sel
+    if not kept:
+        fail("no case matches the selection")
+    from shopfloor.finetune.data import manifest_digest
+
+    params = {**manifest.params, "selected_from": str(dataset), "source_manifest_sha256": manifest_digest(dataset),
+              "select": {"call": call, "tag": wanted}}
+    m = write_dataset(out, kept, manifest.model_copy(update={"params": params}))
+    typer.echo(f"wrote {out}: {sum(m.suites.values())} cases in {len(m.suites)} suites")
+
+
 @dataset_app.command("plans")
 def dataset_plans(
     plant: Path = typer.Option(..., "--plant", "-p"),

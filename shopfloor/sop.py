@@ -355,7 +355,13 @@ class SopProgram:
             if chosen is not None:
                 if chosen.do is None:
                     return SopAnswer(None, chosen.text, chosen, ref, "sop")
-                return self._render(chosen.do, context, chosen, ref, "sop", chosen.text)
+                reason = chosen.text
+                if chosen.reason:
+                    try:
+                        reason = " ".join(_ENV.from_string(chosen.reason).render(**context).split())
+                    except jinja2.UndefinedError:
+                        pass  # the step's text, as without a reason template
+                return self._render(chosen.do, context, chosen, ref, "sop", reason)
         return self._idle(f"no SOP step answers {fresh[-1].event.text!r}")
 
     def _render(self, template: str, context: dict, step: SopStep | None, ref: str, kind: str,

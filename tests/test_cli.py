@@ -193,3 +193,23 @@ def test_dataset_plans_then_eval_scores_the_manager_and_records_it_in_the_card(t
     assert "## Plan evaluation" in (model_dir / "card.md").read_text()
     result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(out)])
     assert result.exit_code != 0 and "needs a model" in result.output
+
+
+def test_dataset_select_keeps_the_cases_of_a_call_suite_by_suite(tmp_path):
+    from shopfloor.dataset.model import read_dataset
+
+    src = ROOT / "datasets" / "lab"
+    out = tmp_path / "cnc"
+    result = runner.invoke(app, ["dataset", "select", "--dataset", str(src), "--call", "run_CNC", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    manifest, suites = read_dataset(out)
+    _, source = read_dataset(src)
+    assert suites and all(c.expected.startswith("run_CNC(") for cs in suites.values() for c in cs)
+    assert sum(len(cs) for cs in suites.values()) == sum(c.expected.startswith("run_CNC(") for cs in source.values()
+                                                         for c in cs)
+    assert set(suites) <= set(source) and manifest.params["select"]["call"] == ["run_CNC"]
+    assert len(manifest.params["source_manifest_sha256"]) == 64
+    result = runner.invoke(app, ["dataset", "select", "--dataset", str(src), "--out", str(tmp_path / "x")])
+    assert result.exit_code != 0 and "nothing to select by" in result.output
+    result = runner.invoke(app, ["dataset", "select", "--dataset", str(src), "--call", "fly", "--out", str(tmp_path / "y")])
+    assert result.exit_code != 0 and "no case matches" in result.output

@@ -218,3 +218,20 @@ modules:
 """).replace("    role: responsible for a belt", "    role: responsible for a belt\n    use: [extra]")
     err = _error(text)
     assert "plants/tiny.yaml:7:" in str(err), str(err)
+
+
+@pytest.mark.parametrize("path", PLANTS, ids=lambda p: p.stem)
+def test_every_trained_model_an_agent_names_is_committed(path):
+    """A fresh clone runs the plant's agents as configured: each ``local/BASE+NAME`` an agent
+    resolves to has its adapter under models/ and was trained on that base."""
+    from shopfloor.finetune import adapter_path, split_model_name
+    from shopfloor.finetune.registry import read_card
+    from shopfloor.plant import load_plant
+
+    plant = load_plant(path).plant
+    for agent_id, agent in plant.agents.items():
+        model = plant.resolve_model(agent.model)
+        if model.startswith("local/") and "+" in model:
+            base, name = split_model_name(model)
+            assert adapter_path(name).is_file(), f"{agent_id}: {model}"
+            assert read_card(name).get("base") == base, f"{agent_id}: {model}"

@@ -85,3 +85,22 @@ def test_keyword_call_of_the_cnc_step(lab):
 [CNC Station][System][12:08:32] The workpiece is loaded into CNC machine."""
     a = _answer(lab, "cnc_station", text)
     assert a.call == "run_CNC(tool='drill', spindle_rpm=1200, cutting_depth=1.0, cutting_length=12)"
+
+
+def test_a_step_s_reason_template_names_the_task_value_its_call_comes_from(lab):
+    """The CNC step's reason says what the task asks for and the tool it takes (the teacher's
+    reason, a model's chain to the right argument); its text in the prompt stays generic."""
+    from shopfloor.dataset.evaluate import sop_program_answerer
+    from shopfloor.dataset.model import read_dataset
+
+    from .conftest import ROOT
+
+    _, suites = read_dataset(ROOT / "datasets" / "lab")
+    cases = [c for cs in suites.values() for c in cs if c.expected.startswith("run_CNC(")]
+    assert cases
+    answer = sop_program_answerer(lab)
+    for c in cases:
+        reason, command = answer(c)[:2]
+        tool = "drill" if "tool='drill'" in c.expected else "mill"
+        assert f"tool='{tool}'" in command
+        assert f"tool '{tool}'" in reason and ("Drilling" if tool == "drill" else "Milling") in reason

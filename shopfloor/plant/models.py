@@ -111,6 +111,9 @@ class SopStep(_Strict):
     text: str
     when: str | None = Field(None, description="Event rule id this step answers.")
     do: str | None = Field(None, description="The call this step makes (may hold {{ task.* }}).")
+    reason: str | None = Field(None, description="The reason the SOP program gives when it takes this step "
+                               "(may hold {{ task.* }}, e.g. the task's value the call's argument comes from); "
+                               "default: the step's text.")
 
 
 class Procedure(_Strict):
