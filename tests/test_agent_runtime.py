@@ -263,3 +263,15 @@ def test_summarizer_facts_come_from_the_log(lab):
     summary = s.summarize(order_id="o", order="x")
     assert "operator calls: 1" in summary.text and "Holder H2 fails to be released." in summary.text
     assert "Scripted summary." in summary.text
+
+
+def test_a_narrative_that_echoes_its_prompt_is_left_out_of_the_summary():
+    from services.summarizer.summarizer import clean_narrative
+
+    prompt = ('You are the summarization agent of the plant "lab". You read the plant\'s event log and report '
+              "to the user what was done.\nEvent log:\n[Robot][System][12:05:00] Robot starts navigating to user.")
+    echo = ('You are the user of the plant "lab". You read the plant\'s event log and report to the user what '
+            "was done.\n[Robot][System][12:05:00] Robot starts navigating to user.")
+    assert clean_narrative(echo, prompt) == ""
+    told = "The robot delivered the workpiece. No alerts. No alerts. " + " ".join(f"Step {i} ran." for i in range(9))
+    assert clean_narrative(told, prompt) == "The robot delivered the workpiece. No alerts. Step 0 ran. Step 1 ran. Step 2 ran."

@@ -20,6 +20,40 @@ from services.agent_runner.backend import ModelBackend, ModelRequest
 log = logging.getLogger("shopfloor.summarizer")
 
 FAILURE_OUTCOMES = {"failed", "not_found", "not_verified", "not_ready", "none"}
+MAX_SENTENCES = 5  # the prompt's own limit
+
+
+def _shingles(words: list[str], n: int = 3) -> set[tuple[str, ...]]:
+    return {tuple(words[i:i + n]) for i in range(len(words) - n + 1)}
+
+
+def clean_narrative(text: str, prompt: str, max_sentences: int = MAX_SENTENCES) -> str:
+    """The model's narrative without what is not a summary: sentences (or log lines) that
+    mostly repeat the prompt (half their 3-word runs appear in it), repeated sentences, and
+    anything past ``max_sentences``. A small model often echoes its prompt; the facts part
+    of the summary does not depend on it."""
+    import re
+
+    norm = lambda t: re.findall(r"[a-z0-9_']+", t.lower())  # noqa: E731
+    seen_prompt = _shingles(norm(prompt))
+    pieces = [p.strip() for line in text.splitlines() for p in re.split(r"(?<=[.!?])\s+", line) if p.strip()]
+    kept: list[str] = []
+    seen: set[str] = set()
+    for piece in pieces:
+        words = norm(piece)
+        key = " ".join(words)
+        if not words or key in seen:
+            continue
+        seen.add(key)
+        sh = _shingles(words)
+        if sh and sum(x in seen_prompt for x in sh) * 2 >= len(sh):
+            continue
+        if not sh and key in " ".join(norm(prompt)):
+            continue
+        kept.append(piece)
+        if len(kept) >= max_sentences:
+            break
+    return " ".join(kept)
 
 
 @dataclass
@@ -104,8 +138,11 @@ class Summarizer:
                                    decoding=self.decoding, role="summarizer", response="text", events=events)
             try:
                 t0 = time.monotonic()
-                narrative = self.backend.complete(request).text.strip()
+                raw = self.backend.complete(request).text.strip()
+                narrative = clean_narrative(raw, prompt)
                 log.info("summary in %.1fs", time.monotonic() - t0)
+                if raw and not narrative:
+                    log.warning("the summarizer's narrative only repeated its prompt; left out")
             except Exception as exc:
                 narrative = f"(the summarizer's model failed: {exc})"
         text = facts.text() + (f"\n\nSummary: {narrative}" if narrative else "")

@@ -114,8 +114,10 @@ def card_markdown(card: dict) -> str:
         f"precision {hp.get('precision')}, device {hp.get('device')}",
     ]
     if card.get("recipe"):
-        lines.append(f"- recipe: `{card['recipe']}` (the plant file fixes the prompt layout the "
-                     "examples are rendered with: each operator's template and history window)")
+        manager = "tasks" in str(data.get("completion_layout"))
+        lines.append(f"- recipe: `{card['recipe']}` (the plant file fixes the prompt layout the examples are "
+                     "rendered with: " + ("the manager template, the modules' capabilities and the planning "
+                                          "examples)" if manager else "each operator's template and history window)"))
     if card.get("method") == "lora":
         lines.append(f"- LoRA r {hp.get('lora_r')}, alpha {hp.get('lora_alpha')}, dropout {hp.get('lora_dropout')} "
                      f"on {', '.join(hp.get('lora_targets', []))}; {card.get('trainable_parameters')} trainable parameters")
