@@ -177,3 +177,13 @@ def test_evaluate_plans_runs_the_manager_and_counts(lab):
     assert report["overall"] == {"n": 2, "exact": 0.5, "valid": 0.5, "modules": 0.5}
     assert report["groups"]["recipe=import"]["exact"] == 0.0 and report["rows"][1]["error"]
     assert "no JSON object" in report["rows"][1]["error"] and '"tasks"' in report["rows"][1]["error"]
+
+
+def test_asking_for_more_orders_than_the_spec_can_word_is_an_error(lab, tmp_path):
+    data = yaml.safe_load(SPEC.read_text())
+    data["variables"] = {k: v[:1] for k, v in data["variables"].items()}
+    data["recipes"] = [dict(data["recipes"][-1], orders=data["recipes"][-1]["orders"][:1], test_orders=[])]
+    path = tmp_path / "orders.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(ValueError, match="too few variables or phrasings for --n 3"):
+        draw_plans(lab, load_order_spec(path), 3)

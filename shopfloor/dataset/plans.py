@@ -162,7 +162,7 @@ def draw_plans(loaded: LoadedPlant, spec: OrderSpec, n: int, seed: int = 0) -> l
         attempts += 1
         if attempts > 50 * n + 100:
             raise ValueError(f"only {len(out)} distinct orders after {attempts} draws: the spec has too few "
-                             "variables or phrasings for --n {n}")
+                             f"variables or phrasings for --n {n}")
         recipe = rng.choices(spec.recipes, weights=[r.weight for r in spec.recipes])[0]
         variables = _draw_variables(spec, rng)
         test = bool(recipe.test_orders) and rng.random() < spec.test_share
