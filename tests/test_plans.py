@@ -187,3 +187,30 @@ def test_asking_for_more_orders_than_the_spec_can_word_is_an_error(lab, tmp_path
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     with pytest.raises(ValueError, match="too few variables or phrasings for --n 3"):
         draw_plans(lab, load_order_spec(path), 3)
+
+
+@pytest.mark.parametrize("grammar", [True, False])
+def test_a_local_manager_plans_in_process_with_or_without_the_grammar(lab, monkeypatch, grammar):
+    """Free-form planning on the embedded model stays in process (it once went to litellm,
+    which knows no 'local/' provider): the grammar or stop at the first JSON object."""
+    from types import SimpleNamespace
+
+    import shopfloor.llm.local as local
+    from services.agent_runner.backends import LlmBackend
+
+    seen = {}
+
+    class Fake:
+        def complete(self, prefix, rest, **kw):
+            seen.update(kw, prefix=prefix, rest=rest)
+            return SimpleNamespace(text=plan_json("p", _tasks(LAB_PLAN)), prompt_tokens=1, completion_tokens=1,
+                                   latency_s=0.0)
+
+    monkeypatch.setattr(local, "local_model", lambda name: Fake())
+    m = Manager(lab, LlmBackend("local/gemma3-270m"))
+    m.model = "local/gemma3-270m"
+    m.decoding = m.decoding.model_copy(update={"grammar": grammar})
+    state = m.plan(DEMO_ORDER)
+    assert state.state == "planning", state.message
+    assert (seen["grammar"] is not None) == grammar and seen["stop_on_json"] == (not grammar)
+    assert seen["rest"].startswith("Order: ««")

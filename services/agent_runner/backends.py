@@ -93,14 +93,17 @@ class LlmBackend:
     def _plan(self, request: ModelRequest) -> ModelReply:
         capabilities = request.extra.get("capabilities") or {}
         d = request.decoding
-        if request.model.startswith("local/") and d.grammar and capabilities:
+        if request.model.startswith("local/"):
+            # The embedded model: the plan grammar, or free-form up to the first whole JSON object
+            # (a local model is never a litellm provider).
             from shopfloor.llm.local import local_model
 
-            grammar = plan_gbnf(capabilities)
+            constrained = d.grammar and bool(capabilities)
+            grammar = plan_gbnf(capabilities) if constrained else None
             max_tokens = max(d.max_tokens, 120 + PLAN_MAX_TASKS * (PLAN_TASK_CHARS + 40))
             r = local_model(request.model.split("/", 1)[1]).complete(
                 request.prefix, request.rest, grammar=grammar, temperature=d.temperature,
-                max_tokens=max_tokens, seed=d.seed)
+                max_tokens=max_tokens, seed=d.seed, stop_on_json=not constrained)
             return ModelReply(r.text, r.prompt_tokens, r.completion_tokens, r.latency_s)
         import litellm
 
