@@ -141,6 +141,21 @@ def _load_cases(loaded, dataset: Path):
     return {dataset.stem: report.cases}
 
 
+def _parse_tags(tags: list[str]) -> dict[str, str]:
+    """``--tag KEY=VALUE`` options as a dict (a malformed one fails with its text)."""
+    wanted: dict[str, str] = {}
+    for t in tags:
+        key, sep, value = t.partition("=")
+        if not sep or not key:
+            fail(f"--tag {t!r}: expected KEY=VALUE")
+        wanted[key] = value
+    return wanted
+
+
+def _has_tags(case, wanted: dict[str, str]) -> bool:
+    return all(str(case.tags.get(k)) == v for k, v in wanted.items())
+
+
 @dataset_app.command("import")
 def dataset_import(
     file: Path = typer.Argument(..., help="Reference-format JSON Lines (agent, id, type, events, expected_command, reference_reason)."),
@@ -275,12 +290,7 @@ def dataset_select(
 
     if not call and not tag:
         fail("nothing to select by: give --call and/or --tag")
-    wanted: dict[str, str] = {}
-    for t in tag:
-        key, sep, value = t.partition("=")
-        if not sep or not key:
-            fail(f"--tag {t!r}: expected KEY=VALUE")
-        wanted[key] = value
+    wanted = _parse_tags(tag)
     try:
         manifest, suites = read_dataset(dataset)
     except ValueError as exc:
@@ -292,7 +302,7 @@ def dataset_select(
     kept = {}
     for name, cases in suites.items():
         sel = [c for c in cases if (not call or c.expected.split("(", 1)[0].strip() in call)
-               and all(str(c.tags.get(k)) == v for k, v in wanted.items())]
+               and _has_tags(c, wanted)]
         if sel:
             kept[name] = sel
     if not kept:
@@ -372,12 +382,7 @@ def eval_cmd(
     from shopfloor.dataset.model import split_of
 
     lp = _load(plant)
-    wanted: dict[str, str] = {}
-    for t in tag:
-        key, sep, value = t.partition("=")
-        if not sep or not key:
-            fail(f"--tag {t!r}: expected KEY=VALUE")
-        wanted[key] = value
+    wanted = _parse_tags(tag)
     from shopfloor.dataset.plans import is_plan_dataset
 
     if dataset.is_dir() and is_plan_dataset(dataset):
@@ -385,7 +390,7 @@ def eval_cmd(
         return
     suites = _load_cases(lp, dataset)
     cases = [c for name, cs in sorted(suites.items()) if split is None or split_of(name) == split for c in cs
-             if all(str(c.tags.get(k)) == v for k, v in wanted.items())]
+             if _has_tags(c, wanted)]
     if not cases:
         fail("no test cases selected")
     reports = []
@@ -431,7 +436,7 @@ def _eval_plans(lp, dataset: Path, models: list[str], split: Optional[str], want
     except (ValueError, OSError) as exc:
         fail(str(exc))
     cases = [c for c in cases if (split is None or c.split == split)
-             and all(str(c.tags.get(k)) == v for k, v in wanted.items())]
+             and _has_tags(c, wanted)]
     if not cases:
         fail("no orders selected")
     reports = []

@@ -60,16 +60,21 @@ class GeneratorSpec(_Strict):
     fault_variables: dict[str, list[Any]] = Field(default_factory=dict)
 
 
-def load_spec(path: Path) -> GeneratorSpec:
+def load_yaml_model(path: Path, model: type[BaseModel]):
+    """A YAML file validated as ``model``; a bad one is a ``ValueError`` naming file:line and field."""
     from pydantic import ValidationError
 
     data, positions = load_yaml_file(path)
     try:
-        return GeneratorSpec.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         err = exc.errors()[0]
         loc = tuple(err["loc"])
         raise ValueError(f"{positions.find(loc)}: {'.'.join(map(str, loc))}: {err['msg']}") from None
+
+
+def load_spec(path: Path) -> GeneratorSpec:
+    return load_yaml_model(path, GeneratorSpec)
 
 
 def _render(value: Any, variables: dict) -> Any:

@@ -27,11 +27,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError
+from pydantic import Field
 
-from shopfloor.dataset.generate import _ENV, _Strict, _render
+from shopfloor.dataset.generate import _ENV, _Strict, _render, load_yaml_model
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.yamlpos import load_yaml_file
 
 PLANS_FILE = "plans.jsonl"
 SPLITS = ("train", "validation", "test")
@@ -59,13 +58,7 @@ class OrderSpec(_Strict):
 
 
 def load_order_spec(path: Path) -> OrderSpec:
-    data, positions = load_yaml_file(path)
-    try:
-        return OrderSpec.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = tuple(err["loc"])
-        raise ValueError(f"{positions.find(loc)}: {'.'.join(map(str, loc))}: {err['msg']}") from None
+    return load_yaml_model(path, OrderSpec)
 
 
 @dataclass
@@ -121,12 +114,19 @@ def capability_regex(template: str) -> re.Pattern:
     return re.compile("".join(parts))
 
 
-def check_plan(loaded: LoadedPlant, tasks: list[tuple[str, str]]) -> None:
-    """Raise ``ValueError`` unless the manager accepts ``tasks`` as they are, the plan grammar
-    can write each one, and routing changes nothing."""
-    from services.agent_runner.manager import Manager, PlanError
+def _manager(loaded: LoadedPlant):
+    """A manager without a model: what the plant accepts and how it routes."""
+    from services.agent_runner.manager import Manager
 
-    manager = Manager(loaded, backend=None)
+    return Manager(loaded, backend=None)
+
+
+def check_plan(loaded: LoadedPlant, tasks: list[tuple[str, str]], manager=None) -> None:
+    """Raise ``ValueError`` unless the manager accepts ``tasks`` as they are, the plan grammar
+    can write each one, and routing changes nothing (``manager``: one to reuse)."""
+    from services.agent_runner.manager import PlanError
+
+    manager = manager or _manager(loaded)
     try:
         accepted = manager._validate(plan_json("plan", tasks))
     except PlanError as exc:
@@ -155,6 +155,7 @@ def draw_plans(loaded: LoadedPlant, spec: OrderSpec, n: int, seed: int = 0) -> l
     if spec.plant != loaded.plant.name:
         raise ValueError(f"the order spec is for plant {spec.plant!r}, not {loaded.plant.name!r}")
     rng = random.Random(seed)
+    manager = _manager(loaded)
     seen: set[str] = set()
     out: list[PlanCase] = []
     attempts = 0
@@ -179,7 +180,7 @@ def draw_plans(loaded: LoadedPlant, spec: OrderSpec, n: int, seed: int = 0) -> l
             raise ValueError(f"recipe {recipe.name}: the reason must be at most {REASON_CHARS} characters "
                              "without quotes or backslashes (the plan grammar's)")
         try:
-            check_plan(loaded, tasks)
+            check_plan(loaded, tasks, manager)
         except ValueError as exc:
             raise ValueError(f"recipe {recipe.name}: {exc}") from None
         out.append(PlanCase(f"{len(out):04d}-{recipe.name}", order, tasks, reason, split,
@@ -240,9 +241,10 @@ def load_plan_cases(path: Path, loaded: LoadedPlant) -> tuple[dict | None, list[
     if manifest is not None and manifest.get("plant") not in (None, loaded.plant.name):
         raise ValueError(f"{path}: made for plant {manifest['plant']!r}, not {loaded.plant.name!r}; "
                          f"pass --plant plants/{manifest['plant']}.yaml")
+    manager = _manager(loaded)
     for c in cases:
         try:
-            check_plan(loaded, c.tasks)
+            check_plan(loaded, c.tasks, manager)
         except ValueError as exc:
             raise ValueError(f"{path}/{PLANS_FILE}: case {c.id}: {exc}") from None
     return manifest, cases
@@ -253,9 +255,9 @@ def score_plan(loaded: LoadedPlant, text: str, expected: list[tuple[str, str]], 
     """How the manager would take the plan ``text``: ``valid`` (accepted), ``exact`` (its
     routed tasks equal ``expected``, as routed), ``modules`` (the same sequence of modules)
     and ``error`` (why it was refused)."""
-    from services.agent_runner.manager import Manager, PlanError
+    from services.agent_runner.manager import PlanError
 
-    manager = manager or Manager(loaded, backend=None)
+    manager = manager or _manager(loaded)
     want = manager.route([(m, t) for m, t in expected])
     try:
         got = manager.route(manager._validate(text))

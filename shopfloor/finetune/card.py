@@ -76,6 +76,12 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def _selection(row: dict) -> str:
+    """An evaluation row's selection in words: its split and tags, or "all"."""
+    return ", ".join([f"split {row['split']}"] if row.get("split") else []
+                     + [f"{k}={v}" for k, v in (row.get("tags") or {}).items()]) or "all"
+
+
 def card_markdown(card: dict) -> str:
     hp = card.get("hyperparameters", {})
     data = card.get("data", {})
@@ -145,8 +151,7 @@ def card_markdown(card: dict) -> str:
                   "| model | dataset | selection | decoding | exact % | valid % | same modules % | n |",
                   "|---|---|---|---|---|---|---|---|"]
         for e in plan_rows:
-            sel = ", ".join([f"split {e['split']}"] if e.get("split") else []
-                            + [f"{k}={v}" for k, v in (e.get("tags") or {}).items()]) or "all"
+            sel = _selection(e)
             p = e["plans"]
             lines.append(f"| `{e['model']}` | `{e['dataset']}` | {sel} | {'grammar' if e['grammar'] else 'free-form'} | "
                          f"{p['exact'] * 100:.1f} | {p['valid'] * 100:.1f} | {p['modules'] * 100:.1f} | {p['n']} |")
@@ -157,8 +162,7 @@ def card_markdown(card: dict) -> str:
                   "| model | dataset | selection | decoding | overall | sop | unexpected |",
                   "|---|---|---|---|---|---|---|"]
         for e in command_rows:
-            sel = ", ".join([f"split {e['split']}"] if e.get("split") else []
-                            + [f"{k}={v}" for k, v in (e.get("tags") or {}).items()]) or "all"
+            sel = _selection(e)
             lines.append(f"| `{e['model']}` | `{e['dataset']}` | {sel} | "
                          f"{'grammar' if e['grammar'] else 'free-form'} | {_pct(e['overall'])} | {_pct(e['sop'])} | "
                          f"{_pct(e['unexpected'])} |")
