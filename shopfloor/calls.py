@@ -36,7 +36,7 @@ class Call:
     kwargs: tuple[tuple[str, Value], ...] = ()
 
     def text(self) -> str:
-        parts = [_fmt(v) for v in self.args] + [f"{k}={_fmt(v)}" for k, v in self.kwargs]
+        parts = [format_value(v) for v in self.args] + [f"{k}={format_value(v)}" for k, v in self.kwargs]
         return f"{self.name}({', '.join(parts)})"
 
 
@@ -56,9 +56,9 @@ class BoundCall:
 
     def canonical(self) -> str:
         if self.function.call_style == "keyword":
-            parts = [f"{k}={_fmt(v)}" for k, v in self.arguments]
+            parts = [f"{k}={format_value(v)}" for k, v in self.arguments]
         else:
-            parts = [_fmt(v) for _, v in self.arguments]
+            parts = [format_value(v) for _, v in self.arguments]
         return f"{self.name}({', '.join(parts)})"
 
     def __eq__(self, other: object) -> bool:
@@ -68,7 +68,8 @@ class BoundCall:
         return hash(self.canonical())
 
 
-def _fmt(v: Value) -> str:
+def format_value(v: Value) -> str:
+    """A value as a call argument writes it (integral floats as integers, strings quoted)."""
     if isinstance(v, float) and math.isfinite(v) and v.is_integer():
         return str(int(v))
     if isinstance(v, str):
@@ -118,28 +119,28 @@ def _coerce(fn: Function, p: Param, v: Value) -> Value:
     where = f"{fn.name}(): parameter {p.name!r}"
     if p.type == "string":
         if not isinstance(v, str):
-            raise CallError("type", f"{where} must be a string, got {_fmt(v)}")
+            raise CallError("type", f"{where} must be a string, got {format_value(v)}")
         if len(v) > p.max_length:
             raise CallError("range", f"{where} is {len(v)} characters; at most {p.max_length}")
     elif p.type in ("float", "int"):
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise CallError("type", f"{where} must be a number, got {_fmt(v)}")
+            raise CallError("type", f"{where} must be a number, got {format_value(v)}")
         if p.type == "int":
             if isinstance(v, float) and not v.is_integer():
-                raise CallError("type", f"{where} must be a whole number, got {_fmt(v)}")
+                raise CallError("type", f"{where} must be a whole number, got {format_value(v)}")
             v = int(v)
         else:
             v = float(v)
         if p.min is not None and v < p.min:
-            raise CallError("range", f"{where} is {_fmt(v)}, below the minimum {_fmt(p.min)}")
+            raise CallError("range", f"{where} is {format_value(v)}, below the minimum {format_value(p.min)}")
         if p.max is not None and v > p.max:
-            raise CallError("range", f"{where} is {_fmt(v)}, above the maximum {_fmt(p.max)}")
+            raise CallError("range", f"{where} is {format_value(v)}, above the maximum {format_value(p.max)}")
     elif p.type == "bool":
         if not isinstance(v, bool):
-            raise CallError("type", f"{where} must be True or False, got {_fmt(v)}")
+            raise CallError("type", f"{where} must be True or False, got {format_value(v)}")
     if p.enum is not None and v not in p.enum:
-        choices = ", ".join(_fmt(e) for e in p.enum)
-        raise CallError("enum", f"{where} is {_fmt(v)}; acceptable values: {choices}."
+        choices = ", ".join(format_value(e) for e in p.enum)
+        raise CallError("enum", f"{where} is {format_value(v)}; acceptable values: {choices}."
                         f"{did_you_mean(str(v), [str(e) for e in p.enum])}")
     return v
 
@@ -213,4 +214,4 @@ def calls_match_lenient(a: str, b: str, functions: Mapping[str, Function]) -> bo
 
 
 def as_python(v: Any) -> str:
-    return _fmt(v)
+    return format_value(v)

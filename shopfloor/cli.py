@@ -710,7 +710,9 @@ def demo(
     typer.echo(f"{verdict}: {result.message}")
     typer.echo(f"tasks done {result.tasks_done}/{result.tasks_total}; {result.decisions} decisions "
                f"({result.valid_decisions} valid, {result.executed} executed"
-               f"{f', {result.blocked} blocked by the shield' if result.blocked else ''}); {result.sim_seconds:.0f} s plant time "
+               f"{f', {result.blocked} blocked by the shield' if result.blocked else ''}"
+               f"{f', {result.corrected} answered again after the task check refused a call' if result.corrected else ''}"
+               f"); {result.sim_seconds:.0f} s plant time "
                f"in {result.wall_seconds:.0f} s wall")
     typer.echo(f"event log: {rd / 'events.jsonl'}; decisions: {rd / 'decisions.jsonl'}; recording: {rd / 'run.rrd'} "
                f"(open with: shopfloor view {rd})")

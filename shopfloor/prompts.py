@@ -110,6 +110,36 @@ def _choose_procedure(procs: list[Procedure], task_text: str) -> Procedure | Non
     return best if score(best) > 0 else None
 
 
+_TASK_KINDS = ("task_assigned", "task_received")
+_QUOTED_DATA = re.compile(r"««.*?»»", re.S)
+
+
+def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> str | None:
+    """The module's current task: the data of its newest task event in ``events`` (an agent's
+    whole log, not only its prompt window), with its «« »» marks; None before the first task.
+
+    Events that name their rule are recognised by it; parsed log lines by the module's rules."""
+    from shopfloor.sop import RuleMatcher  # reads event lines back into rules
+
+    module = loaded.plant.modules[module_id]
+    task_rules = {r.id for r in module.events if r.trigger.kind in _TASK_KINDS}
+    matcher: RuleMatcher | None = None
+    for e in reversed(_events_of(events)):
+        if e.scope != module.name:
+            continue
+        if e.rule is not None:
+            if e.rule not in task_rules:
+                continue
+        else:
+            matcher = matcher or RuleMatcher(loaded, module_id)
+            got = matcher.match(e.text)
+            if got is None or got[0].rule.trigger.kind not in _TASK_KINDS:
+                continue
+        quoted = _QUOTED_DATA.search(e.text)
+        return quoted.group(0) if quoted else e.text
+    return None
+
+
 def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> LatestEventHint:
     """The task, the newest event that is not the log line of a call, and the SOP steps for it."""
     from shopfloor.sop import RuleMatcher  # reads event lines back into rules
@@ -215,8 +245,13 @@ class PromptRenderer:
 
     # --- rendering ----------------------------------------------------------------
     def operator_parts(self, agent_or_module: str, events: list[Event] | str,
-                       retry_error: str | None = None, *, hint: bool | str = False) -> tuple[str, str]:
+                       retry_error: str | None = None, *, hint: bool | str = False,
+                       history: list[Event] | str | None = None) -> tuple[str, str]:
         """(static prefix, dynamic rest) of an operator prompt; their concatenation is the prompt.
+
+        ``events`` is what the log part shows (the agent's window); ``history`` the agent's
+        whole log (default: ``events``), where the template's ``task`` (:func:`current_task`)
+        is looked up, so a task that has scrolled out of the window is still named.
 
         ``hint`` (one of :data:`HINTS`; True means ``step``): after the event log, name the
         current task, the latest event and the SOP step for it (:func:`latest_event_hint`),
@@ -232,6 +267,7 @@ class PromptRenderer:
             events_text=_SPLIT, retry_error=retry_error,
             hint=latest_event_hint(self.loaded, module_id, events) if level != "none" else None,
             hint_calls=level == "call",
+            task=current_task(self.loaded, module_id, events if history is None else history),
         )
         events_text = events if isinstance(events, str) else format_event_log(events)
         if _SPLIT not in text:
@@ -240,8 +276,9 @@ class PromptRenderer:
         return prefix, events_text + rest
 
     def operator(self, agent_or_module: str, events: list[Event] | str,
-                 retry_error: str | None = None, *, hint: bool | str = False) -> str:
-        prefix, rest = self.operator_parts(agent_or_module, events, retry_error, hint=hint)
+                 retry_error: str | None = None, *, hint: bool | str = False,
+                 history: list[Event] | str | None = None) -> str:
+        prefix, rest = self.operator_parts(agent_or_module, events, retry_error, hint=hint, history=history)
         return prefix + rest
 
     def manager(self, order: str, events: list[Event] | str = "") -> str:

@@ -374,3 +374,34 @@ class SopProgram:
 
     def _idle(self, reason: str) -> SopAnswer:
         return SopAnswer(f"{self._idle_fn}()" if self._idle_fn else None, reason, None, None, "idle")
+
+
+def task_call_templates(module: Module) -> dict[str, list[str]]:
+    """Function name → the ``do`` templates of the module's SOP steps that call it, for the
+    functions whose arguments the task alone fixes: every step that calls it takes its values
+    from the task and nothing else (``{{ task.… }}``, no event data or memory), and no fault
+    reaction calls it. (A robot's ``navigate_to`` goes to the requesting station, from the
+    event, as well as to the task's destination: it is not one of them.)"""
+    from jinja2 import meta
+
+    steps: dict[str, list[str]] = {}
+    for proc in module.sop:
+        for step in proc.steps:
+            if step.do:
+                steps.setdefault(step.do.split("(", 1)[0].strip(), []).append(step.do)
+    reactions = {r.split("(", 1)[0].strip() for r in module.expected_reactions.values() if r}
+    out: dict[str, list[str]] = {}
+    for name, templates in steps.items():
+        names = [meta.find_undeclared_variables(_ENV.parse(t)) for t in templates]
+        if name not in reactions and all(n == {"task"} for n in names):
+            out[name] = templates
+    return out
+
+
+def render_task_call(template: str, task_text: str, params: dict[str, Any] | None = None) -> str | None:
+    """The call a task-taking ``do`` template gives for ``task_text``; None if the task does
+    not fill it (a variable it lacks)."""
+    try:
+        return _ENV.from_string(template).render(task=task_variables(task_text, params), memory={}, data={})
+    except jinja2.UndefinedError:
+        return None

@@ -47,6 +47,7 @@ class EpisodeResult:
     summary: str = ""
     run_dir: str | None = None
     blocked: int = 0  # valid calls the safety shield refused
+    corrected: int = 0  # decisions answered again after the task check refused a call
     decision_latency_s: list[float] = field(default_factory=list)
 
     def as_dict(self) -> dict:
@@ -215,6 +216,7 @@ class Episode:
             executed=sum(d.executed for d in self.decisions), tasks_done=sum(t.done for t in tasks),
             tasks_total=len(tasks), summary=summary.text, run_dir=str(self.run_dir) if self.run_dir else None,
             blocked=sum(d.blocked_by is not None for d in self.decisions),
+            corrected=sum(d.refused is not None and d.blocked_by is None for d in self.decisions),
             decision_latency_s=[d.latency_s for d in self.decisions])
         if self.run_dir:
             (self.run_dir / "summary.txt").write_text(summary.text + "\n")

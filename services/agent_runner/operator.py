@@ -8,6 +8,11 @@ functions, wrong types and out-of-range values are rejected with a precise messa
 model gets one bounded retry with that message in its prompt, then the agent raises the
 module's alert function itself. A valid call that the module's interlocks forbid now (the
 safety shield, :mod:`services.agent_runner.shield`) is recorded as blocked, not executed.
+A valid call with other arguments than the current task fixes (the shield's task check: the
+CNC's tool and cutting parameters) is refused too; the model is asked again with the
+refusal in its prompt, and a retry that still differs is recorded as blocked. A decision
+whose answer came after such a refusal carries it (``refused``): the correction is the
+shield's, not the model's.
 """
 from __future__ import annotations
 
@@ -21,10 +26,10 @@ from shopfloor.bus.payloads import CommandReply, CommandRequest, Decision
 from shopfloor.calls import as_python
 from shopfloor.events import Event, subscribed
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.prompts import PromptRenderer, digest
-from services.agent_runner.answers import AnswerError, parse_answer
+from shopfloor.prompts import PromptRenderer, current_task, digest
+from services.agent_runner.answers import Answer, AnswerError, parse_answer
 from services.agent_runner.backend import ModelBackend, ModelRequest
-from services.agent_runner.shield import Shield
+from services.agent_runner.shield import TASK_CHECK, Shield, TaskCheck
 
 log = logging.getLogger("shopfloor.agent")
 
@@ -63,6 +68,7 @@ class OperatorAgent:
         self._alert_fn = next((f for f in self.module.functions if f.effect.type == "alert"), None)
         self._idle_fns = {f.name for f in self.module.functions if f.effect.type == "no_action"}
         self.shield = Shield(self.module_id, self.module)
+        self.task_check = TaskCheck(self.module)
 
     # --- events -------------------------------------------------------------------
     def sees(self, event: Event) -> bool:
@@ -98,7 +104,8 @@ class OperatorAgent:
 
     # --- deciding -----------------------------------------------------------------
     def _ask(self, events: list[Event], retry_error: str | None) -> tuple[str, int | None, int | None, float]:
-        prefix, rest = self.renderer.operator_parts(self.agent_id, events, retry_error=retry_error)
+        prefix, rest = self.renderer.operator_parts(self.agent_id, events, retry_error=retry_error,
+                                                    history=self.history)
         request = ModelRequest(model=self.model, prefix=prefix, rest=rest, functions=self.module.functions,
                                decoding=self.agent.decoding, role="operator", response="call",
                                module_id=self.module_id, events=events, history=list(self.history))
@@ -123,11 +130,14 @@ class OperatorAgent:
         self._pending_seq = None
         events = self.history[-self.agent.history:]
         self.last_events = events  # what this decision's prompt showed (for datasets)
-        prompt_digest = digest(self.renderer.operator(self.agent_id, events))
+        prompt_digest = digest(self.renderer.operator(self.agent_id, events, history=self.history))
         raw, error, answer = "", None, None
         tokens_in = tokens_out = None
         latency = 0.0
         retry_error = None
+        task = current_task(self.loaded, self.module_id, self.history) if self.task_check.templates else None
+        refused: Answer | None = None  # the last answer the task check refused
+        refusal: str | None = None
         for _ in range(self.agent.decoding.retries + 1):
             try:
                 raw, tin, tout, lat = self._ask(events, retry_error)
@@ -139,11 +149,19 @@ class OperatorAgent:
             latency += lat
             try:
                 answer = parse_answer(raw, self.module.function_map)
+            except AnswerError as exc:
+                error = retry_error = str(exc)
+                continue
+            message = self.task_check.check(answer.call, task)
+            if message is None:
                 error = None
                 break
-            except AnswerError as exc:
-                error = str(exc)
-                retry_error = error
+            # A valid call with another recipe than the task's: refused, the model asked again.
+            log.info("%s: %s refused: %s", self.agent_id, answer.call.canonical(), message)
+            refused, refusal, answer = answer, message, None
+            error = retry_error = message
+        if answer is None and refused is not None and error == refusal:
+            answer = refused  # still not the task's call after the retries: blocked, never executed
         if answer is None:
             return self._escalate(execute, answers_seq, raw, error or "no answer", prompt_digest,
                                   latency, tokens_in, tokens_out, t)
@@ -151,7 +169,9 @@ class OperatorAgent:
         decision = dict(agent=self.agent_id, model=self.model, prompt_digest=prompt_digest,
                         answers_seq=answers_seq, raw_output=raw[:4000], reason=answer.reason, call=canonical,
                         valid=True, latency_s=latency, prompt_tokens=tokens_in,
-                        completion_tokens=tokens_out, t=t)
+                        completion_tokens=tokens_out, t=t, refused=refusal)
+        if answer is refused:
+            return DecisionOutcome(Decision(**decision, executed=False, error=refusal, blocked_by=TASK_CHECK), None)
         if answer.call.name in self._idle_fns:
             return DecisionOutcome(Decision(**decision, executed=False), None)
         blocked = self.shield.check(answer.call.name, t)

@@ -15,8 +15,10 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 
+from shopfloor.calls import BoundCall, CallError, format_value, parse_and_bind
 from shopfloor.events import Event
 from shopfloor.plant.models import Interlock, Module
+from shopfloor.sop import render_task_call, task_call_templates
 
 log = logging.getLogger("shopfloor.shield")
 
@@ -61,3 +63,43 @@ class Shield:
             return lock.id, (f"blocked by interlock {lock.id!r}: {lock.text} (engaged by "
                              f"{state.by!r}; released by {', '.join(lock.until)})")
         return None
+
+
+#: ``blocked_by`` of a call refused because it does not carry out the current task.
+TASK_CHECK = "task"
+
+
+class TaskCheck:
+    """The recipe check: a call whose arguments the SOP takes from the task (a ``do`` template
+    with ``{{ task.… }}``, such as the CNC step's tool and cutting parameters) must be the call
+    that template gives for the current task. A machine never runs another recipe than the
+    order's: a call that differs is refused with the arguments that differ, and the agent is
+    asked again (:meth:`OperatorAgent.decide`).
+
+    Only the SOP's own templates are used; a task they cannot fill checks nothing."""
+
+    def __init__(self, module: Module) -> None:
+        self.functions = module.function_map
+        self.templates = task_call_templates(module)
+
+    def check(self, call: BoundCall, task: str | None) -> str | None:
+        """The refusal message, or None if ``call`` is what the task asks for (or unchecked)."""
+        templates = self.templates.get(call.name)
+        if not templates or not task:
+            return None
+        wanted: list[BoundCall] = []
+        for template in templates:
+            text = render_task_call(template, task)
+            if text is None:
+                continue
+            try:
+                wanted.append(parse_and_bind(text, self.functions))
+            except CallError:
+                continue  # the task's values do not make a valid call: nothing to compare with
+        if not wanted or call in wanted:
+            return None
+        want = wanted[0].as_dict()
+        got = call.as_dict()
+        diff = ", ".join(f"{k}={format_value(v)}" for k, v in want.items() if got.get(k) != v)
+        return (f"{call.canonical()} does not carry out the current task {task}: "
+                f"the task sets {diff}")

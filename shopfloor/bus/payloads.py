@@ -260,7 +260,10 @@ class Decision(Payload):
     valid: bool
     error: str | None = None
     executed: bool = False
-    blocked_by: str | None = Field(None, description="The interlock of the safety shield that refused the call.")
+    blocked_by: str | None = Field(None, description="The interlock of the safety shield that refused the call "
+                                   "('task': the task check, the call differs from the current task's).")
+    refused: str | None = Field(None, description="The task check's refusal of an earlier answer to this "
+                                "decision; the model was asked again (a correction by the shield).")
     latency_s: float
     prompt_tokens: int | None = None
     completion_tokens: int | None = None

@@ -68,7 +68,7 @@ def model_answerer(loaded: LoadedPlant, backend, model: str, grammar: bool = Tru
         agent = loaded.plant.agents.get(agent_id)
         decoding = (agent.decoding if agent else Decoding()).model_copy(update={"grammar": grammar})
         events = case.point.events[-agent.history:] if agent is not None else case.point.events
-        prefix, rest = renderer.operator_parts(agent_id, events)
+        prefix, rest = renderer.operator_parts(agent_id, events, history=case.point.events)
         req = ModelRequest(model=model, prefix=prefix, rest=rest, functions=module.functions,
                            decoding=decoding, module_id=mid, events=events)
         t0 = time.perf_counter()

@@ -130,7 +130,8 @@ class ExampleBuilder:
         history, new = self.window(case)
         if history_keep is not None:
             history = history[len(history) - history_keep:]
-        prefix, rest = self.renderer.operator_parts(point.agent or point.module, history + new)
+        prefix, rest = self.renderer.operator_parts(point.agent or point.module, history + new,
+                                                    history=point.events)
         ids = self._prefix_ids.get(prefix)
         if ids is None:
             ids = self._prefix_ids.setdefault(prefix, self.tokenizer.encode(prefix, bos=True))

@@ -498,18 +498,20 @@ class RunRecorder:
         reason = getattr(d, "reason", None)
         latency = float(getattr(d, "latency_s", 0.0) or 0.0)
         blocked_by = getattr(d, "blocked_by", None)
-        status = ("valid" if not blocked_by else f"BLOCKED by interlock {blocked_by}") if valid else (
+        refused = getattr(d, "refused", None)
+        blocked = {None: "", "task": "BLOCKED by the task check"}.get(blocked_by, f"BLOCKED by interlock {blocked_by}")
+        status = (blocked or ("valid after a task check refusal" if refused else "valid")) if valid else (
             f"INVALID ({error})" if error else "INVALID")
         text = (f"{call or '(no call)'}  [{status}, {'executed' if executed else 'not executed'}, "
                 f"{latency:.2f} s, answers #{getattr(d, 'answers_seq', '?')}]")
         if reason:
             text += f"  reason: {reason}"
-        level = INFO if valid and not blocked_by else WARN
+        level = INFO if valid and not blocked_by and not refused else WARN
         values: dict[str, Any] = {"valid": valid, "executed": executed, "latency_s": latency,
                                   "answers_seq": int(getattr(d, "answers_seq", -1)),
                                   "model": str(getattr(d, "model", "")),
                                   "raw_output": _short(getattr(d, "raw_output", ""), 2000)}
-        for key in ("call", "reason", "error", "blocked_by", "prompt_digest"):
+        for key in ("call", "reason", "error", "blocked_by", "refused", "prompt_digest"):
             v = getattr(d, key, None)
             if v is not None:
                 values[key] = _short(v, 2000)
