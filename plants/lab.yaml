@@ -14,11 +14,11 @@ plant:
 
 models:
   default: local/gemma3-270m
-  # The operators' model: Gemma 3 270M with the LoRA adapter of models/lab3/ (third stage of
-  # models/lab -> lab2 -> lab3; recipes and evaluation in each card), on the prompt layout it
-  # was trained with (the agents' `template: operator_compact.j2`, history 40). The base
-  # model alone is local/gemma3-270m.
-  operator: local/gemma3-270m+lab3
+  # The operators' model: Gemma 3 270M with the LoRA adapter of models/lab4/ (fourth stage of
+  # models/lab -> lab2 -> lab3 -> lab4; recipes and evaluation in each card), on the prompt
+  # layout it was trained with (the agents' `template: operator_compact.j2`, history 40, the
+  # current task named after the events). The base model alone is local/gemma3-270m.
+  operator: local/gemma3-270m+lab4
   # The manager's model: the base with the LoRA adapter of models/mes/, trained on orders and
   # their plans (datasets/lab_plans, made from plants/generators/lab_orders.yaml).
   manager: local/gemma3-270m+mes

@@ -257,3 +257,12 @@ def test_reshape_repeats_tagged_train_cases_and_caps_validation(lab):
                                     "extra_examples": 2 * len(same)}
     assert len(splits.validation) == 5 and {c.id for c in splits.validation} <= {c.id for c in validation}
     assert record["validation_sample"] == {"cases": 5, "of": len(validation)}
+
+
+def test_an_evaluation_rows_selection_names_its_split_and_its_tags():
+    from shopfloor.finetune.card import _selection
+
+    assert _selection({"split": "validation", "tags": {"learner": "wrong"}}) == "split validation, learner=wrong"
+    assert _selection({"split": None, "tags": {"scenario_fault": "switch_stuck"}}) == "scenario_fault=switch_stuck"
+    assert _selection({"split": "test", "tags": {}}) == "split test"
+    assert _selection({}) == "all"

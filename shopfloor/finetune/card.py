@@ -78,8 +78,8 @@ def _fmt(v) -> str:
 
 def _selection(row: dict) -> str:
     """An evaluation row's selection in words: its split and tags, or "all"."""
-    return ", ".join([f"split {row['split']}"] if row.get("split") else []
-                     + [f"{k}={v}" for k, v in (row.get("tags") or {}).items()]) or "all"
+    split = [f"split {row['split']}"] if row.get("split") else []
+    return ", ".join(split + [f"{k}={v}" for k, v in (row.get("tags") or {}).items()]) or "all"
 
 
 def card_markdown(card: dict) -> str:
