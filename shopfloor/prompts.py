@@ -115,8 +115,9 @@ _QUOTED_DATA = re.compile(r"««.*?»»", re.S)
 
 
 def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> str | None:
-    """The module's current task: the data of its newest task event in ``events`` (an agent's
-    whole log, not only its prompt window), with its «« »» marks; None before the first task.
+    """The module's current task: the text of its newest task event in ``events`` (an agent's
+    whole log, not only its prompt window), without the «« »» data marks (templates put them
+    back); None before the first task.
 
     Events that name their rule are recognised by it; parsed log lines by the module's rules."""
     from shopfloor.sop import RuleMatcher  # reads event lines back into rules
@@ -125,18 +126,19 @@ def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
     task_rules = {r.id for r in module.events if r.trigger.kind in _TASK_KINDS}
     matcher: RuleMatcher | None = None
     for e in reversed(_events_of(events)):
-        if e.scope != module.name:
+        if e.scope != module.name or (e.rule is not None and e.rule not in task_rules):
             continue
-        if e.rule is not None:
-            if e.rule not in task_rules:
-                continue
-        else:
-            matcher = matcher or RuleMatcher(loaded, module_id)
-            got = matcher.match(e.text)
-            if got is None or got[0].rule.trigger.kind not in _TASK_KINDS:
-                continue
         quoted = _QUOTED_DATA.search(e.text)
-        return quoted.group(0) if quoted else e.text
+        if e.rule is not None and quoted:
+            return quoted.group(0)[2:-2].strip()
+        matcher = matcher or RuleMatcher(loaded, module_id)
+        got = matcher.match(e.text)
+        if got is None or got[0].rule.trigger.kind not in _TASK_KINDS:
+            if e.rule is None:
+                continue
+            return e.text  # a task event whose text its rule no longer reads: the whole line
+        task = str(got[1].get("task") or e.text).strip()
+        return task[2:-2].strip() if task.startswith("««") and task.endswith("»»") else task
     return None
 
 
@@ -150,10 +152,7 @@ def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] |
     for e in _events_of(events):
         got = matcher.match(e.text)
         seen.append((e, got[0] if got else None, got[1] if got else {}))
-    task = None
-    for e, rule, variables in seen:
-        if rule is not None and rule.rule.trigger.kind in ("task_assigned", "task_received"):
-            task = str(variables.get("task") or e.text)
+    task = current_task(loaded, module_id, events)
     calls = [str(v.get("call", "")).split("(", 1)[0].strip() for _, r, v in seen
              if r is not None and r.rule.trigger.kind == "call"]
     latest = next(((e, r) for e, r, _ in reversed(seen) if r is None or r.rule.trigger.kind != "call"), None)

@@ -9,11 +9,11 @@ from shopfloor.testing import CannedBackend
 from services.agent_runner.operator import OperatorAgent
 from services.agent_runner.shield import TASK_CHECK, TaskCheck
 
-DRILL_TASK = ("«« process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', "
-              "'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12} »»")
+DRILL_TASK = ("process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', "
+              "'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}")
 CNC_LOG = f"""\
-[CNC Station][Manager][12:07:55] task assigned: {DRILL_TASK}.
-[CNC Station][System][12:07:55] task received: {DRILL_TASK}.
+[CNC Station][Manager][12:07:55] task assigned: «« {DRILL_TASK} »».
+[CNC Station][System][12:07:55] task received: «« {DRILL_TASK} »».
 [CNC Station][System][12:08:06] BG21 detects a workpiece at the Holder H1 on conveyor C2.
 [CNC Station][Operator][12:08:06] CNC Station calls function: load_workpiece().
 [CNC Station][System][12:08:08] The workpiece is loaded into CNC machine."""
@@ -50,14 +50,17 @@ def test_current_task_is_the_newest_task_event_of_the_module(lab):
                   rule="task_assigned", module="painting_station")
     assert current_task(lab, "cnc_station", events + [other]) == DRILL_TASK
     newer = events[0].model_copy(update={"seq": 10, "text": "task assigned: «« process again »»."})
-    assert current_task(lab, "cnc_station", events + [newer]) == "«« process again »»"
+    assert current_task(lab, "cnc_station", events + [newer]) == "process again"
+    # A log without data marks (the reference work's): the task is what the rule reads.
+    plain = "[CNC Station][Manager][12:07:55] task assigned: drill it."
+    assert current_task(lab, "cnc_station", plain) == "drill it"
 
 
 def test_compact_prompt_names_the_task_after_the_events_even_out_of_the_window(lab):
     r = PromptRenderer(lab)
     events = _events(CNC_LOG)
     _, rest = r.operator_parts("cnc_operator", events[2:], history=events)
-    assert rest.rstrip().endswith(f"Current task: {DRILL_TASK}\nOutput:")
+    assert rest.rstrip().endswith(f"Current task: «« {DRILL_TASK} »»\nOutput:")
     assert "task assigned" not in rest  # the window itself no longer shows it
     _, rest = r.operator_parts("cnc_operator", events[2:])
     assert "Current task" not in rest  # no task in what it was given: no line
@@ -77,7 +80,7 @@ def test_task_check_refuses_another_recipe_than_the_task(lab):
     assert check.check(parse_and_bind(MILL, fm), None) is None  # no task: nothing to check against
     assert check.check(parse_and_bind("unload_workpiece()", fm), DRILL_TASK) is None  # not task-taking
     # A task whose text does not fill the template checks nothing.
-    assert check.check(parse_and_bind(MILL, fm), "«« process the workpiece »»") is None
+    assert check.check(parse_and_bind(MILL, fm), "process the workpiece") is None
 
 
 def test_a_refused_recipe_is_asked_again_and_never_executed(lab):

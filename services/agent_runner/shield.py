@@ -101,5 +101,5 @@ class TaskCheck:
         want = wanted[0].as_dict()
         got = call.as_dict()
         diff = ", ".join(f"{k}={format_value(v)}" for k, v in want.items() if got.get(k) != v)
-        return (f"{call.canonical()} does not carry out the current task {task}: "
+        return (f"{call.canonical()} does not carry out the current task «« {task} »»: "
                 f"the task sets {diff}")
