@@ -263,6 +263,24 @@ def test_summarizer_facts_come_from_the_log(lab):
     summary = s.summarize(order_id="o", order="x")
     assert "operator calls: 1" in summary.text and "Holder H2 fails to be released." in summary.text
     assert "Scripted summary." in summary.text
+    assert "Task 1, Storage Station: task assigned: x." in summary.text  # no data marks: the line
+    assert "Machine run" not in summary.text  # a conveyor is not a machine's process
+
+
+def test_summarizer_facts_name_each_task_and_the_machines_runs(lab):
+    s = Summarizer(lab, None)
+    call = "run_CNC(tool='drill', spindle_rpm=1200, cutting_depth=1, cutting_length=12)"
+    s.observe([
+        Event(seq=0, t=100, scope="CNC Station", source="Manager", rule="task_assigned",
+              text="task assigned: «« process the workpiece with the parameter {'processing': 'Drilling'} »»."),
+        Event(seq=1, t=101, scope="CNC Station", source="Operator", rule="call",
+              text=f"CNC Station calls function: {call}.", data={"call": call}),
+        Event(seq=2, t=102, scope="CNC Station", source="Operator", rule="call",
+              text="CNC Station calls function: unload_workpiece().", data={"call": "unload_workpiece()"}),
+    ])
+    text = s.summarize().text
+    assert "Task 1, CNC Station: process the workpiece with the parameter {'processing': 'Drilling'}\n" in text
+    assert f"Machine run, CNC Station: {call}" in text and "unload_workpiece" not in text
 
 
 def test_a_narrative_that_echoes_its_prompt_is_left_out_of_the_summary():

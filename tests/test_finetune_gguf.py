@@ -83,10 +83,12 @@ def test_converted_adapter_answers_like_peft(lab, real_base, tmp_path):
         tok.close()
     # Trained on the prompts it is compared on: confident answers, so greedy decoding is
     # decided by the weights, not by rounding at a near tie.
-    compare = [examples[0], examples[-1]][:N_COMPARE]
+    # Two SOP steps of different walks (a fault's alert text is not learned in one pass).
+    sop = [ex for ex in examples if ex.type == "sop"]
+    compare = [sop[0], sop[-1]][:N_COMPARE]
     seed_everything(0)
     model = add_lora(load_causal_lm(checkpoint, torch.float32), dropout=0.0)
-    config = TrainConfig(epochs=1, lr=1e-3, grad_accum=1, warmup_ratio=0.0, eval_generate=0, precision="bf16",
+    config = TrainConfig(epochs=3, lr=1e-3, grad_accum=1, warmup_ratio=0.0, eval_generate=0, precision="bf16",
                          log_every=1000)
     train(model, None, compare, [], lab, config, log=lambda m: None)
     peft_dir = tmp_path / "peft"

@@ -1,14 +1,16 @@
 """The summarization agent: reports to the user what the plant did.
 
-Every summary has two parts: facts computed from the event log (tasks done, calls made,
-alerts and failures, time taken), which are always right, and the model's narrative,
+Every summary has two parts: facts computed from the event log (the tasks assigned, the
+machines' process runs with their parameters, calls made, alerts and failures, time
+taken), which are always right, and the model's narrative,
 which reads the same log through ``prompts/summarizer.j2``.
 """
 from __future__ import annotations
 
 import logging
+import re
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from shopfloor.bus.payloads import Summary
 from shopfloor.events import Event, format_clock, subscribed
@@ -21,6 +23,7 @@ log = logging.getLogger("shopfloor.summarizer")
 
 FAILURE_OUTCOMES = {"failed", "not_found", "not_verified", "not_ready", "none"}
 MAX_SENTENCES = 5  # the prompt's own limit
+_DATA = re.compile(r"««(.*?)»»", re.S)
 
 
 def _shingles(words: list[str], n: int = 3) -> set[tuple[str, ...]]:
@@ -64,11 +67,14 @@ class Facts:
     tasks: list[str]
     alerts: list[str]
     failures: list[str]
+    runs: list[str] = field(default_factory=list)  # the machines' process calls (effect machine_run)
 
     def text(self) -> str:
         took = f"{self.end - self.start:.0f} s of plant time ({format_clock(self.start)} to {format_clock(self.end)})" \
             if self.start is not None and self.end is not None else "no time"
         lines = [f"Tasks assigned: {len(self.tasks)}; operator calls: {self.calls}; took {took}."]
+        lines += [f"Task {i}, {t}" for i, t in enumerate(self.tasks, 1)]
+        lines += [f"Machine run, {r}" for r in self.runs]
         lines += [f"Failure: {f}" for f in self.failures]
         lines += [f"Alert: {a}" for a in self.alerts]
         if not self.failures and not self.alerts:
@@ -89,6 +95,7 @@ class Summarizer:
         self.model = self.plant.resolve_model(agent.model if agent else "default")
         self.decoding = agent.decoding if agent else Decoding(max_tokens=200)
         self.events: list[Event] = []
+        self._modules = {m.name: m for m in self.plant.modules.values()}
         self._kinds = {}
         for m in self.plant.modules.values():
             for r in m.events:
@@ -107,7 +114,7 @@ class Summarizer:
     def facts(self, events: list[Event] | None = None) -> Facts:
         events = self.events if events is None else events
         calls = tasks = 0
-        task_list, alerts, failures = [], [], []
+        task_list, alerts, failures, runs = [], [], [], []
         for e in events:
             if e.rule is None:
                 continue
@@ -117,15 +124,21 @@ class Summarizer:
             kind, outcome, effect = found
             if kind == "call":
                 calls += 1
+                call = str(e.data.get("call", ""))
+                module = self._modules.get(e.scope)
+                fn = module.function_map.get(call.split("(", 1)[0].strip()) if module else None
+                if fn is not None and fn.effect.type == "machine_run":
+                    runs.append(f"{e.scope}: {call}")
             elif kind == "task_assigned" and e.scope != self.plant.plant.manager_scope:
-                task_list.append(f"{e.scope}: {e.text}")
+                quoted = _DATA.search(e.text)
+                task_list.append(f"{e.scope}: {quoted.group(1).strip() if quoted else e.text}")
             elif effect == "alert":
                 alerts.append(f"[{e.scope}] {e.text}")
             elif kind in ("fault", "timeout") or (kind == "outcome" and outcome in FAILURE_OUTCOMES):
                 failures.append(f"[{e.scope}][{format_clock(e.t)}] {e.text}")
         start = events[0].t if events else None
         end = events[-1].t if events else None
-        return Facts(start, end, calls, task_list, alerts, failures)
+        return Facts(start, end, calls, task_list, alerts, failures, runs)
 
     def summarize(self, order_id: str | None = None, order: str | None = None,
                   events: list[Event] | None = None) -> Summary:
