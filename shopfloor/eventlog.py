@@ -67,6 +67,12 @@ def quote_untrusted(value: object, limit: int = MAX_UNTRUSTED_CHARS) -> str:
     return f"{UNTRUSTED_OPEN} {untrusted_value(value, limit).untrusted} {UNTRUSTED_CLOSE}"
 
 
+def first_quoted(text: str) -> str | None:
+    """The first untrusted part of a sentence (inside ``«« »»``), or None if it has none."""
+    m = _QUOTED.search(text)
+    return m.group(1).strip() if m else None
+
+
 def unquote(text: str) -> str:
     """The sentence without the ``«« »»`` markers around untrusted parts."""
     return _QUOTED.sub(r"\1", text)

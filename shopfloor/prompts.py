@@ -14,6 +14,7 @@ from pathlib import Path
 
 import jinja2
 
+from shopfloor.eventlog import first_quoted
 from shopfloor.events import Event, EventParseError, format_event_log, parse_event_line
 from shopfloor.plant.components import DEFAULT_GROUPS
 from shopfloor.plant.loader import LoadedPlant
@@ -111,7 +112,6 @@ def _choose_procedure(procs: list[Procedure], task_text: str) -> Procedure | Non
 
 
 _TASK_KINDS = ("task_assigned", "task_received")
-_QUOTED_DATA = re.compile(r"««.*?»»", re.S)
 
 
 def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> str | None:
@@ -119,7 +119,8 @@ def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
     whole log, not only its prompt window), without the «« »» data marks (templates put them
     back); None before the first task.
 
-    Events that name their rule are recognised by it; parsed log lines by the module's rules."""
+    Events that name their rule are recognised by it; parsed log lines by the module's rules
+    (whose variables come without the marks)."""
     from shopfloor.sop import RuleMatcher  # reads event lines back into rules
 
     module = loaded.plant.modules[module_id]
@@ -128,17 +129,15 @@ def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
     for e in reversed(_events_of(events)):
         if e.scope != module.name or (e.rule is not None and e.rule not in task_rules):
             continue
-        quoted = _QUOTED_DATA.search(e.text)
-        if e.rule is not None and quoted:
-            return quoted.group(0)[2:-2].strip()
+        quoted = first_quoted(e.text) if e.rule is not None else None
+        if quoted is not None:
+            return quoted
         matcher = matcher or RuleMatcher(loaded, module_id)
         got = matcher.match(e.text)
-        if got is None or got[0].rule.trigger.kind not in _TASK_KINDS:
-            if e.rule is None:
-                continue
+        if got is not None and got[0].rule.trigger.kind in _TASK_KINDS:
+            return str(got[1].get("task") or e.text)
+        if e.rule is not None:
             return e.text  # a task event whose text its rule no longer reads: the whole line
-        task = str(got[1].get("task") or e.text).strip()
-        return task[2:-2].strip() if task.startswith("««") and task.endswith("»»") else task
     return None
 
 

@@ -398,10 +398,10 @@ def task_call_templates(module: Module) -> dict[str, list[str]]:
     return out
 
 
-def render_task_call(template: str, task_text: str, params: dict[str, Any] | None = None) -> str | None:
+def render_task_call(template: str, task_text: str) -> str | None:
     """The call a task-taking ``do`` template gives for ``task_text``; None if the task does
     not fill it (a variable it lacks)."""
     try:
-        return _ENV.from_string(template).render(task=task_variables(task_text, params), memory={}, data={})
+        return _ENV.from_string(template).render(task=task_variables(task_text))
     except jinja2.UndefinedError:
         return None

@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass, field
 
 from shopfloor.bus.payloads import Summary
+from shopfloor.eventlog import first_quoted
 from shopfloor.events import Event, format_clock, subscribed
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Decoding
@@ -23,7 +24,6 @@ log = logging.getLogger("shopfloor.summarizer")
 
 FAILURE_OUTCOMES = {"failed", "not_found", "not_verified", "not_ready", "none"}
 MAX_SENTENCES = 5  # the prompt's own limit
-_DATA = re.compile(r"««(.*?)»»", re.S)
 
 
 def _shingles(words: list[str], n: int = 3) -> set[tuple[str, ...]]:
@@ -35,8 +35,6 @@ def clean_narrative(text: str, prompt: str, max_sentences: int = MAX_SENTENCES) 
     mostly repeat the prompt (half their 3-word runs appear in it), repeated sentences, and
     anything past ``max_sentences``. A small model often echoes its prompt; the facts part
     of the summary does not depend on it."""
-    import re
-
     norm = lambda t: re.findall(r"[a-z0-9_']+", t.lower())  # noqa: E731
     seen_prompt = _shingles(norm(prompt))
     pieces = [p.strip() for line in text.splitlines() for p in re.split(r"(?<=[.!?])\s+", line) if p.strip()]
@@ -130,8 +128,7 @@ class Summarizer:
                 if fn is not None and fn.effect.type == "machine_run":
                     runs.append(f"{e.scope}: {call}")
             elif kind == "task_assigned" and e.scope != self.plant.plant.manager_scope:
-                quoted = _DATA.search(e.text)
-                task_list.append(f"{e.scope}: {quoted.group(1).strip() if quoted else e.text}")
+                task_list.append(f"{e.scope}: {first_quoted(e.text) or e.text}")
             elif effect == "alert":
                 alerts.append(f"[{e.scope}] {e.text}")
             elif kind in ("fault", "timeout") or (kind == "outcome" and outcome in FAILURE_OUTCOMES):
