@@ -39,7 +39,7 @@ class UpContext:
     extra: dict = field(default_factory=dict)  # e.g. lockstep_start ("task" | "now"), lockstep_timeout (s)
 
     def backend(self, model: str):
-        from services.agent_runner.backends import backend_for
+        from shopfloor.llm.backends import backend_for
 
         return (self.backend_for or backend_for)(self.model or model)
 

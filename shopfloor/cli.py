@@ -396,14 +396,14 @@ def eval_cmd(
     reports = []
     judge_obj = None
     if judge:
-        from services.agent_runner.backends import backend_for
+        from shopfloor.llm.backends import backend_for
 
         judge_obj = Judge(backend_for(judge), judge)
     for m in model:
         if m == "sop-program":
             answerer = sop_program_answerer(lp)
         else:
-            from services.agent_runner.backends import backend_for
+            from shopfloor.llm.backends import backend_for
 
             answerer = model_answerer(lp, backend_for(lp.plant.resolve_model(m)), lp.plant.resolve_model(m),
                                       grammar=not no_grammar)
@@ -428,7 +428,7 @@ def eval_cmd(
 def _eval_plans(lp, dataset: Path, models: list[str], split: Optional[str], wanted: dict, grammar: bool,
                 card: Optional[Path], json_out: Optional[Path]) -> None:
     """``shopfloor eval`` on a plan dataset: the manager plans each order; exact / valid plans."""
-    from services.agent_runner.backends import backend_for
+    from shopfloor.llm.backends import backend_for
     from shopfloor.dataset.plans import evaluate_plans, load_plan_cases, plan_misses, plan_table
 
     try:
@@ -687,8 +687,8 @@ def demo(
     """The whole plant, all agents, the embedded local model, lockstep clock: runs the
     scenario's order and prints the live event log, the summary and an honest outcome.
     Writes events.jsonl, decisions.jsonl, run.rrd, summary.txt and outcome.json."""
-    from services.agent_runner.backends import backend_for
-    from services.agent_runner.episode import Episode
+    from shopfloor.llm.backends import backend_for
+    from shopfloor.orchestration.episode import Episode
     from services.twin_mujoco import ScenarioError, load_scenario
 
     lp = _load(plant)

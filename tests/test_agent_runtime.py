@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from shopfloor.bus.payloads import CommandReply
 from shopfloor.events import Event, parse_event_log
 from shopfloor.testing import CannedBackend, ScriptedBackend
-from services.agent_runner.answers import AnswerError, parse_answer
+from shopfloor.llm.answer import AnswerError, parse_decision
 from services.agent_runner.manager import Manager
 from services.agent_runner.operator import OperatorAgent
 from services.summarizer.summarizer import Summarizer
@@ -38,14 +38,14 @@ STORAGE_START = """\
 
 def test_parse_answer_accepts_wrapped_json_and_rejects_precisely(lab):
     fm = lab.plant.modules["storage_station"].function_map
-    a = parse_answer('Sure! ```json\n{"reason": "carrier", "command": "conveyor_1_run(\'forward\', 13)"}\n```', fm)
+    a = parse_decision('Sure! ```json\n{"reason": "carrier", "command": "conveyor_1_run(\'forward\', 13)"}\n```', fm)
     assert a.call.canonical() == "conveyor_1_run('forward', 13)"
-    for text, code in [("no json", "json"), ('{"reason": "x"}', "json"), ("[1, 2]", "json"),
+    for text, code in [("no json", "not_json"), ('{"reason": "x"}', "missing_key"), ("[1, 2]", "not_json"),
                        ('{"command": "navigate_to(\'user\')"}', "unknown_function"),
                        ('{"command": "conveyor_1_run(\'up\', 13)"}', "enum"),
                        ('{"command": "conveyor_1_run(\'forward\', 99999)"}', "range")]:
         with pytest.raises(AnswerError) as info:
-            parse_answer(text, fm)
+            parse_decision(text, fm)
         assert info.value.code == code, text
 
 
@@ -84,7 +84,7 @@ def test_invalid_answer_gets_one_retry_with_the_error_then_the_runner_alerts(lab
     rec = Recorder()
     out = agent.decide(rec)
     assert backend.calls == 2
-    assert not out.decision.valid and "no JSON object" in out.decision.error
+    assert not out.decision.valid and "expected a JSON object" in out.decision.error
     assert [r.call.split("(")[0] for r in rec.requests] == ["alert_to_supervisor"]
 
 
@@ -183,7 +183,7 @@ def test_fuzz_thousands_of_bad_outputs_never_reach_the_twin(lab):
 def test_arbitrary_text_is_rejected_or_is_a_valid_own_call(lab, text):
     fm = lab.plant.modules["storage_station"].function_map
     try:
-        a = parse_answer(text, fm)
+        a = parse_decision(text, fm)
     except AnswerError:
         return
     assert a.call.name in fm

@@ -19,7 +19,7 @@ import time
 
 import pytest
 
-from services.agent_runner.episode import Episode
+from shopfloor.orchestration.episode import Episode
 from services.agent_runner.service import AgentRunnerService, ManagerService, send_order
 from services.observer import build_observer_service, fetch_history
 from services.twin_mujoco import build_twin_service, load_scenario

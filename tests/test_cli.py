@@ -165,7 +165,7 @@ def test_dataset_plans_then_eval_scores_the_manager_and_records_it_in_the_card(t
     """`dataset plans` writes a plan dataset; `eval` on it plans each order with the manager
     (here a canned stand-in answering the expected plan of the first test order, then
     garbage) and records exact / valid plans in the card's own table."""
-    from services.agent_runner import backends
+    from shopfloor.llm import backends
     from shopfloor.dataset.plans import plan_json, read_plans
     from shopfloor.testing import CannedBackend
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from services.agent_runner.episode import Episode
+from shopfloor.orchestration.episode import Episode
 from services.twin_mujoco import load_scenario
 from shopfloor.testing import ScriptedBackend
 
@@ -71,7 +71,7 @@ def test_shield_refuses_a_call_while_its_interlock_is_engaged_and_the_order_goes
     """A model that places as soon as the arm *starts* picking (the fine-tuned model's common
     closed-loop mistake): the storage arm's interlock refuses the call before it reaches the
     twin, the decision is recorded as blocked, and the SOP goes on at the next event."""
-    from services.agent_runner.backend import ModelReply
+    from shopfloor.llm.backend import ModelReply
 
     class PlacesEarly(ScriptedBackend):
         def complete(self, request):

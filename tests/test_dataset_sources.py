@@ -146,7 +146,7 @@ def test_on_policy_draw_labels_the_learners_states_with_the_teacher(lab, spec):
     teacher's command, tagged so."""
     import json
 
-    from services.agent_runner.backend import ModelReply
+    from shopfloor.llm.backend import ModelReply
     from shopfloor.dataset.generate import run_draw
 
     class Waits:
@@ -178,7 +178,7 @@ def test_on_policy_with_intervention_labels_every_mistake_and_keeps_the_episode_
     and each of those steps is a labelled mistake (not only the first)."""
     import json
 
-    from services.agent_runner.backend import ModelReply
+    from shopfloor.llm.backend import ModelReply
     from shopfloor.dataset.generate import run_draw
 
     class Waits:

@@ -16,7 +16,8 @@ pytest.importorskip("peft")
 llama_cpp = pytest.importorskip("llama_cpp")
 
 from shopfloor.finetune.data import ExampleBuilder  # noqa: E402
-from shopfloor.finetune.train import TrainConfig, parse_answer, seed_everything, train  # noqa: E402
+from shopfloor.finetune.train import TrainConfig, seed_everything, train  # noqa: E402
+from shopfloor.llm.answer import answer_fields  # noqa: E402
 
 N_COMPARE = 2  # prompts compared
 PREFIX_TOKENS = 12  # greedy tokens that must agree exactly, near ties or not
@@ -110,7 +111,7 @@ def test_converted_adapter_answers_like_peft(lab, real_base, tmp_path):
             print(f"{ex.id}: {got!r}")
             split = next((i for i, (a, b) in enumerate(zip(got_ids, want_ids)) if a != b), None)
             if split is None:
-                assert parse_answer(got) == parse_answer(want), (got, want)
+                assert answer_fields(got) == answer_fields(want), (got, want)
                 continue
             # Apart only where transformers itself sees a near tie between the two tokens
             # (llama.cpp multiplies Q4_K/Q5_0 weights with 8-bit quantized activations).

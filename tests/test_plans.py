@@ -12,7 +12,7 @@ from shopfloor.dataset.plans import (PlanCase, capability_regex, check_plan, dra
 from shopfloor.finetune.data import IGNORE, ExampleBuilder, load_splits
 from shopfloor.prompts import PromptRenderer
 from shopfloor.testing import CannedBackend
-from services.agent_runner.backends import plan_gbnf
+from shopfloor.llm.backends import plan_gbnf
 from services.agent_runner.manager import Manager
 
 from .conftest import LAB_PLAN, ROOT
@@ -176,7 +176,7 @@ def test_evaluate_plans_runs_the_manager_and_counts(lab):
     report = evaluate_plans(lab, cases, backend, "canned/x")
     assert report["overall"] == {"n": 2, "exact": 0.5, "valid": 0.5, "modules": 0.5}
     assert report["groups"]["recipe=import"]["exact"] == 0.0 and report["rows"][1]["error"]
-    assert "no JSON object" in report["rows"][1]["error"] and '"tasks"' in report["rows"][1]["error"]
+    assert "expected a JSON object" in report["rows"][1]["error"] and '"tasks"' in report["rows"][1]["error"]
 
 
 def test_asking_for_more_orders_than_the_spec_can_word_is_an_error(lab, tmp_path):
@@ -196,7 +196,7 @@ def test_a_local_manager_plans_in_process_with_or_without_the_grammar(lab, monke
     from types import SimpleNamespace
 
     import shopfloor.llm.local as local
-    from services.agent_runner.backends import LlmBackend
+    from shopfloor.llm.backends import LlmBackend
 
     seen = {}
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from services.agent_runner.backends import backend_for
+from shopfloor.llm.backends import backend_for
 from services.agent_runner.operator import OperatorAgent
 from services.observer import Observer
 from services.twin_mujoco import Twin, load_scenario

@@ -19,9 +19,9 @@ from shopfloor.bus.payloads import OrderStatus, TaskAssignment
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
-from shopfloor.sop import SopProgram, _compile
-from services.agent_runner.answers import AnswerError, parse_json_answer
-from services.agent_runner.backend import ModelBackend, ModelRequest
+from shopfloor.sop import SopProgram, compile_rule
+from shopfloor.llm.answer import AnswerError, parse_json_object
+from shopfloor.llm.backend import ModelBackend, ModelRequest
 
 log = logging.getLogger("shopfloor.manager")
 
@@ -29,12 +29,15 @@ MAX_TASKS = 20
 MAX_TASK_CHARS = 300
 
 
+PLAN_EXPECTED = '{"reason": "...", "tasks": [{"module": "<id>", "task": "<text>"}, ...]}'
+
+
 class PlanError(ValueError):
     pass
 
 
 @dataclass
-class PlannedTask:
+class TaskProgress:
     assignment: TaskAssignment
     done_rules: list  # CompiledRule
     assigned_seq: int | None = None
@@ -45,7 +48,7 @@ class PlannedTask:
 class OrderState:
     order_id: str
     text: str
-    stages: list[list[PlannedTask]] = field(default_factory=list)
+    stages: list[list[TaskProgress]] = field(default_factory=list)
     stage: int = -1
     state: str = "planning"
     message: str = ""
@@ -99,7 +102,7 @@ class Manager:
         try:
             reply = self.backend.complete(request)
             state.plan_raw = reply.text
-            state.stages = self._stages(self.route(self._validate(reply.text)), order_id)
+            state.stages = self._stages(self.route(self.accept(reply.text)), order_id)
         except PlanError as exc:
             state.state, state.message = "failed", f"the plan is invalid: {exc}"
         except Exception as exc:  # model errors
@@ -107,14 +110,13 @@ class Manager:
         state.plan_latency_s = time.monotonic() - t0
         return state
 
-    def _validate(self, raw: str) -> list[tuple[str, str]]:
+    def accept(self, raw: str) -> list[tuple[str, str]]:
+        """The plan in a model reply as (module, task) pairs, each checked against the plant;
+        raise :class:`PlanError` saying what is wrong."""
         try:
-            obj = parse_json_answer(raw)
+            obj = parse_json_object(raw, expected=PLAN_EXPECTED)
         except AnswerError as exc:
-            # The parser's message names the operators' answer layout; a plan has its own.
-            message = str(exc).split("; expected", 1)[0]
-            raise PlanError(f'{message}; expected {{"reason": "...", "tasks": [{{"module": "<id>", '
-                            f'"task": "<text>"}}, ...]}}') from None
+            raise PlanError(str(exc)) from None
         tasks = obj.get("tasks")
         if not isinstance(tasks, list) or not tasks:
             raise PlanError('the answer has no non-empty "tasks" list')
@@ -194,13 +196,13 @@ class Manager:
             owner, rid = (ref.split(".", 1) if "." in ref else (mid, ref))
             rule = self.plant.modules[owner].event_map[rid]
             scopes = rule.scopes or [self.plant.modules[owner].name]
-            rules.append((_compile(ref, rule), set(scopes)))
+            rules.append((compile_rule(ref, rule), set(scopes)))
         return rules
 
-    def _stages(self, tasks: list[tuple[str, str]], order_id: str) -> list[list[PlannedTask]]:
-        stages: list[list[PlannedTask]] = []
+    def _stages(self, tasks: list[tuple[str, str]], order_id: str) -> list[list[TaskProgress]]:
+        stages: list[list[TaskProgress]] = []
         for i, (mid, text) in enumerate(tasks):
-            planned = PlannedTask(TaskAssignment(order_id=order_id, task_id=f"{order_id}-{i}", module=mid, task=text),
+            planned = TaskProgress(TaskAssignment(order_id=order_id, task_id=f"{order_id}-{i}", module=mid, task=text),
                                   self._done_rules(mid, text))
             if stages and self.plant.modules[mid].task_start == "with_previous":
                 stages[-1].append(planned)

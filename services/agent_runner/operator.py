@@ -27,11 +27,13 @@ from shopfloor.calls import as_python
 from shopfloor.events import Event, subscribed
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer, current_task, digest
-from services.agent_runner.answers import Answer, AnswerError, parse_answer
-from services.agent_runner.backend import ModelBackend, ModelRequest
+from shopfloor.llm.answer import AnswerError, parse_decision
+from shopfloor.llm.backend import ModelBackend, ModelRequest
 from services.agent_runner.shield import TASK_CHECK, Shield, TaskCheck
 
 log = logging.getLogger("shopfloor.agent")
+#: A decision record keeps this much of the model's reason.
+MAX_REASON_CHARS = 500
 
 Executor = Callable[[CommandRequest], CommandReply]
 
@@ -148,7 +150,7 @@ class OperatorAgent:
             tokens_out = (tokens_out or 0) + (tout or 0) if tout is not None else tokens_out
             latency += lat
             try:
-                answer = parse_answer(raw, self.module.function_map)
+                answer = parse_decision(raw, self.module.function_map)
             except AnswerError as exc:
                 error = retry_error = str(exc)
                 continue
@@ -167,7 +169,7 @@ class OperatorAgent:
                                   latency, tokens_in, tokens_out, t)
         canonical = answer.call.canonical()
         decision = dict(agent=self.agent_id, model=self.model, prompt_digest=prompt_digest,
-                        answers_seq=answers_seq, raw_output=raw[:4000], reason=answer.reason, call=canonical,
+                        answers_seq=answers_seq, raw_output=raw[:4000], reason=answer.reason[:MAX_REASON_CHARS], call=canonical,
                         valid=True, latency_s=latency, prompt_tokens=tokens_in,
                         completion_tokens=tokens_out, t=t, refused=refusal)
         if answer is refused:
@@ -180,7 +182,7 @@ class OperatorAgent:
             log.info("%s: %s refused: %s", self.agent_id, canonical, message)
             return DecisionOutcome(Decision(**decision, executed=False, error=message, blocked_by=lock_id), None)
         reply = execute(CommandRequest(request_id=self.new_request_id(), module=self.module_id, call=canonical,
-                                       agent=self.agent_id, reason=answer.reason))
+                                       agent=self.agent_id, reason=answer.reason[:MAX_REASON_CHARS]))
         return DecisionOutcome(Decision(**decision, executed=reply.accepted,
                                         error=None if reply.accepted else reply.message), reply)
 

@@ -38,12 +38,12 @@ import zenoh
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (CommandReply, CommandRequest, LockstepFlag, LockstepTurn, Order,
                                     OrderStatus, PayloadError, TaskAssignment, decode, encode)
-from services.observer.client import LogWorkerService
+from shopfloor.bus.logclient import LogWorkerService
 from shopfloor.bus.service import RELIABLE
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
-from services.agent_runner.backend import ModelBackend
+from shopfloor.llm.backend import ModelBackend
 from services.agent_runner.manager import Manager
 from services.agent_runner.operator import OperatorAgent
 

@@ -15,11 +15,11 @@ import zenoh
 from shopfloor.bus.keys import Keys
 from shopfloor.plant.loader import LoadedPlant
 
-from services.observer.client import (
+from shopfloor.bus.logclient import (
     EventLogClient, EventLogUnavailable, fetch_history, log_head, query_events,
 )
 from services.observer.core import BUILTIN_RULES, Observer
-from services.observer.filters import agent_filter, scope_filter
+from shopfloor.bus.filters import agent_filter, scope_filter
 from services.observer.rules import MAIN_STATE, UNTRUSTED_DATA_KEYS, RuleBook
 from services.observer.service import ObserverService
 from services.observer.tools import LOG_FILE, export_log, resolve_log_path, tail_log

@@ -53,7 +53,7 @@ from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Plant
 
 from services.observer.core import Observer
-from services.observer.filters import agent_filter
+from shopfloor.bus.filters import agent_filter
 
 log = logging.getLogger("shopfloor.observer")
 

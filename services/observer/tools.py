@@ -12,8 +12,8 @@ from shopfloor.eventlog import EventLog, export_events
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Plant
 
-from services.observer.client import EventLogClient, log_head
-from services.observer.filters import agent_filter, scope_filter
+from shopfloor.bus.logclient import EventLogClient, log_head
+from shopfloor.bus.filters import agent_filter, scope_filter
 
 LOG_FILE = "events.jsonl"
 

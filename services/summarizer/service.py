@@ -7,9 +7,9 @@ import zenoh
 
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import OrderStatus, Summary, decode, encode
-from services.observer.client import LogWorkerService
+from shopfloor.bus.logclient import LogWorkerService
 from shopfloor.plant.loader import LoadedPlant
-from services.agent_runner.backend import ModelBackend
+from shopfloor.llm.backend import ModelBackend
 from services.summarizer.summarizer import Summarizer
 
 FINAL = {"completed", "stopped", "failed", "timeout"}

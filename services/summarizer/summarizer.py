@@ -18,7 +18,7 @@ from shopfloor.events import Event, format_clock, subscribed
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Decoding
 from shopfloor.prompts import PromptRenderer
-from services.agent_runner.backend import ModelBackend, ModelRequest
+from shopfloor.llm.backend import ModelBackend, ModelRequest
 
 log = logging.getLogger("shopfloor.summarizer")
 

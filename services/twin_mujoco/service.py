@@ -19,7 +19,7 @@ Lockstep: a barrier, not a wall-clock grace
 -------------------------------------------
 In lockstep the twin is the coordinator of a deterministic loop. It takes one control
 tick only when the plant is *settled*, and it hands out decisions one at a time, in the
-same order as the in-process :class:`~services.agent_runner.episode.Episode`, so the same
+same order as the in-process :class:`~shopfloor.orchestration.episode.Episode`, so the same
 seed, scenario and answers give the same event log whatever the wall-clock latencies.
 
 Participants register by publishing a ``LockstepFlag`` with a ``role`` on

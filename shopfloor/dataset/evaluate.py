@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from shopfloor.dataset import metrics
 from shopfloor.dataset.model import TestCase
+from shopfloor.llm.answer import answer_fields
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
 from shopfloor.sop import SopProgram
@@ -55,8 +56,7 @@ def sop_program_answerer(loaded: LoadedPlant) -> Answerer:
 def model_answerer(loaded: LoadedPlant, backend, model: str, grammar: bool = True,
                    renderer: PromptRenderer | None = None) -> Answerer:
     """Ask ``backend`` (a services.agent_runner backend) as an operator agent would."""
-    from services.agent_runner.answers import AnswerError, parse_json_answer
-    from services.agent_runner.backend import ModelRequest
+    from shopfloor.llm.backend import ModelRequest
     from shopfloor.plant.models import Decoding
 
     renderer = renderer or PromptRenderer(loaded)
@@ -74,12 +74,8 @@ def model_answerer(loaded: LoadedPlant, backend, model: str, grammar: bool = Tru
         t0 = time.perf_counter()
         reply = backend.complete(req)
         latency = reply.latency_s or time.perf_counter() - t0
-        try:
-            obj = parse_json_answer(reply.text)
-            cmd = obj.get("command")
-            return (str(obj.get("reason", "")), cmd if isinstance(cmd, str) else None, reply.text, latency)
-        except AnswerError:
-            return None, None, reply.text, latency
+        reason, command = answer_fields(reply.text)
+        return reason, command, reply.text, latency
 
     return answer
 
@@ -90,7 +86,7 @@ class Judge:
     model: str
 
     def grade(self, case: TestCase, reason: str | None, got: str | None) -> int | None:
-        from services.agent_runner.backend import ModelRequest
+        from shopfloor.llm.backend import ModelRequest
         from shopfloor.plant.models import Decoding
 
         prompt = JUDGE_RUBRIC.format(events="\n".join(e.line() for e in case.point.events[-30:]),

@@ -17,26 +17,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import jinja2
 import yaml
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from shopfloor.calls import calls_equal, calls_match_lenient, canonical_text
 from shopfloor.dataset.model import Manifest, TestCase, TestPoint, split_new_events, write_dataset
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.yamlpos import load_yaml_file
-
-_ENV = jinja2.Environment(undefined=jinja2.StrictUndefined)
+from shopfloor.dataset.spec import StrictModel, load_yaml_model, render_spec
+from shopfloor.llm.answer import AnswerError, parse_decision
 
 #: Events of history a generated test point keeps (prompts show their agent's window of it).
 POINT_HISTORY = 60
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class Recipe(_Strict):
+class Recipe(StrictModel):
     name: str
     weight: float = Field(1.0, gt=0)
     order: str
@@ -46,7 +40,7 @@ class Recipe(_Strict):
                                                     "(e.g. a requested workpiece that is not in storage).")
 
 
-class GeneratorSpec(_Strict):
+class GeneratorSpec(StrictModel):
     plant: str
     variables: dict[str, list[Any]] = Field(default_factory=dict)
     recipes: list[Recipe] = Field(min_length=1)
@@ -60,31 +54,8 @@ class GeneratorSpec(_Strict):
     fault_variables: dict[str, list[Any]] = Field(default_factory=dict)
 
 
-def load_yaml_model(path: Path, model: type[BaseModel]):
-    """A YAML file validated as ``model``; a bad one is a ``ValueError`` naming file:line and field."""
-    from pydantic import ValidationError
-
-    data, positions = load_yaml_file(path)
-    try:
-        return model.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = tuple(err["loc"])
-        raise ValueError(f"{positions.find(loc)}: {'.'.join(map(str, loc))}: {err['msg']}") from None
-
-
 def load_spec(path: Path) -> GeneratorSpec:
     return load_yaml_model(path, GeneratorSpec)
-
-
-def _render(value: Any, variables: dict) -> Any:
-    if isinstance(value, str):
-        return _ENV.from_string(value).render(**variables) if "{" in value else value
-    if isinstance(value, dict):
-        return {k: _render(v, variables) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_render(v, variables) for v in value]
-    return value
 
 
 def _coerce(value: Any) -> Any:
@@ -122,10 +93,10 @@ def draw(spec: GeneratorSpec, rng: random.Random, index: int, fault_kind: str | 
     if fault_kind is not None or (spec.faults and rng.random() < spec.fault_rate):
         fv = {**variables, **{k: rng.choice(v) for k, v in spec.fault_variables.items()}}
         candidates = [f for f in spec.faults if fault_kind is None or f["fault"] == fault_kind]
-        fault = _coerce(_render(rng.choice(candidates), fv))
-    order = " ".join(_render(recipe.order, variables).split())
-    plan = _render(recipe.plan, variables)
-    scenario_text = _render(recipe.scenario, variables)
+        fault = _coerce(render_spec(rng.choice(candidates), fv))
+    order = " ".join(render_spec(recipe.order, variables).split())
+    plan = render_spec(recipe.plan, variables)
+    scenario_text = render_spec(recipe.scenario, variables)
     return Draw(index, recipe, variables, order, plan, scenario_text, fault)
 
 
@@ -170,10 +141,8 @@ class OnPolicy:
         reply = self.learner.complete(dataclasses.replace(request, model=self.learner_model))
         fns = self.teacher.loaded.plant.modules[request.module_id].function_map
         label = canonical_text(self.teacher.last[request.module_id].call or "no_action()", fns)
-        from services.agent_runner.answers import AnswerError, parse_answer
-
         try:
-            said = parse_answer(reply.text, fns).call.canonical()
+            said = parse_decision(reply.text, fns).call.canonical()
         except AnswerError:
             said = None
         self.wrong[request.module_id] = said is None or not calls_equal(said, label, fns)
@@ -187,8 +156,8 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
              beta: float = 0.0, learner_backend=None, intervene: bool = False) -> tuple[list[TestCase], str]:
     """Run one drawn scenario with the SOP teacher (or, with ``learner``, on policy: see
     :class:`OnPolicy`); return its cases and the episode state."""
-    from services.agent_runner.episode import Episode
-    from services.agent_runner.teacher import SopTeacher
+    from shopfloor.orchestration.episode import Episode
+    from shopfloor.teacher import SopTeacher
     from services.twin_mujoco import parse_scenario
 
     data = yaml.safe_load(d.scenario_text)
@@ -200,7 +169,7 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
     teacher = SopTeacher(loaded, default_plan=d.plan)
     policy = None
     if learner is not None:
-        from services.agent_runner.backends import backend_for
+        from shopfloor.llm.backends import backend_for
 
         policy = OnPolicy(teacher, learner_backend or backend_for(learner), learner, beta,
                           random.Random(rng.random()), intervene=intervene)

@@ -29,15 +29,15 @@ from typing import Any, Literal
 
 from pydantic import Field
 
-from shopfloor.dataset.generate import _ENV, _Strict, _render, load_yaml_model
+from shopfloor.dataset.spec import SPEC_ENV, StrictModel, load_yaml_model, render_spec
 from shopfloor.plant.loader import LoadedPlant
 
 PLANS_FILE = "plans.jsonl"
 SPLITS = ("train", "validation", "test")
-REASON_CHARS = 80  # the plan grammar's reason (services.agent_runner.backends.plan_gbnf)
+REASON_CHARS = 80  # the plan grammar's reason (shopfloor.llm.backends.plan_gbnf)
 
 
-class OrderRecipe(_Strict):
+class OrderRecipe(StrictModel):
     name: str
     weight: float = Field(1.0, gt=0)
     reason: str = Field("plan for the order", description="The plan's short rationale (at most 80 characters).")
@@ -46,7 +46,7 @@ class OrderRecipe(_Strict):
     plan: list[dict[str, str]] = Field(min_length=1)
 
 
-class OrderSpec(_Strict):
+class OrderSpec(StrictModel):
     plant: str
     kind: Literal["orders"]
     variables: dict[str, list[Any]] = Field(default_factory=dict)
@@ -128,7 +128,7 @@ def check_plan(loaded: LoadedPlant, tasks: list[tuple[str, str]], manager=None) 
 
     manager = manager or _manager(loaded)
     try:
-        accepted = manager._validate(plan_json("plan", tasks))
+        accepted = manager.accept(plan_json("plan", tasks))
     except PlanError as exc:
         raise ValueError(f"the manager refuses the plan: {exc}") from None
     for i, (mid, text) in enumerate(tasks):
@@ -146,7 +146,7 @@ def check_plan(loaded: LoadedPlant, tasks: list[tuple[str, str]], manager=None) 
 def _draw_variables(spec: OrderSpec, rng: random.Random) -> dict:
     variables = {k: rng.choice(v) for k, v in spec.variables.items()}
     for name, template in spec.aliases.items():
-        variables[name] = " ".join(_ENV.from_string(template).render(**variables).split())
+        variables[name] = " ".join(SPEC_ENV.from_string(template).render(**variables).split())
     return variables
 
 
@@ -169,13 +169,13 @@ def draw_plans(loaded: LoadedPlant, spec: OrderSpec, n: int, seed: int = 0) -> l
         test = bool(recipe.test_orders) and rng.random() < spec.test_share
         phrasings = recipe.test_orders if test else recipe.orders
         k = rng.randrange(len(phrasings))
-        order = " ".join(_render(phrasings[k], variables).split())
+        order = " ".join(render_spec(phrasings[k], variables).split())
         split = "test" if test else ("validation" if rng.random() < spec.validation_share else "train")
         if order in seen:
             continue
         seen.add(order)
-        tasks = [(t["module"], " ".join(t["task"].split())) for t in _render(recipe.plan, variables)]
-        reason = " ".join(_render(recipe.reason, variables).split())
+        tasks = [(t["module"], " ".join(t["task"].split())) for t in render_spec(recipe.plan, variables)]
+        reason = " ".join(render_spec(recipe.reason, variables).split())
         if len(reason) > REASON_CHARS or '"' in reason or "\\" in reason:
             raise ValueError(f"recipe {recipe.name}: the reason must be at most {REASON_CHARS} characters "
                              "without quotes or backslashes (the plan grammar's)")
@@ -260,7 +260,7 @@ def score_plan(loaded: LoadedPlant, text: str, expected: list[tuple[str, str]], 
     manager = manager or _manager(loaded)
     want = manager.route([(m, t) for m, t in expected])
     try:
-        got = manager.route(manager._validate(text))
+        got = manager.route(manager.accept(text))
     except PlanError as exc:
         return {"valid": False, "exact": False, "modules": False, "error": str(exc), "got": None}
     return {"valid": True, "exact": got == want, "modules": [m for m, _ in got] == [m for m, _ in want],

@@ -22,7 +22,7 @@ from shopfloor.finetune.card import code_commit as _git_commit, write_card
 from shopfloor.finetune.data import (DatasetPart, DatasetSplits, ExampleBuilder, Tokenizer, load_mixture,
                                      manifest_digest, parse_oversample, reshape)
 from shopfloor.finetune.registry import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
-from shopfloor.finetune.train import TrainConfig, _stderr, seed_everything, train
+from shopfloor.finetune.train import TrainConfig, log_stderr, seed_everything, train
 
 METHODS = ("lora", "full")
 DEVICES = ("cpu", "cuda")
@@ -48,7 +48,7 @@ def peak_rss_gb() -> float:
     return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6, 2)  # KiB on Linux
 
 
-def auto_threads(log=_stderr) -> int:
+def auto_threads(log=log_stderr) -> int:
     """torch threads for this machine now: one when other processes keep the cores busy.
 
     Measured here (2 cores): with the load average at 4, one thread runs a LoRA step 3x
@@ -78,7 +78,7 @@ def check_options(method: str, device: str, epochs: int, max_tokens: int | None)
 
 def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, config: TrainConfig, out: Path, *,
                  base: str, dataset: Path, max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None,
-                 base_info: dict | None = None, convert=None, log=_stderr) -> dict:
+                 base_info: dict | None = None, convert=None, log=log_stderr) -> dict:
     """Train ``model`` (already wrapped with LoRA for ``method='lora'``) and write ``out``.
 
     ``convert(model, out_dir) -> dict`` writes the runtime's file after ``peft/`` (LoRA) or
@@ -192,7 +192,7 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
                   threads: int | None = None, precision: str = "bf16", outtype: str = "f16",
                   full_outtype: str = "q8_0",
                   holdout_fault: str | None = None, init_adapter: Path | None = None,
-                  validation_limit: int | None = None, oversample: str | None = None, log=_stderr) -> dict:
+                  validation_limit: int | None = None, oversample: str | None = None, log=log_stderr) -> dict:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
     ``models/<plant>-<method>``); return the card (also in ``out/card.json``).
 

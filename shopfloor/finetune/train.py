@@ -25,11 +25,12 @@ from dataclasses import asdict, dataclass, field
 
 from shopfloor.calls import calls_equal, calls_match_lenient
 from shopfloor.finetune.data import IGNORE, Example, Tokenizer
+from shopfloor.llm.answer import AnswerError, answer_fields, parse_json_object
 
 Log = Callable[[str], None]
 
 
-def _stderr(msg: str) -> None:
+def log_stderr(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
@@ -168,21 +169,6 @@ def evaluate_loss(model, examples: Sequence[Example], config: TrainConfig) -> di
     return {"n": len(examples), "loss": round(total / tokens, 5), "token_accuracy": round(correct / tokens, 5)}
 
 
-def parse_answer(text: str) -> tuple[str | None, str | None]:
-    """(reason, command) of the first JSON object in ``text``; (None, None) if there is none."""
-    start = text.find("{")
-    if start < 0:
-        return None, None
-    try:
-        obj, _ = json.JSONDecoder().raw_decode(text, start)
-    except ValueError:
-        return None, None
-    if not isinstance(obj, dict):
-        return None, None
-    cmd = obj.get("command")
-    return (str(obj.get("reason", "")), cmd if isinstance(cmd, str) else None)
-
-
 def spread(items: Sequence, n: int) -> list:
     """``n`` items spread evenly over ``items`` (deterministic), all of them when fewer."""
     if n <= 0:
@@ -194,12 +180,11 @@ def spread(items: Sequence, n: int) -> list:
 
 def _plan_tasks(text: str) -> list | None:
     """The task list of a plan's JSON text, None if there is none."""
-    start = text.find("{")
     try:
-        obj, _ = json.JSONDecoder().raw_decode(text, max(start, 0))
-    except ValueError:
+        obj = parse_json_object(text)
+    except AnswerError:
         return None
-    tasks = obj.get("tasks") if isinstance(obj, dict) else None
+    tasks = obj.get("tasks")
     return tasks if isinstance(tasks, list) else None
 
 
@@ -232,7 +217,7 @@ def command_accuracy(model, tokenizer: Tokenizer, examples: Sequence[Example], l
                          "lenient": exact, "text": text[:600]})
             continue
         text = greedy_answer(model, tokenizer, ex.prompt_ids, config)
-        _, cmd = parse_answer(text)
+        _, cmd = answer_fields(text)
         fm = loaded.plant.modules[ex.module].function_map
         rows.append({"id": ex.id, "expected": ex.expected, "got": cmd,
                      "strict": bool(cmd) and calls_equal(cmd, ex.expected, fm),
@@ -244,7 +229,7 @@ def command_accuracy(model, tokenizer: Tokenizer, examples: Sequence[Example], l
 
 
 def train(model, tokenizer: Tokenizer, train_examples: Sequence[Example], val_examples: Sequence[Example],
-          loaded, config: TrainConfig, log: Log = _stderr) -> list[EpochRecord]:
+          loaded, config: TrainConfig, log: Log = log_stderr) -> list[EpochRecord]:
     """Train ``model`` in place; evaluate on ``val_examples`` after every epoch."""
     import torch
 

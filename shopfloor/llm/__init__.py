@@ -1,19 +1,19 @@
 """The model layer agents call: providers, the embedded model, grammars, answer parsing.
 
 - :func:`complete` ``(model, prompt_prefix, prompt_rest, grammar_functions, decoding) -> Completion``
-- :func:`decide` — the same, parsed and validated into a :class:`Decision`
+- :func:`decide` — the same, parsed and validated into a :class:`BoundAnswer`
 - :func:`parse_answer` / :func:`parse_decision` — ``{"reason", "command"}`` with precise errors
 - :func:`call_grammar` — the grammar of valid answers for a module's functions
 - :data:`PROVIDERS` (``local``, ``litellm``) and :data:`LOCAL_MODELS` (``gemma3-270m``)
 """
-from shopfloor.llm.answer import Answer, AnswerError, Decision, parse_answer, parse_decision
+from shopfloor.llm.answer import Answer, AnswerError, BoundAnswer, parse_answer, parse_decision, parse_json_object
 from shopfloor.llm.api import complete, decide
 from shopfloor.llm.grammar import Grammar, GrammarError, GrammarOptions, call_grammar
 from shopfloor.llm.local import LOCAL_MODELS, LocalModel, LocalModelError, local_model
 from shopfloor.llm.providers import PROVIDERS, Completion, Provider, provider_for, register_litellm_local
 
 __all__ = [
-    "Answer", "AnswerError", "Decision", "parse_answer", "parse_decision", "complete", "decide",
+    "Answer", "AnswerError", "BoundAnswer", "parse_answer", "parse_decision", "parse_json_object", "complete", "decide",
     "Grammar", "GrammarError", "GrammarOptions", "call_grammar", "LOCAL_MODELS", "LocalModel",
     "LocalModelError", "local_model", "PROVIDERS", "Completion", "Provider", "provider_for",
     "register_litellm_local",

@@ -4,7 +4,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 
-from shopfloor.llm.answer import AnswerError, Decision, parse_decision
+from shopfloor.llm.answer import AnswerError, BoundAnswer, parse_decision
 from shopfloor.llm.grammar import GrammarOptions
 from shopfloor.llm.providers import Completion, provider_for
 from shopfloor.plant.models import Decoding, Function
@@ -31,7 +31,7 @@ def complete(model: str, prompt_prefix: str, prompt_rest: str,
 
 def decide(model: str, prompt_prefix: str, prompt_rest: str, functions: Sequence[Function],
            decoding: Decoding | None = None, *, grammar: GrammarOptions | None = None,
-           ) -> tuple[Decision | None, Completion, AnswerError | None]:
+           ) -> tuple[BoundAnswer | None, Completion, AnswerError | None]:
     """One decision: (the validated call or None, the completion, the error if it is invalid)."""
     completion = complete(model, prompt_prefix, prompt_rest, functions, decoding, grammar=grammar)
     try:

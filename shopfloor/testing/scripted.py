@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 
-from services.agent_runner.backend import ModelReply
-from services.agent_runner.teacher import SopTeacher
+from shopfloor.llm.backend import ModelReply
+from shopfloor.teacher import SopTeacher
 
 
 class ScriptedBackend(SopTeacher):

@@ -1,6 +1,6 @@
 """Model backends for the agents: every model string goes through :mod:`shopfloor.llm`.
 
-``backend_for(model)`` gives a :class:`~services.agent_runner.backend.ModelBackend` for a
+``backend_for(model)`` gives a :class:`~shopfloor.llm.backend.ModelBackend` for a
 litellm model string (``openai/gpt-4o``) or an embedded one (``local/gemma3-270m``).
 Operator answers are constrained to the module's calls (GBNF locally, a JSON schema
 remotely), manager plans to the plan shape with module ids from the plant, summaries are
@@ -14,7 +14,7 @@ import re
 import threading
 import time
 
-from services.agent_runner.backend import ModelBackend, ModelReply, ModelRequest
+from shopfloor.llm.backend import ModelBackend, ModelReply, ModelRequest
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 

@@ -10,7 +10,7 @@ import json
 
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.sop import SopAnswer, SopProgram
-from services.agent_runner.backend import ModelReply, ModelRequest
+from shopfloor.llm.backend import ModelReply, ModelRequest
 
 
 class SopTeacher:

@@ -21,7 +21,7 @@ from shopfloor.bus.payloads import Clock, CommandReply, CommandRequest, Decision
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
-from services.agent_runner.backend import ModelBackend
+from shopfloor.llm.backend import ModelBackend
 from services.agent_runner.manager import Manager
 from services.agent_runner.operator import OperatorAgent
 from services.summarizer.summarizer import Summarizer

@@ -42,7 +42,7 @@ from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Plant
 
-from services.observer.filters import EventFilter, agent_filter, both
+from shopfloor.bus.filters import EventFilter, agent_filter, both
 
 log = logging.getLogger("shopfloor.observer.client")
 

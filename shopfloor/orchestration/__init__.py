@@ -1,0 +1,1 @@
+"""Applications that compose the services: the in-process episode (lockstep, deterministic)."""
