@@ -14,7 +14,7 @@ from shopfloor.events import Event
 from shopfloor.finetune import adapter_path, resolve_local_model, split_model_name
 from shopfloor.finetune.data import (IGNORE, REASON_MAX, ExampleBuilder, completion_text, grammar_reason,
                                      load_splits, manifest_digest)
-from shopfloor.finetune.registry import BASES, models_dir, trained_models
+from shopfloor.llm.catalog import BASES, models_dir, trained_models
 from shopfloor.finetune.sample import sample_dataset, sop_walk
 from shopfloor.registry import UnknownName
 from shopfloor.sop import SopProgram

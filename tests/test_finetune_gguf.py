@@ -54,7 +54,7 @@ def llama_greedy(llm, prompt_ids: list[int], max_new: int) -> list[int]:
 @pytest.fixture(scope="module")
 def real_base():
     from shopfloor.finetune.model import dequantized_checkpoint
-    from shopfloor.finetune.registry import BASES
+    from shopfloor.llm.catalog import BASES
 
     try:
         return dequantized_checkpoint(BASES.get("gemma3-270m"), log=lambda m: None)

@@ -225,7 +225,7 @@ def test_every_trained_model_an_agent_names_is_committed(path):
     """A fresh clone runs the plant's agents as configured: each ``local/BASE+NAME`` an agent
     resolves to has its adapter under models/ and was trained on that base."""
     from shopfloor.finetune import adapter_path, split_model_name
-    from shopfloor.finetune.registry import read_card
+    from shopfloor.llm.catalog import read_card
     from shopfloor.plant import load_plant
 
     plant = load_plant(path).plant

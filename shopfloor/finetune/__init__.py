@@ -1,6 +1,6 @@
 """Fine-tuning the embedded model on plant data, and running the result in the embedded runtime.
 
-- :mod:`~shopfloor.finetune.registry` (no torch): bases, trained models in ``models/``,
+- :mod:`~shopfloor.llm.catalog` (core, no torch): bases, trained models in ``models/``,
   :func:`adapter_path` and :func:`resolve_local_model` for ``local/<base>+<NAME>``.
 - :mod:`~shopfloor.finetune.data` (no torch): cases → prompt/completion token ids with
   the prompt masked, ``--max-tokens`` by showing fewer history events.
@@ -13,7 +13,7 @@
 """
 from __future__ import annotations
 
-from shopfloor.finetune.registry import BASES, LocalModelFiles, adapter_path, resolve_local_model, split_model_name
+from shopfloor.llm.catalog import BASES, LocalModelFiles, adapter_path, resolve_local_model, split_model_name
 
 __all__ = ["BASES", "LocalModelFiles", "adapter_path", "finetune_main", "resolve_local_model", "split_model_name"]
 

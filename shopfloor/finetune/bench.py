@@ -26,7 +26,7 @@ def _one(args) -> dict:
     from shopfloor.finetune.data import ExampleBuilder
     from shopfloor.finetune.main import peak_rss_gb
     from shopfloor.finetune.model import add_lora, dequantized_checkpoint, load_causal_lm
-    from shopfloor.finetune.registry import BASES
+    from shopfloor.llm.catalog import BASES
     from shopfloor.finetune.sample import sop_walk
     from shopfloor.finetune.tokenization import LlamaCppTokenizer
     from shopfloor.finetune.train import TrainConfig, autocast, completion_loss

@@ -21,7 +21,7 @@ from pathlib import Path
 from shopfloor.finetune.card import code_commit as _git_commit, write_card
 from shopfloor.finetune.data import (DatasetPart, DatasetSplits, ExampleBuilder, Tokenizer, load_mixture,
                                      manifest_digest, parse_oversample, reshape)
-from shopfloor.finetune.registry import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
+from shopfloor.llm.catalog import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 from shopfloor.finetune.train import TrainConfig, log_stderr, seed_everything, train
 
 METHODS = ("lora", "full")

@@ -15,7 +15,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from shopfloor.finetune.registry import BaseSpec
+from shopfloor.llm.catalog import BaseSpec
 
 CACHE_ENV = "SHOPFLOOR_CACHE"
 #: The projections of every Gemma 3 block (attention and MLP): the paper's LoRA targets.

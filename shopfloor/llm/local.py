@@ -448,7 +448,7 @@ def local_model(name: str) -> LocalModel:
         model = _MODELS.get(name)
         if model is None:
             if "+" in name:  # <base>+<NAME>: a model fine-tuned with `shopfloor finetune` (models/NAME)
-                from shopfloor.finetune.registry import resolve_local_model
+                from shopfloor.llm.catalog import resolve_local_model
 
                 files = resolve_local_model(name)
                 gguf = str(files.gguf)

@@ -1,0 +1,83 @@
+"""What the command groups share: errors, loading plants and datasets, tags, bus settings, run folders."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+
+def fail(message: str, code: int = 1) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def load_or_exit(plant: Path, check_files: bool = True):
+    from shopfloor.plant import PlantError, load_plant
+
+    try:
+        return load_plant(plant, check_files=check_files)
+    except PlantError as exc:
+        first, *rest = exc.problems
+        typer.echo(f"error: {first}", err=True)
+        for p in rest:
+            typer.echo(f"       {p}", err=True)
+        raise typer.Exit(1) from None
+
+
+def load_cases(loaded, dataset: Path):
+    """Cases of a dataset directory, or of a file in the reference JSON Lines format."""
+    from shopfloor.dataset import read_dataset
+    from shopfloor.dataset.importer import import_reference_jsonl
+
+    if dataset.is_dir():
+        try:
+            _, suites = read_dataset(dataset)
+        except ValueError as exc:
+            fail(str(exc))
+        if not suites:
+            fail(f"{dataset}: no suites (*.jsonl) in this directory")
+        return suites
+    if not dataset.is_file():
+        fail(f"{dataset}: no such dataset directory or file")
+    report = import_reference_jsonl(dataset, loaded)
+    for p in report.problems:
+        typer.echo(f"warning: {p}", err=True)
+    if not report.cases:
+        fail(f"{dataset}: no importable test cases")
+    return {dataset.stem: report.cases}
+
+
+def parse_tags(tags: list[str]) -> dict[str, str]:
+    """``--tag KEY=VALUE`` options as a dict (a malformed one fails with its text)."""
+    wanted: dict[str, str] = {}
+    for t in tags:
+        key, sep, value = t.partition("=")
+        if not sep or not key:
+            fail(f"--tag {t!r}: expected KEY=VALUE")
+        wanted[key] = value
+    return wanted
+
+
+def has_tags(case, wanted: dict[str, str]) -> bool:
+    return all(str(case.tags.get(k)) == v for k, v in wanted.items())
+
+
+def bus_config(mode: str, listen: list[str], connect: list[str]):
+    from shopfloor.bus.config import BusConfig
+
+    try:
+        return BusConfig(mode=mode, listen=listen, connect=connect)
+    except ValueError as exc:
+        fail(f"bad bus settings: {exc}")
+
+
+def new_run_dir(run_dir: Optional[Path]) -> Path:
+    import time as _time
+
+    d = run_dir or Path("runs") / _time.strftime("%Y%m%d-%H%M%S")
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+MODE_HELP = "Zenoh mode: peer, client (through a router) or router."

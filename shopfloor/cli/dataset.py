@@ -1,0 +1,220 @@
+"""``shopfloor dataset ...`` and ``shopfloor record``: test cases from the twin, the reference format, exports."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from shopfloor.cli.base import app
+from shopfloor.cli.common import fail, has_tags, load_cases, load_or_exit, parse_tags
+
+
+dataset_app = typer.Typer(help="Datasets of test cases: import, export, generate, record.", no_args_is_help=True)
+
+
+app.add_typer(dataset_app, name="dataset")
+
+
+@dataset_app.command("import")
+def dataset_import(
+    file: Path = typer.Argument(..., help="Reference-format JSON Lines (agent, id, type, events, expected_command, reference_reason)."),
+    plant: Path = typer.Option(..., "--plant", "-p", help="Plant YAML the test points belong to."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Dataset directory (default datasets/<plant>-imported)."),
+) -> None:
+    """Import test points of the reference work as a dataset suite. Unknown agents or
+    functions are reported, never guessed; exit 1 if any line was not imported."""
+    from shopfloor.dataset import Manifest, write_dataset
+    from shopfloor.dataset.importer import import_reference_jsonl
+
+    lp = load_or_exit(plant)
+    if not file.is_file():
+        fail(f"{file}: no such file")
+    report = import_reference_jsonl(file, lp)
+    for p in report.problems:
+        typer.echo(f"error: {p}", err=True)
+    out = out or Path("datasets") / f"{lp.plant.name}-imported"
+    manifest = write_dataset(out, {file.stem: report.cases},
+                             Manifest(plant=lp.plant.name, plant_digest=lp.digest, generator="import",
+                                      params={"source": file.name}))
+    typer.echo(f"imported {len(report.cases)} cases into {out} ({manifest.counts['type']})")
+    if report.problems:
+        raise typer.Exit(1)
+
+
+@app.command()
+def record(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    scenario: Optional[Path] = typer.Option(None, help="Scenario YAML."),
+    script: Optional[Path] = typer.Option(None, help="A file of console lines instead of typing them."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Dataset directory (default datasets/<plant>-recorded)."),
+    suite: str = typer.Option("recorded", help="Suite name."),
+    seed: int = typer.Option(0),
+) -> None:
+    """Operate the plant by hand (twin and observer in lockstep) and record every call as a
+    test case: `<module> <call>  # reason` (`# !reason` marks it unexpected), `wait S`,
+    `until TEXT`, `task MODULE TEXT`, `log`, `describe TEXT`, `quit`."""
+    from shopfloor.dataset import Manifest, read_dataset, write_dataset
+    from shopfloor.dataset.record import Recorder
+    from services.twin_mujoco import ScenarioError, load_scenario
+
+    lp = load_or_exit(plant)
+    try:
+        sc = load_scenario(scenario, plant=lp.plant) if scenario else None
+    except ScenarioError as exc:
+        fail(str(exc))
+    rec = Recorder(lp, sc, seed=seed, out=typer.echo)
+    if script is not None:
+        try:
+            cases = rec.run_script(script.read_text(encoding="utf-8").splitlines())
+        except OSError as exc:
+            fail(f"{script}: cannot read: {exc.strerror}")
+    else:
+        cases = rec.console()
+    out = out or Path("datasets") / f"{lp.plant.name}-recorded"
+    suites = {}
+    if out.is_dir():
+        _, suites = read_dataset(out)
+    suites[suite] = cases
+    write_dataset(out, suites, Manifest(plant=lp.plant.name, plant_digest=lp.digest, generator="record",
+                                        seed=seed, params={"scenario": str(scenario) if scenario else None}))
+    typer.echo(f"recorded {len(cases)} cases into {out}/{suite}.jsonl")
+
+
+@dataset_app.command("generate")
+def dataset_generate(
+    plant: Path = typer.Option(..., "--plant", "-p"),
+    spec: Path = typer.Option(..., "--spec", help="Generator spec (plants/generators/<plant>.yaml)."),
+    scenarios: int = typer.Option(100, help="Number of randomised scenarios (one suite each)."),
+    seed: int = typer.Option(0),
+    idle_rate: float = typer.Option(0.15, help="Share of 'nothing to do' decision points kept."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Default datasets/<plant>."),
+    max_cases: Optional[int] = typer.Option(None, help="Cap on the number of cases kept."),
+    unexpected_ratio: Optional[float] = typer.Option(None, help="Share of unexpected cases after balancing "
+                                                     "(default: the spec's)."),
+    idle_by_trigger: bool = typer.Option(False, "--idle-by-trigger",
+                                         help="Take each module's 'nothing to do' cases round robin over "
+                                         "their triggering events."),
+    idle_turns: Optional[int] = typer.Option(None, help="Picks per balancing round for each module's 'nothing "
+                                             "to do' cases (default 1: a step's share)."),
+    fault_rate: Optional[float] = typer.Option(None, help="Share of scenarios with an injected fault "
+                                               "(default: the spec's)."),
+    learner: Optional[str] = typer.Option(None, help="On-policy data (DAgger): this model acts, the SOP "
+                                          "teacher labels the states it reaches; every wrong answer is kept."),
+    beta: float = typer.Option(0.0, help="With --learner: share of decisions the teacher makes instead."),
+    intervene: bool = typer.Option(False, "--intervene", help="With --learner: where the learner is wrong, "
+                                   "execute the teacher's command instead, so every later mistake is "
+                                   "labelled too (not only a module's first)."),
+) -> None:
+    """Generate test suites by operating the twin with the SOP teacher on randomised
+    scenarios with injected faults; reproducible from the seed (see the manifest)."""
+    from shopfloor.dataset.generate import generate, load_spec
+
+    lp = load_or_exit(plant)
+    if intervene and learner is None:
+        fail("--intervene needs --learner (it says what happens where the learner is wrong)")
+    try:
+        sp = load_spec(spec)
+        given = {"unexpected_ratio": unexpected_ratio, "fault_rate": fault_rate,
+                 "idle_by_trigger": idle_by_trigger or None, "idle_turns": idle_turns}
+        overrides = {k: v for k, v in given.items() if v is not None}
+        if overrides:
+            sp = sp.model_validate({**sp.model_dump(), **overrides})
+    except (ValueError, OSError) as exc:
+        fail(str(exc))
+    out = out or Path("datasets") / lp.plant.name
+
+    def progress(i, n, name, state, kept):
+        typer.echo(f"[{i}/{n}] {name}: {state}, {kept} cases", err=True)
+
+    manifest, stats = generate(lp, sp, out, scenarios, seed=seed, idle_rate=idle_rate,
+                               max_cases=max_cases, progress=progress, learner=learner, beta=beta,
+                               intervene=intervene, every_fault=learner is None)
+    typer.echo(f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
+               f"types {manifest.counts['type']}; faults {manifest.counts['fault']}")
+    for f in stats.failures:
+        typer.echo(f"warning: scenario failed: {f}", err=True)
+
+
+@dataset_app.command("select")
+def dataset_select(
+    dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory."),
+    call: list[str] = typer.Option([], "--call", help="Keep cases whose expected call is of this function "
+                                   "(repeatable)."),
+    tag: list[str] = typer.Option([], "--tag", help="Keep cases whose tag KEY has VALUE (KEY=VALUE, repeatable)."),
+    out: Path = typer.Option(..., "--out", "-o"),
+) -> None:
+    """A dataset of some cases of another, suite by suite (so each case keeps its split):
+    e.g. every run_CNC decision of many generated scenarios, to train one step more."""
+    from shopfloor.dataset.model import read_dataset, write_dataset
+
+    if not call and not tag:
+        fail("nothing to select by: give --call and/or --tag")
+    wanted = parse_tags(tag)
+    try:
+        manifest, suites = read_dataset(dataset)
+    except ValueError as exc:
+        fail(str(exc))
+    if manifest is None or not suites:
+        fail(f"{dataset}: not a dataset directory (manifest.json and suites *.jsonl)")
+    if out.resolve() == dataset.resolve():
+        fail("--out must differ from --dataset")
+    kept = {}
+    for name, cases in suites.items():
+        sel = [c for c in cases if (not call or c.expected.split("(", 1)[0].strip() in call)
+               and has_tags(c, wanted)]
+        if sel:
+            kept[name] = sel
+    if not kept:
+        fail("no case matches the selection")
+    from shopfloor.finetune.data import manifest_digest
+
+    params = {**manifest.params, "selected_from": str(dataset), "source_manifest_sha256": manifest_digest(dataset),
+              "select": {"call": call, "tag": wanted}}
+    m = write_dataset(out, kept, manifest.model_copy(update={"params": params}))
+    typer.echo(f"wrote {out}: {sum(m.suites.values())} cases in {len(m.suites)} suites")
+
+
+@dataset_app.command("plans")
+def dataset_plans(
+    plant: Path = typer.Option(..., "--plant", "-p"),
+    spec: Path = typer.Option(..., "--spec", help="Order spec (plants/generators/<plant>_orders.yaml)."),
+    n: int = typer.Option(400, "--n", help="Number of distinct orders."),
+    seed: int = typer.Option(0),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Default datasets/<plant>_plans."),
+) -> None:
+    """Orders and the plans that serve them, for the manager (MES) agent: drawn from the
+    spec's recipes and phrasings, each plan checked against the plant; the test split
+    holds phrasings training never sees."""
+    from shopfloor.dataset.plans import generate_plans, load_order_spec
+
+    lp = load_or_exit(plant)
+    if n < 1:
+        fail("--n must be at least 1")
+    out = out or Path("datasets") / f"{lp.plant.name}_plans"
+    try:
+        manifest = generate_plans(lp, load_order_spec(spec), out, n, seed=seed, spec_path=spec)
+    except (ValueError, OSError) as exc:
+        fail(str(exc))
+    typer.echo(f"wrote {out}: {n} orders; splits {manifest['counts']['split']}; recipes {manifest['counts']['recipe']}")
+
+
+@dataset_app.command("export")
+def dataset_export(
+    dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory or reference-format file."),
+    plant: Path = typer.Option(..., "--plant", "-p"),
+    fmt: str = typer.Option("trl", "--format", "-f", help="openai | trl | hf"),
+    out: Path = typer.Option(..., "--out", "-o", help="Output directory."),
+    seed: int = typer.Option(0, help="Seed of the train/validation/test split by suite."),
+) -> None:
+    """Export for fine-tuning: OpenAI chat JSONL, TRL prompt/completion JSONL (loss on the
+    completion only) or a Hugging Face datasets folder; split by suite."""
+    from shopfloor.dataset.export import export
+
+    lp = load_or_exit(plant)
+    suites = load_cases(lp, dataset)
+    try:
+        counts = export(lp, suites, fmt, out, seed=seed)
+    except (ValueError, RuntimeError) as exc:
+        fail(str(exc))
+    typer.echo(f"wrote {fmt} export to {out}: {counts}")

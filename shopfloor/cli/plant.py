@@ -1,0 +1,87 @@
+"""Commands on plant files: validate, prompt, schema (they start nothing)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from shopfloor.cli.base import app
+from shopfloor.cli.common import fail, load_or_exit
+
+
+@app.command()
+def validate(plants: list[Path] = typer.Argument(..., help="Plant YAML files to check.")) -> None:
+    """Validate plant files in stages (schema, cross references, files); start nothing.
+
+    Prints one line per plant; on a broken plant prints `file:line:col: path: message`
+    for each problem and exits 1.
+    """
+    failed = False
+    from shopfloor.plant import PlantError, load_plant
+
+    for path in plants:
+        try:
+            lp = load_plant(path)
+        except PlantError as exc:
+            failed = True
+            for p in exc.problems:
+                typer.echo(f"error: {p}", err=True)
+            continue
+        p = lp.plant
+        typer.echo(f"ok: {path}: plant {p.name!r}, {len(p.modules)} modules, "
+                   f"{sum(len(m.functions) for m in p.modules.values())} functions, "
+                   f"{sum(len(m.events) for m in p.modules.values())} event rules, "
+                   f"{len(p.agents)} agents")
+    if failed:
+        raise typer.Exit(1)
+
+
+@app.command()
+def prompt(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    module: Optional[str] = typer.Option(None, "--module", "-m", help="Module id (operator prompt)."),
+    agent: Optional[str] = typer.Option(None, "--agent", "-a", help="Agent id (any role)."),
+    events: Optional[Path] = typer.Option(None, "--events", "-e",
+                                          help="File of event lines ([scope][source][HH:MM:SS] text)."),
+    order: str = typer.Option("", "--order", help="Order text for the manager or summarizer."),
+) -> None:
+    """Print a rendered agent prompt (operator for --module, any role for --agent)."""
+    from shopfloor.events import EventParseError, parse_event_log
+    from shopfloor.prompts import PromptRenderer
+    from shopfloor.registry import UnknownName
+
+    lp = load_or_exit(plant)
+    event_list = []
+    if events is not None:
+        try:
+            event_list = parse_event_log(events.read_text(encoding="utf-8"))
+        except OSError as exc:
+            fail(f"{events}: cannot read: {exc.strerror}")
+        except EventParseError as exc:
+            fail(f"{events}: {exc}")
+    renderer = PromptRenderer(lp)
+    try:
+        if agent:
+            if agent not in lp.plant.agents:
+                from shopfloor.registry import did_you_mean
+
+                fail(f"unknown agent {agent!r}.{did_you_mean(agent, list(lp.plant.agents))} "
+                     f"Known: {', '.join(lp.plant.agents)}")
+            text = renderer.for_agent(agent, event_list, order)
+        elif module:
+            text = renderer.operator(module, event_list)
+        else:
+            fail("give --module MODULE or --agent AGENT")
+    except UnknownName as exc:
+        fail(str(exc))
+    typer.echo(text)
+
+
+@app.command()
+def schema() -> None:
+    """Print the JSON Schema of plant files (committed as schemas/plant.schema.json)."""
+    from shopfloor.plant.schema import plant_json_schema
+
+    typer.echo(json.dumps(plant_json_schema(), indent=2, sort_keys=True))
