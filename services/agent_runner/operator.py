@@ -27,7 +27,7 @@ from shopfloor.calls import as_python
 from shopfloor.events import Event, subscribed
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer, current_task, digest
-from shopfloor.llm.answer import AnswerError, parse_decision
+from shopfloor.llm.answer import AnswerError, BoundAnswer, parse_decision
 from shopfloor.llm.backend import ModelBackend, ModelRequest
 from services.agent_runner.shield import TASK_CHECK, Shield, TaskCheck
 
@@ -138,7 +138,7 @@ class OperatorAgent:
         latency = 0.0
         retry_error = None
         task = current_task(self.loaded, self.module_id, self.history) if self.task_check.templates else None
-        refused: Answer | None = None  # the last answer the task check refused
+        refused: BoundAnswer | None = None  # the last answer the task check refused
         refusal: str | None = None
         for _ in range(self.agent.decoding.retries + 1):
             try:
