@@ -655,6 +655,23 @@ modules:
           - {when: loaded, do: "navigate_to('{{ task.destination }}')", text: "When the workpiece is securely loaded, navigate to the destination of the task."}
           - {when: docked_loaded, do: "unload()", text: "When the robot has docked with the destination, unload the workpiece."}
 
+# What the manager prompt says about planning in this plant.
+planning:
+  plans_for: the automation modules and the transport robot
+  rules:
+    - A workpiece leaves the Storage Station on conveyors into the station next to it; between any other two stations, and to the user, the transport robot carries it.
+    - 'Every robot transfer is its own task for the Robot: "load the workpiece from <station> and transport it to <station or user>".'
+    - "Use the exact task wording of the capabilities above, filling in the order's details: <a|b> means one of a or b, <name> a value from the order."
+    - The MES checks the transfers against the plant's conveyor links and routes them itself.
+
+# How a task's text gives the variables of SOP templates ({{ task.workpiece }}, ...): the
+# first quoted phrase is the workpiece, what follows "from" the origin, what follows the
+# last "to" the destination (key: value pairs in the text are variables as well).
+task_patterns:
+  - '(?P<_quote>[''"])(?P<workpiece>(?:(?!(?P=_quote)).)+)(?P=_quote)'
+  - '\bfrom (?:the )?(?P<origin>.+?)(?: and |,|\.$|$)'
+  - '.*\bto (?:the )?(?P<destination>[^,]+?)\.?$'
+
 # A worked example for the manager prompt (not the demo's order).
 planning_examples:
   - order: take a black metal cube out of storage, inspect it, mill it, paint it blue with stripes and bring it to me

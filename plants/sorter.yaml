@@ -15,6 +15,7 @@ modules:
     name: Sorting Cell
     role: responsible for reading the tag of each arriving parcel and routing it to the accepted outlet or to the reject bin
     capabilities: ["sort the incoming parcels, rejecting those whose tag says '<reject criterion>'"]
+    component_intro: "There are three belts in this sorting cell. They carry the parcels:"
     components:
       - {kind: conveyor, id: infeed_belt, start: [0.0, 0.0], end: [1.0, 0.0], speed: 0.2, feeds: accept_belt,
          description: "The infeed belt brings parcels from the loading dock past the tag gate to the diverter."}

@@ -14,11 +14,12 @@ from pathlib import Path
 
 import jinja2
 
+from shopfloor.calls import BoundCall
 from shopfloor.eventlog import first_quoted
 from shopfloor.events import Event, EventParseError, format_event_log, parse_event_line
 from shopfloor.plant.components import DEFAULT_GROUPS
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.plant.models import Module, Param, Procedure, SopStep
+from shopfloor.plant.models import Function, Module, Param, Procedure, SopStep
 
 _SPLIT = "\x00EVENTS\x00"
 
@@ -63,6 +64,22 @@ def param_hint(p: Param) -> str:
     if p.typical:
         out += f"{sep} Typical values are {_and_list([_quote(t) for t in p.typical], 'and')}."
     return out
+
+
+def call_of(fn: Function, *values) -> str:
+    """A call of ``fn`` with ``values`` for its parameters in order, written in the function's
+    call style: ``call_of(alert, '<what>')`` gives ``alert_to_supervisor('<what>')``."""
+    return BoundCall(fn, tuple(zip((p.name for p in fn.params), values))).canonical()
+
+
+#: Effect type → template variable of the module's function with that effect (None if none).
+EFFECT_FUNCTIONS = {"alert": "alert_function", "no_action": "idle_function", "emergency_stop": "stop_function"}
+
+
+def effect_functions(module: Module) -> dict[str, Function | None]:
+    """The template variables that name the module's alert, idle and stop functions
+    (:data:`EFFECT_FUNCTIONS`), so that templates write no function name of their own."""
+    return {var: module.function_of_effect(effect) for effect, var in EFFECT_FUNCTIONS.items()}
 
 
 @dataclass(frozen=True)
@@ -201,6 +218,7 @@ class PromptRenderer:
             autoescape=False,
         )
         self.env.globals["param_hint"] = param_hint
+        self.env.globals["call_of"] = call_of
         self.env.filters["json_string"] = lambda v: json.dumps(str(v), ensure_ascii=False)
 
     # --- context ------------------------------------------------------------------
@@ -266,6 +284,7 @@ class PromptRenderer:
             hint=latest_event_hint(self.loaded, module_id, events) if level != "none" else None,
             hint_calls=level == "call",
             task=current_task(self.loaded, module_id, events if history is None else history),
+            **effect_functions(module),
         )
         events_text = events if isinstance(events, str) else format_event_log(events)
         if _SPLIT not in text:

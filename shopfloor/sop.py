@@ -11,6 +11,7 @@ generator and, wrapped in :mod:`shopfloor.testing`, the scripted stand-in of plu
 from __future__ import annotations
 
 import ast
+import functools
 import re
 from dataclasses import dataclass, field
 from typing import Any
@@ -134,34 +135,36 @@ class RuleMatcher:
         return None
 
 
-_QUOTED = re.compile(r"'([^']+)'|\"([^\"]+)\"")
 _PAIR = re.compile(r"['\"]?([A-Za-z_][A-Za-z0-9_]*)['\"]?\s*[:=]\s*('[^']*'|\"[^\"]*\"|[-+0-9.]+|[A-Za-z_]+)")
 
 
-def task_variables(task: str, params: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Variables of a task for SOP templates: its text, declared params, and what the text says.
-
-    ``workpiece`` is the first quoted phrase; ``destination`` what follows the last " to ";
-    ``origin`` what follows "from"; ``key: value`` / ``key=value`` pairs become variables.
-    """
+def task_variables(task: str, params: dict[str, Any] | None = None,
+                   patterns: Module | list[str] | None = None) -> dict[str, Any]:
+    """Variables of a task for SOP templates: its text, its ``key: value`` / ``key=value``
+    pairs, what the plant's declared ``task_patterns`` read out of it (``patterns``: the
+    module whose patterns apply, or the patterns themselves; named groups of each pattern
+    that matches, later patterns winning) and the task's declared params."""
     out: dict[str, Any] = {"text": task}
-    q = _QUOTED.search(task)
-    if q:
-        out["workpiece"] = q.group(1) or q.group(2)
     for key, raw in _PAIR.findall(task):
         try:
             value = ast.literal_eval(raw)
         except (ValueError, SyntaxError):
             value = raw
         out[key] = value
-    m = re.search(r"\bfrom (?:the )?(.+?)(?: and |,|\.$|$)", task)
-    if m:
-        out["origin"] = m.group(1).strip()
-    m = re.search(r".*\bto (?:the )?([^,]+?)\.?$", task)
-    if m:
-        out["destination"] = m.group(1).strip()
+    if isinstance(patterns, Module):
+        patterns = patterns.task_patterns
+    for pattern in patterns or ():
+        m = _compiled(pattern).search(task)
+        if m is None:
+            continue
+        out.update({k: v.strip() for k, v in m.groupdict().items() if v is not None and not k.startswith("_")})
     out.update(params or {})
     return out
+
+
+@functools.lru_cache(maxsize=256)
+def _compiled(pattern: str) -> re.Pattern:
+    return re.compile(pattern)
 
 
 @dataclass
@@ -339,7 +342,7 @@ class SopProgram:
             return self._idle("no recognised event to act on")
         window = self._next_steps(proc, last_index) if proc is not None else set()
         for s in reversed(fresh):
-            context = {"task": task_variables(task_text, task_params), "memory": memory, **s.variables}
+            context = {"task": task_variables(task_text, task_params, self.module), "memory": memory, **s.variables}
             context.setdefault("data", {})
             ref = s.rule.ref
             reaction = self.module.expected_reactions.get(ref)
@@ -398,10 +401,10 @@ def task_call_templates(module: Module) -> dict[str, list[str]]:
     return out
 
 
-def render_task_call(template: str, task_text: str) -> str | None:
-    """The call a task-taking ``do`` template gives for ``task_text``; None if the task does
-    not fill it (a variable it lacks)."""
+def render_task_call(template: str, task_text: str, module: Module | None = None) -> str | None:
+    """The call a task-taking ``do`` template gives for ``task_text`` (read with ``module``'s
+    task patterns); None if the task does not fill it (a variable it lacks)."""
     try:
-        return _ENV.from_string(template).render(task=task_variables(task_text))
+        return _ENV.from_string(template).render(task=task_variables(task_text, patterns=module))
     except jinja2.UndefinedError:
         return None

@@ -19,7 +19,7 @@ from shopfloor.bus.payloads import OrderStatus, TaskAssignment
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
-from shopfloor.sop import SopProgram, _compile
+from shopfloor.sop import SopProgram, _compile, task_variables
 from services.agent_runner.answers import AnswerError, parse_json_answer
 from services.agent_runner.backend import ModelBackend, ModelRequest
 
@@ -149,31 +149,44 @@ class Manager:
                 return True
         return False
 
+    def _transfer(self, src: str, dst: str) -> tuple[str, str] | None:
+        """The transfer task from ``src`` to ``dst`` (display names or places) of a transport
+        module, written with its declared transfer template (``Module.transfer``): the first
+        one whose origin and destination slots accept both (a slot of alternatives lists what
+        it accepts), else the first transport module; None if there is none."""
+        fallback = None
+        for mid, m in self.plant.modules.items():
+            spec = m.transfer
+            if not m.transport or spec.capability >= len(m.capabilities):
+                continue
+            template = m.capabilities[spec.capability]
+            slots = list(re.finditer(r"<([^<>]+)>", template))
+            if max(spec.origin_slot, spec.destination_slot) >= len(slots):
+                continue  # the loader refuses this; a plant built in code may still have it
+            fill = {spec.origin_slot: src, spec.destination_slot: dst}
+            out, pos = "", 0
+            for i, slot in enumerate(slots):
+                out += template[pos:slot.start()] + (fill[i] if i in fill else slot.group(0))
+                pos = slot.end()
+            task = (mid, out + template[pos:])
+            if all("|" not in slots[i].group(1) or fill[i] in slots[i].group(1).split("|") for i in fill):
+                return task
+            fallback = fallback or task
+        return fallback
+
     def route(self, tasks: list[tuple[str, str]]) -> list[tuple[str, str]]:
         """The MES's logistics: between two consecutive module tasks that no conveyor links,
-        a transport task from the first to the second; the plan's own transport tasks are
-        replaced by these, and a final one (to a place outside the plant, e.g. the user) keeps
-        its destination with the right origin."""
-        transports = [mid for mid, m in self.plant.modules.items() if m.transport and m.capabilities]
-        if not transports:
+        a transfer task of a transport module from the first to the second; the plan's own
+        transport tasks are replaced by these, and a final one (to a place outside the plant,
+        e.g. the user) keeps its destination with the right origin."""
+        if self._transfer("", "") is None:
             return tasks
-        tmod = transports[0]
-        template = self.plant.modules[tmod].capabilities[0]
-        slots = list(re.finditer(r"<([^<>]+)>", template))
-        if len(slots) != 2:
-            return tasks
-
-        def transfer(src: str, dst: str) -> tuple[str, str]:
-            a, b = slots
-            return tmod, template[:a.start()] + src + template[a.end():b.start()] + dst + template[b.end():]
-
         names = {m.name for m in self.plant.modules.values()}
         stations = [(mid, text) for mid, text in tasks if not self.plant.modules[mid].transport]
         final = None
         if tasks and self.plant.modules[tasks[-1][0]].transport:
-            from shopfloor.sop import task_variables
-
-            dest = task_variables(tasks[-1][1]).get("destination")
+            last = self.plant.modules[tasks[-1][0]]
+            dest = task_variables(tasks[-1][1], patterns=last).get(last.transfer.destination_variable)
             if dest and dest not in names:
                 final = dest
         out: list[tuple[str, str]] = []
@@ -182,9 +195,9 @@ class Manager:
             if i + 1 < len(stations):
                 nxt = stations[i + 1][0]
                 if nxt != mid and not self._linked(mid, nxt):
-                    out.append(transfer(self.plant.modules[mid].name, self.plant.modules[nxt].name))
+                    out.append(self._transfer(self.plant.modules[mid].name, self.plant.modules[nxt].name))
         if final and stations:
-            out.append(transfer(self.plant.modules[stations[-1][0]].name, final))
+            out.append(self._transfer(self.plant.modules[stations[-1][0]].name, final))
         return out
 
     def _done_rules(self, mid: str, text: str) -> list:

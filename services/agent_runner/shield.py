@@ -79,6 +79,7 @@ class TaskCheck:
     Only the SOP's own templates are used; a task they cannot fill checks nothing."""
 
     def __init__(self, module: Module) -> None:
+        self.module = module
         self.functions = module.function_map
         self.templates = task_call_templates(module)
 
@@ -89,7 +90,7 @@ class TaskCheck:
             return None
         wanted: list[BoundCall] = []
         for template in templates:
-            text = render_task_call(template, task)
+            text = render_task_call(template, task, self.module)
             if text is None:
                 continue
             try:

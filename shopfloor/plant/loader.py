@@ -90,7 +90,8 @@ class LoadedPlant:
 
 
 def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[Loc, str]]]:
-    """Include each module's fragments: fragment parts first, own parts replace same ids."""
+    """Include each module's fragments: fragment parts first, own parts replace same ids; a
+    module that declares no ``task_patterns`` takes the plant's."""
     from shopfloor.registry import did_you_mean
 
     origins: dict[Loc, Loc] = {}
@@ -131,6 +132,8 @@ def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[
                 reactions.update(frag.expected_reactions)
         reactions.update(module.expected_reactions)
         update["expected_reactions"] = reactions
+        if module.task_patterns is None:
+            update["task_patterns"] = list(plant.task_patterns)
         modules[mid] = module.model_copy(update=update)
     return plant.model_copy(update={"modules": modules}), origins, errors
 

@@ -163,6 +163,43 @@ class Fragment(_Strict):
     )
 
 
+def _task_patterns(v: list[str] | None) -> list[str] | None:
+    for p in v or []:
+        try:
+            rx = re.compile(p)
+        except re.error as exc:
+            raise ValueError(f"bad task pattern {p!r}: {exc}") from None
+        if not [g for g in rx.groupindex if not g.startswith("_")]:
+            raise ValueError(f"task pattern {p!r} names no variable: use a named group such as "
+                             "(?P<destination>...)")
+    return v
+
+
+TASK_PATTERNS_DOC = ("Regexes with named groups that read variables out of a task's text for SOP "
+                     "templates (``{{ task.<group> }}``), searched in order, later ones winning; groups "
+                     "whose name starts with _ are not variables. Whatever the patterns say, a task also "
+                     "has ``text``, its ``key: value`` pairs and the task's declared params.")
+
+
+class Transfer(_Strict):
+    """How the manager writes a transfer task of a ``transport: true`` module: which of its
+    capabilities is the transfer and which of that template's <...> slots name where the
+    workpiece is taken from and where it is taken to."""
+
+    capability: int = Field(0, ge=0, description="Index in `capabilities` of the transfer task template.")
+    origin_slot: int = Field(0, ge=0, description="Index of the <...> slot that names the origin.")
+    destination_slot: int = Field(1, ge=0, description="Index of the <...> slot that names the destination.")
+    destination_variable: str = Field(
+        "destination", description="The task variable (see `task_patterns`) that holds a transfer "
+                                   "task's destination, for a plan's final transfer.")
+
+    @model_validator(mode="after")
+    def _distinct(self) -> "Transfer":
+        if self.origin_slot == self.destination_slot:
+            raise ValueError("origin_slot and destination_slot must be different slots")
+        return self
+
+
 class Module(_Strict):
     name: str = Field(description="Display name as used in events, e.g. 'Sorting Cell'.")
     role: str = Field(description="Role text of the operator prompt.")
@@ -188,6 +225,9 @@ class Module(_Strict):
         description="with_previous: its tasks are assigned together with the plan's preceding task "
                     "(e.g. a transport that must be on its way while the station works).",
     )
+    transfer: Transfer = Field(default_factory=Transfer, description="With `transport: true`: where the "
+                               "transfer task's template and its origin and destination slots are.")
+    task_patterns: list[str] | None = Field(None, description=TASK_PATTERNS_DOC + " Default: the plant's.")
     interlocks: list[Interlock] = Field(
         default_factory=list,
         description="The runner's safety shield for this module: calls refused while an interlock is engaged.",
@@ -198,6 +238,11 @@ class Module(_Strict):
                     "expected call, e.g. h2_failed: \"alert_to_supervisor('Holder H2 failure')\". "
                     "The SOP program and the dataset teacher answer with it.",
     )
+
+    @field_validator("task_patterns")
+    @classmethod
+    def _check_task_patterns(cls, v: list[str] | None) -> list[str] | None:
+        return _task_patterns(v)
 
     # Resolved views (fragment parts first, own parts replacing same ids) are set by
     # Plant after validation; see Plant._resolve.
@@ -212,6 +257,22 @@ class Module(_Strict):
     @cached_property
     def event_map(self) -> dict[str, EventRule]:
         return {e.id: e for e in self.events}
+
+    def function_of_effect(self, effect_type: str) -> Function | None:
+        """The module's first function whose effect is ``effect_type`` (``alert``,
+        ``no_action``, ``emergency_stop``...), or None: how generic code finds the alert,
+        idle and stop functions whatever the plant calls them."""
+        return next((f for f in self.functions if f.effect.type == effect_type), None)
+
+    def idle_call(self) -> str:
+        """The call that does nothing (the function of effect ``no_action``, e.g. ``no_action()``);
+        a :class:`ValueError` saying what to declare if the module has none."""
+        fn = self.function_of_effect("no_action")
+        if fn is None:
+            raise ValueError(f"module {self.name!r} has no function of effect 'no_action' (the answer when "
+                             "nothing is to be done): declare one, e.g. {name: wait, description: Nothing "
+                             "to do now., effect: {type: no_action}}")
+        return f"{fn.name}()"
 
 
 class Selector(_Strict):
@@ -285,6 +346,21 @@ class PlanningExample(_Strict):
     tasks: list[PlannedTask] = Field(min_length=1)
 
 
+DEFAULT_PLANNING_RULES = [
+    "Use the exact task wording of the capabilities above, filling in the order's details: <a|b> means "
+    "one of a or b, <name> a value from the order.",
+]
+
+
+class Planning(_Strict):
+    """What the manager's prompt says about planning in this plant."""
+
+    plans_for: str = Field("the automation modules", description="Who the plan's tasks are for, as the "
+                           "manager's role sentence ends: 'tasks for <plans_for>'.")
+    rules: list[str] = Field(default_factory=lambda: list(DEFAULT_PLANNING_RULES),
+                             description="The planning rules of the manager prompt, one a line.")
+
+
 class PlantInfo(_Strict):
     name: str
     description: str = ""
@@ -300,6 +376,13 @@ class Plant(_Strict):
     modules: dict[str, Module] = Field(min_length=1)
     agents: dict[str, Agent] = Field(default_factory=dict)
     planning_examples: list[PlanningExample] = Field(default_factory=list)
+    planning: Planning = Field(default_factory=Planning)
+    task_patterns: list[str] = Field(default_factory=list, description=TASK_PATTERNS_DOC)
+
+    @field_validator("task_patterns")
+    @classmethod
+    def _check_task_patterns(cls, v: list[str]) -> list[str]:
+        return _task_patterns(v) or []
 
     @property
     def name(self) -> str:
