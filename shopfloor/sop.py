@@ -93,7 +93,8 @@ def _literal_pattern(text: str) -> str:
     return "".join(out)
 
 
-def _compile(ref: str, rule: EventRule) -> CompiledRule:
+def compile_rule(ref: str, rule: EventRule) -> CompiledRule:
+    """``rule``'s text template as a pattern that reads its event lines back into variables."""
     pattern, names, literal, pos = "", [], 0, 0
     for m in _EXPR.finditer(rule.text):
         lit = rule.text[pos:m.start()]
@@ -122,9 +123,9 @@ class RuleMatcher:
                 scopes = rule.scopes
                 if mid == module_id:
                     if scopes is None or me.name in scopes or any("{{" in s for s in scopes):
-                        rules.append(_compile(rule.id, rule))
+                        rules.append(compile_rule(rule.id, rule))
                 elif scopes and (me.name in scopes or any("{{" in s for s in scopes)):
-                    rules.append(_compile(f"{mid}.{rule.id}", rule))
+                    rules.append(compile_rule(f"{mid}.{rule.id}", rule))
         self.rules = sorted(rules, key=lambda r: -r.literal)
 
     def match(self, text: str) -> tuple[CompiledRule, dict[str, Any]] | None:

@@ -19,7 +19,7 @@ from shopfloor.bus.payloads import OrderStatus, TaskAssignment
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
-from shopfloor.sop import SopProgram, _compile, task_variables
+from shopfloor.sop import SopProgram, compile_rule, task_variables
 from services.agent_runner.answers import AnswerError, parse_json_answer
 from services.agent_runner.backend import ModelBackend, ModelRequest
 
@@ -207,7 +207,7 @@ class Manager:
             owner, rid = (ref.split(".", 1) if "." in ref else (mid, ref))
             rule = self.plant.modules[owner].event_map[rid]
             scopes = rule.scopes or [self.plant.modules[owner].name]
-            rules.append((_compile(ref, rule), set(scopes)))
+            rules.append((compile_rule(ref, rule), set(scopes)))
         return rules
 
     def _stages(self, tasks: list[tuple[str, str]], order_id: str) -> list[list[PlannedTask]]:

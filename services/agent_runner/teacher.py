@@ -35,7 +35,10 @@ class SopTeacher:
         if request.response == "call":
             answer = self.program(request.module_id).decide(request.events)
             self.last[request.module_id] = answer
-            return ModelReply(json.dumps({"reason": answer.reason[:200], "command": answer.call or "no_action()"}))
+            # No call (a step without `do:`, nothing recognised): the module's idle function,
+            # whatever the plant names it; a module without one is a ValueError saying so.
+            command = answer.call or self.loaded.plant.modules[request.module_id].idle_call()
+            return ModelReply(json.dumps({"reason": answer.reason[:200], "command": command}))
         if request.response == "plan":
             order = request.extra.get("order", "")
             tasks = self.plans.get(order, self.default_plan)

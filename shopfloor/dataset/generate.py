@@ -168,8 +168,9 @@ class OnPolicy:
             self.wrong[request.module_id] = None
             return taught
         reply = self.learner.complete(dataclasses.replace(request, model=self.learner_model))
-        fns = self.teacher.loaded.plant.modules[request.module_id].function_map
-        label = canonical_text(self.teacher.last[request.module_id].call or "no_action()", fns)
+        module = self.teacher.loaded.plant.modules[request.module_id]
+        fns = module.function_map
+        label = canonical_text(self.teacher.last[request.module_id].call or module.idle_call(), fns)
         from services.agent_runner.answers import AnswerError, parse_answer
 
         try:
@@ -213,8 +214,8 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
             return
         label, disagreed = outcome.decision.call, None
         if policy is not None:  # the teacher's answer is the label, whoever acted
-            fns = loaded.plant.modules[agent.module_id].function_map
-            label = canonical_text(answer.call or "no_action()", fns)
+            module = loaded.plant.modules[agent.module_id]
+            label = canonical_text(answer.call or module.idle_call(), module.function_map)
             disagreed = policy.wrong.get(agent.module_id)
         # On policy, every point where the learner went wrong is kept. Without intervention,
         # after a module's first wrong action its history is no longer one the SOP program
@@ -227,7 +228,7 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
         # The point keeps more history than one prompt shows, so that agents with a longer
         # window (another template, another model) can be evaluated on the same cases.
         seen = [e for e in agent.history if e.seq <= events[-1].seq][-POINT_HISTORY:] if events else []
-        history, new = split_new_events(seen, agent.module.name)
+        history, new = split_new_events(seen, agent.module)
         if not new:
             return
         tags = {"station": agent.module.name, "scenario": d.name, "recipe": d.recipe.name}

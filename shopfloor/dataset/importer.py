@@ -62,7 +62,7 @@ def import_reference_jsonl(path: Path, loaded: LoadedPlant) -> ImportReport:
         except CallError as exc:
             report.problems.append(f"{where}: expected_command {obj['expected_command']!r}: {exc}")
             continue
-        history, new = split_new_events(events, module.name)
+        history, new = split_new_events(events, module)
         agent = next((a for a, ag in plant.agents.items() if ag.module == mid and ag.role == "operator"), None)
         report.cases.append(TestCase(
             id=str(obj["id"]), point=TestPoint(module=mid, agent=agent, history=history, new=new),

@@ -17,6 +17,8 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from shopfloor.events import Event
+from shopfloor.plant.models import Module
+from shopfloor.sop import compile_rule
 
 CaseType = Literal["sop", "unexpected"]
 
@@ -60,11 +62,34 @@ class Manifest(_Model):
     counts: dict[str, dict[str, int]] = Field(default_factory=dict)
 
 
-def split_new_events(events: list[Event], module_name: str) -> tuple[list[Event], list[Event]]:
-    """Split a log into (history, new): new = the events after the module's last call."""
+def split_new_events(events: list[Event], module: Module | str) -> tuple[list[Event], list[Event]]:
+    """Split a log into (history, new): new = the events after the module's last call.
+
+    A call is an event of the module's scope made by one of its call rules
+    (:meth:`Module.call_rules`): by the rule id it carries, or, for a log read back from
+    text, by that rule's sentence. A display name instead of a module means a module with
+    the built-in call rule."""
+    if isinstance(module, str):
+        name, rules = module, Module(name=module, role="").call_rules()
+    else:
+        name, rules = module.name, module.call_rules()
+    ids = {r.id for r in rules}
+    compiled = [(compile_rule(r.id, r), r.source) for r in rules]
+
+    def is_call(e: Event) -> bool:
+        if e.scope != name:
+            return False
+        if e.rule is not None:
+            return e.rule in ids
+        for rule, source in compiled:
+            got = rule.match(e.text.strip())
+            if got is not None and e.source == source and got.get("module", name) == name:
+                return True
+        return False
+
     last_call = -1
     for i, e in enumerate(events):
-        if e.source == "Operator" and e.text.startswith(f"{module_name} calls function:"):
+        if is_call(e):
             last_call = i
     if last_call == -1 or last_call == len(events) - 1:
         return events[:-1], events[-1:]

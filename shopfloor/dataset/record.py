@@ -79,7 +79,7 @@ class Recorder:
         unexpected = reason.startswith("!")
         reason = reason.lstrip("!").strip()
         module = self.plant.modules[module_id]
-        history, new = split_new_events(self.seen_by(module_id), module.name)
+        history, new = split_new_events(self.seen_by(module_id), module)
         reply = self.twin.execute(call, module_id, uuid.uuid4().hex, agent=self._operator.get(module_id, (None,))[0])
         if not reply.accepted:
             return f"rejected: {reply.message}"

@@ -5,20 +5,56 @@ Each check yields ``(loc, message)``; the loader turns locs into ``file:line:col
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import jinja2
+from jinja2 import meta, nodes
 
 from shopfloor.plant.components import COMPONENT_KINDS
 from shopfloor.plant.effects import EFFECTS
-from shopfloor.plant.models import Module, Plant
-from shopfloor.plant.triggers import TRIGGERS
-from shopfloor.registry import did_you_mean
+from shopfloor.plant.models import EventRule, Module, Plant
+from shopfloor.plant.triggers import MAIN_STATES, TRIGGERS
+from shopfloor.registry import Registry, did_you_mean
 from shopfloor.yamlpos import Loc
 
 Finding = tuple[Loc, str]
+#: A cross-reference check: the plant → ``(loc, message)`` for every problem.
+PlantCheck = Callable[[Plant], Iterator[Finding]]
+
+#: Every stage-2 check, run in order by :func:`check_references`. Extend with
+#: ``@REFERENCE_CHECKS.register("name")`` (a check of new plant fields lives next to them).
+REFERENCE_CHECKS: Registry[PlantCheck] = Registry("plant check")
 
 _ENV = jinja2.Environment()
+
+#: Effect type → outcome → the result keys its ``data`` carries besides the call's arguments
+#: (what the twin's implementation reports; see docs/ARCHITECTURE.md).
+OUTCOME_DATA: dict[str, dict[str, tuple[str, ...]]] = {
+    "rfid_read": {"read": ("info",)},
+    "rfid_verify": {"verified": ("info", "description"), "failed": ("info",)},
+    "export_verify": {"verified": ("description",)},
+    "query_inventory": {"found": ("position",)},
+    "query_free_shelf": {"found": ("position",)},
+    "machine_check": {"verified": ("description",)},
+    "robot_request": {"sent": ("station",)},
+    "navigate": {"started": ("destination", "loaded"), "docked": ("destination", "loaded"), "failed": ("loaded",)},
+}
+#: Effect type → what the module it addresses receives as a ``request`` trigger's data.
+REQUEST_DATA: dict[str, tuple[str, ...]] = {"robot_request": ("station",)}
+
+#: (effect type, argument) → the values its implementation understands; a function whose
+#: enum offers another value would do something the plant file does not say.
+EFFECT_VALUES: dict[tuple[str, str], tuple[str, ...]] = {
+    ("conveyor_run", "direction"): ("forward", "reverse"),  # anything but 'forward' runs in reverse
+}
+
+#: Variables every event rule text may use, whatever its trigger (the observer's context).
+_RULE_CONTEXT = {"module", "module_id", "component", "t", "clock", "data", "field", "old", "new", "object",
+                 "outcome", "function", "call", "caller", "agent", "task", "fault"}
+#: Variables of SOP templates (``do``, ``reason``, expected reactions) besides the rule's own.
+_SOP_CONTEXT = {"task", "memory", "data"}
+_DICT_METHODS = {"get", "items", "keys", "values"}
+_PAIR = re.compile(r"['\"]?([A-Za-z_][A-Za-z0-9_]*)['\"]?\s*[:=]\s*('[^']*'|\"[^\"]*\"|[-+0-9.]+|[A-Za-z_<]+)")
 
 
 def _unknown(what: str, name: str, known: list[str]) -> str:
@@ -121,10 +157,36 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
         for j, scope in enumerate(rule.scopes or []):
             if "{{" not in scope and scope not in scopes:
                 yield rloc + ("scopes", j), _unknown("scope", scope, scopes)
+            elif "{{" in scope:
+                yield from _check_template(scope, rloc + ("scopes", j), _RULE_CONTEXT,
+                                           data=rule_data_keys(plant, mid, rule))
         try:
             _ENV.parse(rule.text)
         except jinja2.TemplateSyntaxError as exc:
             yield rloc + ("text",), f"template syntax error: {exc.message}"
+        else:
+            yield from _check_template(rule.text, rloc + ("text",), _RULE_CONTEXT,
+                                       data=rule_data_keys(plant, mid, rule))
+        if t.kind in ("rising", "falling") and t.component in comps:
+            kind = comps[t.component].kind
+            if kind not in MAIN_STATES:
+                with_state = [c for c in comp_ids if comps[c].kind in MAIN_STATES]
+                yield rloc + ("trigger", "kind"), (
+                    f"trigger {t.kind!r} answers a change of a component's main state, but {t.component!r} is a "
+                    f"{kind}, which has none (main states: "
+                    f"{', '.join(f'{k} {v}' for k, v in MAIN_STATES.items())}); for what it reports use "
+                    f"`kind: outcome` with its function's outcome. Components with a main state here: "
+                    f"{', '.join(with_state) or '(none)'}")
+        if t.where:
+            if t.kind != "outcome":
+                yield rloc + ("trigger", "where"), (f"`where:` filters an outcome's data; a {t.kind!r} trigger "
+                                                    "has none to filter")
+            else:
+                keys = rule_data_keys(plant, mid, rule)
+                for key in t.where:
+                    if keys is not None and key not in keys:
+                        yield rloc + ("trigger", "where", key), _unknown(
+                            "data field", key, sorted(keys)).replace("Declared:", "The outcome's data has:")
 
     for p, proc in enumerate(m.sop):
         for j, ref in enumerate(proc.done):
@@ -135,6 +197,12 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
                 yield from _check_rule_ref(plant, m, step.when, sloc + ("when",))
             if step.do is not None:
                 yield from _check_call_text(step.do, m, sloc + ("do",))
+            when = _rule_of(plant, mid, step.when) if step.when else None
+            for fld in ("do", "reason"):
+                text = getattr(step, fld)
+                if text and "{" in text:
+                    yield from _check_template(text, sloc + (fld,), _sop_context(when), plant=plant, module_id=mid,
+                                               data=rule_data_keys(plant, *when) if when else None, module=m)
 
     yield from _duplicates(m.interlocks, "id", base + ("interlocks",), "interlock")
     for i, lock in enumerate(m.interlocks):
@@ -151,6 +219,35 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
     for rule_ref, call in m.expected_reactions.items():
         yield from _check_rule_ref(plant, m, rule_ref, base + ("expected_reactions", rule_ref))
         yield from _check_call_text(call, m, base + ("expected_reactions", rule_ref))
+        when = _rule_of(plant, mid, rule_ref)
+        if "{" in call:
+            yield from _check_template(call, base + ("expected_reactions", rule_ref), _sop_context(when),
+                                       plant=plant, module_id=mid, module=m,
+                                       data=rule_data_keys(plant, *when) if when else None)
+
+    if m.transport:
+        spec = m.transfer
+        if spec.capability >= len(m.capabilities):
+            yield base + ("transfer", "capability"), (
+                f"a transport module's transfer task is capability {spec.capability}, but the module declares "
+                f"{len(m.capabilities)} capabilit{'y' if len(m.capabilities) == 1 else 'ies'}: add the "
+                "transfer task template (e.g. 'carry it from <A|B> to <B|C>') to `capabilities:`")
+        else:
+            n = len(re.findall(r"<[^<>]+>", m.capabilities[spec.capability]))
+            for fld in ("origin_slot", "destination_slot"):
+                if getattr(spec, fld) >= n:
+                    yield base + ("transfer", fld), (
+                        f"the transfer task {m.capabilities[spec.capability]!r} has {n} <...> slot"
+                        f"{'' if n == 1 else 's'}; {fld} {getattr(spec, fld)} is not one of them (slots count from 0)")
+
+    for i, fn in enumerate(m.functions):
+        for k, p in enumerate(fn.params):
+            understood = EFFECT_VALUES.get((fn.effect.type, p.name))
+            for j, v in enumerate(p.enum or []):
+                if understood is not None and v not in understood:
+                    yield base + ("functions", i, "params", k, "enum", j), (
+                        f"effect {fn.effect.type!r} does not understand {p.name} {v!r}.{did_you_mean(str(v), list(understood))} "
+                        f"It understands: {', '.join(understood)}")
 
 
 def _check_rule_ref(plant: Plant, m: Module, ref: str, loc: Loc) -> Iterator[Finding]:
@@ -197,10 +294,124 @@ def _check_call_text(text: str, m: Module, loc: Loc) -> Iterator[Finding]:
         yield loc, f"invalid call {text!r}: {exc}"
 
 
+def _rule_of(plant: Plant, module_id: str, ref: str) -> tuple[str, EventRule] | None:
+    owner, _, rid = ref.rpartition(".")
+    owner = owner or module_id
+    module = plant.modules.get(owner)
+    rule = module.event_map.get(rid) if module is not None else None
+    return (owner, rule) if rule is not None else None
+
+
+def rule_data_keys(plant: Plant, module_id: str, rule: EventRule) -> set[str] | None:
+    """The keys of ``data`` that events of ``rule`` carry (the call's arguments and the
+    effect's results, :data:`OUTCOME_DATA`), or None where it is not known statically."""
+    m = plant.modules[module_id]
+    t = rule.trigger
+    if t.kind == "request":
+        keys = {k for other in plant.modules.values() for f in other.functions
+                if f.effect.module == module_id for k in REQUEST_DATA.get(f.effect.type, ())}
+        return keys or None
+    if t.kind != "outcome":
+        return None
+    fns = [f for f in m.functions
+           if (t.function is None or f.name == t.function)
+           and (t.component is None or f.effect.component == t.component)
+           and f.effect.type in EFFECTS and t.outcome in EFFECTS.get(f.effect.type).outcomes]
+    if not fns:
+        return None
+    keys: set[str] = set()
+    for f in fns:
+        keys |= {p.name for p in f.params} | set(f.effect.args)
+        keys |= set(OUTCOME_DATA.get(f.effect.type, {}).get(t.outcome or "", ()))
+    return keys
+
+
+def task_keys(module: Module) -> set[str]:
+    """The task variables SOP templates may use: ``text``, the named groups of the module's
+    task patterns and the ``key: value`` pairs of its capability templates."""
+    keys = {"text"}
+    for pattern in module.task_patterns or ():
+        keys |= {g for g in re.compile(pattern).groupindex if not g.startswith("_")}
+    for cap in module.capabilities:
+        keys |= {k for k, _ in _PAIR.findall(cap)}
+    return keys
+
+
+def _sop_context(when: tuple[str, EventRule] | None) -> set[str]:
+    names = set(_SOP_CONTEXT) | {"module", "component"}
+    if when is not None:
+        spec = TRIGGERS.get(when[1].trigger.kind) if when[1].trigger.kind in TRIGGERS else None
+        names |= set(spec.variables if spec else ())
+    return names
+
+
+def _attributes(tree: nodes.Template, name: str) -> Iterator[tuple[str, nodes.Node]]:
+    """``x`` of every ``name.x`` / ``name['x']`` in a template."""
+    for node in tree.find_all((nodes.Getattr, nodes.Getitem)):
+        if isinstance(node.node, nodes.Name) and node.node.name == name:
+            if isinstance(node, nodes.Getattr):
+                yield node.attr, node
+            elif isinstance(node.arg, nodes.Const) and isinstance(node.arg.value, str):
+                yield node.arg.value, node
+
+
+def _check_template(text: str, loc: Loc, names: set[str], *, data: set[str] | None = None,
+                    plant: Plant | None = None, module_id: str | None = None,
+                    module: Module | None = None) -> Iterator[Finding]:
+    """Every variable of a template is one its context has: top-level names, ``data.<key>``
+    of the rule's data, ``task.<key>`` of the module's task variables, ``memory.<rule>.<key>``."""
+    try:
+        tree = _ENV.parse(text)
+    except jinja2.TemplateSyntaxError as exc:
+        yield loc, f"template syntax error: {exc.message}"
+        return
+    for name in sorted(meta.find_undeclared_variables(tree)):
+        if name not in names:
+            yield loc, _unknown("template variable", name, sorted(names)).replace("Declared:", "Known here:")
+    if data is not None:
+        for key, _ in _attributes(tree, "data"):
+            if key not in data and key not in _DICT_METHODS:
+                yield loc, (_unknown("data field", "data." + key, sorted("data." + k for k in data))
+                            .replace("Declared:", "The event's data has:"))
+    if module is not None and "task" in names:
+        keys = task_keys(module)
+        for key, _ in _attributes(tree, "task"):
+            if key not in keys and key not in _DICT_METHODS:
+                yield loc, (_unknown("task variable", "task." + key, sorted("task." + k for k in keys))
+                            .replace("Declared:", "The task gives:")
+                            + " (declare a task pattern with a group of that name in `task_patterns:`, or a "
+                              "'key': value pair in the module's capability)")
+    if module is not None and plant is not None and "memory" in names:
+        for node in tree.find_all(nodes.Getattr):
+            inner = node.node
+            if isinstance(inner, nodes.Getattr) and isinstance(inner.node, nodes.Name) and inner.node.name == "memory":
+                rid, key = inner.attr, node.attr
+                if rid not in module.event_map:
+                    yield loc, _unknown("event rule in memory", rid, list(module.event_map))
+                    continue
+                keys = rule_data_keys(plant, module_id or "", module.event_map[rid])
+                if keys is not None and key not in keys:
+                    yield loc, (_unknown(f"data field of {rid}", key, sorted(keys))
+                                .replace("Declared:", "Its data has:"))
+
+
 def check_references(plant: Plant) -> list[Finding]:
+    """Every registered cross-reference check (:data:`REFERENCE_CHECKS`), in order."""
     findings: list[Finding] = []
+    for _, check in REFERENCE_CHECKS.items():
+        findings.extend(check(plant))
+    return findings
+
+
+@REFERENCE_CHECKS.register("modules")
+def _check_modules(plant: Plant) -> Iterator[Finding]:
     for mid, m in plant.modules.items():
-        findings.extend(_check_module(plant, mid, m))
+        yield from _check_module(plant, mid, m)
+
+
+@REFERENCE_CHECKS.register("plant")
+def _check_plant_parts(plant: Plant) -> Iterator[Finding]:
+    findings: list[Finding] = []
     scopes = plant.scopes()
     for i, ex in enumerate(plant.planning_examples):
         for j, t in enumerate(ex.tasks):
@@ -222,7 +433,7 @@ def check_references(plant: Plant) -> list[Finding]:
                     if scope not in scopes:
                         findings.append((aloc + ("subscription", part, k, "scopes", j),
                                          _unknown("scope", scope, scopes)))
-    return findings
+    yield from findings
 
 
 def check_files(loaded) -> list[Finding]:
@@ -242,4 +453,5 @@ def check_files(loaded) -> list[Finding]:
     return findings
 
 
-__all__ = ["check_references", "check_files", "COMPONENT_KINDS"]
+__all__ = ["check_references", "check_files", "COMPONENT_KINDS", "REFERENCE_CHECKS", "OUTCOME_DATA",
+           "REQUEST_DATA", "EFFECT_VALUES", "rule_data_keys", "task_keys"]

@@ -107,6 +107,10 @@ class EventRule(_Strict):
     )
 
 
+#: The sentence of an accepted call where a module declares no rule of trigger ``call``.
+BUILTIN_CALL_TEXT = "{{ module }} calls function: {{ call }}."
+
+
 class SopStep(_Strict):
     text: str
     when: str | None = Field(None, description="Event rule id this step answers.")
@@ -257,6 +261,12 @@ class Module(_Strict):
     @cached_property
     def event_map(self) -> dict[str, EventRule]:
         return {e.id: e for e in self.events}
+
+    def call_rules(self) -> list[EventRule]:
+        """The rules that log this module's accepted calls (trigger ``call``), or the built-in
+        one (:data:`BUILTIN_CALL_TEXT`) if it declares none."""
+        return [r for r in self.events if r.trigger.kind == "call"] or [
+            EventRule(id="builtin_call", trigger=Trigger(kind="call"), source="Operator", text=BUILTIN_CALL_TEXT)]
 
     def function_of_effect(self, effect_type: str) -> Function | None:
         """The module's first function whose effect is ``effect_type`` (``alert``,

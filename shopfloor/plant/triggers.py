@@ -40,3 +40,11 @@ _trigger("timeout", "A module with an open task saw no event for `after` seconds
          needs=("after",))
 _trigger("fault", "A fault with no function outcome (power loss, communication).",
          needs=("fault",), variables=("data",))
+
+
+#: Component kind → the field that is its main state, what ``rising`` / ``falling`` rules
+#: answer (the observer and the twin report changes of it); a kind not listed has none.
+MAIN_STATES: Registry[str] = Registry("component main state")
+for _kind, _field in (("proximity_sensor", "occupied"), ("holder", "open"),
+                      ("conveyor", "running"), ("switch", "diverted")):
+    MAIN_STATES.add(_kind, _field)
