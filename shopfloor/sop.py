@@ -246,32 +246,49 @@ class SopProgram:
         return last_index
 
     def _outcome_key(self, ref: str | None):
-        """What a rule reports the outcome of (function or component), or None."""
+        """What a rule reports the outcome of: (module, function or component, outcome, where),
+        or None for a rule that reports no outcome."""
         if ref is None:
             return None
         owner, rid = ref.split(".", 1) if "." in ref else (self.module_id, ref)
         rule = self.loaded.plant.modules[owner].event_map.get(rid)
         if rule is None or rule.trigger.kind != "outcome":
             return None
-        return owner, rule.trigger.function or rule.trigger.component, rule.trigger.outcome
+        t = rule.trigger
+        return owner, t.function or t.component, t.outcome, tuple(sorted((k, repr(v)) for k, v in t.where.items()))
+
+    def _calls_subject(self, step: SopStep, key) -> bool:
+        """Whether ``step`` calls the function (or a function acting on the component) whose
+        outcome ``key`` names: a step after it answers the outcome of a new call."""
+        if not step.do or key[0] != self.module_id:
+            return False
+        name = step.do.split("(", 1)[0].strip()
+        fn = self.module.function_map.get(name)
+        return fn is not None and key[1] in (fn.name, fn.effect.component)
+
+    def _alternative(self, proc: Procedure, i: int, j: int) -> bool:
+        """Steps ``i`` and ``j`` are branches of one call: they answer different outcomes of the
+        same function (export verified / not verified), or the same outcome told apart by
+        ``where:`` with no new call of that function between them (a robot that docks loaded
+        and one that docks empty after one navigation; after two navigations they are steps
+        in sequence)."""
+        a, b = self._outcome_key(proc.steps[i].when), self._outcome_key(proc.steps[j].when)
+        if a is None or b is None or a[:2] != b[:2] or a[2:] == b[2:]:
+            return False
+        if a[2] != b[2]:
+            return True
+        lo, hi = min(i, j), max(i, j)
+        return not any(self._calls_subject(st, a) for st in proc.steps[lo:hi])
 
     def _next_steps(self, proc: Procedure, last_index: int) -> set[int]:
-        """The steps that may answer now: the next one, and the other outcomes of the same
-        function (a branch: export verified / not verified); a branch not taken is skipped."""
-
-        def alternative(a, b) -> bool:
-            return a is not None and b is not None and a[:2] == b[:2] and a[2] != b[2]
-
+        """The steps that may answer now: the next one, and its branches (other outcomes of
+        the same call, :meth:`_alternative`); a branch not taken is skipped."""
         nxt = last_index + 1
-        passed = [self._outcome_key(st.when) for st in proc.steps[:nxt]]
-        while nxt < len(proc.steps) and any(alternative(self._outcome_key(proc.steps[nxt].when), k)
-                                            for k in passed):
+        while nxt < len(proc.steps) and any(self._alternative(proc, nxt, k) for k in range(nxt)):
             nxt += 1
         if nxt >= len(proc.steps):
             return set()
-        key = self._outcome_key(proc.steps[nxt].when)
-        return {nxt} | {i for i, st in enumerate(proc.steps)
-                        if i > nxt and alternative(self._outcome_key(st.when), key)}
+        return {nxt} | {i for i in range(nxt + 1, len(proc.steps)) if self._alternative(proc, nxt, i)}
 
     # --- reading the history --------------------------------------------------------
     def _read(self, history: list[Event]) -> list[_Seen]:
