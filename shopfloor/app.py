@@ -41,7 +41,9 @@ class UpContext:
     def backend(self, model: str):
         from services.agent_runner.backends import backend_for
 
-        return (self.backend_for or backend_for)(self.model or model)
+        if self.backend_for is not None:
+            return self.backend_for(self.model or model)
+        return backend_for(self.model or model, self.loaded)
 
 
 SERVICES: Registry[Callable[[UpContext], Service]] = Registry("service")

@@ -1,6 +1,7 @@
 """The ``shopfloor`` command line."""
 from __future__ import annotations
 
+import functools
 import json
 import os
 import sys
@@ -700,7 +701,7 @@ def demo(
     typer.echo(f"Shopfloor demo: plant {lp.plant.name!r}, scenario {scenario}, run directory {rd}", err=True)
     models = sorted({model or lp.plant.resolve_model(a.model) for a in lp.plant.agents.values()})
     typer.echo(f"models: {', '.join(models)}; clock: lockstep", err=True)
-    with Episode(lp, backend_for, scenario=sc, seed=seed, model=model, run_dir=rd,
+    with Episode(lp, functools.partial(backend_for, loaded=lp), scenario=sc, seed=seed, model=model, run_dir=rd,
                  echo=None if quiet else typer.echo) as ep:
         result = ep.run(order_text, max_sim_s=max_sim_s)
     typer.echo("\n=== Summary ===")

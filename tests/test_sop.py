@@ -69,13 +69,17 @@ def test_procedure_is_chosen_by_the_task(lab):
     assert _answer(lab, "storage_station", text).call == "import_verify('red plastic cylinder')"
 
 
-def test_task_variables():
-    v = task_variables("load the workpiece from Inspection Station and transport it to Painting Station")
+def test_task_variables(lab):
+    robot = lab.plant.modules["robot"]  # the lab's declared task_patterns
+    v = task_variables("load the workpiece from Inspection Station and transport it to Painting Station", patterns=robot)
     assert v["origin"] == "Inspection Station" and v["destination"] == "Painting Station"
     v = task_variables("process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', "
                        "'spindle_rpm': 1200, 'cutting_depth': 1.0}")
     assert v["processing"] == "Drilling" and v["spindle_rpm"] == 1200 and v["cutting_depth"] == 1.0
-    assert task_variables("retrieve a 'black metal cube' from the storage station")["workpiece"] == "black metal cube"
+    assert task_variables("retrieve a 'black metal cube' from the storage station",
+                          patterns=robot)["workpiece"] == "black metal cube"
+    # No English is read without the plant's patterns: only the text and its key: value pairs.
+    assert task_variables("load it from A and transport it to B") == {"text": "load it from A and transport it to B"}
 
 
 def test_keyword_call_of_the_cnc_step(lab):

@@ -8,13 +8,16 @@ free text.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import re
 import threading
 import time
 
+from shopfloor.plant.loader import LoadedPlant
 from services.agent_runner.backend import ModelBackend, ModelReply, ModelRequest
+from services.agent_runner.teacher import SopTeacher
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
@@ -84,6 +87,9 @@ class LlmBackend:
     def complete(self, request: ModelRequest) -> ModelReply:
         from shopfloor.llm.api import complete
 
+        # The backend's model answers, whatever model the agent's plant names (an override
+        # such as `shopfloor demo --model M` gives every agent the backend of M).
+        request = dataclasses.replace(request, model=self.model)
         if request.response == "plan":
             return self._plan(request)
         functions = request.functions if request.response == "call" else None
@@ -126,8 +132,16 @@ _cache: dict[str, ModelBackend] = {}
 _lock = threading.Lock()
 
 
-def backend_for(model: str) -> ModelBackend:
-    """The backend for a model string such as ``local/gemma3-270m`` or ``openai/gpt-4o``."""
+def backend_for(model: str, loaded: LoadedPlant | None = None) -> ModelBackend:
+    """The backend for a model string such as ``local/gemma3-270m`` or ``openai/gpt-4o``, or,
+    for ``sop-program``, the plant's SOP program (:class:`SopTeacher`; it plans the orders of
+    the plant's ``planning_examples``), which needs ``loaded``. The backend answers with its
+    own model, whatever the request names."""
+    if model == SopTeacher.name:
+        if loaded is None:
+            raise ValueError("the sop-program backend answers from a plant's SOP: backend_for('sop-program', loaded)")
+        return SopTeacher(loaded, plans={ex.order: [t.model_dump() for t in ex.tasks]
+                                         for ex in loaded.plant.planning_examples})
     with _lock:
         if model not in _cache:
             _cache[model] = LlmBackend(model)
