@@ -11,6 +11,7 @@ generator and, wrapped in :mod:`shopfloor.testing`, the scripted stand-in of plu
 from __future__ import annotations
 
 import ast
+import functools
 import re
 from dataclasses import dataclass, field
 from typing import Any
@@ -93,7 +94,7 @@ def _literal_pattern(text: str) -> str:
 
 
 def compile_rule(ref: str, rule: EventRule) -> CompiledRule:
-    """The matcher of ``rule``'s sentence (its variables as named groups), known as ``ref``."""
+    """``rule``'s text template as a pattern that reads its event lines back into variables."""
     pattern, names, literal, pos = "", [], 0, 0
     for m in _EXPR.finditer(rule.text):
         lit = rule.text[pos:m.start()]
@@ -135,34 +136,36 @@ class RuleMatcher:
         return None
 
 
-_QUOTED = re.compile(r"'([^']+)'|\"([^\"]+)\"")
 _PAIR = re.compile(r"['\"]?([A-Za-z_][A-Za-z0-9_]*)['\"]?\s*[:=]\s*('[^']*'|\"[^\"]*\"|[-+0-9.]+|[A-Za-z_]+)")
 
 
-def task_variables(task: str, params: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Variables of a task for SOP templates: its text, declared params, and what the text says.
-
-    ``workpiece`` is the first quoted phrase; ``destination`` what follows the last " to ";
-    ``origin`` what follows "from"; ``key: value`` / ``key=value`` pairs become variables.
-    """
+def task_variables(task: str, params: dict[str, Any] | None = None,
+                   patterns: Module | list[str] | None = None) -> dict[str, Any]:
+    """Variables of a task for SOP templates: its text, its ``key: value`` / ``key=value``
+    pairs, what the plant's declared ``task_patterns`` read out of it (``patterns``: the
+    module whose patterns apply, or the patterns themselves; named groups of each pattern
+    that matches, later patterns winning) and the task's declared params."""
     out: dict[str, Any] = {"text": task}
-    q = _QUOTED.search(task)
-    if q:
-        out["workpiece"] = q.group(1) or q.group(2)
     for key, raw in _PAIR.findall(task):
         try:
             value = ast.literal_eval(raw)
         except (ValueError, SyntaxError):
             value = raw
         out[key] = value
-    m = re.search(r"\bfrom (?:the )?(.+?)(?: and |,|\.$|$)", task)
-    if m:
-        out["origin"] = m.group(1).strip()
-    m = re.search(r".*\bto (?:the )?([^,]+?)\.?$", task)
-    if m:
-        out["destination"] = m.group(1).strip()
+    if isinstance(patterns, Module):
+        patterns = patterns.task_patterns
+    for pattern in patterns or ():
+        m = _compiled(pattern).search(task)
+        if m is None:
+            continue
+        out.update({k: v.strip() for k, v in m.groupdict().items() if v is not None and not k.startswith("_")})
     out.update(params or {})
     return out
+
+
+@functools.lru_cache(maxsize=256)
+def _compiled(pattern: str) -> re.Pattern:
+    return re.compile(pattern)
 
 
 @dataclass
@@ -243,32 +246,49 @@ class SopProgram:
         return last_index
 
     def _outcome_key(self, ref: str | None):
-        """What a rule reports the outcome of (function or component), or None."""
+        """What a rule reports the outcome of: (module, function or component, outcome, where),
+        or None for a rule that reports no outcome."""
         if ref is None:
             return None
         owner, rid = ref.split(".", 1) if "." in ref else (self.module_id, ref)
         rule = self.loaded.plant.modules[owner].event_map.get(rid)
         if rule is None or rule.trigger.kind != "outcome":
             return None
-        return owner, rule.trigger.function or rule.trigger.component, rule.trigger.outcome
+        t = rule.trigger
+        return owner, t.function or t.component, t.outcome, tuple(sorted((k, repr(v)) for k, v in t.where.items()))
+
+    def _calls_subject(self, step: SopStep, key) -> bool:
+        """Whether ``step`` calls the function (or a function acting on the component) whose
+        outcome ``key`` names: a step after it answers the outcome of a new call."""
+        if not step.do or key[0] != self.module_id:
+            return False
+        name = step.do.split("(", 1)[0].strip()
+        fn = self.module.function_map.get(name)
+        return fn is not None and key[1] in (fn.name, fn.effect.component)
+
+    def _alternative(self, proc: Procedure, i: int, j: int) -> bool:
+        """Steps ``i`` and ``j`` are branches of one call: they answer different outcomes of the
+        same function (export verified / not verified), or the same outcome told apart by
+        ``where:`` with no new call of that function between them (a robot that docks loaded
+        and one that docks empty after one navigation; after two navigations they are steps
+        in sequence)."""
+        a, b = self._outcome_key(proc.steps[i].when), self._outcome_key(proc.steps[j].when)
+        if a is None or b is None or a[:2] != b[:2] or a[2:] == b[2:]:
+            return False
+        if a[2] != b[2]:
+            return True
+        lo, hi = min(i, j), max(i, j)
+        return not any(self._calls_subject(st, a) for st in proc.steps[lo:hi])
 
     def _next_steps(self, proc: Procedure, last_index: int) -> set[int]:
-        """The steps that may answer now: the next one, and the other outcomes of the same
-        function (a branch: export verified / not verified); a branch not taken is skipped."""
-
-        def alternative(a, b) -> bool:
-            return a is not None and b is not None and a[:2] == b[:2] and a[2] != b[2]
-
+        """The steps that may answer now: the next one, and its branches (other outcomes of
+        the same call, :meth:`_alternative`); a branch not taken is skipped."""
         nxt = last_index + 1
-        passed = [self._outcome_key(st.when) for st in proc.steps[:nxt]]
-        while nxt < len(proc.steps) and any(alternative(self._outcome_key(proc.steps[nxt].when), k)
-                                            for k in passed):
+        while nxt < len(proc.steps) and any(self._alternative(proc, nxt, k) for k in range(nxt)):
             nxt += 1
         if nxt >= len(proc.steps):
             return set()
-        key = self._outcome_key(proc.steps[nxt].when)
-        return {nxt} | {i for i, st in enumerate(proc.steps)
-                        if i > nxt and alternative(self._outcome_key(st.when), key)}
+        return {nxt} | {i for i in range(nxt + 1, len(proc.steps)) if self._alternative(proc, nxt, i)}
 
     # --- reading the history --------------------------------------------------------
     def _read(self, history: list[Event]) -> list[_Seen]:
@@ -340,7 +360,7 @@ class SopProgram:
             return self._idle("no recognised event to act on")
         window = self._next_steps(proc, last_index) if proc is not None else set()
         for s in reversed(fresh):
-            context = {"task": task_variables(task_text, task_params), "memory": memory, **s.variables}
+            context = {"task": task_variables(task_text, task_params, self.module), "memory": memory, **s.variables}
             context.setdefault("data", {})
             ref = s.rule.ref
             reaction = self.module.expected_reactions.get(ref)
@@ -399,10 +419,10 @@ def task_call_templates(module: Module) -> dict[str, list[str]]:
     return out
 
 
-def render_task_call(template: str, task_text: str) -> str | None:
-    """The call a task-taking ``do`` template gives for ``task_text``; None if the task does
-    not fill it (a variable it lacks)."""
+def render_task_call(template: str, task_text: str, module: Module | None = None) -> str | None:
+    """The call a task-taking ``do`` template gives for ``task_text`` (read with ``module``'s
+    task patterns); None if the task does not fill it (a variable it lacks)."""
     try:
-        return _ENV.from_string(template).render(task=task_variables(task_text))
+        return _ENV.from_string(template).render(task=task_variables(task_text, patterns=module))
     except jinja2.UndefinedError:
         return None

@@ -55,7 +55,7 @@ def sop_program_answerer(loaded: LoadedPlant) -> Answerer:
 
 def model_answerer(loaded: LoadedPlant, backend, model: str, grammar: bool = True,
                    renderer: PromptRenderer | None = None) -> Answerer:
-    """Ask ``backend`` (a services.agent_runner backend) as an operator agent would."""
+    """Ask ``backend`` (a :class:`~shopfloor.llm.backend.ModelBackend`) as an operator agent would."""
     from shopfloor.llm.backend import ModelRequest
     from shopfloor.plant.models import Decoding
 
