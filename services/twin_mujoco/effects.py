@@ -702,9 +702,7 @@ def _alert(ctx: EffectContext) -> None:
 @effect("emergency_stop")
 def _emergency_stop(ctx: EffectContext) -> None:
     tw = ctx.twin
-    for t in tw._timers:
-        if t.module == ctx.module:
-            t.cancelled = True
+    tw.cancel_timers(ctx.module)
     for c in tw.conveyors:
         if c.module == ctx.module:
             c.stop()
