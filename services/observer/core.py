@@ -105,7 +105,7 @@ class Observer:
         self.clock_t: float | None = None
         self._builtin: dict[tuple[str, str], CompiledRule] = {}
         for problem in self.rules.problems:
-            self._report(problem)
+            self.report(problem)
         for kind, rule in BUILTIN_RULES.items():
             for mid in self.plant.modules:
                 if not self.rules.has_rules(kind, mid):
@@ -157,11 +157,11 @@ class Observer:
             # The twin numbers its observations in causal order; one from the past means
             # the transport reordered them or the twin restarted.
             self.stats["tseq_regressions"] += 1
-            self._report(f"observation tseq {obs.tseq} after {self._last_tseq} (twin restarted, or "
+            self.report(f"observation tseq {obs.tseq} after {self._last_tseq} (twin restarted, or "
                          f"observations arrived out of order)", once=True)
         self._last_tseq = obs.tseq
         if obs.module not in self.plant.modules:
-            self._report(f"observation for unknown module {obs.module!r} ({obs.type}); known: "
+            self.report(f"observation for unknown module {obs.module!r} ({obs.type}); known: "
                          f"{', '.join(self.plant.modules)}", once=True)
             self.stats["unknown_module"] += 1
             return events
@@ -180,7 +180,7 @@ class Observer:
         if mid not in self.plant.modules:
             found = self.plant.module_by_name(mid)
             if found is None:
-                self._report(f"task {task.task_id!r} for unknown module {mid!r}; known: "
+                self.report(f"task {task.task_id!r} for unknown module {mid!r}; known: "
                              f"{', '.join(self.plant.modules)}")
                 self.stats["unknown_module"] += 1
                 return events
@@ -272,7 +272,7 @@ class Observer:
         module = self.plant.modules[obs.module]
         comp = module.component_map.get(obs.component)
         if comp is None:
-            self._report(f"state change of unknown component {obs.module}.{obs.component}", once=True)
+            self.report(f"state change of unknown component {obs.module}.{obs.component}", once=True)
             return False
         kind = getattr(comp, "kind", None)
         if kind not in MAIN_STATE or MAIN_STATE.get(kind) != obs.field:
@@ -355,7 +355,7 @@ class Observer:
     def _on_fault(self, obs: Fault, out: Rendering) -> bool:
         rules = self.rules.lookup("fault", obs.module, obs.fault)
         if not rules:
-            self._report(f"fault {obs.fault!r} in {obs.module} has no event rule; not logged", once=True)
+            self.report(f"fault {obs.fault!r} in {obs.module} has no event rule; not logged", once=True)
             return False
         raw, shown, carried = self.rules.prepare_data(obs.module, None, obs.data)
         data: dict[str, Any] = {"origin": obs.module, "tseq": obs.tseq, "fault": obs.fault}
@@ -374,7 +374,7 @@ class Observer:
     def _finish(self, out: Rendering, activity: bool = True) -> list[Event]:
         for problem in out.problems:
             self.stats["not_logged"] += 1
-            self._report(problem)
+            self.report(problem)
         if activity:
             for ev in out.events:
                 if ev.module is not None:
@@ -385,7 +385,7 @@ class Observer:
         self.stats["events"] += len(out.events)
         return out.events
 
-    def _report(self, problem: str, once: bool = False) -> None:
+    def report(self, problem: str, once: bool = False) -> None:
         """Keep ``problem`` and log it (a warning the first time, debug after)."""
         first = problem not in self._seen_problems
         if first and len(self._seen_problems) < 10_000:

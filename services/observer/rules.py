@@ -254,6 +254,13 @@ class RuleBook:
     def has_rules(self, kind: str, module_id: str) -> bool:
         return any(k[0] == kind and k[1] == module_id for k in self._index)
 
+    def rules(self) -> Iterator[CompiledRule]:
+        """Every compiled rule: the indexed ones (in index order), then the timeouts."""
+        for rules in self._index.values():
+            yield from rules
+        for rules in self.timeouts.values():
+            yield from rules
+
     # --- untrusted data -------------------------------------------------------------
     def prepare_data(self, module_id: str, function: str | None, data: dict[str, Any]
                      ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
@@ -319,10 +326,8 @@ class RuleBook:
 
 
 def iter_rules(book: RuleBook) -> Iterator[CompiledRule]:
-    for rules in book._index.values():
-        yield from rules
-    for rules in book.timeouts.values():
-        yield from rules
+    """Every compiled rule of ``book`` (see :meth:`RuleBook.rules`)."""
+    return book.rules()
 
 
 __all__ = ["CompiledRule", "INDEX_KEY", "MAIN_STATE", "Rendering", "Resolved",

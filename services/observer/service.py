@@ -209,7 +209,7 @@ class ObserverService(Service):
                 payload = raw if not isinstance(raw, bytes) else decode(_DECODERS[tag], raw)
             except PayloadError as exc:
                 self.stats["bad_payloads"] += 1
-                self.observer._report(f"ignored a malformed {tag} payload: {exc}")
+                self.observer.report(f"ignored a malformed {tag} payload: {exc}")
                 continue
             self.stats[f"in_{tag}"] += 1
             events.extend(self.observer.process(payload))  # type: ignore[arg-type]
