@@ -19,6 +19,7 @@ from pathlib import Path
 
 from shopfloor.bus.payloads import Clock, CommandReply, CommandRequest, Decision, EventBatch, encode
 from shopfloor.events import Event
+from shopfloor.lockstep import MAX_DECISIONS_AT_ONE_TIME, TurnScheduler
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
 from services.agent_runner.backend import ModelBackend
@@ -27,9 +28,6 @@ from services.agent_runner.operator import OperatorAgent
 from services.summarizer.summarizer import Summarizer
 
 log = logging.getLogger("shopfloor.episode")
-
-#: Decisions in a row without simulated time moving before the clock is advanced anyway.
-MAX_DECISIONS_AT_ONE_TIME = 12
 
 
 @dataclass
@@ -163,22 +161,23 @@ class Episode:
             new = self._assign(first)
             self._feed_events(new)
         last_pose = -1e9
+        turns = TurnScheduler(MAX_DECISIONS_AT_ONE_TIME)
+        agents = {a.agent_id: a for a in self.agents}
+        order = list(agents)
         while state.state == "running" and self.twin.now - t0 < max_sim_s:
-            at_once = 0
-            while any(a.pending for a in self.agents) and at_once < MAX_DECISIONS_AT_ONE_TIME:
-                for agent in self.agents:
-                    if not agent.pending:
-                        continue
-                    outcome = agent.decide(self._execute, t=self.twin.now)
-                    self._record_decision(outcome.decision)
-                    if self.on_decision is not None:
-                        self.on_decision(agent, agent.last_events, outcome)
-                    self._feed(self.twin.drain())
-                    at_once += 1
-                if state.state != "running":
-                    break
+            verdict = turns.next(order, [a for a, ag in agents.items() if ag.pending])
+            while verdict.kind == "turn":  # one pass: the pending operators in plant order
+                agent = agents[verdict.agent]
+                outcome = agent.decide(self._execute, t=self.twin.now)
+                self._record_decision(outcome.decision)
+                if self.on_decision is not None:
+                    self.on_decision(agent, agent.last_events, outcome)
+                self._feed(self.twin.drain())
+                verdict = turns.next(order, [a for a, ag in agents.items() if ag.pending])
             if state.state != "running":
                 break
+            if verdict.kind != "advance":
+                continue  # another pass at this time
             obs = self.twin.step(self.step_s)
             self._feed(obs, Clock(t=self.twin.now, mode="lockstep"))
             if self.recorder and self.twin.now - last_pose >= self.pose_period_s:

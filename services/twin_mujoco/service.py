@@ -24,16 +24,11 @@ seed, scenario and answers give the same event log whatever the wall-clock laten
 
 Participants register by publishing a ``LockstepFlag`` with a ``role`` on
 ``keys.lockstep(agent)`` (the agent runner for each operator, the manager for itself);
-the observer registers with its first ``ObserverWatermark``. The plant is settled when
-
-1. the observer has handled everything sent to it: its watermark's ``tseq`` is the last
-   observation tseq this twin published, its ``clock_t`` the last clock time it
-   published, its ``tasks`` / ``statuses`` counts reach what the manager's flag says it
-   published (and this twin has received those tasks too);
-2. every participant has reacted to every event: its ``answers_seq`` is at least the
-   watermark's ``seq`` (so the manager's assignments in reaction to them are already
-   counted in 1.), and no manager is ``pending`` (planning an order);
-3. the last decision turn was answered (the operator's flag has ``turn`` >= it).
+the observer registers with its first ``ObserverWatermark``. The rule is
+:class:`shopfloor.lockstep.LockstepBarrier`, whose passes are the episode's own
+:class:`~shopfloor.lockstep.TurnScheduler`: the plant is settled when the observer has
+handled everything sent to it (tseq, clock, tasks, statuses), every participant has
+reacted to every event and no manager is planning, and the last turn was answered.
 
 Settled, the twin looks at the operators' ``pending``: in plant order, as the episode's
 passes do, it grants the next pending operator a ``LockstepTurn`` (at most
@@ -71,10 +66,11 @@ import zenoh
 
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (
-    Clock, CommandReply, CommandRequest, FaultInjection, LockstepFlag, LockstepTurn, ObservationBatch,
+    Clock, CommandReply, CommandRequest, FaultInjection, LockstepFlag, ObservationBatch,
     ObserverWatermark, PayloadError, TaskAssignment, decode, encode,
 )
 from shopfloor.bus.service import Service
+from shopfloor.lockstep import LockstepBarrier
 from services.twin_mujoco.core import Twin
 
 log = logging.getLogger("shopfloor.twin")
@@ -118,29 +114,27 @@ class TwinService(Service):
         self._paused = False
         self._hold = threading.Event()  # set: the simulation thread does not advance (tests, pause())
         self.rejected_faults: list[str] = []
-        # --- lockstep barrier (state under self._lock; see the module docstring) ---
-        self.flags: dict[str, LockstepFlag] = {}
-        self._wm: ObserverWatermark | None = None
+        #: The lockstep rule and its inputs (under self._lock; see shopfloor.lockstep).
+        self.barrier = LockstepBarrier([a for a, ag in twin.plant.agents.items() if ag.role == "operator"],
+                                       start=lockstep_start, timeout=lockstep_timeout,
+                                       max_decisions=lockstep_max_decisions)
         self._changed = threading.Event()  # barrier input arrived: re-evaluate now
-        self._last_tseq = -1  # highest tseq published
-        self._clock_pub_t: float | None = None  # newest clock time published to the observer
-        self._forgiven_tseq = -1  # an observer that registered late is not held to these
-        self._forgiven_clock: float | None = None
-        self._forgiven_tasks = 0  # ... nor to the assignments and statuses sent before
-        self._forgiven_statuses = 0
-        self._tasks_seen = 0
-        self._turn: LockstepTurn | None = None
-        self._turns = 0
-        self._in_pass = False
-        self._cursor = 0
-        self._at_once = 0
-        self._started = lockstep_start == "now"
-        self._wait_since: float | None = None
         self._listening: set[str] = set()  # observers alive when this twin started
-        self._operators = [a for a, ag in twin.plant.agents.items() if ag.role == "operator"]
-        #: Times the barrier was given up after ``lockstep_timeout`` (the twin advanced anyway).
-        self.barrier_timeouts = 0
-        self.stats: Counter[str] = Counter()
+        self.stats: Counter[str] = self.barrier.stats
+
+    @property
+    def flags(self) -> dict[str, LockstepFlag]:
+        """The lockstep flags of the participants, by agent."""
+        return self.barrier.flags
+
+    @property
+    def _wm(self) -> ObserverWatermark | None:
+        return self.barrier.watermark
+
+    @property
+    def barrier_timeouts(self) -> int:
+        """Times the barrier was given up after ``lockstep_timeout`` (the twin advanced anyway)."""
+        return self.barrier.timeouts
 
     # --- lifecycle --------------------------------------------------------------------
     def _on_start(self) -> None:
@@ -239,7 +233,7 @@ class TwinService(Service):
             log.warning("twin/%s: %s", self.name, exc)
             return
         with self._lock:
-            self.flags[flag.agent] = flag
+            self.barrier.on_flag(flag)
         self._changed.set()
 
     def _on_watermark(self, sample: zenoh.Sample) -> None:
@@ -249,18 +243,9 @@ class TwinService(Service):
             log.warning("twin/%s: %s", self.name, exc)
             return
         with self._lock:
-            if (self._wm is None or self._wm.observer != wm.observer) and wm.observer not in self._listening:
-                # An observer that started after this twin cannot have what was published
-                # before it listened: it is held to what follows only.
-                self._forgiven_tseq = self._last_tseq if wm.tseq < self._last_tseq else -1
-                self._forgiven_clock = self._clock_pub_t
-                managers = [f for f in self.flags.values() if f.role == "manager"]
-                self._forgiven_tasks = sum(f.tasks or 0 for f in managers) - wm.tasks
-                self._forgiven_statuses = sum(f.statuses or 0 for f in managers) - wm.statuses
-                if wm.tseq < self._last_tseq:
-                    log.info("twin/%s: observer %s registered after tseq %d was published", self.name,
-                             wm.observer, self._last_tseq)
-            self._wm = wm
+            if self.barrier.on_watermark(wm, listening=wm.observer in self._listening):
+                log.info("twin/%s: observer %s registered after tseq %d was published", self.name,
+                         wm.observer, self.barrier.published_tseq)
         self._changed.set()
 
     def _on_alive(self, sample: zenoh.Sample) -> None:
@@ -271,16 +256,9 @@ class TwinService(Service):
             return
         service = "/".join(parts[-2:])
         with self._lock:
-            gone = [a for a, f in self.flags.items() if f.service == service]
-            for a in gone:
-                del self.flags[a]
-            if self._turn is not None and self._turn.agent in gone:
-                self._turn = None
             if service.startswith("observer/"):
                 self._listening.discard(service.split("/", 1)[1])
-            if self._wm is not None and service == f"observer/{self._wm.observer}":
-                self._wm = None
-                gone.append(service)
+            gone = self.barrier.leave(service)
         if gone:
             log.info("twin/%s: %s left the lockstep barrier", self.name, ", ".join(gone))
         self._changed.set()
@@ -294,7 +272,7 @@ class TwinService(Service):
         with self.sim_lock:
             self.twin.set_task(task.module, task.task)
         with self._lock:
-            self._tasks_seen += 1
+            self.barrier.on_task()
         self._changed.set()
 
     # --- the lockstep barrier -------------------------------------------------------------
@@ -305,120 +283,28 @@ class TwinService(Service):
         if self.clock != "lockstep":
             return False
         with self._lock:
-            return any(f.pending for f in self.flags.values())
+            return self.barrier.holding()
 
     def blockers(self) -> list[str]:
         """What the lockstep barrier waits for now (empty: settled)."""
         with self._lock:
-            return self._blockers()
-
-    def _blockers(self) -> list[str]:
-        out: list[str] = []
-        flags = self.flags
-        turn = self._turn
-        if turn is not None:
-            f = flags.get(turn.agent)
-            if f is None or (f.turn is not None and f.turn >= turn.turn):
-                self._turn = None  # answered (or its agent left)
-            else:
-                out.append(f"{turn.agent} to take turn {turn.turn}")
-        managers = [f for f in flags.values() if f.role == "manager"]
-        out += [f"{f.agent} to plan" for f in managers if f.pending]
-        tasks = sum(f.tasks or 0 for f in managers)
-        statuses = sum(f.statuses or 0 for f in managers)
-        if self._tasks_seen < tasks:
-            out.append(f"the twin to receive {tasks - self._tasks_seen} task(s)")
-        wm = self._wm
-        if wm is None:
-            return out
-        if wm.tseq < self._last_tseq and self._last_tseq > self._forgiven_tseq:
-            out.append(f"observer at tseq {wm.tseq} < {self._last_tseq}")
-        if (self._clock_pub_t is not None and self._clock_pub_t != self._forgiven_clock
-                and (wm.clock_t is None or wm.clock_t < self._clock_pub_t)):
-            out.append(f"observer at clock {wm.clock_t} < {self._clock_pub_t}")
-        tasks -= self._forgiven_tasks
-        statuses -= self._forgiven_statuses
-        if wm.tasks < tasks or wm.statuses < statuses:
-            out.append(f"observer at {wm.tasks}/{tasks} tasks, {wm.statuses}/{statuses} order statuses")
-        for f in flags.values():
-            if f.role is not None and (f.answers_seq if f.answers_seq is not None else -1) < wm.seq:
-                out.append(f"{f.agent} at seq {f.answers_seq} < {wm.seq}")
-        return out
-
-    def _busy(self) -> bool:
-        """Someone reports working (planning, deciding its turn): no safety timeout then."""
-        turn = self._turn
-        if turn is not None:
-            f = self.flags.get(turn.agent)
-            if f is not None and f.pending and f.deciding == turn.turn:
-                return True
-        return any(f.role == "manager" and f.pending for f in self.flags.values())
+            return self.barrier.blockers()
 
     def _lockstep_gate(self) -> bool:
         """Whether the lockstep clock may take a tick now; grants decision turns on the way."""
         if self._hold.is_set():
             return False
-        turn = None
         with self._lock:
-            go = self._gate_locked()
-            if isinstance(go, LockstepTurn):
-                turn, go = go, False
-        if turn is not None:
-            self._pub_turn.put(encode(turn))
-        return go
-
-    def _gate_locked(self) -> bool | LockstepTurn:
-        flags = self.flags
-        if any(f.role is None and f.pending for f in flags.values()):
-            self._wait_since = None
-            return False  # a plain hold flag
-        if not self._started:
-            managers = [f for f in flags.values() if f.role == "manager"]
-            self._started = any((f.tasks or 0) > 0 for f in managers) if managers else self._tasks_seen > 0
-            if not self._started:
-                return False
-        blockers = self._blockers()
-        now = time.monotonic()
-        if blockers:
-            if self._busy() or self._wait_since is None:
-                self._wait_since = now
-            elif now - self._wait_since >= self.lockstep_timeout:
-                self.barrier_timeouts += 1
-                log.warning("twin/%s: lockstep barrier not settled after %.0f s (waiting for %s); advancing anyway",
-                            self.name, now - self._wait_since, "; ".join(blockers))
-                self._wait_since = None
-                self._turn = None
-                self._in_pass, self._at_once = False, 0
-                return True
-            return False
-        self._wait_since = None
-        # Settled: decisions one at a time, in passes over the operators in plant order.
-        order = [a for a in self._operators if flags.get(a) is not None and flags[a].role == "operator"]
-        order += sorted(a for a, f in flags.items() if f.role == "operator" and a not in self._operators)
-        pending = [a for a in order if flags[a].pending]
-        if pending and not self._in_pass and self._at_once < self.lockstep_max_decisions:
-            self._in_pass, self._cursor = True, 0
-        if self._in_pass:
-            for i in range(self._cursor, len(order)):
-                if order[i] in pending:
-                    self._cursor = i + 1
-                    return self._grant(order[i])
-            self._in_pass = False
-            if pending and self._at_once < self.lockstep_max_decisions:
-                self._changed.set()  # the next pass, at once
-                return False
-        if pending:
-            self.stats["decision_cap_steps"] += 1
-        self._at_once = 0
-        return True
-
-    def _grant(self, agent: str) -> LockstepTurn:
-        self._turns += 1
-        self._at_once += 1
-        self._turn = LockstepTurn(agent=agent, turn=self._turns, seq=self._wm.seq if self._wm else -1,
-                                  t=self.twin.now)
-        self.stats["turns"] += 1
-        return self._turn
+            verdict = self.barrier.gate(time.monotonic(), self.twin.now)
+        if verdict.timed_out is not None:
+            log.warning("twin/%s: lockstep barrier not settled after %.0f s (waiting for %s); advancing anyway",
+                        self.name, verdict.timed_out, "; ".join(verdict.waiting_for))
+        if verdict.kind == "turn":
+            assert verdict.turn is not None
+            self._pub_turn.put(encode(verdict.turn))
+        elif verdict.kind == "again":
+            self._changed.set()  # the next pass, at once
+        return verdict.kind == "advance"
 
     # --- simulation thread -------------------------------------------------------------------
     def _run(self) -> None:
@@ -451,7 +337,8 @@ class TwinService(Service):
                         # The observer's clock follows this step (as the episode's does) when the
                         # step has observations, or an inactivity deadline is due by now.
                         with self._lock:
-                            due = self._wm.next_deadline if self._wm is not None else None
+                            wm = self.barrier.watermark
+                            due = wm.next_deadline if wm is not None else None
                         if obs or (due is not None and due <= tw.now):
                             clock = tw.now
                     self._publish(obs, clock=clock)
@@ -470,7 +357,7 @@ class TwinService(Service):
         t = self.twin.now
         self._pub_clock.put(encode(Clock(t=t, mode=self.clock, paused=paused)))
         with self._lock:
-            self._clock_pub_t = t if self._clock_pub_t is None else max(self._clock_pub_t, t)
+            self.barrier.on_published(clock=t)
 
     def _publish(self, obs: list | None = None, clock: float | None = None) -> None:
         """Publish pending observations, changed states, and the snapshot when due (lock held)."""
@@ -479,10 +366,7 @@ class TwinService(Service):
         if items or clock is not None:
             self._pub_obs.put(encode(ObservationBatch(items=items, clock=clock)))
             with self._lock:
-                if items:
-                    self._last_tseq = max(self._last_tseq, items[-1].tseq)
-                if clock is not None:
-                    self._clock_pub_t = clock if self._clock_pub_t is None else max(self._clock_pub_t, clock)
+                self.barrier.on_published(tseq=items[-1].tseq if items else None, clock=clock)
         for st in tw.changed_states():
             pub = self._state_pubs.get((st.module, st.component))
             if pub is not None:
