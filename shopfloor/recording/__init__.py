@@ -6,17 +6,18 @@
   ``log_snapshot``).
 - :class:`RecorderService` / :func:`build_recorder_service`: the same from the bus.
 - :func:`mujoco_scene`, :func:`body_poses`: any MuJoCo model's geometry and body poses.
+- Inside: ``writer`` (the one thread that writes the stream), ``styles`` (colours,
+  timelines, the default blueprint), ``geometry`` (scene geometry as Rerun archetypes,
+  with MuJoCo's quaternion functions).
 - :func:`view_run`: open a recording in the viewer, or say how.
 - :func:`read_recording`: what a recording holds (entities, timelines, texts), for tests.
 """
 from shopfloor.recording.levels import ERROR, INFO, WARN, event_level, is_failure_outcome, rule_levels
 from shopfloor.recording.read import RecordingContents, read_recording
-from shopfloor.recording.recorder import (
-    RRD_FILE, SIM_TIME, WALL_TIME, RunRecorder, default_blueprint, recording_path, run_recording_id,
-    workpiece_rgb,
-)
+from shopfloor.recording.recorder import RRD_FILE, RunRecorder, recording_path, run_recording_id
 from shopfloor.recording.scene import SceneGeom, body_names, body_poses, moving_bodies, mujoco_scene, twin_model
 from shopfloor.recording.service import RecorderService, build_recorder, build_recorder_service
+from shopfloor.recording.styles import SIM_TIME, WALL_TIME, default_blueprint, workpiece_rgb
 from shopfloor.recording.view import run_recordings, view_run
 
 __all__ = [

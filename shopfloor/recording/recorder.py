@@ -2,8 +2,10 @@
 
 Rerun's time is thread-local, so every write happens on the recorder's own thread: the
 public ``log_*`` methods are thread-safe and only enqueue (with the wall-clock time of
-the call). The thread owns a dedicated :class:`rerun.RecordingStream` saved to a file
-(never the global recording).
+the call). The thread owns a :class:`~shopfloor.recording.writer.RecordingWriter`, a dedicated
+:class:`rerun.RecordingStream` saved to a file (never the global recording). How things
+look is :mod:`~shopfloor.recording.styles`; geometry as archetypes is
+:mod:`~shopfloor.recording.geometry`.
 
 Entities:
 
@@ -35,31 +37,19 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from shopfloor.events import Event
-from shopfloor.recording.levels import INFO, WARN, event_level
-from shopfloor.recording.scene import Pose, SceneGeom
+from shopfloor.recording.levels import INFO
+from shopfloor.recording.scene import Pose, SceneGeom, body_poses, moving_bodies, mujoco_scene, twin_model
+from shopfloor.recording.styles import SIM_TIME, WALL_TIME, default_blueprint
+from shopfloor.recording.writer import RecordingWriter
+
+__all__ = ["RRD_FILE", "SIM_TIME", "WALL_TIME", "RunRecorder", "recording_path", "run_recording_id"]
 
 log = logging.getLogger("shopfloor.recording")
 
 RRD_FILE = "run.rrd"
-SIM_TIME = "sim_time"
-WALL_TIME = "wall_time"
 
 _STOP = object()
-_MAX_TEXT = 4000
-
-# Generic colour words → RGB, for workpieces whose data names a colour.
-COLOURS: dict[str, tuple[int, int, int]] = {
-    "red": (210, 40, 40), "green": (40, 170, 60), "blue": (40, 80, 210), "white": (240, 240, 240),
-    "black": (30, 30, 30), "yellow": (235, 205, 40), "orange": (240, 140, 30), "grey": (140, 140, 140),
-    "gray": (140, 140, 140), "silver": (190, 190, 200), "purple": (130, 60, 170), "violet": (140, 80, 200),
-    "pink": (240, 140, 180), "brown": (130, 80, 40), "cyan": (40, 200, 210), "magenta": (210, 40, 190),
-    "gold": (212, 175, 55), "beige": (225, 210, 170), "transparent": (200, 220, 235),
-}
-_CARRIER_RGB = (90, 90, 100)
-_WORKPIECE_RGB = (200, 200, 200)
 
 
 def recording_path(path: str | Path) -> Path:
@@ -73,83 +63,6 @@ def recording_path(path: str | Path) -> Path:
 def run_recording_id(run_dir: str | Path) -> uuid.UUID:
     """The recording id every part of the run in ``run_dir`` shares."""
     return uuid.uuid5(uuid.NAMESPACE_URL, f"shopfloor-run:{Path(run_dir).resolve()}")
-
-
-def workpiece_rgb(data: Mapping[str, Any], kind: str = "workpiece") -> tuple[int, int, int]:
-    """The colour of a workpiece from its data (``colour``/``color``, else a colour word of
-    its ``description``), or a neutral default."""
-    for key in ("colour", "color"):
-        value = data.get(key)
-        if isinstance(value, str) and value.strip().lower() in COLOURS:
-            return COLOURS[value.strip().lower()]
-        if isinstance(value, (list, tuple)) and len(value) >= 3:
-            vals = [float(x) for x in value[:3]]
-            return tuple(int(round(v * 255)) if max(vals) <= 1.0 else int(v) for v in vals)  # type: ignore[return-value]
-    for key in ("colour", "color", "description"):
-        value = data.get(key)
-        if isinstance(value, str):
-            for word in value.lower().replace(",", " ").split():
-                if word in COLOURS:
-                    return COLOURS[word]
-    return _CARRIER_RGB if kind == "carrier" else _WORKPIECE_RGB
-
-
-def _rgba8(rgba: Iterable[float]) -> list[int]:
-    return [max(0, min(255, int(round(float(c) * 255)))) for c in rgba]
-
-
-def _xyzw(q: Iterable[float]) -> list[float]:
-    w, x, y, z = (float(v) for v in q)
-    return [x, y, z, w]
-
-
-def _rotate(q: Iterable[float], v: Iterable[float]) -> np.ndarray:
-    """Rotate vector ``v`` by the unit quaternion ``q`` (w, x, y, z)."""
-    w, x, y, z = (float(c) for c in q)
-    u = np.array([x, y, z])
-    v = np.asarray(list(v), dtype=float)
-    return v + 2.0 * np.cross(u, np.cross(u, v) + w * v)
-
-
-def _quat_angle(a: Iterable[float], b: Iterable[float]) -> float:
-    d = abs(sum(float(x) * float(y) for x, y in zip(a, b)))
-    return 2.0 * math.acos(min(1.0, d))
-
-
-def _short(text: Any, limit: int = _MAX_TEXT) -> str:
-    s = str(text)
-    return s if len(s) <= limit else s[: limit - 1] + "…"
-
-
-def default_blueprint(agents: Iterable[str] = (), modules: Mapping[str, str] | None = None):
-    """3D view, state plots per module, the event log and each agent's decisions."""
-    import rerun as rr
-    import rerun.blueprint as rrb
-
-    esc = rr.escape_entity_path_part
-    modules = dict(modules or {})
-    plots = [rrb.TimeSeriesView(origin=f"plant/{esc(mid)}", name=name or mid) for mid, name in modules.items()]
-    if not plots:
-        plots = [rrb.TimeSeriesView(origin="plant", name="Component states")]
-    decisions = [rrb.TextLogView(origin="agents", name="All decisions")]
-    decisions += [rrb.TextLogView(origin=f"agents/{esc(a)}", name=a) for a in agents]
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(
-                rrb.Spatial3DView(origin="world", name="Plant"),
-                rrb.Tabs(*plots, name="States"),
-                row_shares=[3, 2],
-            ),
-            rrb.Vertical(
-                rrb.TextLogView(origin="events", name="Event log"),
-                rrb.Tabs(*decisions, name="Decisions"),
-                row_shares=[1, 1],
-            ),
-            column_shares=[3, 2],
-        ),
-        rrb.TimePanel(timeline=SIM_TIME),
-        collapse_panels=False,
-    )
 
 
 class RunRecorder:
@@ -201,24 +114,6 @@ class RunRecorder:
         self._pose_slot: int | None = None
         self._pending_poses: tuple[float, float, dict[str, Pose]] | None = None
         self._moving_cache: dict[int, list[int]] = {}
-        # Writer-thread state.
-        self._rec = None
-        self._sim_t: float | None = None
-        self._wall = time.time()
-        self._last_pose: dict[str, Pose] = {}
-        # Poses and component states are buffered per entity and written as one column
-        # chunk per `column_chunk_s` of simulated time: the per-chunk overhead would
-        # otherwise dominate a long run's file (many entities, few rows each).
-        self._cols: dict[tuple[str, str], tuple[list, list, list]] = {}
-        self._cols_t0: float | None = None
-        self._cols_wall0 = 0.0
-        self._cols_rows = 0
-        self._fixed: set[str] = set()
-        self._deferred_poses: dict[str, Pose] = {}
-        self._last_state: dict[tuple[str, ...], Any] = {}
-        self._series_styled: set[tuple[str, ...]] = set()
-        self._workpieces: dict[str, tuple[Any, ...]] = {}
-        self._workpiece_pos: dict[str, tuple[float, float, float]] = {}
 
     # --- lifecycle ------------------------------------------------------------------
     def start(self) -> "RunRecorder":
@@ -329,8 +224,6 @@ class RunRecorder:
 
     def log_mujoco(self, t: float, model: Any, data: Any) -> None:
         """The poses of ``model``'s moving bodies in ``data`` at simulated time ``t``."""
-        from shopfloor.recording.scene import body_poses, moving_bodies
-
         ids = self._moving_cache.get(id(model))
         if ids is None:
             ids = self._moving_cache[id(model)] = moving_bodies(model)
@@ -340,8 +233,6 @@ class RunRecorder:
         """The body poses of a twin-like object holding an ``mjModel``/``mjData`` (see
         :func:`shopfloor.recording.scene.twin_model`) at ``t`` or its ``now`` (simulated
         seconds since midnight). Log its geometry once with :meth:`log_model` (``twin``)."""
-        from shopfloor.recording.scene import twin_model
-
         model, data = twin_model(twin)
         if data is None:
             raise TypeError(f"{type(twin).__name__} holds no mujoco.MjData")
@@ -360,8 +251,6 @@ class RunRecorder:
         if isinstance(model, (list, tuple)) and all(isinstance(g, SceneGeom) for g in model):
             geoms = list(model)
         else:
-            from shopfloor.recording.scene import mujoco_scene, twin_model
-
             mj_model, _ = twin_model(model)
             geoms = mujoco_scene(mj_model)
         self._put(("model", time.time(), (t, geoms)))
@@ -388,34 +277,25 @@ class RunRecorder:
         self.stats["dropped"] += 1
 
     # --- the logger thread -------------------------------------------------------------
+    # --- the logger thread -------------------------------------------------------------
     def _run(self) -> None:
-        import rerun as rr
-
+        writer = RecordingWriter(self.path, application_id=self.application_id, recording_id=self.recording_id,
+                                 recording_name=f"{self.plant_name} {self.path.parent.name}",
+                                 rule_levels=self.rule_levels, pos_eps=self.pos_eps, angle_eps=self.angle_eps,
+                                 flush_tick_s=self.flush_tick_s, flush_bytes=self.flush_bytes,
+                                 column_chunk_s=self.column_chunk_s, stats=self.stats)
         try:
-            # Bigger chunks than Rerun's default (200 ms): each body's poses of ~10 s go into
-            # one chunk, which keeps a long run's file small.
-            batcher = rr.ChunkBatcherConfig(flush_tick=self.flush_tick_s, flush_num_bytes=self.flush_bytes)
-            rec = rr.RecordingStream(application_id=self.application_id, recording_id=self.recording_id,
-                                     batcher_config=batcher)
             bp = None
             if self.blueprint is True:
                 bp = default_blueprint(self.agents, self.modules)
             elif self.blueprint not in (False, None):
                 bp = self.blueprint
-            rec.save(self.path, default_blueprint=bp)
-            rec.set_log_time_enabled(False)
-            rec.set_log_tick_enabled(False)
-            rec.send_recording_name(f"{self.plant_name} {self.path.parent.name}")
-            rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-            self._rec = rec
+            writer.open(bp, wall=time.time())
         except BaseException as exc:  # noqa: BLE001 - reported by start()
             self._open_error = exc
             self._opened.set()
             return
         self._opened.set()
-        handlers = {"event": self._w_event, "decision": self._w_decision, "state": self._w_state,
-                    "poses": self._w_poses, "model": self._w_model, "workpieces": self._w_workpieces,
-                    "text": self._w_text}
         try:
             while True:
                 item = self._queue.get()
@@ -424,13 +304,12 @@ class RunRecorder:
                 kind, wall, payload = item
                 if kind == "flush":
                     try:
-                        self._flush_columns()
-                        rec.flush(timeout_sec=30)
+                        writer.flush(timeout=30)
                     finally:
                         payload.set()
                     continue
                 try:
-                    handlers[kind](wall, payload)
+                    writer.write(kind, wall, payload)
                     self.stats[kind] += 1
                 except Exception as exc:  # noqa: BLE001 - one bad item must not end the recording
                     msg = f"recorder: cannot log {kind}: {exc!r}"
@@ -441,12 +320,10 @@ class RunRecorder:
                             self.errors.append(msg)
         finally:
             try:
-                self._flush_columns()
-                rec.flush(timeout_sec=60)
+                writer.flush(timeout=60)
             except Exception as exc:  # noqa: BLE001
                 log.warning("recorder: flush failed: %s", exc)
-            rec.disconnect()
-            self._rec = None
+            writer.close()
             # Anyone waiting on a flush after stop is released.
             while True:
                 try:
@@ -455,310 +332,3 @@ class RunRecorder:
                     break
                 if isinstance(item, tuple) and item[0] == "flush":
                     item[2].set()
-
-    def _at(self, t: float | None, wall: float) -> None:
-        """Set both timelines for the next writes (this thread only)."""
-        rec = self._rec
-        if t is not None:
-            t = float(t)
-            self._sim_t = t
-        if self._sim_t is not None:
-            rec.set_time(SIM_TIME, duration=self._sim_t)
-        else:
-            rec.disable_timeline(SIM_TIME)
-        rec.set_time(WALL_TIME, timestamp=wall)
-        self._wall = wall
-        if self._deferred_poses and self._sim_t is not None:
-            deferred, self._deferred_poses = self._deferred_poses, {}
-            self._write_poses(deferred)
-
-    # events ----------------------------------------------------------------------------
-    def _w_event(self, wall: float, e: Event) -> None:
-        import rerun as rr
-
-        self._at(e.t, wall)
-        level = event_level(e, self.rule_levels)
-        extra = {"seq": e.seq, "source": e.source, "plant_level": e.level}
-        if e.rule:
-            extra["rule"] = e.rule
-        if e.module:
-            extra["module"] = e.module
-        self._rec.log(["events", e.scope or "unscoped"], rr.TextLog(_short(e.line()), level=level),
-                      rr.AnyValues(**extra))
-
-    # decisions -------------------------------------------------------------------------
-    def _w_decision(self, wall: float, d: Any) -> None:
-        import rerun as rr
-
-        self._at(getattr(d, "t", None), wall)
-        valid = bool(getattr(d, "valid", False))
-        executed = bool(getattr(d, "executed", False))
-        call = getattr(d, "call", None)
-        error = getattr(d, "error", None)
-        reason = getattr(d, "reason", None)
-        latency = float(getattr(d, "latency_s", 0.0) or 0.0)
-        blocked_by = getattr(d, "blocked_by", None)
-        refused = getattr(d, "refused", None)
-        blocked = {None: "", "task": "BLOCKED by the task check"}.get(blocked_by, f"BLOCKED by interlock {blocked_by}")
-        status = (blocked or ("valid after a task check refusal" if refused else "valid")) if valid else (
-            f"INVALID ({error})" if error else "INVALID")
-        text = (f"{call or '(no call)'}  [{status}, {'executed' if executed else 'not executed'}, "
-                f"{latency:.2f} s, answers #{getattr(d, 'answers_seq', '?')}]")
-        if reason:
-            text += f"  reason: {reason}"
-        level = INFO if valid and not blocked_by and not refused else WARN
-        values: dict[str, Any] = {"valid": valid, "executed": executed, "latency_s": latency,
-                                  "answers_seq": int(getattr(d, "answers_seq", -1)),
-                                  "model": str(getattr(d, "model", "")),
-                                  "raw_output": _short(getattr(d, "raw_output", ""), 2000)}
-        for key in ("call", "reason", "error", "blocked_by", "refused", "prompt_digest"):
-            v = getattr(d, key, None)
-            if v is not None:
-                values[key] = _short(v, 2000)
-        for key in ("prompt_tokens", "completion_tokens"):
-            v = getattr(d, key, None)
-            if v is not None:
-                values[key] = int(v)
-        agent = str(getattr(d, "agent", "agent"))
-        self._rec.log(["agents", agent], rr.TextLog(_short(text), level=level), rr.AnyValues(**values))
-        self._rec.log(["agents", agent, "latency_s"], rr.Scalars(latency))
-
-    # component states ------------------------------------------------------------------
-    def _w_state(self, wall: float, cs: Any) -> None:
-        import rerun as rr
-
-        self._at(cs.t, wall)
-        for path, value in _flatten(cs.state):
-            key = (cs.module, cs.component, *path)
-            if key in self._last_state and self._last_state[key] == value:
-                continue
-            self._last_state[key] = value
-            entity = ["plant", *key]
-            if isinstance(value, bool) or (isinstance(value, (int, float)) and math.isfinite(value)):
-                if key not in self._series_styled:
-                    self._series_styled.add(key)
-                    self._rec.log(entity, rr.SeriesLines(
-                        names=[".".join(path)],
-                        interpolation_mode=rr.components.InterpolationMode.StepAfter), static=True)
-                self._column(tuple(entity), "scalar", float(value))
-            else:
-                self._column(tuple(entity), "text", (_short(f"{'.'.join(path)} = {value}", 500), "DEBUG"))
-
-    # 3D --------------------------------------------------------------------------------
-    def _w_model(self, wall: float, payload: tuple[float | None, list[SceneGeom]]) -> None:
-        import rerun as rr
-
-        t, geoms = payload
-        self._at(t, wall)
-        rec = self._rec
-        by_body: dict[str, list[SceneGeom]] = {}
-        for g in geoms:
-            by_body.setdefault(g.body, []).append(g)
-        initial: dict[str, Pose] = {}
-        for body, gs in by_body.items():
-            first = gs[0]
-            if first.body_id != 0:
-                if first.body_fixed:
-                    self._fixed.add(body)
-                    rec.log(["world", body], rr.Transform3D(translation=list(first.body_pos),
-                                                            quaternion=rr.Quaternion(xyzw=_xyzw(first.body_quat))),
-                            static=True)
-                elif body not in self._last_pose:
-                    initial[body] = (first.body_pos, first.body_quat)
-            for kind, archetype in _archetypes(gs):
-                rec.log(["world", body, kind], archetype, static=True)
-        if initial:
-            if self._sim_t is None:
-                self._deferred_poses.update(initial)
-            else:
-                self._write_poses(initial)
-
-    def _w_poses(self, wall: float, payload: tuple[float, dict[str, Pose]]) -> None:
-        t, poses = payload
-        self._at(t, wall)
-        self._write_poses(poses)
-
-    def _write_poses(self, poses: Mapping[str, Pose]) -> None:
-        t = self._sim_t
-        if t is None:
-            self._deferred_poses.update(poses)
-            return
-        for name, (pos, quat) in poses.items():
-            if name in self._fixed:
-                continue
-            last = self._last_pose.get(name)
-            if last is not None:
-                dp = math.dist(last[0], pos)
-                if dp < self.pos_eps and _quat_angle(last[1], quat) < self.angle_eps:
-                    continue
-            self._last_pose[name] = (pos, quat)
-            self._column(("world", name), "transform", (pos, _xyzw(quat)))
-            self.stats["transforms"] += 1
-
-    def _column(self, parts: tuple[str, ...], kind: str, value: Any) -> None:
-        """Buffer one row of ``kind`` (transform, scalar, text) for ``parts`` at the current times."""
-        t = self._sim_t
-        if self._cols_t0 is not None and (t is None or t < self._cols_t0 - self.column_chunk_s  # a new episode
-                                          or t - self._cols_t0 >= self.column_chunk_s
-                                          or self._wall - self._cols_wall0 >= 2 * self.column_chunk_s
-                                          or self._cols_rows >= 200_000):
-            self._flush_columns()
-        if t is None:  # no simulated time yet: write it at once, on the wall-clock timeline only
-            self._cols[(_entity(parts), kind)] = ([None], [self._wall], [value])
-            self._flush_columns()
-            return
-        buf = self._cols.get((_entity(parts), kind))
-        if buf is None:
-            buf = self._cols[(_entity(parts), kind)] = ([], [], [])
-        buf[0].append(t)
-        buf[1].append(self._wall)
-        buf[2].append(value)
-        self._cols_rows += 1
-        if self._cols_t0 is None:
-            self._cols_t0, self._cols_wall0 = t, self._wall
-
-    def _flush_columns(self) -> None:
-        import rerun as rr
-
-        rec = self._rec
-        for (entity, kind), (ts, walls, values) in self._cols.items():
-            indexes = [rr.TimeColumn(WALL_TIME, timestamp=np.asarray(walls, dtype=np.float64))]
-            if ts[0] is not None:
-                indexes.insert(0, rr.TimeColumn(SIM_TIME, duration=np.asarray(ts, dtype=np.float64)))
-            if kind == "transform":
-                columns = rr.Transform3D.columns(translation=np.asarray([v[0] for v in values], dtype=np.float32),
-                                                 quaternion=np.asarray([v[1] for v in values], dtype=np.float32))
-            elif kind == "scalar":
-                columns = rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64))
-            else:
-                columns = rr.TextLog.columns(text=[v[0] for v in values], level=[v[1] for v in values])
-            rec.send_columns(entity, indexes=indexes, columns=columns)
-        self._cols.clear()
-        self._cols_t0 = None
-        self._cols_rows = 0
-
-    def _w_workpieces(self, wall: float, payload: tuple[float, list[Any]]) -> None:
-        import rerun as rr
-
-        t, items = payload
-        self._at(t, wall)
-        rec = self._rec
-        seen = set()
-        for wp in items:
-            wid = str(wp.id)
-            seen.add(wid)
-            data = dict(getattr(wp, "data", {}) or {})
-            kind = getattr(wp, "kind", "workpiece")
-            rgb = workpiece_rgb(data, kind)
-            shape = str(data.get("shape", "cylinder" if kind == "workpiece" else "box")).lower()
-            look = (kind, rgb, shape)
-            entity = ["world", "workpieces", wid]
-            if self._workpieces.get(wid) != look:
-                self._workpieces[wid] = look
-                rec.log([*entity, "shape"], _workpiece_archetype(kind, shape, rgb, wid))
-            pos = tuple(float(v) for v in wp.position)
-            last = self._workpiece_pos.get(wid)
-            if last is None or math.dist(last, pos) >= self.pos_eps:
-                self._workpiece_pos[wid] = pos  # type: ignore[assignment]
-                rec.log(entity, rr.Transform3D(translation=list(pos)))
-        for wid in [w for w in self._workpieces if w not in seen]:
-            rec.log(["world", "workpieces", wid], rr.Clear(recursive=True))
-            del self._workpieces[wid]
-            self._workpiece_pos.pop(wid, None)
-
-    def _w_text(self, wall: float, payload: tuple) -> None:
-        import rerun as rr
-
-        entity, text, level, t = payload
-        self._at(t, wall)
-        self._rec.log(entity, rr.TextLog(_short(text), level=level))
-
-
-def _entity(parts: Iterable[str]) -> str:
-    import rerun as rr
-
-    return "/".join(rr.escape_entity_path_part(str(p)) for p in parts)
-
-
-def _flatten(state: Mapping[str, Any], prefix: tuple[str, ...] = (), depth: int = 0):
-    for k, v in state.items():
-        path = (*prefix, str(k))
-        if isinstance(v, Mapping) and depth < 2:
-            yield from _flatten(v, path, depth + 1)
-        elif isinstance(v, (list, tuple)) and len(v) <= 4 and all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) for x in v) and v:
-            for i, x in enumerate(v):
-                yield (*path, str(i)), x
-        else:
-            yield path, v
-
-
-def _workpiece_archetype(kind: str, shape: str, rgb: tuple[int, int, int], label: str):
-    import rerun as rr
-
-    solid = rr.components.FillMode.Solid
-    colour = [*rgb, 255]
-    if kind == "carrier":
-        return rr.Boxes3D(half_sizes=[[0.04, 0.04, 0.01]], centers=[[0, 0, 0.01]], colors=[colour],
-                          fill_mode=solid, labels=[label], show_labels=False)
-    if shape in ("box", "cube"):
-        return rr.Boxes3D(half_sizes=[[0.02, 0.02, 0.02]], centers=[[0, 0, 0.02]], colors=[colour],
-                          fill_mode=solid, labels=[label], show_labels=False)
-    return rr.Cylinders3D(lengths=[0.03], radii=[0.02], centers=[[0, 0, 0.015]], colors=[colour],
-                          fill_mode=solid, labels=[label], show_labels=False)
-
-
-def _archetypes(geoms: list[SceneGeom]):
-    """(child entity name, archetype) for one body's geoms, batched by shape."""
-    import rerun as rr
-
-    solid = rr.components.FillMode.Solid
-    groups: dict[str, list[SceneGeom]] = {}
-    for g in geoms:
-        groups.setdefault(g.kind, []).append(g)
-    for kind, gs in groups.items():
-        colors = [_rgba8(g.rgba) for g in gs]
-        quats = [rr.Quaternion(xyzw=_xyzw(g.quat)) for g in gs]
-        labels = [g.name for g in gs]
-        if kind == "box":
-            yield "boxes", rr.Boxes3D(half_sizes=[g.size for g in gs], centers=[g.pos for g in gs],
-                                      quaternions=quats, colors=colors, fill_mode=solid, labels=labels,
-                                      show_labels=False)
-        elif kind == "plane":
-            half = [(g.size[0] or 5.0, g.size[1] or 5.0, 0.0005) for g in gs]
-            centers = [(_rotate(g.quat, (0, 0, -0.0005)) + np.asarray(g.pos)).tolist() for g in gs]
-            yield "planes", rr.Boxes3D(half_sizes=half, centers=centers, quaternions=quats, colors=colors,
-                                       fill_mode=solid, labels=labels, show_labels=False)
-        elif kind in ("sphere", "ellipsoid"):
-            half = [(g.size[0],) * 3 if kind == "sphere" else g.size for g in gs]
-            yield ("spheres" if kind == "sphere" else "ellipsoids"), rr.Ellipsoids3D(
-                half_sizes=half, centers=[g.pos for g in gs], quaternions=quats, colors=colors,
-                fill_mode=solid, labels=labels, show_labels=False)
-        elif kind == "cylinder":
-            yield "cylinders", rr.Cylinders3D(lengths=[2 * g.size[1] for g in gs], radii=[g.size[0] for g in gs],
-                                              centers=[g.pos for g in gs], quaternions=quats, colors=colors,
-                                              fill_mode=solid, labels=labels, show_labels=False)
-        elif kind == "capsule":
-            # Rerun's capsule runs from its origin along +z; MuJoCo's is centred.
-            starts = [(np.asarray(g.pos) + _rotate(g.quat, (0, 0, -g.size[1]))).tolist() for g in gs]
-            yield "capsules", rr.Capsules3D(lengths=[2 * g.size[1] for g in gs], radii=[g.size[0] for g in gs],
-                                            translations=starts, quaternions=quats, colors=colors,
-                                            fill_mode=solid, labels=labels, show_labels=False)
-        elif kind == "mesh":
-            for i, g in enumerate(gs):
-                if g.vertices is None or g.faces is None:
-                    continue
-                w, x, y, z = g.quat
-                r = _rotation_matrix((w, x, y, z))
-                verts = (np.asarray(g.vertices, dtype=np.float64) @ r.T + np.asarray(g.pos)).astype(np.float32)
-                yield f"mesh_{i}", rr.Mesh3D(vertex_positions=verts, triangle_indices=np.asarray(g.faces),
-                                             albedo_factor=colors[i])
-
-
-def _rotation_matrix(q: tuple[float, float, float, float]) -> np.ndarray:
-    w, x, y, z = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
