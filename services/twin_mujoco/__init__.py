@@ -1,8 +1,13 @@
 """The MuJoCo digital twin of a plant (service ``twin``).
 
 - :class:`Twin` (``core``): the simulation in-process, no bus: ``step(dt)``, ``run_until(t)``,
-  ``execute(call, module, request_id)``, ``drain()`` / ``history`` of observations.
-- :class:`TwinService` (``service``): the twin on the Zenoh bus.
+  ``execute(call, module, request_id)``, ``drain()`` / ``history`` of observations. It is
+  composed of one part per concern: ``clock`` (simulated time, timers), ``ownership``
+  (objects, who holds them, hand-over), ``sensing`` (proximity sensors), ``injection``
+  (faults starting and ending), ``commands`` (calls) and ``reporting`` (observations,
+  states, snapshots).
+- :class:`TwinService` (``service``): the twin on the Zenoh bus (lockstep by
+  :mod:`shopfloor.lockstep`).
 - :func:`build_twin_service`: what ``shopfloor up ... --service twin`` calls.
 - Scenarios (``scenario``): :func:`load_scenario`; faults (``faults``): :data:`FAULTS`.
 - Registries: :data:`BEHAVIOURS` (component kind → behaviour), :data:`EFFECT_IMPLS`
