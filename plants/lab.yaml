@@ -121,7 +121,7 @@ fragments:
          description: "H2 is a holder located in the middle of the Conveyor C1; Holder H2 can hold the workpiece in position, fixing it at the processing point. Holder H2 is normally at holding position."}
       - {kind: holder, id: H3, conveyor: C3, at: 0.3, release_time: 3.0,
          description: "H3 is a holder located in the middle of the Conveyor C3; Holder H3 can hold the workpiece in position. Holder H3 is normally at holding position."}
-      - {kind: switch, id: S1, conveyor: C2, at: 0.5, divert_to: C4,
+      - {kind: switch, id: S1, conveyor: C2, at: 0.5, divert_to: C4, diverting: [divert], passing: [continue],
          description: "S1 is a switch located in the middle of the Conveyor C2 and after the Holder H1; Switch S1 can divert the workpiece path from Conveyor C2 to Conveyor C4 if actuated."}
     functions:
       - &conveyor_run
@@ -252,7 +252,7 @@ modules:
          description: "Conveyor C2 connects to Conveyor C1 at one end. Conveyor C2 connects to an export verification point at Holder H1 in between and to the exit point of the storage station towards the Inspection Station at the other end."}
       - {kind: shelf_storage, id: shelves, origin: [0.1, 0.4], rows: [A, B, C], columns: [11, 12, 13, 14, 15],
          description: "The shelf storage holds workpieces at positions such as A_13 (rows A to C, columns 11 to 15)."}
-      - {kind: robot_arm, id: arm, base: [0.4, 0.22], storage: shelves, carrier_at: H2,
+      - {kind: robot_arm, id: arm, base: [0.4, 0.22], storage: shelves, positions: {carrier: {holder: H2}},
          pick_time: 2.0, place_time: 1.0, reset_time: 2.0,
          description: "A robot arm moves workpieces between the shelves and the carrier held at Holder H2."}
     functions:
@@ -393,6 +393,7 @@ modules:
           - {name: description, type: string, free_text: true, description: Provides detailed information about the workpiece and the specific inspection criteria or checks that need to be conducted.}
         examples: ["request_inspection_service('check the dimensions and the surface of the white plastic cylinder')"]
         effect: {type: machine_run, component: inspector}
+        stamps: [{result: inspected}]
     events:
       - {id: info_retrieved, trigger: {kind: outcome, function: RFID_read_workpiece_info, outcome: read},
          text: "The information of the workpiece is retrieved: {{ data.info }}"}
@@ -454,6 +455,7 @@ modules:
           - {name: cutting_length, type: float, min: 1, max: 200, typical: [12], description: Cutting length in millimetres.}
         examples: ["run_CNC(tool='drill', spindle_rpm=1200, cutting_depth=1.0, cutting_length=12)"]
         effect: {type: machine_run, component: cnc}
+        stamps: [{result: drilled, when: {tool: drill}}, {result: milled, when: {tool: mill}}]
       - name: unload_workpiece
         description: This function is used to unload the workpiece out of the CNC machine back onto Holder H1.
         effect: {type: machine_unload, component: cnc}
@@ -537,6 +539,7 @@ modules:
           - {name: mode, type: string, enum: [full, triangle, stripe, dot], description: Paint pattern.}
         examples: ["run_painting(color='red', mode='triangle')"]
         effect: {type: machine_run, component: painter}
+        stamps: [{result: paint, params: [color, mode], colour: color}]
       - name: unload_workpiece
         description: This function is used to unload the workpiece out of the painting machine back onto Holder H2.
         effect: {type: machine_unload, component: painter}

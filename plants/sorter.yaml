@@ -32,7 +32,7 @@ modules:
          description: "PE3 is a photo eye at the gate; it sees a parcel waiting there."}
       - {kind: rfid_reader, id: tag_reader, conveyor: infeed_belt, at: 0.5,
          description: "The tag reader reads the RFID tag of the parcel waiting at the gate."}
-      - {kind: switch, id: diverter, conveyor: infeed_belt, at: 0.8, divert_to: reject_chute,
+      - {kind: switch, id: diverter, conveyor: infeed_belt, at: 0.8, divert_to: reject_chute, diverting: [divert], passing: [continue],
          description: "The diverter pushes parcels from the infeed belt into the reject chute when set to reject."}
     functions:
       - name: run_belts

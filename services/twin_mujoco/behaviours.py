@@ -344,7 +344,9 @@ class ArmBehaviour(Behaviour):
 
     def setup(self) -> None:
         self.storage: ShelfBehaviour = self.twin.component(self.module, self.comp.storage)
-        self.holder: HolderBehaviour = self.twin.component(self.module, self.comp.carrier_at)
+        #: The arm's named positions (besides the storage's slots): name → the holder it works at.
+        self.positions: dict[str, HolderBehaviour] = {
+            name: self.twin.component(self.module, p.holder) for name, p in self.comp.positions.items()}
 
     def build(self, mj: Mjcf) -> None:
         mj.geom(None, VISUAL, name=f"{self.name}/base", type="cylinder", pos=(self.base[0], self.base[1], 0.1),

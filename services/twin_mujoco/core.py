@@ -36,7 +36,7 @@ from services.twin_mujoco.behaviours import (
 )
 from services.twin_mujoco.faults import FAULTS, FaultBook, PendingFault
 from services.twin_mujoco.model import Frame, Mjcf
-from services.twin_mujoco.objects import CARRIER, SHAPES, SimObject, default_tag
+from services.twin_mujoco.objects import SHAPES, SimObject, default_object_kind, default_tag
 from services.twin_mujoco.scenario import ObjectSpec, Scenario, ScenarioError, check_against_plant, parse_time
 
 #: Effects that work without power (a human is told; nothing is actuated).
@@ -101,6 +101,8 @@ class Twin:
         self.settle = 0
         self.physics_steps = 0
         self._chatter = 0
+        # What a sensor reports when it cannot tell (an edge with no object seen): a carrier kind.
+        self._carrier_kind = next((n for n, k in self.plant.objects.items() if k.carries), next(iter(self.plant.objects)))
 
         # Behaviours, one per component, in plant order.
         self.behaviours: dict[tuple[str, str], Behaviour] = {}
@@ -190,6 +192,12 @@ class Twin:
         if timer is not None:
             timer.cancelled = True
 
+    def cancel_module_timers(self, module: str) -> None:
+        """Cancel every pending timer of ``module`` (an emergency stop)."""
+        for t in self._timers:
+            if t.module == module:
+                t.cancelled = True
+
     def _process_timers(self) -> None:
         now = self.now + 1e-9
         while self._timers and self._timers[0].due <= now:
@@ -252,7 +260,9 @@ class Twin:
 
     # --- objects ------------------------------------------------------------------------
     def _new_object(self, spec: ObjectSpec) -> SimObject:
-        prefix = "carrier" if spec.kind == "carrier" else "wp"
+        kind_name = spec.kind or default_object_kind(self.plant)
+        kind = self.plant.objects[kind_name]
+        prefix = kind.id_prefix or kind_name
         if spec.id:
             oid = spec.id
         else:
@@ -263,20 +273,20 @@ class Twin:
                 oid = f"{prefix}{self._object_ids[prefix]}"
         if any(o.id == oid for o in self.objects):
             raise ValueError(f"object id {oid!r} is used twice in the scenario")
-        data: dict[str, Any] = {"kind": spec.kind, "description": spec.default_description()}
+        data: dict[str, Any] = {"kind": kind_name, "description": spec.default_description(kind_name, kind.carries)}
         for k in ("colour", "material"):
             if getattr(spec, k):
                 data[k] = getattr(spec, k)
-        if spec.kind == "workpiece":
-            data["shape"] = spec.shape
+        if not kind.carries:
+            data["shape"] = kind.shape or spec.shape
         if spec.params:
             data["params"] = dict(spec.params)
         data.update(spec.data)
         data["rfid"] = spec.rfid if spec.rfid is not None else default_tag(data)
-        shape = CARRIER if spec.kind == "carrier" else SHAPES[spec.shape]
+        shape = SHAPES[kind.shape or spec.shape]
         i = len(self.objects)
         park = (-5.0 - 0.2 * (i % 10), -5.0 - 0.2 * (i // 10), shape.half_z + 0.001)
-        obj = SimObject(oid, spec.kind, shape, data, park)
+        obj = SimObject(oid, kind_name, shape, data, park, carries=kind.carries)
         self.objects.append(obj)
         return obj
 
@@ -315,7 +325,7 @@ class Twin:
 
     def _carrier_below(self, obj: SimObject, xyz) -> SimObject | None:
         for c in self.objects:
-            if c is obj or c.kind != "carrier" or not c.active or c.attached is not None:
+            if c is obj or not c.carries or not c.active or c.attached is not None:
                 continue
             cx, cy, cz = c.pos(self.d)
             gap = (xyz[2] - obj.shape.half_z) - (cz + c.shape.half_z)
@@ -700,17 +710,20 @@ class Twin:
             idx.update(i for i, sn in enumerate(self.sensors) if sn.chatter_next is not None)
         kinds: dict[int, str] = {}
         if occupied_now and occ is not None:
-            # What an occupied sensor sees: 'workpiece' if one is in its zone or rides on a carrier there.
-            loaded = {id(o.riding) for o in objs if o.riding is not None and o.kind == "workpiece"}
-            is_wp = np.array([o.kind == "workpiece" or id(o) in loaded for o in objs])
-            wp = (occ & is_wp[None, :]).any(axis=1)
+            # What an occupied sensor sees: the kind of a load (an object that carries nothing, or
+            # what rides on a carrier) in its zone, else the kind of the carrier there.
+            rider = {id(o.riding): o.kind for o in objs if o.riding is not None and not o.carries}
+            load = [rider.get(id(o)) if o.carries else o.kind for o in objs]
+            is_load = np.array([k is not None for k in load])
+            seen_load = occ & is_load[None, :]
             for i in occupied_now:
-                kinds[i] = "workpiece" if wp[i] else "carrier"
+                j = int(np.argmax(seen_load[i])) if seen_load[i].any() else None
+                kinds[i] = load[j] if j is not None else objs[int(np.argmax(occ[i]))].kind
                 if self.sensors[i].object != kinds[i]:
                     idx.add(i)
         self._raw = raw
         for i in sorted(idx):
-            self._sensor_update(self.sensors[i], bool(raw[i]), kinds.get(i, "carrier"))
+            self._sensor_update(self.sensors[i], bool(raw[i]), kinds.get(i, self._carrier_kind))
 
     def _sensor_update(self, sn: SensorBehaviour, raw: bool, kind: str) -> None:
         if sn.module in self.unpowered:

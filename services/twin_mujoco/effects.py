@@ -17,9 +17,10 @@ import numpy as np
 from shopfloor.plant.effects import EFFECTS
 from shopfloor.registry import Registry
 from services.twin_mujoco.behaviours import (
-    ArmBehaviour, ConveyorBehaviour, HolderBehaviour, MachineBehaviour, MobileRobotBehaviour,
-    RfidBehaviour, ShelfBehaviour, SwitchBehaviour,
+    GATE_HALF, ROBOT_HALF, ArmBehaviour, ConveyorBehaviour, HolderBehaviour, MachineBehaviour,
+    MobileRobotBehaviour, RfidBehaviour, ShelfBehaviour, SwitchBehaviour,
 )
+from services.twin_mujoco.core import FAILURE_OUTCOMES
 
 if TYPE_CHECKING:
     from shopfloor.plant.models import Function
@@ -67,8 +68,6 @@ class EffectContext:
 
     def fail(self, **data) -> None:
         """Report the effect's failure outcome (the first of failed / not_verified / ...)."""
-        from services.twin_mujoco.core import FAILURE_OUTCOMES
-
         outcomes = EFFECTS.get(self.function.effect.type).outcomes
         for name in FAILURE_OUTCOMES:
             if name in outcomes:
@@ -126,8 +125,6 @@ def _holder_release(ctx: EffectContext) -> None:
 def _holder_close(ctx: EffectContext, h: HolderBehaviour) -> None:
     """Raise the stop plate; wait while an object is still over it."""
     tw = ctx.twin
-    from services.twin_mujoco.behaviours import GATE_HALF
-
     near = tw.on_line(h.conveyor, h.gate_s - 0.1, h.gate_s + 0.1)
     over = [o for s, o in near if abs(s - h.gate_s) < o.shape.half_xy + GATE_HALF - 0.002]
     if over:
@@ -145,7 +142,8 @@ def _switch_set(ctx: EffectContext) -> None:
     if ctx.fault("switch_stuck", sw.id):
         ctx.outcome("failed")
         return
-    sw.set_main("diverted", ctx.args["action"] == "divert")
+    # The plant declares which settings divert (checked at load: every value is known).
+    sw.set_main("diverted", ctx.args["action"] in sw.comp.diverting)
     ctx.outcome("set")
 
 
@@ -155,8 +153,8 @@ def _tag_at(ctx: EffectContext, reader: RfidBehaviour) -> "SimObject | None":
     tw = ctx.twin
     found = tw.on_line(reader.conveyor, reader.comp.at - reader.ZONE - 0.03, reader.comp.at + reader.ZONE + 0.03)
     objs = [o for _, o in found]
-    wps = [o for o in objs if o.kind == "workpiece"]
-    return (wps or objs or [None])[0]
+    loads = [o for o in objs if not o.carries]
+    return (loads or objs or [None])[0]
 
 
 def _after_read(ctx: EffectContext, done: Callable[["SimObject | None"], None]) -> None:
@@ -188,7 +186,7 @@ def _rfid_read(ctx: EffectContext) -> None:
 @effect("rfid_verify")
 def _rfid_verify(ctx: EffectContext) -> None:
     def done(obj):
-        if obj is None or obj.kind != "workpiece":
+        if obj is None or obj.carries:
             ctx.outcome("failed")
             return
         expected = ctx.args.get("description")
@@ -219,12 +217,12 @@ def _export_verify(ctx: EffectContext) -> None:
 
 
 def _module_workpieces(tw: "Twin", module: str) -> list["SimObject"]:
-    """Workpieces on the module's belts (by position), upstream first."""
+    """Objects that carry nothing (workpieces) on the module's belts (by position), upstream first."""
     out = []
     for c in tw.conveyors:
         if c.module != module:
             continue
-        out += [o for _, o in tw.on_line(c, -0.05, c.line.length + 0.05, height=0.2) if o.kind == "workpiece"]
+        out += [o for _, o in tw.on_line(c, -0.05, c.line.length + 0.05, height=0.2) if not o.carries]
     return out
 
 
@@ -250,8 +248,9 @@ def _query_free_shelf(ctx: EffectContext) -> None:
 
 
 def _arm_point(arm: ArmBehaviour, position: str) -> np.ndarray | None:
-    if position == "carrier":
-        h = arm.holder
+    """Where the effector goes for ``position``: a named position (a holder) or a storage slot."""
+    h = arm.positions.get(position)
+    if h is not None:
         p = h.conveyor.line.at(h.comp.at)
         return np.array([p[0], p[1], h.conveyor.line.top + 0.06])
     if position in arm.storage.slots:
@@ -259,11 +258,12 @@ def _arm_point(arm: ArmBehaviour, position: str) -> np.ndarray | None:
     return None
 
 
-def _carrier_at(ctx: EffectContext, arm: ArmBehaviour):
-    objs = ctx.twin.at_holder(arm.holder)
-    carriers = [o for o in objs if o.kind == "carrier"]
-    wps = [o for o in objs if o.kind == "workpiece"]
-    return (carriers[0] if carriers else None), (wps[-1] if wps else None)
+def _at_holder(ctx: EffectContext, holder: HolderBehaviour):
+    """The carrier at a holder and the topmost object that carries nothing there (each or None)."""
+    objs = ctx.twin.at_holder(holder)
+    carriers = [o for o in objs if o.carries]
+    loads = [o for o in objs if not o.carries]
+    return (carriers[0] if carriers else None), (loads[-1] if loads else None)
 
 
 @effect("arm_pick")
@@ -286,15 +286,16 @@ def _arm_pick(ctx: EffectContext) -> None:
         arm.busy = False
         arm.pose = pos
         tw = ctx.twin
-        if pos == "carrier":
-            _, obj = _carrier_at(ctx, arm)
+        holder = arm.positions.get(pos)
+        if holder is not None:
+            _, obj = _at_holder(ctx, holder)
         else:
             obj = arm.storage.slots.get(pos)
         if obj is None or ctx.fault("arm_pick_fail", arm.id) or not ctx.powered():
             arm.changed()
             ctx.outcome("failed")
             return
-        if pos != "carrier":
+        if holder is None:
             arm.storage.slots[pos] = None
             arm.storage.changed()
         arm.holding = obj
@@ -323,8 +324,9 @@ def _arm_place(ctx: EffectContext) -> None:
         arm.pose = pos
         tw = ctx.twin
         obj = arm.holding
-        if pos == "carrier":
-            carrier, on_top = _carrier_at(ctx, arm)
+        holder = arm.positions.get(pos)
+        if holder is not None:
+            carrier, on_top = _at_holder(ctx, holder)
             if carrier is None or on_top is not None:
                 arm.changed()
                 ctx.outcome("failed")
@@ -373,14 +375,16 @@ def _arm_reset(ctx: EffectContext) -> None:
 def _workpiece_for(ctx: EffectContext, machine: MachineBehaviour) -> "SimObject | None":
     if machine.loaded is not None:
         return machine.loaded
-    wps = [o for o in ctx.twin.at_holder(machine.holder) if o.kind == "workpiece"]
+    wps = [o for o in ctx.twin.at_holder(machine.holder) if not o.carries]
     return wps[-1] if wps else None
 
 
 @effect("machine_check")
 def _machine_check(ctx: EffectContext) -> None:
     machine: MachineBehaviour = ctx.component
-    wps = ([machine.loaded] if machine.loaded is not None else []) + _module_workpieces(ctx.twin, ctx.module)
+    # The workpiece in (or at) the machine, else the first one on the module's belts.
+    here = _workpiece_for(ctx, machine)
+    wps = ([here] if here is not None else []) + _module_workpieces(ctx.twin, ctx.module)
     process = machine.comp.process
     if wps and process not in wps[0].data.get("reject", []):
         ctx.outcome("verified", description=wps[0].description)
@@ -408,7 +412,7 @@ def _machine_load(ctx: EffectContext) -> None:
 
     def done() -> None:
         machine.busy = False
-        wps = [o for o in ctx.twin.at_holder(machine.holder) if o.kind == "workpiece"]
+        wps = [o for o in ctx.twin.at_holder(machine.holder) if not o.carries]
         if not wps:
             machine.changed()
             ctx.outcome("failed")
@@ -437,7 +441,7 @@ def _machine_unload(ctx: EffectContext) -> None:
         obj = machine.loaded
         h = machine.holder
         objs = tw.at_holder(h)
-        carriers = [o for o in objs if o.kind == "carrier" and not tw.stack_on(o)]
+        carriers = [o for o in objs if o.carries and not tw.stack_on(o)]
         if carriers:
             c = carriers[0].pos(tw.d)
             xyz = (c[0], c[1], c[2] + carriers[0].top_offset + obj.shape.half_z + 0.001)
@@ -456,30 +460,14 @@ def _machine_unload(ctx: EffectContext) -> None:
     ctx.later(machine.comp.load_time, done)
 
 
-#: What a process leaves on the workpiece, by the machine's `process` name.
-PROCESS_RESULTS: Registry[Callable[["Twin", "SimObject", dict], None]] = Registry("process result")
-
-
-@PROCESS_RESULTS.register("painting")
-def _painted(tw: "Twin", obj: "SimObject", args: dict) -> None:
-    colour = args.get("color") or args.get("colour")
-    if colour:
-        obj.data["paint"] = {"color": colour, "mode": args.get("mode")}
-        obj.set_colour(tw.m, colour)
-
-
-@PROCESS_RESULTS.register("cnc")
-def _machined(tw: "Twin", obj: "SimObject", args: dict) -> None:
-    tool = args.get("tool")
-    if tool == "drill":
-        obj.data["drilled"] = True
-    elif tool == "mill":
-        obj.data["milled"] = True
-
-
-@PROCESS_RESULTS.register("inspection")
-def _inspected(tw: "Twin", obj: "SimObject", args: dict) -> None:
-    obj.data["inspected"] = True
+def _stamp(tw: "Twin", obj: "SimObject", fn: "Function", args: dict) -> None:
+    """Record on the workpiece what the run's function declares it leaves (``stamps:``)."""
+    for st in fn.stamps:
+        if any(args.get(k) != v for k, v in st.when.items()):
+            continue
+        obj.data[st.result] = {p: args.get(p) for p in st.params} if st.params else st.value
+        if st.colour is not None and args.get(st.colour):
+            obj.set_colour(tw.m, str(args[st.colour]))
 
 
 @effect("machine_run")
@@ -504,8 +492,7 @@ def _machine_run(ctx: EffectContext) -> None:
         process = machine.comp.process
         record = {"process": process, **{k: v for k, v in ctx.args.items()}}
         obj.data.setdefault("processes", []).append(record)
-        if process in PROCESS_RESULTS:
-            PROCESS_RESULTS.get(process)(ctx.twin, obj, ctx.args)
+        _stamp(ctx.twin, obj, ctx.function, ctx.args)
         machine.changed()
         ctx.outcome("finished")
 
@@ -555,8 +542,6 @@ def _dock_conveyor(tw: "Twin", robot: MobileRobotBehaviour, station: str, kind: 
 
 
 def _dock_point(robot: MobileRobotBehaviour, conv: ConveyorBehaviour, kind: str) -> np.ndarray:
-    from services.twin_mujoco.behaviours import ROBOT_HALF
-
     ln = conv.line
     if kind == "load":
         return ln.end + ln.dir * (ROBOT_HALF + 0.005)
@@ -702,9 +687,7 @@ def _alert(ctx: EffectContext) -> None:
 @effect("emergency_stop")
 def _emergency_stop(ctx: EffectContext) -> None:
     tw = ctx.twin
-    for t in tw._timers:
-        if t.module == ctx.module:
-            t.cancelled = True
+    tw.cancel_module_timers(ctx.module)
     for c in tw.conveyors:
         if c.module == ctx.module:
             c.stop()

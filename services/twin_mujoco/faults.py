@@ -1,4 +1,4 @@
-"""Fault kinds the twin can inject, and the bookkeeping of active and pending faults.
+"""The bookkeeping of active and pending faults (the kinds: :mod:`shopfloor.plant.faults`).
 
 A fault is declared in a scenario (by time, by the n-th call of a function, or by the
 next time a sensor should fire) or put on the bus as a ``FaultInjection``. The twin's
@@ -10,36 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from shopfloor.registry import Registry
+from shopfloor.plant.faults import FAULTS, FaultKind
 
-
-@dataclass(frozen=True)
-class FaultKind:
-    name: str
-    description: str
-    component_kind: str | None = None  # None: the fault hits a whole module
-    announce: bool = False  # publish a Fault observation when it becomes active
-
-
-FAULTS: Registry[FaultKind] = Registry("fault kind")
-
-
-def _fault(name: str, description: str, **kw) -> None:
-    FAULTS.add(name, FaultKind(name, description, **kw))
-
-
-_fault("conveyor_stuck", "The conveyor does not move; a run call reports failed.", component_kind="conveyor")
-_fault("holder_stuck", "The holder stays closed; a release reports failed.", component_kind="holder")
-_fault("switch_stuck", "The switch keeps its position; setting it reports failed.", component_kind="switch")
-_fault("sensor_dead", "The proximity sensor sees nothing.", component_kind="proximity_sensor")
-_fault("sensor_chatter", "The proximity sensor toggles on and off at random (seeded).",
-       component_kind="proximity_sensor")
-_fault("rfid_fail", "The RFID reader cannot read tags.", component_kind="rfid_reader")
-_fault("arm_pick_fail", "The robot arm drops the workpiece while picking.", component_kind="robot_arm")
-_fault("machine_fail", "The machine's process stops part-way.", component_kind="process_machine")
-_fault("communication", "Messages to and from the module's transport robot are lost.", announce=True)
-_fault("electrical", "The module loses power: belts stop, sensors freeze, actions fail.", announce=True)
-_fault("robot_load_fail", "The mobile robot cannot take the workpiece on board.", component_kind="mobile_robot")
+__all__ = ["FAULTS", "FaultKind", "ActiveFault", "PendingFault", "FaultBook"]
 
 
 @dataclass

@@ -1,4 +1,5 @@
-"""Workpieces and carriers: free MuJoCo bodies with the data they carry.
+"""The objects of the plant (workpieces, carriers...: its `objects:` kinds): free MuJoCo bodies
+with the data they carry.
 
 Each object has a free joint and two Cartesian velocity actuators (world x and y) that
 play the part of belt friction: while the object rests on a belt, the twin sets their
@@ -35,6 +36,7 @@ SHAPES = {
     "cylinder": Shape("cylinder", 0.02, 0.02, 0.05),
     "box": Shape("box", 0.02, 0.02, 0.05),
     "cube": Shape("box", 0.02, 0.02, 0.05),
+    "tray": CARRIER,
 }
 
 COLOURS = {
@@ -52,10 +54,11 @@ def rgba_of(colour: str | None, default=(0.7, 0.6, 0.45)) -> tuple[float, float,
 @dataclass
 class SimObject:
     id: str
-    kind: str  # workpiece | carrier
+    kind: str  # one of the plant's object kinds (`objects:`)
     shape: Shape
     data: dict[str, Any]
     park: tuple[float, float, float]
+    carries: bool = False  # a carrier: other objects ride on it, it is never processed itself
     # bound after compile
     body: int = -1
     qadr: int = -1
@@ -86,7 +89,7 @@ class SimObject:
         b = mj.body(self.name, self.park, gravcomp="1e-9")  # see set_carried: the model needs gravcomp
         mj.element(b, "freejoint", name=self.name)
         s = self.shape
-        rgba = rgba_of(self.data.get("colour"), (0.35, 0.35, 0.4) if self.kind == "carrier" else (0.7, 0.6, 0.45))
+        rgba = rgba_of(self.data.get("colour"), (0.35, 0.35, 0.4) if self.carries else (0.7, 0.6, 0.45))
         common = dict(OBJECT, friction="0.9 0.005 0.0001", condim="3")
         if s.kind == "box":
             mj.geom(b, common, name=f"{self.name}/body", type="box", size=(s.half_xy, s.half_xy, s.half_z),
@@ -148,6 +151,12 @@ class SimObject:
 
     def set_colour(self, m, colour: str) -> None:
         m.geom_rgba[self.geoms[0]] = rgba_of(colour)
+
+
+def default_object_kind(plant) -> str:
+    """The kind a scenario object has when it names none: the plant's first kind that carries
+    nothing (its first kind if all carry)."""
+    return next((n for n, k in plant.objects.items() if not k.carries), next(iter(plant.objects)))
 
 
 def default_tag(data: dict[str, Any]) -> str:

@@ -13,7 +13,11 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from shopfloor.plant.components import ShapeName
+from shopfloor.plant.faults import FAULTS, unknown_fault
+from shopfloor.registry import did_you_mean
 from shopfloor.yamlpos import YamlSyntaxError, load_yaml, load_yaml_file
+from services.twin_mujoco.objects import default_object_kind
 
 
 class _Strict(BaseModel):
@@ -46,37 +50,33 @@ def _check_time(v: TimeSpec) -> TimeSpec:
 
 
 class ObjectSpec(_Strict):
-    """A workpiece or a carrier and the data it carries."""
+    """An object (one of the plant's `objects:` kinds: a workpiece, a carrier...) and its data."""
 
-    id: str | None = Field(None, description="Object id; default: generated (wp1, carrier1, ...).")
-    kind: Literal["workpiece", "carrier"] = "workpiece"
+    id: str | None = Field(None, description="Object id; default: generated (the kind's id prefix and a number).")
+    kind: str | None = Field(None, description="One of the plant's object kinds; default: its first that "
+                                               "carries nothing.")
     description: str | None = Field(None, description="e.g. 'white plastic cylinder'.")
     colour: str | None = None
     material: str | None = None
-    shape: Literal["cylinder", "box", "cube"] = "cylinder"
+    shape: ShapeName = Field("cylinder", description="Its shape (a kind with a shape of its own ignores it).")
     rfid: str | None = Field(None, description="Text of its RFID tag (default: built from the data).")
     params: dict[str, Any] = Field(default_factory=dict, description="Processing parameters.")
     data: dict[str, Any] = Field(default_factory=dict, description="Any further data kept on the object.")
-    carrying: "ObjectSpec | None" = Field(None, description="A workpiece sitting on this carrier.")
+    carrying: "ObjectSpec | None" = Field(None, description="An object sitting on this one (a kind that carries).")
 
     @model_validator(mode="after")
     def _carrying(self) -> "ObjectSpec":
-        if self.carrying is not None:
-            if self.kind != "carrier":
-                raise ValueError("only a carrier can carry a workpiece")
-            if self.carrying.kind != "workpiece":
-                raise ValueError("a carrier carries a workpiece, not another carrier")
-            if self.carrying.carrying is not None:
-                raise ValueError("a workpiece carries nothing")
+        if self.carrying is not None and self.carrying.carrying is not None:
+            raise ValueError("a carried object carries nothing")
         return self
 
-    def default_description(self) -> str:
+    def default_description(self, kind: str, carries: bool) -> str:
         if self.description:
             return self.description
-        if self.kind == "carrier":
-            return "carrier"
+        if carries:
+            return kind
         parts = [p for p in (self.colour, self.material, self.shape) if p]
-        return " ".join(parts) or "workpiece"
+        return " ".join(parts) or kind
 
 
 class InventoryItem(_Strict):
@@ -103,7 +103,7 @@ class CallTrigger(_Strict):
 
 
 class FaultSpec(_Strict):
-    fault: str = Field(description="Fault kind (see services.twin_mujoco.faults.FAULTS).")
+    fault: str = Field(description="Fault kind (see shopfloor.plant.faults.FAULTS).")
     module: str
     component: str | None = None
     t: TimeSpec | None = Field(None, description="Activation time; default: at start unless a trigger is set.")
@@ -116,6 +116,14 @@ class FaultSpec(_Strict):
     @classmethod
     def _t(cls, v):
         return None if v is None else _check_time(v)
+
+    @field_validator("fault")
+    @classmethod
+    def _known_fault(cls, v: str) -> str:
+        problem = unknown_fault(v)
+        if problem is not None:
+            raise ValueError(problem)
+        return v
 
     @model_validator(mode="after")
     def _one_trigger(self) -> "FaultSpec":
@@ -191,8 +199,6 @@ def _validate_schema(data, positions, file: str) -> Scenario:
             loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p.startswith("function-"))))
             msg = err["msg"]
             if err["type"] == "extra_forbidden":
-                from shopfloor.registry import did_you_mean
-
                 msg = f"unknown field {loc[-1]!r}.{did_you_mean(str(loc[-1]), _fields_at(loc[:-1]))}"
             problems.append(f"{positions.find(loc)}: {_fmt_loc(loc)}: {msg}")
         raise ScenarioError(problems) from None
@@ -222,10 +228,6 @@ def _fields_at(loc) -> list[str]:
 
 def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
     """Cross references of a scenario against its plant: ``(loc, message)`` for each problem."""
-    from shopfloor.registry import did_you_mean
-
-    from services.twin_mujoco.faults import FAULTS
-
     out: list[tuple[tuple, str]] = []
     if scenario.plant != plant.name:
         out.append((("plant",), f"the scenario is for plant {scenario.plant!r}, not {plant.name!r}"))
@@ -236,6 +238,28 @@ def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
             out.append((where + ("module",), f"unknown module {mid!r}.{did_you_mean(mid, list(plant.modules))}"))
         return m
 
+    kinds = list(plant.objects)
+
+    def objects(where: tuple, spec: ObjectSpec, carried_by: str | None = None) -> None:
+        kind = spec.kind or default_object_kind(plant)
+        if kind not in plant.objects:
+            out.append((where + ("kind",), f"unknown object kind {kind!r}.{did_you_mean(kind, kinds)} "
+                        f"The plant's `objects:` are {', '.join(kinds)}"))
+            return
+        if carried_by is not None and plant.objects[kind].carries:
+            out.append((where + ("kind",), f"a {carried_by} carries an object that carries nothing, not a {kind}"))
+        if spec.carrying is not None:
+            if not plant.objects[kind].carries:
+                carriers = [n for n, k in plant.objects.items() if k.carries]
+                out.append((where + ("carrying",), f"a {kind} carries nothing; objects that do: "
+                            f"{', '.join(carriers) or '(none in this plant)'}"))
+            else:
+                objects(where + ("carrying",), spec.carrying, kind)
+
+    for i, item in enumerate(scenario.inventory):
+        objects(("inventory", i, "workpiece"), item.workpiece)
+    for i, a in enumerate(scenario.arrivals):
+        objects(("arrivals", i, "object"), a.object)
     for i, item in enumerate(scenario.inventory):
         m = module(("inventory", i), item.module)
         if m is None:
@@ -260,9 +284,8 @@ def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
             if on is None or getattr(on, "conveyor", None) != a.conveyor:
                 out.append((('arrivals', i, 'at',), f"{a.at!r} is not a component on conveyor {a.conveyor!r}"))
     for i, f in enumerate(scenario.faults):
-        if f.fault not in FAULTS:
-            out.append((('faults', i, 'fault',), f"unknown fault {f.fault!r}.{did_you_mean(f.fault, FAULTS.names())} "
-                       f"Known: {', '.join(FAULTS.names())}"))
+        if f.fault not in FAULTS:  # a scenario built in code, not parsed
+            out.append((('faults', i, 'fault',), unknown_fault(f.fault)))
             continue
         m = module(("faults", i), f.module)
         if m is None:

@@ -50,7 +50,7 @@ class ComponentState(Payload):
 
 class WorkpieceState(Payload):
     id: str
-    kind: Literal["workpiece", "carrier"]
+    kind: str = Field(description="One of the plant's object kinds (`objects:`), e.g. workpiece.")
     position: tuple[float, float, float]
     data: dict[str, Any] = Field(default_factory=dict)
 

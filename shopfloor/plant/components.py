@@ -8,12 +8,13 @@ from __future__ import annotations
 
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from shopfloor.registry import Registry
 
 Vec2 = tuple[float, float]
-ObjectKind = Literal["workpiece", "carrier"]
+#: Shapes of the objects that move through the plant (a tray is a flat carrier).
+ShapeName = Literal["cylinder", "box", "cube", "tray"]
 
 
 class _Strict(BaseModel):
@@ -71,6 +72,19 @@ class Switch(_OnConveyor):
     kind: Literal["switch"]
     divert_to: str = Field(description="Conveyor that receives diverted objects.")
     divert_at: float = Field(0.0, ge=0, description="Distance along `divert_to` where they arrive (m).")
+    diverting: list[str] = Field(
+        default_factory=list, description="Values of its setting function's argument that divert objects "
+                                          "to `divert_to`, e.g. [reject].")
+    passing: list[str] = Field(
+        default_factory=list, description="Values that let objects pass straight on, e.g. [pass]. Every value "
+                                          "a function may set must be in one of the two lists.")
+
+    @model_validator(mode="after")
+    def _disjoint(self) -> "Switch":
+        both = sorted(set(self.diverting) & set(self.passing))
+        if both:
+            raise ValueError(f"{', '.join(map(repr, both))} cannot both divert and pass")
+        return self
 
     @property
     def references(self) -> dict[str, str]:
@@ -82,6 +96,12 @@ class RfidReader(_OnConveyor):
     read_time: float = Field(0.5, ge=0)
 
 
+class ArmPosition(_Strict):
+    """A named place an arm reaches besides its storage's slots."""
+
+    holder: str = Field(description="Holder where objects are picked (the top one) and placed (onto a carrier).")
+
+
 class RobotArm(ComponentBase):
     kind: Literal["robot_arm"]
     base: Vec2
@@ -90,12 +110,14 @@ class RobotArm(ComponentBase):
     place_time: float = Field(1.0, gt=0)
     reset_time: float = Field(2.0, gt=0)
     grip_time: float = Field(1.0, gt=0, description="Time to close the gripper once at the position (s).")
-    storage: str = Field(description="Shelf storage it serves.")
-    carrier_at: str = Field(description="Holder where the carrier is served ('carrier' position).")
+    storage: str = Field(description="Shelf storage it serves (its slots are positions too).")
+    positions: dict[str, ArmPosition] = Field(
+        default_factory=dict, description="Named positions other than the storage's slots, e.g. "
+                                          "{carrier: {holder: H2}}.")
 
     @property
     def references(self) -> dict[str, str]:
-        return {"storage": self.storage, "carrier_at": self.carrier_at}
+        return {"storage": self.storage, **{f"positions.{n}.holder": p.holder for n, p in self.positions.items()}}
 
 
 class ShelfStorage(ComponentBase):

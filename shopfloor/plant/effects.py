@@ -8,9 +8,20 @@ the outcomes.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
-from shopfloor.registry import Registry
+from shopfloor.registry import Registry, did_you_mean
+
+if TYPE_CHECKING:
+    from shopfloor.plant.models import Function, Module, Plant
+
+Loc = tuple[Any, ...]
+Finding = tuple[Loc, str]
+#: What an effect type checks of a function bound to it, beyond its arguments' names:
+#: ``check(module, function, loc)`` yields ``(loc, message)`` for every problem.
+EffectCheck = Callable[["Module", "Function", Loc], Iterator[Finding]]
 
 
 @dataclass(frozen=True)
@@ -23,9 +34,94 @@ class EffectSpec:
     outcomes: tuple[str, ...] = ()
     target_module: bool = False  # needs `module:` naming another module (e.g. the robot)
     extra_args: bool = False  # accepts any further arguments (process parameters)
+    check: EffectCheck | None = None  # what it checks of the plant's values (see EffectCheck)
+    stamps: bool = False  # a function bound to it may declare `stamps:` (what it leaves on the workpiece)
 
 
 EFFECTS: Registry[EffectSpec] = Registry("function effect")
+
+
+def _values(fn: "Function", arg: str, loc: Loc) -> list[tuple[Loc, Any]] | None:
+    """Every value ``fn`` can give argument ``arg``, with where it is declared; None: any value."""
+    if arg in fn.effect.args:
+        return [(loc + ("effect", "args", arg), fn.effect.args[arg])]
+    for k, p in enumerate(fn.params):
+        if p.name == arg:
+            if p.enum is None:
+                return None
+            return [(loc + ("params", k, "enum", j), v) for j, v in enumerate(p.enum)]
+    return []
+
+
+def _check_switch(module: "Module", fn: "Function", loc: Loc) -> Iterator[Finding]:
+    switch = module.component_map.get(fn.effect.component or "")
+    if switch is None or switch.kind != "switch":
+        return  # a reference error, reported by the cross-reference checks
+    values = _values(fn, "action", loc)
+    known = [*switch.diverting, *switch.passing]
+    if values is None:
+        yield loc + ("params",), (f"the `action` of {fn.name!r} needs `enum:` so that every value is known "
+                                  f"to divert or not (switch {switch.id!r} diverts on "
+                                  f"{switch.diverting or '(nothing declared)'}, passes on "
+                                  f"{switch.passing or '(nothing declared)'})")
+        return
+    for where, v in values:
+        if v not in known:
+            yield where, (f"switch {switch.id!r} does not know whether {v!r} diverts: list it in the switch's "
+                          f"`diverting:` or `passing:`.{did_you_mean(str(v), known)} "
+                          f"Declared: diverting {switch.diverting}, passing {switch.passing}")
+
+
+def _check_arm_position(module: "Module", fn: "Function", loc: Loc) -> Iterator[Finding]:
+    arm = module.component_map.get(fn.effect.component or "")
+    if arm is None or arm.kind != "robot_arm":
+        return
+    storage = module.component_map.get(arm.storage)
+    known = list(arm.positions) + (storage.shelf_ids() if storage is not None and storage.kind == "shelf_storage"
+                                   else [])
+    for where, v in _values(fn, "position", loc) or []:
+        if v not in known:
+            yield where, (f"unknown position {v!r} of arm {arm.id!r}.{did_you_mean(str(v), known)} "
+                          f"It reaches its `positions:` ({', '.join(arm.positions) or 'none'}) and the slots "
+                          f"of {arm.storage!r}")
+
+
+def check_functions(plant: "Plant") -> list[Finding]:
+    """The plant's values that only an effect type understands: switch settings that must be
+    known to divert or pass, arm positions, stamps of a machine's run (``(loc, message)``)."""
+    out: list[Finding] = []
+    for mid, module in plant.modules.items():
+        for i, fn in enumerate(module.functions):
+            loc: Loc = ("modules", mid, "functions", i)
+            if fn.effect.type not in EFFECTS:
+                continue  # reported by the cross-reference checks
+            spec = EFFECTS.get(fn.effect.type)
+            if spec.check is not None:
+                out.extend(spec.check(module, fn, loc))
+            if fn.stamps and not spec.stamps:
+                out.append((loc + ("stamps",), f"effect {spec.name!r} leaves nothing on a workpiece: `stamps:` "
+                            f"apply to {', '.join(n for n, e in EFFECTS.items() if e.stamps)}"))
+                continue
+            params = {p.name: p for p in fn.params}
+            names = sorted(set(params) | set(fn.effect.args))
+            for j, st in enumerate(fn.stamps):
+                sloc = loc + ("stamps", j)
+                for k, name in enumerate(st.params):
+                    if name not in names:
+                        out.append((sloc + ("params", k), f"{fn.name!r} has no parameter {name!r}."
+                                    f"{did_you_mean(name, names)} Parameters: {', '.join(names) or 'none'}"))
+                if st.colour is not None and st.colour not in names:
+                    out.append((sloc + ("colour",), f"{fn.name!r} has no parameter {st.colour!r}."
+                                f"{did_you_mean(st.colour, names)}"))
+                for name, want in st.when.items():
+                    if name not in names:
+                        out.append((sloc + ("when", name), f"{fn.name!r} has no parameter {name!r}."
+                                    f"{did_you_mean(name, names)}"))
+                    elif name in params and params[name].enum is not None and want not in params[name].enum:
+                        out.append((sloc + ("when", name), f"{want!r} is not a value of {name!r}."
+                                    f"{did_you_mean(str(want), [str(v) for v in params[name].enum])} "
+                                    f"Values: {params[name].enum}"))
+    return out
 
 
 def _effect(name: str, description: str, **kw) -> None:
@@ -36,8 +132,8 @@ _effect("conveyor_run", "Run a conveyor for `time` seconds in `direction`.", com
         args=("direction", "time"), outcomes=("started", "stopped", "failed"))
 _effect("holder_release", "Open a holder for its release time.", component_kind="holder",
         outcomes=("released", "raised", "failed"))
-_effect("switch_set", "Set a switch to `action` (divert / continue).", component_kind="switch",
-        args=("action",), outcomes=("set", "failed"))
+_effect("switch_set", "Set a switch to `action` (a value the switch declares as diverting or passing).",
+        component_kind="switch", args=("action",), outcomes=("set", "failed"), check=_check_switch)
 _effect("rfid_read", "Read the RFID tag of the workpiece at the reader.", component_kind="rfid_reader",
         outcomes=("read", "failed"))
 _effect("rfid_verify", "Read the tag and check it against the task (or `description`).",
@@ -48,10 +144,11 @@ _effect("query_inventory", "Find the shelf holding a workpiece matching `descrip
         component_kind="shelf_storage", args=("description",), outcomes=("found", "not_found"))
 _effect("query_free_shelf", "Find a free shelf.", component_kind="shelf_storage",
         outcomes=("found", "none"))
-_effect("arm_pick", "Pick the workpiece at `position` (a shelf id or 'carrier').",
-        component_kind="robot_arm", args=("position",), outcomes=("started", "finished", "failed"))
-_effect("arm_place", "Place the held workpiece at `position`.", component_kind="robot_arm",
-        args=("position",), outcomes=("started", "finished", "failed"))
+_effect("arm_pick", "Pick the object at `position` (a storage slot or one of the arm's named positions).",
+        component_kind="robot_arm", args=("position",), outcomes=("started", "finished", "failed"),
+        check=_check_arm_position)
+_effect("arm_place", "Place the held object at `position`.", component_kind="robot_arm",
+        args=("position",), outcomes=("started", "finished", "failed"), check=_check_arm_position)
 _effect("arm_reset", "Move the arm back to its home pose.", component_kind="robot_arm",
         outcomes=("finished", "failed"))
 _effect("machine_check", "Check that the workpiece fits the machine's task.",
@@ -63,7 +160,8 @@ _effect("machine_load", "Load the workpiece at the holder into the machine.",
 _effect("machine_unload", "Unload the workpiece back onto the holder.",
         component_kind="process_machine", outcomes=("unloaded", "failed"))
 _effect("machine_run", "Run the machine's process with the call's parameters.",
-        component_kind="process_machine", extra_args=True, outcomes=("started", "finished", "failed"))
+        component_kind="process_machine", extra_args=True, outcomes=("started", "finished", "failed"),
+        stamps=True)
 _effect("robot_request", "Ask the transport robot module to come and fetch the workpiece.",
         target_module=True, outcomes=("sent", "failed"))
 _effect("navigate", "Drive the mobile robot to `destination`.", component_kind="mobile_robot",

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
+from shopfloor.plant.effects import check_functions
 from shopfloor.plant.models import Module, Plant
 from shopfloor.yamlpos import Loc, Positions, YamlSyntaxError, load_yaml
 
@@ -180,7 +181,8 @@ def parse_plant(text: str, file: str = "<string>", path: Path | None = None,
     # Stage 2: cross references.
     from shopfloor.plant import checks
 
-    problems = [Problem(loaded.where(loc), format_loc(loc), m) for loc, m in checks.check_references(resolved)]
+    findings = checks.check_references(resolved) + check_functions(resolved)
+    problems = [Problem(loaded.where(loc), format_loc(loc), m) for loc, m in findings]
     if problems:
         raise PlantError("references", problems)
     # Stage 3: files.

@@ -11,7 +11,8 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from shopfloor.plant.components import Component, ComponentBase
+from shopfloor.plant.components import Component, ComponentBase, ShapeName
+from shopfloor.plant.faults import trigger_fault_problem
 
 Source = Literal["System", "Operator", "Manager"]
 Level = Literal["field", "control", "planning"]
@@ -61,6 +62,18 @@ class Effect(_Strict):
     args: dict[str, Any] = Field(default_factory=dict, description="Fixed arguments.")
 
 
+class Stamp(_Strict):
+    """What a machine's run leaves on the workpiece, recorded in its data under ``result``:
+    the call's ``params`` as a mapping (``paint: {color: red, mode: triangle}``), or, with no
+    params, ``value`` (``inspected: true``); only when the call's arguments equal ``when``."""
+
+    result: str = Field(description="Key of the workpiece's data it writes, e.g. 'paint'.")
+    params: list[str] = Field(default_factory=list, description="Call parameters recorded under `result`.")
+    value: Any = Field(True, description="What is written when `params` is empty.")
+    when: dict[str, Any] = Field(default_factory=dict, description="Only when the call's arguments have these values.")
+    colour: str | None = Field(None, description="Parameter whose value the workpiece is coloured with.")
+
+
 class Function(_Strict):
     name: str
     description: str
@@ -70,6 +83,10 @@ class Function(_Strict):
     emits: list[str] = Field(default_factory=list, description="Event rule ids its effect may cause.")
     call_style: Literal["positional", "keyword"] = Field(
         "positional", description="How the canonical form writes its arguments."
+    )
+    stamps: list[Stamp] = Field(
+        default_factory=list,
+        description="What a successful run leaves on the workpiece (machine_run effects only).",
     )
 
     @field_validator("name")
@@ -94,6 +111,14 @@ class Trigger(_Strict):
     fault: str | None = None
     after: float | None = Field(None, gt=0)
     where: dict[str, Any] = Field(default_factory=dict, description="Data fields that must match.")
+
+    @field_validator("fault")
+    @classmethod
+    def _known_fault(cls, v: str | None) -> str | None:
+        problem = None if v is None else trigger_fault_problem(v)
+        if problem is not None:
+            raise ValueError(problem)
+        return v
 
 
 class EventRule(_Strict):
@@ -285,6 +310,22 @@ class PlanningExample(_Strict):
     tasks: list[PlannedTask] = Field(min_length=1)
 
 
+class ObjectKind(_Strict):
+    """A kind of object that moves through the plant (a workpiece, a carrier, a bottle...).
+
+    Sensors report the kind's name (``{{ object }}`` of a rising/falling rule); an object a
+    carrier carries is what they report when the carrier passes loaded."""
+
+    carries: bool = Field(False, description="Other objects ride on it (a carrier); it is never processed itself.")
+    shape: ShapeName | None = Field(
+        None, description="Its shape whatever the scenario says; default: the scenario's `shape:`.")
+    id_prefix: str | None = Field(None, description="Prefix of generated object ids; default: the kind's name.")
+
+
+def _default_object_kinds() -> dict[str, ObjectKind]:
+    return {"workpiece": ObjectKind(id_prefix="wp"), "carrier": ObjectKind(carries=True, shape="tray")}
+
+
 class PlantInfo(_Strict):
     name: str
     description: str = ""
@@ -300,6 +341,10 @@ class Plant(_Strict):
     modules: dict[str, Module] = Field(min_length=1)
     agents: dict[str, Agent] = Field(default_factory=dict)
     planning_examples: list[PlanningExample] = Field(default_factory=list)
+    objects: dict[str, ObjectKind] = Field(
+        default_factory=_default_object_kinds, min_length=1,
+        description="Kinds of objects in the plant (scenario objects name one; the first that carries "
+                    "nothing is the default). Default: workpiece, and carrier that carries one.")
 
     @property
     def name(self) -> str:
