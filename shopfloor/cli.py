@@ -678,7 +678,8 @@ def demo(
     plant: Path = typer.Option(Path("plants/lab.yaml"), help="Plant YAML file."),
     scenario: Path = typer.Option(Path("plants/scenarios/lab_default.yaml"), help="Scenario with the order."),
     order_text: Optional[str] = typer.Option(None, "--order", help="Order text (default: the scenario's)."),
-    model: Optional[str] = typer.Option(None, help="Use this model for every agent (default: the plant's)."),
+    model: Optional[str] = typer.Option(None, help="Use this model for every agent (default: the plant's); "
+                                                   "sop-program: the plant's SOP program for every agent."),
     seed: int = typer.Option(0),
     max_sim_s: float = typer.Option(1800.0, help="Give up after this much plant time (s)."),
     run_dir: Optional[Path] = typer.Option(None, help="Default runs/<timestamp>."),
@@ -689,6 +690,7 @@ def demo(
     Writes events.jsonl, decisions.jsonl, run.rrd, summary.txt and outcome.json."""
     from services.agent_runner.backends import backend_for
     from services.agent_runner.episode import Episode
+    from services.agent_runner.teacher import SopTeacher
     from services.twin_mujoco import ScenarioError, load_scenario
 
     lp = _load(plant)
@@ -700,7 +702,14 @@ def demo(
     typer.echo(f"Shopfloor demo: plant {lp.plant.name!r}, scenario {scenario}, run directory {rd}", err=True)
     models = sorted({model or lp.plant.resolve_model(a.model) for a in lp.plant.agents.values()})
     typer.echo(f"models: {', '.join(models)}; clock: lockstep", err=True)
-    with Episode(lp, backend_for, scenario=sc, seed=seed, model=model, run_dir=rd,
+    backends = backend_for
+    if model == "sop-program":
+        # Plain automation for every agent: the operators follow their SOPs, the manager plans
+        # an order with the plant's planning example for it.
+        teacher = SopTeacher(lp, plans={ex.order: [t.model_dump() for t in ex.tasks]
+                                        for ex in lp.plant.planning_examples})
+        backends = lambda _model: teacher  # noqa: E731
+    with Episode(lp, backends, scenario=sc, seed=seed, model=model, run_dir=rd,
                  echo=None if quiet else typer.echo) as ep:
         result = ep.run(order_text, max_sim_s=max_sim_s)
     typer.echo("\n=== Summary ===")
