@@ -39,17 +39,25 @@ def test_fault_kinds_name_known_component_kinds():
 
 
 def busy_scenario(plant) -> Scenario:
-    """A loaded carrier at the start of every belt, a workpiece on every shelf storage."""
+    """A loaded carrier (or, in a plant without carriers, an object of its default kind) at the
+    start of every belt, an object on every shelf storage."""
     arrivals, inventory = [], []
+    carrier = next((n for n, k in plant.objects.items() if k.carries), None)
     for mid, m in plant.modules.items():
         for c in m.components:
             if c.kind == "conveyor":
+                load = ObjectSpec(description="white plastic cylinder")
                 arrivals.append(Arrival(t=0.2, module=mid, conveyor=c.id, at=0.04, object=ObjectSpec(
-                    kind="carrier", carrying=ObjectSpec(description="white plastic cylinder"))))
+                    kind=carrier, carrying=load) if carrier else load))
             elif c.kind == "shelf_storage":
                 inventory.append(InventoryItem(module=mid, storage=c.id, position=c.shelf_ids()[0],
                                                workpiece=ObjectSpec(description="red plastic cylinder")))
     return Scenario(plant=plant.name, arrivals=arrivals, inventory=inventory)
+
+
+def _switch_value(module, fn, divert: bool) -> str:
+    switch = module.component_map[fn.effect.component]
+    return (switch.diverting if divert else switch.passing)[0]
 
 
 def exercise(twin: Twin, seconds: float = 60.0) -> list:
@@ -61,7 +69,8 @@ def exercise(twin: Twin, seconds: float = 60.0) -> list:
                 t = fn.effect.type
                 text = {"conveyor_run": f"{fn.name}('forward', 5)" if fn.params else None,
                         "holder_release": f"{fn.name}()",
-                        "switch_set": f"{fn.name}('{'divert' if k % 2 else 'continue'}')"}.get(t)
+                        "switch_set": f"{fn.name}('{_switch_value(m, fn, k % 2 == 1)}')" if t == "switch_set"
+                        else None}.get(t)
                 if text is not None and (t != "conveyor_run" or len(fn.params) == 2):
                     twin.execute(text, mid, f"x{k}-{mid}-{fn.name}")
         k += 1
@@ -77,7 +86,7 @@ def test_plant_compiles_and_steps_a_minute_without_warnings(plants, path: Path):
     exercise(twin, 60)
     assert twin.elapsed >= 60
     assert twin.warnings() == {}, f"MuJoCo warnings in {path.name}: {twin.warnings()}"
-    moved = [o for o in twin.objects if o.kind == "carrier"]
+    moved = [o for o in twin.objects if o.carries] or twin.objects
     assert any(o.pos(twin.d)[0] != 0 for o in moved)
     assert len(twin.history) > 10
 

@@ -60,7 +60,8 @@ def _check_switch(module: "Module", fn: "Function", loc: Loc) -> Iterator[Findin
     values = _values(fn, "action", loc)
     known = [*switch.diverting, *switch.passing]
     if values is None:
-        yield loc + ("params",), (f"the `action` of {fn.name!r} needs `enum:` so that every value is known "
+        k = next(k for k, p in enumerate(fn.params) if p.name == "action")
+        yield loc + ("params", k), (f"the `action` of {fn.name!r} needs `enum:` so that every value is known "
                                   f"to divert or not (switch {switch.id!r} diverts on "
                                   f"{switch.diverting or '(nothing declared)'}, passes on "
                                   f"{switch.passing or '(nothing declared)'})")
