@@ -8,9 +8,11 @@ import re
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
 from services.agent_runner.episode import Episode
 from services.twin_mujoco import ScenarioError, Twin, load_scenario, parse_scenario
+from shopfloor.cli import app
 from shopfloor.plant import PlantError, load_plant, parse_plant
 from shopfloor.testing import ScriptedBackend
 
@@ -206,3 +208,12 @@ def test_default_scenario_is_for_the_default_kinds_of_the_lab(lab):
     assert {k: v.carries for k, v in lab.plant.objects.items()} == {"workpiece": False, "carrier": True}
     twin = Twin(lab, load_scenario(ROOT / "plants" / "scenarios" / "lab_inspection.yaml", plant=lab.plant))
     assert [(o.id, o.kind) for o in twin.objects] == [("carrier1", "carrier"), ("wp1", "workpiece")]
+
+
+def test_demo_with_the_sop_program_completes_the_bottling_order(tmp_path):
+    """`shopfloor demo --model sop-program` runs the SOP program for every agent (not the plant's model)."""
+    result = CliRunner().invoke(app, [
+        "demo", "--plant", str(BOTTLING), "--scenario", str(ROOT / "plants" / "scenarios" / "bottling_default.yaml"),
+        "--model", "sop-program", "--max-sim-s", "300", "--run-dir", str(tmp_path / "run"), "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert "ORDER COMPLETED" in result.output and "tasks done 4/4" in result.output
