@@ -115,6 +115,17 @@ def test_a_setting_the_twin_does_not_understand_is_a_load_error():
     assert "'reject'" in str(err) and "Did you mean 'rejct'?" in str(err)
 
 
+def test_a_conveyor_direction_the_twin_does_not_know_is_a_load_error():
+    text = (ROOT / "plants" / "sorter.yaml").read_text()
+    assert text.count("enum: [forward, reverse]") == 1
+    with pytest.raises(PlantError) as info:
+        parse_plant(text.replace("enum: [forward, reverse]", "enum: [forwards, reverse]"), "plants/sorter.yaml",
+                    path=ROOT / "plants" / "sorter.yaml", check_files=False)
+    line = _line_of(text, "enum: [forward, reverse]")
+    assert f"plants/sorter.yaml:{line}:" in str(info.value)
+    assert "not 'forwards'. Did you mean 'forward'?" in str(info.value)
+
+
 def test_a_switch_setting_without_enum_is_a_load_error():
     err, line = _broken("{name: action, type: string, enum: [reject, pass], ",
                         "{name: action, type: string, ")

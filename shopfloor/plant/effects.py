@@ -87,6 +87,17 @@ def _check_arm_position(module: "Module", fn: "Function", loc: Loc) -> Iterator[
                           f"of {arm.storage!r}")
 
 
+#: The directions a conveyor runs in (the effect's own words, not a plant's).
+CONVEYOR_DIRECTIONS = ("forward", "reverse")
+
+
+def _check_direction(module: "Module", fn: "Function", loc: Loc) -> Iterator[Finding]:
+    for where, v in _values(fn, "direction", loc) or []:
+        if v not in CONVEYOR_DIRECTIONS:
+            yield where, (f"a conveyor runs {' or '.join(CONVEYOR_DIRECTIONS)}, not {v!r}."
+                          f"{did_you_mean(str(v), CONVEYOR_DIRECTIONS)}")
+
+
 def check_functions(plant: "Plant") -> list[Finding]:
     """The plant's values that only an effect type understands: switch settings that must be
     known to divert or pass, arm positions, stamps of a machine's run (``(loc, message)``)."""
@@ -129,8 +140,9 @@ def _effect(name: str, description: str, **kw) -> None:
     EFFECTS.add(name, EffectSpec(name=name, description=description, **kw))
 
 
-_effect("conveyor_run", "Run a conveyor for `time` seconds in `direction`.", component_kind="conveyor",
-        args=("direction", "time"), outcomes=("started", "stopped", "failed"))
+_effect("conveyor_run", "Run a conveyor for `time` seconds in `direction` (forward / reverse).",
+        component_kind="conveyor", args=("direction", "time"), outcomes=("started", "stopped", "failed"),
+        check=_check_direction)
 _effect("holder_release", "Open a holder for its release time.", component_kind="holder",
         outcomes=("released", "raised", "failed"))
 _effect("switch_set", "Set a switch to `action` (a value the switch declares as diverting or passing).",
