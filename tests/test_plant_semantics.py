@@ -159,6 +159,8 @@ def test_an_undeclared_arm_position_is_a_load_error():
     err, line = _broken("enum: [pick_point, P_1,", "enum: [pick_pont, P_1,")
     assert f"plants/bottling.yaml:{line}:" in str(err)
     assert "unknown position 'pick_pont' of arm 'palletizer'. Did you mean 'pick_point'?" in str(err)
+    err, line = _broken("positions: {pick_point: {holder: pick_stop}}", "positions: {pick_point: {holder: PX6}}")
+    assert f"plants/bottling.yaml:{line}:" in str(err) and "must name a holder; 'PX6' is a proximity_sensor" in str(err)
 
 
 def test_a_stamp_names_the_functions_parameters():

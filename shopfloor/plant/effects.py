@@ -103,6 +103,13 @@ def check_functions(plant: "Plant") -> list[Finding]:
     known to divert or pass, arm positions, stamps of a machine's run (``(loc, message)``)."""
     out: list[Finding] = []
     for mid, module in plant.modules.items():
+        for i, comp in enumerate(module.components):
+            for name, pos in (getattr(comp, "positions", None) or {}).items():
+                target = module.component_map.get(pos.holder)
+                if target is not None and target.kind != "holder":
+                    out.append((("modules", mid, "components", i, "positions", name, "holder"),
+                                f"position {name!r} of {comp.id!r} must name a holder; {pos.holder!r} is a "
+                                f"{target.kind}"))
         for i, fn in enumerate(module.functions):
             loc: Loc = ("modules", mid, "functions", i)
             if fn.effect.type not in EFFECTS:
