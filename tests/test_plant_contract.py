@@ -18,13 +18,16 @@ from shopfloor.prompts import HINTS, PromptRenderer
 ROOT = Path(__file__).resolve().parent.parent
 PLANT_FILES = sorted((ROOT / "plants").glob("*.yaml"))
 _LENIENT = jinja2.Environment()
+_PLAIN_WORD = re.compile(r"^[a-z]+$")
 
 
 def _names(loaded: LoadedPlant) -> dict[str, set[str]]:
     plant = loaded.plant
     return {
         "function": {f.name for m in plant.modules.values() for f in m.functions},
-        "component": {c.id for m in plant.modules.values() for c in m.components},
+        # Component ids that are identifiers (H2, BG56, C1, fill_stop); a plain word such as
+        # 'gate' or 'arm' may name a part of any plant in its own prose.
+        "component": {c.id for m in plant.modules.values() for c in m.components if not _PLAIN_WORD.match(c.id)},
         "module": {m.name for m in plant.modules.values()},
     }
 

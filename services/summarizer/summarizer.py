@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from shopfloor.bus.payloads import Summary
 from shopfloor.eventlog import first_quoted
 from shopfloor.events import Event, format_clock, subscribed
+from shopfloor.plant.effects import FAILURE_OUTCOMES
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Decoding
 from shopfloor.prompts import PromptRenderer
@@ -22,7 +23,6 @@ from shopfloor.llm.backend import ModelBackend, ModelRequest
 
 log = logging.getLogger("shopfloor.summarizer")
 
-FAILURE_OUTCOMES = {"failed", "not_found", "not_verified", "not_ready", "none"}
 MAX_SENTENCES = 5  # the prompt's own limit
 
 

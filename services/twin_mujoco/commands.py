@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 from shopfloor.bus.payloads import CallAccepted, CommandReply
 from shopfloor.calls import CallError, bind_call, parse_call
+from shopfloor.plant.effects import FAILURE_OUTCOMES
 from shopfloor.registry import did_you_mean
 from services.twin_mujoco.effects import EFFECT_IMPLS, EffectContext
 
@@ -21,8 +22,6 @@ if TYPE_CHECKING:
 
 #: Effects that work without power (a human is told; nothing is actuated).
 POWERLESS_OK = {"alert", "no_action", "emergency_stop"}
-#: Outcome reported when an effect cannot act (first present in the effect's outcomes).
-FAILURE_OUTCOMES = ("failed", "not_verified", "not_ready", "not_found", "none")
 #: Replies kept for requests seen again (the oldest go first).
 MAX_REPLIES = 10_000
 

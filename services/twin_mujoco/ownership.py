@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from services.twin_mujoco.behaviours import ConveyorBehaviour, HolderBehaviour
-from services.twin_mujoco.objects import CARRIER, SHAPES, SimObject, default_tag
+from services.twin_mujoco.objects import SHAPES, SimObject, default_object_kind, default_tag
 from services.twin_mujoco.scenario import ObjectSpec
 
 if TYPE_CHECKING:
@@ -46,7 +46,10 @@ class Ownership:
     # --- objects ------------------------------------------------------------------------
     def new_object(self, spec: ObjectSpec) -> SimObject:
         """A new object from a scenario's spec (parked off the plant until placed)."""
-        prefix = "carrier" if spec.kind == "carrier" else "wp"
+        plant = self.twin.plant
+        kind_name = spec.kind or default_object_kind(plant)
+        kind = plant.objects[kind_name]
+        prefix = kind.id_prefix or kind_name
         if spec.id:
             oid = spec.id
         else:
@@ -57,20 +60,20 @@ class Ownership:
                 oid = f"{prefix}{self._ids[prefix]}"
         if any(o.id == oid for o in self.objects):
             raise ValueError(f"object id {oid!r} is used twice in the scenario")
-        data: dict[str, Any] = {"kind": spec.kind, "description": spec.default_description()}
+        data: dict[str, Any] = {"kind": kind_name, "description": spec.default_description(kind_name, kind.carries)}
         for k in ("colour", "material"):
             if getattr(spec, k):
                 data[k] = getattr(spec, k)
-        if spec.kind == "workpiece":
-            data["shape"] = spec.shape
+        if not kind.carries:
+            data["shape"] = kind.shape or spec.shape
         if spec.params:
             data["params"] = dict(spec.params)
         data.update(spec.data)
         data["rfid"] = spec.rfid if spec.rfid is not None else default_tag(data)
-        shape = CARRIER if spec.kind == "carrier" else SHAPES[spec.shape]
+        shape = SHAPES[kind.shape or spec.shape]
         i = len(self.objects)
         park = (-5.0 - 0.2 * (i % 10), -5.0 - 0.2 * (i // 10), shape.half_z + 0.001)
-        obj = SimObject(oid, spec.kind, shape, data, park)
+        obj = SimObject(oid, kind_name, shape, data, park, carries=kind.carries)
         self.objects.append(obj)
         return obj
 
@@ -112,7 +115,7 @@ class Ownership:
 
     def _carrier_below(self, obj: SimObject, xyz) -> SimObject | None:
         for c in self.objects:
-            if c is obj or c.kind != "carrier" or not c.active or c.attached is not None:
+            if c is obj or not c.carries or not c.active or c.attached is not None:
                 continue
             cx, cy, cz = c.pos(self.d)
             gap = (xyz[2] - obj.shape.half_z) - (cz + c.shape.half_z)

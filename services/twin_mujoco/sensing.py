@@ -26,6 +26,9 @@ class Sensing:
         #: Sensors chattering now (a fault): they are updated every tick.
         self.chattering = 0
         self._raw = np.zeros(len(sensors), bool)
+        # What a sensor reports when it cannot tell (an edge with no object seen): a carrier kind.
+        objects = twin.plant.objects
+        self.carrier_kind = next((n for n, k in objects.items() if k.carries), next(iter(objects)))
 
     def bind(self) -> None:
         """Precompute the sensors' geometry (their belts are set up by now)."""
@@ -92,17 +95,20 @@ class Sensing:
             idx.update(i for i, sn in enumerate(self.sensors) if sn.chatter_next is not None)
         kinds: dict[int, str] = {}
         if occupied_now and occ is not None:
-            # What an occupied sensor sees: 'workpiece' if one is in its zone or rides on a carrier there.
-            loaded = {id(o.riding) for o in objs if o.riding is not None and o.kind == "workpiece"}
-            is_wp = np.array([o.kind == "workpiece" or id(o) in loaded for o in objs])
-            wp = (occ & is_wp[None, :]).any(axis=1)
+            # What an occupied sensor sees: the kind of a load (an object that carries nothing, or
+            # what rides on a carrier) in its zone, else the kind of the carrier there.
+            rider = {id(o.riding): o.kind for o in objs if o.riding is not None and not o.carries}
+            load = [rider.get(id(o)) if o.carries else o.kind for o in objs]
+            is_load = np.array([k is not None for k in load])
+            seen_load = occ & is_load[None, :]
             for i in occupied_now:
-                kinds[i] = "workpiece" if wp[i] else "carrier"
+                j = int(np.argmax(seen_load[i])) if seen_load[i].any() else None
+                kinds[i] = load[j] if j is not None else objs[int(np.argmax(occ[i]))].kind
                 if self.sensors[i].object != kinds[i]:
                     idx.add(i)
         self._raw = raw
         for i in sorted(idx):
-            self._update(self.sensors[i], bool(raw[i]), kinds.get(i, "carrier"))
+            self._update(self.sensors[i], bool(raw[i]), kinds.get(i, self.carrier_kind))
 
     def _update(self, sn: SensorBehaviour, raw: bool, kind: str) -> None:
         tw = self.twin

@@ -112,7 +112,8 @@ def demo(
     plant: Path = typer.Option(Path("plants/lab.yaml"), help="Plant YAML file."),
     scenario: Path = typer.Option(Path("plants/scenarios/lab_default.yaml"), help="Scenario with the order."),
     order_text: Optional[str] = typer.Option(None, "--order", help="Order text (default: the scenario's)."),
-    model: Optional[str] = typer.Option(None, help="Use this model for every agent (default: the plant's)."),
+    model: Optional[str] = typer.Option(None, help="Use this model for every agent (default: the plant's); "
+                                                   "sop-program: the plant's SOP program for every agent."),
     seed: int = typer.Option(0),
     max_sim_s: float = typer.Option(1800.0, help="Give up after this much plant time (s)."),
     run_dir: Optional[Path] = typer.Option(None, help="Default runs/<timestamp>."),
