@@ -30,7 +30,7 @@ import jinja2  # noqa: E402
 
 from shopfloor.events import Event, format_clock, parse_clock, parse_event_log  # noqa: E402
 from shopfloor.llm import decide, local_model, provider_for  # noqa: E402
-from shopfloor.plant import load_plant  # noqa: E402
+from shopfloor.plant.loader import load_plant  # noqa: E402
 from shopfloor.plant.loader import LoadedPlant  # noqa: E402
 from shopfloor.plant.models import Decoding  # noqa: E402
 from shopfloor.prompts import PromptRenderer  # noqa: E402

@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 from shopfloor.calls import calls_equal, calls_match_lenient  # noqa: E402
 from shopfloor.events import parse_event_log  # noqa: E402
 from shopfloor.llm import GrammarOptions, decide  # noqa: E402
-from shopfloor.plant import load_plant  # noqa: E402
+from shopfloor.plant.loader import load_plant  # noqa: E402
 from shopfloor.plant.models import Decoding  # noqa: E402
 from shopfloor.prompts import PromptRenderer  # noqa: E402
 

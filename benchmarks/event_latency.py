@@ -46,7 +46,7 @@ sys.path.insert(0, str(ROOT))
 from shopfloor.bus import RELIABLE, Keys, encode  # noqa: E402
 from shopfloor.bus.config import BusConfig, free_port  # noqa: E402
 from shopfloor.bus.payloads import EventBatch, ObservationBatch, StateChange, decode  # noqa: E402
-from shopfloor.plant import load_plant  # noqa: E402
+from shopfloor.plant.loader import load_plant  # noqa: E402
 
 
 def pick_sensor(plant_path: str) -> tuple[str, str, str]:

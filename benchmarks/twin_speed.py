@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 
 import mujoco  # noqa: E402
 
-from shopfloor.plant import load_plant  # noqa: E402
+from shopfloor.plant.loader import load_plant  # noqa: E402
 from services.twin_mujoco.core import Twin  # noqa: E402
 from services.twin_mujoco.scenario import Arrival, ObjectSpec, Scenario  # noqa: E402
 

@@ -20,6 +20,8 @@ from shopfloor.events import Event, EventParseError, format_event_log, parse_eve
 from shopfloor.plant.components import DEFAULT_GROUPS
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Function, Module, Param, Procedure, SopStep
+from shopfloor.sop import RuleMatcher
+from shopfloor.registry import UnknownName, did_you_mean
 
 _SPLIT = "\x00EVENTS\x00"
 
@@ -138,8 +140,6 @@ def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
 
     Events that name their rule are recognised by it; parsed log lines by the module's rules
     (whose variables come without the marks)."""
-    from shopfloor.sop import RuleMatcher  # reads event lines back into rules
-
     module = loaded.plant.modules[module_id]
     task_rules = {r.id for r in module.events if r.trigger.kind in _TASK_KINDS}
     matcher: RuleMatcher | None = None
@@ -160,8 +160,6 @@ def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
 
 def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> LatestEventHint:
     """The task, the newest event that is not the log line of a call, and the SOP steps for it."""
-    from shopfloor.sop import RuleMatcher  # reads event lines back into rules
-
     module = loaded.plant.modules[module_id]
     matcher = RuleMatcher(loaded, module_id)
     seen = []
@@ -245,7 +243,6 @@ class PromptRenderer:
         agent = plant.agents.get(agent_or_module)
         if agent is not None and agent.module:
             return agent.module, plant.modules[agent.module]
-        from shopfloor.registry import UnknownName, did_you_mean
 
         choices = list(plant.modules) + [a for a, ag in plant.agents.items() if ag.module]
         raise UnknownName(f"unknown module or operator agent {agent_or_module!r}."

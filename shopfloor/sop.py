@@ -21,6 +21,7 @@ import jinja2
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import EventRule, Module, Procedure, SopStep
+from shopfloor.plant.effects import EFFECTS
 
 _EXPR = re.compile(r"\{\{\s*(.*?)\s*\}\}")
 _SIMPLE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$")
@@ -198,8 +199,6 @@ class SopProgram:
         """Rule ref → the functions whose *immediate* effect it reports (the first outcome
         their effect declares: started, released, set...), for logs that miss call lines."""
         if not hasattr(self, "_effects_cache"):
-            from shopfloor.plant.effects import EFFECTS
-
             out: dict[str, set[str]] = {}
             for rule in self.module.events:
                 t = rule.trigger

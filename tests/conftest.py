@@ -29,7 +29,7 @@ pytest_plugins = ["shopfloor.testing.fixtures"]
 
 @pytest.fixture(scope="session")
 def lab():
-    from shopfloor.plant import load_plant
+    from shopfloor.plant.loader import load_plant
 
     return load_plant(ROOT / "plants" / "lab.yaml")
 

@@ -13,7 +13,7 @@ from shopfloor.llm.grammar import (
     Grammar, GrammarError, GrammarOptions, call_grammar, function_name_grammar, int_range,
     number_range, observed_numbers, observed_strings,
 )
-from shopfloor.plant import load_plant
+from shopfloor.plant.loader import load_plant
 
 from .conftest import PLANTS
 

@@ -13,7 +13,7 @@ from shopfloor.events import Event
 from shopfloor.llm import decide, parse_decision
 from shopfloor.llm.grammar import GrammarOptions, call_grammar
 from shopfloor.llm.local import LocalModelError, local_model
-from shopfloor.plant import load_plant
+from shopfloor.plant.loader import load_plant
 from shopfloor.plant.models import Decoding
 from shopfloor.prompts import PromptRenderer
 

@@ -13,7 +13,7 @@ from shopfloor.bus.payloads import (
 )
 from shopfloor.eventlog import quote_untrusted, unquote
 from shopfloor.events import MAX_UNTRUSTED_CHARS, parse_clock, parse_event_line, subscribed
-from shopfloor.plant import parse_plant
+from shopfloor.plant.loader import parse_plant
 
 # A small plant whose rules show one change rendered at several levels.
 LEVELS = """\

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from shopfloor.orchestration.episode import Episode
 from services.twin_mujoco import ScenarioError, Twin, load_scenario, parse_scenario
 from shopfloor.cli import app
-from shopfloor.plant import PlantError, load_plant, parse_plant
+from shopfloor.plant.loader import PlantError, load_plant, parse_plant
 from shopfloor.testing import ScriptedBackend
 
 from .conftest import ROOT

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from shopfloor.plant import COMPONENT_KINDS, EFFECTS, PlantError, load_plant, parse_plant
+from shopfloor.plant.loader import PlantError, load_plant, parse_plant
+from shopfloor.plant import COMPONENT_KINDS, EFFECTS
 from shopfloor.plant.schema import plant_json_schema
 
 from .conftest import PLANTS, ROOT
@@ -226,7 +227,7 @@ def test_every_trained_model_an_agent_names_is_committed(path):
     resolves to has its adapter under models/ and was trained on that base."""
     from shopfloor.finetune import adapter_path, split_model_name
     from shopfloor.llm.catalog import read_card
-    from shopfloor.plant import load_plant
+    from shopfloor.plant.loader import load_plant
 
     plant = load_plant(path).plant
     for agent_id, agent in plant.agents.items():

@@ -7,7 +7,7 @@ import jinja2
 import pytest
 
 from shopfloor.events import Event, parse_event_log
-from shopfloor.plant import load_plant
+from shopfloor.plant.loader import load_plant
 from shopfloor.prompts import PromptRenderer
 
 from .conftest import PLANTS, SHARED

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from shopfloor.plant import load_plant
+from shopfloor.plant.loader import load_plant
 from shopfloor.plant.components import COMPONENT_KINDS
 from shopfloor.plant.effects import EFFECTS
 from services.twin_mujoco import BEHAVIOURS, EFFECT_IMPLS, FAULTS, Twin, load_scenario

@@ -22,6 +22,8 @@ from shopfloor.prompts import PromptRenderer
 from shopfloor.sop import SopProgram, compile_rule, task_variables
 from shopfloor.llm.answer import AnswerError, parse_json_object
 from shopfloor.llm.backend import ModelBackend, ModelRequest
+from shopfloor.plant.models import Decoding
+from shopfloor.registry import did_you_mean
 
 log = logging.getLogger("shopfloor.manager")
 
@@ -77,7 +79,6 @@ class Manager:
         self.renderer = renderer or PromptRenderer(loaded)
         self.agent_id = agent_id or next((a for a, ag in self.plant.agents.items() if ag.role == "manager"), None)
         agent = self.plant.agents.get(self.agent_id) if self.agent_id else None
-        from shopfloor.plant.models import Decoding
 
         self.decoding = agent.decoding if agent else Decoding()
         self.model = self.plant.resolve_model(agent.model if agent else "default")
@@ -130,8 +131,6 @@ class Manager:
             if mid not in self.plant.modules:
                 found = self.plant.module_by_name(mid)
                 if found is None:
-                    from shopfloor.registry import did_you_mean
-
                     raise PlanError(f"task {i}: unknown module {mid!r}.{did_you_mean(mid, list(self.plant.modules))}")
                 mid = found[0]
             text = _clean_task(t["task"])

@@ -9,7 +9,7 @@ import threading
 
 from shopfloor.bus.config import BusConfig
 from shopfloor.bus.keys import Keys
-from shopfloor.plant import PlantError, load_plant
+from shopfloor.plant.loader import PlantError, load_plant
 
 from services.observer import build_observer_service
 

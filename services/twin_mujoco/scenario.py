@@ -18,6 +18,7 @@ from shopfloor.plant.faults import FAULTS, unknown_fault
 from shopfloor.registry import did_you_mean
 from shopfloor.yamlpos import YamlSyntaxError, load_yaml, load_yaml_file
 from services.twin_mujoco.objects import default_object_kind
+from shopfloor.events import parse_clock
 
 
 class _Strict(BaseModel):
@@ -30,16 +31,12 @@ TimeSpec = float | str
 def parse_time(value: TimeSpec, clock_start: float) -> float:
     """Seconds since midnight of a scenario time: a number is an offset from clock_start."""
     if isinstance(value, str):
-        from shopfloor.events import parse_clock
-
         return parse_clock(value)
     return clock_start + float(value)
 
 
 def _check_time(v: TimeSpec) -> TimeSpec:
     if isinstance(v, str):
-        from shopfloor.events import parse_clock
-
         try:
             parse_clock(v)
         except ValueError:

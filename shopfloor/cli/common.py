@@ -13,7 +13,7 @@ def fail(message: str, code: int = 1) -> None:
 
 
 def load_or_exit(plant: Path, check_files: bool = True):
-    from shopfloor.plant import PlantError, load_plant
+    from shopfloor.plant.loader import PlantError, load_plant
 
     try:
         return load_plant(plant, check_files=check_files)

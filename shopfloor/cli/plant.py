@@ -19,7 +19,7 @@ def validate(plants: list[Path] = typer.Argument(..., help="Plant YAML files to 
     for each problem and exits 1.
     """
     failed = False
-    from shopfloor.plant import PlantError, load_plant
+    from shopfloor.plant.loader import PlantError, load_plant
 
     for path in plants:
         try:

@@ -16,6 +16,7 @@ from shopfloor.plant.models import EventRule, Module, Plant
 from shopfloor.plant.triggers import MAIN_STATES, TRIGGERS
 from shopfloor.registry import Registry, did_you_mean
 from shopfloor.yamlpos import Loc
+from shopfloor.calls import CallError, bind_call, parse_call
 
 Finding = tuple[Loc, str]
 #: A cross-reference check: the plant → ``(loc, message)`` for every problem.
@@ -280,8 +281,6 @@ _TEMPLATED = re.compile(r"\{\{.*?\}\}|<[^<>]+>")
 
 
 def _check_call_text(text: str, m: Module, loc: Loc) -> Iterator[Finding]:
-    from shopfloor.calls import CallError, bind_call, parse_call
-
     if _TEMPLATED.search(text):
         # Placeholders are filled from the task at run time: check the function name only.
         name = text.split("(", 1)[0].strip()

@@ -17,6 +17,9 @@ from pydantic import ValidationError
 from shopfloor.plant.effects import check_functions
 from shopfloor.plant.models import Module, Plant
 from shopfloor.yamlpos import Loc, Positions, YamlSyntaxError, load_yaml
+from shopfloor.registry import did_you_mean
+from shopfloor.plant import checks
+from shopfloor.plant.components import COMPONENT_KINDS
 
 
 @dataclass(frozen=True)
@@ -93,8 +96,6 @@ class LoadedPlant:
 def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[Loc, str]]]:
     """Include each module's fragments: fragment parts first, own parts replace same ids; a
     module that declares no ``task_patterns`` takes the plant's."""
-    from shopfloor.registry import did_you_mean
-
     origins: dict[Loc, Loc] = {}
     errors: list[tuple[Loc, str]] = []
     modules: dict[str, Module] = {}
@@ -157,16 +158,12 @@ def parse_plant(text: str, file: str = "<string>", path: Path | None = None,
             loc = _clean_loc(tuple(err["loc"]), positions)
             msg = err["msg"]
             if err["type"] == "extra_forbidden":
-                from shopfloor.registry import did_you_mean
-
                 parent = loc[:-1]
                 allowed = _allowed_fields(plant_data=data, loc=parent)
                 msg = f"unknown field {loc[-1]!r}.{did_you_mean(str(loc[-1]), allowed)}"
                 if allowed:
                     msg += f" Allowed: {', '.join(allowed)}"
             elif err["type"] == "union_tag_invalid":
-                from shopfloor.plant.components import COMPONENT_KINDS
-                from shopfloor.registry import did_you_mean
 
                 tag = err.get("input", {}).get("kind") if isinstance(err.get("input"), dict) else None
                 msg = (f"unknown component kind {tag!r}.{did_you_mean(str(tag), COMPONENT_KINDS.names())}"
@@ -182,7 +179,6 @@ def parse_plant(text: str, file: str = "<string>", path: Path | None = None,
         raise PlantError("references", [Problem(loaded.where(loc), format_loc(loc), m)
                                         for loc, m in frag_errors])
     # Stage 2: cross references.
-    from shopfloor.plant import checks
 
     findings = checks.check_references(resolved) + check_functions(resolved)
     problems = [Problem(loaded.where(loc), format_loc(loc), m) for loc, m in findings]
@@ -201,8 +197,6 @@ def _allowed_fields(plant_data: dict, loc: Loc) -> list[str]:
     import typing
 
     from pydantic import BaseModel
-
-    from shopfloor.plant.components import COMPONENT_KINDS
 
     def model_for(annotation, node):
         """The pydantic model an annotation gives for data ``node`` (None if not a model)."""
