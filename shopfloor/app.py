@@ -8,7 +8,6 @@ service does not load the others (MuJoCo, llama.cpp).
 """
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,8 +18,6 @@ from shopfloor.bus.keys import Keys
 from shopfloor.bus.service import Service
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.registry import Registry
-
-os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
 
 @dataclass

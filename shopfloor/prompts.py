@@ -6,7 +6,6 @@ before the event log, cacheable) and the dynamic rest.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import re
 from dataclasses import dataclass
@@ -312,5 +311,3 @@ class PromptRenderer:
         return self.summarizer(events, order or None)
 
 
-def digest(text: str) -> str:
-    return hashlib.sha256(text.encode()).hexdigest()[:16]

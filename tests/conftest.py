@@ -5,8 +5,6 @@ from pathlib import Path
 
 import pytest
 
-os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
-
 ROOT = Path(__file__).resolve().parents[1]
 PLANTS = sorted((ROOT / "plants").glob("*.yaml"))
 SHARED = Path(os.environ.get("SHOPFLOOR_SHARED", ROOT.parent / "shared"))

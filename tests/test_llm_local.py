@@ -12,7 +12,9 @@ import pytest
 from shopfloor.events import Event
 from shopfloor.llm import decide, parse_decision
 from shopfloor.llm.grammar import GrammarOptions, call_grammar
+from shopfloor.llm.litellm_env import load_litellm
 from shopfloor.llm.local import LocalModelError, local_model
+from shopfloor.llm.providers import register_litellm_local
 from shopfloor.plant import load_plant
 from shopfloor.plant.models import Decoding
 from shopfloor.prompts import PromptRenderer
@@ -115,10 +117,7 @@ def test_sampling_under_the_grammar_always_gives_valid_calls(model, lab):
 
 
 def test_litellm_completion_reaches_the_embedded_model(model, lab):
-    import litellm
-
-    from shopfloor.llm.providers import register_litellm_local
-
+    litellm = load_litellm()
     register_litellm_local()
     module = lab.plant.modules["robot"]
     grammar = call_grammar(module.functions, GrammarOptions(reason_max=20))

@@ -6,7 +6,9 @@ import pytest
 from shopfloor.llm import PROVIDERS, Completion, complete, decide, provider_for
 from shopfloor.llm.grammar import GrammarOptions
 from shopfloor.llm.local import LOCAL_MODELS
-from shopfloor.llm.providers import LiteLLMProvider, LocalProvider, answer_schema, register_litellm_local
+from shopfloor.llm.litellm_env import load_litellm
+from shopfloor.llm.providers import LiteLLMProvider, LocalProvider, register_litellm_local
+from shopfloor.llm.shapes import CallAnswer, FreeText, answer_schema
 from shopfloor.plant.models import Decoding
 from shopfloor.registry import UnknownName
 
@@ -41,8 +43,8 @@ class Scripted:
         self.answers = list(answers)
         self.calls = []
 
-    def complete(self, model, prompt_prefix, prompt_rest, grammar_functions, decoding, options):
-        self.calls.append((model, prompt_prefix, prompt_rest, grammar_functions, decoding, options))
+    def complete(self, model, prompt_prefix, prompt_rest, shape, decoding):
+        self.calls.append((model, prompt_prefix, prompt_rest, shape, decoding))
         return Completion(self.answers.pop(0), 10, 5, 0.01, model=model)
 
 
@@ -58,16 +60,17 @@ def test_complete_and_decide_go_through_the_registry(lab, scripted):
     d, c, err = decide("scripted/any", "PREFIX", "REST [12:00:00] 42 s", fns, Decoding(),
                        grammar=GrammarOptions(numbers="observed"))
     assert err is None and d.command == "load()" and c.model == "scripted/any"
-    model, prefix, rest, functions, decoding, options = scripted.calls[0]
+    model, prefix, rest, shape, decoding = scripted.calls[0]
     assert (prefix, rest) == ("PREFIX", "REST [12:00:00] 42 s")
-    assert options.observed == rest  # observed values are looked up in the dynamic part
+    assert isinstance(shape, CallAnswer) and shape.functions == tuple(fns)
+    assert shape.options.observed == rest  # observed values are looked up in the dynamic part
     d, c, err = decide("scripted/any", "P", "R", fns)
     assert d is None and err.code == "unknown_function"
 
 
 def test_free_form_passes_no_functions(scripted, lab):
     complete("scripted/m", "P", "R", None, Decoding(grammar=False))
-    assert scripted.calls[0][3] is None
+    assert isinstance(scripted.calls[0][3], FreeText)
 
 
 def test_answer_schema_names_every_function(lab):
@@ -78,8 +81,7 @@ def test_answer_schema_names_every_function(lab):
 
 
 def test_litellm_knows_the_local_provider():
-    import litellm
-
+    litellm = load_litellm()
     register_litellm_local()
     register_litellm_local()
     assert [e["provider"] for e in litellm.custom_provider_map].count("local") == 1

@@ -7,12 +7,13 @@ import json
 import pytest
 import yaml
 
-from shopfloor.dataset.plans import (PlanCase, capability_regex, check_plan, draw_plans, evaluate_plans,
+from shopfloor.dataset.plans import (PlanCase, check_plan, draw_plans, evaluate_plans,
                                      generate_plans, load_order_spec, load_plan_cases, plan_json, score_plan)
 from shopfloor.finetune.data import IGNORE, ExampleBuilder, load_splits
 from shopfloor.prompts import PromptRenderer
 from shopfloor.testing import CannedBackend
-from shopfloor.llm.backends import plan_gbnf
+from shopfloor.llm.capabilities import capability
+from shopfloor.llm.shapes import plan_gbnf
 from services.agent_runner.manager import Manager
 
 from .conftest import LAB_PLAN, ROOT
@@ -80,10 +81,11 @@ def test_a_broken_order_spec_is_an_error_with_its_line(tmp_path):
 
 def test_capability_wording_follows_the_plan_grammar(lab):
     cnc = lab.plant.modules["cnc_station"].capabilities[0]
-    rx = capability_regex(cnc)
-    assert rx.fullmatch(LAB_PLAN[4]["task"])
-    assert not rx.fullmatch(LAB_PLAN[4]["task"].replace("Plastic", "Glass"))
-    assert not capability_regex("retrieve a '<workpiece>' from the storage station").fullmatch(
+    cap = capability(cnc)
+    assert cap.matches(LAB_PLAN[4]["task"])
+    assert cap.match(LAB_PLAN[4]["task"]) == ("Plastic", "Drilling")
+    assert not cap.matches(LAB_PLAN[4]["task"].replace("Plastic", "Glass"))
+    assert not capability("retrieve a '<workpiece>' from the storage station").matches(
         "retrieve a 'it's' from the storage station")  # a quote cannot fill a free slot
 
 
@@ -195,7 +197,7 @@ def test_a_local_manager_plans_in_process_with_or_without_the_grammar(lab, monke
     which knows no 'local/' provider): the grammar or stop at the first JSON object."""
     from types import SimpleNamespace
 
-    import shopfloor.llm.local as local
+    import shopfloor.llm.providers as providers
     from shopfloor.llm.backends import LlmBackend
 
     seen = {}
@@ -204,9 +206,9 @@ def test_a_local_manager_plans_in_process_with_or_without_the_grammar(lab, monke
         def complete(self, prefix, rest, **kw):
             seen.update(kw, prefix=prefix, rest=rest)
             return SimpleNamespace(text=plan_json("p", _tasks(LAB_PLAN)), prompt_tokens=1, completion_tokens=1,
-                                   latency_s=0.0)
+                                   cached_tokens=0, latency_s=0.0, finish_reason="stop")
 
-    monkeypatch.setattr(local, "local_model", lambda name: Fake())
+    monkeypatch.setattr(providers, "local_model", lambda name: Fake())
     m = Manager(lab, LlmBackend("local/gemma3-270m"))
     m.model = "local/gemma3-270m"
     m.decoding = m.decoding.model_copy(update={"grammar": grammar})

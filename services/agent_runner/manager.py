@@ -16,6 +16,7 @@ import uuid
 from dataclasses import dataclass, field
 
 from shopfloor.bus.payloads import OrderStatus, TaskAssignment
+from shopfloor.llm.capabilities import capability
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
@@ -160,14 +161,12 @@ class Manager:
         if not transports:
             return tasks
         tmod = transports[0]
-        template = self.plant.modules[tmod].capabilities[0]
-        slots = list(re.finditer(r"<([^<>]+)>", template))
-        if len(slots) != 2:
+        template = capability(self.plant.modules[tmod].capabilities[0])
+        if len(template.slots) != 2:
             return tasks
 
         def transfer(src: str, dst: str) -> tuple[str, str]:
-            a, b = slots
-            return tmod, template[:a.start()] + src + template[a.end():b.start()] + dst + template[b.end():]
+            return tmod, template.fill((src, dst))
 
         names = {m.name for m in self.plant.modules.values()}
         stations = [(mid, text) for mid, text in tasks if not self.plant.modules[mid].transport]

@@ -26,7 +26,8 @@ from shopfloor.bus.payloads import CommandReply, CommandRequest, Decision
 from shopfloor.calls import as_python
 from shopfloor.events import Event, subscribed
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.prompts import PromptRenderer, current_task, digest
+from shopfloor.hashing import digest
+from shopfloor.prompts import PromptRenderer, current_task
 from shopfloor.llm.answer import AnswerError, parse_decision
 from shopfloor.llm.backend import ModelBackend, ModelRequest
 from services.agent_runner.shield import TASK_CHECK, Shield, TaskCheck

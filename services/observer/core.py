@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 from typing import Any, Union
 
 from shopfloor.bus.payloads import (
-    CallAccepted, Clock, Fault, ObservationBatch, OrderStatus, Outcome, Request, StateChange,
+    FINAL_ORDER_STATES, CallAccepted, Clock, Fault, ObservationBatch, OrderStatus, Outcome, Request, StateChange,
     TaskAssignment,
 )
 from shopfloor.eventlog import EventLog
@@ -65,9 +65,6 @@ BUILTIN_RULES: dict[str, EventRule] = {
     "task_assigned": EventRule(id="builtin_task_assigned", trigger=Trigger(kind="task_assigned"),
                                source="Manager", level="planning", text="task assigned: {{ task }}."),
 }
-
-_FINAL_ORDER_STATES = frozenset({"completed", "failed", "stopped", "timeout"})
-
 
 @dataclass
 class OpenTask:
@@ -202,7 +199,7 @@ class Observer:
     def order_status(self, status: OrderStatus) -> list[Event]:
         """Closes the tasks an order status says are done (produces no event itself)."""
         done: set[str] = set()
-        if status.state in _FINAL_ORDER_STATES:
+        if status.state in FINAL_ORDER_STATES:
             done = {t.task_id for t in status.tasks} or {"*"}
         elif status.current is not None:
             done = {t.task_id for t in status.tasks[: status.current]}

@@ -6,13 +6,12 @@ from __future__ import annotations
 import zenoh
 
 from shopfloor.bus.keys import Keys
-from shopfloor.bus.payloads import OrderStatus, Summary, decode, encode
+from shopfloor.bus.payloads import FINAL_ORDER_STATES, OrderStatus, Summary, decode, encode
 from shopfloor.bus.logclient import LogWorkerService
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.llm.backend import ModelBackend
 from services.summarizer.summarizer import Summarizer
 
-FINAL = {"completed", "stopped", "failed", "timeout"}
 
 
 class SummarizerService(LogWorkerService):
@@ -53,5 +52,5 @@ class SummarizerService(LogWorkerService):
             else:
                 status = decode(OrderStatus, value)
                 self._orders[status.order_id] = status.text
-                if status.state in FINAL:
+                if status.state in FINAL_ORDER_STATES:
                     self._emit(status.order_id)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from shopfloor.bus.payloads import Summary
 from shopfloor.eventlog import first_quoted
 from shopfloor.events import Event, format_clock, subscribed
+from shopfloor.plant.effects import is_failure_outcome
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Decoding
 from shopfloor.prompts import PromptRenderer
@@ -22,7 +23,6 @@ from shopfloor.llm.backend import ModelBackend, ModelRequest
 
 log = logging.getLogger("shopfloor.summarizer")
 
-FAILURE_OUTCOMES = {"failed", "not_found", "not_verified", "not_ready", "none"}
 MAX_SENTENCES = 5  # the prompt's own limit
 
 
@@ -131,7 +131,7 @@ class Summarizer:
                 task_list.append(f"{e.scope}: {first_quoted(e.text) or e.text}")
             elif effect == "alert":
                 alerts.append(f"[{e.scope}] {e.text}")
-            elif kind in ("fault", "timeout") or (kind == "outcome" and outcome in FAILURE_OUTCOMES):
+            elif kind in ("fault", "timeout") or (kind == "outcome" and is_failure_outcome(outcome)):
                 failures.append(f"[{e.scope}][{format_clock(e.t)}] {e.text}")
         start = events[0].t if events else None
         end = events[-1].t if events else None

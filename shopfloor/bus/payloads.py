@@ -285,6 +285,10 @@ class OrderStatus(Payload):
     done: list[str] = Field(default_factory=list, description="Ids of the tasks completed so far.")
 
 
+#: The states an order ends in (it changes no more).
+FINAL_ORDER_STATES = frozenset({"completed", "failed", "stopped", "timeout"})
+
+
 class Summary(Payload):
     order_id: str | None = None
     text: str

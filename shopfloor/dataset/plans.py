@@ -21,7 +21,6 @@ import datetime as _dt
 import hashlib
 import json
 import random
-import re
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,12 +28,13 @@ from typing import Any, Literal
 
 from pydantic import Field
 
+from shopfloor.llm.capabilities import matching
 from shopfloor.dataset.spec import SPEC_ENV, StrictModel, load_yaml_model, render_spec
 from shopfloor.plant.loader import LoadedPlant
 
 PLANS_FILE = "plans.jsonl"
 SPLITS = ("train", "validation", "test")
-REASON_CHARS = 80  # the plan grammar's reason (shopfloor.llm.backends.plan_gbnf)
+REASON_CHARS = 80  # the plan grammar's reason (shopfloor.llm.shapes.plan_gbnf)
 
 
 class OrderRecipe(StrictModel):
@@ -97,23 +97,6 @@ def plan_json(reason: str, tasks: list[tuple[str, str]]) -> str:
 
 
 # --- checking a plan against the plant -------------------------------------------------
-_SLOT = re.compile(r"<([^<>]+)>")
-
-
-def capability_regex(template: str) -> re.Pattern:
-    """A capability template as the plan grammar reads it: <a|b> one of the options, <name>
-    free text (1 to 60 characters without quotes, angle brackets or backslashes)."""
-    parts, pos = [], 0
-    for m in _SLOT.finditer(template):
-        parts.append(re.escape(template[pos:m.start()]))
-        options = m.group(1).split("|")
-        parts.append("(?:" + "|".join(re.escape(o) for o in options) + ")" if len(options) > 1
-                     else r"[^\"'<>\\\n]{1,60}")
-        pos = m.end()
-    parts.append(re.escape(template[pos:]))
-    return re.compile("".join(parts))
-
-
 def _manager(loaded: LoadedPlant):
     """A manager without a model: what the plant accepts and how it routes."""
     from services.agent_runner.manager import Manager
@@ -133,7 +116,7 @@ def check_plan(loaded: LoadedPlant, tasks: list[tuple[str, str]], manager=None) 
         raise ValueError(f"the manager refuses the plan: {exc}") from None
     for i, (mid, text) in enumerate(tasks):
         caps = loaded.plant.modules[mid].capabilities
-        if caps and not any(capability_regex(c).fullmatch(text) for c in caps):
+        if caps and matching(caps, text) is None:
             raise ValueError(f"task {i} ({mid}): {text!r} is not the wording of any of its capabilities: "
                              + "; ".join(caps))
     routed = manager.route(accepted)

@@ -7,7 +7,20 @@ from dataclasses import replace
 from shopfloor.llm.answer import AnswerError, BoundAnswer, parse_decision
 from shopfloor.llm.grammar import GrammarOptions
 from shopfloor.llm.providers import Completion, provider_for
+from shopfloor.llm.shapes import AnswerShape, CallAnswer, FreeText
 from shopfloor.plant.models import Decoding, Function
+
+
+def call_shape(functions: Sequence[Function] | None, grammar: GrammarOptions | None = None,
+               observed: str = "") -> AnswerShape:
+    """The shape of an operator's answer: a call of ``functions`` (free text without any).
+    Observed values (``GrammarOptions.numbers/strings == "observed"``) are looked up in ``observed``."""
+    if not functions:
+        return FreeText()
+    options = grammar or GrammarOptions()
+    if options.numbers == "observed" or options.strings == "observed":
+        options = replace(options, observed=observed)
+    return CallAnswer(tuple(functions), options)
 
 
 def complete(model: str, prompt_prefix: str, prompt_rest: str,
@@ -20,13 +33,9 @@ def complete(model: str, prompt_prefix: str, prompt_rest: str,
     the answer is constrained to ``{"reason", "command"}`` with a valid call of one of
     them (GBNF locally, JSON schema remotely where supported); ``grammar`` tunes the local
     constraint (observed values are looked up in ``prompt_rest``)."""
-    decoding = decoding or Decoding()
-    options = grammar or GrammarOptions()
-    if options.numbers == "observed" or options.strings == "observed":
-        options = replace(options, observed=prompt_rest)
     _, provider = provider_for(model)
-    return provider.complete(model, prompt_prefix, prompt_rest,
-                             list(grammar_functions) if grammar_functions else None, decoding, options)
+    return provider.complete(model, prompt_prefix, prompt_rest, call_shape(grammar_functions, grammar, prompt_rest),
+                             decoding or Decoding())
 
 
 def decide(model: str, prompt_prefix: str, prompt_rest: str, functions: Sequence[Function],

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Literal, Union
 
-from shopfloor.calls import as_python
+from shopfloor.calls import CallError, as_python, parse_and_bind
 from shopfloor.plant.models import Function, Param
 
 # --- the grammar AST -------------------------------------------------------------------
@@ -116,7 +116,8 @@ def _gbnf_char(ch: str) -> str:
     return ch
 
 
-def _gbnf_literal(text: str) -> str:
+def gbnf_literal(text: str) -> str:
+    """``text`` as a GBNF string literal (quote, backslash and control characters escaped)."""
     out = []
     for ch in text:
         if ch == "\\":
@@ -162,7 +163,7 @@ class Grammar:
 
     def _gbnf(self, node: Node, top: bool = False) -> str:
         if isinstance(node, Lit):
-            return _gbnf_literal(node.text)
+            return gbnf_literal(node.text)
         if isinstance(node, CharSet):
             body = "".join(_gbnf_char(a) if a == b else f"{_gbnf_char(a)}-{_gbnf_char(b)}" for a, b in node.ranges)
             return f"[{'^' if node.negated else ''}{body}]"
@@ -458,8 +459,6 @@ def _in_range(p: Param, v: float) -> bool:
 
 def _example_lengths(fn: Function) -> dict[str, int]:
     """The longest string each parameter has in the function's declared examples."""
-    from shopfloor.calls import CallError, parse_and_bind
-
     out: dict[str, int] = {}
     for example in fn.examples:
         try:

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import atexit
 import ctypes
-import hashlib
 import json
 import math
 import os
@@ -29,6 +28,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from shopfloor.hashing import digest
 from shopfloor.llm.grammar import GrammarError
 
 # Models loaded in this process, freed before the interpreter tears down its modules: a
@@ -113,10 +113,6 @@ def _holds_json_object(text: str) -> bool:
         return True
     except ValueError:
         return False
-
-
-def digest(text: str) -> str:
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 class LocalModel:

@@ -1,26 +1,29 @@
 """Model providers: how a model string is answered, chosen through the :data:`PROVIDERS` registry.
 
-``local/<name>`` runs the embedded model (:mod:`shopfloor.llm.local`) through litellm's
-custom-provider hook (:class:`LocalLLM`, registered as provider ``local``), so plain
-``litellm.completion(model="local/gemma3-270m", ...)`` works too; a GBNF grammar travels
-as the ``grammar`` parameter. Any other string goes to :class:`LiteLLMProvider` (remote
-providers), which asks for a JSON schema through ``response_format`` where litellm says the
-model supports it.
+Every model call takes one path: :func:`provider_for` gives the provider of a model
+string, and its ``complete(model, prefix, rest, shape, decoding)`` answers the prompt in
+the :mod:`~shopfloor.llm.shapes` shape asked for (a call, a plan, free text).
+``local/<name>`` runs the embedded model (:class:`LocalProvider`: the
+:class:`~shopfloor.llm.local.LocalModel` directly, GBNF-constrained); any other string goes
+to :class:`LiteLLMProvider` (remote providers), which asks for a JSON schema through
+``response_format`` where litellm says the model supports it.
+
+:func:`register_litellm_local` also makes plain ``litellm.completion(model="local/gemma3-270m",
+...)`` reach the embedded model (a GBNF grammar travels as the ``grammar`` parameter), for
+code that speaks litellm; the agents do not go that way.
 """
 from __future__ import annotations
 
-import os
 import threading
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from shopfloor.llm.grammar import GrammarOptions, call_grammar
-from shopfloor.plant.models import Decoding, Function
+from shopfloor.llm.litellm_env import load_litellm
+from shopfloor.llm.local import local_model
+from shopfloor.llm.shapes import AnswerShape
+from shopfloor.plant.models import Decoding
 from shopfloor.registry import Registry
-
-os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
 
 @dataclass(frozen=True)
@@ -38,16 +41,14 @@ class Completion:
 
 
 class Provider(Protocol):
-    def complete(self, model: str, prompt_prefix: str, prompt_rest: str,
-                 grammar_functions: Sequence[Function] | None, decoding: Decoding,
-                 options: GrammarOptions) -> Completion:
-        """Answer the prompt ``prompt_prefix + prompt_rest``; raise on model errors."""
+    def complete(self, model: str, prompt_prefix: str, prompt_rest: str, shape: AnswerShape,
+                 decoding: Decoding) -> Completion:
+        """Answer the prompt ``prompt_prefix + prompt_rest`` in ``shape``; raise on model errors."""
         ...
 
 
 PROVIDERS: Registry[Provider] = Registry("model provider")
 DEFAULT_PROVIDER = "litellm"
-FREE_FORM_STOPS = ["\nInput:", "\n\n\n"]
 
 
 def provider_for(model: str) -> tuple[str, Provider]:
@@ -58,7 +59,7 @@ def provider_for(model: str) -> tuple[str, Provider]:
 
 
 def _messages(prefix: str, rest: str) -> list[dict]:
-    # The static prefix as the system message: providers (and the local model) cache it.
+    # The static prefix as the system message: providers cache it.
     msgs = [{"role": "system", "content": prefix}] if prefix else []
     return msgs + [{"role": "user", "content": rest}]
 
@@ -70,6 +71,51 @@ def _usage(resp) -> tuple[int, int, int]:
             getattr(details, "cached_tokens", 0) or 0)
 
 
+class LocalProvider:
+    """``local/<name>``: the embedded llama.cpp model, GBNF-constrained when the shape says so."""
+
+    def complete(self, model, prompt_prefix, prompt_rest, shape, decoding):
+        ask = shape.local(decoding)
+        name = model.split("/", 1)[1] if model.startswith("local/") else model
+        t0 = time.perf_counter()
+        result = local_model(name).complete(
+            prompt_prefix, prompt_rest, grammar=ask.grammar, temperature=float(decoding.temperature),
+            max_tokens=int(ask.max_tokens), seed=int(decoding.seed), stop=list(ask.stop),
+            stop_on_json=ask.stop_on_json, timeout_s=decoding.timeout_s if ask.timeout else None)
+        latency = time.perf_counter() - t0
+        return Completion(result.text, result.prompt_tokens, result.completion_tokens, latency,
+                          result.cached_tokens, model, ask.constrained, result.finish_reason or "stop")
+
+
+class LiteLLMProvider:
+    """Any litellm model string (``openai/...``, ``anthropic/...``, ``ollama/...``)."""
+
+    def complete(self, model, prompt_prefix, prompt_rest, shape, decoding):
+        litellm = load_litellm()
+        ask = shape.remote(decoding)
+        messages = ([{"role": "user", "content": prompt_prefix + prompt_rest}] if ask.one_message
+                    else _messages(prompt_prefix, prompt_rest))
+        kwargs = dict(model=model, messages=messages, temperature=decoding.temperature,
+                      max_tokens=ask.max_tokens, timeout=decoding.timeout_s)
+        constrained = False
+        if ask.schema is not None:
+            try:
+                supported = litellm.supports_response_schema(model=model)
+            except Exception:  # unknown model: litellm cannot tell
+                supported = False
+            if supported:
+                name, schema = ask.schema
+                kwargs["response_format"] = {"type": "json_schema", "json_schema": {
+                    "name": name, "schema": schema, "strict": True}}
+                constrained = True
+        t0 = time.perf_counter()
+        resp = litellm.completion(**kwargs)
+        latency = time.perf_counter() - t0
+        prompt, completion, cached = _usage(resp)
+        return Completion(resp.choices[0].message.content or "", prompt, completion, latency, cached,
+                          model, constrained, resp.choices[0].finish_reason or "stop")
+
+
 # --- the embedded model through litellm's custom provider hook ------------------------------
 
 _register_lock = threading.Lock()
@@ -77,7 +123,7 @@ _register_lock = threading.Lock()
 
 def register_litellm_local() -> None:
     """Make ``litellm.completion(model="local/<name>")`` reach the embedded model (idempotent)."""
-    import litellm
+    litellm = load_litellm()
 
     with _register_lock:
         entries = list(litellm.custom_provider_map or [])
@@ -92,19 +138,16 @@ _LOCAL_LLM = None
 def _local_llm():
     global _LOCAL_LLM
     if _LOCAL_LLM is None:
-        from litellm import CustomLLM
+        litellm = load_litellm()
 
-        class LocalLLM(CustomLLM):
+        class LocalLLM(litellm.CustomLLM):
             """litellm custom provider ``local``: the system messages are the cached prefix."""
 
             def completion(self, model, messages, api_base=None, custom_prompt_dict=None, model_response=None,
                            print_verbose=None, encoding=None, api_key=None, logging_obj=None,
                            optional_params=None, acompletion=None, litellm_params=None, logger_fn=None,
                            headers=None, timeout=None, client=None):
-                import litellm
                 from litellm.types.utils import ModelResponse, PromptTokensDetailsWrapper
-
-                from shopfloor.llm.local import local_model
 
                 p = dict(optional_params or {})
                 name = model.split("/", 1)[1] if model.startswith("local/") else model
@@ -139,74 +182,6 @@ def _content(message: dict) -> str:
     if isinstance(c, list):  # content parts
         return "".join(part.get("text", "") for part in c if isinstance(part, dict))
     return str(c)
-
-
-class LocalProvider:
-    """``local/<name>``: the embedded llama.cpp model, GBNF-constrained when asked."""
-
-    def complete(self, model, prompt_prefix, prompt_rest, grammar_functions, decoding, options):
-        import litellm
-
-        register_litellm_local()
-        kwargs = dict(temperature=decoding.temperature, max_tokens=decoding.max_tokens, seed=decoding.seed,
-                      timeout=decoding.timeout_s)
-        constrained = bool(decoding.grammar and grammar_functions)
-        if constrained:
-            grammar = call_grammar(grammar_functions, options)
-            kwargs["grammar"] = grammar.gbnf()
-            # Every token is at least one character: room for the longest answer means a
-            # constrained answer is never cut off (short answers stop long before).
-            kwargs["max_tokens"] = max(decoding.max_tokens, grammar.max_length() + 1)
-        else:
-            kwargs.update(stop=FREE_FORM_STOPS, stop_on_json=True)
-        t0 = time.perf_counter()
-        resp = litellm.completion(model=model, messages=_messages(prompt_prefix, prompt_rest), **kwargs)
-        latency = time.perf_counter() - t0
-        prompt, completion, cached = _usage(resp)
-        return Completion(resp.choices[0].message.content or "", prompt, completion, latency, cached,
-                          model, constrained, resp.choices[0].finish_reason or "stop")
-
-
-class LiteLLMProvider:
-    """Any litellm model string (``openai/...``, ``anthropic/...``, ``ollama/...``)."""
-
-    def complete(self, model, prompt_prefix, prompt_rest, grammar_functions, decoding, options):
-        import litellm
-
-        kwargs = dict(model=model, messages=_messages(prompt_prefix, prompt_rest),
-                      temperature=decoding.temperature, max_tokens=decoding.max_tokens,
-                      timeout=decoding.timeout_s)
-        constrained = False
-        if decoding.grammar and grammar_functions:
-            try:
-                supported = litellm.supports_response_schema(model=model)
-            except Exception:  # unknown model: litellm cannot tell
-                supported = False
-            if supported:
-                kwargs["response_format"] = {"type": "json_schema", "json_schema": {
-                    "name": "operator_decision", "schema": answer_schema(grammar_functions, options),
-                    "strict": True}}
-                constrained = True
-        t0 = time.perf_counter()
-        resp = litellm.completion(**kwargs)
-        latency = time.perf_counter() - t0
-        prompt, completion, cached = _usage(resp)
-        return Completion(resp.choices[0].message.content or "", prompt, completion, latency, cached,
-                          model, constrained, resp.choices[0].finish_reason or "stop")
-
-
-def answer_schema(functions: Sequence[Function], options: GrammarOptions | None = None) -> dict:
-    """JSON schema of an answer for providers with structured output (no regex: not portable)."""
-    names = ", ".join(f.signature() for f in functions)
-    return {
-        "type": "object",
-        "properties": {
-            "reason": {"type": "string", "description": "A short reason."},
-            "command": {"type": "string", "description": f"Exactly one call of: {names}"},
-        },
-        "required": ["reason", "command"],
-        "additionalProperties": False,
-    }
 
 
 PROVIDERS.add("local", LocalProvider())

@@ -75,3 +75,23 @@ _effect("robot_unload", "Put the workpiece onto the docked station's entrance co
 _effect("alert", "Notify a human supervisor with `reason`.", args=("reason",), outcomes=("sent",))
 _effect("emergency_stop", "Halt all activity of the module.", outcomes=("stopped",))
 _effect("no_action", "Do nothing (logged, executes nothing).", outcomes=())
+
+
+# --- failure outcomes ------------------------------------------------------------------------
+
+#: The outcome names that report that an effect did not happen, in the order an effect's
+#: failure is reported (the first of them among its outcomes, :func:`failure_outcome`). The one
+#: table that the twin (reporting a failure), the summarizer's facts and the recording's log
+#: levels read.
+FAILURE_OUTCOMES: tuple[str, ...] = ("failed", "not_verified", "not_ready", "not_found", "none")
+
+
+def is_failure_outcome(outcome: str | None) -> bool:
+    """Whether an effect outcome name reports that something did not happen."""
+    return outcome in FAILURE_OUTCOMES
+
+
+def failure_outcome(effect_type: str) -> str | None:
+    """The outcome an effect of ``effect_type`` reports when it fails (None: it cannot fail)."""
+    outcomes = EFFECTS.get(effect_type).outcomes
+    return next((o for o in FAILURE_OUTCOMES if o in outcomes), None)

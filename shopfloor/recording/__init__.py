@@ -9,7 +9,8 @@
 - :func:`view_run`: open a recording in the viewer, or say how.
 - :func:`read_recording`: what a recording holds (entities, timelines, texts), for tests.
 """
-from shopfloor.recording.levels import ERROR, INFO, WARN, event_level, is_failure_outcome, rule_levels
+from shopfloor.plant.effects import is_failure_outcome
+from shopfloor.recording.levels import ERROR, INFO, WARN, event_level, rule_levels
 from shopfloor.recording.read import RecordingContents, read_recording
 from shopfloor.recording.recorder import (
     RRD_FILE, SIM_TIME, WALL_TIME, RunRecorder, default_blueprint, recording_path, run_recording_id,

@@ -9,6 +9,7 @@ import re
 from typing import Any
 
 from shopfloor.events import Event
+from shopfloor.plant.effects import is_failure_outcome
 
 INFO, WARN, ERROR = "INFO", "WARN", "ERROR"
 _RANK = {"TRACE": 0, "DEBUG": 1, INFO: 2, WARN: 3, ERROR: 4, "CRITICAL": 5}
@@ -18,15 +19,6 @@ _ERROR_TEXT = re.compile(r"\b(exception|error|errors|emergency|fault|faults|cras
 _WARN_TEXT = re.compile(r"(\bfail|\bfailure|\btime[ -]?out|\btimed out|\bnot\b|n't\b|\bcannot\b|\bunable\b|"
                         r"\binvalid\b|\bmissing\b|\breject|\bunexpected|\balert|\bwarning|\bno free\b|"
                         r"\bnone (?:found|free)\b|\bmismatch)", re.I)
-_FAILURE_OUTCOMES = {"failed", "failure", "error", "none", "timeout", "timed_out", "rejected", "aborted"}
-
-
-def is_failure_outcome(outcome: str | None) -> bool:
-    """Whether an effect outcome name reports that something did not happen."""
-    if not outcome:
-        return False
-    o = outcome.lower()
-    return o in _FAILURE_OUTCOMES or o.startswith(("not_", "no_")) or o.endswith("_failed")
 
 
 def rule_levels(plant: Any) -> dict[tuple[str | None, str], str]:
