@@ -13,7 +13,7 @@ STAMP := $(VENV)/.installed
 export CMAKE_ARGS ?= -DGGML_NATIVE=OFF -DGGML_AVX2=ON -DGGML_FMA=ON -DGGML_F16C=ON
 export LITELLM_LOCAL_MODEL_COST_MAP := True
 
-.PHONY: demo test venv lock schema clean-venv
+.PHONY: demo test venv train-venv lock lock-train schema clean-venv
 
 venv: $(STAMP)
 
@@ -22,6 +22,13 @@ $(STAMP): requirements.lock pyproject.toml
 	$(BIN)/python -m pip install -q --require-hashes -r requirements.lock $(QUIET)
 	$(BIN)/python -m pip install -q --no-deps -e . $(QUIET)
 	touch $(STAMP)
+
+# The training extra (`shopfloor finetune`), from its hashed lock, on top of the runtime.
+train-venv: $(VENV)/.installed-train
+
+$(VENV)/.installed-train: $(STAMP) requirements-train.lock
+	$(BIN)/python -m pip install -q --require-hashes -r requirements-train.lock $(QUIET)
+	touch $@
 
 demo: $(STAMP)
 	$(BIN)/shopfloor demo
@@ -36,6 +43,13 @@ schema: $(STAMP)
 lock:
 	uv pip compile pyproject.toml --extra test --generate-hashes --python-version 3.11 \
 	  --python-platform x86_64-unknown-linux-gnu -o requirements.lock
+
+# Regenerate the training lock after changing requirements-train.txt (pyproject's `train`),
+# with requirements.lock's versions; torch is the CPU build (this machine's /opt/wheels).
+lock-train:
+	uv pip compile requirements-train.txt --constraint requirements.lock --generate-hashes \
+	  --python-version 3.11 --python-platform x86_64-unknown-linux-gnu --find-links /opt/wheels \
+	  --no-annotate --custom-compile-command "make lock-train" -o requirements-train.lock
 
 clean-venv:
 	rm -rf $(VENV)

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import re
-import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
@@ -19,6 +18,7 @@ from shopfloor.dataset import metrics
 from shopfloor.dataset.model import TestCase
 from shopfloor.llm.answer import answer_fields
 from shopfloor.plant.loader import LoadedPlant
+from shopfloor.progress import Progress
 from shopfloor.prompts import PromptRenderer
 from shopfloor.sop import SopProgram
 
@@ -101,11 +101,19 @@ class Judge:
 
 
 def evaluate(loaded: LoadedPlant, cases: list[TestCase], answerer: Answerer, model: str, dataset: str,
-             judge: Judge | None = None, concurrency: int = 1, progress: bool | None = None) -> dict:
-    """Score ``answerer`` on ``cases``; return the report (see the module docstring)."""
+             judge: Judge | None = None, concurrency: int = 1, progress: Progress | bool = True) -> dict:
+    """Score ``answerer`` on ``cases``; return the report (see the module docstring).
+
+    ``progress``: True reports each case on stderr (n/N, the running strict and lenient
+    accuracy; a live bar on a terminal, a line every few seconds elsewhere), a
+    :class:`~shopfloor.progress.Progress` reports there (its ``total`` set to the cases),
+    False is silent."""
     results: list[dict | None] = [None] * len(cases)
-    if progress is None:
-        progress = sys.stderr.isatty()
+    if isinstance(progress, Progress):
+        bar, own = progress, False
+        bar.total = len(cases)
+    else:
+        bar, own = Progress(f"eval {model}", len(cases), enabled=bool(progress)), True
 
     def one(i: int) -> None:
         case = cases[i]
@@ -125,24 +133,18 @@ def evaluate(loaded: LoadedPlant, cases: list[TestCase], answerer: Answerer, mod
             row["error"] = error
         results[i] = row
 
-    done = 0
-    start = time.monotonic()
+    done = strict = lenient = 0
     with ThreadPoolExecutor(max_workers=max(1, concurrency)) as pool:
-        for _ in pool.map(one, range(len(cases))):
+        for i, _ in enumerate(pool.map(one, range(len(cases)))):
+            row = results[i]
             done += 1
-            if progress:
-                _bar(done, len(cases), start)
-    if progress:
-        sys.stderr.write("\n")
+            strict += bool(row and row["strict"])
+            lenient += bool(row and row["lenient"])
+            bar.update(done, f"strict {strict / done:.1%} lenient {lenient / done:.1%}")
+    if own:
+        bar.close()
     rows = [r for r in results if r is not None]
     return {"model": model, "dataset": dataset, **metrics.summarize(rows), "cases": rows}
-
-
-def _bar(done: int, total: int, start: float) -> None:
-    width = 30
-    filled = int(width * done / max(total, 1))
-    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {time.monotonic() - start:.0f}s")
-    sys.stderr.flush()
 
 
 def table(reports: list[dict]) -> str:

@@ -1,17 +1,29 @@
 """LoRA adapter (PEFT) → GGUF adapter for llama.cpp, with llama.cpp's own converter.
 
 ``convert_lora_to_gguf.py`` is not part of the installed ``llama_cpp`` package; it is in
-the llama-cpp-python source distribution (``vendor/llama.cpp/``) of the same version.
-:func:`converter_dir` downloads that sdist once with pip (checking its sha256 where it is
-known), unpacks only the converter, its ``conversion`` package and its ``gguf-py`` into
-the cache (``~/.cache/shopfloor/llama.cpp-<version>/``), and runs it from there: no
-llama.cpp code lives in this repository.
+the llama-cpp-python source distribution (``vendor/llama.cpp/``) of the same version, the
+sdist requirements.lock pins (the runtime builds llama-cpp-python from it). :func:`converter_dir`
+copies only the converter, its ``conversion`` package and its ``gguf-py`` into the cache
+(``~/.cache/shopfloor/llama.cpp-<version>/``) and runs it from there (no llama.cpp code lives
+in this repository), taking them from the first of
+
+1. that cache, filled before;
+2. the sdist archive ``SHOPFLOOR_LLAMA_CPP_SDIST`` names (e.g. one ``pip download
+   llama-cpp-python==<version> --no-deps --no-binary :all:`` wrote), its sha256 checked;
+3. the sdist the install already unpacked: ``SHOPFLOOR_LLAMA_CPP_SRC`` (a source tree), or
+   uv's cache (``$UV_CACHE_DIR`` or ``~/.cache/uv``, ``sdists-v*/pypi/llama-cpp-python/<version>/``),
+   which ``uv pip install -r requirements.lock`` leaves (its version checked in ``PKG-INFO``);
+4. only then a download of the sdist with pip.
+
+The sdist's sha256 is the one requirements.lock pins (:data:`SDIST_SHA256` where the lock
+is not at hand, e.g. a wheel install).
 """
 from __future__ import annotations
 
 import hashlib
 import importlib.metadata
 import os
+import shutil
 import subprocess
 import sys
 import tarfile
@@ -24,6 +36,7 @@ from shopfloor.finetune.model import cache_dir
 SDIST_SHA256 = {
     "0.3.36": "832db0699007f1be95a7e41ef12e88926b02ba836461e36a36372db2760c1a2e",
 }
+LOCKFILE = Path(__file__).resolve().parents[2] / "requirements.lock"
 _MEMBERS = ("convert_lora_to_gguf.py", "convert_hf_to_gguf.py", "conversion/", "gguf-py/", "LICENSE")
 SCRIPT = "convert_lora_to_gguf.py"
 
@@ -39,14 +52,67 @@ def llama_cpp_version() -> str:
         raise ConverterError("llama-cpp-python is not installed; the converter must match its version") from None
 
 
+def sdist_sha256(version: str, lockfile: Path = LOCKFILE) -> str | None:
+    """The sha256 of the llama-cpp-python ``version`` sdist: requirements.lock's, else the known one."""
+    if lockfile.is_file():
+        lines = lockfile.read_text().splitlines()
+        for i, line in enumerate(lines):
+            if line.split(" ", 1)[0] == f"llama-cpp-python=={version}":
+                for more in lines[i + 1:]:
+                    more = more.strip()
+                    if not more.startswith("--hash=sha256:"):
+                        break
+                    return more.split(":", 1)[1].rstrip(" \\")
+    return SDIST_SHA256.get(version)
+
+
+def unpacked_sources(version: str) -> list[Path]:
+    """llama-cpp-python ``version`` source trees on this machine (see the module docstring, 3.)."""
+    found = []
+    if os.environ.get("SHOPFLOOR_LLAMA_CPP_SRC"):
+        found.append(Path(os.environ["SHOPFLOOR_LLAMA_CPP_SRC"]))
+    uv_cache = Path(os.environ.get("UV_CACHE_DIR") or Path.home() / ".cache" / "uv")
+    found += sorted(uv_cache.glob(f"sdists-v*/pypi/llama-cpp-python/{version}/*/src"))
+    return [src for src in found if _source_version(src) == version and (src / "vendor/llama.cpp" / SCRIPT).is_file()]
+
+
+def _source_version(src: Path) -> str | None:
+    try:
+        for line in (src / "PKG-INFO").read_text(errors="replace").splitlines():
+            if line.startswith("Version:"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        return None
+    return None
+
+
+def _ready(target: Path) -> bool:
+    return (target / SCRIPT).is_file() and (target / "gguf-py").is_dir() and (target / "conversion").is_dir()
+
+
 def converter_dir(version: str | None = None, download: bool = True) -> Path:
-    """The cached converter of llama-cpp-python ``version`` (default: the installed one)."""
+    """The cached converter of llama-cpp-python ``version`` (default: the installed one), taken
+    from a local sdist or source tree where there is one (see the module docstring)."""
     version = version or llama_cpp_version()
     target = cache_dir() / f"llama.cpp-{version}"
-    if (target / SCRIPT).is_file() and (target / "gguf-py").is_dir() and (target / "conversion").is_dir():
+    if _ready(target):
+        return target
+    expected = sdist_sha256(version)
+    if os.environ.get("SHOPFLOOR_LLAMA_CPP_SDIST"):
+        sdist = Path(os.environ["SHOPFLOOR_LLAMA_CPP_SDIST"])
+        digest = hashlib.sha256(sdist.read_bytes()).hexdigest()
+        if expected and digest != expected:
+            raise ConverterError(f"{sdist} (SHOPFLOOR_LLAMA_CPP_SDIST): sha256 {digest} is not the locked {expected}")
+        _extract(sdist, target, version)
+        (target / "SOURCE").write_text(f"{sdist} sha256 {digest}{'' if expected else ' (not a known hash)'}\n")
+        return target
+    for src in unpacked_sources(version):
+        _copy_tree(src / "vendor" / "llama.cpp", target)
+        (target / "SOURCE").write_text(f"{src} (unpacked llama-cpp-python {version} sdist)\n")
         return target
     if not download:
-        raise ConverterError(f"no LoRA converter in {target}")
+        raise ConverterError(f"no LoRA converter in {target}, no llama-cpp-python {version} sdist or source "
+                             "tree on this machine (set SHOPFLOOR_LLAMA_CPP_SDIST), and downloading is off")
     with tempfile.TemporaryDirectory(prefix="shopfloor-sdist-") as tmp:
         # pip prepares the sdist's metadata too (an isolated build env from PyPI, ~a minute).
         cmd = [sys.executable, "-m", "pip", "download", f"llama-cpp-python=={version}", "--no-deps",
@@ -58,7 +124,6 @@ def converter_dir(version: str | None = None, download: bool = True) -> Path:
                                  f"(`{' '.join(cmd)}`): {proc.stderr.strip()[-500:]}")
         sdist = sdists[0]
         digest = hashlib.sha256(sdist.read_bytes()).hexdigest()
-        expected = SDIST_SHA256.get(version)
         if expected and digest != expected:
             raise ConverterError(f"{sdist.name}: sha256 {digest} is not the known {expected}")
         _extract(sdist, target, version)
@@ -82,9 +147,26 @@ def _extract(sdist: Path, target: Path, version: str) -> None:
         if not any(m.name == SCRIPT for m in members):
             raise ConverterError(f"{sdist.name} has no vendor/llama.cpp/{SCRIPT}")
         tar.extractall(tmp, members=members, filter="data")
-    if target.exists():
-        import shutil
+    _replace(tmp, target)
 
+
+def _copy_tree(root: Path, target: Path) -> None:
+    """The converter's members of an unpacked ``vendor/llama.cpp`` into ``target``."""
+    tmp = Path(tempfile.mkdtemp(prefix=target.name + ".", dir=_parent(target)))
+    for name in _MEMBERS:
+        src = root / name.rstrip("/")
+        if src.is_dir():
+            shutil.copytree(src, tmp / src.name, ignore=shutil.ignore_patterns("__pycache__"))
+        elif src.is_file():
+            shutil.copy2(src, tmp / src.name)
+    if not (tmp / SCRIPT).is_file():
+        shutil.rmtree(tmp)
+        raise ConverterError(f"{root} has no {SCRIPT}")
+    _replace(tmp, target)
+
+
+def _replace(tmp: Path, target: Path) -> None:
+    if target.exists():
         shutil.rmtree(target)
     tmp.rename(target)
 

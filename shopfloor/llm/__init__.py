@@ -12,7 +12,7 @@ from shopfloor.llm.answer import Answer, AnswerError, BoundAnswer, parse_answer,
 from shopfloor.llm.api import complete, decide
 from shopfloor.llm.grammar import Grammar, GrammarError, GrammarOptions, call_grammar
 from shopfloor.llm.litellm_env import load_litellm
-from shopfloor.llm.local import LOCAL_MODELS, LocalModel, LocalModelError, local_model
+from shopfloor.llm.local import LOCAL_MODELS, LocalModel, LocalModelError, local_model, set_verbose
 from shopfloor.llm.providers import PROVIDERS, Completion, Provider, provider_for, register_litellm_local
 from shopfloor.llm.shapes import AnswerShape, CallAnswer, FreeText, PlanAnswer, plan_gbnf
 
@@ -20,6 +20,6 @@ __all__ = [
     "Answer", "AnswerError", "BoundAnswer", "parse_answer", "parse_decision", "parse_json_object", "complete", "decide",
     "Grammar", "GrammarError", "GrammarOptions", "call_grammar", "LOCAL_MODELS", "LocalModel",
     "LocalModelError", "local_model", "PROVIDERS", "Completion", "Provider", "provider_for",
-    "register_litellm_local", "load_litellm", "AnswerShape", "CallAnswer", "FreeText",
+    "register_litellm_local", "load_litellm", "set_verbose", "AnswerShape", "CallAnswer", "FreeText",
     "PlanAnswer", "plan_gbnf",
 ]

@@ -12,6 +12,10 @@ least recently used dropped). A later decision with the same prefix continues fr
 live cache when the previous call used the same prefix (llama-cpp-python then also reuses
 the part of the event log both prompts share), or restores the saved state when another
 agent ran in between; only the new tokens are evaluated.
+
+llama.cpp's own log (load messages such as ``llama_adapter_lora_init_impl: ... fallback
+to CPU``, one per adapted tensor) is hidden but for errors; ``SHOPFLOOR_VERBOSE=1`` or
+:func:`set_verbose` (the CLI's ``--verbose``) shows all of it (:class:`LlamaLog`).
 """
 from __future__ import annotations
 
@@ -20,6 +24,7 @@ import ctypes
 import json
 import math
 import os
+import sys
 import threading
 import time
 import weakref
@@ -27,6 +32,7 @@ from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TextIO
 
 from shopfloor.hashing import digest
 from shopfloor.llm.grammar import GrammarError
@@ -56,6 +62,70 @@ def _gemma3_270m() -> str:
 #: Local model name (what follows ``local/``) → function returning the GGUF path.
 LOCAL_MODELS: Registry[Callable[[], str]] = Registry("local model")
 LOCAL_MODELS.add("gemma3-270m", _gemma3_270m)
+
+
+# --- llama.cpp's log ------------------------------------------------------------------------
+
+# ggml's log levels (ggml.h, as built into llama-cpp-python 0.3.36: NONE 0, DEBUG 1, INFO 2,
+# WARN 3, ERROR 4, CONT 5). llama-cpp-python's own callback maps them as an older ggml
+# numbered them (3 as ERROR), so its verbose=False still prints every warning.
+GGML_LOG_WARN, GGML_LOG_ERROR, GGML_LOG_CONT = 3, 4, 5
+
+
+def _env_verbose() -> bool:
+    return os.environ.get("SHOPFLOOR_VERBOSE", "").strip().lower() in ("1", "true", "yes", "on")
+
+
+class LlamaLog:
+    """Where llama.cpp's log goes: errors to ``stream`` (stderr), everything when ``verbose``.
+
+    A continuation line (level CONT) goes where the line it continues went."""
+
+    def __init__(self, verbose: bool = False, stream: TextIO | None = None) -> None:
+        self.verbose = verbose
+        self.stream = stream
+        self._last_shown = False
+
+    def shows(self, level: int) -> bool:
+        if level == GGML_LOG_CONT:
+            return self._last_shown
+        return self.verbose or level >= GGML_LOG_ERROR
+
+    def write(self, level: int, text: str) -> None:
+        shown = self.shows(level)
+        self._last_shown = shown
+        if shown:
+            stream = self.stream or sys.stderr
+            stream.write(text)
+            stream.flush()
+
+
+#: The process's llama.cpp log (quiet unless ``SHOPFLOOR_VERBOSE=1``).
+LLAMA_LOG = LlamaLog(verbose=_env_verbose())
+_log_callback = None  # the ctypes callback llama.cpp holds: kept alive here
+
+
+def set_verbose(verbose: bool = True) -> None:
+    """Show llama.cpp's whole log (model loading, adapters, warnings), or only its errors."""
+    LLAMA_LOG.verbose = verbose
+
+
+def install_llama_log() -> None:
+    """Route llama.cpp's log through :data:`LLAMA_LOG` (idempotent; done before every model load,
+    after llama-cpp-python, which installs its own callback when imported)."""
+    global _log_callback
+    import llama_cpp
+
+    if _log_callback is None:
+        @llama_cpp.llama_log_callback
+        def callback(level: int, text: bytes, user_data: ctypes.c_void_p) -> None:
+            try:
+                LLAMA_LOG.write(int(level), text.decode("utf-8", errors="replace"))
+            except Exception:  # never raise into C; a lost log line is all that can go wrong
+                pass
+
+        _log_callback = callback
+    llama_cpp.llama_log_set(_log_callback, ctypes.c_void_p(0))
 
 
 class LocalModelError(RuntimeError):
@@ -140,6 +210,7 @@ class LocalModel:
             if self._llama is None:
                 from llama_cpp import Llama
 
+                install_llama_log()
                 path = self._path_fn()
                 if not Path(path).is_file():
                     raise LocalModelError(f"local model {self.name!r}: no GGUF file at {path}")
@@ -151,7 +222,8 @@ class LocalModel:
                         raise LocalModelError(f"local model {self.name!r}: no adapter at {self.lora_path}")
                     extra["lora_path"] = str(self.lora_path)
                 self._llama = Llama(model_path=path, n_ctx=s.n_ctx, n_threads=s.n_threads,
-                                    n_threads_batch=s.n_threads, n_batch=s.n_batch, verbose=False, **extra)
+                                    n_threads_batch=s.n_threads, n_batch=s.n_batch, verbose=LLAMA_LOG.verbose,
+                                    **extra)
                 _LOADED.add(self)
                 self.load_s = time.perf_counter() - t0
             return self._llama

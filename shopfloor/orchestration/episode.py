@@ -63,7 +63,11 @@ class Episode:
                  scenario=None, seed: int = 0, model: str | None = None, run_dir: Path | None = None,
                  echo: Callable[[str], object] | None = None, record: bool = True, session=None,
                  step_s: float = 0.1, pose_period_s: float = 0.2,
-                 on_decision: Callable | None = None) -> None:
+                 on_decision: Callable | None = None,
+                 on_progress: Callable[[str, float, int, str | None], object] | None = None) -> None:
+        """``on_progress(phase, plant_seconds, decisions, agent)`` is called before the plan
+        (``planning``), before each decision (``deciding``, with the agent id) and after each
+        plant step (``step``), e.g. :func:`shopfloor.progress.episode_progress`."""
         from services.observer import Observer
         from services.twin_mujoco import Twin
         from shopfloor.eventlog import EventLog
@@ -105,6 +109,7 @@ class Episode:
                                         agents=[a.agent_id for a in self.agents]).start()
             self.recorder.log_model(self.twin)
         self.on_decision = on_decision
+        self.on_progress = on_progress
         self.session = session
         self._pubs = None
         if session is not None:
@@ -155,6 +160,8 @@ class Episode:
         order = order or (self.scenario.order if self.scenario is not None else None)
         if not order:
             raise ValueError("no order: give one or use a scenario that has one")
+        if self.on_progress is not None:
+            self.on_progress("planning", 0.0, 0, None)
         state = self.manager.plan(order, order_id="order-1")
         self._feed(self.twin.drain())
         if state.state == "planning":
@@ -169,6 +176,8 @@ class Episode:
                 for agent in self.agents:
                     if not agent.pending:
                         continue
+                    if self.on_progress is not None:
+                        self.on_progress("deciding", self.twin.now - t0, len(self.decisions), agent.agent_id)
                     outcome = agent.decide(self._execute, t=self.twin.now)
                     self._record_decision(outcome.decision)
                     if self.on_decision is not None:
@@ -181,6 +190,8 @@ class Episode:
                 break
             obs = self.twin.step(self.step_s)
             self._feed(obs, Clock(t=self.twin.now, mode="lockstep"))
+            if self.on_progress is not None:
+                self.on_progress("step", self.twin.now - t0, len(self.decisions), None)
             if self.recorder and self.twin.now - last_pose >= self.pose_period_s:
                 self.recorder.log_twin(self.twin)
                 last_pose = self.twin.now
