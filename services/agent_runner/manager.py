@@ -16,6 +16,7 @@ import uuid
 from dataclasses import dataclass, field
 
 from shopfloor.bus.payloads import OrderStatus, TaskAssignment
+from shopfloor.llm.capabilities import capability
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.prompts import PromptRenderer
@@ -160,17 +161,12 @@ class Manager:
             spec = m.transfer
             if not m.transport or spec.capability >= len(m.capabilities):
                 continue
-            template = m.capabilities[spec.capability]
-            slots = list(re.finditer(r"<([^<>]+)>", template))
-            if max(spec.origin_slot, spec.destination_slot) >= len(slots):
+            cap = capability(m.capabilities[spec.capability])
+            if max(spec.origin_slot, spec.destination_slot) >= len(cap.slots):
                 continue  # the loader refuses this; a plant built in code may still have it
             fill = {spec.origin_slot: src, spec.destination_slot: dst}
-            out, pos = "", 0
-            for i, slot in enumerate(slots):
-                out += template[pos:slot.start()] + (fill[i] if i in fill else slot.group(0))
-                pos = slot.end()
-            task = (mid, out + template[pos:])
-            if all("|" not in slots[i].group(1) or fill[i] in slots[i].group(1).split("|") for i in fill):
+            task = (mid, cap.fill(fill))
+            if all(cap.slots[i].accepts(v) for i, v in fill.items()):
                 return task
             fallback = fallback or task
         return fallback

@@ -10,3 +10,14 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+
+
+@app.callback()
+def main_options(
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="Show library chatter (llama.cpp's load log)."),
+) -> None:
+    """Run industrial automation with LLM agents on a Zenoh-distributed MuJoCo digital twin."""
+    if verbose:
+        from shopfloor.llm.local import set_verbose
+
+        set_verbose(True)

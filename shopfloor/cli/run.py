@@ -135,8 +135,12 @@ def demo(
     typer.echo(f"Shopfloor demo: plant {lp.plant.name!r}, scenario {scenario}, run directory {rd}", err=True)
     models = sorted({model or lp.plant.resolve_model(a.model) for a in lp.plant.agents.values()})
     typer.echo(f"models: {', '.join(models)}; clock: lockstep", err=True)
-    with Episode(lp, functools.partial(backend_for, loaded=lp), scenario=sc, seed=seed, model=model, run_dir=rd,
-                 echo=None if quiet else typer.echo) as ep:
+    from shopfloor.progress import Progress, episode_progress
+
+    # Lines, not a redrawn bar: the echoed events would break a redrawn line.
+    with Progress("demo", total=max_sim_s, unit=" s plant time", tty=False) as bar, \
+            Episode(lp, functools.partial(backend_for, loaded=lp), scenario=sc, seed=seed, model=model, run_dir=rd,
+                    echo=None if quiet else typer.echo, on_progress=episode_progress(bar)) as ep:
         result = ep.run(order_text, max_sim_s=max_sim_s)
     typer.echo("\n=== Summary ===")
     typer.echo(result.summary)

@@ -194,7 +194,22 @@ _effect("alert", "Notify a human supervisor with `reason`.", args=("reason",), o
 _effect("emergency_stop", "Halt all activity of the module.", outcomes=("stopped",))
 _effect("no_action", "Do nothing (logged, executes nothing).", outcomes=())
 
-#: Outcomes that mean an effect could not act, in the order the twin prefers them (it
-#: reports the first one an effect declares); observers, summaries and the recorder read
-#: an outcome of this table as a failure.
-FAILURE_OUTCOMES = ("failed", "not_verified", "not_ready", "not_found", "none")
+
+# --- failure outcomes ------------------------------------------------------------------------
+
+#: The outcome names that report that an effect did not happen, in the order an effect's
+#: failure is reported (the first of them among its outcomes, :func:`failure_outcome`). The one
+#: table that the twin (reporting a failure), the summarizer's facts and the recording's log
+#: levels read.
+FAILURE_OUTCOMES: tuple[str, ...] = ("failed", "not_verified", "not_ready", "not_found", "none")
+
+
+def is_failure_outcome(outcome: str | None) -> bool:
+    """Whether an effect outcome name reports that something did not happen."""
+    return outcome in FAILURE_OUTCOMES
+
+
+def failure_outcome(effect_type: str) -> str | None:
+    """The outcome an effect of ``effect_type`` reports when it fails (None: it cannot fail)."""
+    outcomes = EFFECTS.get(effect_type).outcomes
+    return next((o for o in FAILURE_OUTCOMES if o in outcomes), None)

@@ -12,7 +12,8 @@
 - :func:`view_run`: open a recording in the viewer, or say how.
 - :func:`read_recording`: what a recording holds (entities, timelines, texts), for tests.
 """
-from shopfloor.recording.levels import ERROR, INFO, WARN, event_level, is_failure_outcome, rule_levels
+from shopfloor.plant.effects import is_failure_outcome
+from shopfloor.recording.levels import ERROR, INFO, WARN, event_level, rule_levels
 from shopfloor.recording.read import RecordingContents, read_recording
 from shopfloor.recording.recorder import RRD_FILE, RunRecorder, recording_path, run_recording_id
 from shopfloor.recording.scene import SceneGeom, body_names, body_poses, moving_bodies, mujoco_scene, twin_model
