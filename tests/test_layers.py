@@ -101,7 +101,6 @@ def violations(imports: list[Import]) -> list[str]:
     return problems
 
 
-@pytest.mark.xfail(strict=True, reason="transient: function-local imports in the core and services are being hoisted")
 def test_imports_run_one_way():
     problems = violations(project_imports())
     assert not problems, "imports that break the layers (docs/ARCHITECTURE.md):\n" + "\n".join(problems)

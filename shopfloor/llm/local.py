@@ -51,6 +51,7 @@ def _unload_all() -> None:
         except Exception:  # at exit, a model that cannot be freed is left to the OS
             pass
 from shopfloor.registry import Registry
+from shopfloor.llm.catalog import resolve_local_model
 
 
 def _gemma3_270m() -> str:
@@ -516,7 +517,6 @@ def local_model(name: str) -> LocalModel:
         model = _MODELS.get(name)
         if model is None:
             if "+" in name:  # <base>+<NAME>: a model fine-tuned with `shopfloor finetune` (models/NAME)
-                from shopfloor.llm.catalog import resolve_local_model
 
                 files = resolve_local_model(name)
                 gguf = str(files.gguf)
