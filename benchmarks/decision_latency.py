@@ -10,6 +10,7 @@ else synthetic logs walked along the module's SOP (rule texts rendered with samp
 Figures: latency p50/p95, prompt tokens, tokens served from the cache, new tokens
 evaluated and tokens generated, per decision.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,10 +27,12 @@ sys.path.insert(0, str(ROOT))
 
 import jinja2  # noqa: E402
 
-from shopfloor.events import Event, format_clock, parse_clock, parse_event_log  # noqa: E402
+from shopfloor.events import Event, parse_clock, parse_event_log  # noqa: E402
 from shopfloor.llm import decide, local_model, provider_for  # noqa: E402
-from shopfloor.plant.loader import load_plant  # noqa: E402
-from shopfloor.plant.loader import LoadedPlant  # noqa: E402
+from shopfloor.plant.loader import (
+    LoadedPlant,  # noqa: E402
+    load_plant,  # noqa: E402
+)
 from shopfloor.plant.models import Decoding  # noqa: E402
 from shopfloor.prompts import PromptRenderer  # noqa: E402
 
@@ -38,9 +41,18 @@ _ENV = jinja2.Environment()  # lenient: a sample value that is missing renders e
 
 def _sample_data(loaded: LoadedPlant) -> dict:
     modules = [m.name for m in loaded.plant.modules.values()]
-    return {"time": 8, "direction": "forward", "position": "A_13", "description": "white plastic cylinder",
-            "destination": modules[0], "station": modules[min(1, len(modules) - 1)], "info": "a white plastic cylinder",
-            "loaded": True, "reason": "failure", "action": "divert"}
+    return {
+        "time": 8,
+        "direction": "forward",
+        "position": "A_13",
+        "description": "white plastic cylinder",
+        "destination": modules[0],
+        "station": modules[min(1, len(modules) - 1)],
+        "info": "a white plastic cylinder",
+        "loaded": True,
+        "reason": "failure",
+        "action": "divert",
+    }
 
 
 def synthetic_logs(loaded: LoadedPlant, module_id: str, n: int) -> list[list[Event]]:
@@ -67,8 +79,14 @@ def synthetic_logs(loaded: LoadedPlant, module_id: str, n: int) -> list[list[Eve
         if step.do and call_rule is not None:
             call = _ENV.from_string(step.do).render({**ctx, "task": {"workpiece": "white plastic cylinder"}})
             t += 1
-            lines.append(Event(t=t, scope=module.name, source=call_rule.source,
-                               text=_ENV.from_string(call_rule.text).render({**ctx, "call": call})))
+            lines.append(
+                Event(
+                    t=t,
+                    scope=module.name,
+                    source=call_rule.source,
+                    text=_ENV.from_string(call_rule.text).render({**ctx, "call": call}),
+                )
+            )
     return logs
 
 
@@ -98,18 +116,27 @@ def pct(values: list[float], q: float) -> float | None:
 def summarize(samples: list[dict]) -> dict:
     lat = [s["latency_s"] for s in samples]
     mean = (lambda key: round(statistics.mean(s[key] for s in samples), 1)) if samples else (lambda key: None)
-    return {"n": len(samples), "p50_s": pct(lat, 0.5), "p95_s": pct(lat, 0.95),
-            "prompt_tokens": mean("prompt_tokens"), "cached_tokens": mean("cached_tokens"),
-            "new_tokens": mean("new_tokens"), "completion_tokens": mean("completion_tokens"),
-            "valid": sum(s["valid"] for s in samples)}
+    return {
+        "n": len(samples),
+        "p50_s": pct(lat, 0.5),
+        "p95_s": pct(lat, 0.95),
+        "prompt_tokens": mean("prompt_tokens"),
+        "cached_tokens": mean("cached_tokens"),
+        "new_tokens": mean("new_tokens"),
+        "completion_tokens": mean("completion_tokens"),
+        "valid": sum(s["valid"] for s in samples),
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--plant", default=str(ROOT / "plants" / "lab.yaml"))
     ap.add_argument("--model", default="local/gemma3-270m")
-    ap.add_argument("--dev", default=str(ROOT.parent / "shared" / "benchmarks" / "paper_dev.jsonl"),
-                    help="dev points whose event logs to use (synthetic logs where absent)")
+    ap.add_argument(
+        "--dev",
+        default=str(ROOT.parent / "shared" / "benchmarks" / "paper_dev.jsonl"),
+        help="dev points whose event logs to use (synthetic logs where absent)",
+    )
     ap.add_argument("--per-module", type=int, default=4, help="decisions per module and phase")
     ap.add_argument("--cold-per-module", type=int, default=1)
     ap.add_argument("--free", action="store_true", help="free-form decoding (no grammar)")
@@ -129,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     logs = {}
     for mid in operators:
         dev = sorted(from_dev.get(mid, []), key=len)
-        logs[mid] = (dev[:: max(1, len(dev) // n)][:n] if dev else synthetic_logs(loaded, mid, n))
+        logs[mid] = dev[:: max(1, len(dev) // n)][:n] if dev else synthetic_logs(loaded, mid, n)
     name = args.model.split("/", 1)[1]
     model = local_model(name)
     t0 = time.perf_counter()
@@ -141,12 +168,24 @@ def main(argv: list[str] | None = None) -> int:
         module = loaded.plant.modules[mid]
         prefix, rest = renderer.operator_parts(mid, events, hint=args.hint)
         decision, c, err = decide(args.model, prefix, rest, module.functions, decoding)
-        s = {"phase": phase, "module": mid, "latency_s": round(c.latency_s, 3), "prompt_tokens": c.prompt_tokens,
-             "cached_tokens": c.cached_tokens, "new_tokens": c.prompt_tokens - c.cached_tokens,
-             "completion_tokens": c.completion_tokens, "valid": decision is not None,
-             "prefix_tokens": model.count_tokens(prefix), "events": len(events)}
-        print(f"  {phase:<14} {mid:<20} {c.latency_s:6.2f}s prompt {c.prompt_tokens:5d} cached "
-              f"{c.cached_tokens:5d} out {c.completion_tokens:3d}", file=sys.stderr, flush=True)
+        s = {
+            "phase": phase,
+            "module": mid,
+            "latency_s": round(c.latency_s, 3),
+            "prompt_tokens": c.prompt_tokens,
+            "cached_tokens": c.cached_tokens,
+            "new_tokens": c.prompt_tokens - c.cached_tokens,
+            "completion_tokens": c.completion_tokens,
+            "valid": decision is not None,
+            "prefix_tokens": model.count_tokens(prefix),
+            "events": len(events),
+        }
+        print(
+            f"  {phase:<14} {mid:<20} {c.latency_s:6.2f}s prompt {c.prompt_tokens:5d} cached "
+            f"{c.cached_tokens:5d} out {c.completion_tokens:3d}",
+            file=sys.stderr,
+            flush=True,
+        )
         return s
 
     samples: list[dict] = []
@@ -158,7 +197,7 @@ def main(argv: list[str] | None = None) -> int:
     # warm, same agent as the previous decision (the prime call makes it the previous one)
     for mid in operators:
         one(mid, logs[mid][0], "prime")
-        for events in logs[mid][1: 1 + args.per_module]:
+        for events in logs[mid][1 : 1 + args.per_module]:
             samples.append(one(mid, events, "warm-same"))
     # warm, another agent decided in between (saved prefix state restored)
     for k in range(1, 1 + args.per_module):
@@ -169,22 +208,39 @@ def main(argv: list[str] | None = None) -> int:
     phases = {p: summarize([s for s in samples if s["phase"] == p]) for p in ("cold", "warm-same", "warm-restored")}
     prefix_tokens = {mid: next((s["prefix_tokens"] for s in samples if s["module"] == mid), None) for mid in operators}
     threads = model.settings.n_threads
-    print(f"model {args.model} ({'grammar' if not args.free else 'free-form'}, hint {args.hint}), "
-          f"{threads} threads, load {load_s:.2f}s, load average {os.getloadavg()[0]:.1f}")
-    print(f"static prefix tokens: " + ", ".join(f"{m} {t}" for m, t in prefix_tokens.items()))
+    print(
+        f"model {args.model} ({'grammar' if not args.free else 'free-form'}, hint {args.hint}), "
+        f"{threads} threads, load {load_s:.2f}s, load average {os.getloadavg()[0]:.1f}"
+    )
+    print("static prefix tokens: " + ", ".join(f"{m} {t}" for m, t in prefix_tokens.items()))
     head = f"{'phase':<14} {'n':>3} {'p50 s':>7} {'p95 s':>7} {'prompt':>7} {'cached':>7} {'new':>6} {'out':>5}"
     print(head)
     print("-" * len(head))
     for p, s in phases.items():
         if s["n"]:
-            print(f"{p:<14} {s['n']:>3} {s['p50_s']:>7.2f} {s['p95_s']:>7.2f} {s['prompt_tokens']:>7} "
-                  f"{s['cached_tokens']:>7} {s['new_tokens']:>6} {s['completion_tokens']:>5}")
+            print(
+                f"{p:<14} {s['n']:>3} {s['p50_s']:>7.2f} {s['p95_s']:>7.2f} {s['prompt_tokens']:>7} "
+                f"{s['cached_tokens']:>7} {s['new_tokens']:>6} {s['completion_tokens']:>5}"
+            )
     if args.json:
-        Path(args.json).write_text(json.dumps({
-            "model": args.model, "grammar": not args.free, "hint": args.hint, "threads": threads,
-            "load_s": round(load_s, 2), "load_avg": os.getloadavg(), "host": platform.node(),
-            "event_logs": "dev+synthetic" if from_dev else "synthetic", "prefix_tokens": prefix_tokens,
-            "phases": phases, "samples": samples}, indent=1))
+        Path(args.json).write_text(
+            json.dumps(
+                {
+                    "model": args.model,
+                    "grammar": not args.free,
+                    "hint": args.hint,
+                    "threads": threads,
+                    "load_s": round(load_s, 2),
+                    "load_avg": os.getloadavg(),
+                    "host": platform.node(),
+                    "event_logs": "dev+synthetic" if from_dev else "synthetic",
+                    "prefix_tokens": prefix_tokens,
+                    "phases": phases,
+                    "samples": samples,
+                },
+                indent=1,
+            )
+        )
         print(f"wrote {args.json}")
     return 0
 

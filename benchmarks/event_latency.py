@@ -26,6 +26,7 @@ observer's figures.
 Prints p50 / p99 / max latency (ms) and events per second; ``--json`` writes
 ``p50_ms, p99_ms, max_ms, events_per_second`` and the details.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -57,8 +58,11 @@ def pick_sensor(plant_path: str) -> tuple[str, str, str]:
     book = RuleBook(loaded)
     for mid, module in loaded.plant.modules.items():
         for comp in module.components:
-            if comp.kind == "proximity_sensor" and book.lookup("rising", mid, comp.id) \
-                    and book.lookup("falling", mid, comp.id):
+            if (
+                comp.kind == "proximity_sensor"
+                and book.lookup("rising", mid, comp.id)
+                and book.lookup("falling", mid, comp.id)
+            ):
                 return loaded.plant.name, mid, comp.id
     raise SystemExit(f"{plant_path}: no proximity sensor with rising and falling rules")
 
@@ -73,6 +77,7 @@ def wait_for(cond, timeout: float, what: str) -> None:
 
 # --- roles ---------------------------------------------------------------------------------
 
+
 def run_publisher(args) -> None:
     plant, module, sensor = pick_sensor(args.plant)
     keys = Keys(plant)
@@ -85,8 +90,16 @@ def run_publisher(args) -> None:
 
         def change(i: int) -> StateChange:
             on = i % 2 == 0
-            return StateChange(tseq=i, t=t0 + i * 0.001, module=module, component=sensor, field="occupied",
-                               old=not on, new=on, data={"object": "workpiece"})
+            return StateChange(
+                tseq=i,
+                t=t0 + i * 0.001,
+                module=module,
+                component=sensor,
+                field="occupied",
+                old=not on,
+                new=on,
+                data={"object": "workpiece"},
+            )
 
         def put(items: list[StateChange]) -> None:
             payload = encode(ObservationBatch(items=items))
@@ -210,13 +223,24 @@ def baseline(args, work: Path, env: dict, hops: int = 1) -> list[float]:
     procs = []
     try:
         if hops == 2:
-            relay = subprocess.Popen(me + ["--role", "raw-relay", *common], cwd=ROOT, env=env,
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+            relay = subprocess.Popen(
+                me + ["--role", "raw-relay", *common],
+                cwd=ROOT,
+                env=env,
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                text=True,
+            )
             procs.append(relay)
             if relay.stdout.readline().strip() != "ready":
                 raise SystemExit("the baseline relay did not start")
-        sub = subprocess.Popen(me + ["--role", "raw-subscriber", *common, "--out", str(work / "raw.json")],
-                               cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+        sub = subprocess.Popen(
+            me + ["--role", "raw-subscriber", *common, "--out", str(work / "raw.json")],
+            cwd=ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
         procs.append(sub)
         if sub.stdout.readline().strip() != "ready":
             raise SystemExit("the baseline subscriber did not start")
@@ -234,6 +258,7 @@ def baseline(args, work: Path, env: dict, hops: int = 1) -> list[float]:
 
 
 # --- the orchestrator ------------------------------------------------------------------------
+
 
 def fsync_probe(folder: Path, n: int = 50) -> float:
     fd, name = tempfile.mkstemp(dir=folder)
@@ -266,24 +291,61 @@ def orchestrate(args) -> dict:
     procs = []
     try:
         observer = subprocess.Popen(
-            [sys.executable, "-m", "services.observer", "--plant", args.plant, "--log", str(log_dir),
-             "--listen", endpoint, "--durability", args.durability],
-            cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+            [
+                sys.executable,
+                "-m",
+                "services.observer",
+                "--plant",
+                args.plant,
+                "--log",
+                str(log_dir),
+                "--listen",
+                endpoint,
+                "--durability",
+                args.durability,
+            ],
+            cwd=ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
         procs.append(observer)
         if observer.stdout.readline().strip() != "ready":
             raise SystemExit("the observer did not start")
         total = args.warmup + args.events + args.burst
-        sub = subprocess.Popen(me + ["--role", "subscriber", *common, "--expect", str(total),
-                                     "--out", str(work / "recv.json")],
-                               cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+        sub = subprocess.Popen(
+            me + ["--role", "subscriber", *common, "--expect", str(total), "--out", str(work / "recv.json")],
+            cwd=ROOT,
+            env=env,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
         procs.append(sub)
         if sub.stdout.readline().strip() != "ready":
             raise SystemExit("the subscriber did not start")
         time.sleep(0.3)  # the subscriber's declaration reaches the observer
-        pub = subprocess.Popen(me + ["--role", "publisher", *common, "--out", str(work / "sent.json"),
-                                     "--events", str(args.events), "--warmup", str(args.warmup),
-                                     "--rate", str(args.rate), "--burst", str(args.burst),
-                                     "--batch", str(args.batch)], cwd=ROOT, env=env)
+        pub = subprocess.Popen(
+            me
+            + [
+                "--role",
+                "publisher",
+                *common,
+                "--out",
+                str(work / "sent.json"),
+                "--events",
+                str(args.events),
+                "--warmup",
+                str(args.warmup),
+                "--rate",
+                str(args.rate),
+                "--burst",
+                str(args.burst),
+                "--batch",
+                str(args.batch),
+            ],
+            cwd=ROOT,
+            env=env,
+        )
         procs.append(pub)
         pub.wait(timeout=600)
         sub.wait(timeout=600)
@@ -308,28 +370,45 @@ def orchestrate(args) -> dict:
     raw = baseline(args, work, env) if args.baseline else []
     raw2 = baseline(args, work, env, hops=2) if args.baseline else []
     result = {
-        "p50_ms": round(pct(lat, 50), 3), "p99_ms": round(pct(lat, 99), 3), "max_ms": round(max(lat), 3),
-        "p90_ms": round(pct(lat, 90), 3), "p95_ms": round(pct(lat, 95), 3),
+        "p50_ms": round(pct(lat, 50), 3),
+        "p99_ms": round(pct(lat, 99), 3),
+        "max_ms": round(max(lat), 3),
+        "p90_ms": round(pct(lat, 90), 3),
+        "p95_ms": round(pct(lat, 95), 3),
         "events_per_second": round(len(burst_recv) / span_s, 1),
-        "latency_events": len(lat), "latency_missing": (lat_b - lat_a) - len(lat), "rate": args.rate,
-        "burst_events": len(burst_recv), "burst_missing": (b_b - b_a) - len(burst_recv),
+        "latency_events": len(lat),
+        "latency_missing": (lat_b - lat_a) - len(lat),
+        "rate": args.rate,
+        "burst_events": len(burst_recv),
+        "burst_missing": (b_b - b_a) - len(burst_recv),
         "burst_publish_rate": round((b_b - b_a) / sent_doc["publish_s"], 1),
         "burst_p50_ms": round(pct(burst_lat, 50), 3) if burst_lat else None,
         "burst_p99_ms": round(pct(burst_lat, 99), 3) if burst_lat else None,
-        "batch": args.batch, "durability": args.durability, "log_dir": str(log_dir),
-        "logged_events": lines, "fsync_median_ms": round(fsync_probe(log_dir), 3),
-        "cpus": os.cpu_count(), "loadavg_1min": round(os.getloadavg()[0], 2),
+        "batch": args.batch,
+        "durability": args.durability,
+        "log_dir": str(log_dir),
+        "logged_events": lines,
+        "fsync_median_ms": round(fsync_probe(log_dir), 3),
+        "cpus": os.cpu_count(),
+        "loadavg_1min": round(os.getloadavg()[0], 2),
     }
     if not args.keep:
         shutil.rmtree(work, ignore_errors=True)
         shutil.rmtree(log_dir, ignore_errors=True)
     if raw:
-        result.update(baseline_p50_ms=round(pct(raw, 50), 3), baseline_p95_ms=round(pct(raw, 95), 3),
-                      baseline_p99_ms=round(pct(raw, 99), 3),
-                      baseline_max_ms=round(max(raw), 3))
+        result.update(
+            baseline_p50_ms=round(pct(raw, 50), 3),
+            baseline_p95_ms=round(pct(raw, 95), 3),
+            baseline_p99_ms=round(pct(raw, 99), 3),
+            baseline_max_ms=round(max(raw), 3),
+        )
     if raw2:
-        result.update(baseline2_p50_ms=round(pct(raw2, 50), 3), baseline2_p95_ms=round(pct(raw2, 95), 3),
-                      baseline2_p99_ms=round(pct(raw2, 99), 3), baseline2_max_ms=round(max(raw2), 3))
+        result.update(
+            baseline2_p50_ms=round(pct(raw2, 50), 3),
+            baseline2_p95_ms=round(pct(raw2, 95), 3),
+            baseline2_p99_ms=round(pct(raw2, 99), 3),
+            baseline2_max_ms=round(max(raw2), 3),
+        )
     if args.trace:
         result["latency_trace_ms"] = [round(x, 3) for x in lat]
     return result
@@ -337,9 +416,11 @@ def orchestrate(args) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--role", choices=["orchestrate", "publisher", "subscriber", "raw-publisher", "raw-subscriber",
-                                       "raw-relay"],
-                    default="orchestrate")
+    ap.add_argument(
+        "--role",
+        choices=["orchestrate", "publisher", "subscriber", "raw-publisher", "raw-subscriber", "raw-relay"],
+        default="orchestrate",
+    )
     ap.add_argument("--plant", default=str(ROOT / "plants" / "lab.yaml"))
     ap.add_argument("--connect", default="")
     ap.add_argument("--out", default="")
@@ -355,8 +436,12 @@ def main() -> None:
     ap.add_argument("--json", default=None, help="write the figures here")
     ap.add_argument("--keep", action="store_true", help="keep the temporary folders and the log")
     ap.add_argument("--trace", action="store_true", help="also write every latency of the latency phase")
-    ap.add_argument("--no-baseline", dest="baseline", action="store_false",
-                    help="skip the raw Zenoh put→callback baseline at the same rate")
+    ap.add_argument(
+        "--no-baseline",
+        dest="baseline",
+        action="store_false",
+        help="skip the raw Zenoh put→callback baseline at the same rate",
+    )
     args = ap.parse_args()
     if args.role == "publisher":
         return run_publisher(args)
@@ -365,23 +450,33 @@ def main() -> None:
     if args.role.startswith("raw-"):
         return run_raw(args)
     result = orchestrate(args)
-    print(f"latency ({result['latency_events']} events at {args.rate:g}/s, durability={args.durability}, "
-          f"log in {result['log_dir']}, fsync median {result['fsync_median_ms']} ms):")
-    print(f"  p50 {result['p50_ms']:.3f} ms   p90 {result['p90_ms']:.3f} ms   p95 {result['p95_ms']:.3f} ms   "
-          f"p99 {result['p99_ms']:.3f} ms   max {result['max_ms']:.3f} ms")
-    print(f"saturation ({result['burst_events']} events, batch {args.batch}): "
-          f"{result['events_per_second']:.0f} events/s sustained "
-          f"(publisher {result['burst_publish_rate']:.0f}/s; latency under load p50 {result['burst_p50_ms']} ms, "
-          f"p99 {result['burst_p99_ms']} ms); missing {result['latency_missing'] + result['burst_missing']}")
+    print(
+        f"latency ({result['latency_events']} events at {args.rate:g}/s, durability={args.durability}, "
+        f"log in {result['log_dir']}, fsync median {result['fsync_median_ms']} ms):"
+    )
+    print(
+        f"  p50 {result['p50_ms']:.3f} ms   p90 {result['p90_ms']:.3f} ms   p95 {result['p95_ms']:.3f} ms   "
+        f"p99 {result['p99_ms']:.3f} ms   max {result['max_ms']:.3f} ms"
+    )
+    print(
+        f"saturation ({result['burst_events']} events, batch {args.batch}): "
+        f"{result['events_per_second']:.0f} events/s sustained "
+        f"(publisher {result['burst_publish_rate']:.0f}/s; latency under load p50 {result['burst_p50_ms']} ms, "
+        f"p99 {result['burst_p99_ms']} ms); missing {result['latency_missing'] + result['burst_missing']}"
+    )
     if raw_line := result.get("baseline_p99_ms"):
-        print(f"baseline, raw Zenoh put → callback at the same rate, no observer: p50 {result['baseline_p50_ms']:.3f} ms"
-              f"   p95 {result['baseline_p95_ms']:.3f} ms"
-              f"   p99 {raw_line:.3f} ms   max {result['baseline_max_ms']:.3f} ms   "
-              f"(load average {result['loadavg_1min']} on {result['cpus']} CPUs)")
+        print(
+            f"baseline, raw Zenoh put → callback at the same rate, no observer: p50 {result['baseline_p50_ms']:.3f} ms"
+            f"   p95 {result['baseline_p95_ms']:.3f} ms"
+            f"   p99 {raw_line:.3f} ms   max {result['baseline_max_ms']:.3f} ms   "
+            f"(load average {result['loadavg_1min']} on {result['cpus']} CPUs)"
+        )
     if "baseline2_p99_ms" in result:
-        print(f"baseline, raw Zenoh put → relay process → callback (the observer's two hops, no work): "
-              f"p50 {result['baseline2_p50_ms']:.3f} ms   p95 {result['baseline2_p95_ms']:.3f} ms   "
-              f"p99 {result['baseline2_p99_ms']:.3f} ms   max {result['baseline2_max_ms']:.3f} ms")
+        print(
+            f"baseline, raw Zenoh put → relay process → callback (the observer's two hops, no work): "
+            f"p50 {result['baseline2_p50_ms']:.3f} ms   p95 {result['baseline2_p95_ms']:.3f} ms   "
+            f"p99 {result['baseline2_p99_ms']:.3f} ms   max {result['baseline2_max_ms']:.3f} ms"
+        )
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
 

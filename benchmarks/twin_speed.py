@@ -13,6 +13,7 @@ model from the same state, for the same simulated time, no twin logic). Its real
 factor says how fast this machine is; the twin's share of it (``ratio``) compares across
 machines, and so does the load average printed with both.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -29,9 +30,9 @@ sys.path.insert(0, str(ROOT))
 
 import mujoco  # noqa: E402
 
-from shopfloor.plant.loader import load_plant  # noqa: E402
 from services.twin_mujoco.core import Twin  # noqa: E402
 from services.twin_mujoco.scenario import Arrival, ObjectSpec, Scenario  # noqa: E402
+from shopfloor.plant.loader import load_plant  # noqa: E402
 
 PERIOD = 8.0  # simulated s between rounds of calls
 
@@ -46,8 +47,15 @@ def scenario_for(plant, n_objects: int) -> Scenario:
     arrivals = []
     for i in range(n_objects):
         mid, cid = starts[i % len(starts)]
-        arrivals.append(Arrival(t=0.5 * i, module=mid, conveyor=cid, at=0.04 + 0.1 * (i // len(starts)),
-                                object=ObjectSpec(kind="carrier", carrying=ObjectSpec(description=f"workpiece {i}"))))
+        arrivals.append(
+            Arrival(
+                t=0.5 * i,
+                module=mid,
+                conveyor=cid,
+                at=0.04 + 0.1 * (i // len(starts)),
+                object=ObjectSpec(kind="carrier", carrying=ObjectSpec(description=f"workpiece {i}")),
+            )
+        )
     return Scenario(plant=plant.name, arrivals=arrivals)
 
 
@@ -68,9 +76,16 @@ def keep_moving(twin: Twin, k: int) -> None:
         if o.active and o.owner is None and o.attached is None:
             c = starts[(k + i) % len(starts)]
             p = c.line.at(0.04)
-            riders = [r for r in twin.objects if r.kind == "workpiece" and r.active and r.attached is None
-                      and r.owner is None and abs(r.pos(twin.d)[0] - o.pos(twin.d)[0]) < 0.05
-                      and abs(r.pos(twin.d)[1] - o.pos(twin.d)[1]) < 0.05]
+            riders = [
+                r
+                for r in twin.objects
+                if r.kind == "workpiece"
+                and r.active
+                and r.attached is None
+                and r.owner is None
+                and abs(r.pos(twin.d)[0] - o.pos(twin.d)[0]) < 0.05
+                and abs(r.pos(twin.d)[1] - o.pos(twin.d)[1]) < 0.05
+            ]
             twin.place(o, (p[0], p[1], c.line.top + o.shape.half_z + 0.001), c.line.yaw)
             o.owner = c
             for r in riders[:1]:
@@ -87,9 +102,15 @@ def bare_mujoco(m: mujoco.MjModel, d: mujoco.MjData, seconds: float, nstep: int)
     wall = time.perf_counter() - wall0
     cpu = time.process_time() - cpu0
     sim = n_calls * nstep * m.opt.timestep
-    return {"simulated_s": round(sim, 3), "wall_s": round(wall, 3), "realtime_factor": round(sim / wall, 1),
-            "steps_per_second": round(n_calls * nstep / wall, 1), "cpu_s": round(cpu, 3),
-            "realtime_factor_cpu": round(sim / cpu, 1), "nstep": nstep}
+    return {
+        "simulated_s": round(sim, 3),
+        "wall_s": round(wall, 3),
+        "realtime_factor": round(sim / wall, 1),
+        "steps_per_second": round(n_calls * nstep / wall, 1),
+        "cpu_s": round(cpu, 3),
+        "realtime_factor_cpu": round(sim / cpu, 1),
+        "nstep": nstep,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -129,8 +150,11 @@ def main(argv: list[str] | None = None) -> int:
             twin.step()
             if i % 10 == 0:  # sample how many objects ride a running belt
                 ticks += 1
-                moving_ticks += sum(1 for o in twin.objects if o.kind == "carrier" and o.owner is not None
-                                    and (o.owner.velocity() != 0).any())
+                moving_ticks += sum(
+                    1
+                    for o in twin.objects
+                    if o.kind == "carrier" and o.owner is not None and (o.owner.velocity() != 0).any()
+                )
     wall = time.perf_counter() - wall0
     cpu = time.process_time() - cpu0
     sim = twin.elapsed - sim0
@@ -161,18 +185,24 @@ def main(argv: list[str] | None = None) -> int:
     if bare is not None:
         figures["bare_mujoco"] = bare
         figures["ratio"] = round(sim / wall / (bare["simulated_s"] / bare["wall_s"]), 3)
-    print(f"{figures['plant']}: {sim:.0f} simulated s in {wall:.2f} wall s -> "
-          f"{figures['realtime_factor']:.0f}x real time ({figures['realtime_factor_cpu']:.0f}x per CPU second), "
-          f"{figures['steps_per_second']:.0f} MuJoCo steps/s "
-          f"(timestep {twin.timestep} s, {figures['mean_objects_moving']} of {args.objects} objects on a "
-          f"running belt on average)")
+    print(
+        f"{figures['plant']}: {sim:.0f} simulated s in {wall:.2f} wall s -> "
+        f"{figures['realtime_factor']:.0f}x real time ({figures['realtime_factor_cpu']:.0f}x per CPU second), "
+        f"{figures['steps_per_second']:.0f} MuJoCo steps/s "
+        f"(timestep {twin.timestep} s, {figures['mean_objects_moving']} of {args.objects} objects on a "
+        f"running belt on average)"
+    )
     if bare is not None:
-        print(f"bare MuJoCo (mj_step of the same model, nstep={bare['nstep']}, no twin logic): "
-              f"{bare['simulated_s']:.0f} simulated s in {bare['wall_s']:.2f} wall s -> "
-              f"{bare['realtime_factor']:.0f}x real time, {bare['steps_per_second']:.0f} steps/s")
+        print(
+            f"bare MuJoCo (mj_step of the same model, nstep={bare['nstep']}, no twin logic): "
+            f"{bare['simulated_s']:.0f} simulated s in {bare['wall_s']:.2f} wall s -> "
+            f"{bare['realtime_factor']:.0f}x real time, {bare['steps_per_second']:.0f} steps/s"
+        )
         print(f"twin / bare MuJoCo: {figures['ratio']:.2f}")
-    print(f"load average (1, 5, 15 min): {' '.join(f'{x:.2f}' for x in load0)} before, "
-          f"{' '.join(f'{x:.2f}' for x in load1)} after; {os.cpu_count()} CPUs")
+    print(
+        f"load average (1, 5, 15 min): {' '.join(f'{x:.2f}' for x in load0)} before, "
+        f"{' '.join(f'{x:.2f}' for x in load1)} after; {os.cpu_count()} CPUs"
+    )
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(figures, indent=2) + "\n")

@@ -8,6 +8,7 @@ prompt of each plant, and prints one digest per part and one over all.
 
     python scripts/prompt_digest.py [--dev ../shared/benchmarks/paper_dev.jsonl] [--json OUT]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,7 +31,7 @@ def operator_prompts(renderer, loaded, cases):
     for case in cases:
         agent_id = case.point.agent or case.point.module
         agent = loaded.plant.agents.get(agent_id)
-        events = case.point.events[-agent.history:] if agent is not None else case.point.events
+        events = case.point.events[-agent.history :] if agent is not None else case.point.events
         prefix, rest = renderer.operator_parts(agent_id, events, history=case.point.events)
         yield prefix + rest
 
@@ -66,6 +67,7 @@ def main() -> int:
         add("datasets/lab_plans (manager)", (a + b for a, b in (renderer.manager_parts(o) for o in orders)))
     if args.dev:
         from shopfloor.dataset.importer import import_reference_jsonl
+
         report = import_reference_jsonl(args.dev, lab)
         add("dev", operator_prompts(renderer, lab, report.cases))
     for plant_file in sorted((ROOT / "plants").glob("*.yaml")):

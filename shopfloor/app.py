@@ -6,6 +6,7 @@ agent runner form the lockstep barrier (``services/twin_mujoco/service.py``); th
 time starts with the first task assignment. Factories import their service lazily so that running one
 service does not load the others (MuJoCo, llama.cpp).
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable
@@ -53,10 +54,13 @@ def _twin(ctx: UpContext) -> Service:
     options = {}
     if ctx.clock == "lockstep":
         # Time starts with the first task (the order), so the run does not depend on when it came.
-        options = dict(lockstep_start=ctx.extra.get("lockstep_start", "task"),
-                       lockstep_timeout=ctx.extra.get("lockstep_timeout", 120.0))
-    return build_twin_service(ctx.loaded, ctx.session, ctx.keys, scenario_path=ctx.scenario, clock=ctx.clock,
-                              seed=ctx.seed, **options)
+        options = dict(
+            lockstep_start=ctx.extra.get("lockstep_start", "task"),
+            lockstep_timeout=ctx.extra.get("lockstep_timeout", 120.0),
+        )
+    return build_twin_service(
+        ctx.loaded, ctx.session, ctx.keys, scenario_path=ctx.scenario, clock=ctx.clock, seed=ctx.seed, **options
+    )
 
 
 @SERVICES.register("observer")
@@ -77,8 +81,9 @@ def _recorder(ctx: UpContext) -> Service:
 def _agents(ctx: UpContext) -> Service:
     from services.agent_runner.service import AgentRunnerService
 
-    return AgentRunnerService(ctx.session, ctx.keys, ctx.loaded, ctx.backend, agents=ctx.agents,
-                              lockstep=ctx.clock == "lockstep")
+    return AgentRunnerService(
+        ctx.session, ctx.keys, ctx.loaded, ctx.backend, agents=ctx.agents, lockstep=ctx.clock == "lockstep"
+    )
 
 
 @SERVICES.register("manager")
@@ -86,8 +91,13 @@ def _manager(ctx: UpContext) -> Service:
     from services.agent_runner.service import ManagerService
 
     agent = next((a for a in ctx.loaded.plant.agents.values() if a.role == "manager"), None)
-    return ManagerService(ctx.session, ctx.keys, ctx.loaded, ctx.backend(
-        ctx.loaded.plant.resolve_model(agent.model if agent else "default")), lockstep=ctx.clock == "lockstep")
+    return ManagerService(
+        ctx.session,
+        ctx.keys,
+        ctx.loaded,
+        ctx.backend(ctx.loaded.plant.resolve_model(agent.model if agent else "default")),
+        lockstep=ctx.clock == "lockstep",
+    )
 
 
 @SERVICES.register("summarizer")
@@ -95,8 +105,13 @@ def _summarizer(ctx: UpContext) -> Service:
     from services.summarizer.service import SummarizerService
 
     agent = next((a for a in ctx.loaded.plant.agents.values() if a.role == "summarizer"), None)
-    return SummarizerService(ctx.session, ctx.keys, ctx.loaded, ctx.backend(
-        ctx.loaded.plant.resolve_model(agent.model if agent else "default")), echo=ctx.echo)
+    return SummarizerService(
+        ctx.session,
+        ctx.keys,
+        ctx.loaded,
+        ctx.backend(ctx.loaded.plant.resolve_model(agent.model if agent else "default")),
+        echo=ctx.echo,
+    )
 
 
 # Start order: the log first (so nothing is missed), the twin last.

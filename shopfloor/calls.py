@@ -6,6 +6,7 @@ a :class:`BoundCall` whose :meth:`~BoundCall.canonical` text is the one form use
 logging and for equality (quote style, spacing, ``13`` vs ``13.0`` and positional vs
 keyword arguments do not matter).
 """
+
 from __future__ import annotations
 
 import ast
@@ -82,12 +83,17 @@ def _literal(node: ast.AST) -> Value:
         if isinstance(node.value, float) and not math.isfinite(node.value):
             raise CallError("syntax", "arguments must be finite numbers")
         return node.value
-    if (isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd))
-            and isinstance(node.operand, ast.Constant) and type(node.operand.value) in (int, float)):
+    if (
+        isinstance(node, ast.UnaryOp)
+        and isinstance(node.op, (ast.USub, ast.UAdd))
+        and isinstance(node.operand, ast.Constant)
+        and type(node.operand.value) in (int, float)
+    ):
         v = node.operand.value
         return -v if isinstance(node.op, ast.USub) else v
-    raise CallError("syntax", "arguments must be literal strings, numbers or booleans, "
-                              f"not {type(node).__name__} expressions")
+    raise CallError(
+        "syntax", f"arguments must be literal strings, numbers or booleans, not {type(node).__name__} expressions"
+    )
 
 
 def parse_call(text: object) -> Call:
@@ -140,8 +146,11 @@ def _coerce(fn: Function, p: Param, v: Value) -> Value:
             raise CallError("type", f"{where} must be True or False, got {format_value(v)}")
     if p.enum is not None and v not in p.enum:
         choices = ", ".join(format_value(e) for e in p.enum)
-        raise CallError("enum", f"{where} is {format_value(v)}; acceptable values: {choices}."
-                        f"{did_you_mean(str(v), [str(e) for e in p.enum])}")
+        raise CallError(
+            "enum",
+            f"{where} is {format_value(v)}; acceptable values: {choices}."
+            f"{did_you_mean(str(v), [str(e) for e in p.enum])}",
+        )
     return v
 
 
@@ -149,20 +158,23 @@ def bind_call(call: Call, functions: Mapping[str, Function]) -> BoundCall:
     """Check ``call`` against the declared ``functions``; raise :class:`CallError` if invalid."""
     fn = functions.get(call.name)
     if fn is None:
-        raise CallError("unknown_function", f"unknown function {call.name!r}."
-                        f"{did_you_mean(call.name, list(functions))} "
-                        f"This module's functions: {', '.join(functions)}")
+        raise CallError(
+            "unknown_function",
+            f"unknown function {call.name!r}."
+            f"{did_you_mean(call.name, list(functions))} "
+            f"This module's functions: {', '.join(functions)}",
+        )
     params = fn.params
     if len(call.args) > len(params):
-        raise CallError("arity", f"{fn.signature()} takes {len(params)} argument(s), "
-                                 f"{len(call.args)} given")
+        raise CallError("arity", f"{fn.signature()} takes {len(params)} argument(s), {len(call.args)} given")
     values: dict[str, Value] = {}
     for p, v in zip(params, call.args):
         values[p.name] = v
     for k, v in call.kwargs:
         if fn.param(k) is None:
-            raise CallError("arity", f"{fn.signature()} has no parameter {k!r}."
-                            f"{did_you_mean(k, [p.name for p in params])}")
+            raise CallError(
+                "arity", f"{fn.signature()} has no parameter {k!r}.{did_you_mean(k, [p.name for p in params])}"
+            )
         if k in values:
             raise CallError("arity", f"{fn.signature()}: parameter {k!r} given twice")
         values[k] = v

@@ -23,6 +23,7 @@ Untrusted text
     quoted inside event sentences as ``«« text »»`` by :func:`quote_untrusted`;
     :func:`unquote` gives back the bare sentence (e.g. to compare with reference logs).
 """
+
 from __future__ import annotations
 
 import logging
@@ -102,7 +103,7 @@ class EventLog:
         self.fsyncs = 0
 
     # --- lifecycle ------------------------------------------------------------------
-    def open(self) -> "EventLog":
+    def open(self) -> EventLog:
         with self._lock:
             if self._opened:
                 return self
@@ -110,8 +111,7 @@ class EventLog:
                 self.path.parent.mkdir(parents=True, exist_ok=True)
                 events, good_size, torn = _read(self.path)
                 if torn:
-                    log.warning("%s: cutting a torn tail of %d bytes (never acknowledged)",
-                                self.path, torn)
+                    log.warning("%s: cutting a torn tail of %d bytes (never acknowledged)", self.path, torn)
                     with open(self.path, "r+b") as fh:
                         fh.truncate(good_size)
                         fh.flush()
@@ -137,7 +137,7 @@ class EventLog:
                     self._fh = None
             self._opened = False
 
-    def __enter__(self) -> "EventLog":
+    def __enter__(self) -> EventLog:
         return self.open()
 
     def __exit__(self, *exc) -> None:
@@ -153,8 +153,7 @@ class EventLog:
         """
         return self.append_json(events, sync=sync)[0]
 
-    def append_json(self, events: Iterable[Event], *, sync: bool | None = None
-                    ) -> tuple[list[Event], list[str]]:
+    def append_json(self, events: Iterable[Event], *, sync: bool | None = None) -> tuple[list[Event], list[str]]:
         """:meth:`append`, also returning each stamped event's JSON (as written to the file)."""
         events = list(events)
         if not events:
@@ -225,13 +224,15 @@ class EventLog:
     def get(self, seq: int) -> Event:
         return self._events[seq]
 
-    def since(self, seq: int = -1, limit: int | None = None,
-              where: Callable[[Event], bool] | None = None) -> list[Event]:
+    def since(
+        self, seq: int = -1, limit: int | None = None, where: Callable[[Event], bool] | None = None
+    ) -> list[Event]:
         """Events with sequence number above ``seq`` (optionally filtered), oldest first."""
         return self.scan(seq, limit, where)[0]
 
-    def scan(self, since_seq: int = -1, limit: int | None = None,
-             where: Callable[[Event], bool] | None = None) -> tuple[list[Event], int, bool]:
+    def scan(
+        self, since_seq: int = -1, limit: int | None = None, where: Callable[[Event], bool] | None = None
+    ) -> tuple[list[Event], int, bool]:
         """(events after ``since_seq`` matching ``where``, last seq scanned, more to come).
 
         The second value is the position the answer covers: a caller that continues from
@@ -271,7 +272,7 @@ def _read(path: Path) -> tuple[list[Event], int, int]:
     offset = 0
     bad: tuple[int, int, str] | None = None  # (line number, offset, reason) of a bad line
     lines = data.split(b"\n")
-    tail = lines.pop()  # after the last newline: empty, or a torn line
+    lines.pop()  # after the last newline: empty, or a torn line
     for number, raw in enumerate(lines, 1):
         end = offset + len(raw) + 1
         try:
@@ -286,10 +287,13 @@ def _read(path: Path) -> tuple[list[Event], int, int]:
         if bad is not None:
             raise EventLogError(
                 f"{path}:{bad[0]}: unreadable event line ({bad[2]}) followed by good ones at "
-                f"line {number}: the log is corrupt. Keep a copy, then cut or repair line {bad[0]}.")
+                f"line {number}: the log is corrupt. Keep a copy, then cut or repair line {bad[0]}."
+            )
         if ev.seq != len(events):
-            raise EventLogError(f"{path}:{number}: sequence number {ev.seq} where {len(events)} "
-                                f"was expected: the file was edited or two writers shared it.")
+            raise EventLogError(
+                f"{path}:{number}: sequence number {ev.seq} where {len(events)} "
+                f"was expected: the file was edited or two writers shared it."
+            )
         events.append(ev)
         offset = end
     good = bad[1] if bad is not None else offset
@@ -321,5 +325,14 @@ def export_events(events: Iterable[Event], fmt: str) -> str:
     return "\n".join(rows) + ("\n" if rows else "")
 
 
-__all__ = ["EventLog", "EventLogError", "UNTRUSTED_OPEN", "UNTRUSTED_CLOSE", "export_events",
-           "quote_untrusted", "single_line", "unquote", "untrusted_value"]
+__all__ = [
+    "EventLog",
+    "EventLogError",
+    "UNTRUSTED_OPEN",
+    "UNTRUSTED_CLOSE",
+    "export_events",
+    "quote_untrusted",
+    "single_line",
+    "unquote",
+    "untrusted_value",
+]

@@ -4,6 +4,7 @@ An :class:`Event` formats as ``[scope][source][HH:MM:SS] text`` and
 :func:`parse_event_line` reads that form back, tolerating the spacing and case slips of
 real logs (``[ Operator]``, ``[system]``).
 """
+
 from __future__ import annotations
 
 import re
@@ -28,7 +29,7 @@ class Untrusted(BaseModel):
     untrusted: str
 
     @classmethod
-    def of(cls, text: str, limit: int = MAX_UNTRUSTED_CHARS) -> "Untrusted":
+    def of(cls, text: str, limit: int = MAX_UNTRUSTED_CHARS) -> Untrusted:
         text = str(text)
         return cls(untrusted=text if len(text) <= limit else text[: limit - 1] + "…")
 

@@ -1,4 +1,5 @@
 """The short digest that names a text: prompts in decisions, prefixes in the model's KV cache."""
+
 from __future__ import annotations
 
 import hashlib

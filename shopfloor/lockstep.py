@@ -32,6 +32,7 @@ task assignment was handled. If the barrier is not settled for ``timeout`` wall 
 while nobody reports being busy, time advances anyway (``timed_out``). An observer that
 registered late is only held to what was published after it registered.
 """
+
 from __future__ import annotations
 
 from collections import Counter
@@ -115,8 +116,14 @@ class LockstepBarrier:
     :meth:`on_published`, :meth:`leave`; the rule: :meth:`gate`.
     """
 
-    def __init__(self, operators: Sequence[str], *, start: LockstepStart = "now", timeout: float = 120.0,
-                 max_decisions: int = MAX_DECISIONS_AT_ONE_TIME) -> None:
+    def __init__(
+        self,
+        operators: Sequence[str],
+        *,
+        start: LockstepStart = "now",
+        timeout: float = 120.0,
+        max_decisions: int = MAX_DECISIONS_AT_ONE_TIME,
+    ) -> None:
         if start not in ("now", "task"):
             raise ValueError(f"lockstep start must be 'now' or 'task', not {start!r}")
         if timeout <= 0:
@@ -217,8 +224,11 @@ class LockstepBarrier:
             return out
         if wm.tseq < self.published_tseq and self.published_tseq > self._forgiven_tseq:
             out.append(f"observer at tseq {wm.tseq} < {self.published_tseq}")
-        if (self.published_clock is not None and self.published_clock != self._forgiven_clock
-                and (wm.clock_t is None or wm.clock_t < self.published_clock)):
+        if (
+            self.published_clock is not None
+            and self.published_clock != self._forgiven_clock
+            and (wm.clock_t is None or wm.clock_t < self.published_clock)
+        ):
             out.append(f"observer at clock {wm.clock_t} < {self.published_clock}")
         tasks -= self._forgiven_tasks
         statuses -= self._forgiven_statuses
@@ -282,8 +292,8 @@ class LockstepBarrier:
 
     def _grant(self, agent: str, sim_t: float) -> LockstepTurn:
         self.turns += 1
-        self.turn = LockstepTurn(agent=agent, turn=self.turns, seq=self.watermark.seq if self.watermark else -1,
-                                 t=sim_t)
+        self.turn = LockstepTurn(
+            agent=agent, turn=self.turns, seq=self.watermark.seq if self.watermark else -1, t=sim_t
+        )
         self.stats["turns"] += 1
         return self.turn
-

@@ -6,6 +6,7 @@ On a terminal the line is redrawn in place at most :attr:`Progress.redraw_s` apa
 file or pipe (CI, ``make demo | tee``) a full line is written every :attr:`Progress.every_s`
 seconds, and at the end.
 """
+
 from __future__ import annotations
 
 import sys
@@ -20,9 +21,18 @@ class Progress:
 
     ``total`` None: no bar, only ``done`` and the status. ``enabled`` False: silent."""
 
-    def __init__(self, label: str, total: float | None = None, *, unit: str = "", stream: TextIO | None = None,
-                 every_s: float = 10.0, redraw_s: float = 0.2, enabled: bool = True,
-                 tty: bool | None = None) -> None:
+    def __init__(
+        self,
+        label: str,
+        total: float | None = None,
+        *,
+        unit: str = "",
+        stream: TextIO | None = None,
+        every_s: float = 10.0,
+        redraw_s: float = 0.2,
+        enabled: bool = True,
+        tty: bool | None = None,
+    ) -> None:
         self.label = label
         self.total = total
         self.unit = unit
@@ -79,7 +89,7 @@ class Progress:
             self.stream.flush()
         self.enabled = False
 
-    def __enter__(self) -> "Progress":
+    def __enter__(self) -> Progress:
         return self
 
     def __exit__(self, *exc: Any) -> None:
@@ -95,8 +105,9 @@ def episode_progress(progress: Progress):
     to ``progress`` (made with ``total=max_sim_s``, ``unit=" s plant time"``)."""
 
     def report(phase: str, sim_s: float, decisions: int, agent: str | None = None) -> None:
-        what = {"planning": "planning the order", "deciding": f"{agent} deciding",
-                "step": "plant running"}.get(phase, phase)
+        what = {"planning": "planning the order", "deciding": f"{agent} deciding", "step": "plant running"}.get(
+            phase, phase
+        )
         # A model's answer can take minutes on a CPU: say so at once, not every_s later.
         progress.update(round(sim_s, 1), f"{decisions} decisions; {what}", force=phase != "step")
 

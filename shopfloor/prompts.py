@@ -4,6 +4,7 @@ Templates use ``StrictUndefined``: a missing variable is an error, never an empt
 :meth:`PromptRenderer.operator_parts` splits a prompt into its static prefix (everything
 before the event log, cacheable) and the dynamic rest.
 """
+
 from __future__ import annotations
 
 import json
@@ -19,16 +20,15 @@ from shopfloor.events import Event, EventParseError, format_event_log, parse_eve
 from shopfloor.plant.components import DEFAULT_GROUPS
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Function, Module, Param, Procedure, SopStep
-from shopfloor.sop import RuleMatcher
 from shopfloor.registry import UnknownName, did_you_mean
+from shopfloor.sop import RuleMatcher
 
 _SPLIT = "\x00EVENTS\x00"
 
 _NUMBER_WORDS = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"]
 
 _GROUP_INTROS = {
-    "conveyors": ("There {are} {n} conveyor{s} in this automation module. "
-                  "They are used to transport the workpiece:"),
+    "conveyors": ("There {are} {n} conveyor{s} in this automation module. They are used to transport the workpiece:"),
     "sensors": "There are several sensors along the conveyors:",
     "actuators": "There are several actuators along the conveyors:",
     "machines": "There are further machines in this automation module:",
@@ -122,8 +122,7 @@ def _choose_procedure(procs: list[Procedure], task_text: str) -> Procedure | Non
     words = {w[:5] for w in re.findall(r"[a-z]+", task_text.lower()) if len(w) > 3}
 
     def score(p: Procedure) -> int:
-        return len(words & {w[:5] for w in re.findall(r"[a-z]+", f"{p.name} {p.title or ''}".lower())
-                            if len(w) > 3})
+        return len(words & {w[:5] for w in re.findall(r"[a-z]+", f"{p.name} {p.title or ''}".lower()) if len(w) > 3})
 
     best = max(procs, key=score)
     return best if score(best) > 0 else None
@@ -166,8 +165,11 @@ def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] |
         got = matcher.match(e.text)
         seen.append((e, got[0] if got else None, got[1] if got else {}))
     task = current_task(loaded, module_id, events)
-    calls = [str(v.get("call", "")).split("(", 1)[0].strip() for _, r, v in seen
-             if r is not None and r.rule.trigger.kind == "call"]
+    calls = [
+        str(v.get("call", "")).split("(", 1)[0].strip()
+        for _, r, v in seen
+        if r is not None and r.rule.trigger.kind == "call"
+    ]
     latest = next(((e, r) for e, r, _ in reversed(seen) if r is None or r.rule.trigger.kind != "call"), None)
     if latest is None:
         return LatestEventHint(task, None)
@@ -229,7 +231,8 @@ class PromptRenderer:
             items = groups[g]
             n = len(items)
             intro = _GROUP_INTROS.get(g, f"{g.capitalize()}:").format(
-                are="is" if n == 1 else "are", n=_number(n), s="" if n == 1 else "s")
+                are="is" if n == 1 else "are", n=_number(n), s="" if n == 1 else "s"
+            )
             if g == "conveyors" and module.component_intro:
                 intro = module.component_intro
             out.append(ComponentGroup(g, intro, items))
@@ -244,8 +247,10 @@ class PromptRenderer:
             return agent.module, plant.modules[agent.module]
 
         choices = list(plant.modules) + [a for a, ag in plant.agents.items() if ag.module]
-        raise UnknownName(f"unknown module or operator agent {agent_or_module!r}."
-                          f"{did_you_mean(agent_or_module, choices)} Known: {', '.join(choices)}")
+        raise UnknownName(
+            f"unknown module or operator agent {agent_or_module!r}."
+            f"{did_you_mean(agent_or_module, choices)} Known: {', '.join(choices)}"
+        )
 
     def _template_for(self, agent_or_module: str, default: str) -> str:
         """An agent id renders with that agent's template; a module id with the full
@@ -256,9 +261,15 @@ class PromptRenderer:
         return default
 
     # --- rendering ----------------------------------------------------------------
-    def operator_parts(self, agent_or_module: str, events: list[Event] | str,
-                       retry_error: str | None = None, *, hint: bool | str = False,
-                       history: list[Event] | str | None = None) -> tuple[str, str]:
+    def operator_parts(
+        self,
+        agent_or_module: str,
+        events: list[Event] | str,
+        retry_error: str | None = None,
+        *,
+        hint: bool | str = False,
+        history: list[Event] | str | None = None,
+    ) -> tuple[str, str]:
         """(static prefix, dynamic rest) of an operator prompt; their concatenation is the prompt.
 
         ``events`` is what the log part shows (the agent's window); ``history`` the agent's
@@ -274,9 +285,13 @@ class PromptRenderer:
         module_id, module = self._agent_module(agent_or_module)
         template = self.env.get_template(self._template_for(agent_or_module, "operator.j2"))
         text = template.render(
-            plant=self.plant, module=module, module_id=module_id,
-            component_groups=self.component_groups(module), functions=module.functions,
-            events_text=_SPLIT, retry_error=retry_error,
+            plant=self.plant,
+            module=module,
+            module_id=module_id,
+            component_groups=self.component_groups(module),
+            functions=module.functions,
+            events_text=_SPLIT,
+            retry_error=retry_error,
             hint=latest_event_hint(self.loaded, module_id, events) if level != "none" else None,
             hint_calls=level == "call",
             task=current_task(self.loaded, module_id, events if history is None else history),
@@ -288,9 +303,15 @@ class PromptRenderer:
         prefix, rest = text.split(_SPLIT, 1)
         return prefix, events_text + rest
 
-    def operator(self, agent_or_module: str, events: list[Event] | str,
-                 retry_error: str | None = None, *, hint: bool | str = False,
-                 history: list[Event] | str | None = None) -> str:
+    def operator(
+        self,
+        agent_or_module: str,
+        events: list[Event] | str,
+        retry_error: str | None = None,
+        *,
+        hint: bool | str = False,
+        history: list[Event] | str | None = None,
+    ) -> str:
         prefix, rest = self.operator_parts(agent_or_module, events, retry_error, hint=hint, history=history)
         return prefix + rest
 
@@ -325,5 +346,3 @@ class PromptRenderer:
         if agent.role == "manager":
             return self.manager(order or "(no order yet)", events)
         return self.summarizer(events, order or None)
-
-

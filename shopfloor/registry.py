@@ -4,6 +4,7 @@ Used for every extension point (component kinds, function effects, trigger kinds
 twin behaviours, model providers) so that adding a kind is adding an entry, not a
 branch in an if/elif chain.
 """
+
 from __future__ import annotations
 
 import difflib
@@ -47,8 +48,7 @@ class Registry(Generic[T]):
         except KeyError:
             known = ", ".join(sorted(self._items))
             raise UnknownName(
-                f"unknown {self.what} {name!r}.{did_you_mean(name, list(self._items))} "
-                f"Known: {known}"
+                f"unknown {self.what} {name!r}.{did_you_mean(name, list(self._items))} Known: {known}"
             ) from None
 
     def __contains__(self, name: object) -> bool:

@@ -8,6 +8,7 @@ data and the data of earlier events), or the module's declared expected reaction
 fault. It is the "SOP program" baseline of evaluation, the teacher of the dataset
 generator and, wrapped in :mod:`shopfloor.testing`, the scripted stand-in of plumbing tests.
 """
+
 from __future__ import annotations
 
 import ast
@@ -19,12 +20,14 @@ from typing import Any
 import jinja2
 
 from shopfloor.events import Event
+from shopfloor.plant.effects import EFFECTS
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import EventRule, Module, Procedure, SopStep
-from shopfloor.plant.effects import EFFECTS
 
 _EXPR = re.compile(r"\{\{\s*(.*?)\s*\}\}")
 _SIMPLE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$")
+
+
 def _call_safe(value: Any) -> Any:
     """Values go inside quoted call arguments: escape what would end the string."""
     if isinstance(value, str):
@@ -98,7 +101,7 @@ def compile_rule(ref: str, rule: EventRule) -> CompiledRule:
     """``rule``'s text template as a pattern that reads its event lines back into variables."""
     pattern, names, literal, pos = "", [], 0, 0
     for m in _EXPR.finditer(rule.text):
-        lit = rule.text[pos:m.start()]
+        lit = rule.text[pos : m.start()]
         pattern += _literal_pattern(lit)
         literal += len(lit)
         pattern += "'?(.+?)'?"
@@ -140,8 +143,9 @@ class RuleMatcher:
 _PAIR = re.compile(r"['\"]?([A-Za-z_][A-Za-z0-9_]*)['\"]?\s*[:=]\s*('[^']*'|\"[^\"]*\"|[-+0-9.]+|[A-Za-z_]+)")
 
 
-def task_variables(task: str, params: dict[str, Any] | None = None,
-                   patterns: Module | list[str] | None = None) -> dict[str, Any]:
+def task_variables(
+    task: str, params: dict[str, Any] | None = None, patterns: Module | list[str] | None = None
+) -> dict[str, Any]:
     """Variables of a task for SOP templates: its text, its ``key: value`` / ``key=value``
     pairs, what the plant's declared ``task_patterns`` read out of it (``patterns``: the
     module whose patterns apply, or the patterns themselves; named groups of each pattern
@@ -204,16 +208,20 @@ class SopProgram:
                 t = rule.trigger
                 if t.kind != "outcome":
                     continue
-                fns = {f.name for f in self.module.functions
-                       if (t.function is None or f.name == t.function)
-                       and (t.component is None or f.effect.component == t.component)
-                       and f.effect.type in EFFECTS and EFFECTS.get(f.effect.type).outcomes[:1] == (t.outcome,)}
+                fns = {
+                    f.name
+                    for f in self.module.functions
+                    if (t.function is None or f.name == t.function)
+                    and (t.component is None or f.effect.component == t.component)
+                    and f.effect.type in EFFECTS
+                    and EFFECTS.get(f.effect.type).outcomes[:1] == (t.outcome,)
+                }
                 if fns:
                     out[rule.id] = fns
             self._effects_cache = out
         return self._effects_cache
 
-    def _progress(self, proc: Procedure, seen: list["_Seen"]) -> int:
+    def _progress(self, proc: Procedure, seen: list[_Seen]) -> int:
         """Index of the last step carried out: from call lines, or from the immediate effect
         of a call whose line the log lacks (real logs miss some)."""
         last_index = -1
@@ -237,8 +245,11 @@ class SopProgram:
             fns = effects.get(s.rule.ref, set())
             if fns and last_call not in fns:
                 # The effect of a call that is not the last one logged: its line is missing.
-                candidates = [st.do.split("(", 1)[0].strip() for st in proc.steps[last_index + 1:]
-                              if st.do and st.do.split("(", 1)[0].strip() in fns]
+                candidates = [
+                    st.do.split("(", 1)[0].strip()
+                    for st in proc.steps[last_index + 1 :]
+                    if st.do and st.do.split("(", 1)[0].strip() in fns
+                ]
                 if candidates:
                     advance(candidates[0])
                     last_call = candidates[0]
@@ -329,8 +340,11 @@ class SopProgram:
         # A second task starts the procedure over: what came before it was the first task's.
         # (The first task may arrive after its procedure began: a station can start on a
         # workpiece delivered before the manager assigns the task.)
-        starts = [i for i, s in enumerate(seen) if s.rule is not None
-                  and s.rule.rule.trigger.kind in ("task_assigned", "task_received")]
+        starts = [
+            i
+            for i, s in enumerate(seen)
+            if s.rule is not None and s.rule.rule.trigger.kind in ("task_assigned", "task_received")
+        ]
         if starts:
             first = starts[-1]
             while first > 0 and first - 1 in starts:
@@ -351,10 +365,12 @@ class SopProgram:
         # The events since the last call line: the newest one that a step (or a declared
         # fault reaction) answers is the one to act on (events that arrive together are
         # answered in one decision).
-        last_call = max((i for i, s in enumerate(seen) if s.rule is not None
-                         and s.rule.rule.trigger.kind == "call"), default=-1)
-        fresh = [s for s in seen[last_call + 1:] if s.rule is not None] or \
-            [s for s in seen if s.rule is not None and s.rule.rule.trigger.kind != "call"][-1:]
+        last_call = max(
+            (i for i, s in enumerate(seen) if s.rule is not None and s.rule.rule.trigger.kind == "call"), default=-1
+        )
+        fresh = [s for s in seen[last_call + 1 :] if s.rule is not None] or [
+            s for s in seen if s.rule is not None and s.rule.rule.trigger.kind != "call"
+        ][-1:]
         if not fresh:
             return self._idle("no recognised event to act on")
         window = self._next_steps(proc, last_index) if proc is not None else set()
@@ -364,8 +380,14 @@ class SopProgram:
             ref = s.rule.ref
             reaction = self.module.expected_reactions.get(ref)
             if reaction is not None:
-                return self._render(reaction, context, None, ref, "unexpected",
-                                    f"{s.event.text} The procedure does not cover this: alert.")
+                return self._render(
+                    reaction,
+                    context,
+                    None,
+                    ref,
+                    "unexpected",
+                    f"{s.event.text} The procedure does not cover this: alert.",
+                )
             if proc is None:
                 continue
             # Only the next step can answer (a conveyor that starts for the first leg must not
@@ -384,8 +406,9 @@ class SopProgram:
                 return self._render(chosen.do, context, chosen, ref, "sop", reason)
         return self._idle(f"no SOP step answers {fresh[-1].event.text!r}")
 
-    def _render(self, template: str, context: dict, step: SopStep | None, ref: str, kind: str,
-                reason: str) -> SopAnswer:
+    def _render(
+        self, template: str, context: dict, step: SopStep | None, ref: str, kind: str, reason: str
+    ) -> SopAnswer:
         try:
             call = _ENV.from_string(template).render(**context)
         except jinja2.UndefinedError as exc:

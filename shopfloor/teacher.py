@@ -4,20 +4,22 @@ It is plain automation, not a model: the dataset generator runs it on the twin t
 decision points, and evaluation reports it as the "SOP program" baseline. Plans come from
 the caller (``plans``), since the SOP says nothing about planning.
 """
+
 from __future__ import annotations
 
 import json
 
+from shopfloor.llm.backend import ModelReply, ModelRequest
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.sop import SopAnswer, SopProgram
-from shopfloor.llm.backend import ModelReply, ModelRequest
 
 
 class SopTeacher:
     name = "sop-program"
 
-    def __init__(self, loaded: LoadedPlant, plans: dict[str, list[dict]] | None = None,
-                 default_plan: list[dict] | None = None) -> None:
+    def __init__(
+        self, loaded: LoadedPlant, plans: dict[str, list[dict]] | None = None, default_plan: list[dict] | None = None
+    ) -> None:
         self.loaded = loaded
         self.plans = dict(plans or {})
         self.default_plan = default_plan

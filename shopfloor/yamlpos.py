@@ -3,6 +3,7 @@
 Everything in Shopfloor that reads YAML goes through :func:`load_yaml`, so any later
 error (schema, cross reference, missing file) can be reported as ``file:line:col``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -76,8 +77,10 @@ def _refuse_duplicates(node: yaml.MappingNode, file: str) -> None:
             continue
         if key_node.value in seen:
             m = key_node.start_mark
-            raise YamlSyntaxError(f"{file}:{m.line + 1}:{m.column + 1}",
-                                  f"duplicate key {key_node.value!r}; each key may appear once in a mapping")
+            raise YamlSyntaxError(
+                f"{file}:{m.line + 1}:{m.column + 1}",
+                f"duplicate key {key_node.value!r}; each key may appear once in a mapping",
+            )
         seen.add(key_node.value)
 
 

@@ -15,10 +15,16 @@ LAB_PLAN = [
     {"module": "storage_station", "task": "retrieve a 'white plastic cylinder' from the storage station"},
     {"module": "inspection_station", "task": "inspect the workpiece and load the workpiece on transport robot"},
     {"module": "robot", "task": "load the workpiece from Inspection Station and transport it to Painting Station"},
-    {"module": "painting_station", "task": "paint the workpiece with the parameter {'color': 'red', 'mode': 'triangle'}"},
-    {"module": "cnc_station", "task": "process the workpiece with the parameter {'material': 'Plastic', "
-                                      "'processing': 'Drilling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, "
-                                      "'cutting_length': 12}"},
+    {
+        "module": "painting_station",
+        "task": "paint the workpiece with the parameter {'color': 'red', 'mode': 'triangle'}",
+    },
+    {
+        "module": "cnc_station",
+        "task": "process the workpiece with the parameter {'material': 'Plastic', "
+        "'processing': 'Drilling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, "
+        "'cutting_length': 12}",
+    },
     {"module": "robot", "task": "load the workpiece from CNC Station and transport it to user"},
 ]
 

@@ -1,6 +1,6 @@
 """The bus: key expressions, payloads, config, the service base class, in-process sessions."""
-from __future__ import annotations
 
+from __future__ import annotations
 
 import pytest
 
@@ -21,17 +21,21 @@ def test_keys_are_namespaced_and_refuse_bad_parts():
 
 
 def test_payload_round_trip_and_errors():
-    batch = ObservationBatch(items=[
-        StateChange(tseq=1, t=1.0, module="m", component="s", field="occupied", old=False, new=True),
-        Outcome(tseq=2, t=1.0, module="m", component="c", outcome="started", data={"time": 13}),
-    ])
+    batch = ObservationBatch(
+        items=[
+            StateChange(tseq=1, t=1.0, module="m", component="s", field="occupied", old=False, new=True),
+            Outcome(tseq=2, t=1.0, module="m", component="c", outcome="started", data={"time": 13}),
+        ]
+    )
     assert decode(ObservationBatch, encode(batch)) == batch
     with pytest.raises(PayloadError, match="CommandRequest"):
         decode(CommandRequest, b'{"request_id": "x"}')
     with pytest.raises(PayloadError):
         decode(CommandRequest, b"\xff\xfe")
     with pytest.raises(PayloadError):
-        decode(CommandRequest, encode(CommandRequest(request_id="1", module="m", call="f()")).replace(b'"v":1', b'"v":2'))
+        decode(
+            CommandRequest, encode(CommandRequest(request_id="1", module="m", call="f()")).replace(b'"v":1', b'"v":2')
+        )
 
 
 def test_bus_config_builds_zenoh_config():

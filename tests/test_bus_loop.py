@@ -11,6 +11,7 @@ compared up to the episode's last event (the episode stops at the order's end; t
 plant runs on), and the order must end over the bus as it ended in the episode (whether
 the scripted operators complete the default order is test_closed_loop's concern).
 """
+
 from __future__ import annotations
 
 import itertools
@@ -19,16 +20,17 @@ import time
 
 import pytest
 
-from shopfloor.orchestration.episode import Episode
 from services.agent_runner.service import AgentRunnerService, ManagerService, send_order
 from services.observer import build_observer_service, fetch_history
 from services.twin_mujoco import build_twin_service, load_scenario
 from shopfloor.bus.config import BusConfig, free_port
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import Order, OrderStatus, decode
+from shopfloor.orchestration.episode import Episode
 from shopfloor.testing import ScriptedBackend, wait_until
 
-from .conftest import LAB_PLAN as PLAN, ROOT
+from .conftest import LAB_PLAN as PLAN
+from .conftest import ROOT
 
 SCENARIO = ROOT / "plants" / "scenarios" / "lab_default.yaml"
 ORDER_ID = "order-1"  # the episode's order id (it shows in the events' data)
@@ -43,8 +45,11 @@ def mesh(n: int) -> list:
             ep = f"tcp/127.0.0.1:{free_port()}"
             sessions.append(BusConfig(listen=[ep], connect=list(endpoints)).open())
             endpoints.append(ep)
-        wait_until(lambda: all(len(list(s.info.peers_zid())) >= n - 1 for s in sessions), timeout=20,
-                   message=f"{n} Zenoh peers to link")
+        wait_until(
+            lambda: all(len(list(s.info.peers_zid())) >= n - 1 for s in sessions),
+            timeout=20,
+            message=f"{n} Zenoh peers to link",
+        )
     except BaseException:
         for s in sessions:
             s.close()
@@ -92,9 +97,12 @@ def run_order(client, keys: Keys, order: str, expected_state: str, timeout: floa
     watch = StatusWatch(client, keys)
     try:
         send_order(client, keys, Order(order_id=ORDER_ID, text=order))
-        final = wait_until(lambda: watch.state(ORDER_ID) in ("completed", "failed", "stopped", "timeout")
-                           and watch.state(ORDER_ID), timeout=timeout, interval=0.05,
-                           message="the order to end")
+        final = wait_until(
+            lambda: watch.state(ORDER_ID) in ("completed", "failed", "stopped", "timeout") and watch.state(ORDER_ID),
+            timeout=timeout,
+            interval=0.05,
+            message="the order to end",
+        )
         assert final == expected_state, final
     finally:
         watch.close()
@@ -112,10 +120,19 @@ def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path, scenario):
     backend = ScriptedBackend(lab, default_plan=PLAN)
     ids = itertools.count(1)  # the episode's request ids: one counter for all operators
     observer = build_observer_service(lab, s_obs, keys, tmp_path / "bus")
-    twin = build_twin_service(lab, s_twin, keys, scenario_path=scenario, clock="lockstep", seed=0,
-                              lockstep_start="task", lockstep_timeout=60.0)
-    agents = AgentRunnerService(s_agents, keys, lab, lambda model: backend, lockstep=True,
-                                request_ids=lambda agent: f"{agent}-{next(ids)}")
+    twin = build_twin_service(
+        lab,
+        s_twin,
+        keys,
+        scenario_path=scenario,
+        clock="lockstep",
+        seed=0,
+        lockstep_start="task",
+        lockstep_timeout=60.0,
+    )
+    agents = AgentRunnerService(
+        s_agents, keys, lab, lambda model: backend, lockstep=True, request_ids=lambda agent: f"{agent}-{next(ids)}"
+    )
     manager = ManagerService(s_manager, keys, lab, backend, lockstep=True)
     services = [observer, manager, agents, twin]  # the order of shopfloor.app.ORDER
     started = []
@@ -125,8 +142,11 @@ def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path, scenario):
             svc.start()
             started.append(svc)
         # Registered: the twin holds time at the start until the order's first task.
-        wait_until(lambda: {"manager", *[a.agent_id for a in agents.agents]} <= set(twin.flags)
-                   and twin._wm is not None, timeout=20, message="the participants to register")
+        wait_until(
+            lambda: {"manager", *[a.agent_id for a in agents.agents]} <= set(twin.flags) and twin._wm is not None,
+            timeout=20,
+            message="the participants to register",
+        )
         assert twin.twin.elapsed == 0.0
         assert twin._listening == {observer.name}, "the observer was listening before the twin started"
         events = run_order(client, keys, order, state, timeout=75)
@@ -137,8 +157,11 @@ def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path, scenario):
         assert twin.stats["turns"] > 0
         # A turn granted as the order ended may still be on its way to the runner: every
         # granted turn is taken, eventually.
-        wait_until(lambda: agents.turns == twin.stats["turns"], timeout=10,
-                   message=f"the runner to take every granted turn ({agents.turns} of {twin.stats['turns']})")
+        wait_until(
+            lambda: agents.turns == twin.stats["turns"],
+            timeout=10,
+            message=f"the runner to take every granted turn ({agents.turns} of {twin.stats['turns']})",
+        )
     finally:
         for svc in reversed(started):
             svc.stop()
@@ -149,8 +172,10 @@ def test_lockstep_over_the_bus_gives_the_episode_log(lab, tmp_path, scenario):
     # Line for line: text, time, order, scope, source, and the data (tseq, request ids) too.
     assert [e.line() for e in got] == [e.line() for e in expected]
     assert [_key(e) for e in got] == [_key(e) for e in expected]
-    print(f"lockstep bus loop ({scenario.name}, {state}): {len(expected)} events equal to the episode's "
-          f"in {wall:.1f} s wall")
+    print(
+        f"lockstep bus loop ({scenario.name}, {state}): {len(expected)} events equal to the episode's "
+        f"in {wall:.1f} s wall"
+    )
 
 
 def _without_request_ids(e):
@@ -170,8 +195,9 @@ def test_shopfloor_up_all_in_lockstep_and_an_order_from_another_session(lab, tmp
     backend = ScriptedBackend(lab, default_plan=PLAN)
     run_dir = tmp_path / "up"
     run_dir.mkdir()
-    ctx = UpContext(lab, up_session, keys, run_dir, scenario=SCENARIO, clock="lockstep", seed=0,
-                    backend_for=lambda model: backend)
+    ctx = UpContext(
+        lab, up_session, keys, run_dir, scenario=SCENARIO, clock="lockstep", seed=0, backend_for=lambda model: backend
+    )
     services = build(ctx, ["all"])
     assert [s.kind for s in services] == ["observer", "recorder", "summarizer", "manager", "agent_runner", "twin"]
     twin = services[-1]
@@ -203,8 +229,9 @@ def test_fast_clock_smoke(lab, tmp_path, zenoh_pair):
     up_session, client = zenoh_pair
     keys = Keys(lab.plant.name)
     backend = ScriptedBackend(lab, default_plan=PLAN)
-    ctx = UpContext(lab, up_session, keys, tmp_path, scenario=SCENARIO, clock="fast", seed=0,
-                    backend_for=lambda model: backend)
+    ctx = UpContext(
+        lab, up_session, keys, tmp_path, scenario=SCENARIO, clock="fast", seed=0, backend_for=lambda model: backend
+    )
     services = build(ctx, ["observer", "manager", "agents", "twin"])
     observer, manager, agents, twin = services
     assert not manager.lockstep and not agents.lockstep and twin.clock == "fast"
@@ -213,8 +240,11 @@ def test_fast_clock_smoke(lab, tmp_path, zenoh_pair):
         for svc in services:
             svc.start()
         send_order(client, keys, Order(order_id=ORDER_ID, text=load_scenario(SCENARIO, plant=lab.plant).order))
-        wait_until(lambda: agents.decisions >= 3 and twin.twin.elapsed > 60, timeout=30,
-                   message="the operators to act while time runs")
+        wait_until(
+            lambda: agents.decisions >= 3 and twin.twin.elapsed > 60,
+            timeout=30,
+            message="the operators to act while time runs",
+        )
         assert watch.state(ORDER_ID) is not None
         assert twin.stats["turns"] == 0 and agents.turns == 0 and twin.barrier_timeouts == 0
         for svc in services:

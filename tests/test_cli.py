@@ -1,4 +1,5 @@
 """The command line: validate, prompt, schema."""
+
 from __future__ import annotations
 
 import json
@@ -36,8 +37,9 @@ def test_validate_missing_file(tmp_path):
 def test_prompt_for_a_module_with_events(tmp_path):
     events = tmp_path / "events.txt"
     events.write_text("[Inspection Station][System][00:01:41] BG56 detects a workpiece at the infeed of conveyor C1.\n")
-    result = runner.invoke(app, ["prompt", str(ROOT / "plants" / "lab.yaml"), "--module", "inspection_station",
-                                 "--events", str(events)])
+    result = runner.invoke(
+        app, ["prompt", str(ROOT / "plants" / "lab.yaml"), "--module", "inspection_station", "--events", str(events)]
+    )
     assert result.exit_code == 0, result.output
     assert "BG56 detects a workpiece" in result.output
     assert result.output.startswith("# Your role definition:")
@@ -81,8 +83,18 @@ def test_order_reaches_a_manager_on_the_bus(lab, bus_configs):
     with listen.open() as session:
         manager = ManagerService(session, Keys(lab.plant.name), lab, ScriptedBackend(lab, default_plan=plan))
         with manager:
-            result = runner.invoke(app, ["order", str(ROOT / "plants" / "lab.yaml"), "bring me a cylinder",
-                                         "--connect", connect.connect[0], "--wait", "2"])
+            result = runner.invoke(
+                app,
+                [
+                    "order",
+                    str(ROOT / "plants" / "lab.yaml"),
+                    "bring me a cylinder",
+                    "--connect",
+                    connect.connect[0],
+                    "--wait",
+                    "2",
+                ],
+            )
         assert result.exit_code == 0, result.output
         assert "sent" in result.output and ": running" in result.output, result.output
         assert [s.state for s in manager.statuses] == ["planning", "running"]
@@ -97,22 +109,53 @@ def test_eval_selects_cases_by_split_and_tag(tmp_path):
     dataset = ROOT / "datasets" / "lab"
     _, suites = read_dataset(dataset)
     fault = "switch_stuck"
-    want = [c for name, cs in suites.items() if split_of(name) == "test" for c in cs
-            if c.tags.get("scenario_fault") == fault]
+    want = [
+        c
+        for name, cs in suites.items()
+        if split_of(name) == "test"
+        for c in cs
+        if c.tags.get("scenario_fault") == fault
+    ]
     assert want, "the committed dataset has test cases of this fault"
     out = tmp_path / "report.json"
-    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(dataset),
-                                 "--split", "test", "--tag", f"scenario_fault={fault}", "--json", str(out)])
+    result = runner.invoke(
+        app,
+        [
+            "eval",
+            "--plant",
+            str(ROOT / "plants" / "lab.yaml"),
+            "--dataset",
+            str(dataset),
+            "--split",
+            "test",
+            "--tag",
+            f"scenario_fault={fault}",
+            "--json",
+            str(out),
+        ],
+    )
     assert result.exit_code == 0, result.output
     report = json.loads(out.read_text())
     assert report["overall"]["n"] == len(want)
     assert len(report["cases"]) == len(want)
 
-    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(dataset),
-                                 "--tag", "scenario_fault"])
+    result = runner.invoke(
+        app,
+        ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(dataset), "--tag", "scenario_fault"],
+    )
     assert result.exit_code != 0 and "KEY=VALUE" in result.output
-    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(dataset),
-                                 "--tag", "scenario_fault=no_such_fault"])
+    result = runner.invoke(
+        app,
+        [
+            "eval",
+            "--plant",
+            str(ROOT / "plants" / "lab.yaml"),
+            "--dataset",
+            str(dataset),
+            "--tag",
+            "scenario_fault=no_such_fault",
+        ],
+    )
     assert result.exit_code != 0 and "no test cases selected" in result.output
 
 
@@ -122,8 +165,17 @@ def test_eval_card_records_the_results_in_the_models_card(tmp_path):
     model_dir = tmp_path / "m"
     model_dir.mkdir()
     (model_dir / "card.json").write_text(json.dumps({"name": "m", "base": "gemma3-270m", "method": "lora"}))
-    args = ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(ROOT / "datasets" / "lab"),
-            "--split", "test", "--card", str(model_dir)]
+    args = [
+        "eval",
+        "--plant",
+        str(ROOT / "plants" / "lab.yaml"),
+        "--dataset",
+        str(ROOT / "datasets" / "lab"),
+        "--split",
+        "test",
+        "--card",
+        str(model_dir),
+    ]
     for _ in range(2):
         result = runner.invoke(app, args)
         assert result.exit_code == 0, result.output
@@ -140,24 +192,61 @@ def test_eval_card_records_the_results_in_the_models_card(tmp_path):
 
 
 def test_finetune_init_adapter_needs_lora(tmp_path):
-    result = runner.invoke(app, ["finetune", "--dataset", str(ROOT / "datasets" / "lab"), "--plant",
-                                 str(ROOT / "plants" / "lab.yaml"), "--method", "full",
-                                 "--init-adapter", str(tmp_path), "--out", str(tmp_path / "x")])
+    result = runner.invoke(
+        app,
+        [
+            "finetune",
+            "--dataset",
+            str(ROOT / "datasets" / "lab"),
+            "--plant",
+            str(ROOT / "plants" / "lab.yaml"),
+            "--method",
+            "full",
+            "--init-adapter",
+            str(tmp_path),
+            "--out",
+            str(tmp_path / "x"),
+        ],
+    )
     assert result.exit_code != 0 and "--method lora" in result.output
 
 
 def test_generate_intervene_needs_a_learner(tmp_path):
-    result = runner.invoke(app, ["dataset", "generate", "--plant", str(ROOT / "plants" / "lab.yaml"),
-                                 "--spec", str(ROOT / "plants" / "generators" / "lab.yaml"), "--scenarios", "1",
-                                 "--intervene", "--out", str(tmp_path / "x")])
+    result = runner.invoke(
+        app,
+        [
+            "dataset",
+            "generate",
+            "--plant",
+            str(ROOT / "plants" / "lab.yaml"),
+            "--spec",
+            str(ROOT / "plants" / "generators" / "lab.yaml"),
+            "--scenarios",
+            "1",
+            "--intervene",
+            "--out",
+            str(tmp_path / "x"),
+        ],
+    )
     assert result.exit_code != 0 and "--intervene needs --learner" in result.output
     assert not (tmp_path / "x").exists()
 
 
 def test_finetune_oversample_is_checked_before_any_loading(tmp_path):
-    result = runner.invoke(app, ["finetune", "--dataset", str(ROOT / "datasets" / "lab"), "--plant",
-                                 str(ROOT / "plants" / "lab.yaml"), "--oversample", "learner=wrong",
-                                 "--out", str(tmp_path / "x")])
+    result = runner.invoke(
+        app,
+        [
+            "finetune",
+            "--dataset",
+            str(ROOT / "datasets" / "lab"),
+            "--plant",
+            str(ROOT / "plants" / "lab.yaml"),
+            "--oversample",
+            "learner=wrong",
+            "--out",
+            str(tmp_path / "x"),
+        ],
+    )
     assert result.exit_code != 0 and "TAG=VALUE:K" in result.output
 
 
@@ -165,26 +254,56 @@ def test_dataset_plans_then_eval_scores_the_manager_and_records_it_in_the_card(t
     """`dataset plans` writes a plan dataset; `eval` on it plans each order with the manager
     (here a canned stand-in answering the expected plan of the first test order, then
     garbage) and records exact / valid plans in the card's own table."""
-    from shopfloor.llm import backends
     from shopfloor.dataset.plans import plan_json, read_plans
+    from shopfloor.llm import backends
     from shopfloor.testing import CannedBackend
 
     out = tmp_path / "plans"
-    result = runner.invoke(app, ["dataset", "plans", "--plant", str(ROOT / "plants" / "lab.yaml"), "--spec",
-                                 str(ROOT / "plants" / "generators" / "lab_orders.yaml"), "--n", "30", "--seed", "2",
-                                 "--out", str(out)])
+    result = runner.invoke(
+        app,
+        [
+            "dataset",
+            "plans",
+            "--plant",
+            str(ROOT / "plants" / "lab.yaml"),
+            "--spec",
+            str(ROOT / "plants" / "generators" / "lab_orders.yaml"),
+            "--n",
+            "30",
+            "--seed",
+            "2",
+            "--out",
+            str(out),
+        ],
+    )
     assert result.exit_code == 0, result.output
     _, cases = read_plans(out)
     test = [c for c in cases if c.split == "test"]
     assert test
-    monkeypatch.setattr(backends, "backend_for", lambda m: CannedBackend([plan_json("x", test[0].tasks)]
-                                                                         + ["garbage"] * 40))
+    monkeypatch.setattr(
+        backends, "backend_for", lambda m: CannedBackend([plan_json("x", test[0].tasks)] + ["garbage"] * 40)
+    )
     model_dir = tmp_path / "m"
     model_dir.mkdir()
     (model_dir / "card.json").write_text(json.dumps({"name": "m", "base": "gemma3-270m", "method": "lora"}))
-    result = runner.invoke(app, ["eval", "--plant", str(ROOT / "plants" / "lab.yaml"), "--dataset", str(out),
-                                 "--split", "test", "-m", "canned/x", "--card", str(model_dir),
-                                 "--json", str(tmp_path / "r.json")])
+    result = runner.invoke(
+        app,
+        [
+            "eval",
+            "--plant",
+            str(ROOT / "plants" / "lab.yaml"),
+            "--dataset",
+            str(out),
+            "--split",
+            "test",
+            "-m",
+            "canned/x",
+            "--card",
+            str(model_dir),
+            "--json",
+            str(tmp_path / "r.json"),
+        ],
+    )
     assert result.exit_code == 0, result.output
     report = json.loads((tmp_path / "r.json").read_text())
     assert report["overall"]["n"] == len(test) and report["overall"]["exact"] == round(1 / len(test), 4)
@@ -205,11 +324,14 @@ def test_dataset_select_keeps_the_cases_of_a_call_suite_by_suite(tmp_path):
     manifest, suites = read_dataset(out)
     _, source = read_dataset(src)
     assert suites and all(c.expected.startswith("run_CNC(") for cs in suites.values() for c in cs)
-    assert sum(len(cs) for cs in suites.values()) == sum(c.expected.startswith("run_CNC(") for cs in source.values()
-                                                         for c in cs)
+    assert sum(len(cs) for cs in suites.values()) == sum(
+        c.expected.startswith("run_CNC(") for cs in source.values() for c in cs
+    )
     assert set(suites) <= set(source) and manifest.params["select"]["call"] == ["run_CNC"]
     assert len(manifest.params["source_manifest_sha256"]) == 64
     result = runner.invoke(app, ["dataset", "select", "--dataset", str(src), "--out", str(tmp_path / "x")])
     assert result.exit_code != 0 and "nothing to select by" in result.output
-    result = runner.invoke(app, ["dataset", "select", "--dataset", str(src), "--call", "fly", "--out", str(tmp_path / "y")])
+    result = runner.invoke(
+        app, ["dataset", "select", "--dataset", str(src), "--call", "fly", "--out", str(tmp_path / "y")]
+    )
     assert result.exit_code != 0 and "no case matches" in result.output

@@ -1,17 +1,18 @@
 """The closed loop in one process (lockstep) with the scripted stand-in: the plumbing works
 end to end through all five modules, and a holder fault ends in an alert."""
+
 from __future__ import annotations
 
 import json
 
 import pytest
 
-from shopfloor.orchestration.episode import Episode
 from services.twin_mujoco import load_scenario
+from shopfloor.orchestration.episode import Episode
 from shopfloor.testing import ScriptedBackend
 
-from .conftest import LAB_PLAN as PLAN, ROOT
-
+from .conftest import LAB_PLAN as PLAN
+from .conftest import ROOT
 
 
 def _episode(lab, scenario: str, tmp_path, record=False):

@@ -1,4 +1,5 @@
 """Datasets: import of the reference format, export formats, metrics, splits."""
+
 from __future__ import annotations
 
 import json
@@ -15,10 +16,20 @@ from shopfloor.events import Event, parse_event_log
 
 
 def _case(i: int, expected="conveyor_1_run('forward', 13)", type_="sop", module="storage_station") -> TestCase:
-    ev = Event(seq=0, t=100 + i, scope="Storage Station", source="System",
-               text="BG56 detects a carrier at the infeed of conveyor C1.")
-    return TestCase(id=f"c{i}", point=TestPoint(module=module, new=[ev]), expected=expected,
-                    reason="carrier at the infeed", type=type_)
+    ev = Event(
+        seq=0,
+        t=100 + i,
+        scope="Storage Station",
+        source="System",
+        text="BG56 detects a carrier at the infeed of conveyor C1.",
+    )
+    return TestCase(
+        id=f"c{i}",
+        point=TestPoint(module=module, new=[ev]),
+        expected=expected,
+        reason="carrier at the infeed",
+        type=type_,
+    )
 
 
 def test_import_of_the_dev_file_round_trips(lab, paper_dev, tmp_path):
@@ -30,7 +41,9 @@ def test_import_of_the_dev_file_round_trips(lab, paper_dev, tmp_path):
     again = tmp_path / "again.jsonl"
     again.write_text(export_reference_jsonl(report.cases, lab))
     back = import_reference_jsonl(again, lab)
-    assert [c.model_dump(exclude={"tags"}) for c in back.cases] == [c.model_dump(exclude={"tags"}) for c in report.cases]
+    assert [c.model_dump(exclude={"tags"}) for c in back.cases] == [
+        c.model_dump(exclude={"tags"}) for c in report.cases
+    ]
     for orig, case in zip(paper_dev, report.cases):
         assert len(case.point.events) == len([ln for ln in orig["events"].splitlines() if ln.strip()])
 
@@ -38,10 +51,34 @@ def test_import_of_the_dev_file_round_trips(lab, paper_dev, tmp_path):
 def test_import_reports_unknown_agents_and_functions(lab, tmp_path):
     f = tmp_path / "x.jsonl"
     rows = [
-        {"agent": "Moon Base", "id": "a", "type": "sop", "events": "[X][System][00:00:01] hi", "expected_command": "f()"},
-        {"agent": "Robot", "id": "b", "type": "sop", "events": "[Robot][System][00:00:01] hi", "expected_command": "fly()"},
-        {"agent": "Robot", "id": "c", "type": "weird", "events": "[Robot][System][00:00:01] hi", "expected_command": "load()"},
-        {"agent": "Robot", "id": "d", "type": "sop", "events": "[Robot][System][00:00:01] hi", "expected_command": "load()"},
+        {
+            "agent": "Moon Base",
+            "id": "a",
+            "type": "sop",
+            "events": "[X][System][00:00:01] hi",
+            "expected_command": "f()",
+        },
+        {
+            "agent": "Robot",
+            "id": "b",
+            "type": "sop",
+            "events": "[Robot][System][00:00:01] hi",
+            "expected_command": "fly()",
+        },
+        {
+            "agent": "Robot",
+            "id": "c",
+            "type": "weird",
+            "events": "[Robot][System][00:00:01] hi",
+            "expected_command": "load()",
+        },
+        {
+            "agent": "Robot",
+            "id": "d",
+            "type": "sop",
+            "events": "[Robot][System][00:00:01] hi",
+            "expected_command": "load()",
+        },
     ]
     f.write_text("\n".join(json.dumps(r) for r in rows) + "\nnot json\n")
     report = import_reference_jsonl(f, lab)
@@ -52,8 +89,10 @@ def test_import_reports_unknown_agents_and_functions(lab, tmp_path):
 
 
 def test_new_events_are_those_after_the_last_call():
-    events = parse_event_log("[M][System][00:00:01] a\n[M][Operator][00:00:02] M calls function: f().\n"
-                             "[M][Operator][00:00:02] b\n[M][System][00:00:03] c")
+    events = parse_event_log(
+        "[M][System][00:00:01] a\n[M][Operator][00:00:02] M calls function: f().\n"
+        "[M][Operator][00:00:02] b\n[M][System][00:00:03] c"
+    )
     history, new = split_new_events(events, "M")
     assert [e.text for e in new] == ["b", "c"] and len(history) == 2
 
@@ -98,8 +137,11 @@ def test_export_formats_hold_prompt_and_answer_only(lab, tmp_path, fmt):
     suites = {f"s{i}": [_case(i)] for i in range(12)}
     counts = export(lab, suites, fmt, tmp_path / fmt, seed=0)
     assert sum(counts.values()) == 12
-    rows = [json.loads(line) for split in ("train", "validation", "test")
-            for line in (tmp_path / fmt / f"{split}.jsonl").read_text().splitlines()]
+    rows = [
+        json.loads(line)
+        for split in ("train", "validation", "test")
+        for line in (tmp_path / fmt / f"{split}.jsonl").read_text().splitlines()
+    ]
     for row in rows:
         if fmt == "openai":
             user, assistant = row["messages"]

@@ -1,4 +1,5 @@
 """The ways to create data: by hand (a scripted console session) and from the SOP at scale."""
+
 from __future__ import annotations
 
 import random
@@ -102,8 +103,13 @@ def test_balance_can_stratify_idle_cases_by_their_trigger():
 
     def case(i, rule, expected="no_action()", kind="sop", idle=True):
         new = [Event(t=float(i), scope="Storage Station", source="System", text=f"e{i}.", rule=rule)]
-        return TestCase(id=f"c{i}", point=TestPoint(module="storage_station", new=new), expected=expected,
-                        type=kind, tags={"idle": "true"} if idle else {})
+        return TestCase(
+            id=f"c{i}",
+            point=TestPoint(module="storage_station", new=new),
+            expected=expected,
+            type=kind,
+            tags={"idle": "true"} if idle else {},
+        )
 
     cases = [case(i, "conveyor_started") for i in range(40)] + [case(100 + i, "task_received") for i in range(3)]
     cases += [case(200 + i, "fault", "alert_to_supervisor('x')", "unexpected", idle=False) for i in range(2)]
@@ -126,12 +132,18 @@ def test_balance_idle_turns_give_waiting_more_picks_per_round():
 
     def case(i, rule, expected, kind="sop", idle=False):
         new = [Event(t=float(i), scope="Storage Station", source="System", text=f"e{i}.", rule=rule)]
-        return TestCase(id=f"c{i}", point=TestPoint(module="storage_station", new=new), expected=expected,
-                        type=kind, tags={"idle": "true"} if idle else {})
+        return TestCase(
+            id=f"c{i}",
+            point=TestPoint(module="storage_station", new=new),
+            expected=expected,
+            type=kind,
+            tags={"idle": "true"} if idle else {},
+        )
 
     cases = [case(i, "bg56_on", "conveyor_1_run('forward', 13)") for i in range(20)]
-    cases += [case(100 + i, ["c1_started", "task_received", "bg51_off"][i % 3], "no_action()", idle=True)
-              for i in range(30)]
+    cases += [
+        case(100 + i, ["c1_started", "task_received", "bg51_off"][i % 3], "no_action()", idle=True) for i in range(30)
+    ]
     cases += [case(200 + i, "fault", "alert_to_supervisor('x')", "unexpected") for i in range(4)]
     out = balance({"s": cases}, 0.5, random.Random(0), idle_by_trigger=True, idle_turns=3)
     sop = [c for c in out["s"] if c.type == "sop"]
@@ -146,8 +158,8 @@ def test_on_policy_draw_labels_the_learners_states_with_the_teacher(lab, spec):
     teacher's command, tagged so."""
     import json
 
-    from shopfloor.llm.backend import ModelReply
     from shopfloor.dataset.generate import run_draw
+    from shopfloor.llm.backend import ModelReply
 
     class Waits:
         def __init__(self):
@@ -160,8 +172,9 @@ def test_on_policy_draw_labels_the_learners_states_with_the_teacher(lab, spec):
     learner = Waits()
     calm, rng = spec.model_copy(update={"fault_rate": 0.0}), random.Random(1)
     d = next(d for i in range(40) if (d := draw(calm, rng, i)).recipe.name == "import")
-    cases, _ = run_draw(lab, d, 1, idle_rate=0.0, rng=random.Random(0), max_sim_s=120,
-                        learner="stand-in/waits", learner_backend=learner)
+    cases, _ = run_draw(
+        lab, d, 1, idle_rate=0.0, rng=random.Random(0), max_sim_s=120, learner="stand-in/waits", learner_backend=learner
+    )
     assert learner.models and set(learner.models) == {"stand-in/waits"}
     assert cases and all(c.tags["on_policy"] == "true" for c in cases)
     wrong = [c for c in cases if c.tags["learner"] == "wrong"]
@@ -178,8 +191,8 @@ def test_on_policy_with_intervention_labels_every_mistake_and_keeps_the_episode_
     and each of those steps is a labelled mistake (not only the first)."""
     import json
 
-    from shopfloor.llm.backend import ModelReply
     from shopfloor.dataset.generate import run_draw
+    from shopfloor.llm.backend import ModelReply
 
     class Waits:
         def complete(self, request):
@@ -187,8 +200,17 @@ def test_on_policy_with_intervention_labels_every_mistake_and_keeps_the_episode_
 
     calm, rng = spec.model_copy(update={"fault_rate": 0.0}), random.Random(1)
     d = next(d for i in range(40) if (d := draw(calm, rng, i)).recipe.name == "import")
-    cases, state = run_draw(lab, d, 1, idle_rate=0.0, rng=random.Random(0), max_sim_s=300,
-                            learner="stand-in/waits", learner_backend=Waits(), intervene=True)
+    cases, state = run_draw(
+        lab,
+        d,
+        1,
+        idle_rate=0.0,
+        rng=random.Random(0),
+        max_sim_s=300,
+        learner="stand-in/waits",
+        learner_backend=Waits(),
+        intervene=True,
+    )
     wrong = [c for c in cases if c.tags["learner"] == "wrong"]
     assert state == "completed", state
     assert len(wrong) >= 5 and all(c.expected != "no_action()" for c in wrong)

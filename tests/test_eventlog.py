@@ -1,4 +1,5 @@
 """The event log as memory: order, persistence, recovery after kill -9 and torn writes."""
+
 from __future__ import annotations
 
 import json
@@ -132,8 +133,9 @@ CHILD = textwrap.dedent("""
 
 def _run_child_and_kill(path: Path, at_least: int, mode: str) -> list[int]:
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    child = subprocess.Popen([sys.executable, "-c", CHILD, str(path), mode], stdout=subprocess.PIPE,
-                             env=env, cwd=ROOT, text=True)
+    child = subprocess.Popen(
+        [sys.executable, "-c", CHILD, str(path), mode], stdout=subprocess.PIPE, env=env, cwd=ROOT, text=True
+    )
     acked: list[int] = []
     deadline = time.monotonic() + 20
     try:

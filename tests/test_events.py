@@ -1,10 +1,19 @@
 """Event lines: format, parse back, tolerate real-log slips; subscriptions."""
+
 from __future__ import annotations
 
 import pytest
 
-from shopfloor.events import (Event, EventParseError, Untrusted, format_clock, parse_clock,
-                              parse_event_line, parse_event_log, subscribed)
+from shopfloor.events import (
+    Event,
+    EventParseError,
+    Untrusted,
+    format_clock,
+    parse_clock,
+    parse_event_line,
+    parse_event_log,
+    subscribed,
+)
 from shopfloor.plant.models import Selector, Subscription
 
 
@@ -15,11 +24,14 @@ def test_event_formats_in_the_reference_form():
     assert (back.scope, back.source, back.clock, back.text) == ("Cell", "System", "12:04:45", "S1 sees a carrier.")
 
 
-@pytest.mark.parametrize("line,scope,source", [
-    ("[Robot][ Operator][12:05:05] Robot calls function: load().", "Robot", "Operator"),
-    ("[Cell][system][00:01:41] task assigned: x.", "Cell", "System"),
-    ("  [ Cell ] [MANAGER] [ 01:02:03 ]  hello", "Cell", "Manager"),
-])
+@pytest.mark.parametrize(
+    "line,scope,source",
+    [
+        ("[Robot][ Operator][12:05:05] Robot calls function: load().", "Robot", "Operator"),
+        ("[Cell][system][00:01:41] task assigned: x.", "Cell", "System"),
+        ("  [ Cell ] [MANAGER] [ 01:02:03 ]  hello", "Cell", "Manager"),
+    ],
+)
 def test_parse_tolerates_spacing_and_case_slips(line, scope, source):
     e = parse_event_line(line)
     assert (e.scope, e.source) == (scope, source)
@@ -73,8 +85,9 @@ def test_default_subscription_is_own_scope_control_and_planning():
 
 
 def test_subscription_include_any_and_exclude():
-    sub = Subscription(include=[Selector(scopes=["Robot"]), Selector(patterns=[r"^S1 sees"])],
-                       exclude=[Selector(sources=["Manager"])])
+    sub = Subscription(
+        include=[Selector(scopes=["Robot"]), Selector(patterns=[r"^S1 sees"])], exclude=[Selector(sources=["Manager"])]
+    )
     assert subscribed(sub, _ev(scope="Robot", text="docked"))
     assert subscribed(sub, _ev(scope="Cell"))  # matched by pattern
     assert not subscribed(sub, _ev(scope="Cell", text="other"))

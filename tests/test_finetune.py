@@ -1,5 +1,6 @@
 """Fine-tuning without torch: names of trained models, examples with the prompt masked,
 ``--max-tokens`` by showing fewer events, the SOP-walk sample dataset."""
+
 from __future__ import annotations
 
 import json
@@ -12,10 +13,17 @@ from shopfloor.dataset import Manifest, TestCase, TestPoint, write_dataset
 from shopfloor.dataset.export import rows
 from shopfloor.events import Event
 from shopfloor.finetune import adapter_path, resolve_local_model, split_model_name
-from shopfloor.finetune.data import (IGNORE, REASON_MAX, ExampleBuilder, completion_text, grammar_reason,
-                                     load_splits, manifest_digest)
-from shopfloor.llm.catalog import BASES, models_dir, trained_models
+from shopfloor.finetune.data import (
+    IGNORE,
+    REASON_MAX,
+    ExampleBuilder,
+    completion_text,
+    grammar_reason,
+    load_splits,
+    manifest_digest,
+)
 from shopfloor.finetune.sample import sample_dataset, sop_walk
+from shopfloor.llm.catalog import BASES, models_dir, trained_models
 from shopfloor.registry import UnknownName
 from shopfloor.sop import SopProgram
 
@@ -37,15 +45,22 @@ class CharTokenizer:
 
 def _case(lab, n_history: int = 0, expected="conveyor_1_run('forward', 13)", cid="c0") -> TestCase:
     scope = "Inspection Station"
-    history = [Event(t=43440 + i, scope=scope, source="System", text=f"A workpiece passes BG{10 + i}.")
-               for i in range(n_history)]
+    history = [
+        Event(t=43440 + i, scope=scope, source="System", text=f"A workpiece passes BG{10 + i}.")
+        for i in range(n_history)
+    ]
     new = [Event(t=43500, scope=scope, source="System", text="BG56 detects a workpiece at the infeed of conveyor C1.")]
-    return TestCase(id=cid, point=TestPoint(module="inspection_station", agent="inspection_operator",
-                                            history=history, new=new),
-                    expected=expected, reason='carrier at "the" infeed\n', type="sop")
+    return TestCase(
+        id=cid,
+        point=TestPoint(module="inspection_station", agent="inspection_operator", history=history, new=new),
+        expected=expected,
+        reason='carrier at "the" infeed\n',
+        type="sop",
+    )
 
 
 # --- names of trained models ------------------------------------------------------------
+
 
 def test_model_strings_split_into_base_and_trained_model():
     assert split_model_name("local/gemma3-270m+lab-v1") == ("gemma3-270m", "lab-v1")
@@ -103,6 +118,7 @@ def test_bases_are_models_the_embedded_runtime_knows():
 
 
 # --- examples -----------------------------------------------------------------------------
+
 
 def test_only_completion_tokens_carry_labels(lab):
     tok = CharTokenizer()
@@ -168,6 +184,7 @@ def test_max_tokens_shows_fewer_history_events_then_skips(lab):
 
 # --- data sets ------------------------------------------------------------------------------
 
+
 def test_splits_are_the_exports_and_the_manifest_is_hashed(lab, tmp_path):
     suites = {f"s{i}": [_case(lab, 1, cid=f"s{i}-0")] for i in range(20)}
     write_dataset(tmp_path / "d", suites, Manifest(plant="lab", plant_digest=lab.digest, generator="test"))
@@ -193,8 +210,10 @@ def test_sop_walk_cases_are_the_sop_programs_answers(lab):
         parse_and_bind(c.expected, fm)
         if c.type == "sop":
             assert program.decide(c.point.events).call == c.expected
-    assert [c.expected for c in cases if c.type == "sop"][:2] == ["conveyor_1_run('forward', 13)",
-                                                                  "RFID_read_workpiece_info()"]
+    assert [c.expected for c in cases if c.type == "sop"][:2] == [
+        "conveyor_1_run('forward', 13)",
+        "RFID_read_workpiece_info()",
+    ]
     assert sop_walk(lab, "inspection_station", seed=1) == cases  # deterministic
 
 
@@ -209,8 +228,7 @@ def test_a_mixture_concatenates_datasets_and_samples_a_replay_part(lab, tmp_path
     """Several --dataset: each split by suite as alone (its test suites stay out of
     training), PATH:N samples N train cases reproducibly; the card lists every part."""
     from shopfloor.finetune.card import card_markdown
-    from shopfloor.finetune.data import DatasetPart, load_mixture, load_splits
-    from shopfloor.finetune.data import parse_oversample
+    from shopfloor.finetune.data import DatasetPart, load_mixture, load_splits, parse_oversample
     from shopfloor.finetune.main import recipe
 
     src = ROOT / "datasets" / "lab"
@@ -220,7 +238,7 @@ def test_a_mixture_concatenates_datasets_and_samples_a_replay_part(lab, tmp_path
     splits, info = load_mixture(parts, lab)
     assert len(splits.train) == len(a.train) + 25
     assert len(splits.test) == 2 * len(a.test)
-    sampled = splits.train[len(a.train):]
+    sampled = splits.train[len(a.train) :]
     assert {c.id for c in sampled} <= {c.id for c in a.train}
     again, _ = load_mixture(parts, lab)
     assert [c.id for c in again.train] == [c.id for c in splits.train]
@@ -229,17 +247,30 @@ def test_a_mixture_concatenates_datasets_and_samples_a_replay_part(lab, tmp_path
     assert info[1]["train_sample"] == 25 and info[1]["train_available"] == len(a.train)
     with pytest.raises(ValueError, match="positive"):
         DatasetPart.parse(f"{src}:0")
-    text = recipe(dataset=parts, plant=Path("plants/lab.yaml"), base="gemma3-270m", method="lora", epochs=1,
-                  out=Path("models/x"), device="cpu", seed=0, lr=1e-4, max_tokens=2500, grad_accum=4,
-                  validation_limit=80, oversample="learner=wrong:4")
+    text = recipe(
+        dataset=parts,
+        plant=Path("plants/lab.yaml"),
+        base="gemma3-270m",
+        method="lora",
+        epochs=1,
+        out=Path("models/x"),
+        device="cpu",
+        seed=0,
+        lr=1e-4,
+        max_tokens=2500,
+        grad_accum=4,
+        validation_limit=80,
+        oversample="learner=wrong:4",
+    )
     assert f"--dataset {src} --dataset {src}:25" in text
     assert "--validation-limit 80" in text and "--oversample learner=wrong:4" in text
     assert parse_oversample("learner=wrong:4") == ("learner", "wrong", 4)
     for bad in ("learner=wrong", "learner:4", "learner=wrong:1"):
         with pytest.raises(ValueError, match="TAG=VALUE:K"):
             parse_oversample(bad)
-    md = card_markdown({"name": "x", "data": {"dataset": " + ".join(map(str, parts)), "datasets": info},
-                        "hyperparameters": {}})
+    md = card_markdown(
+        {"name": "x", "data": {"dataset": " + ".join(map(str, parts)), "datasets": info}, "hyperparameters": {}}
+    )
     assert f"25 of its {len(a.train)} train cases" in md
 
 
@@ -253,8 +284,11 @@ def test_reshape_repeats_tagged_train_cases_and_caps_validation(lab):
     record = reshape(splits, ("fault", tagged[0].tags["fault"], 3), validation_limit=5, seed=1)
     same = [c for c in train if c.tags.get("fault") == tagged[0].tags["fault"]]
     assert len(splits.train) == len(train) + 2 * len(same)
-    assert record["oversample"] == {"spec": f"fault={tagged[0].tags['fault']}:3", "cases": len(same),
-                                    "extra_examples": 2 * len(same)}
+    assert record["oversample"] == {
+        "spec": f"fault={tagged[0].tags['fault']}:3",
+        "cases": len(same),
+        "extra_examples": 2 * len(same),
+    }
     assert len(splits.validation) == 5 and {c.id for c in splits.validation} <= {c.id for c in validation}
     assert record["validation_sample"] == {"cases": 5, "of": len(validation)}
 

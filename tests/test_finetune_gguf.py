@@ -4,6 +4,7 @@ lora_path=adapter.gguf)``) the greedy answers that transformers + PEFT give.
 
 Slow (the real 270M base: ~1 min once to dequantize it into the cache, then 30-90 s
 depending on the load of the machine); skipped without the training extra or when the converter cannot be fetched."""
+
 from __future__ import annotations
 
 import pytest
@@ -28,9 +29,15 @@ NEAR_TIE = 0.5  # logit margin below which greedy decoding may go either way
 def hf_greedy(model, prompt_ids: list[int], max_new: int, eos: int) -> list[int]:
     ids = torch.tensor([list(prompt_ids)])
     with torch.no_grad():
-        out = model.generate(input_ids=ids, attention_mask=torch.ones_like(ids), do_sample=False,
-                             max_new_tokens=max_new, eos_token_id=eos, pad_token_id=eos)
-    return [int(t) for t in out[0, ids.shape[1]:] if int(t) != eos]
+        out = model.generate(
+            input_ids=ids,
+            attention_mask=torch.ones_like(ids),
+            do_sample=False,
+            max_new_tokens=max_new,
+            eos_token_id=eos,
+            pad_token_id=eos,
+        )
+    return [int(t) for t in out[0, ids.shape[1] :] if int(t) != eos]
 
 
 def llama_greedy(llm, prompt_ids: list[int], max_new: int) -> list[int]:
@@ -89,8 +96,9 @@ def test_converted_adapter_answers_like_peft(lab, real_base, tmp_path):
     compare = [sop[0], sop[-1]][:N_COMPARE]
     seed_everything(0)
     model = add_lora(load_causal_lm(checkpoint, torch.float32), dropout=0.0)
-    config = TrainConfig(epochs=3, lr=1e-3, grad_accum=1, warmup_ratio=0.0, eval_generate=0, precision="bf16",
-                         log_every=1000)
+    config = TrainConfig(
+        epochs=3, lr=1e-3, grad_accum=1, warmup_ratio=0.0, eval_generate=0, precision="bf16", log_every=1000
+    )
     train(model, None, compare, [], lab, config, log=lambda m: None)
     peft_dir = tmp_path / "peft"
     model.save_pretrained(str(peft_dir))
@@ -150,8 +158,10 @@ def test_full_model_gguf_keeps_the_base_tokenizer_and_weights(real_base, tmp_pat
     out = write_full_gguf(model.state_dict(), gguf, tmp_path / "model.gguf", "q8_0", name="test")
     del model
     assert 200_000_000 < out.stat().st_size < 400_000_000
-    text = ("[Robot][Operator][12:04:00] Robot received a request from Storage Station to transport workpieces.\n\n"
-            'Output:\n{"reason":"')
+    text = (
+        "[Robot][Operator][12:04:00] Robot received a request from Storage Station to transport workpieces.\n\n"
+        'Output:\n{"reason":"'
+    )
     settings = dict(n_ctx=512, n_threads=1, n_threads_batch=1, verbose=False)
     answers, logits = [], []
     for path in (gguf, out):
@@ -161,8 +171,9 @@ def test_full_model_gguf_keeps_the_base_tokenizer_and_weights(real_base, tmp_pat
             answers.append((ids, llama_greedy(llm, ids, 8)))
             llm.reset()
             llm.eval(ids)
-            logits.append(np.ctypeslib.as_array(llama_cpp.llama_get_logits_ith(llm.ctx, -1),
-                                                shape=(llm.n_vocab(),)).copy())
+            logits.append(
+                np.ctypeslib.as_array(llama_cpp.llama_get_logits_ith(llm.ctx, -1), shape=(llm.n_vocab(),)).copy()
+            )
         finally:
             llm.close()
     assert answers[0] == answers[1]  # same tokens in, same greedy tokens out

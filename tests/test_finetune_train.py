@@ -1,6 +1,7 @@
 """The training pipeline on a tiny randomly initialised Gemma 3 (same architecture, tiny
 dimensions) with a word-level tokenizer built here: runs in seconds. Skipped without the
 training extra (torch, transformers, peft)."""
+
 from __future__ import annotations
 
 import json
@@ -18,8 +19,15 @@ from shopfloor.finetune.main import run_finetune  # noqa: E402
 from shopfloor.finetune.model import add_lora  # noqa: E402
 from shopfloor.finetune.sample import sample_dataset  # noqa: E402
 from shopfloor.finetune.tokenization import HFTokenizer  # noqa: E402
-from shopfloor.finetune.train import (TrainConfig, completion_loss, evaluate_loss, seed_everything,  # noqa: E402
-                                      supervised_tail, tail_logits, train)
+from shopfloor.finetune.train import (  # noqa: E402
+    TrainConfig,
+    completion_loss,
+    evaluate_loss,
+    seed_everything,
+    supervised_tail,
+    tail_logits,
+    train,
+)
 
 MODULES = ["robot", "inspection_station"]
 
@@ -47,8 +55,11 @@ def tokenizer(lab, sample):
     from transformers import PreTrainedTokenizerFast
 
     splits = load_splits(sample, lab)
-    texts = [t for r in rows(lab, splits.train + splits.validation + splits.test, "trl")
-             for t in (r["prompt"], r["completion"])]
+    texts = [
+        t
+        for r in rows(lab, splits.train + splits.validation + splits.test, "trl")
+        for t in (r["prompt"], r["completion"])
+    ]
     pre = pre_tokenizers.Whitespace()
     vocab = {"[PAD]": 0, "[EOS]": 1, "[BOS]": 2, "[UNK]": 3}
     for text in texts + ['{"reason":"x", "command":"y"}']:
@@ -56,18 +67,31 @@ def tokenizer(lab, sample):
             vocab.setdefault(word, len(vocab))
     tok = Tokenizer(models.WordLevel(vocab, unk_token="[UNK]"))
     tok.pre_tokenizer = pre
-    fast = PreTrainedTokenizerFast(tokenizer_object=tok, bos_token="[BOS]", eos_token="[EOS]",
-                                   pad_token="[PAD]", unk_token="[UNK]")
+    fast = PreTrainedTokenizerFast(
+        tokenizer_object=tok, bos_token="[BOS]", eos_token="[EOS]", pad_token="[PAD]", unk_token="[UNK]"
+    )
     return HFTokenizer(fast)
 
 
 def tiny_gemma3(vocab_size: int):
     from transformers import Gemma3ForCausalLM, Gemma3TextConfig
 
-    config = Gemma3TextConfig(vocab_size=vocab_size, hidden_size=32, intermediate_size=64, num_hidden_layers=2,
-                              num_attention_heads=2, num_key_value_heads=1, head_dim=16, sliding_window=64,
-                              layer_types=["sliding_attention", "full_attention"], max_position_embeddings=4096,
-                              pad_token_id=0, eos_token_id=1, bos_token_id=2, query_pre_attn_scalar=16)
+    config = Gemma3TextConfig(
+        vocab_size=vocab_size,
+        hidden_size=32,
+        intermediate_size=64,
+        num_hidden_layers=2,
+        num_attention_heads=2,
+        num_key_value_heads=1,
+        head_dim=16,
+        sliding_window=64,
+        layer_types=["sliding_attention", "full_attention"],
+        max_position_embeddings=4096,
+        pad_token_id=0,
+        eos_token_id=1,
+        bos_token_id=2,
+        query_pre_attn_scalar=16,
+    )
     torch.manual_seed(0)
     model = Gemma3ForCausalLM(config)
     # Tied output layer: with the usual 0.02 init every logit is near 0 whatever the hidden
@@ -92,8 +116,8 @@ def test_the_loss_is_on_the_completion_only_and_equals_the_full_sequence_loss(ex
     model = tiny_gemma3(vocab_size(tokenizer))
     ex = examples[0][0]
     labels = ex.labels
-    assert all(v == IGNORE for v in labels[:len(ex.prompt_ids)])
-    assert all(v != IGNORE for v in labels[len(ex.prompt_ids):])
+    assert all(v == IGNORE for v in labels[: len(ex.prompt_ids)])
+    assert all(v != IGNORE for v in labels[len(ex.prompt_ids) :])
     k = supervised_tail(labels)
     assert k == len(ex.completion_ids) + 1
     model.eval()
@@ -121,8 +145,16 @@ def test_the_loss_falls_on_a_small_set(examples, tokenizer, lab, method):
     model = tiny_gemma3(vocab_size(tokenizer))
     if method == "lora":
         model = add_lora(model, r=8, alpha=16, dropout=0.0)
-    config = TrainConfig(method=method, epochs=6, lr=3e-2 if method == "lora" else 3e-3, grad_accum=2,
-                         warmup_ratio=0.0, eval_generate=0, precision="fp32", log_every=1000)
+    config = TrainConfig(
+        method=method,
+        epochs=6,
+        lr=3e-2 if method == "lora" else 3e-3,
+        grad_accum=2,
+        warmup_ratio=0.0,
+        eval_generate=0,
+        precision="fp32",
+        log_every=1000,
+    )
     before = evaluate_loss(model, small, config)["loss"]
     seed_everything(0)
     history = train(model, tokenizer, small, small, lab, config, log=lambda m: None)
@@ -161,8 +193,21 @@ def test_run_finetune_writes_the_adapter_and_the_card(examples, tokenizer, lab, 
     longest = max(len(ExampleBuilder(lab, tokenizer).build(c)) for c in splits.train[:10])
     out = tmp_path / "models" / "tiny"
     logs = []
-    card = run_finetune(model, tokenizer, lab, splits, config, out, base="gemma3-270m", dataset=sample,
-                        max_tokens=longest - 1, limit=10, base_info={"gguf": "tiny"}, convert=convert, log=logs.append)
+    card = run_finetune(
+        model,
+        tokenizer,
+        lab,
+        splits,
+        config,
+        out,
+        base="gemma3-270m",
+        dataset=sample,
+        max_tokens=longest - 1,
+        limit=10,
+        base_info={"gguf": "tiny"},
+        convert=convert,
+        log=logs.append,
+    )
     on_disk = json.loads((out / "card.json").read_text())
     assert on_disk == json.loads(json.dumps(card))
     assert card["base"] == "gemma3-270m" and card["method"] == "lora" and card["seed"] == 0
@@ -186,8 +231,18 @@ def test_full_fine_tuning_writes_a_checkpoint_and_the_card(examples, tokenizer, 
     splits = load_splits(sample, lab)
     splits.validation, splits.train = [], splits.train[:4]
     config = TrainConfig(method="full", epochs=1, lr=1e-3, grad_accum=2, eval_generate=0, precision="bf16")
-    card = run_finetune(tiny_gemma3(vocab_size(tokenizer)), tokenizer, lab, splits, config, tmp_path / "full",
-                        base="gemma3-270m", dataset=sample, max_tokens=None, log=lambda m: None)
+    card = run_finetune(
+        tiny_gemma3(vocab_size(tokenizer)),
+        tokenizer,
+        lab,
+        splits,
+        config,
+        tmp_path / "full",
+        base="gemma3-270m",
+        dataset=sample,
+        max_tokens=None,
+        log=lambda m: None,
+    )
     assert (tmp_path / "full" / "model" / "config.json").is_file() and card["method"] == "full"
     assert "lora_r" not in card["hyperparameters"] and card["trainable_parameters"] > 20_000
     assert any("no validation split" in n for n in card["notes"]) and card["model_string"] is None
@@ -230,11 +285,32 @@ def test_the_recipe_names_every_choice():
 
     from shopfloor.finetune.main import recipe
 
-    r = recipe(dataset=Path("datasets/lab"), plant=Path("plants/lab.yaml"), base="gemma3-270m", method="lora",
-               epochs=1, out=Path("models/lab2"), device="cpu", seed=3, lr=1e-4, max_tokens=2500, grad_accum=4,
-               holdout_fault="switch_stuck", init_adapter=Path("models/lab"))
-    for part in ("--dataset datasets/lab", "--epochs 1", "--lr 0.0001", "--grad-accum 4", "--max-tokens 2500",
-                 "--holdout-fault switch_stuck", "--init-adapter models/lab", "--seed 3", "--out models/lab2"):
+    r = recipe(
+        dataset=Path("datasets/lab"),
+        plant=Path("plants/lab.yaml"),
+        base="gemma3-270m",
+        method="lora",
+        epochs=1,
+        out=Path("models/lab2"),
+        device="cpu",
+        seed=3,
+        lr=1e-4,
+        max_tokens=2500,
+        grad_accum=4,
+        holdout_fault="switch_stuck",
+        init_adapter=Path("models/lab"),
+    )
+    for part in (
+        "--dataset datasets/lab",
+        "--epochs 1",
+        "--lr 0.0001",
+        "--grad-accum 4",
+        "--max-tokens 2500",
+        "--holdout-fault switch_stuck",
+        "--init-adapter models/lab",
+        "--seed 3",
+        "--out models/lab2",
+    ):
         assert part in r, part
 
 
@@ -249,8 +325,9 @@ def test_a_plan_dataset_trains_the_manager_and_scores_its_plans(lab, tmp_path):
 
     from .conftest import ROOT
 
-    generate_plans(lab, load_order_spec(ROOT / "plants" / "generators" / "lab_orders.yaml"), tmp_path / "plans", 24,
-                   seed=5)
+    generate_plans(
+        lab, load_order_spec(ROOT / "plants" / "generators" / "lab_orders.yaml"), tmp_path / "plans", 24, seed=5
+    )
     splits = load_splits(tmp_path / "plans", lab)
     assert splits.train and splits.validation
     renderer = PromptRenderer(lab)
@@ -262,14 +339,27 @@ def test_a_plan_dataset_trains_the_manager_and_scores_its_plans(lab, tmp_path):
                 vocab.setdefault(word, len(vocab))
     tok = Tokenizer(models.WordLevel(vocab, unk_token="[UNK]"))
     tok.pre_tokenizer = pre
-    tokenizer = HFTokenizer(PreTrainedTokenizerFast(tokenizer_object=tok, bos_token="[BOS]", eos_token="[EOS]",
-                                                    pad_token="[PAD]", unk_token="[UNK]"))
+    tokenizer = HFTokenizer(
+        PreTrainedTokenizerFast(
+            tokenizer_object=tok, bos_token="[BOS]", eos_token="[EOS]", pad_token="[PAD]", unk_token="[UNK]"
+        )
+    )
     ex = ExampleBuilder(lab, tokenizer).build(splits.train[0])
     assert ex.type == "plan" and ex.labels.count(IGNORE) == len(ex.prompt_ids)
     model = add_lora(tiny_gemma3(len(vocab)), r=4, alpha=8)
     config = TrainConfig(epochs=1, lr=1e-2, grad_accum=4, eval_generate=2, precision="bf16")
-    card = run_finetune(model, tokenizer, lab, splits, config, tmp_path / "models" / "mes", base="gemma3-270m",
-                        dataset=tmp_path / "plans", limit=8, log=lambda m: None)
+    card = run_finetune(
+        model,
+        tokenizer,
+        lab,
+        splits,
+        config,
+        tmp_path / "models" / "mes",
+        base="gemma3-270m",
+        dataset=tmp_path / "plans",
+        limit=8,
+        log=lambda m: None,
+    )
     assert "tasks" in card["data"]["completion_layout"]
     command = card["epochs"][0]["validation"]["command"]
     assert command["n"] == 2 and command["strict"] == command["lenient"] in (0.0, 0.5, 1.0)

@@ -10,6 +10,7 @@
 - the core and the services hide no import of a project module inside a function (that is
   how import cycles stay hidden); applications may import lazily, for start-up time.
 """
+
 from __future__ import annotations
 
 import ast
@@ -21,8 +22,15 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PROJECT = ("shopfloor", "services")
 #: The application layer inside the ``shopfloor`` package; everything else there is the core.
-APPLICATIONS = ("shopfloor.cli", "shopfloor.app", "shopfloor.orchestration", "shopfloor.dataset",
-                "shopfloor.finetune", "shopfloor.recording", "shopfloor.testing")
+APPLICATIONS = (
+    "shopfloor.cli",
+    "shopfloor.app",
+    "shopfloor.orchestration",
+    "shopfloor.dataset",
+    "shopfloor.finetune",
+    "shopfloor.recording",
+    "shopfloor.testing",
+)
 
 
 @dataclass(frozen=True)
@@ -84,20 +92,28 @@ def violations(imports: list[Import]) -> list[str]:
     for i in imports:
         src, dst = layer(i.module), layer(i.target)
         if src == "core" and dst != "core":
-            problems.append(f"{i.where()}: the core imports the {dst} module {i.target}; move what it needs "
-                            f"into the core or invert the dependency (pass it in)")
+            problems.append(
+                f"{i.where()}: the core imports the {dst} module {i.target}; move what it needs "
+                f"into the core or invert the dependency (pass it in)"
+            )
         if src == "service" and dst == "application":
             problems.append(f"{i.where()}: a service imports the application module {i.target}")
         if src == "service" and dst == "service" and i.module.split(".")[1] != i.target.split(".")[1]:
-            problems.append(f"{i.where()}: service {i.module.split('.')[1]} imports service "
-                            f"{i.target.split('.')[1]} ({i.target}); talk over the bus or through a core type")
+            problems.append(
+                f"{i.where()}: service {i.module.split('.')[1]} imports service "
+                f"{i.target.split('.')[1]} ({i.target}); talk over the bus or through a core type"
+            )
         private = [n for n in i.names if n.startswith("_") and not n.startswith("__")]
         if private and i.target != i.module:
-            problems.append(f"{i.where()}: imports private {', '.join(private)} from {i.target}; make it public "
-                            f"(and documented) or keep the use inside that module")
+            problems.append(
+                f"{i.where()}: imports private {', '.join(private)} from {i.target}; make it public "
+                f"(and documented) or keep the use inside that module"
+            )
         if i.in_function and src != "application":
-            problems.append(f"{i.where()}: imports {i.target} inside a function; import it at the top "
-                            f"(a cycle it hides must be broken, not hidden)")
+            problems.append(
+                f"{i.where()}: imports {i.target} inside a function; import it at the top "
+                f"(a cycle it hides must be broken, not hidden)"
+            )
     return problems
 
 
@@ -106,15 +122,29 @@ def test_imports_run_one_way():
     assert not problems, "imports that break the layers (docs/ARCHITECTURE.md):\n" + "\n".join(problems)
 
 
-@pytest.mark.parametrize("module,target,names,in_function,words", [
-    ("shopfloor.prompts", "services.observer", ("Observer",), False, "the core imports the service"),
-    ("shopfloor.calls", "shopfloor.cli.common", ("fail",), False, "the core imports the application"),
-    ("services.summarizer.service", "services.agent_runner.backend", ("ModelBackend",), False,
-     "service summarizer imports service agent_runner"),
-    ("services.observer.core", "shopfloor.dataset.model", ("TestCase",), False, "a service imports the application"),
-    ("shopfloor.dataset.plans", "shopfloor.dataset.generate", ("_render",), False, "imports private _render"),
-    ("shopfloor.plant.loader", "shopfloor.plant.checks", ("check",), True, "inside a function"),
-])
+@pytest.mark.parametrize(
+    "module,target,names,in_function,words",
+    [
+        ("shopfloor.prompts", "services.observer", ("Observer",), False, "the core imports the service"),
+        ("shopfloor.calls", "shopfloor.cli.common", ("fail",), False, "the core imports the application"),
+        (
+            "services.summarizer.service",
+            "services.agent_runner.backend",
+            ("ModelBackend",),
+            False,
+            "service summarizer imports service agent_runner",
+        ),
+        (
+            "services.observer.core",
+            "shopfloor.dataset.model",
+            ("TestCase",),
+            False,
+            "a service imports the application",
+        ),
+        ("shopfloor.dataset.plans", "shopfloor.dataset.generate", ("_render",), False, "imports private _render"),
+        ("shopfloor.plant.loader", "shopfloor.plant.checks", ("check",), True, "inside a function"),
+    ],
+)
 def test_each_rule_catches_its_violation(module, target, names, in_function, words):
     """The check is not vacuous: each rule flags a made-up import that breaks it."""
     problems = violations([Import(module, target, names, 1, in_function)])
@@ -122,8 +152,10 @@ def test_each_rule_catches_its_violation(module, target, names, in_function, wor
 
 
 def test_allowed_directions_pass():
-    allowed = [Import("shopfloor.orchestration.episode", "services.twin_mujoco", ("Twin",), 1, True),
-               Import("services.observer.core", "shopfloor.events", ("Event",), 1, False),
-               Import("services.observer.core", "services.observer.rules", ("RuleBook",), 1, False),
-               Import("shopfloor.cli.run", "shopfloor.orchestration.episode", ("Episode",), 1, True)]
+    allowed = [
+        Import("shopfloor.orchestration.episode", "services.twin_mujoco", ("Twin",), 1, True),
+        Import("services.observer.core", "shopfloor.events", ("Event",), 1, False),
+        Import("services.observer.core", "services.observer.rules", ("RuleBook",), 1, False),
+        Import("shopfloor.cli.run", "shopfloor.orchestration.episode", ("Episode",), 1, True),
+    ]
     assert violations(allowed) == []

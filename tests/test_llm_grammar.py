@@ -1,4 +1,5 @@
 """Call grammars: every plant module's grammar allows exactly the valid canonical calls."""
+
 from __future__ import annotations
 
 import json
@@ -10,8 +11,15 @@ from hypothesis import strategies as st
 
 from shopfloor.calls import CallError, parse_and_bind
 from shopfloor.llm.grammar import (
-    Grammar, GrammarError, GrammarOptions, call_grammar, function_name_grammar, int_range,
-    number_range, observed_numbers, observed_strings,
+    Grammar,
+    GrammarError,
+    GrammarOptions,
+    call_grammar,
+    function_name_grammar,
+    int_range,
+    number_range,
+    observed_numbers,
+    observed_strings,
 )
 from shopfloor.plant.loader import load_plant
 
@@ -43,8 +51,15 @@ def _examples(module):
         else:
             args = []
             for p in fn.params:
-                v = p.enum[0] if p.enum else (p.typical[0] if p.typical else {"string": "x", "bool": True}.get(
-                    p.type, p.min if p.min is not None else 1))
+                v = (
+                    p.enum[0]
+                    if p.enum
+                    else (
+                        p.typical[0]
+                        if p.typical
+                        else {"string": "x", "bool": True}.get(p.type, p.min if p.min is not None else 1)
+                    )
+                )
                 args.append(f"{p.name}={v!r}" if fn.call_style == "keyword" else repr(v))
             out.append(parse_and_bind(f"{fn.name}({', '.join(args)})", module.function_map).canonical())
     return out
@@ -76,8 +91,12 @@ def test_canonical_examples_are_accepted(module):
 @pytest.mark.parametrize("module", MODULES)
 def test_every_option_set_keeps_answers_valid(module):
     text = "task: move it for 7 seconds, spindle_rpm: 1500, shelf 'A_12' and 'red cube'. [12:00:03]"
-    for options in [GrammarOptions(numbers="typical"), GrammarOptions(numbers="observed", observed=text),
-                    GrammarOptions(strings="observed", observed=text), GrammarOptions(reason_max=5, string_max=3)]:
+    for options in [
+        GrammarOptions(numbers="typical"),
+        GrammarOptions(numbers="observed", observed=text),
+        GrammarOptions(strings="observed", observed=text),
+        GrammarOptions(reason_max=5, string_max=3),
+    ]:
         grammar = call_grammar(module.functions, options)
         rng = random.Random(3)
         for _ in range(150):
@@ -93,19 +112,21 @@ def test_lab_grammar_rejects_invalid_calls(lab):
     assert g.matches(_answer("conveyor_1_run('reverse', 0.5)"))
     assert g.matches(_answer("robot_arm_pick('A_13')"))
     assert g.matches(_answer("query_inventory_workpiece_position('white plastic cylinder')"))
-    for bad in ["conveyor_9_run('forward', 13)",        # unknown function
-                "conveyor_1_run('sideways', 13)",       # not an enum value
-                "conveyor_1_run('forward', 61)",        # above max
-                "conveyor_1_run('forward', 0.4)",       # below min
-                "conveyor_1_run('forward')",            # missing argument
-                "conveyor_1_run(direction='forward', time=13)",  # positional function
-                'conveyor_1_run("forward", 13)',        # not the canonical quotes
-                "robot_arm_pick('Z_99')",               # not a shelf
-                "query_inventory_workpiece_position('it''s')",  # quote inside a string
-                "query_inventory_workpiece_position('')",       # empty string
-                "alert_to_supervisor('" + "x" * 61 + "')",      # too long
-                "robot_arm_reset(1)",                   # no parameters
-                "robot_arm_reset()  "]:                 # trailing junk
+    for bad in [
+        "conveyor_9_run('forward', 13)",  # unknown function
+        "conveyor_1_run('sideways', 13)",  # not an enum value
+        "conveyor_1_run('forward', 61)",  # above max
+        "conveyor_1_run('forward', 0.4)",  # below min
+        "conveyor_1_run('forward')",  # missing argument
+        "conveyor_1_run(direction='forward', time=13)",  # positional function
+        'conveyor_1_run("forward", 13)',  # not the canonical quotes
+        "robot_arm_pick('Z_99')",  # not a shelf
+        "query_inventory_workpiece_position('it''s')",  # quote inside a string
+        "query_inventory_workpiece_position('')",  # empty string
+        "alert_to_supervisor('" + "x" * 61 + "')",  # too long
+        "robot_arm_reset(1)",  # no parameters
+        "robot_arm_reset()  ",
+    ]:  # trailing junk
         assert not g.matches(_answer(bad)), bad
     assert not g.matches(_answer("robot_arm_reset()", reason=""))
     assert not g.matches(_answer("robot_arm_reset()", reason="x" * 121))
@@ -187,6 +208,7 @@ def test_gbnf_text_is_well_formed(lab):
     assert len(names) == len(set(names))
     with pytest.raises(GrammarError, match="undefined rule"):
         from shopfloor.llm.grammar import Ref
+
         Grammar({"root": Ref("nowhere")})
 
 
@@ -202,7 +224,7 @@ def test_invalid_json_or_call_never_matches(lab):
     for _ in range(200):
         text = g.sample(rng)
         cut = rng.randrange(1, len(text))
-        mutated = text[:cut] + rng.choice(["'", '"', "\\", ")", "(", ",", "x", ""]) + text[cut + 1:]
+        mutated = text[:cut] + rng.choice(["'", '"', "\\", ")", "(", ",", "x", ""]) + text[cut + 1 :]
         if g.matches(mutated):
             try:
                 parse_and_bind(json.loads(mutated)["command"], m.function_map)

@@ -1,4 +1,5 @@
 """The latest-event hint of the operator prompt: derived from the plant's rules and SOP only."""
+
 from __future__ import annotations
 
 import pytest
@@ -17,8 +18,10 @@ def test_hint_names_task_latest_event_and_its_step(lab):
     h = latest_event_hint(lab, "storage_station", parse_event_log(LOG))
     assert h.task == "retrieve a 'white plastic cylinder' from the storage station"
     assert h.event == "BG51 detects a carrier at the holder H2 on conveyor C1."
-    assert h.steps == ("When the sensor BG51 detects the carrier at the holder H2, query the position of "
-                       "the requested workpiece in the inventory.",)
+    assert h.steps == (
+        "When the sensor BG51 detects the carrier at the holder H2, query the position of "
+        "the requested workpiece in the inventory.",
+    )
     assert h.calls == ("query_inventory_workpiece_position('...')",)  # template variables hidden
 
 
@@ -30,8 +33,11 @@ def test_the_task_picks_the_procedure(lab):
 
 def test_call_lines_are_skipped_and_uncovered_events_have_no_step(lab):
     log = LOG + "\n[Storage Station][System][12:04:50] Holder H2 fails to be released."
-    h = latest_event_hint(lab, "storage_station", log + "\n[Storage Station][Operator][12:04:51] "
-                                                        "Storage Station calls function: no_action().")
+    h = latest_event_hint(
+        lab,
+        "storage_station",
+        log + "\n[Storage Station][Operator][12:04:51] Storage Station calls function: no_action().",
+    )
     assert h.event == "Holder H2 fails to be released." and h.steps == () and h.calls == ()
 
 
@@ -54,9 +60,11 @@ def test_hint_goes_after_the_log_in_the_dynamic_part(lab):
     assert prefix == plain_prefix  # the static part, and so the KV cache, does not change
     assert rest.startswith(LOG) and rest.rstrip().endswith("Output:")
     assert "Latest event: BG51 detects" in rest and "Latest event" not in plain_rest
-    assert ('The SOP answer for it: {"reason":"When the sensor BG51 detects the carrier at the holder H2, '
-            "query the position of the requested workpiece in the inventory.\", \"command\":"
-            "\"query_inventory_workpiece_position('...')\"}") in rest
+    assert (
+        'The SOP answer for it: {"reason":"When the sensor BG51 detects the carrier at the holder H2, '
+        'query the position of the requested workpiece in the inventory.", "command":'
+        "\"query_inventory_workpiece_position('...')\"}"
+    ) in rest
     assert "The SOP answer" not in r.operator_parts("storage_station", LOG, hint=True)[1]
     with pytest.raises(ValueError, match="hint must be one of"):
         r.operator_parts("storage_station", LOG, hint="everything")

@@ -2,6 +2,7 @@
 
 Marked slow (each test loads or runs Gemma 3 270M on the CPU); CI runs them too.
 """
+
 from __future__ import annotations
 
 import json
@@ -39,8 +40,13 @@ def model():
 
 def _robot_events(t0: float = 43500) -> list[Event]:
     return [
-        Event(t=t0, scope="Robot", source="Manager", level="planning",
-              text="task assigned: load the workpiece from the station and transport it to user."),
+        Event(
+            t=t0,
+            scope="Robot",
+            source="Manager",
+            level="planning",
+            text="task assigned: load the workpiece from the station and transport it to user.",
+        ),
         Event(t=t0 + 5, scope="Robot", source="Operator", text="Robot received a request to transport workpieces."),
     ]
 
@@ -48,8 +54,12 @@ def _robot_events(t0: float = 43500) -> list[Event]:
 def test_every_module_grammar_compiles_in_llama_cpp(model):
     for path in PLANTS:
         for mid, module in load_plant(path).plant.modules.items():
-            for options in [GrammarOptions(), GrammarOptions(numbers="typical"), GrammarOptions(start="command"),
-                            GrammarOptions(numbers="observed", strings="observed", observed="'a b' 7")]:
+            for options in [
+                GrammarOptions(),
+                GrammarOptions(numbers="typical"),
+                GrammarOptions(start="command"),
+                GrammarOptions(numbers="observed", strings="observed", observed="'a b' 7"),
+            ]:
                 model.check_grammar(call_grammar(module.functions, options).gbnf())
 
 
@@ -57,8 +67,13 @@ def test_llama_cpp_agrees_with_the_grammar(model, lab):
     module = lab.plant.modules["storage_station"]
     grammar = call_grammar(module.functions)
     gbnf = grammar.gbnf()
-    good = ["conveyor_1_run('forward', 13)", "robot_arm_pick('A_13')", "alert_to_supervisor('Holder H2 failure')",
-            "query_inventory_workpiece_position('white plastic cylinder')", "robot_arm_reset()"]
+    good = [
+        "conveyor_1_run('forward', 13)",
+        "robot_arm_pick('A_13')",
+        "alert_to_supervisor('Holder H2 failure')",
+        "query_inventory_workpiece_position('white plastic cylinder')",
+        "robot_arm_reset()",
+    ]
     bad = ["conveyor_1_run('sideways', 13)", "conveyor_1_run('forward', 99)", "robot_arm_pick('Z_1')", "fly()"]
 
     def answer(c):
@@ -96,7 +111,8 @@ def test_prefix_states_survive_other_agents(model, lab):
     cell_id, cell = next(iter(sorter.plant.modules.items()))
     r_prefix, r_rest = PromptRenderer(lab).operator_parts("robot", _robot_events(44000))
     s_prefix, s_rest = PromptRenderer(sorter).operator_parts(
-        cell_id, [Event(t=29000, scope=cell.name, source="System", text="PE1 sees a parcel at the infeed.")])
+        cell_id, [Event(t=29000, scope=cell.name, source="System", text="PE1 sees a parcel at the infeed.")]
+    )
     first = decide(MODEL, r_prefix, r_rest, robot.functions)[1]
     decide(MODEL, s_prefix, s_rest, cell.functions)
     again = decide(MODEL, r_prefix, r_rest, robot.functions)[1]
@@ -110,8 +126,9 @@ def test_sampling_under_the_grammar_always_gives_valid_calls(model, lab):
     prefix, rest = PromptRenderer(lab).operator_parts("robot", _robot_events())
     short = GrammarOptions(reason_max=24, string_max=16)
     for seed in range(3):
-        _, completion, error = decide(MODEL, prefix, rest, module.functions,
-                                      Decoding(temperature=1.0, seed=seed, max_tokens=64), grammar=short)
+        _, completion, error = decide(
+            MODEL, prefix, rest, module.functions, Decoding(temperature=1.0, seed=seed, max_tokens=64), grammar=short
+        )
         assert error is None, f"seed {seed}: {error}: {completion.text!r}"
         parse_decision(completion.text, module.function_map)
 
@@ -122,9 +139,13 @@ def test_litellm_completion_reaches_the_embedded_model(model, lab):
     module = lab.plant.modules["robot"]
     grammar = call_grammar(module.functions, GrammarOptions(reason_max=20))
     prefix, rest = PromptRenderer(lab).operator_parts("robot", _robot_events())
-    resp = litellm.completion(model=MODEL, messages=[{"role": "system", "content": prefix},
-                                                     {"role": "user", "content": rest}],
-                              grammar=grammar.gbnf(), max_tokens=64, temperature=0)
+    resp = litellm.completion(
+        model=MODEL,
+        messages=[{"role": "system", "content": prefix}, {"role": "user", "content": rest}],
+        grammar=grammar.gbnf(),
+        max_tokens=64,
+        temperature=0,
+    )
     assert grammar.matches(resp.choices[0].message.content)
     assert resp.usage.prompt_tokens > 500
 

@@ -1,5 +1,6 @@
 """llama.cpp's log is quiet unless asked for; long work reports progress (no model needed but
 for the slow test, which loads the embedded model with an adapter)."""
+
 from __future__ import annotations
 
 import io
@@ -45,8 +46,14 @@ def test_set_verbose_switches_the_process_log():
 @pytest.mark.parametrize("value,verbose", [("1", True), ("true", True), ("0", False), ("", False)])
 def test_shopfloor_verbose_env_turns_the_log_on(value, verbose):
     env = {**os.environ, "SHOPFLOOR_VERBOSE": value, "PYTHONPATH": str(ROOT)}
-    out = subprocess.run([sys.executable, "-c", "from shopfloor.llm.local import LLAMA_LOG; print(LLAMA_LOG.verbose)"],
-                         env=env, capture_output=True, text=True, check=True, cwd=ROOT)
+    out = subprocess.run(
+        [sys.executable, "-c", "from shopfloor.llm.local import LLAMA_LOG; print(LLAMA_LOG.verbose)"],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=ROOT,
+    )
     assert out.stdout.strip() == str(verbose)
 
 
@@ -137,8 +144,15 @@ def test_an_episode_reports_planning_each_decision_and_plant_time(lab, tmp_path)
     sc = load_scenario(ROOT / "plants" / "scenarios" / "lab_holder_fault.yaml", plant=lab.plant)
     backend = ScriptedBackend(lab, default_plan=LAB_PLAN)
     seen = []
-    with Episode(lab, lambda model: backend, scenario=sc, seed=0, run_dir=tmp_path, record=False,
-                 on_progress=lambda *a: seen.append(a)) as ep:
+    with Episode(
+        lab,
+        lambda model: backend,
+        scenario=sc,
+        seed=0,
+        run_dir=tmp_path,
+        record=False,
+        on_progress=lambda *a: seen.append(a),
+    ) as ep:
         result = ep.run(max_sim_s=600)
     assert seen[0] == ("planning", 0.0, 0, None)
     deciding = [s for s in seen if s[0] == "deciding"]

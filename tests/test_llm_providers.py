@@ -1,25 +1,29 @@
 """Provider resolution and the plumbing of complete()/decide() (no model weights needed)."""
+
 from __future__ import annotations
 
 import pytest
 
 from shopfloor.llm import PROVIDERS, Completion, complete, decide, provider_for
 from shopfloor.llm.grammar import GrammarOptions
-from shopfloor.llm.local import LOCAL_MODELS
 from shopfloor.llm.litellm_env import load_litellm
+from shopfloor.llm.local import LOCAL_MODELS
 from shopfloor.llm.providers import LiteLLMProvider, LocalProvider, register_litellm_local
 from shopfloor.llm.shapes import CallAnswer, FreeText, answer_schema
 from shopfloor.plant.models import Decoding
 from shopfloor.registry import UnknownName
 
 
-@pytest.mark.parametrize("model,name,kind", [
-    ("local/gemma3-270m", "local", LocalProvider),
-    ("openai/gpt-4o-mini", "litellm", LiteLLMProvider),
-    ("anthropic/claude-3-5-haiku-latest", "litellm", LiteLLMProvider),
-    ("gpt-4o", "litellm", LiteLLMProvider),
-    ("ollama/llama3", "litellm", LiteLLMProvider),
-])
+@pytest.mark.parametrize(
+    "model,name,kind",
+    [
+        ("local/gemma3-270m", "local", LocalProvider),
+        ("openai/gpt-4o-mini", "litellm", LiteLLMProvider),
+        ("anthropic/claude-3-5-haiku-latest", "litellm", LiteLLMProvider),
+        ("gpt-4o", "litellm", LiteLLMProvider),
+        ("ollama/llama3", "litellm", LiteLLMProvider),
+    ],
+)
 def test_model_strings_resolve_to_providers(model, name, kind):
     got_name, provider = provider_for(model)
     assert got_name == name and isinstance(provider, kind)
@@ -57,8 +61,9 @@ def scripted(monkeypatch):
 
 def test_complete_and_decide_go_through_the_registry(lab, scripted):
     fns = lab.plant.modules["robot"].functions
-    d, c, err = decide("scripted/any", "PREFIX", "REST [12:00:00] 42 s", fns, Decoding(),
-                       grammar=GrammarOptions(numbers="observed"))
+    d, c, err = decide(
+        "scripted/any", "PREFIX", "REST [12:00:00] 42 s", fns, Decoding(), grammar=GrammarOptions(numbers="observed")
+    )
     assert err is None and d.command == "load()" and c.model == "scripted/any"
     model, prefix, rest, shape, decoding = scripted.calls[0]
     assert (prefix, rest) == ("PREFIX", "REST [12:00:00] 42 s")

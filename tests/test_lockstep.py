@@ -1,4 +1,5 @@
 """The lockstep rule on its own (shopfloor.lockstep): passes, the cap, the barrier."""
+
 from __future__ import annotations
 
 import random
@@ -12,6 +13,7 @@ ORDER = ["op_a", "op_b", "op_c"]
 
 
 # --- TurnScheduler ------------------------------------------------------------------------
+
 
 def test_no_one_pending_advances():
     s = TurnScheduler()
@@ -112,12 +114,14 @@ def test_the_scheduler_gives_the_episode_loop_it_replaced(seed):
             for a in agents:  # a decision (or a step) makes some operators pending
                 if rng.random() < 0.35:
                     pending.add(a)
+
         return loop(agents, pending, decide, cap, 60)
 
     assert run(_scheduled_episode) == run(_reference_episode)
 
 
 # --- LockstepBarrier ------------------------------------------------------------------------
+
 
 def flag(agent, role="operator", **kw):
     kw.setdefault("answers_seq", 0)

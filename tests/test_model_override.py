@@ -1,5 +1,6 @@
 """`--model M` overrides every agent's model: the backend answers with its own model, and
 `sop-program` is the plant's SOP program, never the base LLM."""
+
 from __future__ import annotations
 
 import functools
@@ -9,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from shopfloor.plant.models import Decoding
 from shopfloor.llm.backend import ModelRequest
 from shopfloor.llm.backends import LlmBackend, backend_for
 from shopfloor.orchestration.episode import Episode
+from shopfloor.plant.models import Decoding
 from shopfloor.teacher import SopTeacher
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -49,7 +50,13 @@ def test_demo_with_sop_program_does_not_load_llama(tmp_path):
         "    ep.run(None, max_sim_s=60)\n"
         "print('llama loaded' if any(m.startswith('llama_cpp') for m in sys.modules) else 'no llama')\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300,
-                         env={**__import__("os").environ, "PYTHONPATH": str(ROOT)})
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**__import__("os").environ, "PYTHONPATH": str(ROOT)},
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.strip().splitlines()[-1] == "no llama"

@@ -1,5 +1,6 @@
 """The observer core: every trigger kind, levels, scopes, subscriptions, untrusted text,
 and the Inspection Station SOP rendered line for line as the reference logs write it."""
+
 from __future__ import annotations
 
 import itertools
@@ -8,7 +9,14 @@ import pytest
 
 from services.observer import MAIN_STATE, Observer, RuleBook, agent_filter
 from shopfloor.bus.payloads import (
-    CallAccepted, Clock, Fault, ObservationBatch, OrderStatus, Outcome, Request, StateChange,
+    CallAccepted,
+    Clock,
+    Fault,
+    ObservationBatch,
+    OrderStatus,
+    Outcome,
+    Request,
+    StateChange,
     TaskAssignment,
 )
 from shopfloor.eventlog import quote_untrusted, unquote
@@ -111,24 +119,46 @@ class Twin:
         self.t = t0
         self._tseq = itertools.count()
 
-    def at(self, dt: float) -> "Twin":
+    def at(self, dt: float) -> Twin:
         self.t += dt
         return self
 
-    def edge(self, component: str, on: bool, obj: str | None = "workpiece", field: str | None = None,
-             kind_field: str = "occupied", module: str | None = None) -> StateChange:
-        return StateChange(tseq=next(self._tseq), t=self.t, module=module or self.module, component=component,
-                           field=field or kind_field, old=not on, new=on,
-                           data={"object": obj} if obj is not None else {})
+    def edge(
+        self,
+        component: str,
+        on: bool,
+        obj: str | None = "workpiece",
+        field: str | None = None,
+        kind_field: str = "occupied",
+        module: str | None = None,
+    ) -> StateChange:
+        return StateChange(
+            tseq=next(self._tseq),
+            t=self.t,
+            module=module or self.module,
+            component=component,
+            field=field or kind_field,
+            old=not on,
+            new=on,
+            data={"object": obj} if obj is not None else {},
+        )
 
     def call(self, text: str, module: str | None = None) -> CallAccepted:
         n = next(self._tseq)
         return CallAccepted(tseq=n, t=self.t, module=module or self.module, call=text, request_id=f"r{n}")
 
-    def outcome(self, outcome: str, component: str | None = None, function: str | None = None,
-                module: str | None = None, **data) -> Outcome:
-        return Outcome(tseq=next(self._tseq), t=self.t, module=module or self.module, component=component,
-                       function=function, outcome=outcome, data=data)
+    def outcome(
+        self, outcome: str, component: str | None = None, function: str | None = None, module: str | None = None, **data
+    ) -> Outcome:
+        return Outcome(
+            tseq=next(self._tseq),
+            t=self.t,
+            module=module or self.module,
+            component=component,
+            function=function,
+            outcome=outcome,
+            data=data,
+        )
 
     def request(self, module: str, **data) -> Request:
         return Request(tseq=next(self._tseq), t=self.t, module=module, data=data)
@@ -142,6 +172,7 @@ def lines(events) -> list[str]:
 
 
 # --- trigger kinds -----------------------------------------------------------------------
+
 
 def test_rules_are_indexed_by_kind_module_and_key(levels):
     book = RuleBook(levels)
@@ -176,10 +207,12 @@ def test_rising_and_falling_edges_with_object(levels):
 
 def test_main_state_of_each_kind(levels):
     obs, tw = Observer(levels), Twin("cell", T0)
-    out = obs.feed(tw.at(1).edge("B1", True, obj=None, kind_field="running"),
-                   tw.edge("G1", True, obj=None, kind_field="open"),
-                   tw.edge("G1", True, obj=None, kind_field="occupied"),  # not a holder's main state
-                   tw.at(1).edge("B1", False, obj=None, kind_field="running"))
+    out = obs.feed(
+        tw.at(1).edge("B1", True, obj=None, kind_field="running"),
+        tw.edge("G1", True, obj=None, kind_field="open"),
+        tw.edge("G1", True, obj=None, kind_field="occupied"),  # not a holder's main state
+        tw.at(1).edge("B1", False, obj=None, kind_field="running"),
+    )
     assert [e.text for e in out] == ["B1 running.", "G1 open.", "B1 stopped."]
 
 
@@ -197,8 +230,9 @@ def test_outcome_matches_component_function_and_where(levels):
 def test_call_request_fault_and_task_kinds(levels):
     obs, tw = Observer(levels), Twin("cell", T0)
     task = TaskAssignment(order_id="o1", task_id="t1", module="cell", task="move the box")
-    out = obs.feed(task, tw.at(1).call("run_belt('forward', 3)"), tw.request("cell", station="Other Cell"),
-                   tw.fault("electrical"))
+    out = obs.feed(
+        task, tw.at(1).call("run_belt('forward', 3)"), tw.request("cell", station="Other Cell"), tw.fault("electrical")
+    )
     q = quote_untrusted("move the box")
     assert lines(out) == [
         f"[Dispatch][Manager][08:00:00] Task for Cell: {q}.",
@@ -266,17 +300,28 @@ def test_order_status_current_closes_earlier_tasks(levels):
 
 def test_builtin_call_and_task_sentences_when_the_plant_has_none(levels):
     obs, tw = Observer(levels), Twin("other", T0)
-    out = obs.feed(TaskAssignment(order_id="o", task_id="t", module="other", task="ping"),
-                   tw.at(1).call("ping('cell')"))
-    assert lines(out) == [f"[Other Cell][Manager][08:00:00] task assigned: {quote_untrusted('ping')}.",
-                          "[Other Cell][Operator][08:00:01] Other Cell calls function: ping('cell')."]
+    out = obs.feed(
+        TaskAssignment(order_id="o", task_id="t", module="other", task="ping"), tw.at(1).call("ping('cell')")
+    )
+    assert lines(out) == [
+        f"[Other Cell][Manager][08:00:00] task assigned: {quote_untrusted('ping')}.",
+        "[Other Cell][Operator][08:00:01] Other Cell calls function: ping('cell').",
+    ]
 
 
 def test_batches_and_time_never_go_backwards(levels):
     obs, tw = Observer(levels), Twin("cell", T0 + 10)
     batch = ObservationBatch(items=[tw.edge("S1", True), tw.at(1).edge("S1", False)])
-    late = StateChange(tseq=50, t=T0 + 5, module="cell", component="S1", field="occupied", old=False, new=True,
-                       data={"object": "workpiece"})
+    late = StateChange(
+        tseq=50,
+        t=T0 + 5,
+        module="cell",
+        component="S1",
+        field="occupied",
+        old=False,
+        new=True,
+        data={"object": "workpiece"},
+    )
     out = obs.feed(batch, late)
     ts = [e.t for e in out]
     assert ts == sorted(ts) and [e.seq for e in out] == list(range(len(out)))
@@ -292,21 +337,32 @@ def test_template_errors_are_reported(levels):
 
 # --- levels and subscriptions ------------------------------------------------------------
 
+
 def test_subscriptions_see_their_levels_only(levels):
     obs, tw = Observer(levels), Twin("cell", T0)
-    obs.feed(TaskAssignment(order_id="o", task_id="t", module="cell", task="move"),
-             tw.at(1).edge("S1", True), tw.at(1).outcome("sent", function="shout", reason="help"),
-             tw.at(1).edge("S1", False))
+    obs.feed(
+        TaskAssignment(order_id="o", task_id="t", module="cell", task="move"),
+        tw.at(1).edge("S1", True),
+        tw.at(1).outcome("sent", function="shout", reason="help"),
+        tw.at(1).edge("S1", False),
+    )
     every = obs.log.since(-1)
     seen = {a: [e.text for e in every if agent_filter(levels, a)(e)] for a in levels.plant.agents}
     assert seen["field_watch"] == ["S1 occupied: workpiece."]
-    assert seen["planner"] == [f"Task for Cell: {quote_untrusted('move')}.",
-                               f"task assigned: {quote_untrusted('move')}.",
-                               f"task received: {quote_untrusted('move')}.",
-                               "A workpiece arrived at Cell."]
+    assert seen["planner"] == [
+        f"Task for Cell: {quote_untrusted('move')}.",
+        f"task assigned: {quote_untrusted('move')}.",
+        f"task received: {quote_untrusted('move')}.",
+        "A workpiece arrived at Cell.",
+    ]
     # Default subscription: control and planning of its own scope.
-    assert seen["op"] == [f"task assigned: {quote_untrusted('move')}.", f"task received: {quote_untrusted('move')}.",
-                          "S1 detects a workpiece.", f"Alert: {quote_untrusted('help')}.", "A workpiece passes S1."]
+    assert seen["op"] == [
+        f"task assigned: {quote_untrusted('move')}.",
+        f"task received: {quote_untrusted('move')}.",
+        "S1 detects a workpiece.",
+        f"Alert: {quote_untrusted('help')}.",
+        "A workpiece passes S1.",
+    ]
     assert all(not t.startswith("Alert") for t in seen["no_alerts"])
     assert not any("assigned" in t for t in seen["no_alerts"])
     # Same answer as the shared predicate.
@@ -320,6 +376,7 @@ def test_unknown_agent_is_named(levels):
 
 
 # --- untrusted text ----------------------------------------------------------------------
+
 
 def test_untrusted_text_is_quoted_capped_and_single_line(levels):
     obs, tw = Observer(levels), Twin("cell", T0)
@@ -337,14 +394,17 @@ def test_untrusted_text_is_quoted_capped_and_single_line(levels):
     # A free-text parameter (the alert's reason) is untrusted too; an enum is not.
     alert = obs.feed(tw.outcome("sent", function="shout", reason="gate stuck"))
     assert alert[0].text == "Alert: «« gate stuck »»."
-    assert obs.feed(tw.outcome("started", "B1", "run_belt", direction="forward", time=1))[0].text == \
-        "B1 runs forward for 1 seconds."
+    assert (
+        obs.feed(tw.outcome("started", "B1", "run_belt", direction="forward", time=1))[0].text
+        == "B1 runs forward for 1 seconds."
+    )
     # Values the twin already wraps as untrusted are quoted whatever their key.
     wrapped = obs.feed(tw.outcome("started", "B1", "run_belt", direction={"untrusted": "sideways"}, time=1))
     assert wrapped[0].text == "B1 runs «« sideways »» for 1 seconds."
     # `where` filters see the raw value.
-    assert [e.rule for e in obs.feed(tw.outcome("started", "B1", "run_belt", direction={"untrusted": "forward"},
-                                                time=1))] == ["started", "fwd"]
+    assert [
+        e.rule for e in obs.feed(tw.outcome("started", "B1", "run_belt", direction={"untrusted": "forward"}, time=1))
+    ] == ["started", "fwd"]
 
 
 def test_quoting_can_be_turned_off(levels):
@@ -419,17 +479,24 @@ def inspection_sop_observations(t0: float) -> list:
 
     def run(n: int, time: int, dt: float = 1):
         fn = f"conveyor_{n}_run"
-        return [tw.at(dt).call(f"{fn}('forward', {time})"),
-                tw.outcome("started", f"C{n}", fn, direction="forward", time=float(time)),
-                tw.edge(f"C{n}", True, obj=None, kind_field="running")]
+        return [
+            tw.at(dt).call(f"{fn}('forward', {time})"),
+            tw.outcome("started", f"C{n}", fn, direction="forward", time=float(time)),
+            tw.edge(f"C{n}", True, obj=None, kind_field="running"),
+        ]
 
     def stop(n: int):
-        return [tw.outcome("stopped", f"C{n}", f"conveyor_{n}_run", direction="forward", time=0.0),
-                tw.edge(f"C{n}", False, obj=None, kind_field="running")]
+        return [
+            tw.outcome("stopped", f"C{n}", f"conveyor_{n}_run", direction="forward", time=0.0),
+            tw.edge(f"C{n}", False, obj=None, kind_field="running"),
+        ]
 
     def release(h: str, dt: float = 1):
-        return [tw.at(dt).call(f"release_holder_{h}()"), tw.outcome("released", h, f"release_holder_{h}"),
-                tw.edge(h, True, obj=None, kind_field="open")]
+        return [
+            tw.at(dt).call(f"release_holder_{h}()"),
+            tw.outcome("released", h, f"release_holder_{h}"),
+            tw.edge(h, True, obj=None, kind_field="open"),
+        ]
 
     def raised(h: str):
         return [tw.outcome("raised", h, f"release_holder_{h}"), tw.edge(h, False, obj=None, kind_field="open")]
@@ -445,7 +512,8 @@ def inspection_sop_observations(t0: float) -> list:
         *run(1, 13),
         tw.at(1).edge("BG56", False),
         tw.at(2).edge("BG51", True),
-        *wait(9), *stop(1),
+        *wait(9),
+        *stop(1),
         tw.at(2).call("RFID_read_workpiece_info()"),
         tw.at(1).outcome("read", "TF81", "RFID_read_workpiece_info", info=TAG),
         tw.at(1).call(f"request_inspection_service('{TAG}')"),
@@ -454,7 +522,8 @@ def inspection_sop_observations(t0: float) -> list:
         *run(1, 8),
         *release("H2"),
         tw.at(1).edge("BG51", False),
-        *wait(2), *raised("H2"),
+        *wait(2),
+        *raised("H2"),
         tw.edge("BG57", True),
         *run(1, 2),
         tw.at(1).edge("BG57", False),
@@ -462,14 +531,16 @@ def inspection_sop_observations(t0: float) -> list:
         *run(2, 13),
         tw.at(1).edge("BG26", False),
         tw.at(2).edge("BG21", True),
-        *wait(5), *stop(1),
+        *wait(5),
+        *stop(1),
         tw.at(6).call("transport_robot_request()"),
         tw.outcome("sent", None, "transport_robot_request"),
         tw.request(robot, station="Inspection Station"),
         tw.at(1).call("navigate_to('Inspection Station')", module=robot),
         tw.outcome("started", "robotino", "navigate_to", module=robot, destination="Inspection Station", loaded=False),
-        tw.at(10).outcome("docked", "robotino", "navigate_to", module=robot, destination="Inspection Station",
-                          loaded=False),
+        tw.at(10).outcome(
+            "docked", "robotino", "navigate_to", module=robot, destination="Inspection Station", loaded=False
+        ),
         tw.at(1).call("switch_actuate('divert')"),
         tw.outcome("set", "S1", "switch_actuate", action="divert"),
         tw.edge("S1", True, obj=None, kind_field="diverted"),
@@ -477,7 +548,8 @@ def inspection_sop_observations(t0: float) -> list:
         *release("H1"),
         tw.at(1).edge("BG21", False),
         *run(4, 8, dt=0),
-        *wait(2), *raised("H1"),
+        *wait(2),
+        *raised("H1"),
         tw.at(3).edge("BG42", True),
     ]
 
@@ -489,7 +561,7 @@ def test_inspection_station_sop_gives_the_reference_log_line_for_line(lab):
     want = INSPECTION_LOG.splitlines()
     for i, (g, w) in enumerate(zip(got, want)):
         assert g == w, f"line {i + 1} differs:\n got: {g}\nwant: {w}"
-    assert len(got) == len(want), "\n".join(got[len(want):] or want[len(got):])
+    assert len(got) == len(want), "\n".join(got[len(want) :] or want[len(got) :])
     assert not obs.problems, list(obs.problems)
     # Everything the SOP reacts to carries the rule id its `when:` names.
     rules = {e.rule for e in events if e.scope == "Inspection Station"}
@@ -504,10 +576,13 @@ def test_inspection_log_is_the_datasheet_wording_once_unquoted(lab):
     assert f"task received: {INSPECTION_TASK}." in texts
     assert f"The information of the workpiece is retrieved: {TAG}" in texts
     # The datasheet's fixed sentences, letter for letter.
-    for sentence in ("A request was sent to the robot to pick up and transport the workpiece.",
-                     "The robot has docked with Inspection Station.",
-                     "Robot received a request from Inspection Station to transport workpieces.",
-                     "Switch is set to divert the workpieces.", "Holder H1 is raised."):
+    for sentence in (
+        "A request was sent to the robot to pick up and transport the workpiece.",
+        "The robot has docked with Inspection Station.",
+        "Robot received a request from Inspection Station to transport workpieces.",
+        "Switch is set to divert the workpieces.",
+        "Holder H1 is raised.",
+    ):
         assert sentence in texts
 
 
@@ -535,27 +610,39 @@ def test_storage_station_dev_point_prefix(lab, paper_dev):
         tw.at(1).edge("BG56", False, obj=None),
         tw.at(2).edge("BG51", True, "carrier"),
         tw.call("query_inventory_workpiece_position('white plastic cylinder')"),
-        tw.outcome("found", "shelves", "query_inventory_workpiece_position",
-                   description="white plastic cylinder", position="A_13"),
+        tw.outcome(
+            "found",
+            "shelves",
+            "query_inventory_workpiece_position",
+            description="white plastic cylinder",
+            position="A_13",
+        ),
     )
     got = [unquote(e.line()) for e in events if e.scope != "MES"]
     assert got == want
 
 
-@pytest.mark.parametrize("source", [
-    "BG56 detects a {{ object }} at the infeed of conveyor C1.",
-    "Conveyor C1 starts running for {{ data.time }} seconds.",
-    "{{ module }} calls function: {{ call }}.",
-    "Inactivity timeout.",
-    "{{ 'Robot' if data.loaded else 'The robot' }} has docked with {{ data.destination }}.",
-    "{{ data.time | int }} s",
-])
+@pytest.mark.parametrize(
+    "source",
+    [
+        "BG56 detects a {{ object }} at the infeed of conveyor C1.",
+        "Conveyor C1 starts running for {{ data.time }} seconds.",
+        "{{ module }} calls function: {{ call }}.",
+        "Inactivity timeout.",
+        "{{ 'Robot' if data.loaded else 'The robot' }} has docked with {{ data.destination }}.",
+        "{{ data.time | int }} s",
+    ],
+)
 def test_fast_templates_render_like_jinja(source):
     from services.observer.rules import SubstitutionTemplate, compile_template, make_environment
 
     env = make_environment()
-    ctx = {"object": "carrier", "data": {"time": 13.0, "loaded": True, "destination": "user"},
-           "module": "Cell", "call": "f('x', 2.5)"}
+    ctx = {
+        "object": "carrier",
+        "data": {"time": 13.0, "loaded": True, "destination": "user"},
+        "module": "Cell",
+        "call": "f('x', 2.5)",
+    }
     fast = compile_template(env, source)
     assert fast.render(ctx) == env.from_string(source).render(ctx)
     assert isinstance(fast, SubstitutionTemplate) == ("if" not in source and "|" not in source)

@@ -1,4 +1,5 @@
 """The observer on a real Zenoh bus: live events, history, late joiners, gaps, tail, export."""
+
 from __future__ import annotations
 
 import threading
@@ -6,8 +7,16 @@ import threading
 import pytest
 
 from services.observer import (
-    EventLogClient, EventLogUnavailable, ObserverService, agent_filter, build_observer_service,
-    export_log, fetch_history, log_head, query_events, tail_log,
+    EventLogClient,
+    EventLogUnavailable,
+    ObserverService,
+    agent_filter,
+    build_observer_service,
+    export_log,
+    fetch_history,
+    log_head,
+    query_events,
+    tail_log,
 )
 from shopfloor.bus import RELIABLE, Keys, encode
 from shopfloor.bus.payloads import ObservationBatch, StateChange, TaskAssignment
@@ -15,8 +24,13 @@ from shopfloor.eventlog import EventLog
 from shopfloor.events import parse_clock, parse_event_line
 from shopfloor.testing import wait_until
 
-SENSORS = [("inspection_station", "BG56"), ("inspection_station", "BG51"), ("storage_station", "BG56"),
-           ("inspection_station", "BG42"), ("robot", None)]
+SENSORS = [
+    ("inspection_station", "BG56"),
+    ("inspection_station", "BG51"),
+    ("storage_station", "BG56"),
+    ("inspection_station", "BG42"),
+    ("robot", None),
+]
 
 
 class Feeder:
@@ -41,8 +55,18 @@ class Feeder:
             state = not self.on.get((module, comp), False)
             self.on[(module, comp)] = state
             self.t += 0.25
-            items.append(StateChange(tseq=self.tseq, t=self.t, module=module, component=comp, field="occupied",
-                                     old=not state, new=state, data={"object": "workpiece"}))
+            items.append(
+                StateChange(
+                    tseq=self.tseq,
+                    t=self.t,
+                    module=module,
+                    component=comp,
+                    field="occupied",
+                    old=not state,
+                    new=state,
+                    data={"object": "workpiece"},
+                )
+            )
             self.tseq += 1
         return ObservationBatch(items=items)
 
@@ -194,8 +218,11 @@ def test_tail_prints_reference_lines_for_a_scope(bus, lab):
     printed: list[str] = []
     stop = threading.Event()
     result = {}
-    th = threading.Thread(target=lambda: result.setdefault(
-        "n", tail_log(b, keys, lab, scope="Inspection Station", out=printed.append, stop_event=stop)))
+    th = threading.Thread(
+        target=lambda: result.setdefault(
+            "n", tail_log(b, keys, lab, scope="Inspection Station", out=printed.append, stop_event=stop)
+        )
+    )
     th.start()
     try:
         wait_until(lambda: service.stats["queries"] >= 2, message="the tail to start")
@@ -233,8 +260,10 @@ def test_batch_payload_is_the_encoded_event_batch():
     from shopfloor.bus.payloads import EventBatch
     from shopfloor.events import Event
 
-    events = [Event(seq=i, t=1.5, scope="Robot", source="System", text=f"x{i}", data={"a": [1, {"b": None}]})
-              for i in range(3)]
+    events = [
+        Event(seq=i, t=1.5, scope="Robot", source="System", text=f"x{i}", data={"a": [1, {"b": None}]})
+        for i in range(3)
+    ]
     assert batch_payload([e.model_dump_json() for e in events]) == encode(EventBatch(events=events))
 
 

@@ -1,4 +1,5 @@
 """The real twin's observations of the Inspection Station SOP, through the observer."""
+
 from __future__ import annotations
 
 import pytest
@@ -44,8 +45,9 @@ def test_twin_run_of_the_inspection_sop_logs_the_reference_sentences_in_order(la
 
     obs = Observer(lab)
     obs.now = twin.t0
-    events = obs.feed(TaskAssignment(order_id="o1", task_id="t1", module=INSP, task=INSPECTION_TASK),
-                      list(twin.history))
+    events = obs.feed(
+        TaskAssignment(order_id="o1", task_id="t1", module=INSP, task=INSPECTION_TASK), list(twin.history)
+    )
     got = [(e.scope, e.source, unquote(e.text)) for e in events]
     want = []
     for line in INSPECTION_LOG.splitlines():

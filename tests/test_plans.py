@@ -1,5 +1,6 @@
 """The manager's data: orders and plans drawn from an order spec, each plan checked against
 the plant; manager training examples; plan scoring and the plan evaluation."""
+
 from __future__ import annotations
 
 import json
@@ -7,21 +8,32 @@ import json
 import pytest
 import yaml
 
-from shopfloor.dataset.plans import (PlanCase, check_plan, draw_plans, evaluate_plans,
-                                     generate_plans, load_order_spec, load_plan_cases, plan_json, score_plan)
+from services.agent_runner.manager import Manager
+from shopfloor.dataset.plans import (
+    PlanCase,
+    check_plan,
+    draw_plans,
+    evaluate_plans,
+    generate_plans,
+    load_order_spec,
+    load_plan_cases,
+    plan_json,
+    score_plan,
+)
 from shopfloor.finetune.data import IGNORE, ExampleBuilder, load_splits
-from shopfloor.prompts import PromptRenderer
-from shopfloor.testing import CannedBackend
 from shopfloor.llm.capabilities import capability
 from shopfloor.llm.shapes import plan_gbnf
-from services.agent_runner.manager import Manager
+from shopfloor.prompts import PromptRenderer
+from shopfloor.testing import CannedBackend
 
 from .conftest import LAB_PLAN, ROOT
 from .test_finetune import CharTokenizer
 
 SPEC = ROOT / "plants" / "generators" / "lab_orders.yaml"
-DEMO_ORDER = ("take a white plastic cylinder out of storage, inspect it, drill it, paint it red with a triangle "
-              "and bring it to me")
+DEMO_ORDER = (
+    "take a white plastic cylinder out of storage, inspect it, drill it, paint it red with a triangle "
+    "and bring it to me"
+)
 
 
 def _tasks(plan: list[dict]) -> list[tuple[str, str]]:
@@ -86,7 +98,8 @@ def test_capability_wording_follows_the_plan_grammar(lab):
     assert cap.match(LAB_PLAN[4]["task"]) == ("Plastic", "Drilling")
     assert not cap.matches(LAB_PLAN[4]["task"].replace("Plastic", "Glass"))
     assert not capability("retrieve a '<workpiece>' from the storage station").matches(
-        "retrieve a 'it's' from the storage station")  # a quote cannot fill a free slot
+        "retrieve a 'it's' from the storage station"
+    )  # a quote cannot fill a free slot
 
 
 def test_plan_json_is_the_layout_the_grammar_and_the_prompt_examples_write(lab):
@@ -103,7 +116,9 @@ def test_plan_json_is_the_layout_the_grammar_and_the_prompt_examples_write(lab):
 
 def test_generated_dataset_reads_back_and_splits_for_training(lab, tmp_path):
     manifest = generate_plans(lab, load_order_spec(SPEC), tmp_path / "plans", 60, seed=1, spec_path=SPEC)
-    assert manifest["kind"] == "plans" and manifest["plant"] == "lab" and sum(manifest["counts"]["split"].values()) == 60
+    assert (
+        manifest["kind"] == "plans" and manifest["plant"] == "lab" and sum(manifest["counts"]["split"].values()) == 60
+    )
     _, cases = load_plan_cases(tmp_path / "plans", lab)
     splits = load_splits(tmp_path / "plans", lab)
     assert len(splits.train) + len(splits.validation) + len(splits.test) == 60
@@ -135,7 +150,7 @@ def test_manager_examples_mask_the_prompt_and_match_the_runtime_split(lab):
     assert ex.prompt_ids == tok.encode(prefix, bos=True) + tok.encode(rest)
     assert tok.decode(ex.completion_ids) == plan_json(case.reason, case.tasks) and ex.completion_ids[-1] == tok.eos_id
     labels = ex.labels
-    assert all(x == IGNORE for x in labels[:len(ex.prompt_ids)]) and labels[len(ex.prompt_ids):] == ex.completion_ids
+    assert all(x == IGNORE for x in labels[: len(ex.prompt_ids)]) and labels[len(ex.prompt_ids) :] == ex.completion_ids
     assert ex.type == "plan"
     assert ExampleBuilder(lab, tok, max_tokens=len(ex) - 1).build(case) is None  # too long: skipped
 
@@ -170,10 +185,16 @@ def test_score_plan_takes_the_plan_as_the_manager_would(lab):
 
 
 def test_evaluate_plans_runs_the_manager_and_counts(lab):
-    cases = [PlanCase("a", DEMO_ORDER, _tasks(LAB_PLAN), split="test", tags={"recipe": "full_order"}),
-             PlanCase("b", "put the red plastic cube into storage",
-                      [("storage_station", "import a 'red plastic cube' into the storage station")],
-                      split="test", tags={"recipe": "import"})]
+    cases = [
+        PlanCase("a", DEMO_ORDER, _tasks(LAB_PLAN), split="test", tags={"recipe": "full_order"}),
+        PlanCase(
+            "b",
+            "put the red plastic cube into storage",
+            [("storage_station", "import a 'red plastic cube' into the storage station")],
+            split="test",
+            tags={"recipe": "import"},
+        ),
+    ]
     backend = CannedBackend([plan_json("x", _tasks(LAB_PLAN)), "no plan at all"])
     report = evaluate_plans(lab, cases, backend, "canned/x")
     assert report["overall"] == {"n": 2, "exact": 0.5, "valid": 0.5, "modules": 0.5}
@@ -205,8 +226,14 @@ def test_a_local_manager_plans_in_process_with_or_without_the_grammar(lab, monke
     class Fake:
         def complete(self, prefix, rest, **kw):
             seen.update(kw, prefix=prefix, rest=rest)
-            return SimpleNamespace(text=plan_json("p", _tasks(LAB_PLAN)), prompt_tokens=1, completion_tokens=1,
-                                   cached_tokens=0, latency_s=0.0, finish_reason="stop")
+            return SimpleNamespace(
+                text=plan_json("p", _tasks(LAB_PLAN)),
+                prompt_tokens=1,
+                completion_tokens=1,
+                cached_tokens=0,
+                latency_s=0.0,
+                finish_reason="stop",
+            )
 
     monkeypatch.setattr(providers, "local_model", lambda name: Fake())
     m = Manager(lab, LlmBackend("local/gemma3-270m"))

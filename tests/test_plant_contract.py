@@ -3,6 +3,7 @@ variables and name nothing of another plant (its functions, component ids or mod
 
 Shared templates and generic code must take every name from the plant they render; a new
 file in plants/ is picked up automatically."""
+
 from __future__ import annotations
 
 import re
@@ -47,10 +48,22 @@ def _small_log(loaded: LoadedPlant, module_id: str) -> list[Event]:
     for rule in module.events:
         if rule.scopes is not None or rule.trigger.kind in ("call", "timeout"):
             continue
-        text = _LENIENT.from_string(rule.text).render(module=module.name, task="the task", object="object",
-                                                     data={}).strip()
-        out.append(Event(t=t + len(out), scope=module.name, source=rule.source, level=rule.level, text=text,
-                         rule=rule.id, module=module_id))
+        text = (
+            _LENIENT.from_string(rule.text)
+            .render(module=module.name, task="the task", object="object", data={})
+            .strip()
+        )
+        out.append(
+            Event(
+                t=t + len(out),
+                scope=module.name,
+                source=rule.source,
+                level=rule.level,
+                text=text,
+                rule=rule.id,
+                module=module_id,
+            )
+        )
         if len(out) == 4:
             break
     return out
@@ -63,8 +76,12 @@ def _prompts(loaded: LoadedPlant) -> list[tuple[str, str]]:
         log = _small_log(loaded, mid)
         for events in ([], log):
             for hint in HINTS:
-                out.append((f"operator.j2 of {mid} ({len(events)} events, hint {hint})",
-                            r.operator(mid, events, hint=hint, retry_error="the call was refused")))
+                out.append(
+                    (
+                        f"operator.j2 of {mid} ({len(events)} events, hint {hint})",
+                        r.operator(mid, events, hint=hint, retry_error="the call was refused"),
+                    )
+                )
     for aid, agent in loaded.plant.agents.items():
         if agent.role == "operator":
             log = _small_log(loaded, agent.module)
@@ -93,10 +110,12 @@ def test_prompts_name_nothing_of_another_plant(path):
         for kind, name, other in foreign:
             m = _pattern(kind, name).search(text)
             if m:
-                line = text[text.rfind("\n", 0, m.start()) + 1: text.find("\n", m.end())]
+                line = text[text.rfind("\n", 0, m.start()) + 1 : text.find("\n", m.end())]
                 problems.append(f"{path.name}: {what} names {kind} {name!r} of {other}: {line.strip()!r}")
-    assert not problems, ("a shared template or generic code writes another plant's names; take them from "
-                          "the rendered plant instead:\n" + "\n".join(sorted(set(problems))[:40]))
+    assert not problems, (
+        "a shared template or generic code writes another plant's names; take them from "
+        "the rendered plant instead:\n" + "\n".join(sorted(set(problems))[:40])
+    )
 
 
 @pytest.mark.parametrize("path", PLANT_FILES, ids=lambda p: p.name)

@@ -2,6 +2,7 @@
 positions, what a machine's run stamps on the workpiece, object kinds, fault kinds checked at
 load. The proof is plants/bottling.yaml, a plant in another domain written only in YAML: the
 SOP program runs its order to completion on the real twin and the bad bottle is rejected."""
+
 from __future__ import annotations
 
 import re
@@ -10,9 +11,9 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from shopfloor.orchestration.episode import Episode
 from services.twin_mujoco import ScenarioError, Twin, load_scenario, parse_scenario
 from shopfloor.cli import app
+from shopfloor.orchestration.episode import Episode
 from shopfloor.plant.loader import PlantError, load_plant, parse_plant
 from shopfloor.testing import ScriptedBackend
 
@@ -32,7 +33,7 @@ def bottling():
 
 def _line_of(text: str, needle: str) -> int:
     assert text.count(needle) >= 1, needle
-    return text[:text.index(needle)].count("\n") + 1
+    return text[: text.index(needle)].count("\n") + 1
 
 
 def _broken(old: str, new: str, count: int = 1) -> tuple[PlantError, int]:
@@ -52,8 +53,7 @@ def test_the_bottling_plant_validates_and_names_only_its_own_things(bottling):
     assert idle == {CELL: ["stand_by"], PALLET: ["stand_by"]}
     switch = plant.modules[CELL].component_map["reject_gate"]
     assert (switch.diverting, switch.passing) == (["reject"], ["pass"])
-    for lab_name in ("carrier", "divert", "continue", "alert_to_supervisor", "workpiece",
-                     "Storage Station"):
+    for lab_name in ("carrier", "divert", "continue", "alert_to_supervisor", "workpiece", "Storage Station"):
         assert not re.search(rf"\b{lab_name}\b", TEXT), f"the bottling plant names the lab's {lab_name!r}"
 
 
@@ -87,8 +87,10 @@ def test_sop_program_completes_the_order_and_the_bad_bottle_ends_in_the_reject_l
 
 def _bottle_at(conveyor: str, at: str, module: str = CELL, bad: bool = False) -> str:
     data = ", data: {reject: [vision_check]}" if bad else ""
-    return (f"arrivals:\n  - {{t: 0, module: {module}, conveyor: {conveyor}, at: {at}, "
-            f"object: {{id: b1, kind: bottle, description: PET bottle{data}}}}}\n")
+    return (
+        f"arrivals:\n  - {{t: 0, module: {module}, conveyor: {conveyor}, at: {at}, "
+        f"object: {{id: b1, kind: bottle, description: PET bottle{data}}}}}\n"
+    )
 
 
 @pytest.mark.parametrize("setting, diverted, seen_by", [("reject", True, "PX4"), ("pass", False, "PX5")])
@@ -119,16 +121,19 @@ def test_a_conveyor_direction_the_twin_does_not_know_is_a_load_error():
     text = (ROOT / "plants" / "sorter.yaml").read_text()
     assert text.count("enum: [forward, reverse]") == 1
     with pytest.raises(PlantError) as info:
-        parse_plant(text.replace("enum: [forward, reverse]", "enum: [forwards, reverse]"), "plants/sorter.yaml",
-                    path=ROOT / "plants" / "sorter.yaml", check_files=False)
+        parse_plant(
+            text.replace("enum: [forward, reverse]", "enum: [forwards, reverse]"),
+            "plants/sorter.yaml",
+            path=ROOT / "plants" / "sorter.yaml",
+            check_files=False,
+        )
     line = _line_of(text, "enum: [forward, reverse]")
     assert f"plants/sorter.yaml:{line}:" in str(info.value)
     assert "not 'forwards'. Did you mean 'forward'?" in str(info.value)
 
 
 def test_a_switch_setting_without_enum_is_a_load_error():
-    err, line = _broken("{name: action, type: string, enum: [reject, pass], ",
-                        "{name: action, type: string, ")
+    err, line = _broken("{name: action, type: string, enum: [reject, pass], ", "{name: action, type: string, ")
     assert f"plants/bottling.yaml:{line}:" in str(err) and "needs `enum:`" in str(err)
 
 
@@ -164,13 +169,15 @@ def test_an_undeclared_arm_position_is_a_load_error():
 
 
 def test_a_stamp_names_the_functions_parameters():
-    err, line = _broken("stamps: [{result: filled, params: [volume_ml]}]",
-                        "stamps: [{result: filled, params: [volume]}]")
+    err, line = _broken(
+        "stamps: [{result: filled, params: [volume_ml]}]", "stamps: [{result: filled, params: [volume]}]"
+    )
     assert f"plants/bottling.yaml:{line}:" in str(err)
     assert "'fill_bottle' has no parameter 'volume'. Did you mean 'volume_ml'?" in str(err)
-    err, _ = _broken("        effect: {type: holder_release, component: entry_stop}\n",
-                     "        effect: {type: holder_release, component: entry_stop}\n"
-                     "        stamps: [{result: opened}]\n")
+    err, _ = _broken(
+        "        effect: {type: holder_release, component: entry_stop}\n",
+        "        effect: {type: holder_release, component: entry_stop}\n        stamps: [{result: opened}]\n",
+    )
     assert "leaves nothing on a workpiece" in str(err)
 
 
@@ -184,8 +191,7 @@ def test_an_unknown_fault_in_a_plant_trigger_is_a_load_error():
 
 
 def test_an_unknown_fault_in_a_scenario_is_a_load_error(bottling):
-    text = ("plant: bottling\nfaults:\n"
-            "  - {fault: holder_stuk, module: bottling_cell, component: entry_stop}\n")
+    text = "plant: bottling\nfaults:\n  - {fault: holder_stuk, module: bottling_cell, component: entry_stop}\n"
     for plant in (None, bottling.plant):
         with pytest.raises(ScenarioError) as info:
             parse_scenario(text, "plants/scenarios/bottling_x.yaml", plant=plant)
@@ -195,8 +201,11 @@ def test_an_unknown_fault_in_a_scenario_is_a_load_error(bottling):
 
 def test_scenario_objects_are_of_the_plants_kinds(bottling):
     with pytest.raises(ScenarioError) as info:
-        parse_scenario("plant: bottling\n" + _bottle_at("infeed", "PX1").replace("kind: bottle", "kind: bottel"),
-                       "plants/scenarios/bottling_x.yaml", plant=bottling.plant)
+        parse_scenario(
+            "plant: bottling\n" + _bottle_at("infeed", "PX1").replace("kind: bottle", "kind: bottel"),
+            "plants/scenarios/bottling_x.yaml",
+            plant=bottling.plant,
+        )
     assert "plants/scenarios/bottling_x.yaml:3:" in str(info.value)
     assert "unknown object kind 'bottel'. Did you mean 'bottle'?" in str(info.value)
     twin = twin_with(bottling, _bottle_at("infeed", "PX1").replace("kind: bottle, ", ""))
@@ -206,11 +215,14 @@ def test_scenario_objects_are_of_the_plants_kinds(bottling):
 def test_the_vision_check_judges_the_bottle_at_its_stop_not_the_next_one(bottling):
     """Two bottles in the cell: the check reads the one at the cap stop (the bad one), not the
     good one waiting upstream at the entry."""
-    twin = twin_with(bottling, "arrivals:\n"
-                     "  - {t: 0, module: bottling_cell, conveyor: infeed, at: PX3, "
-                     "object: {id: bad, description: PET bottle, data: {reject: [vision_check]}}}\n"
-                     "  - {t: 0, module: bottling_cell, conveyor: infeed, at: PX1, "
-                     "object: {id: good, description: PET bottle}}\n")
+    twin = twin_with(
+        bottling,
+        "arrivals:\n"
+        "  - {t: 0, module: bottling_cell, conveyor: infeed, at: PX3, "
+        "object: {id: bad, description: PET bottle, data: {reject: [vision_check]}}}\n"
+        "  - {t: 0, module: bottling_cell, conveyor: infeed, at: PX1, "
+        "object: {id: good, description: PET bottle}}\n",
+    )
     until(twin, edge(CELL, "PX3"), 2)
     call(twin, "check_bottle()", CELL)
     until(twin, outcome(CELL, "check_bottle", "not_verified"), 0.1)
@@ -225,8 +237,22 @@ def test_default_scenario_is_for_the_default_kinds_of_the_lab(lab):
 
 def test_demo_with_the_sop_program_completes_the_bottling_order(tmp_path):
     """`shopfloor demo --model sop-program` runs the SOP program for every agent (not the plant's model)."""
-    result = CliRunner().invoke(app, [
-        "demo", "--plant", str(BOTTLING), "--scenario", str(ROOT / "plants" / "scenarios" / "bottling_default.yaml"),
-        "--model", "sop-program", "--max-sim-s", "300", "--run-dir", str(tmp_path / "run"), "--quiet"])
+    result = CliRunner().invoke(
+        app,
+        [
+            "demo",
+            "--plant",
+            str(BOTTLING),
+            "--scenario",
+            str(ROOT / "plants" / "scenarios" / "bottling_default.yaml"),
+            "--model",
+            "sop-program",
+            "--max-sim-s",
+            "300",
+            "--run-dir",
+            str(tmp_path / "run"),
+            "--quiet",
+        ],
+    )
     assert result.exit_code == 0, result.output
     assert "ORDER COMPLETED" in result.output and "tasks done 4/4" in result.output

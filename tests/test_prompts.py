@@ -1,4 +1,5 @@
 """Every agent's prompt renders for every plant; the operator prompt carries the reference's content."""
+
 from __future__ import annotations
 
 import re

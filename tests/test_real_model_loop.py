@@ -1,13 +1,14 @@
 """The embedded model (no stand-in) makes a valid decision on the real twin."""
+
 from __future__ import annotations
 
 import pytest
 
-from shopfloor.llm.backends import backend_for
 from services.agent_runner.operator import OperatorAgent
 from services.observer import Observer
 from services.twin_mujoco import Twin, load_scenario
 from shopfloor.bus.payloads import Clock
+from shopfloor.llm.backends import backend_for
 
 from .conftest import ROOT
 

@@ -1,4 +1,5 @@
 """Rerun recordings: a short run written and read back, the bus recorder, viewing."""
+
 from __future__ import annotations
 
 import mujoco
@@ -8,8 +9,20 @@ from shopfloor.bus import Keys, encode
 from shopfloor.bus.payloads import ComponentState, Decision, EventBatch, Snapshot, WorkpieceState
 from shopfloor.events import Event
 from shopfloor.recording import (
-    ERROR, INFO, WARN, RunRecorder, body_poses, build_recorder_service, event_level, moving_bodies,
-    mujoco_scene, read_recording, rule_levels, twin_model, view_run, workpiece_rgb,
+    ERROR,
+    INFO,
+    WARN,
+    RunRecorder,
+    body_poses,
+    build_recorder_service,
+    event_level,
+    moving_bodies,
+    mujoco_scene,
+    read_recording,
+    rule_levels,
+    twin_model,
+    view_run,
+    workpiece_rgb,
 )
 from shopfloor.recording import view as view_mod
 from shopfloor.testing import wait_until
@@ -47,9 +60,20 @@ def _event(seq, dt, text, scope="Cell", rule=None, module="cell", source="System
 
 
 def _decision(agent, dt, call, valid=True, error=None, latency=0.4, seq=0):
-    return Decision(agent=agent, model="local/test", prompt_digest="abc", answers_seq=seq,
-                    raw_output=f'{{"command": "{call}"}}', reason="the sensor saw a workpiece", call=call,
-                    valid=valid, error=error, executed=valid, latency_s=latency, t=T0 + dt)
+    return Decision(
+        agent=agent,
+        model="local/test",
+        prompt_digest="abc",
+        answers_seq=seq,
+        raw_output=f'{{"command": "{call}"}}',
+        reason="the sensor saw a workpiece",
+        call=call,
+        valid=valid,
+        error=error,
+        executed=valid,
+        latency_s=latency,
+        t=T0 + dt,
+    )
 
 
 def test_mujoco_scene_lists_geoms_and_fixed_bodies(tiny):
@@ -100,19 +124,33 @@ def test_a_short_run_is_recorded_and_read_back(tmp_path, tiny):
             rec.log_mujoco(T0 + data.time, model, data)
             if steps % 50 == 0:  # every 0.1 s: the sensor and the belt toggle
                 on = steps % 100 == 0
-                rec.log_component_state(ComponentState(t=T0 + data.time, module="cell", component="S1",
-                                                       kind="proximity_sensor",
-                                                       state={"occupied": on, "object": "workpiece" if on else None}))
-                rec.log_component_state(ComponentState(t=T0 + data.time, module="cell", component="B1",
-                                                       kind="conveyor", state={"running": not on, "speed": 0.1}))
+                rec.log_component_state(
+                    ComponentState(
+                        t=T0 + data.time,
+                        module="cell",
+                        component="S1",
+                        kind="proximity_sensor",
+                        state={"occupied": on, "object": "workpiece" if on else None},
+                    )
+                )
+                rec.log_component_state(
+                    ComponentState(
+                        t=T0 + data.time,
+                        module="cell",
+                        component="B1",
+                        kind="conveyor",
+                        state={"running": not on, "speed": 0.1},
+                    )
+                )
         rec.log_event(_event(0, 0.2, "S1 sees a workpiece.", rule="s1_on"))
         rec.log_event(_event(1, 0.5, "Cell calls function: belt_run('forward', 2).", source="Operator"))
         rec.log_event(_event(2, 0.8, "Belt run failed: the belt is blocked."))
         rec.log_event(_event(3, 0.9, "Order received.", scope="MES", module=None, source="Manager"))
         rec.log_decision(_decision("cell_op", 0.45, "belt_run('forward', 2)"))
         rec.log_decision(_decision("cell_op", 0.85, "belt_fly()", valid=False, error="unknown_function", seq=2))
-        rec.log_workpieces(T0 + 0.5, [WorkpieceState(id="wp1", kind="workpiece", position=(0, 0, 0.25),
-                                                     data={"colour": "blue"})])
+        rec.log_workpieces(
+            T0 + 0.5, [WorkpieceState(id="wp1", kind="workpiece", position=(0, 0, 0.25), data={"colour": "blue"})]
+        )
         assert rec.flush()
     assert steps == 500
     assert rec.errors == [] and rec.stats["errors"] == 0
@@ -123,12 +161,25 @@ def test_a_short_run_is_recorded_and_read_back(tmp_path, tiny):
     assert {"sim_time", "wall_time"} <= c.timelines
     assert c.blueprints == 1
     views = {(kind, origin) for kind, _, origin in c.views}
-    assert {("3D", "world"), ("TextLog", "events"), ("TextLog", "agents"), ("TextLog", "agents/cell_op"),
-            ("TimeSeries", "plant/cell")} <= views
+    assert {
+        ("3D", "world"),
+        ("TextLog", "events"),
+        ("TextLog", "agents"),
+        ("TextLog", "agents/cell_op"),
+        ("TimeSeries", "plant/cell"),
+    } <= views
     # 3D: static geometry per body, the falling body's poses downsampled, the fixed one static.
-    for entity in ("/world", "/world/world/planes", "/world/table/boxes", "/world/crate/boxes",
-                   "/world/crate/capsules", "/world/crate/cylinders", "/world/crate/spheres",
-                   "/world/workpieces/wp1", "/world/workpieces/wp1/shape"):
+    for entity in (
+        "/world",
+        "/world/world/planes",
+        "/world/table/boxes",
+        "/world/crate/boxes",
+        "/world/crate/capsules",
+        "/world/crate/cylinders",
+        "/world/crate/spheres",
+        "/world/workpieces/wp1",
+        "/world/workpieces/wp1/shape",
+    ):
         assert entity in c.entities, entity
     assert "/world/table" in c.static_entities
     crate = c.translations["/world/crate"]
@@ -165,8 +216,7 @@ def test_poses_only_for_moved_bodies_and_at_a_fixed_rate(tmp_path):
     with RunRecorder(tmp_path, "tiny", pose_rate_hz=5) as rec:
         for i in range(101):  # 100 Hz for 1 s
             t = T0 + i / 100
-            rec.log_poses(t, {"still": ((1, 2, 3), (1, 0, 0, 0)),
-                              "mover": ((t - T0, 0, 0), (1, 0, 0, 0))})
+            rec.log_poses(t, {"still": ((1, 2, 3), (1, 0, 0, 0)), "mover": ((t - T0, 0, 0), (1, 0, 0, 0))})
     c = read_recording(tmp_path / "run.rrd")
     assert len(c.translations["/world/still"]) == 1
     mover = c.translations["/world/mover"]
@@ -193,23 +243,44 @@ def test_recorder_service_records_from_the_bus(zenoh_pair, tmp_path, lab):
     agent = next(iter(lab.plant.agents))
     scope = next(iter(lab.plant.modules.values())).name
     with service:
-        pubs = [b.declare_publisher(k) for k in (keys.events, keys.decisions(agent), keys.state("m1", "c1"),
-                                                   keys.snapshot)]
+        pubs = [
+            b.declare_publisher(k) for k in (keys.events, keys.decisions(agent), keys.state("m1", "c1"), keys.snapshot)
+        ]
         try:
             for pub in pubs:
-                wait_until(lambda pub=pub: pub.matching_status.matching, timeout=10, message="the recorder to subscribe")
-            events = [_event(0, 1, "The sensor sees a workpiece.", scope=scope),
-                      _event(1, 2, "The arm reports a failure while picking.", scope=scope)]
+                wait_until(
+                    lambda pub=pub: pub.matching_status.matching, timeout=10, message="the recorder to subscribe"
+                )
+            events = [
+                _event(0, 1, "The sensor sees a workpiece.", scope=scope),
+                _event(1, 2, "The arm reports a failure while picking.", scope=scope),
+            ]
             pubs[0].put(encode(EventBatch(events=events)))
             pubs[1].put(encode(_decision(agent, 1.5, "no_action()")))
-            pubs[2].put(encode(ComponentState(t=T0 + 2, module="m1", component="c1", kind="conveyor",
-                                              state={"running": True})))
-            pubs[3].put(encode(Snapshot(t=T0 + 3, components=[], workpieces=[
-                WorkpieceState(id="wp9", kind="carrier", position=(1, 0, 0))])))
+            pubs[2].put(
+                encode(ComponentState(t=T0 + 2, module="m1", component="c1", kind="conveyor", state={"running": True}))
+            )
+            pubs[3].put(
+                encode(
+                    Snapshot(
+                        t=T0 + 3,
+                        components=[],
+                        workpieces=[WorkpieceState(id="wp9", kind="carrier", position=(1, 0, 0))],
+                    )
+                )
+            )
             pubs[2].put(b"not json")
-            wait_until(lambda: service.stats["events"] == 2 and service.stats["decisions"] == 1
-                       and service.stats["states"] == 1 and service.stats["snapshots"] == 1
-                       and service.stats["malformed"] == 1, timeout=10, message="the recorder to get everything")
+            wait_until(
+                lambda: (
+                    service.stats["events"] == 2
+                    and service.stats["decisions"] == 1
+                    and service.stats["states"] == 1
+                    and service.stats["snapshots"] == 1
+                    and service.stats["malformed"] == 1
+                ),
+                timeout=10,
+                message="the recorder to get everything",
+            )
         finally:
             for pub in pubs:
                 pub.undeclare()
@@ -217,8 +288,7 @@ def test_recorder_service_records_from_the_bus(zenoh_pair, tmp_path, lab):
     c = read_recording(tmp_path / "run1" / "run.rrd")
     texts = c.texts_at("events")
     assert any("The sensor sees a workpiece." in t for t in texts)
-    assert any(level == WARN and "failure" in text
-               for e in c.under("events") for _, level, text in c.texts[e])
+    assert any(level == WARN and "failure" in text for e in c.under("events") for _, level, text in c.texts[e])
     assert any(text.startswith("no_action()") for _, _, text in c.texts[f"/agents/{agent}"])
     assert c.scalars["/plant/m1/c1/running"] == [(pytest.approx(T0 + 2), 1.0)]
     assert "/world/workpieces/wp9/shape" in c.entities

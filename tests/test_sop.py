@@ -1,4 +1,5 @@
 """The SOP program: reading event lines back into rules, answering from the SOP."""
+
 from __future__ import annotations
 
 from shopfloor.events import parse_event_log
@@ -23,7 +24,10 @@ def test_matcher_recovers_rule_and_variables(lab):
     # Slips of real logs: case, a missing 'the', missing quotes.
     assert m.match("BG27 detects a workpiece at the outlet of conveyor C2.")[0].ref == "bg27_on"
     assert m.match("Inactivity Timeout.")[0].ref == "inactivity_timeout"
-    assert m.match("Robot arm has successfully completed placing the workpiece onto the position A_13.")[0].ref == "place_finished"
+    assert (
+        m.match("Robot arm has successfully completed placing the workpiece onto the position A_13.")[0].ref
+        == "place_finished"
+    )
     assert m.match("Something else entirely.") is None
 
 
@@ -35,28 +39,48 @@ def test_matcher_sees_other_modules_rules_logged_in_its_scope(lab):
 def test_sop_step_answers_with_filled_template(lab):
     a = _answer(lab, "storage_station", RETRIEVAL)
     assert a.call == "conveyor_1_run('forward', 13)" and a.kind == "sop"
-    a = _answer(lab, "storage_station", RETRIEVAL + """
+    a = _answer(
+        lab,
+        "storage_station",
+        RETRIEVAL
+        + """
 [Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
 [Storage Station][Operator][12:04:45] Conveyor C1 starts running for 13 seconds.
-[Storage Station][System][12:04:48] BG51 detects a carrier at the holder H2 on conveyor C1.""")
+[Storage Station][System][12:04:48] BG51 detects a carrier at the holder H2 on conveyor C1.""",
+    )
     assert a.call == "query_inventory_workpiece_position('white plastic cylinder')"
 
 
 def test_an_event_of_a_later_leg_does_not_jump_ahead(lab):
     # C1 starting for the first leg must not release H2 (that answers C1's start after verification).
-    a = _answer(lab, "storage_station", RETRIEVAL + """
+    a = _answer(
+        lab,
+        "storage_station",
+        RETRIEVAL
+        + """
 [Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
-[Storage Station][Operator][12:04:45] Conveyor C1 starts running for 13 seconds.""")
+[Storage Station][Operator][12:04:45] Conveyor C1 starts running for 13 seconds.""",
+    )
     assert a.call == "no_action()" and a.kind == "idle"
 
 
 def test_declared_fault_reaction(lab):
-    a = _answer(lab, "storage_station", RETRIEVAL + """
+    a = _answer(
+        lab,
+        "storage_station",
+        RETRIEVAL
+        + """
 [Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
-[Storage Station][System][12:04:45] Conveyor C1 fails to move forward.""")
+[Storage Station][System][12:04:45] Conveyor C1 fails to move forward.""",
+    )
     assert a.call == "alert_to_supervisor('Conveyor C1 does not move')" and a.kind == "unexpected"
-    a = _answer(lab, "storage_station", RETRIEVAL + """
-[Storage Station][System][12:04:48] No 'white plastic cylinder' is available in the storage station.""")
+    a = _answer(
+        lab,
+        "storage_station",
+        RETRIEVAL
+        + """
+[Storage Station][System][12:04:48] No 'white plastic cylinder' is available in the storage station.""",
+    )
     assert a.call == "alert_to_supervisor('Requested workpiece white plastic cylinder is not in storage')"
 
 
@@ -71,13 +95,19 @@ def test_procedure_is_chosen_by_the_task(lab):
 
 def test_task_variables(lab):
     robot = lab.plant.modules["robot"]  # the lab's declared task_patterns
-    v = task_variables("load the workpiece from Inspection Station and transport it to Painting Station", patterns=robot)
+    v = task_variables(
+        "load the workpiece from Inspection Station and transport it to Painting Station", patterns=robot
+    )
     assert v["origin"] == "Inspection Station" and v["destination"] == "Painting Station"
-    v = task_variables("process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', "
-                       "'spindle_rpm': 1200, 'cutting_depth': 1.0}")
+    v = task_variables(
+        "process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', "
+        "'spindle_rpm': 1200, 'cutting_depth': 1.0}"
+    )
     assert v["processing"] == "Drilling" and v["spindle_rpm"] == 1200 and v["cutting_depth"] == 1.0
-    assert task_variables("retrieve a 'black metal cube' from the storage station",
-                          patterns=robot)["workpiece"] == "black metal cube"
+    assert (
+        task_variables("retrieve a 'black metal cube' from the storage station", patterns=robot)["workpiece"]
+        == "black metal cube"
+    )
     # No English is read without the plant's patterns: only the text and its key: value pairs.
     assert task_variables("load it from A and transport it to B") == {"text": "load it from A and transport it to B"}
 

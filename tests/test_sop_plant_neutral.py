@@ -1,5 +1,6 @@
 """The SOP program, the teacher and the dataset split know no plant's wording: branches told
 apart by `where:`, the idle function whatever its name, calls found by the call rule."""
+
 from __future__ import annotations
 
 import json
@@ -9,10 +10,10 @@ import pytest
 
 from shopfloor.dataset.model import split_new_events
 from shopfloor.events import Event, parse_event_log
+from shopfloor.llm.backend import ModelRequest
 from shopfloor.plant.loader import load_plant
 from shopfloor.plant.models import Decoding
 from shopfloor.sop import SopProgram
-from shopfloor.llm.backend import ModelRequest
 from shopfloor.teacher import SopTeacher
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -29,11 +30,13 @@ def _branching_sorter(tmp_path: Path):
     text = SORTER.replace(
         '      - {id: tag_read, trigger: {kind: outcome, component: tag_reader, outcome: read}, text: "Tag of the parcel: {{ data.info }}"}\n',
         '      - {id: tag_reject, trigger: {kind: outcome, component: tag_reader, outcome: read, where: {info: reject}}, text: "The tag says reject."}\n'
-        '      - {id: tag_pass, trigger: {kind: outcome, component: tag_reader, outcome: read, where: {info: pass}}, text: "The tag says pass."}\n')
+        '      - {id: tag_pass, trigger: {kind: outcome, component: tag_reader, outcome: read, where: {info: pass}}, text: "The tag says pass."}\n',
+    )
     text = text.replace(
         '          - {when: tag_read, text: "When the tag is read, set the diverter to divert if the tag matches the order\'s reject criterion, otherwise to continue."}\n',
         '          - {when: tag_reject, do: "set_diverter(\'divert\')", text: "When the tag says reject, divert."}\n'
-        '          - {when: tag_pass, do: "set_diverter(\'continue\')", text: "When the tag says pass, continue."}\n')
+        '          - {when: tag_pass, do: "set_diverter(\'continue\')", text: "When the tag says pass, continue."}\n',
+    )
     assert "tag_pass" in text and "when: tag_pass" in text
     return _plant(tmp_path, text)
 
@@ -54,15 +57,18 @@ def test_two_rules_on_one_outcome_told_apart_by_where_are_branches(tmp_path, tag
     answer = SopProgram(loaded, "sorting_cell").decide(events)
     assert answer.call == call and answer.kind == "sop"
     # and the procedure goes on after the branch
-    events = parse_event_log(LOG + f"[Sorting Cell][System][08:00:07] The tag says {tag}.\n"
-                             f"[Sorting Cell][Operator][08:00:08] Sorting Cell calls function: {call}.\n"
-                             "[Sorting Cell][System][08:00:09] The diverter is set to x.\n")
+    events = parse_event_log(
+        LOG + f"[Sorting Cell][System][08:00:07] The tag says {tag}.\n"
+        f"[Sorting Cell][Operator][08:00:08] Sorting Cell calls function: {call}.\n"
+        "[Sorting Cell][System][08:00:09] The diverter is set to x.\n"
+    )
     assert SopProgram(loaded, "sorting_cell").decide(events).call == "open_gate()"
 
 
 def _request(module_id: str, events: list[Event]) -> ModelRequest:
-    return ModelRequest(model="sop-program", prefix="", rest="", functions=None, decoding=Decoding(),
-                        module_id=module_id, events=events)
+    return ModelRequest(
+        model="sop-program", prefix="", rest="", functions=None, decoding=Decoding(), module_id=module_id, events=events
+    )
 
 
 def test_the_teacher_answers_the_module_s_idle_function_whatever_its_name(tmp_path):
@@ -73,7 +79,9 @@ def test_the_teacher_answers_the_module_s_idle_function_whatever_its_name(tmp_pa
 
 
 def test_a_module_without_an_idle_function_is_a_clear_error(tmp_path):
-    text = SORTER.replace("      - name: wait\n        description: Nothing to do now.\n        effect: {type: no_action}\n", "")
+    text = SORTER.replace(
+        "      - name: wait\n        description: Nothing to do now.\n        effect: {type: no_action}\n", ""
+    )
     assert "name: wait" not in text
     loaded = _plant(tmp_path, text)
     events = parse_event_log(LOG + "[Sorting Cell][System][08:00:07] Tag of the parcel: «« fragile »»\n")
@@ -82,16 +90,22 @@ def test_a_module_without_an_idle_function_is_a_clear_error(tmp_path):
 
 
 def test_new_events_are_split_at_the_plant_s_own_call_sentence(tmp_path):
-    loaded = _plant(tmp_path, SORTER.replace('text: "{{ module }} calls function: {{ call }}."',
-                                             'text: "{{ module }} executes {{ call }}."'))
+    loaded = _plant(
+        tmp_path,
+        SORTER.replace('text: "{{ module }} calls function: {{ call }}."', 'text: "{{ module }} executes {{ call }}."'),
+    )
     module = loaded.plant.modules["sorting_cell"]
-    events = parse_event_log("[Sorting Cell][System][08:00:01] PE1 sees a parcel at the infeed.\n"
-                             "[Sorting Cell][Operator][08:00:02] Sorting Cell executes run_belts('forward', 6).\n"
-                             "[Sorting Cell][System][08:00:05] PE3 sees a parcel at the gate.\n"
-                             "[Sorting Cell][Operator][08:00:06] An operator is called: «« x »».\n")
+    events = parse_event_log(
+        "[Sorting Cell][System][08:00:01] PE1 sees a parcel at the infeed.\n"
+        "[Sorting Cell][Operator][08:00:02] Sorting Cell executes run_belts('forward', 6).\n"
+        "[Sorting Cell][System][08:00:05] PE3 sees a parcel at the gate.\n"
+        "[Sorting Cell][Operator][08:00:06] An operator is called: «« x »».\n"
+    )
     history, new = split_new_events(events, module)
-    assert len(history) == 2 and [e.text for e in new] == ["PE3 sees a parcel at the gate.",
-                                                           "An operator is called: «« x »»."]
+    assert len(history) == 2 and [e.text for e in new] == [
+        "PE3 sees a parcel at the gate.",
+        "An operator is called: «« x »».",
+    ]
     # events that carry their rule are recognised by it, whatever their text
     tagged = [e.model_copy(update={"rule": "call" if i == 1 else "parcel_arrived"}) for i, e in enumerate(events[:2])]
     tagged[1] = tagged[1].model_copy(update={"text": "reworded"})

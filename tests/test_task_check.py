@@ -1,16 +1,19 @@
 """The current task in the operator prompt, and the shield's task check (the recipe check)."""
+
 from __future__ import annotations
 
+from services.agent_runner.operator import OperatorAgent
+from services.agent_runner.shield import TASK_CHECK, TaskCheck
 from shopfloor.bus.payloads import CommandReply
 from shopfloor.calls import parse_and_bind
 from shopfloor.events import Event, parse_event_log
 from shopfloor.prompts import PromptRenderer, current_task
 from shopfloor.testing import CannedBackend
-from services.agent_runner.operator import OperatorAgent
-from services.agent_runner.shield import TASK_CHECK, TaskCheck
 
-DRILL_TASK = ("process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', "
-              "'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}")
+DRILL_TASK = (
+    "process the workpiece with the parameter {'material': 'Plastic', 'processing': 'Drilling', "
+    "'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}"
+)
 CNC_LOG = f"""\
 [CNC Station][Manager][12:07:55] task assigned: «« {DRILL_TASK} »».
 [CNC Station][System][12:07:55] task received: «« {DRILL_TASK} »».
@@ -46,8 +49,15 @@ def test_current_task_is_the_newest_task_event_of_the_module(lab):
     assert current_task(lab, "cnc_station", CNC_LOG) == DRILL_TASK  # parsed log lines
     assert current_task(lab, "cnc_station", events[2:]) is None
     # Structured events are recognised by their rule, another scope's task is not this one's.
-    other = Event(seq=9, t=1.0, scope="Painting Station", source="Manager", text="task assigned: «« paint »».",
-                  rule="task_assigned", module="painting_station")
+    other = Event(
+        seq=9,
+        t=1.0,
+        scope="Painting Station",
+        source="Manager",
+        text="task assigned: «« paint »».",
+        rule="task_assigned",
+        module="painting_station",
+    )
     assert current_task(lab, "cnc_station", events + [other]) == DRILL_TASK
     newer = events[0].model_copy(update={"seq": 10, "text": "task assigned: «« process again »»."})
     assert current_task(lab, "cnc_station", events + [newer]) == "process again"

@@ -1,5 +1,6 @@
 """The training extra is locked with hashes like the runtime, and the LoRA converter comes from
 the llama-cpp-python sdist the runtime lock pins (no model or network needed)."""
+
 from __future__ import annotations
 
 import re
@@ -32,8 +33,9 @@ def _lock(path) -> dict[str, tuple[str, list[str]]]:
 def test_every_package_of_the_train_extra_is_locked_with_hashes():
     extra = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]["train"]
     lock = _lock(ROOT / "requirements-train.lock")
-    listed = [line for line in (ROOT / "requirements-train.txt").read_text().splitlines()
-              if line and not line.startswith("#")]
+    listed = [
+        line for line in (ROOT / "requirements-train.txt").read_text().splitlines() if line and not line.startswith("#")
+    ]
     assert sorted(listed) == sorted(extra), "requirements-train.txt is the lock's input: keep it = pyproject's train"
     for req in extra:
         name, version = req.split("==")

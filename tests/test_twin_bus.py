@@ -1,15 +1,26 @@
 """The twin on a real Zenoh bus (two in-process sessions on loopback)."""
+
 from __future__ import annotations
 
 import threading
 
+from services.twin_mujoco import TwinService, build_twin_service
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (
-    Clock, CommandReply, CommandRequest, ComponentState, FaultInjection, LockstepFlag, LockstepTurn, ObservationBatch,
-    Snapshot, TaskAssignment, decode, encode,
+    Clock,
+    CommandReply,
+    CommandRequest,
+    ComponentState,
+    FaultInjection,
+    LockstepFlag,
+    LockstepTurn,
+    ObservationBatch,
+    Snapshot,
+    TaskAssignment,
+    decode,
+    encode,
 )
 from shopfloor.testing import wait_until
-from services.twin_mujoco import TwinService, build_twin_service
 
 from .conftest import ROOT
 from .twin_helpers import carrier_at, twin_with
@@ -48,14 +59,23 @@ def command(session, keys: Keys, module: str, call: str, request_id: str) -> Com
 def test_a_call_through_the_queryable_is_observed_on_the_bus(lab, zenoh_pair):
     twin_side, client = zenoh_pair
     keys = Keys(lab.plant.name)
-    obs, states, snaps, clocks = (Collector(ObservationBatch), Collector(ComponentState), Collector(Snapshot),
-                                  Collector(Clock))
-    subs = [client.declare_subscriber(keys.observations, obs), client.declare_subscriber(keys.state_all, states),
-            client.declare_subscriber(keys.snapshot, snaps), client.declare_subscriber(keys.clock, clocks)]
+    obs, states, snaps, clocks = (
+        Collector(ObservationBatch),
+        Collector(ComponentState),
+        Collector(Snapshot),
+        Collector(Clock),
+    )
+    subs = [
+        client.declare_subscriber(keys.observations, obs),
+        client.declare_subscriber(keys.state_all, states),
+        client.declare_subscriber(keys.snapshot, snaps),
+        client.declare_subscriber(keys.clock, clocks),
+    ]
     twin = twin_with(lab, "arrivals:\n" + carrier_at(INSP, t=0.5), keep_history=False)
     service = TwinService(twin_side, keys, twin, clock="lockstep", lockstep_grace=0.0)
     try:
         with service:
+
             def pause():  # repeat the put until the twin's subscription has reached the client
                 client.put(keys.lockstep("tester"), encode(LockstepFlag(agent="tester", pending=True)))
                 return service._paused
@@ -85,14 +105,20 @@ def test_a_call_through_the_queryable_is_observed_on_the_bus(lab, zenoh_pair):
             started = next(o for o in items if o.type == "outcome" and o.outcome == "started")
             assert calls[0].tseq < started.tseq and started.data == {"direction": "forward", "time": 13}
             assert [o.tseq for o in items] == sorted(o.tseq for o in items), "observations arrive in tseq order"
-            wait_until(lambda: any(s.component == "C1" and s.module == INSP and s.state["running"]
-                                   for s in states.snapshot()), timeout=10, message="C1's state")
+            wait_until(
+                lambda: any(s.component == "C1" and s.module == INSP and s.state["running"] for s in states.snapshot()),
+                timeout=10,
+                message="C1's state",
+            )
             wait_until(lambda: snaps.snapshot(), timeout=10, message="a snapshot")
             assert {c.component for c in snaps.snapshot()[-1].components} >= {"C1", "BG51", "H2"}
 
             client.put(keys.faults, encode(FaultInjection(module=INSP, fault="electrical")))
-            wait_until(lambda: any(o.type == "fault" and o.fault == "electrical" for o in observations(obs)),
-                       timeout=10, message="the electrical fault")
+            wait_until(
+                lambda: any(o.type == "fault" and o.fault == "electrical" for o in observations(obs)),
+                timeout=10,
+                message="the electrical fault",
+            )
             assert not service.errors
     finally:
         for s in subs:
@@ -101,8 +127,9 @@ def test_a_call_through_the_queryable_is_observed_on_the_bus(lab, zenoh_pair):
 
 def test_build_twin_service_with_a_scenario(lab, zenoh_session):
     keys = Keys(lab.plant.name)
-    service = build_twin_service(lab, zenoh_session, keys,
-                                 scenario_path=ROOT / "plants" / "scenarios" / "lab_default.yaml", clock="fast")
+    service = build_twin_service(
+        lab, zenoh_session, keys, scenario_path=ROOT / "plants" / "scenarios" / "lab_default.yaml", clock="fast"
+    )
     assert isinstance(service, TwinService) and service.clock == "fast"
     assert service.twin.scenario.order.startswith("take a white plastic cylinder")
     with service:
@@ -115,8 +142,9 @@ def test_realtime_clock_follows_the_wall_clock(lab, zenoh_session):
     import time
 
     keys = Keys(lab.plant.name)
-    service = TwinService(zenoh_session, keys, twin_with(lab, keep_history=False), clock="realtime",
-                          realtime_factor=20.0)
+    service = TwinService(
+        zenoh_session, keys, twin_with(lab, keep_history=False), clock="realtime", realtime_factor=20.0
+    )
     with service:
         t0 = time.monotonic()
         wait_until(lambda: service.twin.elapsed >= 4.0, timeout=10, message="4 simulated seconds")
@@ -129,6 +157,7 @@ def test_bad_bus_input_is_reported_not_fatal(lab, zenoh_pair):
     keys = Keys(lab.plant.name)
     service = TwinService(twin_side, keys, twin_with(lab, keep_history=False), clock="fast")
     with service:
+
         def rejected():
             client.put(keys.faults, encode(FaultInjection(module="nowhere", fault="electrical")))
             return service.rejected_faults
@@ -143,8 +172,13 @@ def test_bad_bus_input_is_reported_not_fatal(lab, zenoh_pair):
 
 
 def _lockstep_twin(lab, session, keys, **options):
-    return TwinService(session, keys, twin_with(lab, "arrivals:\n" + carrier_at(INSP, t=0.5), keep_history=False),
-                       clock="lockstep", **options)
+    return TwinService(
+        session,
+        keys,
+        twin_with(lab, "arrivals:\n" + carrier_at(INSP, t=0.5), keep_history=False),
+        clock="lockstep",
+        **options,
+    )
 
 
 def test_lockstep_barrier_gives_up_after_its_timeout_and_counts_it(lab, zenoh_pair):
@@ -155,10 +189,13 @@ def test_lockstep_barrier_gives_up_after_its_timeout_and_counts_it(lab, zenoh_pa
     keys = Keys(lab.plant.name)
     service = _lockstep_twin(lab, twin_side, keys, lockstep_timeout=0.3)
     with service:
+
         def registered():  # repeat until the twin's subscriptions have reached the client
             client.put(keys.lockstep_watermark, encode(ObserverWatermark(observer="fake", tseq=10**6, seq=5)))
-            client.put(keys.lockstep("ghost"), encode(LockstepFlag(agent="ghost", pending=False, answers_seq=2,
-                                                                   role="operator")))
+            client.put(
+                keys.lockstep("ghost"),
+                encode(LockstepFlag(agent="ghost", pending=False, answers_seq=2, role="operator")),
+            )
             return "ghost" in service.flags and service._wm is not None
 
         wait_until(registered, timeout=10, interval=0.05, message="the fake participants to register")
@@ -175,9 +212,14 @@ def test_lockstep_waits_for_the_first_task_and_a_planning_manager_without_timeou
     keys = Keys(lab.plant.name)
     service = _lockstep_twin(lab, twin_side, keys, lockstep_start="task", lockstep_timeout=0.2)
     with service:
+
         def planning():
-            client.put(keys.lockstep("manager"), encode(LockstepFlag(agent="manager", pending=True, answers_seq=-1,
-                                                                     role="manager", tasks=0, statuses=0)))
+            client.put(
+                keys.lockstep("manager"),
+                encode(
+                    LockstepFlag(agent="manager", pending=True, answers_seq=-1, role="manager", tasks=0, statuses=0)
+                ),
+            )
             return "manager" in service.flags
 
         wait_until(planning, timeout=10, interval=0.05, message="the manager to register")
@@ -186,8 +228,10 @@ def test_lockstep_waits_for_the_first_task_and_a_planning_manager_without_timeou
         time.sleep(0.6)  # three timeouts' worth: a manager that says it is busy is waited for
         assert service.twin.elapsed == 0.0 and service.barrier_timeouts == 0
         client.put(keys.tasks(INSP), encode(TaskAssignment(order_id="o", task_id="o-0", module=INSP, task="inspect")))
-        client.put(keys.lockstep("manager"), encode(LockstepFlag(agent="manager", pending=False, answers_seq=-1,
-                                                                 role="manager", tasks=1, statuses=0)))
+        client.put(
+            keys.lockstep("manager"),
+            encode(LockstepFlag(agent="manager", pending=False, answers_seq=-1, role="manager", tasks=1, statuses=0)),
+        )
         wait_until(lambda: service.twin.elapsed > 1.0, timeout=10, message="time to start with the first task")
         assert service.barrier_timeouts == 0 and service.twin.tasks[INSP] == "inspect"
     assert not service.errors
@@ -204,9 +248,12 @@ def test_lockstep_turns_go_to_pending_operators_in_plant_order(lab, zenoh_pair):
     first, second = ops[1], ops[3]
     try:
         with service:
+
             def flag(agent, pending, turn=None):
-                client.put(keys.lockstep(agent), encode(LockstepFlag(agent=agent, pending=pending, answers_seq=-1,
-                                                                     role="operator", turn=turn)))
+                client.put(
+                    keys.lockstep(agent),
+                    encode(LockstepFlag(agent=agent, pending=pending, answers_seq=-1, role="operator", turn=turn)),
+                )
 
             service.pause()  # both flags in before the twin looks
 
@@ -220,8 +267,11 @@ def test_lockstep_turns_go_to_pending_operators_in_plant_order(lab, zenoh_pair):
             got = wait_until(turns.snapshot, timeout=10, message="a turn")
             assert got[0].agent == first and service.twin.now == got[0].t, "time stands still for the turn"
             flag(first, False, turn=got[0].turn)
-            got = wait_until(lambda: [t for t in turns.snapshot() if t.agent == second], timeout=10,
-                             message="the second operator's turn")
+            got = wait_until(
+                lambda: [t for t in turns.snapshot() if t.agent == second],
+                timeout=10,
+                message="the second operator's turn",
+            )
             flag(second, False, turn=got[0].turn)
             wait_until(lambda: service.twin.elapsed > 0.5, timeout=10, message="time to move on")
             assert service.stats["turns"] == 2

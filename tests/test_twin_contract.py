@@ -1,16 +1,17 @@
 """Contract of the twin over every plant file: registries complete, compiles, steps a simulated
 minute with zero MuJoCo warnings, and one seed gives one state stream."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
 
-from shopfloor.plant.loader import load_plant
-from shopfloor.plant.components import COMPONENT_KINDS
-from shopfloor.plant.effects import EFFECTS
 from services.twin_mujoco import BEHAVIOURS, EFFECT_IMPLS, FAULTS, Twin, load_scenario
 from services.twin_mujoco.scenario import Arrival, InventoryItem, ObjectSpec, Scenario
+from shopfloor.plant.components import COMPONENT_KINDS
+from shopfloor.plant.effects import EFFECTS
+from shopfloor.plant.loader import load_plant
 
 from .conftest import PLANTS, ROOT
 
@@ -47,11 +48,24 @@ def busy_scenario(plant) -> Scenario:
         for c in m.components:
             if c.kind == "conveyor":
                 load = ObjectSpec(description="white plastic cylinder")
-                arrivals.append(Arrival(t=0.2, module=mid, conveyor=c.id, at=0.04, object=ObjectSpec(
-                    kind=carrier, carrying=load) if carrier else load))
+                arrivals.append(
+                    Arrival(
+                        t=0.2,
+                        module=mid,
+                        conveyor=c.id,
+                        at=0.04,
+                        object=ObjectSpec(kind=carrier, carrying=load) if carrier else load,
+                    )
+                )
             elif c.kind == "shelf_storage":
-                inventory.append(InventoryItem(module=mid, storage=c.id, position=c.shelf_ids()[0],
-                                               workpiece=ObjectSpec(description="red plastic cylinder")))
+                inventory.append(
+                    InventoryItem(
+                        module=mid,
+                        storage=c.id,
+                        position=c.shelf_ids()[0],
+                        workpiece=ObjectSpec(description="red plastic cylinder"),
+                    )
+                )
     return Scenario(plant=plant.name, arrivals=arrivals, inventory=inventory)
 
 
@@ -67,10 +81,11 @@ def exercise(twin: Twin, seconds: float = 60.0) -> list:
         for mid, m in twin.plant.modules.items():
             for fn in m.functions:
                 t = fn.effect.type
-                text = {"conveyor_run": f"{fn.name}('forward', 5)" if fn.params else None,
-                        "holder_release": f"{fn.name}()",
-                        "switch_set": f"{fn.name}('{_switch_value(m, fn, k % 2 == 1)}')" if t == "switch_set"
-                        else None}.get(t)
+                text = {
+                    "conveyor_run": f"{fn.name}('forward', 5)" if fn.params else None,
+                    "holder_release": f"{fn.name}()",
+                    "switch_set": f"{fn.name}('{_switch_value(m, fn, k % 2 == 1)}')" if t == "switch_set" else None,
+                }.get(t)
                 if text is not None and (t != "conveyor_run" or len(fn.params) == 2):
                     twin.execute(text, mid, f"x{k}-{mid}-{fn.name}")
         k += 1

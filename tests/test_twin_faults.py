@@ -1,11 +1,12 @@
 """Every fault kind: its physical effect and its failure outcome (real MuJoCo, simulated time)."""
+
 from __future__ import annotations
 
 import pytest
 
-from shopfloor.bus.payloads import FaultInjection
 from services.twin_mujoco import FAULTS, ScenarioError, load_scenario, parse_scenario
 from services.twin_mujoco.core import Twin
+from shopfloor.bus.payloads import FaultInjection
 
 from .conftest import ROOT
 from .twin_helpers import call, carrier_at, edge, observed, outcome, twin_with, until
@@ -69,8 +70,9 @@ def sensor_chatter(lab):
     assert twin.behaviours[(INSP, "BG26")].occupied is False or len(edges) % 2 == 1
     again = twin_with(lab, "faults:\n" + _fault(INSP, "sensor_chatter", "BG26", ", t: 1, duration: 3"), seed=3)
     again.run_for(6)
-    assert [e.t for e in observed(again, lambda o: o.type == "state" and o.component == "BG26")] == \
-        [e.t for e in edges], "the seed fixes the chatter"
+    assert [e.t for e in observed(again, lambda o: o.type == "state" and o.component == "BG26")] == [
+        e.t for e in edges
+    ], "the seed fixes the chatter"
 
 
 def rfid_fail(lab):
@@ -81,7 +83,9 @@ def rfid_fail(lab):
 
 
 def arm_pick_fail(lab):
-    inv = ("inventory:\n  - {module: storage_station, position: A_13, workpiece: {description: white plastic cylinder}}\n")
+    inv = (
+        "inventory:\n  - {module: storage_station, position: A_13, workpiece: {description: white plastic cylinder}}\n"
+    )
     twin = twin_with(lab, inv + "faults:\n" + _fault(STORE, "arm_pick_fail", "arm"))
     call(twin, "robot_arm_pick('A_13')", STORE)
     until(twin, outcome(STORE, "robot_arm_pick", "started"), 3)
@@ -91,8 +95,9 @@ def arm_pick_fail(lab):
 
 
 def machine_fail(lab):
-    twin = twin_with(lab, "arrivals:\n" + carrier_at(INSP, at="BG51")
-                     + "faults:\n" + _fault(INSP, "machine_fail", "inspector"))
+    twin = twin_with(
+        lab, "arrivals:\n" + carrier_at(INSP, at="BG51") + "faults:\n" + _fault(INSP, "machine_fail", "inspector")
+    )
     twin.run_for(0.5)
     call(twin, "request_inspection_service('check it')", INSP)
     until(twin, outcome(INSP, "request_inspection_service", "started"), 0.1)
@@ -101,7 +106,9 @@ def machine_fail(lab):
 
 
 def communication(lab):
-    twin = twin_with(lab, "faults:\n" + _fault(INSP, "communication") + _fault("robot", "communication", extra=", t: 2"))
+    twin = twin_with(
+        lab, "faults:\n" + _fault(INSP, "communication") + _fault("robot", "communication", extra=", t: 2")
+    )
     twin.run_for(0.5)
     assert [o.fault for o in observed(twin, lambda o: o.type == "fault")] == ["communication"]
     call(twin, "transport_robot_request()", INSP)
@@ -115,8 +122,13 @@ def communication(lab):
 
 
 def electrical(lab):
-    twin = twin_with(lab, "arrivals:\n" + carrier_at(INSP) + "faults:\n"
-                     + "  - {fault: electrical, module: inspection_station, on_sensor: BG51, duration: 20}\n")
+    twin = twin_with(
+        lab,
+        "arrivals:\n"
+        + carrier_at(INSP)
+        + "faults:\n"
+        + "  - {fault: electrical, module: inspection_station, on_sensor: BG51, duration: 20}\n",
+    )
     twin.run_for(0.5)
     call(twin, "conveyor_1_run('forward', 13)", INSP)
     fault = until(twin, lambda o: o.type == "fault", 6)
@@ -140,9 +152,22 @@ def robot_load_fail(lab):
     until(twin, outcome("robot", "load", "failed"), 3)
 
 
-CASES = {f.__name__: f for f in (conveyor_stuck, holder_stuck, switch_stuck, sensor_dead, sensor_chatter,
-                                 rfid_fail, arm_pick_fail, machine_fail, communication, electrical,
-                                 robot_load_fail)}
+CASES = {
+    f.__name__: f
+    for f in (
+        conveyor_stuck,
+        holder_stuck,
+        switch_stuck,
+        sensor_dead,
+        sensor_chatter,
+        rfid_fail,
+        arm_pick_fail,
+        machine_fail,
+        communication,
+        electrical,
+        robot_load_fail,
+    )
+}
 
 
 def test_every_fault_kind_has_a_test():
@@ -155,8 +180,9 @@ def test_fault(lab, kind):
 
 
 def test_fault_on_the_nth_call(lab):
-    twin = twin_with(lab, "faults:\n" + _fault(INSP, "conveyor_stuck", "C3",
-                                                 ", on_call: {function: conveyor_3_run, n: 2}"))
+    twin = twin_with(
+        lab, "faults:\n" + _fault(INSP, "conveyor_stuck", "C3", ", on_call: {function: conveyor_3_run, n: 2}")
+    )
     call(twin, "conveyor_3_run('forward', 1)", INSP)
     until(twin, outcome(INSP, "C3", "started"), 0.1)
     twin.run_for(2)
@@ -179,12 +205,18 @@ def test_fault_injected_at_runtime(lab):
 
 def test_scenario_errors_name_file_and_line(lab):
     with pytest.raises(ScenarioError) as info:
-        parse_scenario("plant: lab\nfaults:\n  - {fault: holder_stuk, module: inspection_station, component: H1}\n",
-                       "bad.yaml", plant=lab.plant)
+        parse_scenario(
+            "plant: lab\nfaults:\n  - {fault: holder_stuk, module: inspection_station, component: H1}\n",
+            "bad.yaml",
+            plant=lab.plant,
+        )
     assert "bad.yaml:3:" in str(info.value) and "Did you mean 'holder_stuck'?" in str(info.value)
     with pytest.raises(ScenarioError) as info:
-        parse_scenario("plant: lab\narrivals:\n  - {module: inspection_station, conveyor: C9, object: {kind: carrier}}\n",
-                       "bad.yaml", plant=lab.plant)
+        parse_scenario(
+            "plant: lab\narrivals:\n  - {module: inspection_station, conveyor: C9, object: {kind: carrier}}\n",
+            "bad.yaml",
+            plant=lab.plant,
+        )
     assert "bad.yaml:3:" in str(info.value) and "unknown conveyor 'C9'" in str(info.value)
     with pytest.raises(ScenarioError) as info:
         parse_scenario("plant: lab\narivals: []\n", "bad.yaml")
@@ -192,8 +224,13 @@ def test_scenario_errors_name_file_and_line(lab):
 
 
 def test_sensors_read_again_when_power_returns(lab):
-    twin = twin_with(lab, "arrivals:\n" + carrier_at(INSP) + "faults:\n"
-                     + "  - {fault: electrical, module: inspection_station, on_sensor: BG51, duration: 5}\n")
+    twin = twin_with(
+        lab,
+        "arrivals:\n"
+        + carrier_at(INSP)
+        + "faults:\n"
+        + "  - {fault: electrical, module: inspection_station, on_sensor: BG51, duration: 5}\n",
+    )
     twin.run_for(0.5)
     call(twin, "conveyor_1_run('forward', 13)", INSP)
     until(twin, lambda o: o.type == "fault", 6)

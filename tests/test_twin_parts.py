@@ -1,5 +1,6 @@
 """The parts the twin and the recorder are made of, on their own: the simulated clock and
 its timers, and the recording's quaternion maths (MuJoCo's)."""
+
 from __future__ import annotations
 
 import math

@@ -1,4 +1,5 @@
 """The twin runs the reference SOPs with plain function calls (no model), with real MuJoCo."""
+
 from __future__ import annotations
 
 import pytest
@@ -45,11 +46,23 @@ def test_inspection_station_sop_delivers_the_workpiece_onto_c4(lab):
     assert arrived.data == {"object": "workpiece"}
     assert 2.5 <= at_h2.t - twin.t0 <= 5.5
 
-    sensors = [(o.component, o.new) for o in observed(
-        twin, lambda o: o.type == "state" and o.module == INSP and o.field == "occupied")]
-    assert sensors == [("BG56", True), ("BG56", False), ("BG51", True), ("BG51", False), ("BG57", True),
-                       ("BG57", False), ("BG26", True), ("BG26", False), ("BG21", True), ("BG21", False),
-                       ("BG42", True)]
+    sensors = [
+        (o.component, o.new)
+        for o in observed(twin, lambda o: o.type == "state" and o.module == INSP and o.field == "occupied")
+    ]
+    assert sensors == [
+        ("BG56", True),
+        ("BG56", False),
+        ("BG51", True),
+        ("BG51", False),
+        ("BG57", True),
+        ("BG57", False),
+        ("BG26", True),
+        ("BG26", False),
+        ("BG21", True),
+        ("BG21", False),
+        ("BG42", True),
+    ]
     wp = twin.object("wp1")
     assert wp.data["inspected"] is True
     c4 = twin.behaviours[(INSP, "C4")]
@@ -104,9 +117,14 @@ def test_invalid_calls_are_rejected_and_change_nothing(lab):
     twin.run_for(1)
     before = twin.snapshot()
     n = len(twin.history)
-    for text, code in [("conveyor_1_run('sideways', 13)", "enum"), ("conveyor_1_run('forward', 99)", "range"),
-                       ("conveyor_9_run('forward', 1)", "unknown_function"), ("conveyor_1_run('forward')", "arity"),
-                       ("__import__('os').system('x')", "syntax"), ("release_holder_H2(1)", "arity")]:
+    for text, code in [
+        ("conveyor_1_run('sideways', 13)", "enum"),
+        ("conveyor_1_run('forward', 99)", "range"),
+        ("conveyor_9_run('forward', 1)", "unknown_function"),
+        ("conveyor_1_run('forward')", "arity"),
+        ("__import__('os').system('x')", "syntax"),
+        ("release_holder_H2(1)", "arity"),
+    ]:
         reply = twin.execute(text, INSP, f"bad-{code}")
         assert not reply.accepted and reply.error_code == code, (text, reply)
     reply = twin.execute("conveyor_1_run('forward', 1)", "no_such_module", "bad-module")
@@ -169,9 +187,12 @@ def test_a_workpiece_running_off_a_belt_end_falls(lab):
 
 
 def test_painting_and_cnc_results_are_stored_on_the_workpiece(lab):
-    twin = twin_with(lab, "arrivals:\n" + carrier_at("painting_station", at="BG51")
-                     .replace("carrier1", "c1").replace("wp1", "w1")
-                     + carrier_at("cnc_station", conveyor="C2", at="BG21"))
+    twin = twin_with(
+        lab,
+        "arrivals:\n"
+        + carrier_at("painting_station", at="BG51").replace("carrier1", "c1").replace("wp1", "w1")
+        + carrier_at("cnc_station", conveyor="C2", at="BG21"),
+    )
     twin.run_for(0.5)
     call(twin, "load_workpiece()", "painting_station")
     until(twin, outcome("painting_station", "load_workpiece", "loaded"), 3)

@@ -1,10 +1,13 @@
 """Helpers for the twin tests: small scenarios, waiting on observations in simulated time."""
+
 from __future__ import annotations
 
 from services.twin_mujoco import Twin, parse_scenario
 
-LOADED_CARRIER = ("{kind: carrier, id: carrier1, carrying: {id: wp1, description: white plastic cylinder, "
-                  "colour: white, material: plastic, rfid: 'white plastic cylinder, material: plastic'}}")
+LOADED_CARRIER = (
+    "{kind: carrier, id: carrier1, carrying: {id: wp1, description: white plastic cylinder, "
+    "colour: white, material: plastic, rfid: 'white plastic cylinder, material: plastic'}}"
+)
 
 
 def twin_with(loaded, text: str = "", seed: int = 0, **kw) -> Twin:
@@ -20,7 +23,7 @@ def carrier_at(module: str, conveyor: str = "C1", at: str = "BG56", t: float = 0
 
 def edge(module: str, component: str, new: bool = True):
     def pred(o) -> bool:
-        return (o.type == "state" and o.module == module and o.component == component and o.new == new)
+        return o.type == "state" and o.module == module and o.component == component and o.new == new
 
     pred.__name__ = f"{component} {'rising' if new else 'falling'}"
     return pred
@@ -28,9 +31,14 @@ def edge(module: str, component: str, new: bool = True):
 
 def outcome(module: str, name: str, outcome_name: str):
     """An Outcome of a function (or component) ``name`` in ``module``."""
+
     def pred(o) -> bool:
-        return (o.type == "outcome" and o.module == module and o.outcome == outcome_name
-                and name in (o.function, o.component))
+        return (
+            o.type == "outcome"
+            and o.module == module
+            and o.outcome == outcome_name
+            and name in (o.function, o.component)
+        )
 
     pred.__name__ = f"{name} {outcome_name}"
     return pred
@@ -52,8 +60,10 @@ def until(twin: Twin, pred, within: float = 30.0):
     found = twin.run_for(within, until=pred)
     if found is not None:
         twin._test_mark = next(i for i in range(len(twin.history) - 1, -1, -1) if twin.history[i] is found) + 1
-    assert found is not None, (f"no '{getattr(pred, '__name__', pred)}' within {within} simulated s "
-                               f"(from {start - twin.t0:.1f} s after clock start)")
+    assert found is not None, (
+        f"no '{getattr(pred, '__name__', pred)}' within {within} simulated s "
+        f"(from {start - twin.t0:.1f} s after clock start)"
+    )
     return found
 
 

@@ -7,6 +7,7 @@ when the previous stage has completed, and recognises completion from the event 
 task is done when an event of one of its procedure's ``done`` rules appears after it was
 assigned. An alert from any module stops the order.
 """
+
 from __future__ import annotations
 
 import logging
@@ -16,15 +17,15 @@ import uuid
 from dataclasses import dataclass, field
 
 from shopfloor.bus.payloads import OrderStatus, TaskAssignment
-from shopfloor.llm.capabilities import capability
 from shopfloor.events import Event
-from shopfloor.plant.loader import LoadedPlant
-from shopfloor.prompts import PromptRenderer
-from shopfloor.sop import SopProgram, compile_rule, task_variables
 from shopfloor.llm.answer import AnswerError, parse_json_object
 from shopfloor.llm.backend import ModelBackend, ModelRequest
+from shopfloor.llm.capabilities import capability
+from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Decoding
+from shopfloor.prompts import PromptRenderer
 from shopfloor.registry import did_you_mean
+from shopfloor.sop import SopProgram, compile_rule, task_variables
 
 log = logging.getLogger("shopfloor.manager")
 
@@ -60,8 +61,14 @@ class OrderState:
 
     def status(self) -> OrderStatus:
         tasks = [t.assignment for st in self.stages for t in st]
-        return OrderStatus(order_id=self.order_id, state=self.state, text=self.text, message=self.message, tasks=tasks,
-                           current=self.stage if self.stage >= 0 else None)
+        return OrderStatus(
+            order_id=self.order_id,
+            state=self.state,
+            text=self.text,
+            message=self.message,
+            tasks=tasks,
+            current=self.stage if self.stage >= 0 else None,
+        )
 
 
 def _clean_task(text: str) -> str:
@@ -72,8 +79,13 @@ def _clean_task(text: str) -> str:
 
 
 class Manager:
-    def __init__(self, loaded: LoadedPlant, backend: ModelBackend, renderer: PromptRenderer | None = None,
-                 agent_id: str | None = None) -> None:
+    def __init__(
+        self,
+        loaded: LoadedPlant,
+        backend: ModelBackend,
+        renderer: PromptRenderer | None = None,
+        agent_id: str | None = None,
+    ) -> None:
         self.loaded = loaded
         self.plant = loaded.plant
         self.backend = backend
@@ -95,11 +107,20 @@ class Manager:
         state = OrderState(order_id, order_text)
         self.orders[order_id] = state
         prefix, rest = self.renderer.manager_parts(order_text)
-        request = ModelRequest(model=self.model, prefix=prefix, rest=rest, functions=None, decoding=self.decoding,
-                               role="manager", response="plan", extra={
-                                   "order": order_text, "modules": list(self.plant.modules),
-                                   "capabilities": {mid: list(m.capabilities) for mid, m in self.plant.modules.items()
-                                                    if m.sop}})
+        request = ModelRequest(
+            model=self.model,
+            prefix=prefix,
+            rest=rest,
+            functions=None,
+            decoding=self.decoding,
+            role="manager",
+            response="plan",
+            extra={
+                "order": order_text,
+                "modules": list(self.plant.modules),
+                "capabilities": {mid: list(m.capabilities) for mid, m in self.plant.modules.items() if m.sop},
+            },
+        )
         t0 = time.monotonic()
         try:
             reply = self.backend.complete(request)
@@ -200,8 +221,8 @@ class Manager:
     def _done_rules(self, mid: str, text: str) -> list:
         proc = self._programs[mid]._procedure(text)
         rules = []
-        for ref in (proc.done if proc else []):
-            owner, rid = (ref.split(".", 1) if "." in ref else (mid, ref))
+        for ref in proc.done if proc else []:
+            owner, rid = ref.split(".", 1) if "." in ref else (mid, ref)
             rule = self.plant.modules[owner].event_map[rid]
             scopes = rule.scopes or [self.plant.modules[owner].name]
             rules.append((compile_rule(ref, rule), set(scopes)))
@@ -210,8 +231,10 @@ class Manager:
     def _stages(self, tasks: list[tuple[str, str]], order_id: str) -> list[list[TaskProgress]]:
         stages: list[list[TaskProgress]] = []
         for i, (mid, text) in enumerate(tasks):
-            planned = TaskProgress(TaskAssignment(order_id=order_id, task_id=f"{order_id}-{i}", module=mid, task=text),
-                                  self._done_rules(mid, text))
+            planned = TaskProgress(
+                TaskAssignment(order_id=order_id, task_id=f"{order_id}-{i}", module=mid, task=text),
+                self._done_rules(mid, text),
+            )
             if stages and self.plant.modules[mid].task_start == "with_previous":
                 stages[-1].append(planned)
             else:
@@ -242,10 +265,15 @@ class Manager:
     def observe(self, events: list[Event]) -> list[TaskAssignment]:
         """Read new events; return the assignments that are due now."""
         due: list[TaskAssignment] = []
-        alert_rules = {(m.name, r.id) for m in self.plant.modules.values() for r in m.events
-                       if r.trigger.kind == "outcome" and r.trigger.function is not None
-                       and m.function_map.get(r.trigger.function) is not None
-                       and m.function_map[r.trigger.function].effect.type in ("alert", "emergency_stop")}
+        alert_rules = {
+            (m.name, r.id)
+            for m in self.plant.modules.values()
+            for r in m.events
+            if r.trigger.kind == "outcome"
+            and r.trigger.function is not None
+            and m.function_map.get(r.trigger.function) is not None
+            and m.function_map[r.trigger.function].effect.type in ("alert", "emergency_stop")
+        }
         for state in self.orders.values():
             if state.state != "running":
                 continue

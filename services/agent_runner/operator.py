@@ -14,6 +14,7 @@ refusal in its prompt, and a retry that still differs is recorded as blocked. A 
 whose answer came after such a refusal carries it (``refused``): the correction is the
 shield's, not the model's.
 """
+
 from __future__ import annotations
 
 import logging
@@ -22,15 +23,15 @@ import uuid
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from services.agent_runner.shield import TASK_CHECK, Shield, TaskCheck
 from shopfloor.bus.payloads import CommandReply, CommandRequest, Decision
 from shopfloor.calls import as_python
 from shopfloor.events import Event, subscribed
-from shopfloor.plant.loader import LoadedPlant
 from shopfloor.hashing import digest
-from shopfloor.prompts import PromptRenderer, current_task
 from shopfloor.llm.answer import AnswerError, BoundAnswer, parse_decision
 from shopfloor.llm.backend import ModelBackend, ModelRequest
-from services.agent_runner.shield import TASK_CHECK, Shield, TaskCheck
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.prompts import PromptRenderer, current_task
 
 log = logging.getLogger("shopfloor.agent")
 #: A decision record keeps this much of the model's reason.
@@ -46,9 +47,15 @@ class DecisionOutcome:
 
 
 class OperatorAgent:
-    def __init__(self, loaded: LoadedPlant, agent_id: str, backend: ModelBackend,
-                 renderer: PromptRenderer | None = None, model_errors_retries: int = 2,
-                 request_ids: Callable[[], str] | None = None) -> None:
+    def __init__(
+        self,
+        loaded: LoadedPlant,
+        agent_id: str,
+        backend: ModelBackend,
+        renderer: PromptRenderer | None = None,
+        model_errors_retries: int = 2,
+        request_ids: Callable[[], str] | None = None,
+    ) -> None:
         self.loaded = loaded
         self.agent_id = agent_id
         self.agent = loaded.plant.agents[agent_id]
@@ -66,8 +73,9 @@ class OperatorAgent:
         self.model_errors_retries = model_errors_retries
         # Unique per call; an episode with its own twin passes a deterministic counter.
         self.new_request_id = request_ids or (lambda: uuid.uuid4().hex)
-        self._call_rules = {(mid, r.id) for mid, m in loaded.plant.modules.items()
-                            for r in m.events if r.trigger.kind == "call"}
+        self._call_rules = {
+            (mid, r.id) for mid, m in loaded.plant.modules.items() for r in m.events if r.trigger.kind == "call"
+        }
         self._alert_fn = next((f for f in self.module.functions if f.effect.type == "alert"), None)
         self._idle_fns = {f.name for f in self.module.functions if f.effect.type == "no_action"}
         self.shield = Shield(self.module_id, self.module)
@@ -107,22 +115,36 @@ class OperatorAgent:
 
     # --- deciding -----------------------------------------------------------------
     def _ask(self, events: list[Event], retry_error: str | None) -> tuple[str, int | None, int | None, float]:
-        prefix, rest = self.renderer.operator_parts(self.agent_id, events, retry_error=retry_error,
-                                                    history=self.history)
-        request = ModelRequest(model=self.model, prefix=prefix, rest=rest, functions=self.module.functions,
-                               decoding=self.agent.decoding, role="operator", response="call",
-                               module_id=self.module_id, events=events, history=list(self.history))
+        prefix, rest = self.renderer.operator_parts(
+            self.agent_id, events, retry_error=retry_error, history=self.history
+        )
+        request = ModelRequest(
+            model=self.model,
+            prefix=prefix,
+            rest=rest,
+            functions=self.module.functions,
+            decoding=self.agent.decoding,
+            role="operator",
+            response="call",
+            module_id=self.module_id,
+            events=events,
+            history=list(self.history),
+        )
         last_exc: Exception | None = None
         for attempt in range(self.model_errors_retries + 1):
             try:
                 t0 = time.monotonic()
                 reply = self.backend.complete(request)
-                return reply.text, reply.prompt_tokens, reply.completion_tokens, reply.latency_s or (
-                    time.monotonic() - t0)
+                return (
+                    reply.text,
+                    reply.prompt_tokens,
+                    reply.completion_tokens,
+                    reply.latency_s or (time.monotonic() - t0),
+                )
             except Exception as exc:  # model errors, timeouts, rate limits: bounded retries
                 last_exc = exc
                 log.warning("%s: model error (attempt %d): %s", self.agent_id, attempt + 1, exc)
-                time.sleep(min(0.2 * 2 ** attempt, 2.0))
+                time.sleep(min(0.2 * 2**attempt, 2.0))
         raise RuntimeError(f"model {self.model!r} failed {self.model_errors_retries + 1} times: {last_exc}")
 
     def decide(self, execute: Executor, t: float | None = None) -> DecisionOutcome | None:
@@ -131,7 +153,7 @@ class OperatorAgent:
             return None
         answers_seq = self._pending_seq
         self._pending_seq = None
-        events = self.history[-self.agent.history:]
+        events = self.history[-self.agent.history :]
         self.last_events = events  # what this decision's prompt showed (for datasets)
         prompt_digest = digest(self.renderer.operator(self.agent_id, events, history=self.history))
         raw, error, answer = "", None, None
@@ -166,13 +188,25 @@ class OperatorAgent:
         if answer is None and refused is not None and error == refusal:
             answer = refused  # still not the task's call after the retries: blocked, never executed
         if answer is None:
-            return self._escalate(execute, answers_seq, raw, error or "no answer", prompt_digest,
-                                  latency, tokens_in, tokens_out, t)
+            return self._escalate(
+                execute, answers_seq, raw, error or "no answer", prompt_digest, latency, tokens_in, tokens_out, t
+            )
         canonical = answer.call.canonical()
-        decision = dict(agent=self.agent_id, model=self.model, prompt_digest=prompt_digest,
-                        answers_seq=answers_seq, raw_output=raw[:4000], reason=answer.reason[:MAX_REASON_CHARS], call=canonical,
-                        valid=True, latency_s=latency, prompt_tokens=tokens_in,
-                        completion_tokens=tokens_out, t=t, refused=refusal)
+        decision = dict(
+            agent=self.agent_id,
+            model=self.model,
+            prompt_digest=prompt_digest,
+            answers_seq=answers_seq,
+            raw_output=raw[:4000],
+            reason=answer.reason[:MAX_REASON_CHARS],
+            call=canonical,
+            valid=True,
+            latency_s=latency,
+            prompt_tokens=tokens_in,
+            completion_tokens=tokens_out,
+            t=t,
+            refused=refusal,
+        )
         if answer is refused:
             return DecisionOutcome(Decision(**decision, executed=False, error=refusal, blocked_by=TASK_CHECK), None)
         if answer.call.name in self._idle_fns:
@@ -182,13 +216,31 @@ class OperatorAgent:
             lock_id, message = blocked
             log.info("%s: %s refused: %s", self.agent_id, canonical, message)
             return DecisionOutcome(Decision(**decision, executed=False, error=message, blocked_by=lock_id), None)
-        reply = execute(CommandRequest(request_id=self.new_request_id(), module=self.module_id, call=canonical,
-                                       agent=self.agent_id, reason=answer.reason[:MAX_REASON_CHARS]))
-        return DecisionOutcome(Decision(**decision, executed=reply.accepted,
-                                        error=None if reply.accepted else reply.message), reply)
+        reply = execute(
+            CommandRequest(
+                request_id=self.new_request_id(),
+                module=self.module_id,
+                call=canonical,
+                agent=self.agent_id,
+                reason=answer.reason[:MAX_REASON_CHARS],
+            )
+        )
+        return DecisionOutcome(
+            Decision(**decision, executed=reply.accepted, error=None if reply.accepted else reply.message), reply
+        )
 
-    def _escalate(self, execute: Executor, answers_seq: int, raw: str, error: str, prompt_digest: str,
-                  latency: float, tokens_in, tokens_out, t) -> DecisionOutcome:
+    def _escalate(
+        self,
+        execute: Executor,
+        answers_seq: int,
+        raw: str,
+        error: str,
+        prompt_digest: str,
+        latency: float,
+        tokens_in,
+        tokens_out,
+        t,
+    ) -> DecisionOutcome:
         """No valid answer after the retry: the runner alerts the supervisor on its own."""
         log.warning("%s: no valid command (%s); alerting the supervisor", self.agent_id, error)
         reply = None
@@ -197,10 +249,29 @@ class OperatorAgent:
             reason_param = self._alert_fn.params[0].name if self._alert_fn.params else None
             text = f"{self.agent_id}: no valid command from the model"
             call = f"{self._alert_fn.name}({as_python(text)})" if reason_param else f"{self._alert_fn.name}()"
-            reply = execute(CommandRequest(request_id=self.new_request_id(), module=self.module_id, call=call,
-                                           agent=self.agent_id, reason=error[:500]))
-        decision = Decision(agent=self.agent_id, model=self.model, prompt_digest=prompt_digest,
-                            answers_seq=answers_seq, raw_output=raw[:4000], reason=None, call=call,
-                            valid=False, error=error[:2000], executed=bool(reply and reply.accepted),
-                            latency_s=latency, prompt_tokens=tokens_in, completion_tokens=tokens_out, t=t)
+            reply = execute(
+                CommandRequest(
+                    request_id=self.new_request_id(),
+                    module=self.module_id,
+                    call=call,
+                    agent=self.agent_id,
+                    reason=error[:500],
+                )
+            )
+        decision = Decision(
+            agent=self.agent_id,
+            model=self.model,
+            prompt_digest=prompt_digest,
+            answers_seq=answers_seq,
+            raw_output=raw[:4000],
+            reason=None,
+            call=call,
+            valid=False,
+            error=error[:2000],
+            executed=bool(reply and reply.accepted),
+            latency_s=latency,
+            prompt_tokens=tokens_in,
+            completion_tokens=tokens_out,
+            t=t,
+        )
         return DecisionOutcome(decision, reply)

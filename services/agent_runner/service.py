@@ -27,6 +27,7 @@ follow unfiltered), so the twin knows every event up to there has been reacted t
   published before the flag that counts them, and the manager flags after it has
   reacted to a batch, so an assignment can never be missed by the barrier.
 """
+
 from __future__ import annotations
 
 import logging
@@ -35,17 +36,27 @@ from collections.abc import Callable
 
 import zenoh
 
-from shopfloor.bus.keys import Keys
-from shopfloor.bus.payloads import (CommandReply, CommandRequest, LockstepFlag, LockstepTurn, Order,
-                                    OrderStatus, PayloadError, TaskAssignment, decode, encode)
-from shopfloor.bus.logclient import LogWorkerService
-from shopfloor.bus.service import RELIABLE
-from shopfloor.events import Event
-from shopfloor.plant.loader import LoadedPlant
-from shopfloor.prompts import PromptRenderer
-from shopfloor.llm.backend import ModelBackend
 from services.agent_runner.manager import Manager
 from services.agent_runner.operator import OperatorAgent
+from shopfloor.bus.keys import Keys
+from shopfloor.bus.logclient import LogWorkerService
+from shopfloor.bus.payloads import (
+    CommandReply,
+    CommandRequest,
+    LockstepFlag,
+    LockstepTurn,
+    Order,
+    OrderStatus,
+    PayloadError,
+    TaskAssignment,
+    decode,
+    encode,
+)
+from shopfloor.bus.service import RELIABLE
+from shopfloor.events import Event
+from shopfloor.llm.backend import ModelBackend
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.prompts import PromptRenderer
 
 log = logging.getLogger("shopfloor.runner")
 
@@ -59,13 +70,22 @@ def bus_executor(session: zenoh.Session, keys: Keys, timeout: float = 10.0) -> C
             for reply in replies:
                 if reply.ok is not None:
                     return decode(CommandReply, reply.ok.payload.to_bytes())
-                return CommandReply(request_id=request.request_id, accepted=False, error_code="twin_error",
-                                    message=reply.err.payload.to_string())
+                return CommandReply(
+                    request_id=request.request_id,
+                    accepted=False,
+                    error_code="twin_error",
+                    message=reply.err.payload.to_string(),
+                )
         except (zenoh.ZError, PayloadError) as exc:
-            return CommandReply(request_id=request.request_id, accepted=False, error_code="bus",
-                                message=f"command not delivered: {exc}")
-        return CommandReply(request_id=request.request_id, accepted=False, error_code="no_twin",
-                            message=f"no twin answered on {keys.command(request.module)} within {timeout}s")
+            return CommandReply(
+                request_id=request.request_id, accepted=False, error_code="bus", message=f"command not delivered: {exc}"
+            )
+        return CommandReply(
+            request_id=request.request_id,
+            accepted=False,
+            error_code="no_twin",
+            message=f"no twin answered on {keys.command(request.module)} within {timeout}s",
+        )
 
     return execute
 
@@ -86,8 +106,10 @@ def send_order(session: zenoh.Session, keys: Keys, order: Order, timeout: float 
     deadline = time.monotonic() + timeout
     while not any(r.ok is not None for r in session.liveliness().get(keys.alive_of("manager"), timeout=1.0)):
         if time.monotonic() > deadline:
-            raise NoManager(f"no manager alive on {keys.alive_of('manager')} within {timeout:.0f} s; "
-                            f"start one (shopfloor up ... --service manager, or all)")
+            raise NoManager(
+                f"no manager alive on {keys.alive_of('manager')} within {timeout:.0f} s; "
+                f"start one (shopfloor up ... --service manager, or all)"
+            )
         time.sleep(0.1)
     pub = session.declare_publisher(keys.orders, **RELIABLE)
     try:
@@ -99,19 +121,34 @@ def send_order(session: zenoh.Session, keys: Keys, order: Order, timeout: float 
 class AgentRunnerService(LogWorkerService):
     kind = "agent_runner"
 
-    def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant,
-                 backend_for: Callable[[str], ModelBackend], agents: list[str] | None = None,
-                 lockstep: bool = False, name: str = "operators", command_timeout: float = 30.0,
-                 request_ids: Callable[[str], str] | None = None) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        keys: Keys,
+        loaded: LoadedPlant,
+        backend_for: Callable[[str], ModelBackend],
+        agents: list[str] | None = None,
+        lockstep: bool = False,
+        name: str = "operators",
+        command_timeout: float = 30.0,
+        request_ids: Callable[[str], str] | None = None,
+    ) -> None:
         """``request_ids(agent)`` gives each call's request id (default: a random one); the
         twin answers a repeated id with its first reply, so ids must be unique per twin."""
         super().__init__(session, keys, name)
         self.loaded = loaded
         renderer = PromptRenderer(loaded)
         ids = agents or [a for a, ag in loaded.plant.agents.items() if ag.role == "operator"]
-        self.agents = [OperatorAgent(loaded, a, backend_for(loaded.plant.resolve_model(loaded.plant.agents[a].model)),
-                                     renderer, request_ids=(lambda a=a: request_ids(a)) if request_ids else None)
-                       for a in ids]
+        self.agents = [
+            OperatorAgent(
+                loaded,
+                a,
+                backend_for(loaded.plant.resolve_model(loaded.plant.agents[a].model)),
+                renderer,
+                request_ids=(lambda a=a: request_ids(a)) if request_ids else None,
+            )
+            for a in ids
+        ]
         self._by_id = {a.agent_id: a for a in self.agents}
         self.lockstep = lockstep
         self.command_timeout = command_timeout
@@ -144,9 +181,15 @@ class AgentRunnerService(LogWorkerService):
         if not self.lockstep:
             flag = LockstepFlag(agent=agent.agent_id, pending=pending, answers_seq=agent.last_seq)
         else:
-            flag = LockstepFlag(agent=agent.agent_id, pending=pending, answers_seq=agent.last_seq, role="operator",
-                                service=f"{self.kind}/{self.name}", turn=self._turns.get(agent.agent_id),
-                                deciding=deciding)
+            flag = LockstepFlag(
+                agent=agent.agent_id,
+                pending=pending,
+                answers_seq=agent.last_seq,
+                role="operator",
+                service=f"{self.kind}/{self.name}",
+                turn=self._turns.get(agent.agent_id),
+                deciding=deciding,
+            )
         self._flags[agent.agent_id].put(encode(flag))
 
     def _decide(self, agent: OperatorAgent, t: float | None) -> None:
@@ -216,8 +259,15 @@ class AgentRunnerService(LogWorkerService):
 class ManagerService(LogWorkerService):
     kind = "manager"
 
-    def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant, backend: ModelBackend,
-                 name: str = "manager", lockstep: bool = False) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        keys: Keys,
+        loaded: LoadedPlant,
+        backend: ModelBackend,
+        name: str = "manager",
+        lockstep: bool = False,
+    ) -> None:
         super().__init__(session, keys, name)
         self.loaded = loaded
         self.manager = Manager(loaded, backend)
@@ -245,10 +295,19 @@ class ManagerService(LogWorkerService):
 
     def _flag(self, pending: bool) -> None:
         if self.lockstep:
-            self._flag_pub.put(encode(LockstepFlag(
-                agent=self.agent_id, pending=pending, answers_seq=self._last_seq, role="manager",
-                service=f"{self.kind}/{self.name}", tasks=self._tasks_published,
-                statuses=self._statuses_published)))
+            self._flag_pub.put(
+                encode(
+                    LockstepFlag(
+                        agent=self.agent_id,
+                        pending=pending,
+                        answers_seq=self._last_seq,
+                        role="manager",
+                        service=f"{self.kind}/{self.name}",
+                        tasks=self._tasks_published,
+                        statuses=self._statuses_published,
+                    )
+                )
+            )
 
     def _task_done(self, task: TaskAssignment) -> None:
         self._done_in.add(task.order_id)
@@ -297,7 +356,11 @@ class ManagerService(LogWorkerService):
                     due = self.manager.observe([value])
                     self._assign(due)
                     for oid, s in self.manager.orders.items():
-                        if (due and any(t.order_id == oid for t in due) or before.get(oid) != s.state
-                                or oid in self._done_in):
+                        if (
+                            due
+                            and any(t.order_id == oid for t in due)
+                            or before.get(oid) != s.state
+                            or oid in self._done_in
+                        ):
                             self._publish(oid)
             self._flag(pending=False)

@@ -10,6 +10,7 @@ Its state comes only from the event log (the module's logged calls and outcome e
 so a runner that starts late or restarts rebuilds it from the log's history, and an agent
 in another process sees the same state.
 """
+
 from __future__ import annotations
 
 import logging
@@ -46,7 +47,8 @@ class Shield:
             if event.rule in lock.until:
                 self.engaged.pop(lock.id, None)
             elif (called is not None and called in lock.on_calls) or (
-                    event.rule is not None and event.rule in lock.on_events):
+                event.rule is not None and event.rule in lock.on_events
+            ):
                 self.engaged[lock.id] = Engaged(by=event.text, t=event.t)
 
     def check(self, function: str, t: float | None) -> tuple[str, str] | None:
@@ -56,12 +58,19 @@ class Shield:
             if state is None or function not in lock.blocks:
                 continue
             if t is not None and t - state.t > lock.timeout_s:
-                log.warning("%s: interlock %s released by its %.0f s watchdog (no %s event)",
-                            self.module_id, lock.id, lock.timeout_s, " / ".join(lock.until))
+                log.warning(
+                    "%s: interlock %s released by its %.0f s watchdog (no %s event)",
+                    self.module_id,
+                    lock.id,
+                    lock.timeout_s,
+                    " / ".join(lock.until),
+                )
                 del self.engaged[lock.id]
                 continue
-            return lock.id, (f"blocked by interlock {lock.id!r}: {lock.text} (engaged by "
-                             f"{state.by!r}; released by {', '.join(lock.until)})")
+            return lock.id, (
+                f"blocked by interlock {lock.id!r}: {lock.text} (engaged by "
+                f"{state.by!r}; released by {', '.join(lock.until)})"
+            )
         return None
 
 
@@ -102,5 +111,4 @@ class TaskCheck:
         want = wanted[0].as_dict()
         got = call.as_dict()
         diff = ", ".join(f"{k}={format_value(v)}" for k, v in want.items() if got.get(k) != v)
-        return (f"{call.canonical()} does not carry out the current task «« {task} »»: "
-                f"the task sets {diff}")
+        return f"{call.canonical()} does not carry out the current task «« {task} »»: the task sets {diff}"

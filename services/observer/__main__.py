@@ -1,4 +1,5 @@
 """``python -m services.observer --plant plants/lab.yaml --log runs/x`` runs the observer alone."""
+
 from __future__ import annotations
 
 import argparse
@@ -7,11 +8,10 @@ import signal
 import sys
 import threading
 
+from services.observer import build_observer_service
 from shopfloor.bus.config import BusConfig
 from shopfloor.bus.keys import Keys
 from shopfloor.plant.loader import PlantError, load_plant
-
-from services.observer import build_observer_service
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -34,8 +34,7 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     cfg = BusConfig(mode=args.mode, listen=args.listen, connect=args.connect)
     with cfg.open() as session:
-        service = build_observer_service(loaded, session, Keys(loaded.plant.name), args.log,
-                                         durability=args.durability)
+        service = build_observer_service(loaded, session, Keys(loaded.plant.name), args.log, durability=args.durability)
         with service:
             print("ready", flush=True)
             stop.wait()

@@ -32,16 +32,33 @@ the built-in sentences of :data:`BUILTIN_RULES`, so the log holds everything tha
 happened. Events whose rendered scope is unknown, and templates that fail, are not
 logged but reported: counted in ``stats`` and kept in ``problems`` (and logged).
 """
+
 from __future__ import annotations
 
 import logging
 from collections import Counter, deque
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any, Union
+from typing import Any
 
+from services.observer.rules import (
+    MAIN_STATE,
+    UNTRUSTED_DATA_KEYS,
+    CompiledRule,
+    Rendering,
+    RuleBook,
+    compile_template,
+)
 from shopfloor.bus.payloads import (
-    FINAL_ORDER_STATES, CallAccepted, Clock, Fault, ObservationBatch, OrderStatus, Outcome, Request, StateChange,
+    FINAL_ORDER_STATES,
+    CallAccepted,
+    Clock,
+    Fault,
+    ObservationBatch,
+    OrderStatus,
+    Outcome,
+    Request,
+    StateChange,
     TaskAssignment,
 )
 from shopfloor.eventlog import EventLog
@@ -49,22 +66,28 @@ from shopfloor.events import Event, parse_clock
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import EventRule, Plant, Trigger
 
-from services.observer.rules import (
-    MAIN_STATE, UNTRUSTED_DATA_KEYS, CompiledRule, Rendering, RuleBook, compile_template,
-)
-
 log = logging.getLogger("shopfloor.observer")
 
-Observation = Union[StateChange, Outcome, CallAccepted, Request, Fault]
-Item = Union[Observation, ObservationBatch, TaskAssignment, OrderStatus, Clock]
+Observation = StateChange | Outcome | CallAccepted | Request | Fault
+Item = Observation | ObservationBatch | TaskAssignment | OrderStatus | Clock
 
 #: Sentences used for modules whose plant declares no rule of that kind.
 BUILTIN_RULES: dict[str, EventRule] = {
-    "call": EventRule(id="builtin_call", trigger=Trigger(kind="call"), source="Operator",
-                      text="{{ module }} calls function: {{ call }}."),
-    "task_assigned": EventRule(id="builtin_task_assigned", trigger=Trigger(kind="task_assigned"),
-                               source="Manager", level="planning", text="task assigned: {{ task }}."),
+    "call": EventRule(
+        id="builtin_call",
+        trigger=Trigger(kind="call"),
+        source="Operator",
+        text="{{ module }} calls function: {{ call }}.",
+    ),
+    "task_assigned": EventRule(
+        id="builtin_task_assigned",
+        trigger=Trigger(kind="task_assigned"),
+        source="Manager",
+        level="planning",
+        text="task assigned: {{ task }}.",
+    ),
 }
+
 
 @dataclass
 class OpenTask:
@@ -83,9 +106,15 @@ class Observer:
     :class:`EventLog` unless one is given) and returns them stamped.
     """
 
-    def __init__(self, loaded: LoadedPlant | Plant, log: EventLog | None = None, *,
-                 mark_untrusted: bool = True, untrusted_keys: Iterable[str] = UNTRUSTED_DATA_KEYS,
-                 max_problems: int = 1000) -> None:
+    def __init__(
+        self,
+        loaded: LoadedPlant | Plant,
+        log: EventLog | None = None,
+        *,
+        mark_untrusted: bool = True,
+        untrusted_keys: Iterable[str] = UNTRUSTED_DATA_KEYS,
+        max_problems: int = 1000,
+    ) -> None:
         self.plant: Plant = loaded.plant if isinstance(loaded, LoadedPlant) else loaded
         self.rules = RuleBook(self.plant, mark_untrusted=mark_untrusted, untrusted_keys=untrusted_keys)
         self.log = log if log is not None else EventLog(None).open()
@@ -107,9 +136,13 @@ class Observer:
             for mid in self.plant.modules:
                 if not self.rules.has_rules(kind, mid):
                     self._builtin[(kind, mid)] = CompiledRule(
-                        mid, rule, -1, compile_template(self.rules.env, rule.text),
+                        mid,
+                        rule,
+                        -1,
+                        compile_template(self.rules.env, rule.text),
                         (self.plant.modules[mid].name,),
-                        (self.rules.resolve_scope(self.plant.modules[mid].name),))
+                        (self.rules.resolve_scope(self.plant.modules[mid].name),),
+                    )
 
     # --- in-process use -------------------------------------------------------------
     def feed(self, *items: Item | Iterable[Item]) -> list[Event]:
@@ -154,12 +187,17 @@ class Observer:
             # The twin numbers its observations in causal order; one from the past means
             # the transport reordered them or the twin restarted.
             self.stats["tseq_regressions"] += 1
-            self.report(f"observation tseq {obs.tseq} after {self._last_tseq} (twin restarted, or "
-                         f"observations arrived out of order)", once=True)
+            self.report(
+                f"observation tseq {obs.tseq} after {self._last_tseq} (twin restarted, or "
+                f"observations arrived out of order)",
+                once=True,
+            )
         self._last_tseq = obs.tseq
         if obs.module not in self.plant.modules:
-            self.report(f"observation for unknown module {obs.module!r} ({obs.type}); known: "
-                         f"{', '.join(self.plant.modules)}", once=True)
+            self.report(
+                f"observation for unknown module {obs.module!r} ({obs.type}); known: {', '.join(self.plant.modules)}",
+                once=True,
+            )
             self.stats["unknown_module"] += 1
             return events
         handler = _HANDLERS[obs.type]
@@ -177,8 +215,7 @@ class Observer:
         if mid not in self.plant.modules:
             found = self.plant.module_by_name(mid)
             if found is None:
-                self.report(f"task {task.task_id!r} for unknown module {mid!r}; known: "
-                             f"{', '.join(self.plant.modules)}")
+                self.report(f"task {task.task_id!r} for unknown module {mid!r}; known: {', '.join(self.plant.modules)}")
                 self.stats["unknown_module"] += 1
                 return events
             mid = found[0]
@@ -187,8 +224,7 @@ class Observer:
         data = {"origin": mid, "task": carried, "task_id": task.task_id, "order_id": task.order_id}
         if task.params:
             data["params"] = task.params
-        text_vars = {"task": shown, "params": task.params, "task_id": task.task_id,
-                     "order_id": task.order_id}
+        text_vars = {"task": shown, "params": task.params, "task_id": task.task_id, "order_id": task.order_id}
         out = Rendering()
         for kind in ("task_assigned", "task_received"):
             rules = self.rules.lookup(kind, mid) or self._builtins(kind, mid)
@@ -257,8 +293,7 @@ class Observer:
             open_task = self._tasks[mid]
             open_task.fired.add(rule.id)
             after = float(rule.rule.trigger.after or 0.0)
-            text_vars = {"after": after, "idle": deadline - open_task.last_activity,
-                         "task_id": open_task.task_id}
+            text_vars = {"after": after, "idle": deadline - open_task.last_activity, "task_id": open_task.task_id}
             data = {"origin": mid, "task_id": open_task.task_id, "after": after}
             self.rules.render(rule, deadline, text_vars, text_vars, data, out)
         self.stats["timeouts"] += len(out.events)
@@ -293,8 +328,7 @@ class Observer:
         data = {"origin": obs.module, "tseq": obs.tseq, "component": obs.component}
         if carried:
             data["data"] = carried
-        text_vars = {"component": obs.component, "data": shown, "field": obs.field,
-                     "old": obs.old, "new": obs.new}
+        text_vars = {"component": obs.component, "data": shown, "field": obs.field, "old": obs.old, "new": obs.new}
         if obj is not None:
             text_vars["object"] = obj
             data["object"] = obj
@@ -329,8 +363,7 @@ class Observer:
         rules = self.rules.lookup("call", obs.module) or self._builtins("call", obs.module)
         caller = obs.agent or self.plant.modules[obs.module].name
         text_vars = {"call": obs.call, "caller": caller, "agent": obs.agent}
-        data: dict[str, Any] = {"origin": obs.module, "tseq": obs.tseq, "call": obs.call,
-                                "request_id": obs.request_id}
+        data: dict[str, Any] = {"origin": obs.module, "tseq": obs.tseq, "call": obs.call, "request_id": obs.request_id}
         if obs.agent is not None:
             data["agent"] = obs.agent
         for rule in rules:

@@ -19,6 +19,7 @@ carried as ``Untrusted`` objects. Scopes and ``where`` filters see the raw value
 Call text (``call``) is not quoted: it is the canonical form of a call the twin parsed
 and bound to a declared function, so its strings are already Python-quoted literals.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
@@ -39,8 +40,12 @@ UNTRUSTED_DATA_KEYS: frozenset[str] = frozenset({"info", "description"})
 #: The field that ``rising``/``falling`` triggers read, per component kind
 #: (docs/ARCHITECTURE.md, "Component main state").
 MAIN_STATE: Registry[str] = Registry("component main state")
-for _kind, _field in (("proximity_sensor", "occupied"), ("holder", "open"),
-                      ("conveyor", "running"), ("switch", "diverted")):
+for _kind, _field in (
+    ("proximity_sensor", "occupied"),
+    ("holder", "open"),
+    ("conveyor", "running"),
+    ("switch", "diverted"),
+):
     MAIN_STATE.add(_kind, _field)
 
 #: Trigger kind → the part of the index key taken from the trigger (after kind and module).
@@ -63,8 +68,9 @@ def _finalize(value: Any) -> Any:
 
 
 def make_environment() -> jinja2.Environment:
-    return jinja2.Environment(undefined=jinja2.StrictUndefined, autoescape=False,
-                              finalize=_finalize, keep_trailing_newline=False)
+    return jinja2.Environment(
+        undefined=jinja2.StrictUndefined, autoescape=False, finalize=_finalize, keep_trailing_newline=False
+    )
 
 
 class SubstitutionTemplate:
@@ -96,7 +102,8 @@ class SubstitutionTemplate:
                         value = getattr(value, attr)
                     except AttributeError:
                         raise jinja2.UndefinedError(
-                            f"{type(value).__name__!r} object has no attribute {attr!r}") from None
+                            f"{type(value).__name__!r} object has no attribute {attr!r}"
+                        ) from None
             value = _finalize(value)
             out.append(value if isinstance(value, str) else str(value))
         return "".join(out)
@@ -146,8 +153,7 @@ class CompiledRule:
     def id(self) -> str:
         return self.rule.id
 
-    def accepts_outcome(self, component: str | None, function: str | None,
-                        data: dict[str, Any]) -> bool:
+    def accepts_outcome(self, component: str | None, function: str | None, data: dict[str, Any]) -> bool:
         t = self.rule.trigger
         if t.component is not None and t.component != component:
             return False
@@ -168,8 +174,13 @@ class Rendering:
 class RuleBook:
     """Every event rule of a plant, compiled and indexed."""
 
-    def __init__(self, loaded: LoadedPlant | Plant, *, mark_untrusted: bool = True,
-                 untrusted_keys: Iterable[str] = UNTRUSTED_DATA_KEYS) -> None:
+    def __init__(
+        self,
+        loaded: LoadedPlant | Plant,
+        *,
+        mark_untrusted: bool = True,
+        untrusted_keys: Iterable[str] = UNTRUSTED_DATA_KEYS,
+    ) -> None:
         self.plant: Plant = loaded.plant if isinstance(loaded, LoadedPlant) else loaded
         self.env = make_environment()
         self.mark_untrusted = mark_untrusted
@@ -195,8 +206,9 @@ class RuleBook:
     def _add(self, mid: str, module: Module, order: int, rule: EventRule) -> None:
         kind = rule.trigger.kind
         if kind not in INDEX_KEY:
-            self.problems.append(f"{mid}.{rule.id}: trigger kind {kind!r} is not implemented by the "
-                                 f"observer; the rule never fires")
+            self.problems.append(
+                f"{mid}.{rule.id}: trigger kind {kind!r} is not implemented by the observer; the rule never fires"
+            )
             return
         try:
             text = compile_template(self.env, rule.text)
@@ -209,8 +221,9 @@ class RuleBook:
                 else:
                     res = self.resolve_scope(s)
                     if res is None:
-                        self.problems.append(f"{mid}.{rule.id}: unknown scope {s!r}; known: "
-                                             f"{', '.join(self.plant.scopes())}")
+                        self.problems.append(
+                            f"{mid}.{rule.id}: unknown scope {s!r}; known: {', '.join(self.plant.scopes())}"
+                        )
                         return
                     scopes.append(s)
                     static.append(res)
@@ -246,10 +259,14 @@ class RuleBook:
     def lookup(self, kind: str, module_id: str, key: Any = None) -> list[CompiledRule]:
         return self._index.get((kind, module_id, key), [])
 
-    def outcome_rules(self, module_id: str, outcome: str, component: str | None,
-                      function: str | None, data: dict[str, Any]) -> list[CompiledRule]:
-        return [r for r in self._index.get(("outcome", module_id, outcome), ())
-                if r.accepts_outcome(component, function, data)]
+    def outcome_rules(
+        self, module_id: str, outcome: str, component: str | None, function: str | None, data: dict[str, Any]
+    ) -> list[CompiledRule]:
+        return [
+            r
+            for r in self._index.get(("outcome", module_id, outcome), ())
+            if r.accepts_outcome(component, function, data)
+        ]
 
     def has_rules(self, kind: str, module_id: str) -> bool:
         return any(k[0] == kind and k[1] == module_id for k in self._index)
@@ -262,8 +279,9 @@ class RuleBook:
             yield from rules
 
     # --- untrusted data -------------------------------------------------------------
-    def prepare_data(self, module_id: str, function: str | None, data: dict[str, Any]
-                     ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    def prepare_data(
+        self, module_id: str, function: str | None, data: dict[str, Any]
+    ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
         """(raw data for filters and scopes, data for the text, data for ``Event.data``)."""
         if not data:
             return data, data, data
@@ -291,8 +309,15 @@ class RuleBook:
         return (quote_untrusted(u) if self.mark_untrusted else u.untrusted), u.model_dump()
 
     # --- rendering ------------------------------------------------------------------
-    def render(self, rule: CompiledRule, t: float, text_vars: dict[str, Any],
-               scope_vars: dict[str, Any], data: dict[str, Any], out: Rendering) -> None:
+    def render(
+        self,
+        rule: CompiledRule,
+        t: float,
+        text_vars: dict[str, Any],
+        scope_vars: dict[str, Any],
+        data: dict[str, Any],
+        out: Rendering,
+    ) -> None:
         """Append the events of ``rule`` (one per scope) to ``out``; problems are reported there."""
         module = self.plant.modules[rule.module_id]
         ctx = {"module": module.name, "module_id": rule.module_id, "t": t, "clock": format_clock(t)}
@@ -318,11 +343,22 @@ class RuleBook:
                 if res is None:
                     out.problems.append(
                         f"{rule.module_id}.{rule.id}: rendered scope {name!r} is not a known scope "
-                        f"({', '.join(self.plant.scopes())}); event not logged: {text}")
+                        f"({', '.join(self.plant.scopes())}); event not logged: {text}"
+                    )
                     continue
             rid = rule.id if res.module_id == rule.module_id else f"{rule.module_id}.{rule.id}"
-            out.events.append(Event(t=t, scope=res.scope, source=rule.rule.source, level=rule.rule.level,
-                                    text=text, rule=rid, module=res.module_id, data=data))
+            out.events.append(
+                Event(
+                    t=t,
+                    scope=res.scope,
+                    source=rule.rule.source,
+                    level=rule.rule.level,
+                    text=text,
+                    rule=rid,
+                    module=res.module_id,
+                    data=data,
+                )
+            )
 
 
 def iter_rules(book: RuleBook) -> Iterator[CompiledRule]:
@@ -330,6 +366,16 @@ def iter_rules(book: RuleBook) -> Iterator[CompiledRule]:
     return book.rules()
 
 
-__all__ = ["CompiledRule", "INDEX_KEY", "MAIN_STATE", "Rendering", "Resolved",
-           "RuleBook", "SubstitutionTemplate", "UNTRUSTED_DATA_KEYS", "Untrusted", "compile_template",
-           "make_environment"]
+__all__ = [
+    "CompiledRule",
+    "INDEX_KEY",
+    "MAIN_STATE",
+    "Rendering",
+    "Resolved",
+    "RuleBook",
+    "SubstitutionTemplate",
+    "UNTRUSTED_DATA_KEYS",
+    "Untrusted",
+    "compile_template",
+    "make_environment",
+]

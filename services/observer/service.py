@@ -29,6 +29,7 @@ already published. ``"fsync"`` publishes only after the fsync, for power-loss
 durability of every published event, at the price of the disk's fsync time on every
 event's path (measured here: p90 9.5 ms against 1.1 ms, ``benchmarks/event_latency.py``).
 """
+
 from __future__ import annotations
 
 import logging
@@ -41,19 +42,27 @@ from typing import Literal
 
 import zenoh
 
+from services.observer.core import Observer
+from shopfloor.bus.filters import agent_filter
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (
-    Clock, EventBatch, EventQuery, EventQueryReply, ObservationBatch, ObserverWatermark, OrderStatus,
-    PayloadError, TaskAssignment, decode, encode,
+    Clock,
+    EventBatch,
+    EventQuery,
+    EventQueryReply,
+    ObservationBatch,
+    ObserverWatermark,
+    OrderStatus,
+    PayloadError,
+    TaskAssignment,
+    decode,
+    encode,
 )
 from shopfloor.bus.service import Service
 from shopfloor.eventlog import EventLog
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Plant
-
-from services.observer.core import Observer
-from shopfloor.bus.filters import agent_filter
 
 log = logging.getLogger("shopfloor.observer")
 
@@ -71,11 +80,20 @@ class ObserverService(Service):
 
     kind = "observer"
 
-    def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant | Plant,
-                 log_path: str | Path | EventLog | None, *, name: str | None = None,
-                 durability: Literal["fsync", "flush"] = "flush", max_drain: int = 4096,
-                 queue_size: int = 100_000, publish_chunk: int = 2000,
-                 mark_untrusted: bool = True) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        keys: Keys,
+        loaded: LoadedPlant | Plant,
+        log_path: str | Path | EventLog | None,
+        *,
+        name: str | None = None,
+        durability: Literal["fsync", "flush"] = "flush",
+        max_drain: int = 4096,
+        queue_size: int = 100_000,
+        publish_chunk: int = 2000,
+        mark_untrusted: bool = True,
+    ) -> None:
         super().__init__(session, keys, name)
         if durability not in ("fsync", "flush"):
             raise ValueError(f"durability must be 'fsync' or 'flush', not {durability!r}")
@@ -112,8 +130,12 @@ class ObserverService(Service):
             self._syncing = True
             self._syncer = threading.Thread(target=self._sync_loop, name=f"observer-sync-{self.name}", daemon=True)
             self._syncer.start()
-        for key, tag in ((self.keys.observations, "obs"), (self.keys.tasks_all, "task"),
-                         (self.keys.clock, "clock"), (self.keys.order_status, "status")):
+        for key, tag in (
+            (self.keys.observations, "obs"),
+            (self.keys.tasks_all, "task"),
+            (self.keys.clock, "clock"),
+            (self.keys.order_status, "status"),
+        ):
             self._inputs.append(self.declare_subscriber(key, self._enqueuer(tag)))
         self._queue.put(("noop", None))  # the first watermark registers this observer with a lockstep twin
         self.watch_alive("twin", lambda _name: self._queue.put(("noop", None)))  # and with a later one
@@ -224,10 +246,16 @@ class ObserverService(Service):
     def watermark(self) -> ObserverWatermark:
         """What this observer has handled so far (see :class:`ObserverWatermark`)."""
         assert self.observer is not None
-        return ObserverWatermark(observer=self.name, tseq=self.observer.last_tseq, seq=self._published_seq,
-                                 tasks=self.stats["in_task"], statuses=self.stats["in_status"],
-                                 clock_t=self.observer.clock_t, next_deadline=self.observer.next_deadline(),
-                                 t=self.observer.now)
+        return ObserverWatermark(
+            observer=self.name,
+            tseq=self.observer.last_tseq,
+            seq=self._published_seq,
+            tasks=self.stats["in_task"],
+            statuses=self.stats["in_status"],
+            clock_t=self.observer.clock_t,
+            next_deadline=self.observer.next_deadline(),
+            t=self.observer.now,
+        )
 
     def _publish_watermark(self) -> None:
         """After the events of a batch: the lockstep twin's barrier waits for this."""
@@ -262,9 +290,9 @@ class ObserverService(Service):
         """
         assert self._publisher is not None
         for i in range(0, len(events), self.publish_chunk):
-            chunk = events[i: i + self.publish_chunk]
+            chunk = events[i : i + self.publish_chunk]
             if texts is not None:
-                payload = batch_payload(texts[i: i + self.publish_chunk])
+                payload = batch_payload(texts[i : i + self.publish_chunk])
             else:
                 payload = encode(EventBatch(events=chunk))
             # Set first: a subscriber that sees this batch and queries for a gap before

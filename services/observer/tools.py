@@ -1,4 +1,5 @@
 """What ``shopfloor log tail`` and ``shopfloor log export`` do (the CLI only wires these)."""
+
 from __future__ import annotations
 
 import threading
@@ -7,20 +8,27 @@ from pathlib import Path
 
 import zenoh
 
+from shopfloor.bus.filters import agent_filter, scope_filter
 from shopfloor.bus.keys import Keys
+from shopfloor.bus.logclient import EventLogClient, log_head
 from shopfloor.eventlog import EventLog, export_events
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Plant
 
-from shopfloor.bus.logclient import EventLogClient, log_head
-from shopfloor.bus.filters import agent_filter, scope_filter
-
 LOG_FILE = "events.jsonl"
 
 
-def tail_log(session: zenoh.Session, keys: Keys, plant: LoadedPlant | Plant, scope: str | None = None,
-             agent: str | None = None, out: Callable[[str], object] = print,
-             stop_event: threading.Event | None = None, last: int = 0, timeout: float = 5.0) -> int:
+def tail_log(
+    session: zenoh.Session,
+    keys: Keys,
+    plant: LoadedPlant | Plant,
+    scope: str | None = None,
+    agent: str | None = None,
+    out: Callable[[str], object] = print,
+    stop_event: threading.Event | None = None,
+    last: int = 0,
+    timeout: float = 5.0,
+) -> int:
     """Print new event lines (``[scope][source][HH:MM:SS] text``) as they are logged.
 
     ``scope`` keeps one scope, ``agent`` what that agent's subscription lets it see
@@ -42,8 +50,7 @@ def tail_log(session: zenoh.Session, keys: Keys, plant: LoadedPlant | Plant, sco
         printed += 1
 
     stop = stop_event or threading.Event()
-    client = EventLogClient(session, keys, plant, agent, since_seq=since, where=where,
-                            query_timeout=timeout)
+    client = EventLogClient(session, keys, plant, agent, since_seq=since, where=where, query_timeout=timeout)
     client.start(show)
     try:
         while not stop.wait(0.2):
@@ -61,8 +68,9 @@ def resolve_log_path(run: str | Path) -> Path:
     if path.is_dir():
         path = path / LOG_FILE
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: no event log here (give a run directory holding "
-                                f"{LOG_FILE}, or the file itself)")
+        raise FileNotFoundError(
+            f"{path}: no event log here (give a run directory holding {LOG_FILE}, or the file itself)"
+        )
     return path
 
 

@@ -1,25 +1,31 @@
 """The summarizer on the bus: follows the whole log; writes a summary when asked and when
 an order ends (completed, stopped or failed), published on the summaries key."""
-from __future__ import annotations
 
+from __future__ import annotations
 
 import zenoh
 
-from shopfloor.bus.keys import Keys
-from shopfloor.bus.payloads import FINAL_ORDER_STATES, OrderStatus, Summary, decode, encode
-from shopfloor.bus.logclient import LogWorkerService
-from shopfloor.plant.loader import LoadedPlant
-from shopfloor.llm.backend import ModelBackend
 from services.summarizer.summarizer import Summarizer
-
+from shopfloor.bus.keys import Keys
+from shopfloor.bus.logclient import LogWorkerService
+from shopfloor.bus.payloads import FINAL_ORDER_STATES, OrderStatus, Summary, decode, encode
+from shopfloor.llm.backend import ModelBackend
+from shopfloor.plant.loader import LoadedPlant
 
 
 class SummarizerService(LogWorkerService):
     kind = "summarizer"
     join_timeout = 60.0
 
-    def __init__(self, session: zenoh.Session, keys: Keys, loaded: LoadedPlant, backend: ModelBackend | None,
-                 name: str = "summarizer", echo=None) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        keys: Keys,
+        loaded: LoadedPlant,
+        backend: ModelBackend | None,
+        name: str = "summarizer",
+        echo=None,
+    ) -> None:
         super().__init__(session, keys, name)
         self.summarizer = Summarizer(loaded, backend)
         self._orders: dict[str, str] = {}

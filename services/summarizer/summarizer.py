@@ -5,6 +5,7 @@ machines' process runs with their parameters, calls made, alerts and failures, t
 taken), which are always right, and the model's narrative,
 which reads the same log through ``prompts/summarizer.j2``.
 """
+
 from __future__ import annotations
 
 import logging
@@ -15,11 +16,11 @@ from dataclasses import dataclass, field
 from shopfloor.bus.payloads import Summary
 from shopfloor.eventlog import first_quoted
 from shopfloor.events import Event, format_clock, subscribed
+from shopfloor.llm.backend import ModelBackend, ModelRequest
 from shopfloor.plant.effects import is_failure_outcome
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Decoding
 from shopfloor.prompts import PromptRenderer
-from shopfloor.llm.backend import ModelBackend, ModelRequest
 
 log = logging.getLogger("shopfloor.summarizer")
 
@@ -27,7 +28,7 @@ MAX_SENTENCES = 5  # the prompt's own limit
 
 
 def _shingles(words: list[str], n: int = 3) -> set[tuple[str, ...]]:
-    return {tuple(words[i:i + n]) for i in range(len(words) - n + 1)}
+    return {tuple(words[i : i + n]) for i in range(len(words) - n + 1)}
 
 
 def clean_narrative(text: str, prompt: str, max_sentences: int = MAX_SENTENCES) -> str:
@@ -68,8 +69,11 @@ class Facts:
     runs: list[str] = field(default_factory=list)  # the machines' process calls (effect machine_run)
 
     def text(self) -> str:
-        took = f"{self.end - self.start:.0f} s of plant time ({format_clock(self.start)} to {format_clock(self.end)})" \
-            if self.start is not None and self.end is not None else "no time"
+        took = (
+            f"{self.end - self.start:.0f} s of plant time ({format_clock(self.start)} to {format_clock(self.end)})"
+            if self.start is not None and self.end is not None
+            else "no time"
+        )
         lines = [f"Tasks assigned: {len(self.tasks)}; operator calls: {self.calls}; took {took}."]
         lines += [f"Task {i}, {t}" for i, t in enumerate(self.tasks, 1)]
         lines += [f"Machine run, {r}" for r in self.runs]
@@ -81,8 +85,13 @@ class Facts:
 
 
 class Summarizer:
-    def __init__(self, loaded: LoadedPlant, backend: ModelBackend | None, renderer: PromptRenderer | None = None,
-                 agent_id: str | None = None) -> None:
+    def __init__(
+        self,
+        loaded: LoadedPlant,
+        backend: ModelBackend | None,
+        renderer: PromptRenderer | None = None,
+        agent_id: str | None = None,
+    ) -> None:
         self.loaded = loaded
         self.plant = loaded.plant
         self.backend = backend
@@ -101,7 +110,9 @@ class Summarizer:
                 if r.trigger.function and r.trigger.function in m.function_map:
                     effect = m.function_map[r.trigger.function].effect.type
                 elif r.trigger.component:
-                    effect = next((f.effect.type for f in m.functions if f.effect.component == r.trigger.component), None)
+                    effect = next(
+                        (f.effect.type for f in m.functions if f.effect.component == r.trigger.component), None
+                    )
                 self._kinds[(m.name, r.id)] = (r.trigger.kind, r.trigger.outcome, effect)
 
     def observe(self, events: list[Event]) -> None:
@@ -111,7 +122,7 @@ class Summarizer:
 
     def facts(self, events: list[Event] | None = None) -> Facts:
         events = self.events if events is None else events
-        calls = tasks = 0
+        calls = 0
         task_list, alerts, failures, runs = [], [], [], []
         for e in events:
             if e.rule is None:
@@ -137,15 +148,24 @@ class Summarizer:
         end = events[-1].t if events else None
         return Facts(start, end, calls, task_list, alerts, failures, runs)
 
-    def summarize(self, order_id: str | None = None, order: str | None = None,
-                  events: list[Event] | None = None) -> Summary:
+    def summarize(
+        self, order_id: str | None = None, order: str | None = None, events: list[Event] | None = None
+    ) -> Summary:
         events = self.events if events is None else events
         facts = self.facts(events)
         narrative = ""
         if self.backend is not None and events:
             prompt = self.renderer.summarizer(events[-200:], order)
-            request = ModelRequest(model=self.model, prefix=prompt, rest="", functions=None,
-                                   decoding=self.decoding, role="summarizer", response="text", events=events)
+            request = ModelRequest(
+                model=self.model,
+                prefix=prompt,
+                rest="",
+                functions=None,
+                decoding=self.decoding,
+                role="summarizer",
+                response="text",
+                events=events,
+            )
             try:
                 t0 = time.monotonic()
                 raw = self.backend.complete(request).text.strip()

@@ -13,6 +13,7 @@
 - Registries: :data:`BEHAVIOURS` (component kind → behaviour), :data:`EFFECT_IMPLS`
   (effect type → implementation).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -24,12 +25,24 @@ from services.twin_mujoco.faults import FAULTS
 from services.twin_mujoco.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 from services.twin_mujoco.service import CLOCK_MODES, TwinService
 
-__all__ = ["BEHAVIOURS", "CLOCK_MODES", "EFFECT_IMPLS", "FAULTS", "Scenario", "ScenarioError", "Twin",
-           "TwinService", "build_twin_service", "load_scenario", "parse_scenario"]
+__all__ = [
+    "BEHAVIOURS",
+    "CLOCK_MODES",
+    "EFFECT_IMPLS",
+    "FAULTS",
+    "Scenario",
+    "ScenarioError",
+    "Twin",
+    "TwinService",
+    "build_twin_service",
+    "load_scenario",
+    "parse_scenario",
+]
 
 
-def build_twin_service(loaded, session, keys, scenario_path: str | Path | None = None, clock: str = "fast",
-                       seed: int = 0, **options) -> TwinService:
+def build_twin_service(
+    loaded, session, keys, scenario_path: str | Path | None = None, clock: str = "fast", seed: int = 0, **options
+) -> TwinService:
     """A :class:`TwinService` for ``loaded`` (a LoadedPlant) on ``session``; not started.
 
     ``scenario_path``: a scenario file (checked against the plant; ScenarioError names

@@ -5,6 +5,7 @@ its class. A behaviour builds its bodies, geoms and sites from the component's d
 parameters in the module's frame, binds to the compiled model, keeps its runtime state
 and reports it (``state()``; ``main_field`` is the field ``rising``/``falling`` read).
 """
+
 from __future__ import annotations
 
 import math
@@ -12,14 +13,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from shopfloor.registry import Registry
 from services.twin_mujoco.model import BELT_THICKNESS, STRUCT, VISUAL, BeltLine, Frame, Mjcf, quat_z
+from shopfloor.registry import Registry
 
 if TYPE_CHECKING:
     from services.twin_mujoco.core import Twin
     from services.twin_mujoco.objects import SimObject
 
-BEHAVIOURS: Registry[type["Behaviour"]] = Registry("twin component behaviour")
+BEHAVIOURS: Registry[type[Behaviour]] = Registry("twin component behaviour")
 
 GATE_HALF = 0.005  # half thickness of a holder's stop plate
 HELD_OFFSET = 0.03 + GATE_HALF  # a held carrier's centre sits at the holder's `at`
@@ -41,7 +42,7 @@ class Behaviour:
     kind: str = ""
     main_field: str | None = None
 
-    def __init__(self, twin: "Twin", module: str, comp, frame: Frame) -> None:
+    def __init__(self, twin: Twin, module: str, comp, frame: Frame) -> None:
         self.twin = twin
         self.module = module
         self.comp = comp
@@ -102,8 +103,10 @@ class ConveyorBehaviour(Behaviour):
             self.feeds_adjacent = float(np.hypot(*(target - self.line.end))) <= 0.15
             self.feeds.fed_by.append(self)
         # A conveyor no function drives runs all the time (an outlet belt, a chute).
-        driven = any(f.effect.type == "conveyor_run" and f.effect.component == self.id
-                     for f in self.twin.plant.modules[self.module].functions)
+        driven = any(
+            f.effect.type == "conveyor_run" and f.effect.component == self.id
+            for f in self.twin.plant.modules[self.module].functions
+        )
         self.always_on = not driven
         if self.always_on:
             self.running = True
@@ -112,15 +115,37 @@ class ConveyorBehaviour(Behaviour):
         ln = self.line
         mid = (ln.start + ln.end) / 2
         z = ln.top - BELT_THICKNESS / 2
-        mj.geom(None, STRUCT, name=f"{self.name}/belt", type="box", pos=(mid[0], mid[1], z),
-                size=(ln.length / 2, ln.width / 2, BELT_THICKNESS / 2), quat=quat_z(ln.yaw),
-                condim="1", priority="1", rgba="0.2 0.2 0.22 1")
-        mj.geom(None, VISUAL, name=f"{self.name}/frame", type="box", pos=(mid[0], mid[1], (ln.top - BELT_THICKNESS) / 2),
-                size=(ln.length / 2, ln.width / 2 * 0.8, (ln.top - BELT_THICKNESS) / 2), quat=quat_z(ln.yaw),
-                rgba="0.55 0.55 0.6 1")
+        mj.geom(
+            None,
+            STRUCT,
+            name=f"{self.name}/belt",
+            type="box",
+            pos=(mid[0], mid[1], z),
+            size=(ln.length / 2, ln.width / 2, BELT_THICKNESS / 2),
+            quat=quat_z(ln.yaw),
+            condim="1",
+            priority="1",
+            rgba="0.2 0.2 0.22 1",
+        )
+        mj.geom(
+            None,
+            VISUAL,
+            name=f"{self.name}/frame",
+            type="box",
+            pos=(mid[0], mid[1], (ln.top - BELT_THICKNESS) / 2),
+            size=(ln.length / 2, ln.width / 2 * 0.8, (ln.top - BELT_THICKNESS) / 2),
+            quat=quat_z(ln.yaw),
+            rgba="0.55 0.55 0.6 1",
+        )
         if self.feeds is not None and self.feeds_adjacent:
-            _bridge(mj, f"{self.name}/to_{self.feeds.id}", ln.end, self.feeds.line.at(self.feeds_at),
-                    min(ln.top, self.feeds.line.top), min(ln.width, self.feeds.line.width))
+            _bridge(
+                mj,
+                f"{self.name}/to_{self.feeds.id}",
+                ln.end,
+                self.feeds.line.at(self.feeds_at),
+                min(ln.top, self.feeds.line.top),
+                min(ln.width, self.feeds.line.width),
+            )
 
     def velocity(self) -> np.ndarray:
         if not self.running or self.twin.stuck(self):
@@ -129,8 +154,7 @@ class ConveyorBehaviour(Behaviour):
         return self.line.dir * (self.comp.speed * sign)
 
     def state(self) -> dict[str, Any]:
-        return {"running": self.running, "direction": self.direction, "until": self.until,
-                "speed": self.comp.speed}
+        return {"running": self.running, "direction": self.direction, "until": self.until, "speed": self.comp.speed}
 
     def run(self, direction: str, duration: float, on_stop) -> None:
         if self.timer is not None:
@@ -165,9 +189,18 @@ def _bridge(mj: Mjcf, name: str, a, b, top: float, width: float) -> None:
     if n < 1e-4:
         return
     mid = (np.asarray(a) + np.asarray(b)) / 2
-    mj.geom(None, STRUCT, name=name, type="box", pos=(mid[0], mid[1], top - BELT_THICKNESS / 2),
-            size=(n / 2, width / 2, BELT_THICKNESS / 2), quat=quat_z(math.atan2(d[1], d[0])),
-            condim="1", priority="1", rgba="0.3 0.3 0.32 1")
+    mj.geom(
+        None,
+        STRUCT,
+        name=name,
+        type="box",
+        pos=(mid[0], mid[1], top - BELT_THICKNESS / 2),
+        size=(n / 2, width / 2, BELT_THICKNESS / 2),
+        quat=quat_z(math.atan2(d[1], d[0])),
+        condim="1",
+        priority="1",
+        rgba="0.3 0.3 0.32 1",
+    )
 
 
 class _OnConveyor(Behaviour):
@@ -193,8 +226,7 @@ class SensorBehaviour(_OnConveyor):
     def build(self, mj: Mjcf) -> None:
         ln = self.conveyor.line
         p = self.point + ln.normal * (ln.width / 2 + 0.01)
-        mj.site(f"{self.name}/eye", (p[0], p[1], ln.top + 0.02), size="0.008", rgba="0.1 0.8 0.2 1",
-                type="sphere")
+        mj.site(f"{self.name}/eye", (p[0], p[1], ln.top + 0.02), size="0.008", rgba="0.1 0.8 0.2 1", type="sphere")
 
     def state(self) -> dict[str, Any]:
         return {"occupied": self.occupied, "object": self.object}
@@ -222,8 +254,14 @@ class HolderBehaviour(_OnConveyor):
     def build(self, mj: Mjcf) -> None:
         ln = self.conveyor.line
         b = mj.body(f"{self.name}/gate", self._closed_pos(), mocap="true", quat=quat_z(ln.yaw))
-        mj.geom(b, STRUCT, name=f"{self.name}/plate", type="box", size=(GATE_HALF, ln.width / 2 + 0.005, 0.03),
-                rgba="0.9 0.55 0.1 1")
+        mj.geom(
+            b,
+            STRUCT,
+            name=f"{self.name}/plate",
+            type="box",
+            size=(GATE_HALF, ln.width / 2 + 0.005, 0.03),
+            rgba="0.9 0.55 0.1 1",
+        )
 
     def bind(self, m) -> None:
         self.mocap = int(m.body_mocapid[m.body(f"{self.name}/gate").id])
@@ -256,12 +294,26 @@ class SwitchBehaviour(_OnConveyor):
     def build(self, mj: Mjcf) -> None:
         ln = self.conveyor.line
         p = self.point - ln.normal * (ln.width / 2 + 0.012)
-        mj.geom(None, VISUAL, name=f"{self.name}/flap", type="box", pos=(p[0], p[1], ln.top + 0.02),
-                size=(0.02, 0.004, 0.015), quat=quat_z(ln.yaw), rgba="0.2 0.5 0.9 1")
+        mj.geom(
+            None,
+            VISUAL,
+            name=f"{self.name}/flap",
+            type="box",
+            pos=(p[0], p[1], ln.top + 0.02),
+            size=(0.02, 0.004, 0.015),
+            quat=quat_z(ln.yaw),
+            rgba="0.2 0.5 0.9 1",
+        )
         if self.adjacent:
             entry = self.target.line.at(self.comp.divert_at)
-            _bridge(mj, f"{self.name}/to_{self.target.id}", self.point, entry,
-                    min(ln.top, self.target.line.top), min(ln.width, self.target.line.width))
+            _bridge(
+                mj,
+                f"{self.name}/to_{self.target.id}",
+                self.point,
+                entry,
+                min(ln.top, self.target.line.top),
+                min(ln.width, self.target.line.width),
+            )
 
     def state(self) -> dict[str, Any]:
         return {"diverted": self.diverted}
@@ -274,8 +326,16 @@ class RfidBehaviour(_OnConveyor):
     def build(self, mj: Mjcf) -> None:
         ln = self.conveyor.line
         p = self.point - ln.normal * (ln.width / 2 + 0.015)
-        mj.geom(None, VISUAL, name=f"{self.name}/antenna", type="box", pos=(p[0], p[1], ln.top + 0.015),
-                size=(0.015, 0.004, 0.015), quat=quat_z(ln.yaw), rgba="0.6 0.2 0.7 1")
+        mj.geom(
+            None,
+            VISUAL,
+            name=f"{self.name}/antenna",
+            type="box",
+            pos=(p[0], p[1], ln.top + 0.015),
+            size=(0.015, 0.004, 0.015),
+            quat=quat_z(ln.yaw),
+            rgba="0.6 0.2 0.7 1",
+        )
 
     def state(self) -> dict[str, Any]:
         return {"last_read": getattr(self, "last_read", None)}
@@ -316,11 +376,26 @@ class ShelfBehaviour(Behaviour):
         h = (len(c.rows) - 1) * c.pitch + c.pitch
         local = (c.origin[0] + (len(c.columns) - 1) * c.pitch / 2, c.origin[1] + (len(c.rows) - 1) * c.pitch / 2)
         p = self.frame.point(local)
-        mj.geom(None, STRUCT, name=f"{self.name}/plate", type="box", pos=(p[0], p[1], self.SHELF_TOP - 0.005),
-                size=(w / 2, h / 2, 0.005), quat=quat_z(self.frame.yaw), rgba="0.6 0.45 0.3 1")
-        mj.geom(None, VISUAL, name=f"{self.name}/legs", type="box", pos=(p[0], p[1], (self.SHELF_TOP - 0.01) / 2),
-                size=(w / 2 * 0.9, h / 2 * 0.9, (self.SHELF_TOP - 0.01) / 2), quat=quat_z(self.frame.yaw),
-                rgba="0.5 0.38 0.25 1")
+        mj.geom(
+            None,
+            STRUCT,
+            name=f"{self.name}/plate",
+            type="box",
+            pos=(p[0], p[1], self.SHELF_TOP - 0.005),
+            size=(w / 2, h / 2, 0.005),
+            quat=quat_z(self.frame.yaw),
+            rgba="0.6 0.45 0.3 1",
+        )
+        mj.geom(
+            None,
+            VISUAL,
+            name=f"{self.name}/legs",
+            type="box",
+            pos=(p[0], p[1], (self.SHELF_TOP - 0.01) / 2),
+            size=(w / 2 * 0.9, h / 2 * 0.9, (self.SHELF_TOP - 0.01) / 2),
+            quat=quat_z(self.frame.yaw),
+            rgba="0.5 0.38 0.25 1",
+        )
 
     def free_slots(self) -> list[str]:
         return [s for s, o in self.slots.items() if o is None]
@@ -346,11 +421,19 @@ class ArmBehaviour(Behaviour):
         self.storage: ShelfBehaviour = self.twin.component(self.module, self.comp.storage)
         #: The arm's named positions (besides the storage's slots): name → the holder it works at.
         self.positions: dict[str, HolderBehaviour] = {
-            name: self.twin.component(self.module, p.holder) for name, p in self.comp.positions.items()}
+            name: self.twin.component(self.module, p.holder) for name, p in self.comp.positions.items()
+        }
 
     def build(self, mj: Mjcf) -> None:
-        mj.geom(None, VISUAL, name=f"{self.name}/base", type="cylinder", pos=(self.base[0], self.base[1], 0.1),
-                size=(0.04, 0.1), rgba="0.9 0.5 0.1 1")
+        mj.geom(
+            None,
+            VISUAL,
+            name=f"{self.name}/base",
+            type="cylinder",
+            pos=(self.base[0], self.base[1], 0.1),
+            size=(0.04, 0.1),
+            rgba="0.9 0.5 0.1 1",
+        )
         b = mj.body(f"{self.name}/effector", self.home, mocap="true")
         mj.geom(b, VISUAL, name=f"{self.name}/gripper", type="box", size=(0.015, 0.015, 0.02), rgba="0.3 0.3 0.3 1")
 
@@ -378,8 +461,7 @@ class ArmBehaviour(Behaviour):
         return float(np.hypot(p[0] - self.base[0], p[1] - self.base[1])) <= self.comp.reach + 1e-9
 
     def state(self) -> dict[str, Any]:
-        return {"busy": self.busy, "pose": self.pose,
-                "holding": self.holding.id if self.holding is not None else None}
+        return {"busy": self.busy, "pose": self.pose, "holding": self.holding.id if self.holding is not None else None}
 
 
 @behaviour("process_machine")
@@ -396,15 +478,26 @@ class MachineBehaviour(Behaviour):
         self.holder: HolderBehaviour = self.twin.component(self.module, self.comp.holder)
 
     def build(self, mj: Mjcf) -> None:
-        mj.geom(None, VISUAL, name=f"{self.name}/housing", type="box", pos=(self.table[0], self.table[1], 0.08),
-                size=(0.06, 0.05, 0.08), quat=quat_z(self.frame.yaw), rgba="0.3 0.55 0.6 1")
+        mj.geom(
+            None,
+            VISUAL,
+            name=f"{self.name}/housing",
+            type="box",
+            pos=(self.table[0], self.table[1], 0.08),
+            size=(0.06, 0.05, 0.08),
+            quat=quat_z(self.frame.yaw),
+            rgba="0.3 0.55 0.6 1",
+        )
 
     def anchor(self) -> np.ndarray:
         return self.table
 
     def state(self) -> dict[str, Any]:
-        return {"busy": self.busy, "process": self.comp.process,
-                "loaded": self.loaded.id if self.loaded is not None else None}
+        return {
+            "busy": self.busy,
+            "process": self.comp.process,
+            "loaded": self.loaded.id if self.loaded is not None else None,
+        }
 
 
 @behaviour("mobile_robot")
@@ -426,10 +519,23 @@ class MobileRobotBehaviour(Behaviour):
 
     def build(self, mj: Mjcf) -> None:
         b = mj.body(f"{self.name}/chassis", self.position, mocap="true")
-        mj.geom(b, STRUCT, name=f"{self.name}/hull", type="box", size=(ROBOT_HALF, ROBOT_HALF, ROBOT_HEIGHT / 2),
-                rgba="0.85 0.85 0.9 1")
-        mj.geom(b, VISUAL, name=f"{self.name}/lamp", type="cylinder", pos=(0, 0, ROBOT_HEIGHT / 2 + 0.005),
-                size=(0.015, 0.005), rgba="0.1 0.6 0.9 1")
+        mj.geom(
+            b,
+            STRUCT,
+            name=f"{self.name}/hull",
+            type="box",
+            size=(ROBOT_HALF, ROBOT_HALF, ROBOT_HEIGHT / 2),
+            rgba="0.85 0.85 0.9 1",
+        )
+        mj.geom(
+            b,
+            VISUAL,
+            name=f"{self.name}/lamp",
+            type="cylinder",
+            pos=(0, 0, ROBOT_HEIGHT / 2 + 0.005),
+            size=(0.015, 0.005),
+            rgba="0.1 0.6 0.9 1",
+        )
 
     def bind(self, m) -> None:
         body = m.body(f"{self.name}/chassis").id
@@ -462,6 +568,11 @@ class MobileRobotBehaviour(Behaviour):
         return self.motion is not None
 
     def state(self) -> dict[str, Any]:
-        return {"position": [round(float(v), 4) for v in self.position[:2]], "moving": self.motion is not None,
-                "destination": self.destination, "docked_at": self.docked_at,
-                "dock": self.dock[0] if self.dock else None, "loaded": bool(self.carrying)}
+        return {
+            "position": [round(float(v), 4) for v in self.position[:2]],
+            "moving": self.motion is not None,
+            "destination": self.destination,
+            "docked_at": self.docked_at,
+            "dock": self.dock[0] if self.dock else None,
+            "loaded": bool(self.carrying),
+        }

@@ -4,6 +4,7 @@ Time is seconds since midnight. It moves only when the twin takes a tick
 (:meth:`SimClock.advance`); a timer runs at the first tick whose time reaches its due
 time, in (due, scheduling order), so one seed gives one order of effects.
 """
+
 from __future__ import annotations
 
 import heapq
@@ -18,7 +19,7 @@ class Timer:
     def __init__(self, due: float, seq: int, fn: Callable[[], None], module: str | None) -> None:
         self.due, self.seq, self.fn, self.module, self.cancelled = due, seq, fn, module, False
 
-    def __lt__(self, other: "Timer") -> bool:
+    def __lt__(self, other: Timer) -> bool:
         return (self.due, self.seq) < (other.due, other.seq)
 
 

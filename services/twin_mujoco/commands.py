@@ -6,16 +6,16 @@ rejected with an ``error_code`` and changes nothing. An accepted call is observe
 effect's implementation (:data:`~services.twin_mujoco.effects.EFFECT_IMPLS`), which
 reports the outcomes. A module without power only runs the effects that need none.
 """
+
 from __future__ import annotations
 
 from collections import Counter
 from typing import TYPE_CHECKING
 
+from services.twin_mujoco.effects import EFFECT_IMPLS, EffectContext
 from shopfloor.bus.payloads import CallAccepted, CommandReply
 from shopfloor.calls import CallError, bind_call, parse_call
-from shopfloor.plant.effects import FAILURE_OUTCOMES
 from shopfloor.registry import did_you_mean
-from services.twin_mujoco.effects import EFFECT_IMPLS, EffectContext
 
 if TYPE_CHECKING:
     from services.twin_mujoco.core import Twin
@@ -29,15 +29,14 @@ MAX_REPLIES = 10_000
 class Commands:
     """Executes calls on the twin, at most once per request id (see the module docstring)."""
 
-    def __init__(self, twin: "Twin") -> None:
+    def __init__(self, twin: Twin) -> None:
         self.twin = twin
         #: The current task text per module (verification effects check workpieces against it).
         self.tasks: dict[str, str] = {}
         self._replies: dict[str, CommandReply] = {}
         self._calls: Counter = Counter()
 
-    def execute(self, call: str, module: str, request_id: str | None = None,
-                agent: str | None = None) -> CommandReply:
+    def execute(self, call: str, module: str, request_id: str | None = None, agent: str | None = None) -> CommandReply:
         """Validate and execute one call on ``module`` (see :meth:`Twin.execute`)."""
         rid = request_id or f"local-{len(self._replies) + 1}"
         if rid in self._replies:
@@ -52,8 +51,13 @@ class Commands:
         tw = self.twin
         mod = tw.plant.modules.get(module)
         if mod is None:
-            return CommandReply(request_id=rid, accepted=False, error_code="unknown_module", t=tw.now,
-                                message=f"unknown module {module!r}.{did_you_mean(module, list(tw.plant.modules))}")
+            return CommandReply(
+                request_id=rid,
+                accepted=False,
+                error_code="unknown_module",
+                t=tw.now,
+                message=f"unknown module {module!r}.{did_you_mean(module, list(tw.plant.modules))}",
+            )
         try:
             bound = bind_call(parse_call(text), mod.function_map)
         except CallError as exc:
@@ -71,8 +75,9 @@ class Commands:
             ctx.fail()
         else:
             EFFECT_IMPLS.get(etype)(ctx)
-        return CommandReply(request_id=rid, accepted=True, canonical=canonical, t=tw.now,
-                            message=f"{canonical} accepted")
+        return CommandReply(
+            request_id=rid, accepted=True, canonical=canonical, t=tw.now, message=f"{canonical} accepted"
+        )
 
     def set_task(self, module: str, task: str | None) -> None:
         """The module's current task text (None: no task)."""

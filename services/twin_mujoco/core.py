@@ -21,6 +21,7 @@ Everything random draws from one ``random.Random(seed)``, so one seed gives one 
 - :class:`~services.twin_mujoco.commands.Commands`: calls, once per request id;
 - :class:`~services.twin_mujoco.reporting.Reporter`: observations, states, snapshots.
 """
+
 from __future__ import annotations
 
 import random
@@ -30,13 +31,16 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from shopfloor.bus.payloads import ComponentState, CommandReply, FaultInjection, Snapshot, WorkpieceState
-from shopfloor.events import parse_clock
 from services.twin_mujoco.behaviours import (
-    BEHAVIOURS, Behaviour, ConveyorBehaviour, HolderBehaviour, SensorBehaviour, ShelfBehaviour,
+    BEHAVIOURS,
+    Behaviour,
+    ConveyorBehaviour,
+    HolderBehaviour,
+    SensorBehaviour,
+    ShelfBehaviour,
 )
 from services.twin_mujoco.clock import SimClock, Timer
-from services.twin_mujoco.commands import FAILURE_OUTCOMES, MAX_REPLIES, POWERLESS_OK, Commands
+from services.twin_mujoco.commands import MAX_REPLIES, POWERLESS_OK, Commands
 from services.twin_mujoco.faults import FaultBook
 from services.twin_mujoco.injection import FaultInjector
 from services.twin_mujoco.model import Frame, Mjcf
@@ -45,6 +49,9 @@ from services.twin_mujoco.ownership import Ownership
 from services.twin_mujoco.reporting import Reporter
 from services.twin_mujoco.scenario import Scenario, ScenarioError, check_against_plant, parse_time
 from services.twin_mujoco.sensing import Sensing
+from shopfloor.bus.payloads import CommandReply, ComponentState, FaultInjection, Snapshot, WorkpieceState
+from shopfloor.events import parse_clock
+from shopfloor.plant.effects import FAILURE_OUTCOMES
 
 __all__ = ["FAILURE_OUTCOMES", "MAX_REPLIES", "POWERLESS_OK", "Twin"]
 
@@ -52,8 +59,16 @@ __all__ = ["FAILURE_OUTCOMES", "MAX_REPLIES", "POWERLESS_OK", "Twin"]
 class Twin:
     """The simulated plant. Not thread-safe: a caller serialises access (TwinService does)."""
 
-    def __init__(self, loaded, scenario: Scenario | None = None, seed: int = 0, *,
-                 timestep: float = 0.025, control_dt: float = 0.1, keep_history: bool = True) -> None:
+    def __init__(
+        self,
+        loaded,
+        scenario: Scenario | None = None,
+        seed: int = 0,
+        *,
+        timestep: float = 0.025,
+        control_dt: float = 0.1,
+        keep_history: bool = True,
+    ) -> None:
         self.loaded = loaded
         self.plant = getattr(loaded, "plant", loaded)
         self.scenario = scenario or Scenario(plant=self.plant.name)
@@ -94,8 +109,13 @@ class Twin:
         inventory: list[tuple[ShelfBehaviour, str, SimObject]] = []
         arrivals: list[tuple[float, Any, SimObject, SimObject | None]] = []
         for item in self.scenario.inventory:
-            shelf = next(b for b in self.behaviours.values() if isinstance(b, ShelfBehaviour) and b.module == item.module
-                         and (item.storage is None or b.id == item.storage))
+            shelf = next(
+                b
+                for b in self.behaviours.values()
+                if isinstance(b, ShelfBehaviour)
+                and b.module == item.module
+                and (item.storage is None or b.id == item.storage)
+            )
             inventory.append((shelf, item.position, own.new_object(item.workpiece)))
         for a in self.scenario.arrivals:
             obj = own.new_object(a.object)
@@ -126,11 +146,18 @@ class Twin:
         for t, a, obj, top in arrivals:
             self.schedule_at(t, lambda a=a, obj=obj, top=top: own.arrive(a, obj, top))
         for spec in self.scenario.faults:
-            self.injector.add(spec.fault, spec.module, spec.component, spec.duration, dict(spec.params),
-                              at=None if spec.t is None else parse_time(spec.t, self.t0),
-                              call=None if spec.on_call is None else (spec.on_call.module or spec.module,
-                                                                     spec.on_call.function, spec.on_call.n),
-                              sensor=None if spec.on_sensor is None else (spec.module, spec.on_sensor))
+            self.injector.add(
+                spec.fault,
+                spec.module,
+                spec.component,
+                spec.duration,
+                dict(spec.params),
+                at=None if spec.t is None else parse_time(spec.t, self.t0),
+                call=None
+                if spec.on_call is None
+                else (spec.on_call.module or spec.module, spec.on_call.function, spec.on_call.n),
+                sensor=None if spec.on_sensor is None else (spec.module, spec.on_sensor),
+            )
         self._process_timers()
 
     # --- time -------------------------------------------------------------------------
@@ -192,8 +219,15 @@ class Twin:
     def state_change(self, b: Behaviour, field: str, old, new, data: dict) -> None:
         self.reporter.state_change(b, field, old, new, data)
 
-    def outcome(self, module: str, component: str | None, function: str | None, outcome: str,
-                data: dict | None = None, request_id: str | None = None) -> None:
+    def outcome(
+        self,
+        module: str,
+        component: str | None,
+        function: str | None,
+        outcome: str,
+        data: dict | None = None,
+        request_id: str | None = None,
+    ) -> None:
         self.reporter.outcome(module, component, function, outcome, data, request_id)
 
     def request(self, target: str, data: dict) -> None:
@@ -236,8 +270,10 @@ class Twin:
         return self.plant.modules[module].name
 
     def stuck(self, conveyor: ConveyorBehaviour) -> bool:
-        return (conveyor.module in self.unpowered
-                or self.faults.active("conveyor_stuck", conveyor.module, conveyor.id) is not None)
+        return (
+            conveyor.module in self.unpowered
+            or self.faults.active("conveyor_stuck", conveyor.module, conveyor.id) is not None
+        )
 
     # --- objects ------------------------------------------------------------------------
     @property
@@ -271,8 +307,9 @@ class Twin:
     def riders(self, base: SimObject) -> list[SimObject]:
         return self.ownership.riders(base)
 
-    def on_line(self, conveyor: ConveyorBehaviour, s_lo: float, s_hi: float, lateral: float | None = None,
-                height: float = 0.15) -> list[tuple[float, SimObject]]:
+    def on_line(
+        self, conveyor: ConveyorBehaviour, s_lo: float, s_hi: float, lateral: float | None = None, height: float = 0.15
+    ) -> list[tuple[float, SimObject]]:
         """Free objects over a stretch of a belt (by their real positions), sorted along it."""
         return self.ownership.on_line(conveyor, s_lo, s_hi, lateral, height)
 
@@ -289,13 +326,13 @@ class Twin:
         """A runtime fault (``FaultInjection``); params may hold duration, on_call, on_sensor."""
         self.injector.inject(injection)
 
-    def activate_fault(self, kind: str, module: str, component: str | None, duration: float | None,
-                       params: dict | None = None) -> None:
+    def activate_fault(
+        self, kind: str, module: str, component: str | None, duration: float | None, params: dict | None = None
+    ) -> None:
         self.injector.activate(kind, module, component, duration, params)
 
     # --- calls --------------------------------------------------------------------------
-    def execute(self, call: str, module: str, request_id: str | None = None,
-                agent: str | None = None) -> CommandReply:
+    def execute(self, call: str, module: str, request_id: str | None = None, agent: str | None = None) -> CommandReply:
         """Validate and execute one call on ``module``.
 
         Returns the reply (accepted or rejected with ``error_code``). A rejected call

@@ -5,6 +5,7 @@ implementation acts on the simulation and reports the effect's named outcomes, w
 ``data`` holds the call's arguments plus results (see docs/ARCHITECTURE.md). Outcomes
 that take time are scheduled in simulated time.
 """
+
 from __future__ import annotations
 
 import re
@@ -14,19 +15,27 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from services.twin_mujoco.behaviours import (
+    GATE_HALF,
+    ROBOT_HALF,
+    ArmBehaviour,
+    ConveyorBehaviour,
+    HolderBehaviour,
+    MachineBehaviour,
+    MobileRobotBehaviour,
+    RfidBehaviour,
+    ShelfBehaviour,
+    SwitchBehaviour,
+)
 from shopfloor.plant.effects import EFFECTS, FAILURE_OUTCOMES
 from shopfloor.registry import Registry
-from services.twin_mujoco.behaviours import (
-    GATE_HALF, ROBOT_HALF, ArmBehaviour, ConveyorBehaviour, HolderBehaviour, MachineBehaviour,
-    MobileRobotBehaviour, RfidBehaviour, ShelfBehaviour, SwitchBehaviour,
-)
 
 if TYPE_CHECKING:
-    from shopfloor.plant.models import Function
     from services.twin_mujoco.core import Twin
     from services.twin_mujoco.objects import SimObject
+    from shopfloor.plant.models import Function
 
-EFFECT_IMPLS: Registry[Callable[["EffectContext"], None]] = Registry("twin effect implementation")
+EFFECT_IMPLS: Registry[Callable[[EffectContext], None]] = Registry("twin effect implementation")
 
 
 def effect(name: str):
@@ -41,9 +50,9 @@ def effect(name: str):
 
 @dataclass
 class EffectContext:
-    twin: "Twin"
+    twin: Twin
     module: str
-    function: "Function"
+    function: Function
     args: dict[str, Any]
     request_id: str
 
@@ -53,8 +62,14 @@ class EffectContext:
         return None if cid is None else self.twin.behaviours[(self.module, cid)]
 
     def outcome(self, name: str, module: str | None = None, **data) -> None:
-        self.twin.outcome(module or self.module, self.function.effect.component, self.function.name, name,
-                          {**self.args, **data}, self.request_id)
+        self.twin.outcome(
+            module or self.module,
+            self.function.effect.component,
+            self.function.name,
+            name,
+            {**self.args, **data},
+            self.request_id,
+        )
 
     def later(self, delay: float, fn: Callable[[], None]):
         return self.twin.schedule(delay, fn, module=self.module)
@@ -76,6 +91,7 @@ class EffectContext:
 
 # --- words ----------------------------------------------------------------------------------
 
+
 def _words(text: str) -> list[str]:
     return re.findall(r"[a-z0-9]+", str(text).lower())
 
@@ -93,6 +109,7 @@ def mentioned(description: str, text: str) -> bool:
 
 
 # --- transfer line ----------------------------------------------------------------------------
+
 
 @effect("conveyor_run")
 def _conveyor_run(ctx: EffectContext) -> None:
@@ -148,7 +165,8 @@ def _switch_set(ctx: EffectContext) -> None:
 
 # --- RFID ---------------------------------------------------------------------------------------
 
-def _tag_at(ctx: EffectContext, reader: RfidBehaviour) -> "SimObject | None":
+
+def _tag_at(ctx: EffectContext, reader: RfidBehaviour) -> SimObject | None:
     tw = ctx.twin
     found = tw.on_line(reader.conveyor, reader.comp.at - reader.ZONE - 0.03, reader.comp.at + reader.ZONE + 0.03)
     objs = [o for _, o in found]
@@ -156,7 +174,7 @@ def _tag_at(ctx: EffectContext, reader: RfidBehaviour) -> "SimObject | None":
     return (loads or objs or [None])[0]
 
 
-def _after_read(ctx: EffectContext, done: Callable[["SimObject | None"], None]) -> None:
+def _after_read(ctx: EffectContext, done: Callable[[SimObject | None], None]) -> None:
     reader: RfidBehaviour = ctx.component
 
     def finish() -> None:
@@ -215,7 +233,7 @@ def _export_verify(ctx: EffectContext) -> None:
         ctx.outcome("not_verified")
 
 
-def _module_workpieces(tw: "Twin", module: str) -> list["SimObject"]:
+def _module_workpieces(tw: Twin, module: str) -> list[SimObject]:
     """Objects that carry nothing (workpieces) on the module's belts (by position), upstream first."""
     out = []
     for c in tw.conveyors:
@@ -226,6 +244,7 @@ def _module_workpieces(tw: "Twin", module: str) -> list["SimObject"]:
 
 
 # --- storage -------------------------------------------------------------------------------------
+
 
 @effect("query_inventory")
 def _query_inventory(ctx: EffectContext) -> None:
@@ -371,7 +390,8 @@ def _arm_reset(ctx: EffectContext) -> None:
 
 # --- machines ---------------------------------------------------------------------------------------
 
-def _workpiece_for(ctx: EffectContext, machine: MachineBehaviour) -> "SimObject | None":
+
+def _workpiece_for(ctx: EffectContext, machine: MachineBehaviour) -> SimObject | None:
     if machine.loaded is not None:
         return machine.loaded
     wps = [o for o in ctx.twin.at_holder(machine.holder) if not o.carries]
@@ -459,7 +479,7 @@ def _machine_unload(ctx: EffectContext) -> None:
     ctx.later(machine.comp.load_time, done)
 
 
-def _stamp(tw: "Twin", obj: "SimObject", fn: "Function", args: dict) -> None:
+def _stamp(tw: Twin, obj: SimObject, fn: Function, args: dict) -> None:
     """Record on the workpiece what the run's function declares it leaves (``stamps:``)."""
     for st in fn.stamps:
         if any(args.get(k) != v for k, v in st.when.items()):
@@ -503,7 +523,8 @@ def _machine_run(ctx: EffectContext) -> None:
 
 # --- transport robot -----------------------------------------------------------------------------------
 
-def _robot_of(tw: "Twin", module: str) -> MobileRobotBehaviour | None:
+
+def _robot_of(tw: Twin, module: str) -> MobileRobotBehaviour | None:
     return next((b for b in tw.behaviours.values() if isinstance(b, MobileRobotBehaviour) and b.module == module), None)
 
 
@@ -511,8 +532,7 @@ def _robot_of(tw: "Twin", module: str) -> MobileRobotBehaviour | None:
 def _robot_request(ctx: EffectContext) -> None:
     tw = ctx.twin
     target = ctx.function.effect.module
-    if (ctx.fault("communication") or tw.faults.active("communication", target) is not None
-            or target in tw.unpowered):
+    if ctx.fault("communication") or tw.faults.active("communication", target) is not None or target in tw.unpowered:
         ctx.outcome("failed")
         return
     station = tw.module_name(ctx.module)
@@ -524,7 +544,7 @@ def _robot_request(ctx: EffectContext) -> None:
     tw.request(target, {"station": station})
 
 
-def _dock_conveyor(tw: "Twin", robot: MobileRobotBehaviour, station: str, kind: str) -> ConveyorBehaviour | None:
+def _dock_conveyor(tw: Twin, robot: MobileRobotBehaviour, station: str, kind: str) -> ConveyorBehaviour | None:
     """The conveyor of ``station`` the robot docks at to load (its outlet end) or unload (its infeed)."""
     convs = [c for c in tw.conveyors if c.module == station]
     wanted = robot.comp.load_from if kind == "load" else robot.comp.unload_to
@@ -677,6 +697,7 @@ def _robot_unload(ctx: EffectContext) -> None:
 
 
 # --- module-wide ---------------------------------------------------------------------------------
+
 
 @effect("alert")
 def _alert(ctx: EffectContext) -> None:

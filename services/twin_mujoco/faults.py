@@ -5,6 +5,7 @@ next time a sensor should fire) or put on the bus as a ``FaultInjection``. The t
 behaviours and effects ask :meth:`FaultBook.active` whether one applies and then produce
 the physical effect and the failure outcome.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -47,10 +48,16 @@ class FaultBook:
     def active(self, kind: str, module: str, component: str | None = None) -> ActiveFault | None:
         return self.active_faults.get((kind, module, component))
 
-    def activate(self, kind: str, module: str, component: str | None, now: float,
-                 duration: float | None, params: dict[str, Any] | None = None) -> ActiveFault:
-        f = ActiveFault(kind, module, component, now, None if duration is None else now + duration,
-                        dict(params or {}))
+    def activate(
+        self,
+        kind: str,
+        module: str,
+        component: str | None,
+        now: float,
+        duration: float | None,
+        params: dict[str, Any] | None = None,
+    ) -> ActiveFault:
+        f = ActiveFault(kind, module, component, now, None if duration is None else now + duration, dict(params or {}))
         self.active_faults[(kind, module, component)] = f
         return f
 

@@ -6,13 +6,14 @@ active and pending faults is :class:`~services.twin_mujoco.faults.FaultBook`; th
 module schedules them, checks an injection against the plant, and applies the physical
 side (power off, belts stopped, a holder kept closed, a sensor chattering).
 """
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from services.twin_mujoco.faults import FAULTS, ActiveFault, PendingFault
 from shopfloor.bus.payloads import FaultInjection
 from shopfloor.registry import UnknownName, did_you_mean
-from services.twin_mujoco.faults import FAULTS, ActiveFault, PendingFault
 
 if TYPE_CHECKING:
     from services.twin_mujoco.core import Twin
@@ -21,17 +22,27 @@ if TYPE_CHECKING:
 class FaultInjector:
     """Starts and ends the twin's faults (see the module docstring)."""
 
-    def __init__(self, twin: "Twin") -> None:
+    def __init__(self, twin: Twin) -> None:
         self.twin = twin
 
-    def add(self, kind: str, module: str, component: str | None, duration: float | None,
-            params: dict, at: float | None = None, call=None, sensor=None) -> None:
+    def add(
+        self,
+        kind: str,
+        module: str,
+        component: str | None,
+        duration: float | None,
+        params: dict,
+        at: float | None = None,
+        call=None,
+        sensor=None,
+    ) -> None:
         """A scenario's fault: at time ``at`` (now if None), or on a call or a sensor."""
         tw = self.twin
         FAULTS.get(kind)
         if call is None and sensor is None:
-            tw.schedule_at(tw.now if at is None else at,
-                           lambda: self.activate(kind, module, component, duration, params))
+            tw.schedule_at(
+                tw.now if at is None else at, lambda: self.activate(kind, module, component, duration, params)
+            )
         else:
             tw.faults.pending.append(PendingFault(kind, module, component, duration, params, None, call, sensor))
 
@@ -40,14 +51,19 @@ class FaultInjector:
         tw = self.twin
         spec = FAULTS.get(injection.fault)
         if injection.module not in tw.plant.modules:
-            raise UnknownName(f"unknown module {injection.module!r}."
-                              f"{did_you_mean(injection.module, list(tw.plant.modules))}")
+            raise UnknownName(
+                f"unknown module {injection.module!r}.{did_you_mean(injection.module, list(tw.plant.modules))}"
+            )
         if spec.component_kind is not None:
             b = tw.behaviours.get((injection.module, injection.component or ""))
             if b is None or b.kind != spec.component_kind:
-                ok = [c for (m, c), x in tw.behaviours.items() if m == injection.module and x.kind == spec.component_kind]
-                raise UnknownName(f"fault {injection.fault!r} needs a {spec.component_kind} of {injection.module!r} "
-                                  f"as component, one of: {', '.join(ok) or '(none)'}")
+                ok = [
+                    c for (m, c), x in tw.behaviours.items() if m == injection.module and x.kind == spec.component_kind
+                ]
+                raise UnknownName(
+                    f"fault {injection.fault!r} needs a {spec.component_kind} of {injection.module!r} "
+                    f"as component, one of: {', '.join(ok) or '(none)'}"
+                )
         p = dict(injection.params)
         duration = p.pop("duration", None)
         call = p.pop("on_call", None)
@@ -59,11 +75,13 @@ class FaultInjector:
         if call is None and sensor is None:
             self.activate(injection.fault, injection.module, injection.component, duration, p)
         else:
-            tw.faults.pending.append(PendingFault(injection.fault, injection.module, injection.component,
-                                                  duration, p, None, call, sensor))
+            tw.faults.pending.append(
+                PendingFault(injection.fault, injection.module, injection.component, duration, p, None, call, sensor)
+            )
 
-    def activate(self, kind: str, module: str, component: str | None, duration: float | None,
-                 params: dict | None = None) -> None:
+    def activate(
+        self, kind: str, module: str, component: str | None, duration: float | None, params: dict | None = None
+    ) -> None:
         """The fault starts now (for ``duration`` simulated seconds, or until the end)."""
         tw = self.twin
         spec = FAULTS.get(kind)

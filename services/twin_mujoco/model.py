@@ -3,6 +3,7 @@
 Every body, geom and actuator of the MuJoCo model is added here by the component
 behaviours and the objects; nothing is written by hand per plant.
 """
+
 from __future__ import annotations
 
 import math
@@ -81,8 +82,14 @@ class Mjcf:
     def __init__(self, name: str, timestep: float) -> None:
         self.root = ET.Element("mujoco", model=name)
         ET.SubElement(self.root, "compiler", angle="radian", autolimits="true")
-        opt = ET.SubElement(self.root, "option", timestep=fmt(timestep), integrator="implicitfast",
-                            cone="pyramidal", gravity="0 0 -9.81")
+        opt = ET.SubElement(
+            self.root,
+            "option",
+            timestep=fmt(timestep),
+            integrator="implicitfast",
+            cone="pyramidal",
+            gravity="0 0 -9.81",
+        )
         ET.SubElement(opt, "flag", energy="disable")
         ET.SubElement(self.root, "size", memory="16M")
         vis = ET.SubElement(self.root, "visual")
@@ -91,8 +98,17 @@ class Mjcf:
         self.actuator = ET.SubElement(self.root, "actuator")
         ET.SubElement(self.worldbody, "site", name="world_ref", pos="0 0 0", size="0.001", group="5")
         ET.SubElement(self.worldbody, "light", pos="0 0 4", dir="0 0 -1", directional="true")
-        ET.SubElement(self.worldbody, "geom", name="floor", type="plane", size="20 20 0.1",
-                      pos=f"0 0 {FLOOR_Z}", rgba="0.85 0.85 0.82 1", friction="0.8 0.005 0.0001", **STRUCT)
+        ET.SubElement(
+            self.worldbody,
+            "geom",
+            name="floor",
+            type="plane",
+            size="20 20 0.1",
+            pos=f"0 0 {FLOOR_Z}",
+            rgba="0.85 0.85 0.82 1",
+            friction="0.8 0.005 0.0001",
+            **STRUCT,
+        )
 
     def element(self, parent, tag: str, **attrs) -> ET.Element:
         return ET.SubElement(parent, tag, {k: fmt(v) for k, v in attrs.items() if v is not None})

@@ -7,6 +7,7 @@ target to the belt's velocity; off a belt they are switched off and gravity, con
 and friction alone act. An object being carried (by an arm, a machine, the mobile
 robot) is held kinematically: gravity compensated, collisions off, pose set each tick.
 """
+
 from __future__ import annotations
 
 import math
@@ -40,10 +41,17 @@ SHAPES = {
 }
 
 COLOURS = {
-    "white": (0.95, 0.95, 0.95), "red": (0.85, 0.1, 0.1), "blue": (0.15, 0.3, 0.85),
-    "green": (0.15, 0.7, 0.2), "yellow": (0.95, 0.85, 0.1), "black": (0.08, 0.08, 0.08),
-    "grey": (0.5, 0.5, 0.5), "gray": (0.5, 0.5, 0.5), "silver": (0.75, 0.75, 0.78),
-    "brown": (0.55, 0.35, 0.2), "orange": (0.95, 0.5, 0.1),
+    "white": (0.95, 0.95, 0.95),
+    "red": (0.85, 0.1, 0.1),
+    "blue": (0.15, 0.3, 0.85),
+    "green": (0.15, 0.7, 0.2),
+    "yellow": (0.95, 0.85, 0.1),
+    "black": (0.08, 0.08, 0.08),
+    "grey": (0.5, 0.5, 0.5),
+    "gray": (0.5, 0.5, 0.5),
+    "silver": (0.75, 0.75, 0.78),
+    "brown": (0.55, 0.35, 0.2),
+    "orange": (0.95, 0.5, 0.1),
 }
 
 
@@ -69,7 +77,7 @@ class SimObject:
     active: bool = False  # in the plant (not parked)
     owner: Any = None  # the ConveyorBehaviour driving it
     attached: Any = None  # (anchor callable, offset) while carried kinematically
-    riding: "SimObject | None" = None  # the carrier it sits on (carried with it, kinematically)
+    riding: SimObject | None = None  # the carrier it sits on (carried with it, kinematically)
     drive_on: bool = False
 
     @property
@@ -92,37 +100,57 @@ class SimObject:
         rgba = rgba_of(self.data.get("colour"), (0.35, 0.35, 0.4) if self.carries else (0.7, 0.6, 0.45))
         common = dict(OBJECT, friction="0.9 0.005 0.0001", condim="3")
         if s.kind == "box":
-            mj.geom(b, common, name=f"{self.name}/body", type="box", size=(s.half_xy, s.half_xy, s.half_z),
-                    mass=s.mass, rgba=rgba)
+            mj.geom(
+                b,
+                common,
+                name=f"{self.name}/body",
+                type="box",
+                size=(s.half_xy, s.half_xy, s.half_z),
+                mass=s.mass,
+                rgba=rgba,
+            )
         else:
-            mj.geom(b, common, name=f"{self.name}/body", type="cylinder", size=(s.half_xy, s.half_z),
-                    mass=s.mass, rgba=rgba)
+            mj.geom(
+                b, common, name=f"{self.name}/body", type="cylinder", size=(s.half_xy, s.half_z), mass=s.mass, rgba=rgba
+            )
         mj.site(f"{self.name}/site", (0, 0, 0), parent=b, size="0.002", group="5")
         for axis, gear in (("x", "1 0 0 0 0 0"), ("y", "0 1 0 0 0 0")):
-            mj.element(mj.actuator, "general", name=f"{self.name}/drive_{axis}", site=f"{self.name}/site",
-                       refsite="world_ref", gear=gear, gainprm=fmt(0.0), biasprm="0 0 0", biastype="affine",
-                       forcerange=(-DRIVE_FORCE, DRIVE_FORCE), ctrlrange="-1 1")
+            mj.element(
+                mj.actuator,
+                "general",
+                name=f"{self.name}/drive_{axis}",
+                site=f"{self.name}/site",
+                refsite="world_ref",
+                gear=gear,
+                gainprm=fmt(0.0),
+                biasprm="0 0 0",
+                biastype="affine",
+                forcerange=(-DRIVE_FORCE, DRIVE_FORCE),
+                ctrlrange="-1 1",
+            )
 
     def bind(self, m: mujoco.MjModel) -> None:
         self.body = m.body(self.name).id
         j = m.joint(self.name).id
         self.qadr = int(m.jnt_qposadr[j])
         self.dadr = int(m.jnt_dofadr[j])
-        self.geoms = list(range(int(m.body_geomadr[self.body]), int(m.body_geomadr[self.body] + m.body_geomnum[self.body])))
+        self.geoms = list(
+            range(int(m.body_geomadr[self.body]), int(m.body_geomadr[self.body] + m.body_geomnum[self.body]))
+        )
         self.act = (m.actuator(f"{self.name}/drive_x").id, m.actuator(f"{self.name}/drive_y").id)
 
     # --- state ----------------------------------------------------------------------
     def pos(self, d: mujoco.MjData) -> np.ndarray:
-        return d.qpos[self.qadr:self.qadr + 3]
+        return d.qpos[self.qadr : self.qadr + 3]
 
     def yaw(self, d: mujoco.MjData) -> float:
-        w, x, y, z = d.qpos[self.qadr + 3:self.qadr + 7]
+        w, x, y, z = d.qpos[self.qadr + 3 : self.qadr + 7]
         return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
     def set_pose(self, m, d, xyz, yaw: float = 0.0) -> None:
-        d.qpos[self.qadr:self.qadr + 3] = xyz
-        d.qpos[self.qadr + 3:self.qadr + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
-        d.qvel[self.dadr:self.dadr + 6] = 0.0
+        d.qpos[self.qadr : self.qadr + 3] = xyz
+        d.qpos[self.qadr + 3 : self.qadr + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        d.qvel[self.dadr : self.dadr + 6] = 0.0
 
     def set_carried(self, m, d, carried: bool) -> None:
         """Kinematic carrying: no gravity, no collisions (and no belt drive)."""

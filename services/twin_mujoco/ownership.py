@@ -6,6 +6,7 @@ next or a switch diverts, and drops the owner of one that left its belt. An obje
 ``rides`` a carrier, or is ``attached`` to an arm, a machine or a robot, is moved
 kinematically (no contacts) by :meth:`Ownership.move_attached`.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,7 +31,7 @@ SETTLE_TICKS = 20
 class Ownership:
     """The plant's objects, their owners and hand-over (see the module docstring)."""
 
-    def __init__(self, twin: "Twin") -> None:
+    def __init__(self, twin: Twin) -> None:
         self.twin = twin
         self.objects: list[SimObject] = []
         #: Ticks the physics must still run for objects to come to rest.
@@ -92,8 +93,9 @@ class Ownership:
         self.place(obj, (p[0], p[1], conv.line.top + obj.shape.half_z + 0.001), yaw=conv.line.yaw)
         obj.owner = conv
         if top is not None:
-            self.place(top, (p[0], p[1], conv.line.top + 2 * obj.shape.half_z + top.shape.half_z + 0.002),
-                       yaw=conv.line.yaw)
+            self.place(
+                top, (p[0], p[1], conv.line.top + 2 * obj.shape.half_z + top.shape.half_z + 0.002), yaw=conv.line.yaw
+            )
 
     def place(self, obj: SimObject, xyz, yaw: float = 0.0) -> None:
         """Put an object down at ``xyz`` (at rest, under physics; on a carrier, riding it)."""
@@ -157,16 +159,17 @@ class Ownership:
     def riders(self, base: SimObject) -> list[SimObject]:
         return [o for o in self.objects if o.riding is base]
 
-    def on_line(self, conveyor: ConveyorBehaviour, s_lo: float, s_hi: float, lateral: float | None = None,
-                height: float = 0.15) -> list[tuple[float, SimObject]]:
+    def on_line(
+        self, conveyor: ConveyorBehaviour, s_lo: float, s_hi: float, lateral: float | None = None, height: float = 0.15
+    ) -> list[tuple[float, SimObject]]:
         """Free objects over a stretch of a belt (by their real positions), sorted along it."""
         ln = conveyor.line
         lat = ln.width / 2 + 0.02 if lateral is None else lateral
         out = []
         for o in self.free_objects():
             x, y, z = o.pos(self.d)
-            s, l = ln.project(x, y)
-            if s_lo <= s <= s_hi and abs(l) <= lat and 0.0 < z - ln.top < height:
+            s, off = ln.project(x, y)
+            if s_lo <= s <= s_hi and abs(off) <= lat and 0.0 < z - ln.top < height:
                 out.append((s, o))
         out.sort(key=lambda t: (t[0], t[1].id))
         return out
@@ -254,8 +257,9 @@ class Ownership:
                 elif s < -o.shape.half_xy:
                     o.owner = None
 
-    def _pass_to(self, o: SimObject, target: ConveyorBehaviour, entry: float, adjacent: bool, x, y,
-                 deflect: bool = False) -> None:
+    def _pass_to(
+        self, o: SimObject, target: ConveyorBehaviour, entry: float, adjacent: bool, x, y, deflect: bool = False
+    ) -> None:
         if adjacent:
             if deflect:  # a switch pushes it onto the other belt at once
                 o.owner = target

@@ -5,6 +5,7 @@ in a buffer until :meth:`Reporter.drain`; with ``keep_history`` they are also ke
 ``history`` (tests and in-process episodes read it). Components whose state changed are
 remembered until :meth:`Reporter.changed_states`.
 """
+
 from __future__ import annotations
 
 import math
@@ -13,7 +14,13 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 
 from shopfloor.bus.payloads import (
-    ComponentState, Fault, Outcome, Request, Snapshot, StateChange, WorkpieceState,
+    ComponentState,
+    Fault,
+    Outcome,
+    Request,
+    Snapshot,
+    StateChange,
+    WorkpieceState,
 )
 
 if TYPE_CHECKING:
@@ -35,14 +42,14 @@ def clean(v: Any) -> Any:
 class Reporter:
     """The twin's observations and state reports (see the module docstring)."""
 
-    def __init__(self, twin: "Twin", keep_history: bool = True) -> None:
+    def __init__(self, twin: Twin, keep_history: bool = True) -> None:
         self.twin = twin
         self.keep_history = keep_history
         self.history: list = []
         #: Observations not drained yet, oldest first (read it; :meth:`drain` takes them).
         self.undrained: list = []
         self._tseq = 0
-        self._dirty: dict[str, "Behaviour"] = {}
+        self._dirty: dict[str, Behaviour] = {}
 
     # --- observations -------------------------------------------------------------------
     def emit(self, cls, **fields):
@@ -59,14 +66,28 @@ class Reporter:
         out, self.undrained = self.undrained, []
         return out
 
-    def state_change(self, b: "Behaviour", field: str, old, new, data: dict) -> None:
+    def state_change(self, b: Behaviour, field: str, old, new, data: dict) -> None:
         self.emit(StateChange, module=b.module, component=b.id, field=field, old=old, new=new, data=clean(data))
         self.mark_dirty(b)
 
-    def outcome(self, module: str, component: str | None, function: str | None, outcome: str,
-                data: dict | None = None, request_id: str | None = None) -> None:
-        self.emit(Outcome, module=module, component=component, function=function, outcome=outcome,
-                  data=clean(dict(data or {})), request_id=request_id)
+    def outcome(
+        self,
+        module: str,
+        component: str | None,
+        function: str | None,
+        outcome: str,
+        data: dict | None = None,
+        request_id: str | None = None,
+    ) -> None:
+        self.emit(
+            Outcome,
+            module=module,
+            component=component,
+            function=function,
+            outcome=outcome,
+            data=clean(dict(data or {})),
+            request_id=request_id,
+        )
 
     def request(self, target: str, data: dict) -> None:
         self.emit(Request, module=target, data=clean(data))
@@ -75,10 +96,10 @@ class Reporter:
         self.emit(Fault, module=module, fault=fault, data=clean(dict(data or {})))
 
     # --- states -------------------------------------------------------------------------
-    def mark_dirty(self, b: "Behaviour") -> None:
+    def mark_dirty(self, b: Behaviour) -> None:
         self._dirty[b.name] = b
 
-    def component_state(self, b: "Behaviour") -> ComponentState:
+    def component_state(self, b: Behaviour) -> ComponentState:
         st = dict(b.state())
         if b.module in self.twin.unpowered:
             st["powered"] = False
@@ -100,8 +121,14 @@ class Reporter:
             if not o.active:
                 continue
             p = o.pos(d)
-            out.append(WorkpieceState(id=o.id, kind=o.kind, position=(round(float(p[0]), 5), round(float(p[1]), 5),
-                                                                      round(float(p[2]), 5)), data=dict(o.data)))
+            out.append(
+                WorkpieceState(
+                    id=o.id,
+                    kind=o.kind,
+                    position=(round(float(p[0]), 5), round(float(p[1]), 5), round(float(p[2]), 5)),
+                    data=dict(o.data),
+                )
+            )
         return out
 
     def snapshot(self) -> Snapshot:

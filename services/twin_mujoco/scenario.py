@@ -6,19 +6,20 @@ read with :func:`shopfloor.yamlpos.load_yaml_file` and validated by pydantic mod
 ``extra="forbid"``; errors read ``plants/scenarios/x.yaml:12:5: faults[0].fault: ...``.
 Times are seconds after the plant's ``clock_start`` or absolute ``"HH:MM:SS"`` strings.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from services.twin_mujoco.objects import default_object_kind
+from shopfloor.events import parse_clock
 from shopfloor.plant.components import ShapeName
 from shopfloor.plant.faults import FAULTS, unknown_fault
 from shopfloor.registry import did_you_mean
 from shopfloor.yamlpos import YamlSyntaxError, load_yaml, load_yaml_file
-from services.twin_mujoco.objects import default_object_kind
-from shopfloor.events import parse_clock
 
 
 class _Strict(BaseModel):
@@ -50,8 +51,9 @@ class ObjectSpec(_Strict):
     """An object (one of the plant's `objects:` kinds: a workpiece, a carrier...) and its data."""
 
     id: str | None = Field(None, description="Object id; default: generated (the kind's id prefix and a number).")
-    kind: str | None = Field(None, description="One of the plant's object kinds; default: its first that "
-                                               "carries nothing.")
+    kind: str | None = Field(
+        None, description="One of the plant's object kinds; default: its first that carries nothing."
+    )
     description: str | None = Field(None, description="e.g. 'white plastic cylinder'.")
     colour: str | None = None
     material: str | None = None
@@ -59,10 +61,10 @@ class ObjectSpec(_Strict):
     rfid: str | None = Field(None, description="Text of its RFID tag (default: built from the data).")
     params: dict[str, Any] = Field(default_factory=dict, description="Processing parameters.")
     data: dict[str, Any] = Field(default_factory=dict, description="Any further data kept on the object.")
-    carrying: "ObjectSpec | None" = Field(None, description="An object sitting on this one (a kind that carries).")
+    carrying: ObjectSpec | None = Field(None, description="An object sitting on this one (a kind that carries).")
 
     @model_validator(mode="after")
-    def _carrying(self) -> "ObjectSpec":
+    def _carrying(self) -> ObjectSpec:
         if self.carrying is not None and self.carrying.carrying is not None:
             raise ValueError("a carried object carries nothing")
         return self
@@ -123,7 +125,7 @@ class FaultSpec(_Strict):
         return v
 
     @model_validator(mode="after")
-    def _one_trigger(self) -> "FaultSpec":
+    def _one_trigger(self) -> FaultSpec:
         if sum(x is not None for x in (self.t, self.on_call, self.on_sensor)) > 1:
             raise ValueError("give at most one of t, on_call and on_sensor")
         return self
@@ -240,16 +242,25 @@ def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
     def objects(where: tuple, spec: ObjectSpec, carried_by: str | None = None) -> None:
         kind = spec.kind or default_object_kind(plant)
         if kind not in plant.objects:
-            out.append((where + ("kind",), f"unknown object kind {kind!r}.{did_you_mean(kind, kinds)} "
-                        f"The plant's `objects:` are {', '.join(kinds)}"))
+            out.append(
+                (
+                    where + ("kind",),
+                    f"unknown object kind {kind!r}.{did_you_mean(kind, kinds)} "
+                    f"The plant's `objects:` are {', '.join(kinds)}",
+                )
+            )
             return
         if carried_by is not None and plant.objects[kind].carries:
             out.append((where + ("kind",), f"a {carried_by} carries an object that carries nothing, not a {kind}"))
         if spec.carrying is not None:
             if not plant.objects[kind].carries:
                 carriers = [n for n, k in plant.objects.items() if k.carries]
-                out.append((where + ("carrying",), f"a {kind} carries nothing; objects that do: "
-                            f"{', '.join(carriers) or '(none in this plant)'}"))
+                out.append(
+                    (
+                        where + ("carrying",),
+                        f"a {kind} carries nothing; objects that do: {', '.join(carriers) or '(none in this plant)'}",
+                    )
+                )
             else:
                 objects(where + ("carrying",), spec.carrying, kind)
 
@@ -261,13 +272,30 @@ def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
         m = module(("inventory", i), item.module)
         if m is None:
             continue
-        shelves = [c for c in m.components if c.kind == "shelf_storage"
-                   and (item.storage is None or c.id == item.storage)]
+        shelves = [
+            c for c in m.components if c.kind == "shelf_storage" and (item.storage is None or c.id == item.storage)
+        ]
         if not shelves:
-            out.append((('inventory', i,), f"module {item.module!r} has no shelf storage {item.storage or ''}".rstrip()))
+            out.append(
+                (
+                    (
+                        "inventory",
+                        i,
+                    ),
+                    f"module {item.module!r} has no shelf storage {item.storage or ''}".rstrip(),
+                )
+            )
         elif item.position not in shelves[0].shelf_ids():
-            out.append((('inventory', i, 'position',), f"unknown shelf {item.position!r}."
-                       f"{did_you_mean(item.position, shelves[0].shelf_ids())}"))
+            out.append(
+                (
+                    (
+                        "inventory",
+                        i,
+                        "position",
+                    ),
+                    f"unknown shelf {item.position!r}.{did_you_mean(item.position, shelves[0].shelf_ids())}",
+                )
+            )
     for i, a in enumerate(scenario.arrivals):
         m = module(("arrivals", i), a.module)
         if m is None:
@@ -275,14 +303,41 @@ def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
         c = m.component_map.get(a.conveyor)
         if c is None or c.kind != "conveyor":
             conveyors = [x.id for x in m.components if x.kind == "conveyor"]
-            out.append((('arrivals', i, 'conveyor',), f"unknown conveyor {a.conveyor!r}.{did_you_mean(a.conveyor, conveyors)}"))
+            out.append(
+                (
+                    (
+                        "arrivals",
+                        i,
+                        "conveyor",
+                    ),
+                    f"unknown conveyor {a.conveyor!r}.{did_you_mean(a.conveyor, conveyors)}",
+                )
+            )
         elif isinstance(a.at, str):
             on = m.component_map.get(a.at)
             if on is None or getattr(on, "conveyor", None) != a.conveyor:
-                out.append((('arrivals', i, 'at',), f"{a.at!r} is not a component on conveyor {a.conveyor!r}"))
+                out.append(
+                    (
+                        (
+                            "arrivals",
+                            i,
+                            "at",
+                        ),
+                        f"{a.at!r} is not a component on conveyor {a.conveyor!r}",
+                    )
+                )
     for i, f in enumerate(scenario.faults):
         if f.fault not in FAULTS:  # a scenario built in code, not parsed
-            out.append((('faults', i, 'fault',), unknown_fault(f.fault)))
+            out.append(
+                (
+                    (
+                        "faults",
+                        i,
+                        "fault",
+                    ),
+                    unknown_fault(f.fault),
+                )
+            )
             continue
         m = module(("faults", i), f.module)
         if m is None:
@@ -292,15 +347,43 @@ def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
             c = m.component_map.get(f.component or "")
             if c is None or c.kind != spec.component_kind:
                 ok = [x.id for x in m.components if x.kind == spec.component_kind]
-                out.append((('faults', i, 'component',), f"fault {f.fault!r} needs a {spec.component_kind} of "
-                           f"{f.module!r}; one of {', '.join(ok) or '(none)'}"))
+                out.append(
+                    (
+                        (
+                            "faults",
+                            i,
+                            "component",
+                        ),
+                        f"fault {f.fault!r} needs a {spec.component_kind} of "
+                        f"{f.module!r}; one of {', '.join(ok) or '(none)'}",
+                    )
+                )
         if f.on_call is not None:
             fm = plant.modules.get(f.on_call.module or f.module)
             if fm is not None and f.on_call.function not in fm.function_map:
-                out.append((('faults', i, 'on_call', 'function',), f"unknown function {f.on_call.function!r}."
-                           f"{did_you_mean(f.on_call.function, list(fm.function_map))}"))
+                out.append(
+                    (
+                        (
+                            "faults",
+                            i,
+                            "on_call",
+                            "function",
+                        ),
+                        f"unknown function {f.on_call.function!r}."
+                        f"{did_you_mean(f.on_call.function, list(fm.function_map))}",
+                    )
+                )
         if f.on_sensor is not None:
             c = m.component_map.get(f.on_sensor)
             if c is None or c.kind != "proximity_sensor":
-                out.append((('faults', i, 'on_sensor',), f"{f.on_sensor!r} is not a proximity sensor of {f.module!r}"))
+                out.append(
+                    (
+                        (
+                            "faults",
+                            i,
+                            "on_sensor",
+                        ),
+                        f"{f.on_sensor!r} is not a proximity sensor of {f.module!r}",
+                    )
+                )
     return out

@@ -5,6 +5,7 @@ tick); only sensors whose raw reading or seen object changed are updated. A sens
 unpowered module keeps its reading; faults (``sensor_dead``, ``sensor_chatter``) and
 faults waiting for a sensor's next rising edge are applied here.
 """
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -20,7 +21,7 @@ if TYPE_CHECKING:
 class Sensing:
     """The plant's proximity sensors (see the module docstring)."""
 
-    def __init__(self, twin: "Twin", sensors: list[SensorBehaviour]) -> None:
+    def __init__(self, twin: Twin, sensors: list[SensorBehaviour]) -> None:
         self.twin = twin
         self.sensors = sensors
         #: Sensors chattering now (a fault): they are updated every tick.
@@ -81,8 +82,12 @@ class Sensing:
             s = xy @ self._s_dir.T - self._s_off  # (objects, sensors): distance along each belt
             lat = xy @ self._s_nrm.T - self._s_loff
             dz = P[:, 2:3] - self._s_top
-            occ = ((np.abs(s - self._s_at) <= self._s_rng + self._sense_half)
-                   & (np.abs(lat) <= self._s_lat) & (dz > 0.0) & (dz < 0.15))
+            occ = (
+                (np.abs(s - self._s_at) <= self._s_rng + self._sense_half)
+                & (np.abs(lat) <= self._s_lat)
+                & (dz > 0.0)
+                & (dz < 0.15)
+            )
             raw = occ.any(axis=0)
             occ = occ.T
         else:

@@ -54,6 +54,7 @@ A participant whose liveliness token goes away leaves the barrier; an observer t
 started after this twin (or restarted) is only held to what was sent after it
 registered. One observer per plant is assumed. In ``fast`` and ``realtime`` modes none of this applies.
 """
+
 from __future__ import annotations
 
 import logging
@@ -64,14 +65,23 @@ from typing import Literal
 
 import zenoh
 
+from services.twin_mujoco.core import Twin
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (
-    Clock, CommandReply, CommandRequest, FaultInjection, LockstepFlag, ObservationBatch,
-    ObserverWatermark, PayloadError, TaskAssignment, decode, encode,
+    Clock,
+    CommandReply,
+    CommandRequest,
+    FaultInjection,
+    LockstepFlag,
+    ObservationBatch,
+    ObserverWatermark,
+    PayloadError,
+    TaskAssignment,
+    decode,
+    encode,
 )
 from shopfloor.bus.service import Service
 from shopfloor.lockstep import LockstepBarrier
-from services.twin_mujoco.core import Twin
 
 log = logging.getLogger("shopfloor.twin")
 
@@ -84,10 +94,21 @@ class TwinService(Service):
     kind = "twin"
     MIN_SNAPSHOT_WALL = 0.2  # s: at most five snapshots a wall second, whatever the clock
 
-    def __init__(self, session: zenoh.Session, keys: Keys, twin: Twin, clock: ClockMode = "fast",
-                 name: str | None = None, *, realtime_factor: float = 1.0, snapshot_period: float = 1.0,
-                 lockstep_grace: float | None = None, lockstep_start: Literal["now", "task"] = "now",
-                 lockstep_timeout: float = 120.0, lockstep_max_decisions: int = 12) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        keys: Keys,
+        twin: Twin,
+        clock: ClockMode = "fast",
+        name: str | None = None,
+        *,
+        realtime_factor: float = 1.0,
+        snapshot_period: float = 1.0,
+        lockstep_grace: float | None = None,
+        lockstep_start: Literal["now", "task"] = "now",
+        lockstep_timeout: float = 120.0,
+        lockstep_max_decisions: int = 12,
+    ) -> None:
         """``lockstep_grace`` is accepted for compatibility and ignored (the barrier replaced it)."""
         super().__init__(session, keys, name)
         if clock not in CLOCK_MODES:
@@ -115,9 +136,12 @@ class TwinService(Service):
         self._hold = threading.Event()  # set: the simulation thread does not advance (tests, pause())
         self.rejected_faults: list[str] = []
         #: The lockstep rule and its inputs (under self._lock; see shopfloor.lockstep).
-        self.barrier = LockstepBarrier([a for a, ag in twin.plant.agents.items() if ag.role == "operator"],
-                                       start=lockstep_start, timeout=lockstep_timeout,
-                                       max_decisions=lockstep_max_decisions)
+        self.barrier = LockstepBarrier(
+            [a for a, ag in twin.plant.agents.items() if ag.role == "operator"],
+            start=lockstep_start,
+            timeout=lockstep_timeout,
+            max_decisions=lockstep_max_decisions,
+        )
         self._changed = threading.Event()  # barrier input arrived: re-evaluate now
         self._listening: set[str] = set()  # observers alive when this twin started
         self.stats: Counter[str] = self.barrier.stats
@@ -208,8 +232,12 @@ class TwinService(Service):
             query.reply(query.key_expr, encode(reply))
             return
         if req.module != module:
-            reply = CommandReply(request_id=req.request_id, accepted=False, error_code="module_mismatch",
-                                 message=f"the request names module {req.module!r} but was sent to {module!r}")
+            reply = CommandReply(
+                request_id=req.request_id,
+                accepted=False,
+                error_code="module_mismatch",
+                message=f"the request names module {req.module!r} but was sent to {module!r}",
+            )
         else:
             with self.sim_lock:
                 reply = self.twin.execute(req.call, module, req.request_id, req.agent)
@@ -244,8 +272,12 @@ class TwinService(Service):
             return
         with self._lock:
             if self.barrier.on_watermark(wm, listening=wm.observer in self._listening):
-                log.info("twin/%s: observer %s registered after tseq %d was published", self.name,
-                         wm.observer, self.barrier.published_tseq)
+                log.info(
+                    "twin/%s: observer %s registered after tseq %d was published",
+                    self.name,
+                    wm.observer,
+                    self.barrier.published_tseq,
+                )
         self._changed.set()
 
     def _on_alive(self, sample: zenoh.Sample) -> None:
@@ -297,8 +329,12 @@ class TwinService(Service):
         with self._lock:
             verdict = self.barrier.gate(time.monotonic(), self.twin.now)
         if verdict.timed_out is not None:
-            log.warning("twin/%s: lockstep barrier not settled after %.0f s (waiting for %s); advancing anyway",
-                        self.name, verdict.timed_out, "; ".join(verdict.waiting_for))
+            log.warning(
+                "twin/%s: lockstep barrier not settled after %.0f s (waiting for %s); advancing anyway",
+                self.name,
+                verdict.timed_out,
+                "; ".join(verdict.waiting_for),
+            )
         if verdict.kind == "turn":
             assert verdict.turn is not None
             self._pub_turn.put(encode(verdict.turn))
@@ -372,8 +408,10 @@ class TwinService(Service):
             if pub is not None:
                 pub.put(encode(st))
         wall = time.monotonic()
-        if (tw.now - self._last_snapshot >= self.snapshot_period - 1e-9
-                and wall - self._last_snapshot_wall >= self.MIN_SNAPSHOT_WALL):
+        if (
+            tw.now - self._last_snapshot >= self.snapshot_period - 1e-9
+            and wall - self._last_snapshot_wall >= self.MIN_SNAPSHOT_WALL
+        ):
             self._last_snapshot = tw.now
             self._last_snapshot_wall = wall
             self._pub_snapshot.put(encode(tw.snapshot()))

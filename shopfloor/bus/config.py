@@ -1,4 +1,5 @@
 """Typed Zenoh configuration: the only place a ``zenoh.Config`` is built."""
+
 from __future__ import annotations
 
 import json

@@ -1,4 +1,5 @@
 """Which events an agent (or a ``log tail``) sees: S(agent) as a predicate on events."""
+
 from __future__ import annotations
 
 from collections.abc import Callable
@@ -23,8 +24,9 @@ def agent_filter(plant: LoadedPlant | Plant, agent: str) -> EventFilter:
     p = as_plant(plant)
     spec = p.agents.get(agent)
     if spec is None:
-        raise UnknownName(f"unknown agent {agent!r}.{did_you_mean(agent, list(p.agents))} "
-                          f"Known: {', '.join(p.agents) or '(none)'}")
+        raise UnknownName(
+            f"unknown agent {agent!r}.{did_you_mean(agent, list(p.agents))} Known: {', '.join(p.agents) or '(none)'}"
+        )
     own = p.modules[spec.module].name if spec.module in p.modules else None
     sub = spec.subscription
 
@@ -45,8 +47,7 @@ def scope_filter(plant: LoadedPlant | Plant, scope: str) -> EventFilter:
         if found is not None:
             name = found[1].name
     if name is None:
-        raise UnknownName(f"unknown scope {scope!r}.{did_you_mean(scope, p.scopes())} "
-                          f"Known: {', '.join(p.scopes())}")
+        raise UnknownName(f"unknown scope {scope!r}.{did_you_mean(scope, p.scopes())} Known: {', '.join(p.scopes())}")
 
     def in_scope(event: Event) -> bool:
         return event.scope == name

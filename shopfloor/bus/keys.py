@@ -2,6 +2,7 @@
 
 Layout: ``sf/<plant>/<topic>/...``. Module and agent ids are the plant YAML's ids.
 """
+
 from __future__ import annotations
 
 import re

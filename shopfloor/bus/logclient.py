@@ -24,6 +24,7 @@ If the live buffer grows past ``max_buffer`` batches the client cannot keep up: 
 the buffer, sets ``lagging``, counts ``overruns``, logs a warning and catches up from the
 queryable instead, so even then no event is lost silently.
 """
+
 from __future__ import annotations
 
 import logging
@@ -35,14 +36,13 @@ from collections.abc import Callable
 
 import zenoh
 
+from shopfloor.bus.filters import EventFilter, agent_filter, both
 from shopfloor.bus.keys import Keys
-from shopfloor.bus.service import Service
 from shopfloor.bus.payloads import EventBatch, EventQuery, EventQueryReply, PayloadError, decode, encode
+from shopfloor.bus.service import Service
 from shopfloor.events import Event
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Plant
-
-from shopfloor.bus.filters import EventFilter, agent_filter, both
 
 log = logging.getLogger("shopfloor.observer.client")
 
@@ -51,8 +51,14 @@ class EventLogUnavailable(RuntimeError):
     """No event log answered the query (is the observer running?)."""
 
 
-def query_events(session: zenoh.Session, keys: Keys, since_seq: int = -1, agent: str | None = None,
-                 limit: int = 2000, timeout: float = 5.0) -> EventQueryReply:
+def query_events(
+    session: zenoh.Session,
+    keys: Keys,
+    since_seq: int = -1,
+    agent: str | None = None,
+    limit: int = 2000,
+    timeout: float = 5.0,
+) -> EventQueryReply:
     """One page of history from the observer's queryable; raises :class:`EventLogUnavailable`."""
     payload = encode(EventQuery(since_seq=since_seq, agent=agent, limit=limit))
     error = None
@@ -65,12 +71,19 @@ def query_events(session: zenoh.Session, keys: Keys, since_seq: int = -1, agent:
         else:
             error = reply.err.payload.to_string()
     raise EventLogUnavailable(
-        f"the event log on {keys.event_log!r} " + (f"refused the query: {error}" if error else
-                                                   f"did not answer within {timeout}s; is the observer running?"))
+        f"the event log on {keys.event_log!r} "
+        + (f"refused the query: {error}" if error else f"did not answer within {timeout}s; is the observer running?")
+    )
 
 
-def fetch_history(session: zenoh.Session, keys: Keys, since_seq: int = -1, agent: str | None = None,
-                  page: int = 2000, timeout: float = 5.0) -> tuple[list[Event], int]:
+def fetch_history(
+    session: zenoh.Session,
+    keys: Keys,
+    since_seq: int = -1,
+    agent: str | None = None,
+    page: int = 2000,
+    timeout: float = 5.0,
+) -> tuple[list[Event], int]:
     """All events after ``since_seq`` (for ``agent``), and the position they cover."""
     out: list[Event] = []
     pos = since_seq
@@ -90,10 +103,21 @@ def log_head(session: zenoh.Session, keys: Keys, timeout: float = 5.0) -> int:
 class EventLogClient:
     """Follows the global event log for one agent (or everything, with ``agent=None``)."""
 
-    def __init__(self, session: zenoh.Session, keys: Keys, plant: LoadedPlant | Plant,
-                 agent: str | None = None, *, since_seq: int = -1, where: EventFilter | None = None,
-                 page: int = 2000, query_timeout: float = 5.0, idle_check_s: float = 1.0,
-                 max_buffer: int = 10_000, lag_warning: int = 1000) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        keys: Keys,
+        plant: LoadedPlant | Plant,
+        agent: str | None = None,
+        *,
+        since_seq: int = -1,
+        where: EventFilter | None = None,
+        page: int = 2000,
+        query_timeout: float = 5.0,
+        idle_check_s: float = 1.0,
+        max_buffer: int = 10_000,
+        lag_warning: int = 1000,
+    ) -> None:
         self.session = session
         self.keys = keys
         self.agent = agent
@@ -121,7 +145,7 @@ class EventLogClient:
         self.history_done = threading.Event()
 
     # --- lifecycle --------------------------------------------------------------------
-    def start(self, callback: Callable[[Event], None]) -> "EventLogClient":
+    def start(self, callback: Callable[[Event], None]) -> EventLogClient:
         if self._running:
             return self
         self._callback = callback
@@ -147,7 +171,7 @@ class EventLogClient:
             self._thread.join(timeout=10)
         self._thread = None
 
-    def __enter__(self) -> "EventLogClient":
+    def __enter__(self) -> EventLogClient:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -172,13 +196,16 @@ class EventLogClient:
                     self.overruns += 1
                     self.lagging = True
                     self._catch_up = True
-                    log.warning("event log client %s cannot keep up: dropped %d buffered batches, "
-                                "catching up from the event log", self.agent, self.max_buffer)
+                    log.warning(
+                        "event log client %s cannot keep up: dropped %d buffered batches, "
+                        "catching up from the event log",
+                        self.agent,
+                        self.max_buffer,
+                    )
                 self._buffer.append(data)
                 if len(self._buffer) > self.lag_warning and not self.lagging:
                     self.lagging = True
-                    log.warning("event log client %s is lagging: %d batches waiting",
-                                self.agent, len(self._buffer))
+                    log.warning("event log client %s is lagging: %d batches waiting", self.agent, len(self._buffer))
                 self._cond.notify()
         except Exception:  # noqa: BLE001 - never raise into Zenoh
             log.exception("event log client: live callback failed")
@@ -220,8 +247,12 @@ class EventLogClient:
                 continue
             if ev.seq > self.position + 1:
                 self.gaps_filled += 1
-                log.info("event log client %s: gap %d..%d on the live stream, fetching it",
-                         self.agent, self.position + 1, ev.seq - 1)
+                log.info(
+                    "event log client %s: gap %d..%d on the live stream, fetching it",
+                    self.agent,
+                    self.position + 1,
+                    ev.seq - 1,
+                )
                 self._fill(ev.seq - 1)
                 if ev.seq <= self.position:
                     self.duplicates += 1
@@ -231,8 +262,7 @@ class EventLogClient:
     def _fill(self, until: int | None) -> None:
         """Fetch history after ``position`` (up to ``until``, or everything published)."""
         while self._running:
-            reply = query_events(self.session, self.keys, self.position, self.agent,
-                                 self.page, self.query_timeout)
+            reply = query_events(self.session, self.keys, self.position, self.agent, self.page, self.query_timeout)
             for ev in reply.events:
                 if ev.seq > self.position and (until is None or ev.seq <= until):
                     self._deliver(ev, self._local_only)
@@ -242,8 +272,10 @@ class EventLogClient:
                 return
             if not reply.more:
                 if until is not None:
-                    self._error(f"event log client {self.agent}: the log has no events "
-                                f"{self.position + 1}..{until} that the live stream skipped")
+                    self._error(
+                        f"event log client {self.agent}: the log has no events "
+                        f"{self.position + 1}..{until} that the live stream skipped"
+                    )
                     self.position = until
                 return
 
@@ -283,8 +315,7 @@ class LogWorkerService(Service):
     def _start_worker(self, plant: LoadedPlant | Plant) -> None:
         self._thread = threading.Thread(target=self.guard(self._run), name=self.kind, daemon=True)
         self._thread.start()
-        self._client = EventLogClient(self.session, self.keys, plant).start(
-            lambda e: self._queue.put(("event", e)))
+        self._client = EventLogClient(self.session, self.keys, plant).start(lambda e: self._queue.put(("event", e)))
 
     def _on_stop(self) -> None:
         if self._client is not None:

@@ -3,9 +3,10 @@
 ``encode(model)`` gives bytes; ``decode(Model, bytes)`` validates them back and raises
 :class:`PayloadError` with the model name on anything malformed.
 """
+
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, TypeVar, Union
+from typing import Annotated, Any, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -37,6 +38,7 @@ def decode(model: type[M], data: bytes | bytearray | memoryview | str) -> M:
 
 
 # --- Twin ---------------------------------------------------------------------------
+
 
 class ComponentState(Payload):
     """A component's state; ``state`` keys depend on the kind (running, occupied, open...)."""
@@ -128,8 +130,7 @@ class Fault(Payload):
     data: dict[str, Any] = Field(default_factory=dict)
 
 
-Observation = Annotated[Union[StateChange, Outcome, CallAccepted, Request, Fault],
-                        Field(discriminator="type")]
+Observation = Annotated[StateChange | Outcome | CallAccepted | Request | Fault, Field(discriminator="type")]
 
 
 class ObservationBatch(Payload):
@@ -223,6 +224,7 @@ class ObserverWatermark(Payload):
 
 # --- Event log ------------------------------------------------------------------------
 
+
 class EventBatch(Payload):
     events: list[Event]
 
@@ -240,6 +242,7 @@ class EventQueryReply(Payload):
 
 
 # --- Agents -----------------------------------------------------------------------------
+
 
 class TaskAssignment(Payload):
     order_id: str
@@ -260,10 +263,16 @@ class Decision(Payload):
     valid: bool
     error: str | None = None
     executed: bool = False
-    blocked_by: str | None = Field(None, description="The interlock of the safety shield that refused the call "
-                                   "('task': the task check, the call differs from the current task's).")
-    refused: str | None = Field(None, description="The task check's refusal of an earlier answer to this "
-                                "decision; the model was asked again (a correction by the shield).")
+    blocked_by: str | None = Field(
+        None,
+        description="The interlock of the safety shield that refused the call "
+        "('task': the task check, the call differs from the current task's).",
+    )
+    refused: str | None = Field(
+        None,
+        description="The task check's refusal of an earlier answer to this "
+        "decision; the model was asked again (a correction by the shield).",
+    )
     latency_s: float
     prompt_tokens: int | None = None
     completion_tokens: int | None = None

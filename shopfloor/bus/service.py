@@ -6,6 +6,7 @@ in reverse order) and a liveliness token while it runs. Exceptions raised in Zen
 callbacks are swallowed by the library, so :meth:`Service.guard` wraps callbacks and
 reports them.
 """
+
 from __future__ import annotations
 
 import logging
@@ -36,7 +37,7 @@ class Service:
         self._lock = threading.Lock()
 
     # --- lifecycle -----------------------------------------------------------------
-    def start(self) -> "Service":
+    def start(self) -> Service:
         if self._running:
             return self
         self._running = True
@@ -86,8 +87,10 @@ class Service:
             try:
                 return fn(*args)
             except Exception:
-                msg = f"{self.kind}/{self.name}: error in callback {getattr(fn, '__name__', fn)}:\n" \
-                      f"{traceback.format_exc()}"
+                msg = (
+                    f"{self.kind}/{self.name}: error in callback {getattr(fn, '__name__', fn)}:\n"
+                    f"{traceback.format_exc()}"
+                )
                 log.error(msg)
                 with self._lock:
                     self.errors.append(msg)
@@ -113,8 +116,9 @@ class Service:
             if sample.kind == zenoh.SampleKind.PUT:
                 on_alive(str(sample.key_expr).rsplit("/", 1)[-1])
 
-        sub = self.session.liveliness().declare_subscriber(self.keys.alive_of(kind), self.guard(on_sample),
-                                                           history=True)
+        sub = self.session.liveliness().declare_subscriber(
+            self.keys.alive_of(kind), self.guard(on_sample), history=True
+        )
         self._declared.append(sub)
         return sub
 

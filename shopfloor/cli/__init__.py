@@ -1,10 +1,11 @@
 """The ``shopfloor`` command line: one module per command group (plant files, datasets,
 evaluation, running the plant, the event log, fine-tuning), all registered on one app."""
+
 from __future__ import annotations
 
 import sys
 
-from shopfloor.cli import plant, dataset, evaluate, run, log, train  # noqa: E402,F401,I001  (they register commands, in this order)
+from shopfloor.cli import dataset, evaluate, log, plant, run, train  # noqa: E402,F401,I001  (they register commands, in this order)
 from shopfloor.cli.base import app  # noqa: E402
 
 

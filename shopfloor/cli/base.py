@@ -1,4 +1,5 @@
 """The ``shopfloor`` Typer application; the command modules of this package register on it."""
+
 from __future__ import annotations
 
 import typer

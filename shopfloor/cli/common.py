@@ -1,8 +1,8 @@
 """What the command groups share: errors, loading plants and datasets, tags, bus settings, run folders."""
+
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -72,7 +72,7 @@ def bus_config(mode: str, listen: list[str], connect: list[str]):
         fail(f"bad bus settings: {exc}")
 
 
-def new_run_dir(run_dir: Optional[Path]) -> Path:
+def new_run_dir(run_dir: Path | None) -> Path:
     import time as _time
 
     d = run_dir or Path("runs") / _time.strftime("%Y%m%d-%H%M%S")

@@ -1,14 +1,13 @@
 """``shopfloor dataset ...`` and ``shopfloor record``: test cases from the twin, the reference format, exports."""
+
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from shopfloor.cli.base import app
 from shopfloor.cli.common import fail, has_tags, load_cases, load_or_exit, parse_tags
-
 
 dataset_app = typer.Typer(help="Datasets of test cases: import, export, generate, record.", no_args_is_help=True)
 
@@ -18,9 +17,11 @@ app.add_typer(dataset_app, name="dataset")
 
 @dataset_app.command("import")
 def dataset_import(
-    file: Path = typer.Argument(..., help="Reference-format JSON Lines (agent, id, type, events, expected_command, reference_reason)."),
+    file: Path = typer.Argument(
+        ..., help="Reference-format JSON Lines (agent, id, type, events, expected_command, reference_reason)."
+    ),
     plant: Path = typer.Option(..., "--plant", "-p", help="Plant YAML the test points belong to."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Dataset directory (default datasets/<plant>-imported)."),
+    out: Path | None = typer.Option(None, "--out", "-o", help="Dataset directory (default datasets/<plant>-imported)."),
 ) -> None:
     """Import test points of the reference work as a dataset suite. Unknown agents or
     functions are reported, never guessed; exit 1 if any line was not imported."""
@@ -34,9 +35,11 @@ def dataset_import(
     for p in report.problems:
         typer.echo(f"error: {p}", err=True)
     out = out or Path("datasets") / f"{lp.plant.name}-imported"
-    manifest = write_dataset(out, {file.stem: report.cases},
-                             Manifest(plant=lp.plant.name, plant_digest=lp.digest, generator="import",
-                                      params={"source": file.name}))
+    manifest = write_dataset(
+        out,
+        {file.stem: report.cases},
+        Manifest(plant=lp.plant.name, plant_digest=lp.digest, generator="import", params={"source": file.name}),
+    )
     typer.echo(f"imported {len(report.cases)} cases into {out} ({manifest.counts['type']})")
     if report.problems:
         raise typer.Exit(1)
@@ -45,18 +48,18 @@ def dataset_import(
 @app.command()
 def record(
     plant: Path = typer.Argument(..., help="Plant YAML file."),
-    scenario: Optional[Path] = typer.Option(None, help="Scenario YAML."),
-    script: Optional[Path] = typer.Option(None, help="A file of console lines instead of typing them."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Dataset directory (default datasets/<plant>-recorded)."),
+    scenario: Path | None = typer.Option(None, help="Scenario YAML."),
+    script: Path | None = typer.Option(None, help="A file of console lines instead of typing them."),
+    out: Path | None = typer.Option(None, "--out", "-o", help="Dataset directory (default datasets/<plant>-recorded)."),
     suite: str = typer.Option("recorded", help="Suite name."),
     seed: int = typer.Option(0),
 ) -> None:
     """Operate the plant by hand (twin and observer in lockstep) and record every call as a
     test case: `<module> <call>  # reason` (`# !reason` marks it unexpected), `wait S`,
     `until TEXT`, `task MODULE TEXT`, `log`, `describe TEXT`, `quit`."""
+    from services.twin_mujoco import ScenarioError, load_scenario
     from shopfloor.dataset import Manifest, read_dataset, write_dataset
     from shopfloor.dataset.record import Recorder
-    from services.twin_mujoco import ScenarioError, load_scenario
 
     lp = load_or_exit(plant)
     try:
@@ -76,8 +79,17 @@ def record(
     if out.is_dir():
         _, suites = read_dataset(out)
     suites[suite] = cases
-    write_dataset(out, suites, Manifest(plant=lp.plant.name, plant_digest=lp.digest, generator="record",
-                                        seed=seed, params={"scenario": str(scenario) if scenario else None}))
+    write_dataset(
+        out,
+        suites,
+        Manifest(
+            plant=lp.plant.name,
+            plant_digest=lp.digest,
+            generator="record",
+            seed=seed,
+            params={"scenario": str(scenario) if scenario else None},
+        ),
+    )
     typer.echo(f"recorded {len(cases)} cases into {out}/{suite}.jsonl")
 
 
@@ -88,23 +100,35 @@ def dataset_generate(
     scenarios: int = typer.Option(100, help="Number of randomised scenarios (one suite each)."),
     seed: int = typer.Option(0),
     idle_rate: float = typer.Option(0.15, help="Share of 'nothing to do' decision points kept."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Default datasets/<plant>."),
-    max_cases: Optional[int] = typer.Option(None, help="Cap on the number of cases kept."),
-    unexpected_ratio: Optional[float] = typer.Option(None, help="Share of unexpected cases after balancing "
-                                                     "(default: the spec's)."),
-    idle_by_trigger: bool = typer.Option(False, "--idle-by-trigger",
-                                         help="Take each module's 'nothing to do' cases round robin over "
-                                         "their triggering events."),
-    idle_turns: Optional[int] = typer.Option(None, help="Picks per balancing round for each module's 'nothing "
-                                             "to do' cases (default 1: a step's share)."),
-    fault_rate: Optional[float] = typer.Option(None, help="Share of scenarios with an injected fault "
-                                               "(default: the spec's)."),
-    learner: Optional[str] = typer.Option(None, help="On-policy data (DAgger): this model acts, the SOP "
-                                          "teacher labels the states it reaches; every wrong answer is kept."),
+    out: Path | None = typer.Option(None, "--out", "-o", help="Default datasets/<plant>."),
+    max_cases: int | None = typer.Option(None, help="Cap on the number of cases kept."),
+    unexpected_ratio: float | None = typer.Option(
+        None, help="Share of unexpected cases after balancing (default: the spec's)."
+    ),
+    idle_by_trigger: bool = typer.Option(
+        False,
+        "--idle-by-trigger",
+        help="Take each module's 'nothing to do' cases round robin over their triggering events.",
+    ),
+    idle_turns: int | None = typer.Option(
+        None, help="Picks per balancing round for each module's 'nothing to do' cases (default 1: a step's share)."
+    ),
+    fault_rate: float | None = typer.Option(
+        None, help="Share of scenarios with an injected fault (default: the spec's)."
+    ),
+    learner: str | None = typer.Option(
+        None,
+        help="On-policy data (DAgger): this model acts, the SOP "
+        "teacher labels the states it reaches; every wrong answer is kept.",
+    ),
     beta: float = typer.Option(0.0, help="With --learner: share of decisions the teacher makes instead."),
-    intervene: bool = typer.Option(False, "--intervene", help="With --learner: where the learner is wrong, "
-                                   "execute the teacher's command instead, so every later mistake is "
-                                   "labelled too (not only a module's first)."),
+    intervene: bool = typer.Option(
+        False,
+        "--intervene",
+        help="With --learner: where the learner is wrong, "
+        "execute the teacher's command instead, so every later mistake is "
+        "labelled too (not only a module's first).",
+    ),
 ) -> None:
     """Generate test suites by operating the twin with the SOP teacher on randomised
     scenarios with injected faults; reproducible from the seed (see the manifest)."""
@@ -115,8 +139,12 @@ def dataset_generate(
         fail("--intervene needs --learner (it says what happens where the learner is wrong)")
     try:
         sp = load_spec(spec)
-        given = {"unexpected_ratio": unexpected_ratio, "fault_rate": fault_rate,
-                 "idle_by_trigger": idle_by_trigger or None, "idle_turns": idle_turns}
+        given = {
+            "unexpected_ratio": unexpected_ratio,
+            "fault_rate": fault_rate,
+            "idle_by_trigger": idle_by_trigger or None,
+            "idle_turns": idle_turns,
+        }
         overrides = {k: v for k, v in given.items() if v is not None}
         if overrides:
             sp = sp.model_validate({**sp.model_dump(), **overrides})
@@ -127,11 +155,24 @@ def dataset_generate(
     def progress(i, n, name, state, kept):
         typer.echo(f"[{i}/{n}] {name}: {state}, {kept} cases", err=True)
 
-    manifest, stats = generate(lp, sp, out, scenarios, seed=seed, idle_rate=idle_rate,
-                               max_cases=max_cases, progress=progress, learner=learner, beta=beta,
-                               intervene=intervene, every_fault=learner is None)
-    typer.echo(f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
-               f"types {manifest.counts['type']}; faults {manifest.counts['fault']}")
+    manifest, stats = generate(
+        lp,
+        sp,
+        out,
+        scenarios,
+        seed=seed,
+        idle_rate=idle_rate,
+        max_cases=max_cases,
+        progress=progress,
+        learner=learner,
+        beta=beta,
+        intervene=intervene,
+        every_fault=learner is None,
+    )
+    typer.echo(
+        f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
+        f"types {manifest.counts['type']}; faults {manifest.counts['fault']}"
+    )
     for f in stats.failures:
         typer.echo(f"warning: scenario failed: {f}", err=True)
 
@@ -139,8 +180,9 @@ def dataset_generate(
 @dataset_app.command("select")
 def dataset_select(
     dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory."),
-    call: list[str] = typer.Option([], "--call", help="Keep cases whose expected call is of this function "
-                                   "(repeatable)."),
+    call: list[str] = typer.Option(
+        [], "--call", help="Keep cases whose expected call is of this function (repeatable)."
+    ),
     tag: list[str] = typer.Option([], "--tag", help="Keep cases whose tag KEY has VALUE (KEY=VALUE, repeatable)."),
     out: Path = typer.Option(..., "--out", "-o"),
 ) -> None:
@@ -161,16 +203,19 @@ def dataset_select(
         fail("--out must differ from --dataset")
     kept = {}
     for name, cases in suites.items():
-        sel = [c for c in cases if (not call or c.expected.split("(", 1)[0].strip() in call)
-               and has_tags(c, wanted)]
+        sel = [c for c in cases if (not call or c.expected.split("(", 1)[0].strip() in call) and has_tags(c, wanted)]
         if sel:
             kept[name] = sel
     if not kept:
         fail("no case matches the selection")
     from shopfloor.finetune.data import manifest_digest
 
-    params = {**manifest.params, "selected_from": str(dataset), "source_manifest_sha256": manifest_digest(dataset),
-              "select": {"call": call, "tag": wanted}}
+    params = {
+        **manifest.params,
+        "selected_from": str(dataset),
+        "source_manifest_sha256": manifest_digest(dataset),
+        "select": {"call": call, "tag": wanted},
+    }
     m = write_dataset(out, kept, manifest.model_copy(update={"params": params}))
     typer.echo(f"wrote {out}: {sum(m.suites.values())} cases in {len(m.suites)} suites")
 
@@ -181,7 +226,7 @@ def dataset_plans(
     spec: Path = typer.Option(..., "--spec", help="Order spec (plants/generators/<plant>_orders.yaml)."),
     n: int = typer.Option(400, "--n", help="Number of distinct orders."),
     seed: int = typer.Option(0),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Default datasets/<plant>_plans."),
+    out: Path | None = typer.Option(None, "--out", "-o", help="Default datasets/<plant>_plans."),
 ) -> None:
     """Orders and the plans that serve them, for the manager (MES) agent: drawn from the
     spec's recipes and phrasings, each plan checked against the plant; the test split

@@ -1,9 +1,9 @@
 """``shopfloor eval``: command accuracy of operator models, plan accuracy of managers."""
+
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -15,17 +15,25 @@ from shopfloor.cli.common import fail, has_tags, load_cases, load_or_exit, parse
 def eval_cmd(
     plant: Path = typer.Option(..., "--plant", "-p"),
     dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory or reference-format file."),
-    model: list[str] = typer.Option(["sop-program"], "--model", "-m",
-                                    help="Model strings (litellm, local/...), or sop-program for the SOP baseline."),
-    json_out: Optional[Path] = typer.Option(None, "--json", help="Write the report(s) as JSON here."),
-    judge: Optional[str] = typer.Option(None, help="Judge model for reason plausibility (off when unset)."),
+    model: list[str] = typer.Option(
+        ["sop-program"],
+        "--model",
+        "-m",
+        help="Model strings (litellm, local/...), or sop-program for the SOP baseline.",
+    ),
+    json_out: Path | None = typer.Option(None, "--json", help="Write the report(s) as JSON here."),
+    judge: str | None = typer.Option(None, help="Judge model for reason plausibility (off when unset)."),
     no_grammar: bool = typer.Option(False, "--no-grammar", help="Free-form decoding (no constraint)."),
     concurrency: int = typer.Option(1, help="Parallel requests (remote models)."),
-    split: Optional[str] = typer.Option(None, help="Only this split of a dataset directory (train|validation|test)."),
-    tag: list[str] = typer.Option([], "--tag", help="Only cases whose tag KEY has VALUE (KEY=VALUE, repeatable; "
-                                  "e.g. scenario_fault=switch_stuck)."),
-    card: Optional[Path] = typer.Option(None, help="A trained model's folder (models/NAME): add these results "
-                                        "to its card.json and card.md."),
+    split: str | None = typer.Option(None, help="Only this split of a dataset directory (train|validation|test)."),
+    tag: list[str] = typer.Option(
+        [],
+        "--tag",
+        help="Only cases whose tag KEY has VALUE (KEY=VALUE, repeatable; e.g. scenario_fault=switch_stuck).",
+    ),
+    card: Path | None = typer.Option(
+        None, help="A trained model's folder (models/NAME): add these results to its card.json and card.md."
+    ),
 ) -> None:
     """Score models on test cases: strict and lenient command correctness, reason
     similarity (and plausibility with --judge), split all / sop / unexpected."""
@@ -40,8 +48,13 @@ def eval_cmd(
         eval_plans(lp, dataset, model, split, wanted, not no_grammar, card, json_out)
         return
     suites = load_cases(lp, dataset)
-    cases = [c for name, cs in sorted(suites.items()) if split is None or split_of(name) == split for c in cs
-             if has_tags(c, wanted)]
+    cases = [
+        c
+        for name, cs in sorted(suites.items())
+        if split is None or split_of(name) == split
+        for c in cs
+        if has_tags(c, wanted)
+    ]
     if not cases:
         fail("no test cases selected")
     reports = []
@@ -56,8 +69,9 @@ def eval_cmd(
         else:
             from shopfloor.llm.backends import backend_for
 
-            answerer = model_answerer(lp, backend_for(lp.plant.resolve_model(m)), lp.plant.resolve_model(m),
-                                      grammar=not no_grammar)
+            answerer = model_answerer(
+                lp, backend_for(lp.plant.resolve_model(m)), lp.plant.resolve_model(m), grammar=not no_grammar
+            )
         report = evaluate(lp, cases, answerer, m, str(dataset), judge=judge_obj, concurrency=concurrency)
         reports.append(report)
         typer.echo(misses(report))
@@ -76,18 +90,25 @@ def eval_cmd(
         json_out.write_text(json.dumps(reports[0] if len(reports) == 1 else reports, indent=2, ensure_ascii=False))
 
 
-def eval_plans(lp, dataset: Path, models: list[str], split: Optional[str], wanted: dict, grammar: bool,
-                card: Optional[Path], json_out: Optional[Path]) -> None:
+def eval_plans(
+    lp,
+    dataset: Path,
+    models: list[str],
+    split: str | None,
+    wanted: dict,
+    grammar: bool,
+    card: Path | None,
+    json_out: Path | None,
+) -> None:
     """``shopfloor eval`` on a plan dataset: the manager plans each order; exact / valid plans."""
-    from shopfloor.llm.backends import backend_for
     from shopfloor.dataset.plans import evaluate_plans, load_plan_cases, plan_misses, plan_table
+    from shopfloor.llm.backends import backend_for
 
     try:
         _, cases = load_plan_cases(dataset, lp)
     except (ValueError, OSError) as exc:
         fail(str(exc))
-    cases = [c for c in cases if (split is None or c.split == split)
-             and has_tags(c, wanted)]
+    cases = [c for c in cases if (split is None or c.split == split) and has_tags(c, wanted)]
     if not cases:
         fail("no orders selected")
     reports = []

@@ -1,14 +1,13 @@
 """``shopfloor log tail / export``: the live event log and a run's log."""
+
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 
 from shopfloor.cli.base import app
 from shopfloor.cli.common import MODE_HELP, bus_config, fail, load_or_exit
-
 
 log_app = typer.Typer(help="The event log: follow it live or export a run's log.", no_args_is_help=True)
 
@@ -19,12 +18,12 @@ app.add_typer(log_app, name="log")
 @log_app.command("tail")
 def log_tail(
     plant: Path = typer.Argument(..., help="Plant YAML file."),
-    scope: Optional[str] = typer.Option(None, help="Only this scope (a module's display name or the MES)."),
-    agent: Optional[str] = typer.Option(None, help="Only what this agent's subscription lets it see."),
+    scope: str | None = typer.Option(None, help="Only this scope (a module's display name or the MES)."),
+    agent: str | None = typer.Option(None, help="Only what this agent's subscription lets it see."),
     last: int = typer.Option(0, help="First print this many earlier lines."),
     mode: str = typer.Option("peer", help=MODE_HELP),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
-    duration: Optional[float] = typer.Option(None, help="Stop after this many seconds."),
+    duration: float | None = typer.Option(None, help="Stop after this many seconds."),
 ) -> None:
     """Print live event lines in the reference format."""
     import signal

@@ -1,9 +1,9 @@
 """Commands on plant files: validate, prompt, schema (they start nothing)."""
+
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -30,10 +30,12 @@ def validate(plants: list[Path] = typer.Argument(..., help="Plant YAML files to 
                 typer.echo(f"error: {p}", err=True)
             continue
         p = lp.plant
-        typer.echo(f"ok: {path}: plant {p.name!r}, {len(p.modules)} modules, "
-                   f"{sum(len(m.functions) for m in p.modules.values())} functions, "
-                   f"{sum(len(m.events) for m in p.modules.values())} event rules, "
-                   f"{len(p.agents)} agents")
+        typer.echo(
+            f"ok: {path}: plant {p.name!r}, {len(p.modules)} modules, "
+            f"{sum(len(m.functions) for m in p.modules.values())} functions, "
+            f"{sum(len(m.events) for m in p.modules.values())} event rules, "
+            f"{len(p.agents)} agents"
+        )
     if failed:
         raise typer.Exit(1)
 
@@ -41,10 +43,11 @@ def validate(plants: list[Path] = typer.Argument(..., help="Plant YAML files to 
 @app.command()
 def prompt(
     plant: Path = typer.Argument(..., help="Plant YAML file."),
-    module: Optional[str] = typer.Option(None, "--module", "-m", help="Module id (operator prompt)."),
-    agent: Optional[str] = typer.Option(None, "--agent", "-a", help="Agent id (any role)."),
-    events: Optional[Path] = typer.Option(None, "--events", "-e",
-                                          help="File of event lines ([scope][source][HH:MM:SS] text)."),
+    module: str | None = typer.Option(None, "--module", "-m", help="Module id (operator prompt)."),
+    agent: str | None = typer.Option(None, "--agent", "-a", help="Agent id (any role)."),
+    events: Path | None = typer.Option(
+        None, "--events", "-e", help="File of event lines ([scope][source][HH:MM:SS] text)."
+    ),
     order: str = typer.Option("", "--order", help="Order text for the manager or summarizer."),
 ) -> None:
     """Print a rendered agent prompt (operator for --module, any role for --agent)."""
@@ -67,8 +70,10 @@ def prompt(
             if agent not in lp.plant.agents:
                 from shopfloor.registry import did_you_mean
 
-                fail(f"unknown agent {agent!r}.{did_you_mean(agent, list(lp.plant.agents))} "
-                     f"Known: {', '.join(lp.plant.agents)}")
+                fail(
+                    f"unknown agent {agent!r}.{did_you_mean(agent, list(lp.plant.agents))} "
+                    f"Known: {', '.join(lp.plant.agents)}"
+                )
             text = renderer.for_agent(agent, event_list, order)
         elif module:
             text = renderer.operator(module, event_list)

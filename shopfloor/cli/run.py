@@ -1,10 +1,9 @@
 """Running the plant: ``up`` (one service or all), ``order``, ``demo``, ``view``."""
+
 from __future__ import annotations
 
 import functools
-import json
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -15,19 +14,21 @@ from shopfloor.cli.common import MODE_HELP, bus_config, fail, load_or_exit, new_
 @app.command()
 def up(
     plant: Path = typer.Argument(..., help="Plant YAML file."),
-    service: list[str] = typer.Option(["all"], "--service", "-s",
-                                      help="twin, observer, agents, manager, summarizer, recorder, or all."),
-    scenario: Optional[Path] = typer.Option(None, help="Scenario YAML (twin)."),
+    service: list[str] = typer.Option(
+        ["all"], "--service", "-s", help="twin, observer, agents, manager, summarizer, recorder, or all."
+    ),
+    scenario: Path | None = typer.Option(None, help="Scenario YAML (twin)."),
     clock: str = typer.Option("fast", help="realtime | fast | lockstep (twin and agents)."),
     seed: int = typer.Option(0),
-    model: Optional[str] = typer.Option(None, help="Use this model for every agent."),
-    run_dir: Optional[Path] = typer.Option(None, help="Where the event log and recording go (default runs/<timestamp>)."),
+    model: str | None = typer.Option(None, help="Use this model for every agent."),
+    run_dir: Path | None = typer.Option(None, help="Where the event log and recording go (default runs/<timestamp>)."),
     mode: str = typer.Option("peer", help=MODE_HELP),
     listen: list[str] = typer.Option([], help="Zenoh listen endpoint, e.g. tcp/0.0.0.0:7447 (repeatable)."),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to (repeatable)."),
-    duration: Optional[float] = typer.Option(None, help="Stop after this many wall seconds (default: until Ctrl-C)."),
-    lockstep_timeout: float = typer.Option(120.0, help="Lockstep: wall seconds the twin waits for a barrier "
-                                                        "before it warns and advances anyway."),
+    duration: float | None = typer.Option(None, help="Stop after this many wall seconds (default: until Ctrl-C)."),
+    lockstep_timeout: float = typer.Option(
+        120.0, help="Lockstep: wall seconds the twin waits for a barrier before it warns and advances anyway."
+    ),
 ) -> None:
     """Run services on the bus: one alone (they find each other over Zenoh, across hosts
     through a router) or all in one process. With --clock lockstep the plant's time
@@ -47,8 +48,18 @@ def up(
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     with cfg.open() as session:
-        ctx = UpContext(lp, session, Keys(lp.plant.name), rd, scenario=scenario, clock=clock, seed=seed,
-                        model=model, echo=typer.echo, extra={"lockstep_timeout": lockstep_timeout})
+        ctx = UpContext(
+            lp,
+            session,
+            Keys(lp.plant.name),
+            rd,
+            scenario=scenario,
+            clock=clock,
+            seed=seed,
+            model=model,
+            echo=typer.echo,
+            extra={"lockstep_timeout": lockstep_timeout},
+        )
         try:
             services = build(ctx, service)
         except UnknownName as exc:
@@ -77,8 +88,8 @@ def order(
     import threading
     import uuid
 
-    from shopfloor.bus.keys import Keys
     from services.agent_runner.service import NoManager, send_order
+    from shopfloor.bus.keys import Keys
     from shopfloor.bus.payloads import Order, OrderStatus, decode
 
     lp = load_or_exit(plant)
@@ -111,20 +122,23 @@ def order(
 def demo(
     plant: Path = typer.Option(Path("plants/lab.yaml"), help="Plant YAML file."),
     scenario: Path = typer.Option(Path("plants/scenarios/lab_default.yaml"), help="Scenario with the order."),
-    order_text: Optional[str] = typer.Option(None, "--order", help="Order text (default: the scenario's)."),
-    model: Optional[str] = typer.Option(None, help="Use this model for every agent (default: the plant's); "
-                                                   "sop-program: the plant's SOP program for every agent."),
+    order_text: str | None = typer.Option(None, "--order", help="Order text (default: the scenario's)."),
+    model: str | None = typer.Option(
+        None,
+        help="Use this model for every agent (default: the plant's); "
+        "sop-program: the plant's SOP program for every agent.",
+    ),
     seed: int = typer.Option(0),
     max_sim_s: float = typer.Option(1800.0, help="Give up after this much plant time (s)."),
-    run_dir: Optional[Path] = typer.Option(None, help="Default runs/<timestamp>."),
+    run_dir: Path | None = typer.Option(None, help="Default runs/<timestamp>."),
     quiet: bool = typer.Option(False, help="Do not print the live event log."),
 ) -> None:
     """The whole plant, all agents, the embedded local model, lockstep clock: runs the
     scenario's order and prints the live event log, the summary and an honest outcome.
     Writes events.jsonl, decisions.jsonl, run.rrd, summary.txt and outcome.json."""
+    from services.twin_mujoco import ScenarioError, load_scenario
     from shopfloor.llm.backends import backend_for
     from shopfloor.orchestration.episode import Episode
-    from services.twin_mujoco import ScenarioError, load_scenario
 
     lp = load_or_exit(plant)
     try:
@@ -138,23 +152,37 @@ def demo(
     from shopfloor.progress import Progress, episode_progress
 
     # Lines, not a redrawn bar: the echoed events would break a redrawn line.
-    with Progress("demo", total=max_sim_s, unit=" s plant time", tty=False) as bar, \
-            Episode(lp, functools.partial(backend_for, loaded=lp), scenario=sc, seed=seed, model=model, run_dir=rd,
-                    echo=None if quiet else typer.echo, on_progress=episode_progress(bar)) as ep:
+    with (
+        Progress("demo", total=max_sim_s, unit=" s plant time", tty=False) as bar,
+        Episode(
+            lp,
+            functools.partial(backend_for, loaded=lp),
+            scenario=sc,
+            seed=seed,
+            model=model,
+            run_dir=rd,
+            echo=None if quiet else typer.echo,
+            on_progress=episode_progress(bar),
+        ) as ep,
+    ):
         result = ep.run(order_text, max_sim_s=max_sim_s)
     typer.echo("\n=== Summary ===")
     typer.echo(result.summary)
     typer.echo("\n=== Outcome ===")
     verdict = {"completed": "ORDER COMPLETED"}.get(result.state, f"ORDER NOT COMPLETED ({result.state})")
     typer.echo(f"{verdict}: {result.message}")
-    typer.echo(f"tasks done {result.tasks_done}/{result.tasks_total}; {result.decisions} decisions "
-               f"({result.valid_decisions} valid, {result.executed} executed"
-               f"{f', {result.blocked} blocked by the shield' if result.blocked else ''}"
-               f"{f', {result.corrected} answered again after the task check refused a call' if result.corrected else ''}"
-               f"); {result.sim_seconds:.0f} s plant time "
-               f"in {result.wall_seconds:.0f} s wall")
-    typer.echo(f"event log: {rd / 'events.jsonl'}; decisions: {rd / 'decisions.jsonl'}; recording: {rd / 'run.rrd'} "
-               f"(open with: shopfloor view {rd})")
+    typer.echo(
+        f"tasks done {result.tasks_done}/{result.tasks_total}; {result.decisions} decisions "
+        f"({result.valid_decisions} valid, {result.executed} executed"
+        f"{f', {result.blocked} blocked by the shield' if result.blocked else ''}"
+        f"{f', {result.corrected} answered again after the task check refused a call' if result.corrected else ''}"
+        f"); {result.sim_seconds:.0f} s plant time "
+        f"in {result.wall_seconds:.0f} s wall"
+    )
+    typer.echo(
+        f"event log: {rd / 'events.jsonl'}; decisions: {rd / 'decisions.jsonl'}; recording: {rd / 'run.rrd'} "
+        f"(open with: shopfloor view {rd})"
+    )
 
 
 @app.command()

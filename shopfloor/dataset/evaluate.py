@@ -5,6 +5,7 @@ LLM answerer renders the prompt with the current plant and templates. Scores per
 strict and lenient command correctness, reason similarity to the reference and, when a
 judge is given, a 1-5 plausibility grade. Tables split all / sop / unexpected.
 """
+
 from __future__ import annotations
 
 import json
@@ -44,8 +45,9 @@ def sop_program_answerer(loaded: LoadedPlant) -> Answerer:
     programs: dict[str, SopProgram] = {}
 
     def answer(case: TestCase) -> Answer:
-        prog = programs.get(case.point.module) or programs.setdefault(case.point.module,
-                                                                       SopProgram(loaded, case.point.module))
+        prog = programs.get(case.point.module) or programs.setdefault(
+            case.point.module, SopProgram(loaded, case.point.module)
+        )
         t0 = time.perf_counter()
         a = prog.decide(case.point.events)
         return a.reason, a.call, a.call or "", time.perf_counter() - t0
@@ -53,8 +55,9 @@ def sop_program_answerer(loaded: LoadedPlant) -> Answerer:
     return answer
 
 
-def model_answerer(loaded: LoadedPlant, backend, model: str, grammar: bool = True,
-                   renderer: PromptRenderer | None = None) -> Answerer:
+def model_answerer(
+    loaded: LoadedPlant, backend, model: str, grammar: bool = True, renderer: PromptRenderer | None = None
+) -> Answerer:
     """Ask ``backend`` (a :class:`~shopfloor.llm.backend.ModelBackend`) as an operator agent would."""
     from shopfloor.llm.backend import ModelRequest
     from shopfloor.plant.models import Decoding
@@ -67,10 +70,17 @@ def model_answerer(loaded: LoadedPlant, backend, model: str, grammar: bool = Tru
         agent_id = case.point.agent or mid
         agent = loaded.plant.agents.get(agent_id)
         decoding = (agent.decoding if agent else Decoding()).model_copy(update={"grammar": grammar})
-        events = case.point.events[-agent.history:] if agent is not None else case.point.events
+        events = case.point.events[-agent.history :] if agent is not None else case.point.events
         prefix, rest = renderer.operator_parts(agent_id, events, history=case.point.events)
-        req = ModelRequest(model=model, prefix=prefix, rest=rest, functions=module.functions,
-                           decoding=decoding, module_id=mid, events=events)
+        req = ModelRequest(
+            model=model,
+            prefix=prefix,
+            rest=rest,
+            functions=module.functions,
+            decoding=decoding,
+            module_id=mid,
+            events=events,
+        )
         t0 = time.perf_counter()
         reply = backend.complete(req)
         latency = reply.latency_s or time.perf_counter() - t0
@@ -89,10 +99,22 @@ class Judge:
         from shopfloor.llm.backend import ModelRequest
         from shopfloor.plant.models import Decoding
 
-        prompt = JUDGE_RUBRIC.format(events="\n".join(e.line() for e in case.point.events[-30:]),
-                                     expected=case.expected, reference=case.reason, got=got, reason=reason)
-        req = ModelRequest(model=self.model, prefix=prompt, rest="", functions=None,
-                           decoding=Decoding(max_tokens=4), role="judge", response="text")
+        prompt = JUDGE_RUBRIC.format(
+            events="\n".join(e.line() for e in case.point.events[-30:]),
+            expected=case.expected,
+            reference=case.reason,
+            got=got,
+            reason=reason,
+        )
+        req = ModelRequest(
+            model=self.model,
+            prefix=prompt,
+            rest="",
+            functions=None,
+            decoding=Decoding(max_tokens=4),
+            role="judge",
+            response="text",
+        )
         try:
             m = re.search(r"[1-5]", self.backend.complete(req).text)
         except Exception:
@@ -100,8 +122,16 @@ class Judge:
         return int(m.group()) if m else None
 
 
-def evaluate(loaded: LoadedPlant, cases: list[TestCase], answerer: Answerer, model: str, dataset: str,
-             judge: Judge | None = None, concurrency: int = 1, progress: Progress | bool = True) -> dict:
+def evaluate(
+    loaded: LoadedPlant,
+    cases: list[TestCase],
+    answerer: Answerer,
+    model: str,
+    dataset: str,
+    judge: Judge | None = None,
+    concurrency: int = 1,
+    progress: Progress | bool = True,
+) -> dict:
     """Score ``answerer`` on ``cases``; return the report (see the module docstring).
 
     ``progress``: True reports each case on stderr (n/N, the running strict and lenient
@@ -119,16 +149,23 @@ def evaluate(loaded: LoadedPlant, cases: list[TestCase], answerer: Answerer, mod
         case = cases[i]
         fm = loaded.plant.modules[case.point.module].function_map
         try:
-            reason, got, raw, latency = answerer(case)
+            reason, got, _raw, latency = answerer(case)
             error = None
         except Exception as exc:  # a model error scores as a miss, and is reported
-            reason, got, raw, latency, error = None, None, "", 0.0, str(exc)[:300]
-        row = {"id": case.id, "type": case.type, "module": case.point.module, "expected": case.expected,
-               "got": got, "strict": metrics.strict(got, case.expected, fm),
-               "lenient": metrics.lenient(got, case.expected, fm), "reason": reason,
-               "reason_similarity": metrics.reason_similarity(reason, case.reason),
-               "plausibility": judge.grade(case, reason, got) if judge else None,
-               "latency_s": round(latency, 4)}
+            reason, got, latency, error = None, None, 0.0, str(exc)[:300]
+        row = {
+            "id": case.id,
+            "type": case.type,
+            "module": case.point.module,
+            "expected": case.expected,
+            "got": got,
+            "strict": metrics.strict(got, case.expected, fm),
+            "lenient": metrics.lenient(got, case.expected, fm),
+            "reason": reason,
+            "reason_similarity": metrics.reason_similarity(reason, case.reason),
+            "plausibility": judge.grade(case, reason, got) if judge else None,
+            "latency_s": round(latency, 4),
+        }
         if error:
             row["error"] = error
         results[i] = row

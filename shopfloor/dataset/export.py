@@ -6,6 +6,7 @@ from the plant and the templates now. In the TRL format the loss falls on the co
 only (TRL's default for prompt/completion data); the paper keeps prompt tokens out of the
 loss too.
 """
+
 from __future__ import annotations
 
 import json
@@ -21,7 +22,7 @@ FORMATS = ("openai", "trl", "hf")
 def render_case(renderer: PromptRenderer, case: TestCase) -> tuple[str, str]:
     """The prompt the case's agent would get now (its template, its history window) and the answer."""
     agent = renderer.plant.agents.get(case.point.agent or "")
-    events = case.point.events[-agent.history:] if agent is not None else case.point.events
+    events = case.point.events[-agent.history :] if agent is not None else case.point.events
     prompt = renderer.operator(case.point.agent or case.point.module, events, history=case.point.events)
     return prompt, answer_json(case.reason, case.expected)
 
@@ -40,15 +41,17 @@ def rows(loaded: LoadedPlant, cases: list[TestCase], fmt: str) -> list[dict]:
         prompt, completion = render_case(renderer, c)
         meta = {"id": c.id, "type": c.type, "module": c.point.module}
         if fmt == "openai":
-            out.append({"messages": [{"role": "user", "content": prompt},
-                                     {"role": "assistant", "content": completion}]})
+            out.append(
+                {"messages": [{"role": "user", "content": prompt}, {"role": "assistant", "content": completion}]}
+            )
         else:
             out.append({"prompt": prompt, "completion": completion, **meta})
     return out
 
 
-def export(loaded: LoadedPlant, suites: dict[str, list[TestCase]], fmt: str, out: Path,
-           seed: int = 0) -> dict[str, int]:
+def export(
+    loaded: LoadedPlant, suites: dict[str, list[TestCase]], fmt: str, out: Path, seed: int = 0
+) -> dict[str, int]:
     """Write ``out/<split>.jsonl`` (openai, trl) or a DatasetDict folder (hf); return counts."""
     if fmt not in FORMATS:
         raise ValueError(f"unknown export format {fmt!r}; choose one of {', '.join(FORMATS)}")

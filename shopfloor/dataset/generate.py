@@ -9,6 +9,7 @@ the agent's prompt showed, split into history and the new events since its last 
 and the teacher's call. Answers to faults the SOP does not cover are ``unexpected``;
 "nothing to do" answers are kept at ``idle_rate``. One suite per scenario.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -22,9 +23,9 @@ from pydantic import Field
 
 from shopfloor.calls import calls_equal, calls_match_lenient, canonical_text
 from shopfloor.dataset.model import Manifest, TestCase, TestPoint, split_new_events, write_dataset
-from shopfloor.plant.loader import LoadedPlant
 from shopfloor.dataset.spec import StrictModel, load_yaml_model, render_spec
 from shopfloor.llm.answer import AnswerError, parse_decision
+from shopfloor.plant.loader import LoadedPlant
 
 #: Events of history a generated test point keeps (prompts show their agent's window of it).
 POINT_HISTORY = 60
@@ -36,8 +37,11 @@ class Recipe(StrictModel):
     order: str
     plan: list[dict[str, str]] = Field(min_length=1)
     scenario: str = Field(description="Jinja template of a scenario file.")
-    situation: str | None = Field(None, description="Tag of the unexpected situation the recipe itself makes "
-                                                    "(e.g. a requested workpiece that is not in storage).")
+    situation: str | None = Field(
+        None,
+        description="Tag of the unexpected situation the recipe itself makes "
+        "(e.g. a requested workpiece that is not in storage).",
+    )
 
 
 class GeneratorSpec(StrictModel):
@@ -46,10 +50,15 @@ class GeneratorSpec(StrictModel):
     recipes: list[Recipe] = Field(min_length=1)
     fault_rate: float = Field(0.5, ge=0, le=1)
     unexpected_ratio: float = Field(0.3, gt=0, lt=1, description="Share of unexpected cases after balancing.")
-    idle_turns: int = Field(1, ge=1, description="Picks per balancing round for a module's 'nothing to do' "
-                            "stratum (1: the same share as each SOP step).")
-    idle_by_trigger: bool = Field(False, description="Take each module's 'nothing to do' cases round robin over "
-                                                     "the event that triggered them.")
+    idle_turns: int = Field(
+        1,
+        ge=1,
+        description="Picks per balancing round for a module's 'nothing to do' "
+        "stratum (1: the same share as each SOP step).",
+    )
+    idle_by_trigger: bool = Field(
+        False, description="Take each module's 'nothing to do' cases round robin over the event that triggered them."
+    )
     faults: list[dict[str, Any]] = Field(default_factory=list)
     fault_variables: dict[str, list[Any]] = Field(default_factory=dict)
 
@@ -123,8 +132,9 @@ class OnPolicy:
     reads reliably, so every later mistake of the learner is labelled too, deep into the
     scenario, instead of only its first one."""
 
-    def __init__(self, teacher, learner, learner_model: str, beta: float, rng: random.Random,
-                 intervene: bool = False) -> None:
+    def __init__(
+        self, teacher, learner, learner_model: str, beta: float, rng: random.Random, intervene: bool = False
+    ) -> None:
         self.teacher, self.learner, self.learner_model = teacher, learner, learner_model
         self.beta, self.rng, self.intervene = beta, rng, intervene
         #: Per module, how the learner did on its last decision: None where the teacher
@@ -152,14 +162,23 @@ class OnPolicy:
         return reply
 
 
-def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: random.Random,
-             max_sim_s: float = 1500.0, learner: str | None = None,
-             beta: float = 0.0, learner_backend=None, intervene: bool = False) -> tuple[list[TestCase], str]:
+def run_draw(
+    loaded: LoadedPlant,
+    d: Draw,
+    seed: int,
+    idle_rate: float,
+    rng: random.Random,
+    max_sim_s: float = 1500.0,
+    learner: str | None = None,
+    beta: float = 0.0,
+    learner_backend=None,
+    intervene: bool = False,
+) -> tuple[list[TestCase], str]:
     """Run one drawn scenario with the SOP teacher (or, with ``learner``, on policy: see
     :class:`OnPolicy`); return its cases and the episode state."""
+    from services.twin_mujoco import parse_scenario
     from shopfloor.orchestration.episode import Episode
     from shopfloor.teacher import SopTeacher
-    from services.twin_mujoco import parse_scenario
 
     data = yaml.safe_load(d.scenario_text)
     data["order"] = d.order
@@ -172,8 +191,14 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
     if learner is not None:
         from shopfloor.llm.backends import backend_for
 
-        policy = OnPolicy(teacher, learner_backend or backend_for(learner), learner, beta,
-                          random.Random(rng.random()), intervene=intervene)
+        policy = OnPolicy(
+            teacher,
+            learner_backend or backend_for(learner),
+            learner,
+            beta,
+            random.Random(rng.random()),
+            intervene=intervene,
+        )
     cases: list[TestCase] = []
     derailed: set[str] = set()
 
@@ -211,21 +236,32 @@ def run_draw(loaded: LoadedPlant, d: Draw, seed: int, idle_rate: float, rng: ran
             tags["scenario_fault"] = situation
             if answer.kind == "unexpected":
                 tags["fault"] = situation
-        cases.append(TestCase(
-            id=f"{d.name}-{len(cases):03d}", point=TestPoint(module=agent.module_id, agent=agent.agent_id,
-                                                           history=history, new=new),
-            expected=label, reason=answer.reason[:300],
-            type="unexpected" if answer.kind == "unexpected" else "sop", tags=tags))
+        cases.append(
+            TestCase(
+                id=f"{d.name}-{len(cases):03d}",
+                point=TestPoint(module=agent.module_id, agent=agent.agent_id, history=history, new=new),
+                expected=label,
+                reason=answer.reason[:300],
+                type="unexpected" if answer.kind == "unexpected" else "sop",
+                tags=tags,
+            )
+        )
 
-    with Episode(loaded, lambda m: policy or teacher, scenario=scenario, seed=seed, record=False,
-                 on_decision=on_decision) as ep:
+    with Episode(
+        loaded, lambda m: policy or teacher, scenario=scenario, seed=seed, record=False, on_decision=on_decision
+    ) as ep:
         result = ep.run(d.order, max_sim_s=max_sim_s)
     return cases, result.state
 
 
-def balance(suites: dict[str, list[TestCase]], ratio: float, rng: random.Random,
-            max_cases: int | None = None, idle_by_trigger: bool = False,
-            idle_turns: int = 1) -> dict[str, list[TestCase]]:
+def balance(
+    suites: dict[str, list[TestCase]],
+    ratio: float,
+    rng: random.Random,
+    max_cases: int | None = None,
+    idle_by_trigger: bool = False,
+    idle_turns: int = 1,
+) -> dict[str, list[TestCase]]:
     """Keep every unexpected case and a stratified sample of the sop ones (by module and
     function, so rare steps stay) so that unexpected cases make up about ``ratio``.
 
@@ -279,10 +315,20 @@ def _interleave_by_trigger(group: list[TestCase]) -> list[TestCase]:
     return picks[::-1]
 
 
-def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int, seed: int = 0,
-             idle_rate: float = 0.15, every_fault: bool = True, max_cases: int | None = None,
-             progress=None, learner: str | None = None, beta: float = 0.0,
-             intervene: bool = False) -> tuple[Manifest, GenerateStats]:
+def generate(
+    loaded: LoadedPlant,
+    spec: GeneratorSpec,
+    out: Path,
+    scenarios: int,
+    seed: int = 0,
+    idle_rate: float = 0.15,
+    every_fault: bool = True,
+    max_cases: int | None = None,
+    progress=None,
+    learner: str | None = None,
+    beta: float = 0.0,
+    intervene: bool = False,
+) -> tuple[Manifest, GenerateStats]:
     """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``."""
     rng = random.Random(seed)
     stats = GenerateStats()
@@ -292,8 +338,16 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
         forced = kinds[i] if i < len(kinds) else None  # the first scenarios cover every fault kind
         d = draw(spec, rng, i, fault_kind=forced)
         try:
-            cases, state = run_draw(loaded, d, seed + i, idle_rate, random.Random(seed * 100_003 + i),
-                                    learner=learner, beta=beta, intervene=intervene)
+            cases, state = run_draw(
+                loaded,
+                d,
+                seed + i,
+                idle_rate,
+                random.Random(seed * 100_003 + i),
+                learner=learner,
+                beta=beta,
+                intervene=intervene,
+            )
         except Exception as exc:  # a broken draw is reported, not fatal
             stats.failures.append(f"{d.name}: {exc}")
             continue
@@ -307,19 +361,37 @@ def generate(loaded: LoadedPlant, spec: GeneratorSpec, out: Path, scenarios: int
         if progress:
             progress(i + 1, scenarios, d.name, state, len(cases))
     if learner is None:  # on-policy points are kept as visited (idle ones sampled at idle_rate)
-        suites = balance(suites, spec.unexpected_ratio, random.Random(seed + 7), max_cases,
-                         idle_by_trigger=spec.idle_by_trigger, idle_turns=spec.idle_turns)
+        suites = balance(
+            suites,
+            spec.unexpected_ratio,
+            random.Random(seed + 7),
+            max_cases,
+            idle_by_trigger=spec.idle_by_trigger,
+            idle_turns=spec.idle_turns,
+        )
     stats.kept = sum(len(cs) for cs in suites.values())
     generator = "sop-teacher-on-twin" + (" (on policy)" if learner else "")
-    manifest = Manifest(plant=loaded.plant.name, plant_digest=loaded.digest, generator=generator,
-                        seed=seed, params={"scenarios": scenarios, "idle_rate": idle_rate,
-                                           "fault_rate": spec.fault_rate, "unexpected_ratio": spec.unexpected_ratio,
-                                           "max_cases": max_cases, "recipes": [r.name for r in spec.recipes],
-                                           **({"idle_by_trigger": True} if spec.idle_by_trigger else {}),
-                                           **({"idle_turns": spec.idle_turns} if spec.idle_turns != 1 else {}),
-                                           **({"learner": learner, "beta": beta} if learner else {}),
-                                           **({"intervene": True} if learner and intervene else {}),
-                                           "decision_points": stats.decisions, "completed": stats.completed,
-                                           "stopped": stats.stopped, "other": stats.other,
-                                           "failures": stats.failures[:20]})
+    manifest = Manifest(
+        plant=loaded.plant.name,
+        plant_digest=loaded.digest,
+        generator=generator,
+        seed=seed,
+        params={
+            "scenarios": scenarios,
+            "idle_rate": idle_rate,
+            "fault_rate": spec.fault_rate,
+            "unexpected_ratio": spec.unexpected_ratio,
+            "max_cases": max_cases,
+            "recipes": [r.name for r in spec.recipes],
+            **({"idle_by_trigger": True} if spec.idle_by_trigger else {}),
+            **({"idle_turns": spec.idle_turns} if spec.idle_turns != 1 else {}),
+            **({"learner": learner, "beta": beta} if learner else {}),
+            **({"intervene": True} if learner and intervene else {}),
+            "decision_points": stats.decisions,
+            "completed": stats.completed,
+            "stopped": stats.stopped,
+            "other": stats.other,
+            "failures": stats.failures[:20],
+        },
+    )
     return write_dataset(out, suites, manifest), stats

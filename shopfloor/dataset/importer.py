@@ -1,5 +1,6 @@
 """Import the reference work's JSON Lines test points (agent, id, type, events,
 expected_command, reference_reason) as test cases of a plant."""
+
 from __future__ import annotations
 
 import json
@@ -64,11 +65,16 @@ def import_reference_jsonl(path: Path, loaded: LoadedPlant) -> ImportReport:
             continue
         history, new = split_new_events(events, module)
         agent = next((a for a, ag in plant.agents.items() if ag.module == mid and ag.role == "operator"), None)
-        report.cases.append(TestCase(
-            id=str(obj["id"]), point=TestPoint(module=mid, agent=agent, history=history, new=new),
-            expected=canonical_text(obj["expected_command"], module.function_map),
-            reason=str(obj.get("reference_reason", "")), type=obj["type"],
-            tags={"station": module.name, "source": Path(path).name}))
+        report.cases.append(
+            TestCase(
+                id=str(obj["id"]),
+                point=TestPoint(module=mid, agent=agent, history=history, new=new),
+                expected=canonical_text(obj["expected_command"], module.function_map),
+                reason=str(obj.get("reference_reason", "")),
+                type=obj["type"],
+                tags={"station": module.name, "source": Path(path).name},
+            )
+        )
     return report
 
 
@@ -76,8 +82,17 @@ def export_reference_jsonl(cases: list[TestCase], loaded: LoadedPlant) -> str:
     """The reference format back (for round trips and sharing)."""
     lines = []
     for c in cases:
-        lines.append(json.dumps({
-            "agent": loaded.plant.modules[c.point.module].name, "id": c.id, "type": c.type,
-            "events": "\n".join(e.line() for e in c.point.events),
-            "expected_command": c.expected, "reference_reason": c.reason}, ensure_ascii=False))
+        lines.append(
+            json.dumps(
+                {
+                    "agent": loaded.plant.modules[c.point.module].name,
+                    "id": c.id,
+                    "type": c.type,
+                    "events": "\n".join(e.line() for e in c.point.events),
+                    "expected_command": c.expected,
+                    "reference_reason": c.reason,
+                },
+                ensure_ascii=False,
+            )
+        )
     return "\n".join(lines) + ("\n" if lines else "")

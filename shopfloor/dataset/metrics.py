@@ -1,5 +1,6 @@
 """Scores of an answer against a test case: command correctness (strict and lenient) and
 reason similarity; plus the table of a run split all / sop / unexpected."""
+
 from __future__ import annotations
 
 import re
@@ -39,11 +40,16 @@ def summarize(cases: list[dict]) -> dict:
     def block(rows: list[dict]) -> dict:
         n = len(rows)
         plaus = [r["plausibility"] for r in rows if r.get("plausibility") is not None]
-        return {"n": n,
-                "strict": round(sum(r["strict"] for r in rows) / n, 4) if n else None,
-                "lenient": round(sum(r["lenient"] for r in rows) / n, 4) if n else None,
-                "plausibility": round(sum(plaus) / len(plaus), 3) if plaus else None,
-                "reason_similarity": round(sum(r.get("reason_similarity", 0) for r in rows) / n, 4) if n else None}
+        return {
+            "n": n,
+            "strict": round(sum(r["strict"] for r in rows) / n, 4) if n else None,
+            "lenient": round(sum(r["lenient"] for r in rows) / n, 4) if n else None,
+            "plausibility": round(sum(plaus) / len(plaus), 3) if plaus else None,
+            "reason_similarity": round(sum(r.get("reason_similarity", 0) for r in rows) / n, 4) if n else None,
+        }
 
-    return {"overall": block(cases), "sop": block([c for c in cases if c["type"] == "sop"]),
-            "unexpected": block([c for c in cases if c["type"] == "unexpected"])}
+    return {
+        "overall": block(cases),
+        "sop": block([c for c in cases if c["type"] == "sop"]),
+        "unexpected": block([c for c in cases if c["type"] == "unexpected"]),
+    }

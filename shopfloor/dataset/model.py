@@ -6,6 +6,7 @@ A test case adds the reference answer and its type (``sop`` or ``unexpected``). 
 holds the cases of one operational scenario. A dataset is a directory of suites in JSON
 Lines with a ``manifest.json``.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -93,7 +94,7 @@ def split_new_events(events: list[Event], module: Module | str) -> tuple[list[Ev
             last_call = i
     if last_call == -1 or last_call == len(events) - 1:
         return events[:-1], events[-1:]
-    return events[: last_call + 1], events[last_call + 1:]
+    return events[: last_call + 1], events[last_call + 1 :]
 
 
 def counts(cases: list[TestCase]) -> dict[str, dict[str, int]]:
@@ -122,8 +123,9 @@ def write_dataset(directory: Path, suites: dict[str, list[TestCase]], manifest: 
     for name, cases in suites.items():
         write_suite(directory, name, cases)
     all_cases = [c for cs in suites.values() for c in cs]
-    manifest = manifest.model_copy(update={"suites": {n: len(c) for n, c in suites.items()},
-                                           "counts": counts(all_cases)})
+    manifest = manifest.model_copy(
+        update={"suites": {n: len(c) for n, c in suites.items()}, "counts": counts(all_cases)}
+    )
     (directory / "manifest.json").write_text(manifest.model_dump_json(indent=2) + "\n", encoding="utf-8")
     return manifest
 

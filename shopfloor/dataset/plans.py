@@ -15,6 +15,7 @@ reroute or refuse.
 :func:`score_plan` scores a model's plan text the way the manager would take it: valid
 (parsed and accepted), and exact (the routed task list equals the expected one).
 """
+
 from __future__ import annotations
 
 import datetime as _dt
@@ -28,8 +29,8 @@ from typing import Any, Literal
 
 from pydantic import Field
 
-from shopfloor.llm.capabilities import matching
 from shopfloor.dataset.spec import SPEC_ENV, StrictModel, load_yaml_model, render_spec
+from shopfloor.llm.capabilities import matching
 from shopfloor.plant.loader import LoadedPlant
 
 PLANS_FILE = "plans.jsonl"
@@ -50,8 +51,11 @@ class OrderSpec(StrictModel):
     plant: str
     kind: Literal["orders"]
     variables: dict[str, list[Any]] = Field(default_factory=dict)
-    aliases: dict[str, str] = Field(default_factory=dict, description="Templates rendered from the variables "
-                                    "first, usable by every order and plan (e.g. wp: the workpiece description).")
+    aliases: dict[str, str] = Field(
+        default_factory=dict,
+        description="Templates rendered from the variables "
+        "first, usable by every order and plan (e.g. wp: the workpiece description).",
+    )
     validation_share: float = Field(0.1, ge=0, lt=1)
     test_share: float = Field(0.15, ge=0, lt=1, description="Share of drawn orders that use a test phrasing.")
     recipes: list[OrderRecipe] = Field(min_length=1)
@@ -74,26 +78,43 @@ class PlanCase:
     type: str = "plan"
 
     def as_json(self) -> dict:
-        return {"id": self.id, "split": self.split, "order": self.order, "reason": self.reason,
-                "tasks": [{"module": m, "task": t} for m, t in self.tasks], "tags": self.tags}
+        return {
+            "id": self.id,
+            "split": self.split,
+            "order": self.order,
+            "reason": self.reason,
+            "tasks": [{"module": m, "task": t} for m, t in self.tasks],
+            "tags": self.tags,
+        }
 
     @classmethod
-    def from_json(cls, obj: dict, where: str = "") -> "PlanCase":
+    def from_json(cls, obj: dict, where: str = "") -> PlanCase:
         try:
             tasks = [(str(t["module"]), str(t["task"])) for t in obj["tasks"]]
             split = obj.get("split", "train")
             if split not in SPLITS:
                 raise ValueError(f"split {split!r} is not one of {', '.join(SPLITS)}")
-            return cls(str(obj["id"]), str(obj["order"]), tasks, str(obj.get("reason") or "plan for the order"),
-                       split, dict(obj.get("tags") or {}))
+            return cls(
+                str(obj["id"]),
+                str(obj["order"]),
+                tasks,
+                str(obj.get("reason") or "plan for the order"),
+                split,
+                dict(obj.get("tags") or {}),
+            )
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{where}: not a plan case ({exc})") from None
 
 
 def plan_json(reason: str, tasks: list[tuple[str, str]]) -> str:
     """The plan in the layout of the plan grammar and of the manager prompt's examples."""
-    return ('{"reason": "' + reason + '", "tasks": ['
-            + ", ".join('{"module": "' + m + '", "task": "' + t + '"}' for m, t in tasks) + "]}")
+    return (
+        '{"reason": "'
+        + reason
+        + '", "tasks": ['
+        + ", ".join('{"module": "' + m + '", "task": "' + t + '"}' for m, t in tasks)
+        + "]}"
+    )
 
 
 # --- checking a plan against the plant -------------------------------------------------
@@ -117,12 +138,14 @@ def check_plan(loaded: LoadedPlant, tasks: list[tuple[str, str]], manager=None) 
     for i, (mid, text) in enumerate(tasks):
         caps = loaded.plant.modules[mid].capabilities
         if caps and matching(caps, text) is None:
-            raise ValueError(f"task {i} ({mid}): {text!r} is not the wording of any of its capabilities: "
-                             + "; ".join(caps))
+            raise ValueError(
+                f"task {i} ({mid}): {text!r} is not the wording of any of its capabilities: " + "; ".join(caps)
+            )
     routed = manager.route(accepted)
     if routed != accepted:
-        raise ValueError("the MES's routing changes this plan: it would run "
-                         + " -> ".join(f"{m}: {t}" for m, t in routed))
+        raise ValueError(
+            "the MES's routing changes this plan: it would run " + " -> ".join(f"{m}: {t}" for m, t in routed)
+        )
 
 
 # --- generating ------------------------------------------------------------------------
@@ -145,8 +168,10 @@ def draw_plans(loaded: LoadedPlant, spec: OrderSpec, n: int, seed: int = 0) -> l
     while len(out) < n:
         attempts += 1
         if attempts > 50 * n + 100:
-            raise ValueError(f"only {len(out)} distinct orders after {attempts} draws: the spec has too few "
-                             f"variables or phrasings for --n {n}")
+            raise ValueError(
+                f"only {len(out)} distinct orders after {attempts} draws: the spec has too few "
+                f"variables or phrasings for --n {n}"
+            )
         recipe = rng.choices(spec.recipes, weights=[r.weight for r in spec.recipes])[0]
         variables = _draw_variables(spec, rng)
         test = bool(recipe.test_orders) and rng.random() < spec.test_share
@@ -160,19 +185,30 @@ def draw_plans(loaded: LoadedPlant, spec: OrderSpec, n: int, seed: int = 0) -> l
         tasks = [(t["module"], " ".join(t["task"].split())) for t in render_spec(recipe.plan, variables)]
         reason = " ".join(render_spec(recipe.reason, variables).split())
         if len(reason) > REASON_CHARS or '"' in reason or "\\" in reason:
-            raise ValueError(f"recipe {recipe.name}: the reason must be at most {REASON_CHARS} characters "
-                             "without quotes or backslashes (the plan grammar's)")
+            raise ValueError(
+                f"recipe {recipe.name}: the reason must be at most {REASON_CHARS} characters "
+                "without quotes or backslashes (the plan grammar's)"
+            )
         try:
             check_plan(loaded, tasks, manager)
         except ValueError as exc:
             raise ValueError(f"recipe {recipe.name}: {exc}") from None
-        out.append(PlanCase(f"{len(out):04d}-{recipe.name}", order, tasks, reason, split,
-                            {"recipe": recipe.name, "phrasing": f"{'test' if test else 'train'}-{k}"}))
+        out.append(
+            PlanCase(
+                f"{len(out):04d}-{recipe.name}",
+                order,
+                tasks,
+                reason,
+                split,
+                {"recipe": recipe.name, "phrasing": f"{'test' if test else 'train'}-{k}"},
+            )
+        )
     return out
 
 
-def generate_plans(loaded: LoadedPlant, spec: OrderSpec, out: Path, n: int, seed: int = 0,
-                   spec_path: Path | None = None) -> dict:
+def generate_plans(
+    loaded: LoadedPlant, spec: OrderSpec, out: Path, n: int, seed: int = 0, spec_path: Path | None = None
+) -> dict:
     """Draw ``n`` orders and write the plan dataset to ``out``; returns the manifest."""
     cases = draw_plans(loaded, spec, n, seed)
     out = Path(out)
@@ -188,9 +224,11 @@ def generate_plans(loaded: LoadedPlant, spec: OrderSpec, out: Path, n: int, seed
         "seed": seed,
         "n": n,
         "plans_sha256": hashlib.sha256(lines.encode()).hexdigest(),
-        "counts": {"split": dict(Counter(c.split for c in cases)),
-                   "recipe": dict(Counter(c.tags["recipe"] for c in cases))},
-        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "counts": {
+            "split": dict(Counter(c.split for c in cases)),
+            "recipe": dict(Counter(c.tags["recipe"] for c in cases)),
+        },
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     return manifest
@@ -222,8 +260,10 @@ def load_plan_cases(path: Path, loaded: LoadedPlant) -> tuple[dict | None, list[
     every expected plan against the manager's validation and routing)."""
     manifest, cases = read_plans(path)
     if manifest is not None and manifest.get("plant") not in (None, loaded.plant.name):
-        raise ValueError(f"{path}: made for plant {manifest['plant']!r}, not {loaded.plant.name!r}; "
-                         f"pass --plant plants/{manifest['plant']}.yaml")
+        raise ValueError(
+            f"{path}: made for plant {manifest['plant']!r}, not {loaded.plant.name!r}; "
+            f"pass --plant plants/{manifest['plant']}.yaml"
+        )
     manager = _manager(loaded)
     for c in cases:
         try:
@@ -246,12 +286,25 @@ def score_plan(loaded: LoadedPlant, text: str, expected: list[tuple[str, str]], 
         got = manager.route(manager.accept(text))
     except PlanError as exc:
         return {"valid": False, "exact": False, "modules": False, "error": str(exc), "got": None}
-    return {"valid": True, "exact": got == want, "modules": [m for m, _ in got] == [m for m, _ in want],
-            "error": None, "got": [list(t) for t in got]}
+    return {
+        "valid": True,
+        "exact": got == want,
+        "modules": [m for m, _ in got] == [m for m, _ in want],
+        "error": None,
+        "got": [list(t) for t in got],
+    }
 
 
-def evaluate_plans(loaded: LoadedPlant, cases: list[PlanCase], backend, model: str, *, grammar: bool = True,
-                   dataset: str = "", progress=None) -> dict:
+def evaluate_plans(
+    loaded: LoadedPlant,
+    cases: list[PlanCase],
+    backend,
+    model: str,
+    *,
+    grammar: bool = True,
+    dataset: str = "",
+    progress=None,
+) -> dict:
     """Plan every order with the manager as it runs (its prompt, its decoding, ``model``
     through ``backend``) and score each plan (:func:`score_plan`); the report counts valid,
     exact and same-module plans, overall and per recipe and split."""
@@ -271,33 +324,59 @@ def evaluate_plans(loaded: LoadedPlant, cases: list[PlanCase], backend, model: s
             s = score_plan(loaded, state.plan_raw, c.tasks, manager)
         else:
             s = {"valid": False, "exact": False, "modules": False, "error": state.message, "got": None}
-        rows.append({"id": c.id, "order": c.order, "split": c.split, "recipe": c.tags.get("recipe"),
-                     **s, "raw": state.plan_raw[:1500], "latency_s": round(state.plan_latency_s, 2)})
+        rows.append(
+            {
+                "id": c.id,
+                "order": c.order,
+                "split": c.split,
+                "recipe": c.tags.get("recipe"),
+                **s,
+                "raw": state.plan_raw[:1500],
+                "latency_s": round(state.plan_latency_s, 2),
+            }
+        )
         if progress is not None:
             progress(i + 1, len(cases), rows[-1])
 
     def block(rs: list[dict]) -> dict:
         n = len(rs)
-        return {"n": n, **{k: round(sum(bool(r[k]) for r in rs) / n, 4) if n else None
-                           for k in ("exact", "valid", "modules")}}
+        return {
+            "n": n,
+            **{k: round(sum(bool(r[k]) for r in rs) / n, 4) if n else None for k in ("exact", "valid", "modules")},
+        }
 
     groups = {}
     for key in ("recipe", "split"):
         for value in sorted({r[key] for r in rows if r[key]}):
             groups[f"{key}={value}"] = block([r for r in rows if r[key] == value])
-    return {"kind": "plans", "model": model, "dataset": dataset, "grammar": grammar, "overall": block(rows),
-            "groups": groups, "seconds": round(time.perf_counter() - t0, 1),
-            "mean_latency_s": round(sum(r["latency_s"] for r in rows) / max(1, len(rows)), 2), "rows": rows}
+    return {
+        "kind": "plans",
+        "model": model,
+        "dataset": dataset,
+        "grammar": grammar,
+        "overall": block(rows),
+        "groups": groups,
+        "seconds": round(time.perf_counter() - t0, 1),
+        "mean_latency_s": round(sum(r["latency_s"] for r in rows) / max(1, len(rows)), 2),
+        "rows": rows,
+    }
 
 
 def plan_table(reports: list[dict]) -> str:
-    lines = ["| model | decoding | n | exact % | valid % | same modules % | s per plan |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        "| model | decoding | n | exact % | valid % | same modules % | s per plan |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in reports:
         o = r["overall"]
-        lines.append(f"| {r['model']} | {'grammar' if r['grammar'] else 'free-form'} | {o['n']} | "
-                     f"{o['exact'] * 100:.1f} | {o['valid'] * 100:.1f} | {o['modules'] * 100:.1f} | {r['mean_latency_s']} |")
+        lines.append(
+            f"| {r['model']} | {'grammar' if r['grammar'] else 'free-form'} | {o['n']} | "
+            f"{o['exact'] * 100:.1f} | {o['valid'] * 100:.1f} | {o['modules'] * 100:.1f} | {r['mean_latency_s']} |"
+        )
         for g, b in r["groups"].items():
-            lines.append(f"|   {g} | | {b['n']} | {b['exact'] * 100:.1f} | {b['valid'] * 100:.1f} | {b['modules'] * 100:.1f} | |")
+            lines.append(
+                f"|   {g} | | {b['n']} | {b['exact'] * 100:.1f} | {b['valid'] * 100:.1f} | {b['modules'] * 100:.1f} | |"
+            )
     return "\n".join(lines)
 
 

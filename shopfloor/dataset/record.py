@@ -15,6 +15,7 @@ Every call becomes a test case whose point is the log the module's operator woul
 seen at that moment (its subscription), split into history and the new events since its
 last call. Function names and arguments complete with Tab in an interactive console.
 """
+
 from __future__ import annotations
 
 import re
@@ -69,7 +70,7 @@ class Recorder:
         name = self.plant.modules[module_id].name
         if agent is None:
             return [e for e in self.events if e.scope == name]
-        return [e for e in self.events if subscribed(agent.subscription, e, own_scope=name)][-agent.history:]
+        return [e for e in self.events if subscribed(agent.subscription, e, own_scope=name)][-agent.history :]
 
     def call(self, module_id: str, call: str, reason: str = "") -> str:
         if module_id not in self.plant.modules:
@@ -84,11 +85,18 @@ class Recorder:
         if not reply.accepted:
             return f"rejected: {reply.message}"
         if new:
-            self.cases.append(TestCase(
-                id=f"rec-{len(self.cases):03d}", point=TestPoint(module=module_id, agent=self._operator.get(
-                    module_id, (None,))[0], history=history, new=new),
-                expected=reply.canonical, reason=reason, type="unexpected" if unexpected else "sop",
-                tags={"station": module.name, "source": "record"}))
+            self.cases.append(
+                TestCase(
+                    id=f"rec-{len(self.cases):03d}",
+                    point=TestPoint(
+                        module=module_id, agent=self._operator.get(module_id, (None,))[0], history=history, new=new
+                    ),
+                    expected=reply.canonical,
+                    reason=reason,
+                    type="unexpected" if unexpected else "sop",
+                    tags={"station": module.name, "source": "record"},
+                )
+            )
         self._feed(self.twin.drain())
         return f"accepted: {reply.canonical}"
 
@@ -147,8 +155,11 @@ class Recorder:
     def completions(self, text: str, line: str) -> list[str]:
         words = line.split()
         if len(words) <= 1 and not line.endswith(" "):
-            return [w for w in list(self.plant.modules) + ["wait", "until", "task", "log", "describe", "help", "quit"]
-                    if w.startswith(text)]
+            return [
+                w
+                for w in list(self.plant.modules) + ["wait", "until", "task", "log", "describe", "help", "quit"]
+                if w.startswith(text)
+            ]
         mid = words[0]
         if mid in self.plant.modules:
             fns = self.plant.modules[mid].functions

@@ -3,6 +3,7 @@
 Spec files are YAML validated by strict pydantic models; their strings are Jinja templates
 rendered with the drawn variables, undefined variables being errors.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -19,6 +20,7 @@ SPEC_ENV = jinja2.Environment(undefined=jinja2.StrictUndefined)
 
 class StrictModel(BaseModel):
     """A spec model: unknown keys are errors."""
+
     model_config = ConfigDict(extra="forbid")
 
 

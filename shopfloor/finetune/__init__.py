@@ -11,6 +11,7 @@
 - :mod:`~shopfloor.finetune.sample`: a small dataset walked from the SOP (smoke runs, tests);
   :mod:`~shopfloor.finetune.bench`: seconds per LoRA step and peak memory on the real base.
 """
+
 from __future__ import annotations
 
 from shopfloor.llm.catalog import BASES, LocalModelFiles, adapter_path, resolve_local_model, split_model_name

@@ -8,6 +8,7 @@ only, backward, AdamW step. Each thread count runs in its own process (so peak m
 its own). Prints a table and the load average: other processes on the machine change
 the figures a lot (two OpenMP threads on two cores stall whenever a core is taken).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,10 +27,10 @@ def _one(args) -> dict:
     from shopfloor.finetune.data import ExampleBuilder
     from shopfloor.finetune.main import peak_rss_gb
     from shopfloor.finetune.model import add_lora, dequantized_checkpoint, load_causal_lm
-    from shopfloor.llm.catalog import BASES
     from shopfloor.finetune.sample import sop_walk
     from shopfloor.finetune.tokenization import LlamaCppTokenizer
     from shopfloor.finetune.train import TrainConfig, autocast, completion_loss
+    from shopfloor.llm.catalog import BASES
     from shopfloor.plant.loader import load_plant
 
     torch.set_num_threads(args.threads)
@@ -57,12 +58,21 @@ def _one(args) -> dict:
         opt.zero_grad(set_to_none=True)
         if i:
             times.append(time.perf_counter() - t)
-    return {"threads": args.threads, "precision": args.precision, "module": args.module,
-            "events": len(case.point.events), "prompt_tokens": len(example.prompt_ids),
-            "completion_tokens": len(example.completion_ids), "steps": len(times),
-            "s_per_step_median": round(statistics.median(times), 2), "s_per_step_min": round(min(times), 2),
-            "s_per_step_max": round(max(times), 2), "peak_rss_gb": peak_rss_gb(),
-            "loadavg_before": round(load_before, 2), "loadavg_after": round(os.getloadavg()[0], 2)}
+    return {
+        "threads": args.threads,
+        "precision": args.precision,
+        "module": args.module,
+        "events": len(case.point.events),
+        "prompt_tokens": len(example.prompt_ids),
+        "completion_tokens": len(example.completion_ids),
+        "steps": len(times),
+        "s_per_step_median": round(statistics.median(times), 2),
+        "s_per_step_min": round(min(times), 2),
+        "s_per_step_max": round(max(times), 2),
+        "peak_rss_gb": peak_rss_gb(),
+        "loadavg_before": round(load_before, 2),
+        "loadavg_after": round(os.getloadavg()[0], 2),
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -83,16 +93,43 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     results = []
     for n in [int(x) for x in args.threads.split(",") if x]:
-        cmd = [sys.executable, "-m", "shopfloor.finetune.bench", "--one", "--plant", args.plant, "--base", args.base,
-               "--module", args.module, "--events", str(args.events), "--steps", str(args.steps),
-               "--threads", str(n), "--precision", args.precision]
+        cmd = [
+            sys.executable,
+            "-m",
+            "shopfloor.finetune.bench",
+            "--one",
+            "--plant",
+            args.plant,
+            "--base",
+            args.base,
+            "--module",
+            args.module,
+            "--events",
+            str(args.events),
+            "--steps",
+            str(args.steps),
+            "--threads",
+            str(n),
+            "--precision",
+            args.precision,
+        ]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             print(proc.stderr[-2000:], file=sys.stderr)
             return proc.returncode
         results.append(json.loads(proc.stdout.strip().splitlines()[-1]))
-    cols = ["threads", "precision", "prompt_tokens", "completion_tokens", "s_per_step_median", "s_per_step_min",
-            "s_per_step_max", "peak_rss_gb", "loadavg_before", "loadavg_after"]
+    cols = [
+        "threads",
+        "precision",
+        "prompt_tokens",
+        "completion_tokens",
+        "s_per_step_median",
+        "s_per_step_min",
+        "s_per_step_max",
+        "peak_rss_gb",
+        "loadavg_before",
+        "loadavg_after",
+    ]
     print(" ".join(f"{c:>18}" for c in cols))
     for r in results:
         print(" ".join(f"{r[c]!s:>18}" for c in cols))

@@ -1,4 +1,5 @@
 """The model card of a trained model: ``card.json`` (for programs) and ``card.md`` (for people)."""
+
 from __future__ import annotations
 
 import json
@@ -11,8 +12,12 @@ def code_commit() -> str | None:
     root = Path(__file__).resolve().parents[2]
     try:
         rev = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
     except (OSError, subprocess.SubprocessError):
         return None
     if rev.returncode != 0:
@@ -45,18 +50,30 @@ def add_evaluation(out: Path, reports: list[dict], selection: dict) -> dict:
     commit = code_commit()
 
     def key(x: dict) -> tuple:
-        return (x["model"], x["dataset"], x.get("split"), json.dumps(x.get("tags") or {}, sort_keys=True),
-                x["grammar"])
+        return (x["model"], x["dataset"], x.get("split"), json.dumps(x.get("tags") or {}, sort_keys=True), x["grammar"])
 
     for r in reports:
         if r.get("kind") == "plans":  # the manager's plans (shopfloor.dataset.plans.evaluate_plans)
-            row = {**selection, "model": r["model"], "kind": "plans", "plans": dict(r["overall"]),
-                   "groups": r.get("groups", {}), "date": datetime.date.today().isoformat(), "commit": commit}
+            row = {
+                **selection,
+                "model": r["model"],
+                "kind": "plans",
+                "plans": dict(r["overall"]),
+                "groups": r.get("groups", {}),
+                "date": datetime.date.today().isoformat(),
+                "commit": commit,
+            }
         else:
-            row = {**selection, "model": r["model"],
-                   **{part: {k: r[part][k] for k in ("n", "strict", "lenient")}
-                      for part in ("overall", "sop", "unexpected")},
-                   "date": datetime.date.today().isoformat(), "commit": commit}
+            row = {
+                **selection,
+                "model": r["model"],
+                **{
+                    part: {k: r[part][k] for k in ("n", "strict", "lenient")}
+                    for part in ("overall", "sop", "unexpected")
+                },
+                "date": datetime.date.today().isoformat(),
+                "commit": commit,
+            }
         rows[:] = [x for x in rows if key(x) != key(row)] + [row]
     write_card(Path(out), card)
     return card
@@ -94,25 +111,46 @@ def card_markdown(card: dict) -> str:
         "",
         "## Data",
         f"- dataset: `{data.get('dataset')}`, manifest sha256 `{data.get('manifest_sha256') or '-'}`",
-        *(f"  - `{p['dataset']}`: manifest sha256 `{p.get('manifest_sha256') or '-'}`, "
-          + (f"{p['cases']['train']} of its {p['train_available']} train cases (seeded sample), "
-             if p.get("train_sample") else f"all {p['cases']['train']} train cases, ")
-          + f"validation {p['cases']['validation']}, test {p['cases']['test']}"
-          for p in data.get("datasets") or []),
+        *(
+            f"  - `{p['dataset']}`: manifest sha256 `{p.get('manifest_sha256') or '-'}`, "
+            + (
+                f"{p['cases']['train']} of its {p['train_available']} train cases (seeded sample), "
+                if p.get("train_sample")
+                else f"all {p['cases']['train']} train cases, "
+            )
+            + f"validation {p['cases']['validation']}, test {p['cases']['test']}"
+            for p in data.get("datasets") or []
+        ),
         f"- plant digest `{data.get('plant_digest')}`, "
-        + ("split as the plan dataset states it (test phrasings apart): " if "tasks" in str(data.get("completion_layout"))
-           else f"split by suite (seed {data.get('split_seed')}): ")
+        + (
+            "split as the plan dataset states it (test phrasings apart): "
+            if "tasks" in str(data.get("completion_layout"))
+            else f"split by suite (seed {data.get('split_seed')}): "
+        )
         + ", ".join(f"{k} {v}" for k, v in (data.get("cases") or {}).items()),
         f"- trained on {data.get('train', {}).get('examples')} examples"
         f" ({data.get('train', {}).get('shortened', 0)} shown fewer history events, "
         f"{data.get('train', {}).get('skipped', 0)} skipped) with at most {hp.get('max_tokens')} tokens each"
         + (f"; --limit {data.get('limit')}" if data.get("limit") else ""),
         f"- loss on the completion only (prompt tokens masked); completion layout: {data.get('completion_layout')}",
-        *([f"- scenarios with fault `{data['holdout_fault']}` held out of training"] if data.get("holdout_fault") else []),
-        *([f"- oversampled `{data['oversample']['spec']}`: {data['oversample']['extra_examples']} extra examples"]
-          if data.get("oversample") else []),
-        *([f"- validated on a seeded sample of {data['validation_sample']['cases']} of the "
-           f"{data['validation_sample']['of']} validation cases"] if data.get("validation_sample") else []),
+        *(
+            [f"- scenarios with fault `{data['holdout_fault']}` held out of training"]
+            if data.get("holdout_fault")
+            else []
+        ),
+        *(
+            [f"- oversampled `{data['oversample']['spec']}`: {data['oversample']['extra_examples']} extra examples"]
+            if data.get("oversample")
+            else []
+        ),
+        *(
+            [
+                f"- validated on a seeded sample of {data['validation_sample']['cases']} of the "
+                f"{data['validation_sample']['of']} validation cases"
+            ]
+            if data.get("validation_sample")
+            else []
+        ),
         "",
         "## Training",
         f"- seed {card.get('seed')}, {hp.get('epochs')} epoch(s), lr {hp.get('lr')}, {hp.get('schedule')} schedule, "
@@ -121,12 +159,20 @@ def card_markdown(card: dict) -> str:
     ]
     if card.get("recipe"):
         manager = "tasks" in str(data.get("completion_layout"))
-        lines.append(f"- recipe: `{card['recipe']}` (the plant file fixes the prompt layout the examples are "
-                     "rendered with: " + ("the manager template, the modules' capabilities and the planning "
-                                          "examples)" if manager else "each operator's template and history window)"))
+        lines.append(
+            f"- recipe: `{card['recipe']}` (the plant file fixes the prompt layout the examples are "
+            "rendered with: "
+            + (
+                "the manager template, the modules' capabilities and the planning examples)"
+                if manager
+                else "each operator's template and history window)"
+            )
+        )
     if card.get("method") == "lora":
-        lines.append(f"- LoRA r {hp.get('lora_r')}, alpha {hp.get('lora_alpha')}, dropout {hp.get('lora_dropout')} "
-                     f"on {', '.join(hp.get('lora_targets', []))}; {card.get('trainable_parameters')} trainable parameters")
+        lines.append(
+            f"- LoRA r {hp.get('lora_r')}, alpha {hp.get('lora_alpha')}, dropout {hp.get('lora_dropout')} "
+            f"on {', '.join(hp.get('lora_targets', []))}; {card.get('trainable_parameters')} trainable parameters"
+        )
     wall = card.get("wall_seconds", {})
     lines += [
         f"- wall time {wall.get('with_loading', wall.get('total'))} s (training {wall.get('train')} s), "
@@ -138,39 +184,58 @@ def card_markdown(card: dict) -> str:
     for e in card.get("epochs", []):
         v = e.get("validation", {})
         c = v.get("command", {})
-        lines.append(f"| {e['epoch']} | {_fmt(e.get('train_loss'))} | {_fmt(v.get('loss'))} | "
-                     f"{_fmt(v.get('token_accuracy'))} | {_fmt(c.get('strict'))} | {_fmt(c.get('lenient'))} | "
-                     f"{_fmt(c.get('n'))} |")
+        lines.append(
+            f"| {e['epoch']} | {_fmt(e.get('train_loss'))} | {_fmt(v.get('loss'))} | "
+            f"{_fmt(v.get('token_accuracy'))} | {_fmt(c.get('strict'))} | {_fmt(c.get('lenient'))} | "
+            f"{_fmt(c.get('n'))} |"
+        )
     plan_rows = [e for e in card.get("evaluation") or [] if e.get("kind") == "plans"]
     command_rows = [e for e in card.get("evaluation") or [] if e.get("kind") != "plans"]
     if plan_rows:
-        lines += ["", "## Plan evaluation", "",
-                  "The manager plans each order (greedy); exact: the routed plan equals the expected one; "
-                  "valid: the manager accepts it; same modules: the right stations in the right order. "
-                  "Recorded by `shopfloor eval --card` on a plan dataset.", "",
-                  "| model | dataset | selection | decoding | exact % | valid % | same modules % | n |",
-                  "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            "",
+            "## Plan evaluation",
+            "",
+            "The manager plans each order (greedy); exact: the routed plan equals the expected one; "
+            "valid: the manager accepts it; same modules: the right stations in the right order. "
+            "Recorded by `shopfloor eval --card` on a plan dataset.",
+            "",
+            "| model | dataset | selection | decoding | exact % | valid % | same modules % | n |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         for e in plan_rows:
             sel = _selection(e)
             p = e["plans"]
-            lines.append(f"| `{e['model']}` | `{e['dataset']}` | {sel} | {'grammar' if e['grammar'] else 'free-form'} | "
-                         f"{p['exact'] * 100:.1f} | {p['valid'] * 100:.1f} | {p['modules'] * 100:.1f} | {p['n']} |")
+            lines.append(
+                f"| `{e['model']}` | `{e['dataset']}` | {sel} | {'grammar' if e['grammar'] else 'free-form'} | "
+                f"{p['exact'] * 100:.1f} | {p['valid'] * 100:.1f} | {p['modules'] * 100:.1f} | {p['n']} |"
+            )
     if command_rows:
-        lines += ["", "## Evaluation", "",
-                  "Command correctness, strict / lenient % (n), greedy; recorded by `shopfloor eval --card` (`add_evaluation`, here from the runs' `--json` reports). "
-                  "Selection: the dataset, its split (by suite, the split training used) and tags.", "",
-                  "| model | dataset | selection | decoding | overall | sop | unexpected |",
-                  "|---|---|---|---|---|---|---|"]
+        lines += [
+            "",
+            "## Evaluation",
+            "",
+            "Command correctness, strict / lenient % (n), greedy; recorded by `shopfloor eval --card` (`add_evaluation`, here from the runs' `--json` reports). "
+            "Selection: the dataset, its split (by suite, the split training used) and tags.",
+            "",
+            "| model | dataset | selection | decoding | overall | sop | unexpected |",
+            "|---|---|---|---|---|---|---|",
+        ]
         for e in command_rows:
             sel = _selection(e)
-            lines.append(f"| `{e['model']}` | `{e['dataset']}` | {sel} | "
-                         f"{'grammar' if e['grammar'] else 'free-form'} | {_pct(e['overall'])} | {_pct(e['sop'])} | "
-                         f"{_pct(e['unexpected'])} |")
+            lines.append(
+                f"| `{e['model']}` | `{e['dataset']}` | {sel} | "
+                f"{'grammar' if e['grammar'] else 'free-form'} | {_pct(e['overall'])} | {_pct(e['sop'])} | "
+                f"{_pct(e['unexpected'])} |"
+            )
     art = card.get("artifacts", {})
     lines += ["", "## Files"]
     for k, v in art.items():
-        lines.append(f"- {k}: `{v}`" if not isinstance(v, dict) else
-                     f"- {k}: `{v.get('path')}` ({v.get('bytes')} bytes, sha256 `{v.get('sha256', '')[:16]}`)")
+        lines.append(
+            f"- {k}: `{v}`"
+            if not isinstance(v, dict)
+            else f"- {k}: `{v.get('path')}` ({v.get('bytes')} bytes, sha256 `{v.get('sha256', '')[:16]}`)"
+        )
     if card.get("notes"):
         lines += ["", "## Notes"] + [f"- {n}" for n in card["notes"]]
     return "\n".join(lines) + "\n"

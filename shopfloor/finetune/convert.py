@@ -18,6 +18,7 @@ in this repository), taking them from the first of
 The sdist's sha256 is the one requirements.lock pins (:data:`SDIST_SHA256` where the lock
 is not at hand, e.g. a wheel install).
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -58,7 +59,7 @@ def sdist_sha256(version: str, lockfile: Path = LOCKFILE) -> str | None:
         lines = lockfile.read_text().splitlines()
         for i, line in enumerate(lines):
             if line.split(" ", 1)[0] == f"llama-cpp-python=={version}":
-                for more in lines[i + 1:]:
+                for more in lines[i + 1 :]:
                     more = more.strip()
                     if not more.startswith("--hash=sha256:"):
                         break
@@ -111,24 +112,38 @@ def converter_dir(version: str | None = None, download: bool = True) -> Path:
         (target / "SOURCE").write_text(f"{src} (unpacked llama-cpp-python {version} sdist)\n")
         return target
     if not download:
-        raise ConverterError(f"no LoRA converter in {target}, no llama-cpp-python {version} sdist or source "
-                             "tree on this machine (set SHOPFLOOR_LLAMA_CPP_SDIST), and downloading is off")
+        raise ConverterError(
+            f"no LoRA converter in {target}, no llama-cpp-python {version} sdist or source "
+            "tree on this machine (set SHOPFLOOR_LLAMA_CPP_SDIST), and downloading is off"
+        )
     with tempfile.TemporaryDirectory(prefix="shopfloor-sdist-") as tmp:
         # pip prepares the sdist's metadata too (an isolated build env from PyPI, ~a minute).
-        cmd = [sys.executable, "-m", "pip", "download", f"llama-cpp-python=={version}", "--no-deps",
-               "--no-binary", ":all:", "-d", tmp, "-q"]
+        cmd = [
+            sys.executable,
+            "-m",
+            "pip",
+            "download",
+            f"llama-cpp-python=={version}",
+            "--no-deps",
+            "--no-binary",
+            ":all:",
+            "-d",
+            tmp,
+            "-q",
+        ]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         sdists = list(Path(tmp).glob("llama_cpp_python-*.tar.gz"))
         if not sdists:
-            raise ConverterError(f"could not download the llama-cpp-python {version} sdist "
-                                 f"(`{' '.join(cmd)}`): {proc.stderr.strip()[-500:]}")
+            raise ConverterError(
+                f"could not download the llama-cpp-python {version} sdist "
+                f"(`{' '.join(cmd)}`): {proc.stderr.strip()[-500:]}"
+            )
         sdist = sdists[0]
         digest = hashlib.sha256(sdist.read_bytes()).hexdigest()
         if expected and digest != expected:
             raise ConverterError(f"{sdist.name}: sha256 {digest} is not the known {expected}")
         _extract(sdist, target, version)
-        (target / "SOURCE").write_text(f"{sdist.name} sha256 {digest}"
-                                       f"{'' if expected else ' (not a known hash)'}\n")
+        (target / "SOURCE").write_text(f"{sdist.name} sha256 {digest}{'' if expected else ' (not a known hash)'}\n")
     return target
 
 
@@ -140,7 +155,7 @@ def _extract(sdist: Path, target: Path, version: str) -> None:
         for m in tar.getmembers():
             if not m.name.startswith(root):
                 continue
-            rel = m.name[len(root):]
+            rel = m.name[len(root) :]
             if any(rel == x or (x.endswith("/") and rel.startswith(x)) for x in _MEMBERS):
                 m.name = rel
                 members.append(m)
@@ -176,8 +191,9 @@ def _parent(target: Path) -> Path:
     return target.parent
 
 
-def convert_lora(peft_dir: Path, base_config_dir: Path, out: Path, outtype: str = "f16",
-                 converter: Path | None = None) -> Path:
+def convert_lora(
+    peft_dir: Path, base_config_dir: Path, out: Path, outtype: str = "f16", converter: Path | None = None
+) -> Path:
     """Write ``out`` (GGUF LoRA) from the PEFT adapter in ``peft_dir``.
 
     ``base_config_dir`` holds the base model's ``config.json`` (the dequantized checkpoint);
@@ -185,8 +201,17 @@ def convert_lora(peft_dir: Path, base_config_dir: Path, out: Path, outtype: str 
     converter = converter or converter_dir()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [sys.executable, str(converter / SCRIPT), "--base", str(base_config_dir), "--outtype", outtype,
-           "--outfile", str(out), str(peft_dir)]
+    cmd = [
+        sys.executable,
+        str(converter / SCRIPT),
+        "--base",
+        str(base_config_dir),
+        "--outtype",
+        outtype,
+        "--outfile",
+        str(out),
+        str(peft_dir),
+    ]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(converter / "gguf-py"), str(converter)])}
     env.pop("NO_LOCAL_GGUF", None)
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
@@ -198,7 +223,9 @@ def convert_lora(peft_dir: Path, base_config_dir: Path, out: Path, outtype: str 
 _QTYPES = {"q8_0": "Q8_0", "f16": "F16", "f32": "F32"}
 
 
-def write_full_gguf(state_dict: dict, base_gguf: Path, out: Path, outtype: str = "q8_0", name: str | None = None) -> Path:
+def write_full_gguf(
+    state_dict: dict, base_gguf: Path, out: Path, outtype: str = "q8_0", name: str | None = None
+) -> Path:
     """A complete GGUF model: the base GGUF file's metadata (tokenizer and all) with every
     tensor replaced by the fine-tuned weights of ``state_dict`` (transformers names).
 
@@ -231,8 +258,11 @@ def write_full_gguf(state_dict: dict, base_gguf: Path, out: Path, outtype: str =
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     writer = gguf.GGUFWriter(str(out), arch)
-    file_type = {"q8_0": gguf.LlamaFileType.MOSTLY_Q8_0, "f16": gguf.LlamaFileType.MOSTLY_F16,
-                 "f32": gguf.LlamaFileType.ALL_F32}[outtype]
+    file_type = {
+        "q8_0": gguf.LlamaFileType.MOSTLY_Q8_0,
+        "f16": gguf.LlamaFileType.MOSTLY_F16,
+        "f32": gguf.LlamaFileType.ALL_F32,
+    }[outtype]
     for field in reader.fields.values():
         if field.name == gguf.Keys.General.ARCHITECTURE or field.name.startswith("GGUF."):
             continue

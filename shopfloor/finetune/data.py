@@ -15,6 +15,7 @@ Too long examples (``max_tokens``) are re-rendered with fewer events of the hist
 oldest first (the new events are always kept); one that does not fit even then is
 skipped. Both are counted in :class:`BuildReport`.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -99,10 +100,15 @@ class BuildReport:
     mean_len: float = 0.0
 
     def as_dict(self) -> dict:
-        return {"examples": self.examples, "shortened": self.shortened,
-                "history_events_dropped": self.history_events_dropped,
-                "skipped": len(self.skipped), "skipped_ids": self.skipped[:50],
-                "max_tokens_seen": self.max_len, "mean_tokens": round(self.mean_len, 1)}
+        return {
+            "examples": self.examples,
+            "shortened": self.shortened,
+            "history_events_dropped": self.history_events_dropped,
+            "skipped": len(self.skipped),
+            "skipped_ids": self.skipped[:50],
+            "max_tokens_seen": self.max_len,
+            "mean_tokens": round(self.mean_len, 1),
+        }
 
 
 class ExampleBuilder:
@@ -120,18 +126,17 @@ class ExampleBuilder:
         :func:`shopfloor.dataset.export.render_case` and the live agent show them."""
         point = case.point
         agent = self.loaded.plant.agents.get(point.agent or "")
-        events = point.events[-agent.history:] if agent is not None else point.events
+        events = point.events[-agent.history :] if agent is not None else point.events
         n_new = min(len(point.new), len(events))
-        return events[:len(events) - n_new], events[len(events) - n_new:]
+        return events[: len(events) - n_new], events[len(events) - n_new :]
 
     def prompt_ids(self, case: TestCase, history_keep: int | None = None) -> list[int]:
         """Token ids of the case's prompt, showing only the last ``history_keep`` history events."""
         point = case.point
         history, new = self.window(case)
         if history_keep is not None:
-            history = history[len(history) - history_keep:]
-        prefix, rest = self.renderer.operator_parts(point.agent or point.module, history + new,
-                                                    history=point.events)
+            history = history[len(history) - history_keep :]
+        prefix, rest = self.renderer.operator_parts(point.agent or point.module, history + new, history=point.events)
         ids = self._prefix_ids.get(prefix)
         if ids is None:
             ids = self._prefix_ids.setdefault(prefix, self.tokenizer.encode(prefix, bos=True))
@@ -182,8 +187,9 @@ class ExampleBuilder:
             if best is None:
                 return None
             keep, prompt = best
-        return Example(case.id, case.point.module, case.type, case.expected, prompt, completion,
-                       history_dropped=n_history - keep)
+        return Example(
+            case.id, case.point.module, case.type, case.expected, prompt, completion, history_dropped=n_history - keep
+        )
 
     def build_all(self, cases: Sequence[TestCase]) -> tuple[list[Example], BuildReport]:
         report = BuildReport()
@@ -224,8 +230,9 @@ class DatasetSplits:
         return {"train": len(self.train), "validation": len(self.validation), "test": len(self.test)}
 
 
-def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0,
-                holdout_fault: str | None = None) -> DatasetSplits:
+def load_splits(
+    dataset: Path, loaded: LoadedPlant, split_seed: int = 0, holdout_fault: str | None = None
+) -> DatasetSplits:
     """The suites of ``dataset`` split by suite (:func:`shopfloor.dataset.export.split_cases`).
 
     ``split_seed`` 0 is the split ``shopfloor dataset export`` and ``shopfloor eval
@@ -235,8 +242,10 @@ def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0,
     modules of the plant."""
     dataset = Path(dataset)
     if not dataset.is_dir():
-        raise FileNotFoundError(f"{dataset}: no such dataset directory (expected suites *.jsonl and "
-                                "manifest.json, as `shopfloor dataset` writes them)")
+        raise FileNotFoundError(
+            f"{dataset}: no such dataset directory (expected suites *.jsonl and "
+            "manifest.json, as `shopfloor dataset` writes them)"
+        )
     if is_plan_dataset(dataset):
         # Orders and plans for the manager: each case carries its split (test phrasings apart).
         plan_manifest, cases = load_plan_cases(dataset, loaded)
@@ -247,20 +256,29 @@ def load_splits(dataset: Path, loaded: LoadedPlant, split_seed: int = 0,
         raise ValueError(f"{dataset}: no suites (*.jsonl) in this directory")
     plant = loaded.plant
     if manifest is not None and manifest.plant != plant.name:
-        raise ValueError(f"{dataset}: made for plant {manifest.plant!r}, not {plant.name!r}; "
-                         f"pass --plant plants/{manifest.plant}.yaml")
+        raise ValueError(
+            f"{dataset}: made for plant {manifest.plant!r}, not {plant.name!r}; "
+            f"pass --plant plants/{manifest.plant}.yaml"
+        )
     for name, cases in suites.items():
         for c in cases:
             if c.point.module not in plant.modules:
-                raise ValueError(f"{dataset}/{name}.jsonl: case {c.id} names module {c.point.module!r}, "
-                                 f"which plant {plant.name!r} does not have")
+                raise ValueError(
+                    f"{dataset}/{name}.jsonl: case {c.id} names module {c.point.module!r}, "
+                    f"which plant {plant.name!r} does not have"
+                )
     split = split_cases(suites, split_seed)
     owner = {name: split_of(name, split_seed) for name in suites}
     if holdout_fault:
         # The overfitting check: no scenario with this fault reaches training at all.
         split["train"] = [c for c in split["train"] if c.tags.get("scenario_fault") != holdout_fault]
-    return DatasetSplits(split["train"], split["validation"], split["test"], owner,
-                         json.loads(manifest.model_dump_json()) if manifest else None)
+    return DatasetSplits(
+        split["train"],
+        split["validation"],
+        split["test"],
+        owner,
+        json.loads(manifest.model_dump_json()) if manifest else None,
+    )
 
 
 @dataclass(frozen=True)
@@ -272,7 +290,7 @@ class DatasetPart:
     train_sample: int | None = None
 
     @classmethod
-    def parse(cls, text: str | Path) -> "DatasetPart":
+    def parse(cls, text: str | Path) -> DatasetPart:
         """``PATH`` or ``PATH:N`` (N train cases sampled, e.g. ``datasets/lab_b:200`` as replay)."""
         text = str(text)
         m = re.fullmatch(r"(.+):(\d+)", text)
@@ -287,8 +305,9 @@ class DatasetPart:
         return f"{self.path}:{self.train_sample}" if self.train_sample else str(self.path)
 
 
-def load_mixture(parts: Sequence[DatasetPart], loaded: LoadedPlant, holdout_fault: str | None = None,
-                 sample_seed: int = 0) -> tuple[DatasetSplits, list[dict]]:
+def load_mixture(
+    parts: Sequence[DatasetPart], loaded: LoadedPlant, holdout_fault: str | None = None, sample_seed: int = 0
+) -> tuple[DatasetSplits, list[dict]]:
     """The splits of several datasets, concatenated in order (each split by suite as
     :func:`load_splits` does, so each one's test suites stay out of training), with a
     seeded sample of the train cases of the parts that ask for one. Returns the splits and,
@@ -308,15 +327,21 @@ def load_mixture(parts: Sequence[DatasetPart], loaded: LoadedPlant, holdout_faul
         if part.train_sample is not None and part.train_sample < available:
             chosen = sorted(s.train, key=lambda c: c.id)
             random.Random(sample_seed * 7919 + i).shuffle(chosen)
-            chosen = sorted(chosen[:part.train_sample], key=lambda c: c.id)
+            chosen = sorted(chosen[: part.train_sample], key=lambda c: c.id)
         train += chosen
         validation += s.validation
         test += s.test
         suites.update({f"{part.path}/{name}": split for name, split in s.suites.items()})
         manifest = manifest or s.manifest
-        info.append({"dataset": str(part.path), "manifest_sha256": manifest_digest(part.path),
-                     "train_sample": part.train_sample, "train_available": available,
-                     "cases": {"train": len(chosen), "validation": len(s.validation), "test": len(s.test)}})
+        info.append(
+            {
+                "dataset": str(part.path),
+                "manifest_sha256": manifest_digest(part.path),
+                "train_sample": part.train_sample,
+                "train_available": available,
+                "cases": {"train": len(chosen), "validation": len(s.validation), "test": len(s.test)},
+            }
+        )
     return DatasetSplits(train, validation, test, suites, manifest), info
 
 
@@ -329,8 +354,12 @@ def parse_oversample(text: str) -> tuple[str, str, int]:
     return m.group(1), m.group(2), int(m.group(3))
 
 
-def reshape(splits: DatasetSplits, oversample: tuple[str, str, int] | None = None,
-            validation_limit: int | None = None, seed: int = 0) -> dict:
+def reshape(
+    splits: DatasetSplits,
+    oversample: tuple[str, str, int] | None = None,
+    validation_limit: int | None = None,
+    seed: int = 0,
+) -> dict:
     """Oversample tagged train cases (repeated; training shuffles every epoch) and cap the
     validation split at a seeded sample, in place; returns what the card records."""
     record: dict = {}
@@ -338,8 +367,11 @@ def reshape(splits: DatasetSplits, oversample: tuple[str, str, int] | None = Non
         key, value, times = oversample
         tagged = [c for c in splits.train if c.tags.get(key) == value]
         splits.train = splits.train + tagged * (times - 1)
-        record["oversample"] = {"spec": f"{key}={value}:{times}", "cases": len(tagged),
-                                "extra_examples": len(tagged) * (times - 1)}
+        record["oversample"] = {
+            "spec": f"{key}={value}:{times}",
+            "cases": len(tagged),
+            "extra_examples": len(tagged) * (times - 1),
+        }
     available = len(splits.validation)
     if validation_limit is not None and validation_limit < available:
         chosen = list(splits.validation)

@@ -7,6 +7,7 @@ every epoch, and writes ``<out>/``: ``peft/`` (the adapter for transformers),
 ``adapter.gguf`` (the adapter for llama.cpp), ``card.json`` and ``card.md``.
 :func:`run_finetune` is the same with the model and tokenizer given (tests use a tiny one).
 """
+
 from __future__ import annotations
 
 import datetime as _dt
@@ -18,11 +19,20 @@ import sys
 import time
 from pathlib import Path
 
-from shopfloor.finetune.card import code_commit as _git_commit, write_card
-from shopfloor.finetune.data import (DatasetPart, DatasetSplits, ExampleBuilder, Tokenizer, load_mixture,
-                                     manifest_digest, parse_oversample, reshape)
-from shopfloor.llm.catalog import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
+from shopfloor.finetune.card import code_commit as _git_commit
+from shopfloor.finetune.card import write_card
+from shopfloor.finetune.data import (
+    DatasetPart,
+    DatasetSplits,
+    ExampleBuilder,
+    Tokenizer,
+    load_mixture,
+    manifest_digest,
+    parse_oversample,
+    reshape,
+)
 from shopfloor.finetune.train import TrainConfig, log_stderr, seed_everything, train
+from shopfloor.llm.catalog import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 
 METHODS = ("lora", "full")
 DEVICES = ("cpu", "cuda")
@@ -76,9 +86,22 @@ def check_options(method: str, device: str, epochs: int, max_tokens: int | None)
         raise ValueError(f"max_tokens {max_tokens}: too small for a prompt and an answer")
 
 
-def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, config: TrainConfig, out: Path, *,
-                 base: str, dataset: Path, max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None,
-                 base_info: dict | None = None, convert=None, log=log_stderr) -> dict:
+def run_finetune(
+    model,
+    tokenizer: Tokenizer,
+    loaded,
+    splits: DatasetSplits,
+    config: TrainConfig,
+    out: Path,
+    *,
+    base: str,
+    dataset: Path,
+    max_tokens: int | None = DEFAULT_MAX_TOKENS,
+    limit: int | None = None,
+    base_info: dict | None = None,
+    convert=None,
+    log=log_stderr,
+) -> dict:
     """Train ``model`` (already wrapped with LoRA for ``method='lora'``) and write ``out``.
 
     ``convert(model, out_dir) -> dict`` writes the runtime's file after ``peft/`` (LoRA) or
@@ -93,13 +116,17 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
     val_ex, val_rep = builder.build_all(splits.validation)
     for name, rep in (("train", train_rep), ("validation", val_rep)):
         if rep.shortened or rep.skipped:
-            log(f"{name}: {rep.shortened} example(s) shown with fewer history events "
+            log(
+                f"{name}: {rep.shortened} example(s) shown with fewer history events "
                 f"({rep.history_events_dropped} events left out), {len(rep.skipped)} skipped: longer than "
-                f"{max_tokens} tokens even without history")
+                f"{max_tokens} tokens even without history"
+            )
     if not splits.validation:
         notes.append("no validation split: no validation loss or command accuracy")
-    log(f"training on {len(train_ex)} examples (mean {train_rep.mean_len:.0f}, max {train_rep.max_len} tokens), "
-        f"validating on {len(val_ex)}; {config.method}, {config.epochs} epoch(s), device {config.device}")
+    log(
+        f"training on {len(train_ex)} examples (mean {train_rep.mean_len:.0f}, max {train_rep.max_len} tokens), "
+        f"validating on {len(val_ex)}; {config.method}, {config.epochs} epoch(s), device {config.device}"
+    )
     seed_everything(config.seed)
     t_train = time.perf_counter()
     history = train(model, tokenizer, train_ex, val_ex, loaded, config, log=log)
@@ -130,15 +157,21 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
     in_models = out.resolve().parent == models_dir().resolve()
     model_string = f"local/{base}+{name}" if convert is not None and in_models else None
     if convert is not None and not in_models:
-        notes.append(f"written outside {models_dir()}: local/{base}+{name} resolves only from there "
-                     f"(or set SHOPFLOOR_MODELS_DIR={out.resolve().parent})")
+        notes.append(
+            f"written outside {models_dir()}: local/{base}+{name} resolves only from there "
+            f"(or set SHOPFLOOR_MODELS_DIR={out.resolve().parent})"
+        )
     last = history[-1].validation if history else {}
     hp = config.as_dict()
     hp["max_tokens"] = max_tokens
     peft_config = getattr(model, "peft_config", {}).get("default")
     if peft_config is not None:  # what the model has, whatever the config asked for
-        hp.update(lora_r=peft_config.r, lora_alpha=peft_config.lora_alpha, lora_dropout=peft_config.lora_dropout,
-                  lora_targets=sorted(peft_config.target_modules))
+        hp.update(
+            lora_r=peft_config.r,
+            lora_alpha=peft_config.lora_alpha,
+            lora_dropout=peft_config.lora_dropout,
+            lora_targets=sorted(peft_config.target_modules),
+        )
     else:
         for k in ("lora_r", "lora_alpha", "lora_dropout"):
             hp.pop(k, None)
@@ -150,7 +183,7 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
         "base_files": base_info or {},
         "method": config.method,
         "seed": config.seed,
-        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "code": _git_commit(),
         "data": {
             "dataset": str(dataset),
@@ -164,15 +197,27 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
             "validation": val_rep.as_dict(),
             "completion_layout": (
                 '{"reason": "...", "tasks": [{"module": "<id>", "task": "<text>"}, ...]} + EOS (the plan grammar\'s)'
-                if train_ex and all(e.type == "plan" for e in train_ex) else
-                '{"reason":"...", "command":"<canonical call>"} + EOS (the answer grammar\'s)'),
+                if train_ex and all(e.type == "plan" for e in train_ex)
+                else '{"reason":"...", "command":"<canonical call>"} + EOS (the answer grammar\'s)'
+            ),
         },
         "hyperparameters": hp,
         "trainable_parameters": sum(p.numel() for p in model.parameters() if p.requires_grad),
-        "epochs": [{"epoch": e.epoch, "train_loss": e.train_loss, "steps": e.steps, "seconds": e.seconds,
-                    "validation": e.validation} for e in history],
-        "validation": {"loss": last.get("loss"), "token_accuracy": last.get("token_accuracy"),
-                       "command": last.get("command")},
+        "epochs": [
+            {
+                "epoch": e.epoch,
+                "train_loss": e.train_loss,
+                "steps": e.steps,
+                "seconds": e.seconds,
+                "validation": e.validation,
+            }
+            for e in history
+        ],
+        "validation": {
+            "loss": last.get("loss"),
+            "token_accuracy": last.get("token_accuracy"),
+            "command": last.get("command"),
+        },
         "wall_seconds": {"train": round(train_s, 1), "total": round(time.perf_counter() - t0, 1)},
         "peak_rss_gb": peak_rss_gb(),
         "runtime": runtime,
@@ -185,14 +230,32 @@ def run_finetune(model, tokenizer: Tokenizer, loaded, splits: DatasetSplits, con
     return card
 
 
-def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str = "lora", epochs: int = 2,
-                  out: Path | None = None, device: str = "cpu", seed: int = 0, lr: float | None = None,
-                  max_tokens: int | None = DEFAULT_MAX_TOKENS, limit: int | None = None, *,
-                  grad_accum: int = 8, eval_generate: int = 8, max_steps: int | None = None,
-                  threads: int | None = None, precision: str = "bf16", outtype: str = "f16",
-                  full_outtype: str = "q8_0",
-                  holdout_fault: str | None = None, init_adapter: Path | None = None,
-                  validation_limit: int | None = None, oversample: str | None = None, log=log_stderr) -> dict:
+def finetune_main(
+    dataset,
+    plant: Path,
+    base: str = "gemma3-270m",
+    method: str = "lora",
+    epochs: int = 2,
+    out: Path | None = None,
+    device: str = "cpu",
+    seed: int = 0,
+    lr: float | None = None,
+    max_tokens: int | None = DEFAULT_MAX_TOKENS,
+    limit: int | None = None,
+    *,
+    grad_accum: int = 8,
+    eval_generate: int = 8,
+    max_steps: int | None = None,
+    threads: int | None = None,
+    precision: str = "bf16",
+    outtype: str = "f16",
+    full_outtype: str = "q8_0",
+    holdout_fault: str | None = None,
+    init_adapter: Path | None = None,
+    validation_limit: int | None = None,
+    oversample: str | None = None,
+    log=log_stderr,
+) -> dict:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
     ``models/<plant>-<method>``); return the card (also in ``out/card.json``).
 
@@ -217,12 +280,14 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     init_info = _init_info(Path(init_adapter)) if init_adapter is not None else None  # before out is rewritten
     wanted = parse_oversample(oversample) if oversample else None  # bad input fails before any loading
     try:
+        import peft  # noqa: F401
         import torch  # noqa: F401
         import transformers  # noqa: F401
-        import peft  # noqa: F401
     except ImportError as exc:
-        raise ImportError(f"fine-tuning needs the training extra ({exc.name} is missing): "
-                          "pip install -e '.[train]' or pip install -r requirements-train.txt") from None
+        raise ImportError(
+            f"fine-tuning needs the training extra ({exc.name} is missing): "
+            "pip install -e '.[train]' or pip install -r requirements-train.txt"
+        ) from None
     import torch
 
     from shopfloor.finetune.convert import convert_lora
@@ -244,9 +309,18 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
         raise ValueError("device cuda: torch sees no CUDA device (torch.cuda.is_available() is False)")
     threads = threads or auto_threads(log)
     torch.set_num_threads(threads)
-    config = TrainConfig(method=method, epochs=epochs, lr=lr, grad_accum=grad_accum, seed=seed, device=device,
-                         precision=precision, threads=threads,
-                         eval_generate=eval_generate, max_steps=max_steps)
+    config = TrainConfig(
+        method=method,
+        epochs=epochs,
+        lr=lr,
+        grad_accum=grad_accum,
+        seed=seed,
+        device=device,
+        precision=precision,
+        threads=threads,
+        eval_generate=eval_generate,
+        max_steps=max_steps,
+    )
     checkpoint, gguf, gguf_sha = dequantized_checkpoint(spec, log=log)
     tokenizer = LlamaCppTokenizer(gguf)
     seed_everything(seed)
@@ -260,27 +334,53 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
     else:
         model = load_causal_lm(checkpoint, torch.float32)
     model.to(device)
-    base_info = {"gguf": gguf.name, "gguf_sha256": gguf_sha, "checkpoint": str(checkpoint),
-                 "tokenizer": "llama.cpp (vocab of the GGUF file)"}
+    base_info = {
+        "gguf": gguf.name,
+        "gguf_sha256": gguf_sha,
+        "checkpoint": str(checkpoint),
+        "tokenizer": "llama.cpp (vocab of the GGUF file)",
+    }
 
     def convert(trained, out_dir: Path) -> dict:
         from shopfloor.finetune.convert import converter_dir, write_full_gguf
 
         if method == "full":
-            write_full_gguf(trained.state_dict(), gguf, out_dir / FULL_MODEL_FILE, outtype=full_outtype,
-                            name=out_dir.name)
-            return {"format": "gguf model", "outtype": full_outtype, "load": "Llama(model_path=model.gguf)",
-                    "tokenizer": f"metadata of {gguf.name}"}
+            write_full_gguf(
+                trained.state_dict(), gguf, out_dir / FULL_MODEL_FILE, outtype=full_outtype, name=out_dir.name
+            )
+            return {
+                "format": "gguf model",
+                "outtype": full_outtype,
+                "load": "Llama(model_path=model.gguf)",
+                "tokenizer": f"metadata of {gguf.name}",
+            }
         conv = converter_dir()
         convert_lora(out_dir / "peft", checkpoint, out_dir / ADAPTER_FILE, outtype=outtype, converter=conv)
         source = (conv / "SOURCE").read_text().strip() if (conv / "SOURCE").is_file() else None
-        return {"format": "gguf lora", "outtype": outtype, "load": "Llama(model_path=<base gguf>, lora_path=adapter.gguf)",
-                "converter": f"{conv.name}/convert_lora_to_gguf.py", "converter_source": source}
+        return {
+            "format": "gguf lora",
+            "outtype": outtype,
+            "load": "Llama(model_path=<base gguf>, lora_path=adapter.gguf)",
+            "converter": f"{conv.name}/convert_lora_to_gguf.py",
+            "converter_source": source,
+        }
 
     try:
-        card = run_finetune(model, tokenizer, loaded, splits, config, out, base=base, dataset=parts[0].path,
-                            max_tokens=max_tokens, limit=limit, base_info=base_info,
-                            convert=convert, log=log)
+        card = run_finetune(
+            model,
+            tokenizer,
+            loaded,
+            splits,
+            config,
+            out,
+            base=base,
+            dataset=parts[0].path,
+            max_tokens=max_tokens,
+            limit=limit,
+            base_info=base_info,
+            convert=convert,
+            log=log,
+        )
     finally:
         tokenizer.close()
     card["wall_seconds"]["with_loading"] = round(time.perf_counter() - t0, 1)
@@ -294,10 +394,24 @@ def finetune_main(dataset, plant: Path, base: str = "gemma3-270m", method: str =
         card["data"]["datasets"] = parts_info
     if init_adapter is not None:
         card["init_adapter"] = init_info
-    card["recipe"] = recipe(dataset=parts, plant=plant, base=base, method=method, epochs=epochs, out=out,
-                            device=device, seed=seed, lr=card["hyperparameters"].get("lr"), max_tokens=max_tokens,
-                            grad_accum=grad_accum, holdout_fault=holdout_fault, limit=limit,
-                            init_adapter=init_adapter, validation_limit=validation_limit, oversample=oversample)
+    card["recipe"] = recipe(
+        dataset=parts,
+        plant=plant,
+        base=base,
+        method=method,
+        epochs=epochs,
+        out=out,
+        device=device,
+        seed=seed,
+        lr=card["hyperparameters"].get("lr"),
+        max_tokens=max_tokens,
+        grad_accum=grad_accum,
+        holdout_fault=holdout_fault,
+        limit=limit,
+        init_adapter=init_adapter,
+        validation_limit=validation_limit,
+        oversample=oversample,
+    )
     write_card(out, card)
     return card
 
@@ -309,21 +423,52 @@ def _init_info(folder: Path) -> dict:
     card = folder / "card.json"
     if card.is_file():
         prev = json.loads(card.read_text(encoding="utf-8"))
-        info.update(name=prev.get("name"), recipe=prev.get("recipe"),
-                    adapter_sha256=(prev.get("artifacts", {}).get("adapter") or {}).get("sha256"))
+        info.update(
+            name=prev.get("name"),
+            recipe=prev.get("recipe"),
+            adapter_sha256=(prev.get("artifacts", {}).get("adapter") or {}).get("sha256"),
+        )
     return info
 
 
-def recipe(*, dataset, plant, base, method, epochs, out, device, seed, lr, max_tokens, grad_accum,
-           holdout_fault=None, limit=None, init_adapter=None, validation_limit=None, oversample=None) -> str:
+def recipe(
+    *,
+    dataset,
+    plant,
+    base,
+    method,
+    epochs,
+    out,
+    device,
+    seed,
+    lr,
+    max_tokens,
+    grad_accum,
+    holdout_fault=None,
+    limit=None,
+    init_adapter=None,
+    validation_limit=None,
+    oversample=None,
+) -> str:
     """The ``shopfloor finetune`` command line that trains this model again (the card's recipe)."""
     datasets = dataset if isinstance(dataset, (list, tuple)) else [dataset]
-    parts = ["shopfloor finetune", *(f"--dataset {d}" for d in datasets), f"--plant {plant}", f"--base {base}",
-             f"--method {method}", f"--epochs {epochs}", f"--lr {lr:g}" if lr is not None else "",
-             f"--grad-accum {grad_accum}", f"--max-tokens {max_tokens}" if max_tokens else "",
-             f"--holdout-fault {holdout_fault}" if holdout_fault else "", f"--limit {limit}" if limit else "",
-             f"--init-adapter {init_adapter}" if init_adapter else "",
-             f"--validation-limit {validation_limit}" if validation_limit else "",
-             f"--oversample {oversample}" if oversample else "",
-             f"--seed {seed}", f"--device {device}", f"--out {out}"]
+    parts = [
+        "shopfloor finetune",
+        *(f"--dataset {d}" for d in datasets),
+        f"--plant {plant}",
+        f"--base {base}",
+        f"--method {method}",
+        f"--epochs {epochs}",
+        f"--lr {lr:g}" if lr is not None else "",
+        f"--grad-accum {grad_accum}",
+        f"--max-tokens {max_tokens}" if max_tokens else "",
+        f"--holdout-fault {holdout_fault}" if holdout_fault else "",
+        f"--limit {limit}" if limit else "",
+        f"--init-adapter {init_adapter}" if init_adapter else "",
+        f"--validation-limit {validation_limit}" if validation_limit else "",
+        f"--oversample {oversample}" if oversample else "",
+        f"--seed {seed}",
+        f"--device {device}",
+        f"--out {out}",
+    ]
     return " ".join(p for p in parts if p)

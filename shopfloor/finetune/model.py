@@ -6,6 +6,7 @@ ordinary safetensors checkpoint in the cache (``save_pretrained`` refuses a GGUF
 model until its quantization marks are removed); later runs load it in a second or two.
 Its ``config.json`` is also the ``--base`` the LoRA-to-GGUF converter needs.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -73,14 +74,14 @@ def load_causal_lm(checkpoint: Path, dtype):
     return AutoModelForCausalLM.from_pretrained(str(checkpoint), dtype=dtype)
 
 
-def add_lora(model, r: int = 16, alpha: int = 32, dropout: float = 0.05,
-             targets: tuple[str, ...] = LORA_TARGETS):
+def add_lora(model, r: int = 16, alpha: int = 32, dropout: float = 0.05, targets: tuple[str, ...] = LORA_TARGETS):
     """Wrap ``model`` with trainable LoRA weights (kept in float32 whatever the base dtype)."""
     import torch
     from peft import LoraConfig, get_peft_model
 
-    config = LoraConfig(r=r, lora_alpha=alpha, lora_dropout=dropout, target_modules=list(targets),
-                        bias="none", task_type="CAUSAL_LM")
+    config = LoraConfig(
+        r=r, lora_alpha=alpha, lora_dropout=dropout, target_modules=list(targets), bias="none", task_type="CAUSAL_LM"
+    )
     peft_model = get_peft_model(model, config)
     for p in peft_model.parameters():
         if p.requires_grad and p.dtype != torch.float32:
@@ -99,8 +100,10 @@ def load_lora(model, adapter_dir):
     if (adapter_dir / "peft" / "adapter_config.json").is_file():
         adapter_dir = adapter_dir / "peft"
     if not (adapter_dir / "adapter_config.json").is_file():
-        raise FileNotFoundError(f"{adapter_dir}: no LoRA adapter here (expected adapter_config.json, or a "
-                                "model folder with peft/ as `shopfloor finetune` writes it)")
+        raise FileNotFoundError(
+            f"{adapter_dir}: no LoRA adapter here (expected adapter_config.json, or a "
+            "model folder with peft/ as `shopfloor finetune` writes it)"
+        )
     peft_model = PeftModel.from_pretrained(model, str(adapter_dir), is_trainable=True)
     for p in peft_model.parameters():
         if p.requires_grad and p.dtype != torch.float32:

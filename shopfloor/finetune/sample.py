@@ -8,6 +8,7 @@ random points ("unexpected" cases, answered with the declared reaction). It is n
 substitute for the twin's data (no timing, no real outcomes), only a dataset of the same
 shape for testing the fine-tuning pipeline end to end.
 """
+
 from __future__ import annotations
 
 import random
@@ -23,8 +24,14 @@ from shopfloor.plant.models import EventRule
 from shopfloor.sop import SopProgram
 
 _ENV = jinja2.Environment()  # lenient: a rule variable the walk does not know renders empty
-_WORKPIECES = ["white plastic cylinder", "red plastic cylinder", "black metal cube", "blue plastic cube",
-               "silver metal cylinder", "green plastic disc"]
+_WORKPIECES = [
+    "white plastic cylinder",
+    "red plastic cylinder",
+    "black metal cube",
+    "blue plastic cube",
+    "silver metal cylinder",
+    "green plastic disc",
+]
 
 
 def _rule(loaded: LoadedPlant, module_id: str, ref: str) -> tuple[str, EventRule] | None:
@@ -38,12 +45,12 @@ def _rule(loaded: LoadedPlant, module_id: str, ref: str) -> tuple[str, EventRule
 
 
 def _operator_agent(loaded: LoadedPlant, module_id: str) -> str | None:
-    return next((a for a, ag in loaded.plant.agents.items() if ag.module == module_id and ag.role == "operator"),
-                None)
+    return next((a for a, ag in loaded.plant.agents.items() if ag.module == module_id and ag.role == "operator"), None)
 
 
-def sop_walk(loaded: LoadedPlant, module_id: str, *, seed: int = 0, procedure: int = 0,
-             faults: int = 2, prefix: str = "walk") -> list[TestCase]:
+def sop_walk(
+    loaded: LoadedPlant, module_id: str, *, seed: int = 0, procedure: int = 0, faults: int = 2, prefix: str = "walk"
+) -> list[TestCase]:
     """The cases of one walk through procedure ``procedure`` of ``module_id`` (see the module doc)."""
     plant = loaded.plant
     module = plant.modules[module_id]
@@ -65,8 +72,9 @@ def sop_walk(loaded: LoadedPlant, module_id: str, *, seed: int = 0, procedure: i
     def event(rule: EventRule, scope_module: str, data: dict) -> Event:
         other = plant.modules[scope_module].name
         text = _ENV.from_string(rule.text).render(object="workpiece", module=other, task=task, data=data)
-        return Event(t=t, scope=name, source=rule.source, level=rule.level, text=text.strip(), rule=rule.id,
-                     module=module_id)
+        return Event(
+            t=t, scope=name, source=rule.source, level=rule.level, text=text.strip(), rule=rule.id, module=module_id
+        )
 
     assigned = next(r for r in module.events if r.trigger.kind == "task_assigned" and r.scopes is None)
     events = [event(assigned, module_id, {})]
@@ -77,8 +85,15 @@ def sop_walk(loaded: LoadedPlant, module_id: str, *, seed: int = 0, procedure: i
         if found is None:
             continue
         t += rng.randint(1, 6)
-        data = {"info": workpiece, "description": workpiece, "station": pickup, "destination": pickup,
-                "position": "A_13", "direction": "forward", **args}
+        data = {
+            "info": workpiece,
+            "description": workpiece,
+            "station": pickup,
+            "destination": pickup,
+            "position": "A_13",
+            "direction": "forward",
+            **args,
+        }
         ev = event(found[1], found[0], data)
         answer = program.decide(events + [ev])
         if answer.call is None or answer.step is not step:  # the walk went off the procedure
@@ -87,13 +102,27 @@ def sop_walk(loaded: LoadedPlant, module_id: str, *, seed: int = 0, procedure: i
             bound = parse_and_bind(answer.call, module.function_map)
         except CallError:
             continue
-        cases.append(TestCase(id=f"{prefix}-{module_id}-{seed}-{len(cases):02d}",
-                              point=TestPoint(module=module_id, agent=agent, history=list(events), new=[ev]),
-                              expected=bound.canonical(), reason=step.text, type="sop",
-                              tags={"generator": "sop_walk", "station": name}))
+        cases.append(
+            TestCase(
+                id=f"{prefix}-{module_id}-{seed}-{len(cases):02d}",
+                point=TestPoint(module=module_id, agent=agent, history=list(events), new=[ev]),
+                expected=bound.canonical(),
+                reason=step.text,
+                type="sop",
+                tags={"generator": "sop_walk", "station": name},
+            )
+        )
         events.append(ev)
-        events.append(Event(t=t, scope=name, source="Operator", text=f"{name} calls function: {bound.canonical()}.",
-                            rule="call", module=module_id))
+        events.append(
+            Event(
+                t=t,
+                scope=name,
+                source="Operator",
+                text=f"{name} calls function: {bound.canonical()}.",
+                rule="call",
+                module=module_id,
+            )
+        )
         args = {k: int(v) if isinstance(v, float) and v.is_integer() else v for k, v in bound.as_dict().items()}
     reactions = sorted(module.expected_reactions.items())
     for ref, reaction in rng.sample(reactions, min(faults, len(reactions))):
@@ -103,20 +132,28 @@ def sop_walk(loaded: LoadedPlant, module_id: str, *, seed: int = 0, procedure: i
         cut = rng.randint(1, len(events) - 1)
         history = events[:cut]
         ev = event(found[1], found[0], {"direction": "forward", "reason": "fault"}).model_copy(
-            update={"t": history[-1].t + 2})
+            update={"t": history[-1].t + 2}
+        )
         try:
             expected = parse_and_bind(reaction, module.function_map).canonical()
         except CallError:
             continue
-        cases.append(TestCase(id=f"{prefix}-{module_id}-{seed}-f{len(cases):02d}",
-                              point=TestPoint(module=module_id, agent=agent, history=history, new=[ev]),
-                              expected=expected, reason=f"{ev.text} This is a failure the procedure does not cover.",
-                              type="unexpected", tags={"generator": "sop_walk", "station": name, "fault": ref}))
+        cases.append(
+            TestCase(
+                id=f"{prefix}-{module_id}-{seed}-f{len(cases):02d}",
+                point=TestPoint(module=module_id, agent=agent, history=history, new=[ev]),
+                expected=expected,
+                reason=f"{ev.text} This is a failure the procedure does not cover.",
+                type="unexpected",
+                tags={"generator": "sop_walk", "station": name, "fault": ref},
+            )
+        )
     return cases
 
 
-def sample_dataset(loaded: LoadedPlant, out: Path, *, modules: list[str] | None = None, walks: int = 3,
-                   seed: int = 0, faults: int = 2) -> Manifest:
+def sample_dataset(
+    loaded: LoadedPlant, out: Path, *, modules: list[str] | None = None, walks: int = 3, seed: int = 0, faults: int = 2
+) -> Manifest:
     """Write a dataset of SOP walks to ``out``: one suite per walk, ``walks`` per module."""
     plant = loaded.plant
     chosen = modules or [m for m, mod in plant.modules.items() if mod.sop]
@@ -127,6 +164,11 @@ def sample_dataset(loaded: LoadedPlant, out: Path, *, modules: list[str] | None 
             cases = sop_walk(loaded, mid, seed=seed * 1000 + w, procedure=w % n_proc, faults=faults)
             if cases:
                 suites[f"walk-{mid}-{w:02d}"] = cases
-    manifest = Manifest(plant=plant.name, plant_digest=loaded.digest, generator="shopfloor.finetune.sample.sop_walk",
-                        seed=seed, params={"walks": walks, "faults": faults, "modules": chosen})
+    manifest = Manifest(
+        plant=plant.name,
+        plant_digest=loaded.digest,
+        generator="shopfloor.finetune.sample.sop_walk",
+        seed=seed,
+        params={"walks": walks, "faults": faults, "modules": chosen},
+    )
     return write_dataset(Path(out), suites, manifest)

@@ -5,6 +5,7 @@ vocabulary only, loaded in well under a second), so training sees the very token
 runtime will feed the model. :class:`HFTokenizer` wraps any transformers tokenizer (tests
 use a tiny one).
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence

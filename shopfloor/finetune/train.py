@@ -12,10 +12,10 @@ those ``k`` hidden states as a 2-D matrix: ``model(input_ids, logits_to_keep=k)`
 the same logits, but its 3-D matmul makes the backward pass copy the transposed
 262k x 640 embedding matrix every step (2.5 s of a 7 s step at 1k tokens, measured here).
 """
+
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import random
 import sys
@@ -188,21 +188,26 @@ def _plan_tasks(text: str) -> list | None:
     return tasks if isinstance(tasks, list) else None
 
 
-def greedy_answer(model, tokenizer: Tokenizer, prompt_ids: Sequence[int], config: TrainConfig,
-                  max_new_tokens: int | None = None) -> str:
+def greedy_answer(
+    model, tokenizer: Tokenizer, prompt_ids: Sequence[int], config: TrainConfig, max_new_tokens: int | None = None
+) -> str:
     import torch
 
     ids = torch.tensor([list(prompt_ids)], device=config.device)
     with torch.no_grad(), autocast(config):
-        out = model.generate(input_ids=ids, attention_mask=torch.ones_like(ids), do_sample=False,
-                             max_new_tokens=max_new_tokens or config.max_new_tokens, eos_token_id=tokenizer.eos_id,
-                             pad_token_id=tokenizer.eos_id)
-    new = [int(t) for t in out[0, ids.shape[1]:] if int(t) != tokenizer.eos_id]
+        out = model.generate(
+            input_ids=ids,
+            attention_mask=torch.ones_like(ids),
+            do_sample=False,
+            max_new_tokens=max_new_tokens or config.max_new_tokens,
+            eos_token_id=tokenizer.eos_id,
+            pad_token_id=tokenizer.eos_id,
+        )
+    new = [int(t) for t in out[0, ids.shape[1] :] if int(t) != tokenizer.eos_id]
     return tokenizer.decode(new)
 
 
-def command_accuracy(model, tokenizer: Tokenizer, examples: Sequence[Example], loaded,
-                     config: TrainConfig) -> dict:
+def command_accuracy(model, tokenizer: Tokenizer, examples: Sequence[Example], loaded, config: TrainConfig) -> dict:
     """Greedy answers to ``examples``, scored strictly (:func:`calls_equal`) and leniently."""
     if not examples:
         return {"n": 0}
@@ -213,23 +218,48 @@ def command_accuracy(model, tokenizer: Tokenizer, examples: Sequence[Example], l
             text = greedy_answer(model, tokenizer, ex.prompt_ids, config, len(ex.completion_ids) + 16)
             want = _plan_tasks(ex.expected)
             exact = want is not None and _plan_tasks(text) == want
-            rows.append({"id": ex.id, "expected": ex.expected, "got": text[:600], "strict": exact,
-                         "lenient": exact, "text": text[:600]})
+            rows.append(
+                {
+                    "id": ex.id,
+                    "expected": ex.expected,
+                    "got": text[:600],
+                    "strict": exact,
+                    "lenient": exact,
+                    "text": text[:600],
+                }
+            )
             continue
         text = greedy_answer(model, tokenizer, ex.prompt_ids, config)
         _, cmd = answer_fields(text)
         fm = loaded.plant.modules[ex.module].function_map
-        rows.append({"id": ex.id, "expected": ex.expected, "got": cmd,
-                     "strict": bool(cmd) and calls_equal(cmd, ex.expected, fm),
-                     "lenient": bool(cmd) and calls_match_lenient(cmd, ex.expected, fm),
-                     "text": text[:300]})
+        rows.append(
+            {
+                "id": ex.id,
+                "expected": ex.expected,
+                "got": cmd,
+                "strict": bool(cmd) and calls_equal(cmd, ex.expected, fm),
+                "lenient": bool(cmd) and calls_match_lenient(cmd, ex.expected, fm),
+                "text": text[:300],
+            }
+        )
     n = len(rows)
-    return {"n": n, "strict": round(sum(r["strict"] for r in rows) / n, 4),
-            "lenient": round(sum(r["lenient"] for r in rows) / n, 4), "answers": rows}
+    return {
+        "n": n,
+        "strict": round(sum(r["strict"] for r in rows) / n, 4),
+        "lenient": round(sum(r["lenient"] for r in rows) / n, 4),
+        "answers": rows,
+    }
 
 
-def train(model, tokenizer: Tokenizer, train_examples: Sequence[Example], val_examples: Sequence[Example],
-          loaded, config: TrainConfig, log: Log = log_stderr) -> list[EpochRecord]:
+def train(
+    model,
+    tokenizer: Tokenizer,
+    train_examples: Sequence[Example],
+    val_examples: Sequence[Example],
+    loaded,
+    config: TrainConfig,
+    log: Log = log_stderr,
+) -> list[EpochRecord]:
     """Train ``model`` in place; evaluate on ``val_examples`` after every epoch."""
     import torch
 
@@ -254,7 +284,7 @@ def train(model, tokenizer: Tokenizer, train_examples: Sequence[Example], val_ex
             break
         order = list(range(len(train_examples)))
         random.Random(config.seed * 1000 + epoch).shuffle(order)
-        groups = [order[i:i + config.grad_accum] for i in range(0, len(order), config.grad_accum)]
+        groups = [order[i : i + config.grad_accum] for i in range(0, len(order), config.grad_accum)]
         t_epoch = time.perf_counter()
         losses: list[float] = []
         model.train()
@@ -279,8 +309,10 @@ def train(model, tokenizer: Tokenizer, train_examples: Sequence[Example], val_ex
                 dt = time.perf_counter() - t_step
                 elapsed = time.perf_counter() - t_start
                 eta = elapsed / step * (total_steps - step)
-                log(f"epoch {epoch} step {step}/{total_steps} loss {group_loss:.4f} "
-                    f"lr {lr_used:.2e} {dt / len(group):.2f} s/example eta {eta / 60:.1f} min")
+                log(
+                    f"epoch {epoch} step {step}/{total_steps} loss {group_loss:.4f} "
+                    f"lr {lr_used:.2e} {dt / len(group):.2f} s/example eta {eta / 60:.1f} min"
+                )
         seconds = time.perf_counter() - t_epoch
         record = EpochRecord(epoch, round(sum(losses) / max(1, len(losses)), 5), len(losses), round(seconds, 1))
         if val_examples:
@@ -291,9 +323,11 @@ def train(model, tokenizer: Tokenizer, train_examples: Sequence[Example], val_ex
             record.validation["answers"] = acc.get("answers", [])
             record.validation["seconds"] = round(time.perf_counter() - t_eval, 1)
             v = record.validation
-            log(f"epoch {epoch}: train loss {record.train_loss:.4f}, validation loss {v.get('loss')}, "
+            log(
+                f"epoch {epoch}: train loss {record.train_loss:.4f}, validation loss {v.get('loss')}, "
                 f"token accuracy {v.get('token_accuracy')}, command accuracy {v['command'].get('strict')} "
-                f"strict / {v['command'].get('lenient')} lenient on {v['command'].get('n')} cases")
+                f"strict / {v['command'].get('lenient')} lenient on {v['command'].get('n')} cases"
+            )
         else:
             log(f"epoch {epoch}: train loss {record.train_loss:.4f} (no validation split)")
         history.append(record)

@@ -8,6 +8,7 @@
 - answer shapes (:mod:`shopfloor.llm.shapes`): a call, a plan, free text; :func:`plan_gbnf`
 - :func:`set_verbose` — show llama.cpp's own log (``SHOPFLOOR_VERBOSE=1``); :func:`load_litellm`
 """
+
 from shopfloor.llm.answer import Answer, AnswerError, BoundAnswer, parse_answer, parse_decision, parse_json_object
 from shopfloor.llm.api import complete, decide
 from shopfloor.llm.grammar import Grammar, GrammarError, GrammarOptions, call_grammar
@@ -17,9 +18,32 @@ from shopfloor.llm.providers import PROVIDERS, Completion, Provider, provider_fo
 from shopfloor.llm.shapes import AnswerShape, CallAnswer, FreeText, PlanAnswer, plan_gbnf
 
 __all__ = [
-    "Answer", "AnswerError", "BoundAnswer", "parse_answer", "parse_decision", "parse_json_object", "complete", "decide",
-    "Grammar", "GrammarError", "GrammarOptions", "call_grammar", "LOCAL_MODELS", "LocalModel",
-    "LocalModelError", "local_model", "PROVIDERS", "Completion", "Provider", "provider_for",
-    "register_litellm_local", "load_litellm", "set_verbose", "AnswerShape", "CallAnswer", "FreeText",
-    "PlanAnswer", "plan_gbnf",
+    "Answer",
+    "AnswerError",
+    "BoundAnswer",
+    "parse_answer",
+    "parse_decision",
+    "parse_json_object",
+    "complete",
+    "decide",
+    "Grammar",
+    "GrammarError",
+    "GrammarOptions",
+    "call_grammar",
+    "LOCAL_MODELS",
+    "LocalModel",
+    "LocalModelError",
+    "local_model",
+    "PROVIDERS",
+    "Completion",
+    "Provider",
+    "provider_for",
+    "register_litellm_local",
+    "load_litellm",
+    "set_verbose",
+    "AnswerShape",
+    "CallAnswer",
+    "FreeText",
+    "PlanAnswer",
+    "plan_gbnf",
 ]

@@ -8,6 +8,7 @@ reader of model answers: the agents, evaluation and dataset generation all use i
 Models may wrap the object in a code fence or add text after it: the first JSON object
 of the answer is read and the rest ignored.
 """
+
 from __future__ import annotations
 
 import json
@@ -41,6 +42,7 @@ class Answer:
 @dataclass(frozen=True)
 class BoundAnswer:
     """An answer whose command is bound to a module's functions (a valid call)."""
+
     reason: str
     call: BoundCall
 
@@ -69,15 +71,19 @@ def parse_json_object(text: object, expected: str = EXPECTED) -> dict:
         raise AnswerError("empty", f"the answer is empty; expected a JSON object {expected}")
     start = body.find("{")
     if start < 0:
-        raise AnswerError("not_json", f"expected a JSON object {expected}; the answer has no '{{': "
-                                      f"{_snippet(body.strip(), 0)!r}")
+        raise AnswerError(
+            "not_json", f"expected a JSON object {expected}; the answer has no '{{': {_snippet(body.strip(), 0)!r}"
+        )
     try:
         obj, _ = json.JSONDecoder().raw_decode(body, start)
     except json.JSONDecodeError as exc:
         line = body.count("\n", 0, exc.pos) + 1
         col = exc.pos - (body.rfind("\n", 0, exc.pos) + 1) + 1
-        raise AnswerError("not_json", f"invalid JSON at line {line} column {col}: {exc.msg}; near "
-                                      f"{_snippet(body, exc.pos)!r}; expected {expected}") from None
+        raise AnswerError(
+            "not_json",
+            f"invalid JSON at line {line} column {col}: {exc.msg}; near "
+            f"{_snippet(body, exc.pos)!r}; expected {expected}",
+        ) from None
     if not isinstance(obj, dict):  # pragma: no cover - raw_decode at '{' gives a dict
         raise AnswerError("not_json", f"expected a JSON object {expected}")
     return obj
@@ -91,8 +97,10 @@ def parse_answer(text: object) -> Answer:
         raise AnswerError("missing_key", f'the JSON object has no "command" key (keys: {keys}); expected {EXPECTED}')
     command = obj["command"]
     if not isinstance(command, str):
-        raise AnswerError("wrong_type", f'"command" must be a string such as "name(...)", got '
-                                        f"{type(command).__name__} {json.dumps(command)[:80]}")
+        raise AnswerError(
+            "wrong_type",
+            f'"command" must be a string such as "name(...)", got {type(command).__name__} {json.dumps(command)[:80]}',
+        )
     if not command.strip():
         raise AnswerError("empty", '"command" is empty; expected a call such as "name(...)"')
     reason = obj.get("reason", "")

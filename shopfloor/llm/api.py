@@ -1,4 +1,5 @@
 """What agents call: :func:`complete` (text) and :func:`decide` (a validated call)."""
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -11,8 +12,9 @@ from shopfloor.llm.shapes import AnswerShape, CallAnswer, FreeText
 from shopfloor.plant.models import Decoding, Function
 
 
-def call_shape(functions: Sequence[Function] | None, grammar: GrammarOptions | None = None,
-               observed: str = "") -> AnswerShape:
+def call_shape(
+    functions: Sequence[Function] | None, grammar: GrammarOptions | None = None, observed: str = ""
+) -> AnswerShape:
     """The shape of an operator's answer: a call of ``functions`` (free text without any).
     Observed values (``GrammarOptions.numbers/strings == "observed"``) are looked up in ``observed``."""
     if not functions:
@@ -23,9 +25,15 @@ def call_shape(functions: Sequence[Function] | None, grammar: GrammarOptions | N
     return CallAnswer(tuple(functions), options)
 
 
-def complete(model: str, prompt_prefix: str, prompt_rest: str,
-             grammar_functions: Sequence[Function] | None = None, decoding: Decoding | None = None,
-             *, grammar: GrammarOptions | None = None) -> Completion:
+def complete(
+    model: str,
+    prompt_prefix: str,
+    prompt_rest: str,
+    grammar_functions: Sequence[Function] | None = None,
+    decoding: Decoding | None = None,
+    *,
+    grammar: GrammarOptions | None = None,
+) -> Completion:
     """Answer ``prompt_prefix + prompt_rest`` with ``model`` (a litellm model string).
 
     ``prompt_prefix`` is the static part (kept in the local model's KV cache, sent as the
@@ -34,13 +42,20 @@ def complete(model: str, prompt_prefix: str, prompt_rest: str,
     them (GBNF locally, JSON schema remotely where supported); ``grammar`` tunes the local
     constraint (observed values are looked up in ``prompt_rest``)."""
     _, provider = provider_for(model)
-    return provider.complete(model, prompt_prefix, prompt_rest, call_shape(grammar_functions, grammar, prompt_rest),
-                             decoding or Decoding())
+    return provider.complete(
+        model, prompt_prefix, prompt_rest, call_shape(grammar_functions, grammar, prompt_rest), decoding or Decoding()
+    )
 
 
-def decide(model: str, prompt_prefix: str, prompt_rest: str, functions: Sequence[Function],
-           decoding: Decoding | None = None, *, grammar: GrammarOptions | None = None,
-           ) -> tuple[BoundAnswer | None, Completion, AnswerError | None]:
+def decide(
+    model: str,
+    prompt_prefix: str,
+    prompt_rest: str,
+    functions: Sequence[Function],
+    decoding: Decoding | None = None,
+    *,
+    grammar: GrammarOptions | None = None,
+) -> tuple[BoundAnswer | None, Completion, AnswerError | None]:
     """One decision: (the validated call or None, the completion, the error if it is invalid)."""
     completion = complete(model, prompt_prefix, prompt_rest, functions, decoding, grammar=grammar)
     try:

@@ -5,6 +5,7 @@ can keep the prefix in their cache), the functions the answer may call (for cons
 decoding) and the decoding settings. ``context`` holds the structured view of what the
 prompt says (module id, events); only scripted stand-ins in :mod:`shopfloor.testing` read it.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field

@@ -7,6 +7,7 @@ constrained to the module's calls, manager plans to the plan shape with the plan
 capability wordings, free-text summaries; :mod:`shopfloor.llm.shapes`) goes to the model
 string's provider (:func:`shopfloor.llm.providers.provider_for`).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -56,8 +57,9 @@ def backend_for(model: str, loaded: LoadedPlant | None = None) -> ModelBackend:
     if model == SopTeacher.name:
         if loaded is None:
             raise ValueError("the sop-program backend answers from a plant's SOP: backend_for('sop-program', loaded)")
-        return SopTeacher(loaded, plans={ex.order: [t.model_dump() for t in ex.tasks]
-                                         for ex in loaded.plant.planning_examples})
+        return SopTeacher(
+            loaded, plans={ex.order: [t.model_dump() for t in ex.tasks] for ex in loaded.plant.planning_examples}
+        )
     with _lock:
         if model not in _cache:
             _cache[model] = LlmBackend(model)

@@ -13,6 +13,7 @@ needs escaping in JSON, GBNF or a Python call). :func:`capability` parses a temp
 - :meth:`Capability.fill`: the wording with given slot values (the MES routes transport
   tasks with it).
 """
+
 from __future__ import annotations
 
 import functools
@@ -20,7 +21,6 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Union
 
 from shopfloor.llm.grammar import gbnf_literal
 
@@ -74,7 +74,7 @@ class Slot:
         return True
 
 
-Part = Union[Text, Choice, Slot]
+Part = Text | Choice | Slot
 
 
 @dataclass(frozen=True)
@@ -135,8 +135,9 @@ class Capability:
             chosen = dict(values)
         else:
             if len(values) != len(self.slots):
-                raise ValueError(f"capability {self.template!r} has {len(self.slots)} slot(s); "
-                                 f"got {len(values)} values")
+                raise ValueError(
+                    f"capability {self.template!r} has {len(self.slots)} slot(s); got {len(values)} values"
+                )
             chosen = dict(enumerate(values))
         out, k = [], 0
         for p in self.parts:
@@ -155,7 +156,7 @@ def capability(template: str) -> Capability:
     pos = 0
     for m in _SLOT.finditer(template):
         if m.start() > pos:
-            parts.append(Text(template[pos:m.start()]))
+            parts.append(Text(template[pos : m.start()]))
         options = m.group(1).split("|")
         parts.append(Choice(tuple(options)) if len(options) > 1 else Slot(m.group(1)))
         pos = m.end()

@@ -17,6 +17,7 @@ The same AST renders to GBNF for llama.cpp (:meth:`Grammar.gbnf`), to a Python r
 members (:meth:`Grammar.sample`), so tests can check that everything the grammar allows
 passes :func:`shopfloor.calls.parse_and_bind`.
 """
+
 from __future__ import annotations
 
 import functools
@@ -28,7 +29,7 @@ import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Literal, Union
+from typing import Literal
 
 from shopfloor.calls import CallError, as_python, parse_and_bind
 from shopfloor.plant.models import Function, Param
@@ -55,17 +56,17 @@ class CharSet:
 
 @dataclass(frozen=True)
 class Seq:
-    items: tuple["Node", ...]
+    items: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class Alt:
-    options: tuple["Node", ...]
+    options: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class Repeat:
-    item: "Node"
+    item: Node
     lo: int
     hi: int
 
@@ -75,7 +76,7 @@ class Ref:
     name: str
 
 
-Node = Union[Lit, CharSet, Seq, Alt, Repeat, Ref]
+Node = Lit | CharSet | Seq | Alt | Repeat | Ref
 
 
 def seq(*items: Node) -> Node:
@@ -111,7 +112,7 @@ _RULE_NAME = re.compile(r"^[a-z][a-z0-9-]*$")
 
 def _gbnf_char(ch: str) -> str:
     code = ord(ch)
-    if ch in "\\\"]-^[" or code < 0x20 or code == 0x7F:
+    if ch in '\\"]-^[' or code < 0x20 or code == 0x7F:
         return f"\\x{code:02X}" if code < 0x100 else f"\\u{code:04X}"
     return ch
 
@@ -353,13 +354,19 @@ def number_range(lo: float | None, hi: float | None, integer: bool, fraction_dig
             options.append(seq(_nonneg_int_range(a, b), frac))
         # Just above a fractional lower bound (0.5 in [0.5, 60]): k0.d... with d past lo's
         # first decimal (exactly lo's first decimal too when lo has only one).
-        if lo is not None and lo >= 0 and not float(lo).is_integer() and math.floor(lo) + 1 <= (hi if hi is not None else math.inf):
+        if (
+            lo is not None
+            and lo >= 0
+            and not float(lo).is_integer()
+            and math.floor(lo) + 1 <= (hi if hi is not None else math.inf)
+        ):
             k0, tenths = math.floor(lo), (lo - math.floor(lo)) * 10
             first = math.floor(tenths + 1e-9)
             digits = [d for d in range(10) if d > first or (d == first and abs(tenths - first) < 1e-9)]
             if digits:
-                options.append(seq(Lit(f"{k0}."), CharSet(((str(digits[0]), "9"),)),
-                                   Repeat(DIGIT, 0, fraction_digits - 1)))
+                options.append(
+                    seq(Lit(f"{k0}."), CharSet(((str(digits[0]), "9"),)), Repeat(DIGIT, 0, fraction_digits - 1))
+                )
         # -m.f (m >= 0) lies in (-(m+1), -m]: needs -m <= hi and -(m+1) >= lo.
         a = 0 if hi is None else max(0, math.ceil(-hi))
         b = _UNBOUNDED if lo is None else math.floor(-lo) - 1
@@ -489,8 +496,9 @@ def param_node(p: Param, options: GrammarOptions, example_length: int = 0) -> No
         numeric = lambda v: int(v) if p.type == "int" else float(v)  # noqa: E731
         typical = [numeric(v) for v in p.typical if isinstance(v, (int, float)) and _in_range(p, v)]
         if options.numbers == "observed":
-            chosen = typical + [numeric(v) for v in observed_numbers(options.observed)
-                                if _in_range(p, v) and numeric(v) not in typical]
+            chosen = typical + [
+                numeric(v) for v in observed_numbers(options.observed) if _in_range(p, v) and numeric(v) not in typical
+            ]
         elif options.numbers == "typical":
             chosen = typical
         else:
@@ -591,7 +599,13 @@ def function_name_grammar(functions: Sequence[Function], reason_max: int = 120) 
     The first stage of two-stage decoding: choose the function, then its arguments."""
     if not functions:
         raise GrammarError("a grammar needs at least one function")
-    return Grammar({
-        "root": seq(Lit('{"reason":"'), Repeat(REASON_CHAR, 1, reason_max), Lit('", "command":"'),
-                    alt(Lit(f"{f.name}(") for f in functions)),
-    })
+    return Grammar(
+        {
+            "root": seq(
+                Lit('{"reason":"'),
+                Repeat(REASON_CHAR, 1, reason_max),
+                Lit('", "command":"'),
+                alt(Lit(f"{f.name}(") for f in functions),
+            ),
+        }
+    )

@@ -5,6 +5,7 @@ litellm fetches its model cost map from the network when it is imported unless
 processes that import litellm some other way). Nothing in this project imports litellm at
 module level, so setting the variable here, right before the import, is enough.
 """
+
 from __future__ import annotations
 
 import os

@@ -17,6 +17,7 @@ llama.cpp's own log (load messages such as ``llama_adapter_lora_init_impl: ... f
 to CPU``, one per adapted tensor) is hidden but for errors; ``SHOPFLOOR_VERBOSE=1`` or
 :func:`set_verbose` (the CLI's ``--verbose``) shows all of it (:class:`LlamaLog`).
 """
+
 from __future__ import annotations
 
 import atexit
@@ -35,12 +36,14 @@ from pathlib import Path
 from typing import TextIO
 
 from shopfloor.hashing import digest
+from shopfloor.llm.catalog import resolve_local_model
 from shopfloor.llm.grammar import GrammarError
+from shopfloor.registry import Registry
 
 # Models loaded in this process, freed before the interpreter tears down its modules: a
 # Llama left to the garbage collector at exit finds llama.cpp's bindings gone and prints a
 # traceback ("Exception ignored in Llama.__del__").
-_LOADED: "weakref.WeakSet[LocalModel]" = weakref.WeakSet()
+_LOADED: weakref.WeakSet[LocalModel] = weakref.WeakSet()
 
 
 @atexit.register
@@ -50,8 +53,6 @@ def _unload_all() -> None:
             model.unload()
         except Exception:  # at exit, a model that cannot be freed is left to the OS
             pass
-from shopfloor.registry import Registry
-from shopfloor.llm.catalog import resolve_local_model
 
 
 def _gemma3_270m() -> str:
@@ -118,6 +119,7 @@ def install_llama_log() -> None:
     import llama_cpp
 
     if _log_callback is None:
+
         @llama_cpp.llama_log_callback
         def callback(level: int, text: bytes, user_data: ctypes.c_void_p) -> None:
             try:
@@ -141,13 +143,14 @@ class LocalSettings:
     max_prefix_states: int = 8
 
     @classmethod
-    def from_env(cls) -> "LocalSettings":
+    def from_env(cls) -> LocalSettings:
         def num(name: str, default: int) -> int:
             raw = os.environ.get(name)
             return int(raw) if raw else default
 
-        return cls(n_ctx=num("SHOPFLOOR_LOCAL_N_CTX", cls.n_ctx),
-                   n_threads=num("SHOPFLOOR_LOCAL_THREADS", cls.n_threads))
+        return cls(
+            n_ctx=num("SHOPFLOOR_LOCAL_N_CTX", cls.n_ctx), n_threads=num("SHOPFLOOR_LOCAL_THREADS", cls.n_threads)
+        )
 
 
 @dataclass(frozen=True)
@@ -189,8 +192,9 @@ def _holds_json_object(text: str) -> bool:
 class LocalModel:
     """One llama.cpp model with per-prefix KV states. Use :func:`local_model` to get one."""
 
-    def __init__(self, name: str, path_fn: Callable[[], str], settings: LocalSettings | None = None,
-                 lora_path: str | None = None) -> None:
+    def __init__(
+        self, name: str, path_fn: Callable[[], str], settings: LocalSettings | None = None, lora_path: str | None = None
+    ) -> None:
         self.name = name
         self._path_fn = path_fn
         self.lora_path = lora_path  # a fine-tuned LoRA adapter (GGUF) applied on the base
@@ -222,9 +226,15 @@ class LocalModel:
                     if not Path(self.lora_path).is_file():
                         raise LocalModelError(f"local model {self.name!r}: no adapter at {self.lora_path}")
                     extra["lora_path"] = str(self.lora_path)
-                self._llama = Llama(model_path=path, n_ctx=s.n_ctx, n_threads=s.n_threads,
-                                    n_threads_batch=s.n_threads, n_batch=s.n_batch, verbose=LLAMA_LOG.verbose,
-                                    **extra)
+                self._llama = Llama(
+                    model_path=path,
+                    n_ctx=s.n_ctx,
+                    n_threads=s.n_threads,
+                    n_threads_batch=s.n_threads,
+                    n_batch=s.n_batch,
+                    verbose=LLAMA_LOG.verbose,
+                    **extra,
+                )
                 _LOADED.add(self)
                 self.load_s = time.perf_counter() - t0
             return self._llama
@@ -258,8 +268,9 @@ class LocalModel:
         with self._lock:
             smpl = llama_cpp.llama_sampler_init_grammar(self.llama._model.vocab, gbnf.encode("utf-8"), b"root")
             if not smpl:
-                raise GrammarError("llama.cpp rejected the grammar (see its log for the line); "
-                                   f"grammar starts: {gbnf[:200]!r}")
+                raise GrammarError(
+                    f"llama.cpp rejected the grammar (see its log for the line); grammar starts: {gbnf[:200]!r}"
+                )
             llama_cpp.llama_sampler_free(smpl)
             self._grammars_ok.add(key)
 
@@ -275,6 +286,7 @@ class LocalModel:
             llm = self.llama
             smpl = llama_cpp.llama_sampler_init_grammar(llm._model.vocab, gbnf.encode("utf-8"), b"root")
             try:
+
                 def allowed(token: int) -> bool:
                     data = (llama_cpp.llama_token_data * 1)(llama_cpp.llama_token_data(token, 0.0, 0.0))
                     arr = llama_cpp.llama_token_data_array(data=data, size=1, selected=-1, sorted=False)
@@ -363,9 +375,20 @@ class LocalModel:
         return len(self._states)
 
     # --- completion ----------------------------------------------------------------------
-    def complete(self, prefix: str, rest: str, *, grammar: str | None = None, temperature: float = 0.0,
-                 max_tokens: int = 160, seed: int = 0, stop: list[str] | None = None,
-                 top_k: int = 40, stop_on_json: bool = False, timeout_s: float | None = None) -> LocalResult:
+    def complete(
+        self,
+        prefix: str,
+        rest: str,
+        *,
+        grammar: str | None = None,
+        temperature: float = 0.0,
+        max_tokens: int = 160,
+        seed: int = 0,
+        stop: list[str] | None = None,
+        top_k: int = 40,
+        stop_on_json: bool = False,
+        timeout_s: float | None = None,
+    ) -> LocalResult:
         """Complete ``prefix + rest``; ``grammar`` (GBNF) constrains the output.
 
         Greedy when ``temperature`` is 0, else top-k sampling with ``seed``. ``stop_on_json``
@@ -384,12 +407,14 @@ class LocalModel:
                 raise LocalModelError(
                     f"prompt of {len(tokens)} tokens + {max_tokens} to generate exceeds the context of "
                     f"{n_ctx} tokens of local model {self.name!r}; show fewer events or set "
-                    "SHOPFLOOR_LOCAL_N_CTX")
+                    "SHOPFLOOR_LOCAL_N_CTX"
+                )
             cached = self._prepare(prefix_tokens, tokens, key)
             self._eval_prompt(tokens)
             deadline = t0 + timeout_s if timeout_s else None
-            text, n_out, finish = self._sample(grammar, max_tokens, temperature, seed, stop or [], top_k,
-                                               stop_on_json, deadline)
+            text, n_out, finish = self._sample(
+                grammar, max_tokens, temperature, seed, stop or [], top_k, stop_on_json, deadline
+            )
             latency = time.perf_counter() - t0
         return LocalResult(text, len(tokens), n_out, cached, latency, finish)
 
@@ -405,16 +430,24 @@ class LocalModel:
             llm.n_tokens = keep
         llm.eval(tokens[keep:])
 
-    def _sample(self, grammar: str | None, max_tokens: int, temperature: float, seed: int,
-                stop: list[str], top_k: int, stop_on_json: bool = False,
-                deadline: float | None = None) -> tuple[str, int, str]:
+    def _sample(
+        self,
+        grammar: str | None,
+        max_tokens: int,
+        temperature: float,
+        seed: int,
+        stop: list[str],
+        top_k: int,
+        stop_on_json: bool = False,
+        deadline: float | None = None,
+    ) -> tuple[str, int, str]:
         """Generate after the evaluated prompt.
 
         The grammar is checked on the most likely tokens first, one at a time (as llama.cpp's
         own common sampler does), and applied to the whole vocabulary only when none of
         them fits: a 262k-token vocabulary makes full grammar passes the slow part."""
-        import numpy as np
         import llama_cpp
+        import numpy as np
         from llama_cpp import _internals
 
         llm = self.llama
@@ -517,11 +550,14 @@ def local_model(name: str) -> LocalModel:
         model = _MODELS.get(name)
         if model is None:
             if "+" in name:  # <base>+<NAME>: a model fine-tuned with `shopfloor finetune` (models/NAME)
-
                 files = resolve_local_model(name)
                 gguf = str(files.gguf)
-                model = LocalModel(name, lambda: gguf, LocalSettings.from_env(),
-                                   lora_path=str(files.adapter) if files.adapter else None)
+                model = LocalModel(
+                    name,
+                    lambda: gguf,
+                    LocalSettings.from_env(),
+                    lora_path=str(files.adapter) if files.adapter else None,
+                )
             else:
                 model = LocalModel(name, LOCAL_MODELS.get(name), LocalSettings.from_env())
             _MODELS[name] = model

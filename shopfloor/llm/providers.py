@@ -12,6 +12,7 @@ to :class:`LiteLLMProvider` (remote providers), which asks for a JSON schema thr
 ...)`` reach the embedded model (a GBNF grammar travels as the ``grammar`` parameter), for
 code that speaks litellm; the agents do not go that way.
 """
+
 from __future__ import annotations
 
 import threading
@@ -41,8 +42,9 @@ class Completion:
 
 
 class Provider(Protocol):
-    def complete(self, model: str, prompt_prefix: str, prompt_rest: str, shape: AnswerShape,
-                 decoding: Decoding) -> Completion:
+    def complete(
+        self, model: str, prompt_prefix: str, prompt_rest: str, shape: AnswerShape, decoding: Decoding
+    ) -> Completion:
         """Answer the prompt ``prompt_prefix + prompt_rest`` in ``shape``; raise on model errors."""
         ...
 
@@ -67,8 +69,11 @@ def _messages(prefix: str, rest: str) -> list[dict]:
 def _usage(resp) -> tuple[int, int, int]:
     usage = getattr(resp, "usage", None)
     details = getattr(usage, "prompt_tokens_details", None)
-    return (getattr(usage, "prompt_tokens", 0) or 0, getattr(usage, "completion_tokens", 0) or 0,
-            getattr(details, "cached_tokens", 0) or 0)
+    return (
+        getattr(usage, "prompt_tokens", 0) or 0,
+        getattr(usage, "completion_tokens", 0) or 0,
+        getattr(details, "cached_tokens", 0) or 0,
+    )
 
 
 class LocalProvider:
@@ -79,12 +84,27 @@ class LocalProvider:
         name = model.split("/", 1)[1] if model.startswith("local/") else model
         t0 = time.perf_counter()
         result = local_model(name).complete(
-            prompt_prefix, prompt_rest, grammar=ask.grammar, temperature=float(decoding.temperature),
-            max_tokens=int(ask.max_tokens), seed=int(decoding.seed), stop=list(ask.stop),
-            stop_on_json=ask.stop_on_json, timeout_s=decoding.timeout_s if ask.timeout else None)
+            prompt_prefix,
+            prompt_rest,
+            grammar=ask.grammar,
+            temperature=float(decoding.temperature),
+            max_tokens=int(ask.max_tokens),
+            seed=int(decoding.seed),
+            stop=list(ask.stop),
+            stop_on_json=ask.stop_on_json,
+            timeout_s=decoding.timeout_s if ask.timeout else None,
+        )
         latency = time.perf_counter() - t0
-        return Completion(result.text, result.prompt_tokens, result.completion_tokens, latency,
-                          result.cached_tokens, model, ask.constrained, result.finish_reason or "stop")
+        return Completion(
+            result.text,
+            result.prompt_tokens,
+            result.completion_tokens,
+            latency,
+            result.cached_tokens,
+            model,
+            ask.constrained,
+            result.finish_reason or "stop",
+        )
 
 
 class LiteLLMProvider:
@@ -93,10 +113,18 @@ class LiteLLMProvider:
     def complete(self, model, prompt_prefix, prompt_rest, shape, decoding):
         litellm = load_litellm()
         ask = shape.remote(decoding)
-        messages = ([{"role": "user", "content": prompt_prefix + prompt_rest}] if ask.one_message
-                    else _messages(prompt_prefix, prompt_rest))
-        kwargs = dict(model=model, messages=messages, temperature=decoding.temperature,
-                      max_tokens=ask.max_tokens, timeout=decoding.timeout_s)
+        messages = (
+            [{"role": "user", "content": prompt_prefix + prompt_rest}]
+            if ask.one_message
+            else _messages(prompt_prefix, prompt_rest)
+        )
+        kwargs = dict(
+            model=model,
+            messages=messages,
+            temperature=decoding.temperature,
+            max_tokens=ask.max_tokens,
+            timeout=decoding.timeout_s,
+        )
         constrained = False
         if ask.schema is not None:
             try:
@@ -105,15 +133,25 @@ class LiteLLMProvider:
                 supported = False
             if supported:
                 name, schema = ask.schema
-                kwargs["response_format"] = {"type": "json_schema", "json_schema": {
-                    "name": name, "schema": schema, "strict": True}}
+                kwargs["response_format"] = {
+                    "type": "json_schema",
+                    "json_schema": {"name": name, "schema": schema, "strict": True},
+                }
                 constrained = True
         t0 = time.perf_counter()
         resp = litellm.completion(**kwargs)
         latency = time.perf_counter() - t0
         prompt, completion, cached = _usage(resp)
-        return Completion(resp.choices[0].message.content or "", prompt, completion, latency, cached,
-                          model, constrained, resp.choices[0].finish_reason or "stop")
+        return Completion(
+            resp.choices[0].message.content or "",
+            prompt,
+            completion,
+            latency,
+            cached,
+            model,
+            constrained,
+            resp.choices[0].finish_reason or "stop",
+        )
 
 
 # --- the embedded model through litellm's custom provider hook ------------------------------
@@ -143,10 +181,25 @@ def _local_llm():
         class LocalLLM(litellm.CustomLLM):
             """litellm custom provider ``local``: the system messages are the cached prefix."""
 
-            def completion(self, model, messages, api_base=None, custom_prompt_dict=None, model_response=None,
-                           print_verbose=None, encoding=None, api_key=None, logging_obj=None,
-                           optional_params=None, acompletion=None, litellm_params=None, logger_fn=None,
-                           headers=None, timeout=None, client=None):
+            def completion(
+                self,
+                model,
+                messages,
+                api_base=None,
+                custom_prompt_dict=None,
+                model_response=None,
+                print_verbose=None,
+                encoding=None,
+                api_key=None,
+                logging_obj=None,
+                optional_params=None,
+                acompletion=None,
+                litellm_params=None,
+                logger_fn=None,
+                headers=None,
+                timeout=None,
+                client=None,
+            ):
                 from litellm.types.utils import ModelResponse, PromptTokensDetailsWrapper
 
                 p = dict(optional_params or {})
@@ -156,21 +209,27 @@ def _local_llm():
                 stop = p.get("stop") or []
                 limit = timeout if isinstance(timeout, (int, float)) else None
                 result = local_model(name).complete(
-                    prefix, rest, grammar=p.get("grammar"), temperature=float(p.get("temperature") or 0.0),
+                    prefix,
+                    rest,
+                    grammar=p.get("grammar"),
+                    temperature=float(p.get("temperature") or 0.0),
                     max_tokens=int(p.get("max_tokens") or p.get("max_completion_tokens") or 160),
-                    seed=int(p.get("seed") or 0), stop=[stop] if isinstance(stop, str) else list(stop),
-                    stop_on_json=bool(p.get("stop_on_json", False)), timeout_s=limit,
+                    seed=int(p.get("seed") or 0),
+                    stop=[stop] if isinstance(stop, str) else list(stop),
+                    stop_on_json=bool(p.get("stop_on_json", False)),
+                    timeout_s=limit,
                 )
                 resp = model_response if model_response is not None else ModelResponse()
                 resp.model = f"local/{name}"
                 resp.choices[0].message.content = result.text
                 resp.choices[0].finish_reason = result.finish_reason
-                usage = litellm.Usage(prompt_tokens=result.prompt_tokens,
-                                      completion_tokens=result.completion_tokens,
-                                      total_tokens=result.prompt_tokens + result.completion_tokens,
-                                      prompt_tokens_details=PromptTokensDetailsWrapper(
-                                          cached_tokens=result.cached_tokens))
-                setattr(resp, "usage", usage)
+                usage = litellm.Usage(
+                    prompt_tokens=result.prompt_tokens,
+                    completion_tokens=result.completion_tokens,
+                    total_tokens=result.prompt_tokens + result.completion_tokens,
+                    prompt_tokens_details=PromptTokensDetailsWrapper(cached_tokens=result.cached_tokens),
+                )
+                resp.usage = usage
                 return resp
 
         _LOCAL_LLM = LocalLLM()

@@ -12,6 +12,7 @@ Every model call, an operator's decision, a manager's plan or a summary, goes th
 A shape gives an :class:`Ask` per provider kind: the embedded model's constraint and limits
 (:meth:`local`), and a remote model's JSON schema and message layout (:meth:`remote`).
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -100,13 +101,19 @@ class PlanAnswer:
     def local(self, decoding: Decoding) -> Ask:
         # The plan grammar, or free-form up to the first whole JSON object; no time limit.
         constrained = decoding.grammar and bool(self.capabilities)
-        return Ask(max(decoding.max_tokens, PLAN_LOCAL_TOKENS),
-                   grammar=plan_gbnf(self.capabilities) if constrained else None,
-                   stop_on_json=not constrained, timeout=False)
+        return Ask(
+            max(decoding.max_tokens, PLAN_LOCAL_TOKENS),
+            grammar=plan_gbnf(self.capabilities) if constrained else None,
+            stop_on_json=not constrained,
+            timeout=False,
+        )
 
     def remote(self, decoding: Decoding) -> Ask:
-        return Ask(max(decoding.max_tokens, PLAN_REMOTE_TOKENS),
-                   schema=("plan", PLAN_SCHEMA) if decoding.grammar else None, one_message=True)
+        return Ask(
+            max(decoding.max_tokens, PLAN_REMOTE_TOKENS),
+            schema=("plan", PLAN_SCHEMA) if decoding.grammar else None,
+            one_message=True,
+        )
 
 
 def answer_schema(functions: Sequence[Function], options: GrammarOptions | None = None) -> dict:
@@ -131,24 +138,34 @@ def plan_gbnf(capabilities: dict[str, list[str]], max_tasks: int = PLAN_MAX_TASK
         body = " | ".join(f"({capability(c).gbnf()})" for c in caps) if caps else "text"
         rules.append(f"task{i} ::= " + r'"{\"module\": \"' + mid + r'\", \"task\": \"" (' + body + r') "\"}"')
         tasks.append(f"task{i}")
-    return "\n".join([
-        r'root ::= "{\"reason\": \"" text80 "\", \"tasks\": [" task (", " task)' + f"{{0,{max_tasks - 1}}}" + ' "]}"',
-        "task ::= " + " | ".join(tasks),
-        *rules,
-        r'char ::= [^"\\\n]',
-        f"{SLOT_RULE} ::= {SLOT_PATTERN}",
-        f"text ::= char{{1,{PLAN_TASK_CHARS}}}",
-        "text80 ::= char{0,80}",
-    ])
+    return "\n".join(
+        [
+            r'root ::= "{\"reason\": \"" text80 "\", \"tasks\": [" task (", " task)'
+            + f"{{0,{max_tasks - 1}}}"
+            + ' "]}"',
+            "task ::= " + " | ".join(tasks),
+            *rules,
+            r'char ::= [^"\\\n]',
+            f"{SLOT_RULE} ::= {SLOT_PATTERN}",
+            f"text ::= char{{1,{PLAN_TASK_CHARS}}}",
+            "text80 ::= char{0,80}",
+        ]
+    )
 
 
 PLAN_SCHEMA = {
     "type": "object",
     "properties": {
         "reason": {"type": "string"},
-        "tasks": {"type": "array", "items": {
-            "type": "object", "properties": {"module": {"type": "string"}, "task": {"type": "string"}},
-            "required": ["module", "task"], "additionalProperties": False}},
+        "tasks": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {"module": {"type": "string"}, "task": {"type": "string"}},
+                "required": ["module", "task"],
+                "additionalProperties": False,
+            },
+        },
     },
     "required": ["reason", "tasks"],
     "additionalProperties": False,

@@ -8,6 +8,7 @@ observer's persistent log), ``decisions.jsonl``, ``run.rrd`` (Rerun), ``summary.
 ``outcome.json``. With a Zenoh session given, every event and decision is also published
 on the bus (so ``shopfloor log tail`` and a separate recorder can follow the run).
 """
+
 from __future__ import annotations
 
 import json
@@ -17,15 +18,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shopfloor.bus.payloads import Clock, CommandReply, CommandRequest, Decision, EventBatch, encode
-from shopfloor.events import Event
-from shopfloor.lockstep import MAX_DECISIONS_AT_ONE_TIME, TurnScheduler
-from shopfloor.plant.loader import LoadedPlant
-from shopfloor.prompts import PromptRenderer
-from shopfloor.llm.backend import ModelBackend
 from services.agent_runner.manager import Manager
 from services.agent_runner.operator import OperatorAgent
 from services.summarizer.summarizer import Summarizer
+from shopfloor.bus.payloads import Clock, CommandReply, CommandRequest, Decision, EventBatch, encode
+from shopfloor.events import Event
+from shopfloor.llm.backend import ModelBackend
+from shopfloor.lockstep import MAX_DECISIONS_AT_ONE_TIME, TurnScheduler
+from shopfloor.plant.loader import LoadedPlant
+from shopfloor.prompts import PromptRenderer
 
 log = logging.getLogger("shopfloor.episode")
 
@@ -57,12 +58,23 @@ class EpisodeResult:
 
 
 class Episode:
-    def __init__(self, loaded: LoadedPlant, backend_for: Callable[[str], ModelBackend], *,
-                 scenario=None, seed: int = 0, model: str | None = None, run_dir: Path | None = None,
-                 echo: Callable[[str], object] | None = None, record: bool = True, session=None,
-                 step_s: float = 0.1, pose_period_s: float = 0.2,
-                 on_decision: Callable | None = None,
-                 on_progress: Callable[[str, float, int, str | None], object] | None = None) -> None:
+    def __init__(
+        self,
+        loaded: LoadedPlant,
+        backend_for: Callable[[str], ModelBackend],
+        *,
+        scenario=None,
+        seed: int = 0,
+        model: str | None = None,
+        run_dir: Path | None = None,
+        echo: Callable[[str], object] | None = None,
+        record: bool = True,
+        session=None,
+        step_s: float = 0.1,
+        pose_period_s: float = 0.2,
+        on_decision: Callable | None = None,
+        on_progress: Callable[[str, float, int, str | None], object] | None = None,
+    ) -> None:
         """``on_progress(phase, plant_seconds, decisions, agent)`` is called before the plan
         (``planning``), before each decision (``deciding``, with the agent id) and after each
         plant step (``step``), e.g. :func:`shopfloor.progress.episode_progress`."""
@@ -88,9 +100,11 @@ class Episode:
             return backend_for(model or self.plant.resolve_model(m))
 
         counter = iter(range(1, 1 << 62))
-        self.agents = [OperatorAgent(loaded, a, backend(ag.model), renderer,
-                                     request_ids=lambda a=a: f"{a}-{next(counter)}")
-                       for a, ag in self.plant.agents.items() if ag.role == "operator"]
+        self.agents = [
+            OperatorAgent(loaded, a, backend(ag.model), renderer, request_ids=lambda a=a: f"{a}-{next(counter)}")
+            for a, ag in self.plant.agents.items()
+            if ag.role == "operator"
+        ]
         manager_agent = next((ag for ag in self.plant.agents.values() if ag.role == "manager"), None)
         self.manager = Manager(loaded, backend(manager_agent.model if manager_agent else "default"), renderer)
         self.manager.on_task_done = lambda task: self.observer.close_task(task.module)
@@ -103,8 +117,9 @@ class Episode:
         if record and self.run_dir is not None:
             from shopfloor.recording import RunRecorder
 
-            self.recorder = RunRecorder(self.run_dir / "run.rrd", self.plant.name,
-                                        agents=[a.agent_id for a in self.agents]).start()
+            self.recorder = RunRecorder(
+                self.run_dir / "run.rrd", self.plant.name, agents=[a.agent_id for a in self.agents]
+            ).start()
             self.recorder.log_model(self.twin)
         self.on_decision = on_decision
         self.on_progress = on_progress
@@ -115,9 +130,10 @@ class Episode:
             from shopfloor.bus.service import RELIABLE
 
             keys = Keys(self.plant.name)
-            self._pubs = {"events": session.declare_publisher(keys.events, **RELIABLE),
-                          **{a.agent_id: session.declare_publisher(keys.decisions(a.agent_id), **RELIABLE)
-                             for a in self.agents}}
+            self._pubs = {
+                "events": session.declare_publisher(keys.events, **RELIABLE),
+                **{a.agent_id: session.declare_publisher(keys.decisions(a.agent_id), **RELIABLE) for a in self.agents},
+            }
 
     # --- plumbing -------------------------------------------------------------------
     def _feed(self, *items) -> list[Event]:
@@ -131,8 +147,9 @@ class Episode:
             self.twin.set_task(t.module, t.task)
             out = self.observer.feed(t)
             events.extend(out)
-            self.manager.mark_assigned(t.order_id, t.task_id, out[-1].seq if out else (
-                self.events[-1].seq if self.events else -1))
+            self.manager.mark_assigned(
+                t.order_id, t.task_id, out[-1].seq if out else (self.events[-1].seq if self.events else -1)
+            )
         return events
 
     def _execute(self, request: CommandRequest) -> CommandReply:
@@ -220,19 +237,35 @@ class Episode:
         summary = self.summarizer.summarize(order_id=state.order_id, order=state.text)
         tasks = [t for st in state.stages for t in st]
         result = EpisodeResult(
-            state=state.state, message=state.message, sim_seconds=round(self.twin.now - t0, 1),
-            wall_seconds=round(time.monotonic() - wall0, 1), events=len(self.events),
-            decisions=len(self.decisions), valid_decisions=sum(d.valid for d in self.decisions),
-            executed=sum(d.executed for d in self.decisions), tasks_done=sum(t.done for t in tasks),
-            tasks_total=len(tasks), summary=summary.text, run_dir=str(self.run_dir) if self.run_dir else None,
+            state=state.state,
+            message=state.message,
+            sim_seconds=round(self.twin.now - t0, 1),
+            wall_seconds=round(time.monotonic() - wall0, 1),
+            events=len(self.events),
+            decisions=len(self.decisions),
+            valid_decisions=sum(d.valid for d in self.decisions),
+            executed=sum(d.executed for d in self.decisions),
+            tasks_done=sum(t.done for t in tasks),
+            tasks_total=len(tasks),
+            summary=summary.text,
+            run_dir=str(self.run_dir) if self.run_dir else None,
             blocked=sum(d.blocked_by is not None for d in self.decisions),
             corrected=sum(d.refused is not None and d.blocked_by is None for d in self.decisions),
-            decision_latency_s=[d.latency_s for d in self.decisions])
+            decision_latency_s=[d.latency_s for d in self.decisions],
+        )
         if self.run_dir:
             (self.run_dir / "summary.txt").write_text(summary.text + "\n")
-            (self.run_dir / "outcome.json").write_text(json.dumps(
-                {**result.as_dict(), "plan": [t.assignment.model_dump() for t in tasks],
-                 "plan_raw": state.plan_raw}, indent=2) + "\n")
+            (self.run_dir / "outcome.json").write_text(
+                json.dumps(
+                    {
+                        **result.as_dict(),
+                        "plan": [t.assignment.model_dump() for t in tasks],
+                        "plan_raw": state.plan_raw,
+                    },
+                    indent=2,
+                )
+                + "\n"
+            )
         return result
 
     def close(self) -> None:
@@ -248,7 +281,7 @@ class Episode:
             self._pubs = None
         self.observer.log.close() if hasattr(self.observer.log, "close") else None
 
-    def __enter__(self) -> "Episode":
+    def __enter__(self) -> Episode:
         return self
 
     def __exit__(self, *exc) -> None:

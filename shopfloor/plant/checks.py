@@ -2,6 +2,7 @@
 
 Each check yields ``(loc, message)``; the loader turns locs into ``file:line:col``.
 """
+
 from __future__ import annotations
 
 import re
@@ -10,13 +11,13 @@ from collections.abc import Callable, Iterator
 import jinja2
 from jinja2 import meta, nodes
 
+from shopfloor.calls import CallError, bind_call, parse_call
 from shopfloor.plant.components import COMPONENT_KINDS
 from shopfloor.plant.effects import EFFECTS
 from shopfloor.plant.models import EventRule, Module, Plant
 from shopfloor.plant.triggers import MAIN_STATES, TRIGGERS
 from shopfloor.registry import Registry, did_you_mean
 from shopfloor.yamlpos import Loc
-from shopfloor.calls import CallError, bind_call, parse_call
 
 Finding = tuple[Loc, str]
 #: A cross-reference check: the plant → ``(loc, message)`` for every problem.
@@ -50,8 +51,25 @@ EFFECT_VALUES: dict[tuple[str, str], tuple[str, ...]] = {
 }
 
 #: Variables every event rule text may use, whatever its trigger (the observer's context).
-_RULE_CONTEXT = {"module", "module_id", "component", "t", "clock", "data", "field", "old", "new", "object",
-                 "outcome", "function", "call", "caller", "agent", "task", "fault"}
+_RULE_CONTEXT = {
+    "module",
+    "module_id",
+    "component",
+    "t",
+    "clock",
+    "data",
+    "field",
+    "old",
+    "new",
+    "object",
+    "outcome",
+    "function",
+    "call",
+    "caller",
+    "agent",
+    "task",
+    "fault",
+}
 #: Variables of SOP templates (``do``, ``reason``, expected reactions) besides the rule's own.
 _SOP_CONTEXT = {"task", "memory", "data"}
 _DICT_METHODS = {"get", "items", "keys", "values"}
@@ -92,8 +110,10 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
                 if other is None:
                     yield base + ("components", i, fld), _unknown("module", other_id, list(plant.modules))
                 elif other_comp not in other.component_map:
-                    yield base + ("components", i, fld), _unknown(
-                        f"component of {other_id}", other_comp, list(other.component_map))
+                    yield (
+                        base + ("components", i, fld),
+                        _unknown(f"component of {other_id}", other_comp, list(other.component_map)),
+                    )
             elif ref not in comps:
                 yield base + ("components", i, fld), _unknown("component", ref, comp_ids)
 
@@ -110,9 +130,13 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
             elif eff.component not in comps:
                 yield floc + ("effect", "component"), _unknown("component", eff.component, comp_ids)
             elif comps[eff.component].kind != spec.component_kind:
-                yield floc + ("effect", "component"), (
-                    f"effect {eff.type!r} acts on a {spec.component_kind}, but {eff.component!r} "
-                    f"is a {comps[eff.component].kind}")
+                yield (
+                    floc + ("effect", "component"),
+                    (
+                        f"effect {eff.type!r} acts on a {spec.component_kind}, but {eff.component!r} "
+                        f"is a {comps[eff.component].kind}"
+                    ),
+                )
         elif eff.component is not None:
             yield floc + ("effect", "component"), f"effect {eff.type!r} takes no component"
         if spec.target_module:
@@ -123,14 +147,24 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
         param_names = [p.name for p in fn.params]
         for arg in spec.args:
             if arg not in param_names and arg not in eff.args:
-                yield floc + ("params",), (f"effect {eff.type!r} needs argument {arg!r}: declare a "
-                                           f"parameter {arg!r} or set effect.args.{arg}")
+                yield (
+                    floc + ("params",),
+                    (
+                        f"effect {eff.type!r} needs argument {arg!r}: declare a "
+                        f"parameter {arg!r} or set effect.args.{arg}"
+                    ),
+                )
         if not spec.extra_args:
             allowed = set(spec.args) | set(spec.optional_args)
             for name in list(param_names) + list(eff.args):
                 if name not in allowed:
-                    yield floc + ("params",), (f"effect {eff.type!r} has no argument {name!r}; it takes "
-                                               f"{', '.join(sorted(allowed)) or 'none'}")
+                    yield (
+                        floc + ("params",),
+                        (
+                            f"effect {eff.type!r} has no argument {name!r}; it takes "
+                            f"{', '.join(sorted(allowed)) or 'none'}"
+                        ),
+                    )
         for j, rid in enumerate(fn.emits):
             if rid not in m.event_map:
                 yield floc + ("emits", j), _unknown("event rule", rid, rule_ids)
@@ -159,35 +193,45 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
             if "{{" not in scope and scope not in scopes:
                 yield rloc + ("scopes", j), _unknown("scope", scope, scopes)
             elif "{{" in scope:
-                yield from _check_template(scope, rloc + ("scopes", j), _RULE_CONTEXT,
-                                           data=rule_data_keys(plant, mid, rule))
+                yield from _check_template(
+                    scope, rloc + ("scopes", j), _RULE_CONTEXT, data=rule_data_keys(plant, mid, rule)
+                )
         try:
             _ENV.parse(rule.text)
         except jinja2.TemplateSyntaxError as exc:
             yield rloc + ("text",), f"template syntax error: {exc.message}"
         else:
-            yield from _check_template(rule.text, rloc + ("text",), _RULE_CONTEXT,
-                                       data=rule_data_keys(plant, mid, rule))
+            yield from _check_template(
+                rule.text, rloc + ("text",), _RULE_CONTEXT, data=rule_data_keys(plant, mid, rule)
+            )
         if t.kind in ("rising", "falling") and t.component in comps:
             kind = comps[t.component].kind
             if kind not in MAIN_STATES:
                 with_state = [c for c in comp_ids if comps[c].kind in MAIN_STATES]
-                yield rloc + ("trigger", "kind"), (
-                    f"trigger {t.kind!r} answers a change of a component's main state, but {t.component!r} is a "
-                    f"{kind}, which has none (main states: "
-                    f"{', '.join(f'{k} {v}' for k, v in MAIN_STATES.items())}); for what it reports use "
-                    f"`kind: outcome` with its function's outcome. Components with a main state here: "
-                    f"{', '.join(with_state) or '(none)'}")
+                yield (
+                    rloc + ("trigger", "kind"),
+                    (
+                        f"trigger {t.kind!r} answers a change of a component's main state, but {t.component!r} is a "
+                        f"{kind}, which has none (main states: "
+                        f"{', '.join(f'{k} {v}' for k, v in MAIN_STATES.items())}); for what it reports use "
+                        f"`kind: outcome` with its function's outcome. Components with a main state here: "
+                        f"{', '.join(with_state) or '(none)'}"
+                    ),
+                )
         if t.where:
             if t.kind != "outcome":
-                yield rloc + ("trigger", "where"), (f"`where:` filters an outcome's data; a {t.kind!r} trigger "
-                                                    "has none to filter")
+                yield (
+                    rloc + ("trigger", "where"),
+                    (f"`where:` filters an outcome's data; a {t.kind!r} trigger has none to filter"),
+                )
             else:
                 keys = rule_data_keys(plant, mid, rule)
                 for key in t.where:
                     if keys is not None and key not in keys:
-                        yield rloc + ("trigger", "where", key), _unknown(
-                            "data field", key, sorted(keys)).replace("Declared:", "The outcome's data has:")
+                        yield (
+                            rloc + ("trigger", "where", key),
+                            _unknown("data field", key, sorted(keys)).replace("Declared:", "The outcome's data has:"),
+                        )
 
     for p, proc in enumerate(m.sop):
         for j, ref in enumerate(proc.done):
@@ -202,8 +246,15 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
             for fld in ("do", "reason"):
                 text = getattr(step, fld)
                 if text and "{" in text:
-                    yield from _check_template(text, sloc + (fld,), _sop_context(when), plant=plant, module_id=mid,
-                                               data=rule_data_keys(plant, *when) if when else None, module=m)
+                    yield from _check_template(
+                        text,
+                        sloc + (fld,),
+                        _sop_context(when),
+                        plant=plant,
+                        module_id=mid,
+                        data=rule_data_keys(plant, *when) if when else None,
+                        module=m,
+                    )
 
     yield from _duplicates(m.interlocks, "id", base + ("interlocks",), "interlock")
     for i, lock in enumerate(m.interlocks):
@@ -222,33 +273,51 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
         yield from _check_call_text(call, m, base + ("expected_reactions", rule_ref))
         when = _rule_of(plant, mid, rule_ref)
         if "{" in call:
-            yield from _check_template(call, base + ("expected_reactions", rule_ref), _sop_context(when),
-                                       plant=plant, module_id=mid, module=m,
-                                       data=rule_data_keys(plant, *when) if when else None)
+            yield from _check_template(
+                call,
+                base + ("expected_reactions", rule_ref),
+                _sop_context(when),
+                plant=plant,
+                module_id=mid,
+                module=m,
+                data=rule_data_keys(plant, *when) if when else None,
+            )
 
     if m.transport:
         spec = m.transfer
         if spec.capability >= len(m.capabilities):
-            yield base + ("transfer", "capability"), (
-                f"a transport module's transfer task is capability {spec.capability}, but the module declares "
-                f"{len(m.capabilities)} capabilit{'y' if len(m.capabilities) == 1 else 'ies'}: add the "
-                "transfer task template (e.g. 'carry it from <A|B> to <B|C>') to `capabilities:`")
+            yield (
+                base + ("transfer", "capability"),
+                (
+                    f"a transport module's transfer task is capability {spec.capability}, but the module declares "
+                    f"{len(m.capabilities)} capabilit{'y' if len(m.capabilities) == 1 else 'ies'}: add the "
+                    "transfer task template (e.g. 'carry it from <A|B> to <B|C>') to `capabilities:`"
+                ),
+            )
         else:
             n = len(re.findall(r"<[^<>]+>", m.capabilities[spec.capability]))
             for fld in ("origin_slot", "destination_slot"):
                 if getattr(spec, fld) >= n:
-                    yield base + ("transfer", fld), (
-                        f"the transfer task {m.capabilities[spec.capability]!r} has {n} <...> slot"
-                        f"{'' if n == 1 else 's'}; {fld} {getattr(spec, fld)} is not one of them (slots count from 0)")
+                    yield (
+                        base + ("transfer", fld),
+                        (
+                            f"the transfer task {m.capabilities[spec.capability]!r} has {n} <...> slot"
+                            f"{'' if n == 1 else 's'}; {fld} {getattr(spec, fld)} is not one of them (slots count from 0)"
+                        ),
+                    )
 
     for i, fn in enumerate(m.functions):
         for k, p in enumerate(fn.params):
             understood = EFFECT_VALUES.get((fn.effect.type, p.name))
             for j, v in enumerate(p.enum or []):
                 if understood is not None and v not in understood:
-                    yield base + ("functions", i, "params", k, "enum", j), (
-                        f"effect {fn.effect.type!r} does not understand {p.name} {v!r}.{did_you_mean(str(v), list(understood))} "
-                        f"It understands: {', '.join(understood)}")
+                    yield (
+                        base + ("functions", i, "params", k, "enum", j),
+                        (
+                            f"effect {fn.effect.type!r} does not understand {p.name} {v!r}.{did_you_mean(str(v), list(understood))} "
+                            f"It understands: {', '.join(understood)}"
+                        ),
+                    )
 
 
 def _check_rule_ref(plant: Plant, m: Module, ref: str, loc: Loc) -> Iterator[Finding]:
@@ -265,9 +334,11 @@ def _check_rule_ref(plant: Plant, m: Module, ref: str, loc: Loc) -> Iterator[Fin
 
 
 def _possible_outcomes(m: Module, component: str | None, function: str | None) -> set[str] | None:
-    fns = [f for f in m.functions
-           if (function is None or f.name == function)
-           and (component is None or f.effect.component == component)]
+    fns = [
+        f
+        for f in m.functions
+        if (function is None or f.name == function) and (component is None or f.effect.component == component)
+    ]
     if not fns:
         return None
     out: set[str] = set()
@@ -307,15 +378,24 @@ def rule_data_keys(plant: Plant, module_id: str, rule: EventRule) -> set[str] | 
     m = plant.modules[module_id]
     t = rule.trigger
     if t.kind == "request":
-        keys = {k for other in plant.modules.values() for f in other.functions
-                if f.effect.module == module_id for k in REQUEST_DATA.get(f.effect.type, ())}
+        keys = {
+            k
+            for other in plant.modules.values()
+            for f in other.functions
+            if f.effect.module == module_id
+            for k in REQUEST_DATA.get(f.effect.type, ())
+        }
         return keys or None
     if t.kind != "outcome":
         return None
-    fns = [f for f in m.functions
-           if (t.function is None or f.name == t.function)
-           and (t.component is None or f.effect.component == t.component)
-           and f.effect.type in EFFECTS and t.outcome in EFFECTS.get(f.effect.type).outcomes]
+    fns = [
+        f
+        for f in m.functions
+        if (t.function is None or f.name == t.function)
+        and (t.component is None or f.effect.component == t.component)
+        and f.effect.type in EFFECTS
+        and t.outcome in EFFECTS.get(f.effect.type).outcomes
+    ]
     if not fns:
         return None
     keys: set[str] = set()
@@ -354,9 +434,16 @@ def _attributes(tree: nodes.Template, name: str) -> Iterator[tuple[str, nodes.No
                 yield node.arg.value, node
 
 
-def _check_template(text: str, loc: Loc, names: set[str], *, data: set[str] | None = None,
-                    plant: Plant | None = None, module_id: str | None = None,
-                    module: Module | None = None) -> Iterator[Finding]:
+def _check_template(
+    text: str,
+    loc: Loc,
+    names: set[str],
+    *,
+    data: set[str] | None = None,
+    plant: Plant | None = None,
+    module_id: str | None = None,
+    module: Module | None = None,
+) -> Iterator[Finding]:
     """Every variable of a template is one its context has: top-level names, ``data.<key>``
     of the rule's data, ``task.<key>`` of the module's task variables, ``memory.<rule>.<key>``."""
     try:
@@ -370,16 +457,28 @@ def _check_template(text: str, loc: Loc, names: set[str], *, data: set[str] | No
     if data is not None:
         for key, _ in _attributes(tree, "data"):
             if key not in data and key not in _DICT_METHODS:
-                yield loc, (_unknown("data field", "data." + key, sorted("data." + k for k in data))
-                            .replace("Declared:", "The event's data has:"))
+                yield (
+                    loc,
+                    (
+                        _unknown("data field", "data." + key, sorted("data." + k for k in data)).replace(
+                            "Declared:", "The event's data has:"
+                        )
+                    ),
+                )
     if module is not None and "task" in names:
         keys = task_keys(module)
         for key, _ in _attributes(tree, "task"):
             if key not in keys and key not in _DICT_METHODS:
-                yield loc, (_unknown("task variable", "task." + key, sorted("task." + k for k in keys))
-                            .replace("Declared:", "The task gives:")
-                            + " (declare a task pattern with a group of that name in `task_patterns:`, or a "
-                              "'key': value pair in the module's capability)")
+                yield (
+                    loc,
+                    (
+                        _unknown("task variable", "task." + key, sorted("task." + k for k in keys)).replace(
+                            "Declared:", "The task gives:"
+                        )
+                        + " (declare a task pattern with a group of that name in `task_patterns:`, or a "
+                        "'key': value pair in the module's capability)"
+                    ),
+                )
     if module is not None and plant is not None and "memory" in names:
         for node in tree.find_all(nodes.Getattr):
             inner = node.node
@@ -390,8 +489,10 @@ def _check_template(text: str, loc: Loc, names: set[str], *, data: set[str] | No
                     continue
                 keys = rule_data_keys(plant, module_id or "", module.event_map[rid])
                 if keys is not None and key not in keys:
-                    yield loc, (_unknown(f"data field of {rid}", key, sorted(keys))
-                                .replace("Declared:", "Its data has:"))
+                    yield (
+                        loc,
+                        (_unknown(f"data field of {rid}", key, sorted(keys)).replace("Declared:", "Its data has:")),
+                    )
 
 
 def check_references(plant: Plant) -> list[Finding]:
@@ -415,8 +516,9 @@ def _check_plant_parts(plant: Plant) -> Iterator[Finding]:
     for i, ex in enumerate(plant.planning_examples):
         for j, t in enumerate(ex.tasks):
             if t.module not in plant.modules:
-                findings.append((("planning_examples", i, "tasks", j, "module"),
-                                 _unknown("module", t.module, list(plant.modules))))
+                findings.append(
+                    (("planning_examples", i, "tasks", j, "module"), _unknown("module", t.module, list(plant.modules)))
+                )
     for aid, agent in plant.agents.items():
         aloc: Loc = ("agents", aid)
         if agent.module is not None and agent.module not in plant.modules:
@@ -424,14 +526,20 @@ def _check_plant_parts(plant: Plant) -> Iterator[Finding]:
         if agent.role == "operator" and agent.module is None:
             findings.append((aloc, "an operator agent needs `module:`"))
         if agent.model not in plant.models and "/" not in agent.model:
-            findings.append((aloc + ("model",), _unknown("model alias", agent.model, list(plant.models))
-                             + " (or give a litellm model string such as 'openai/gpt-4o')"))
+            findings.append(
+                (
+                    aloc + ("model",),
+                    _unknown("model alias", agent.model, list(plant.models))
+                    + " (or give a litellm model string such as 'openai/gpt-4o')",
+                )
+            )
         for part in ("include", "exclude"):
             for k, sel in enumerate(getattr(agent.subscription, part)):
                 for j, scope in enumerate(sel.scopes or []):
                     if scope not in scopes:
-                        findings.append((aloc + ("subscription", part, k, "scopes", j),
-                                         _unknown("scope", scope, scopes)))
+                        findings.append(
+                            (aloc + ("subscription", part, k, "scopes", j), _unknown("scope", scope, scopes))
+                        )
     yield from findings
 
 
@@ -442,8 +550,9 @@ def check_files(loaded) -> list[Finding]:
     for aid, agent in loaded.plant.agents.items():
         path = pdir / agent.template_name
         if not path.is_file():
-            findings.append((("agents", aid, "template"),
-                             f"prompt template {agent.template_name!r} not found in {pdir}"))
+            findings.append(
+                (("agents", aid, "template"), f"prompt template {agent.template_name!r} not found in {pdir}")
+            )
             continue
         try:
             env.parse(path.read_text(encoding="utf-8"))
@@ -452,5 +561,14 @@ def check_files(loaded) -> list[Finding]:
     return findings
 
 
-__all__ = ["check_references", "check_files", "COMPONENT_KINDS", "REFERENCE_CHECKS", "OUTCOME_DATA",
-           "REQUEST_DATA", "EFFECT_VALUES", "rule_data_keys", "task_keys"]
+__all__ = [
+    "check_references",
+    "check_files",
+    "COMPONENT_KINDS",
+    "REFERENCE_CHECKS",
+    "OUTCOME_DATA",
+    "REQUEST_DATA",
+    "EFFECT_VALUES",
+    "rule_data_keys",
+    "task_keys",
+]

@@ -4,9 +4,10 @@ Each kind is a pydantic model chosen by its ``kind:`` name. ``COMPONENT_KINDS`` 
 registry the twin and the observer extend with their own behaviour for each kind.
 Coordinates are metres in the module's local frame (see ``Module.origin``).
 """
+
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -73,14 +74,17 @@ class Switch(_OnConveyor):
     divert_to: str = Field(description="Conveyor that receives diverted objects.")
     divert_at: float = Field(0.0, ge=0, description="Distance along `divert_to` where they arrive (m).")
     diverting: list[str] = Field(
-        default_factory=list, description="Values of its setting function's argument that divert objects "
-                                          "to `divert_to`, e.g. [reject].")
+        default_factory=list,
+        description="Values of its setting function's argument that divert objects to `divert_to`, e.g. [reject].",
+    )
     passing: list[str] = Field(
-        default_factory=list, description="Values that let objects pass straight on, e.g. [pass]. Every value "
-                                          "a function may set must be in one of the two lists.")
+        default_factory=list,
+        description="Values that let objects pass straight on, e.g. [pass]. Every value "
+        "a function may set must be in one of the two lists.",
+    )
 
     @model_validator(mode="after")
-    def _disjoint(self) -> "Switch":
+    def _disjoint(self) -> Switch:
         both = sorted(set(self.diverting) & set(self.passing))
         if both:
             raise ValueError(f"{', '.join(map(repr, both))} cannot both divert and pass")
@@ -112,8 +116,9 @@ class RobotArm(ComponentBase):
     grip_time: float = Field(1.0, gt=0, description="Time to close the gripper once at the position (s).")
     storage: str = Field(description="Shelf storage it serves (its slots are positions too).")
     positions: dict[str, ArmPosition] = Field(
-        default_factory=dict, description="Named positions other than the storage's slots, e.g. "
-                                          "{carrier: {holder: H2}}.")
+        default_factory=dict,
+        description="Named positions other than the storage's slots, e.g. {carrier: {holder: H2}}.",
+    )
 
     @property
     def references(self) -> dict[str, str]:
@@ -154,24 +159,34 @@ class MobileRobot(ComponentBase):
         default_factory=dict, description="Named places other than station docks, e.g. user."
     )
     load_from: str | None = Field(
-        None, description="Conveyor id (in every station) at whose outlet end the robot docks to load; "
-                          "default: the conveyor a switch diverts to.")
+        None,
+        description="Conveyor id (in every station) at whose outlet end the robot docks to load; "
+        "default: the conveyor a switch diverts to.",
+    )
     unload_to: str | None = Field(
-        None, description="Conveyor id (in every station) at whose infeed end the robot docks to unload; "
-                          "default: a conveyor no other conveyor feeds that joins another one part-way.")
+        None,
+        description="Conveyor id (in every station) at whose infeed end the robot docks to unload; "
+        "default: a conveyor no other conveyor feeds that joins another one part-way.",
+    )
 
 
 Component = Annotated[
-    Union[
-        Conveyor, ProximitySensor, Holder, Switch, RfidReader, RobotArm, ShelfStorage,
-        ProcessMachine, MobileRobot,
-    ],
+    Conveyor | ProximitySensor | Holder | Switch | RfidReader | RobotArm | ShelfStorage | ProcessMachine | MobileRobot,
     Field(discriminator="kind"),
 ]
 
 COMPONENT_KINDS: Registry[type[ComponentBase]] = Registry("component kind")
-for _cls in (Conveyor, ProximitySensor, Holder, Switch, RfidReader, RobotArm, ShelfStorage,
-             ProcessMachine, MobileRobot):
+for _cls in (
+    Conveyor,
+    ProximitySensor,
+    Holder,
+    Switch,
+    RfidReader,
+    RobotArm,
+    ShelfStorage,
+    ProcessMachine,
+    MobileRobot,
+):
     COMPONENT_KINDS.add(_cls.model_fields["kind"].annotation.__args__[0], _cls)
 
 DEFAULT_GROUPS = {

@@ -6,6 +6,7 @@ acts on, which arguments it takes and which named outcomes it reports. The twin
 registers an implementation under the same name; the observer's event rules match on
 the outcomes.
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
@@ -41,7 +42,7 @@ class EffectSpec:
 EFFECTS: Registry[EffectSpec] = Registry("function effect")
 
 
-def _values(fn: "Function", arg: str, loc: Loc) -> list[tuple[Loc, Any]] | None:
+def _values(fn: Function, arg: str, loc: Loc) -> list[tuple[Loc, Any]] | None:
     """Every value ``fn`` can give argument ``arg``, with where it is declared; None: any value."""
     if arg in fn.effect.args:
         return [(loc + ("effect", "args", arg), fn.effect.args[arg])]
@@ -53,7 +54,7 @@ def _values(fn: "Function", arg: str, loc: Loc) -> list[tuple[Loc, Any]] | None:
     return []
 
 
-def _check_switch(module: "Module", fn: "Function", loc: Loc) -> Iterator[Finding]:
+def _check_switch(module: Module, fn: Function, loc: Loc) -> Iterator[Finding]:
     switch = module.component_map.get(fn.effect.component or "")
     if switch is None or switch.kind != "switch":
         return  # a reference error, reported by the cross-reference checks
@@ -61,44 +62,65 @@ def _check_switch(module: "Module", fn: "Function", loc: Loc) -> Iterator[Findin
     known = [*switch.diverting, *switch.passing]
     if values is None:
         k = next(k for k, p in enumerate(fn.params) if p.name == "action")
-        yield loc + ("params", k), (f"the `action` of {fn.name!r} needs `enum:` so that every value is known "
-                                  f"to divert or not (switch {switch.id!r} diverts on "
-                                  f"{switch.diverting or '(nothing declared)'}, passes on "
-                                  f"{switch.passing or '(nothing declared)'})")
+        yield (
+            loc + ("params", k),
+            (
+                f"the `action` of {fn.name!r} needs `enum:` so that every value is known "
+                f"to divert or not (switch {switch.id!r} diverts on "
+                f"{switch.diverting or '(nothing declared)'}, passes on "
+                f"{switch.passing or '(nothing declared)'})"
+            ),
+        )
         return
     for where, v in values:
         if v not in known:
-            yield where, (f"switch {switch.id!r} does not know whether {v!r} diverts: list it in the switch's "
-                          f"`diverting:` or `passing:`.{did_you_mean(str(v), known)} "
-                          f"Declared: diverting {switch.diverting}, passing {switch.passing}")
+            yield (
+                where,
+                (
+                    f"switch {switch.id!r} does not know whether {v!r} diverts: list it in the switch's "
+                    f"`diverting:` or `passing:`.{did_you_mean(str(v), known)} "
+                    f"Declared: diverting {switch.diverting}, passing {switch.passing}"
+                ),
+            )
 
 
-def _check_arm_position(module: "Module", fn: "Function", loc: Loc) -> Iterator[Finding]:
+def _check_arm_position(module: Module, fn: Function, loc: Loc) -> Iterator[Finding]:
     arm = module.component_map.get(fn.effect.component or "")
     if arm is None or arm.kind != "robot_arm":
         return
     storage = module.component_map.get(arm.storage)
-    known = list(arm.positions) + (storage.shelf_ids() if storage is not None and storage.kind == "shelf_storage"
-                                   else [])
+    known = list(arm.positions) + (
+        storage.shelf_ids() if storage is not None and storage.kind == "shelf_storage" else []
+    )
     for where, v in _values(fn, "position", loc) or []:
         if v not in known:
-            yield where, (f"unknown position {v!r} of arm {arm.id!r}.{did_you_mean(str(v), known)} "
-                          f"It reaches its `positions:` ({', '.join(arm.positions) or 'none'}) and the slots "
-                          f"of {arm.storage!r}")
+            yield (
+                where,
+                (
+                    f"unknown position {v!r} of arm {arm.id!r}.{did_you_mean(str(v), known)} "
+                    f"It reaches its `positions:` ({', '.join(arm.positions) or 'none'}) and the slots "
+                    f"of {arm.storage!r}"
+                ),
+            )
 
 
 #: The directions a conveyor runs in (the effect's own words, not a plant's).
 CONVEYOR_DIRECTIONS = ("forward", "reverse")
 
 
-def _check_direction(module: "Module", fn: "Function", loc: Loc) -> Iterator[Finding]:
+def _check_direction(module: Module, fn: Function, loc: Loc) -> Iterator[Finding]:
     for where, v in _values(fn, "direction", loc) or []:
         if v not in CONVEYOR_DIRECTIONS:
-            yield where, (f"a conveyor runs {' or '.join(CONVEYOR_DIRECTIONS)}, not {v!r}."
-                          f"{did_you_mean(str(v), CONVEYOR_DIRECTIONS)}")
+            yield (
+                where,
+                (
+                    f"a conveyor runs {' or '.join(CONVEYOR_DIRECTIONS)}, not {v!r}."
+                    f"{did_you_mean(str(v), CONVEYOR_DIRECTIONS)}"
+                ),
+            )
 
 
-def check_functions(plant: "Plant") -> list[Finding]:
+def check_functions(plant: Plant) -> list[Finding]:
     """The plant's values that only an effect type understands: switch settings that must be
     known to divert or pass, arm positions, stamps of a machine's run (``(loc, message)``)."""
     out: list[Finding] = []
@@ -107,9 +129,12 @@ def check_functions(plant: "Plant") -> list[Finding]:
             for name, pos in (getattr(comp, "positions", None) or {}).items():
                 target = module.component_map.get(pos.holder)
                 if target is not None and target.kind != "holder":
-                    out.append((("modules", mid, "components", i, "positions", name, "holder"),
-                                f"position {name!r} of {comp.id!r} must name a holder; {pos.holder!r} is a "
-                                f"{target.kind}"))
+                    out.append(
+                        (
+                            ("modules", mid, "components", i, "positions", name, "holder"),
+                            f"position {name!r} of {comp.id!r} must name a holder; {pos.holder!r} is a {target.kind}",
+                        )
+                    )
         for i, fn in enumerate(module.functions):
             loc: Loc = ("modules", mid, "functions", i)
             if fn.effect.type not in EFFECTS:
@@ -118,8 +143,13 @@ def check_functions(plant: "Plant") -> list[Finding]:
             if spec.check is not None:
                 out.extend(spec.check(module, fn, loc))
             if fn.stamps and not spec.stamps:
-                out.append((loc + ("stamps",), f"effect {spec.name!r} leaves nothing on a workpiece: `stamps:` "
-                            f"apply to {', '.join(n for n, e in EFFECTS.items() if e.stamps)}"))
+                out.append(
+                    (
+                        loc + ("stamps",),
+                        f"effect {spec.name!r} leaves nothing on a workpiece: `stamps:` "
+                        f"apply to {', '.join(n for n, e in EFFECTS.items() if e.stamps)}",
+                    )
+                )
                 continue
             params = {p.name: p for p in fn.params}
             names = sorted(set(params) | set(fn.effect.args))
@@ -127,19 +157,37 @@ def check_functions(plant: "Plant") -> list[Finding]:
                 sloc = loc + ("stamps", j)
                 for k, name in enumerate(st.params):
                     if name not in names:
-                        out.append((sloc + ("params", k), f"{fn.name!r} has no parameter {name!r}."
-                                    f"{did_you_mean(name, names)} Parameters: {', '.join(names) or 'none'}"))
+                        out.append(
+                            (
+                                sloc + ("params", k),
+                                f"{fn.name!r} has no parameter {name!r}."
+                                f"{did_you_mean(name, names)} Parameters: {', '.join(names) or 'none'}",
+                            )
+                        )
                 if st.colour is not None and st.colour not in names:
-                    out.append((sloc + ("colour",), f"{fn.name!r} has no parameter {st.colour!r}."
-                                f"{did_you_mean(st.colour, names)}"))
+                    out.append(
+                        (
+                            sloc + ("colour",),
+                            f"{fn.name!r} has no parameter {st.colour!r}.{did_you_mean(st.colour, names)}",
+                        )
+                    )
                 for name, want in st.when.items():
                     if name not in names:
-                        out.append((sloc + ("when", name), f"{fn.name!r} has no parameter {name!r}."
-                                    f"{did_you_mean(name, names)}"))
+                        out.append(
+                            (
+                                sloc + ("when", name),
+                                f"{fn.name!r} has no parameter {name!r}.{did_you_mean(name, names)}",
+                            )
+                        )
                     elif name in params and params[name].enum is not None and want not in params[name].enum:
-                        out.append((sloc + ("when", name), f"{want!r} is not a value of {name!r}."
-                                    f"{did_you_mean(str(want), [str(v) for v in params[name].enum])} "
-                                    f"Values: {params[name].enum}"))
+                        out.append(
+                            (
+                                sloc + ("when", name),
+                                f"{want!r} is not a value of {name!r}."
+                                f"{did_you_mean(str(want), [str(v) for v in params[name].enum])} "
+                                f"Values: {params[name].enum}",
+                            )
+                        )
     return out
 
 
@@ -147,49 +195,129 @@ def _effect(name: str, description: str, **kw) -> None:
     EFFECTS.add(name, EffectSpec(name=name, description=description, **kw))
 
 
-_effect("conveyor_run", "Run a conveyor for `time` seconds in `direction` (forward / reverse).",
-        component_kind="conveyor", args=("direction", "time"), outcomes=("started", "stopped", "failed"),
-        check=_check_direction)
-_effect("holder_release", "Open a holder for its release time.", component_kind="holder",
-        outcomes=("released", "raised", "failed"))
-_effect("switch_set", "Set a switch to `action` (a value the switch declares as diverting or passing).",
-        component_kind="switch", args=("action",), outcomes=("set", "failed"), check=_check_switch)
-_effect("rfid_read", "Read the RFID tag of the workpiece at the reader.", component_kind="rfid_reader",
-        outcomes=("read", "failed"))
-_effect("rfid_verify", "Read the tag and check it against the task (or `description`).",
-        component_kind="rfid_reader", optional_args=("description",), outcomes=("verified", "failed"))
-_effect("export_verify", "Check that the workpiece at the reader may leave the station.",
-        component_kind="rfid_reader", outcomes=("verified", "not_verified"))
-_effect("query_inventory", "Find the shelf holding a workpiece matching `description`.",
-        component_kind="shelf_storage", args=("description",), outcomes=("found", "not_found"))
-_effect("query_free_shelf", "Find a free shelf.", component_kind="shelf_storage",
-        outcomes=("found", "none"))
-_effect("arm_pick", "Pick the object at `position` (a storage slot or one of the arm's named positions).",
-        component_kind="robot_arm", args=("position",), outcomes=("started", "finished", "failed"),
-        check=_check_arm_position)
-_effect("arm_place", "Place the held object at `position`.", component_kind="robot_arm",
-        args=("position",), outcomes=("started", "finished", "failed"), check=_check_arm_position)
-_effect("arm_reset", "Move the arm back to its home pose.", component_kind="robot_arm",
-        outcomes=("finished", "failed"))
-_effect("machine_check", "Check that the workpiece fits the machine's task.",
-        component_kind="process_machine", outcomes=("verified", "not_verified"))
-_effect("machine_status", "Check that the machine is ready.", component_kind="process_machine",
-        outcomes=("ready", "not_ready"))
-_effect("machine_load", "Load the workpiece at the holder into the machine.",
-        component_kind="process_machine", outcomes=("loaded", "failed"))
-_effect("machine_unload", "Unload the workpiece back onto the holder.",
-        component_kind="process_machine", outcomes=("unloaded", "failed"))
-_effect("machine_run", "Run the machine's process with the call's parameters.",
-        component_kind="process_machine", extra_args=True, outcomes=("started", "finished", "failed"),
-        stamps=True)
-_effect("robot_request", "Ask the transport robot module to come and fetch the workpiece.",
-        target_module=True, outcomes=("sent", "failed"))
-_effect("navigate", "Drive the mobile robot to `destination`.", component_kind="mobile_robot",
-        args=("destination",), outcomes=("started", "docked", "failed"))
-_effect("robot_load", "Take the workpiece from the docked station's exit conveyor.",
-        component_kind="mobile_robot", outcomes=("loaded", "failed"))
-_effect("robot_unload", "Put the workpiece onto the docked station's entrance conveyor.",
-        component_kind="mobile_robot", outcomes=("unloaded", "failed"))
+_effect(
+    "conveyor_run",
+    "Run a conveyor for `time` seconds in `direction` (forward / reverse).",
+    component_kind="conveyor",
+    args=("direction", "time"),
+    outcomes=("started", "stopped", "failed"),
+    check=_check_direction,
+)
+_effect(
+    "holder_release",
+    "Open a holder for its release time.",
+    component_kind="holder",
+    outcomes=("released", "raised", "failed"),
+)
+_effect(
+    "switch_set",
+    "Set a switch to `action` (a value the switch declares as diverting or passing).",
+    component_kind="switch",
+    args=("action",),
+    outcomes=("set", "failed"),
+    check=_check_switch,
+)
+_effect(
+    "rfid_read",
+    "Read the RFID tag of the workpiece at the reader.",
+    component_kind="rfid_reader",
+    outcomes=("read", "failed"),
+)
+_effect(
+    "rfid_verify",
+    "Read the tag and check it against the task (or `description`).",
+    component_kind="rfid_reader",
+    optional_args=("description",),
+    outcomes=("verified", "failed"),
+)
+_effect(
+    "export_verify",
+    "Check that the workpiece at the reader may leave the station.",
+    component_kind="rfid_reader",
+    outcomes=("verified", "not_verified"),
+)
+_effect(
+    "query_inventory",
+    "Find the shelf holding a workpiece matching `description`.",
+    component_kind="shelf_storage",
+    args=("description",),
+    outcomes=("found", "not_found"),
+)
+_effect("query_free_shelf", "Find a free shelf.", component_kind="shelf_storage", outcomes=("found", "none"))
+_effect(
+    "arm_pick",
+    "Pick the object at `position` (a storage slot or one of the arm's named positions).",
+    component_kind="robot_arm",
+    args=("position",),
+    outcomes=("started", "finished", "failed"),
+    check=_check_arm_position,
+)
+_effect(
+    "arm_place",
+    "Place the held object at `position`.",
+    component_kind="robot_arm",
+    args=("position",),
+    outcomes=("started", "finished", "failed"),
+    check=_check_arm_position,
+)
+_effect("arm_reset", "Move the arm back to its home pose.", component_kind="robot_arm", outcomes=("finished", "failed"))
+_effect(
+    "machine_check",
+    "Check that the workpiece fits the machine's task.",
+    component_kind="process_machine",
+    outcomes=("verified", "not_verified"),
+)
+_effect(
+    "machine_status",
+    "Check that the machine is ready.",
+    component_kind="process_machine",
+    outcomes=("ready", "not_ready"),
+)
+_effect(
+    "machine_load",
+    "Load the workpiece at the holder into the machine.",
+    component_kind="process_machine",
+    outcomes=("loaded", "failed"),
+)
+_effect(
+    "machine_unload",
+    "Unload the workpiece back onto the holder.",
+    component_kind="process_machine",
+    outcomes=("unloaded", "failed"),
+)
+_effect(
+    "machine_run",
+    "Run the machine's process with the call's parameters.",
+    component_kind="process_machine",
+    extra_args=True,
+    outcomes=("started", "finished", "failed"),
+    stamps=True,
+)
+_effect(
+    "robot_request",
+    "Ask the transport robot module to come and fetch the workpiece.",
+    target_module=True,
+    outcomes=("sent", "failed"),
+)
+_effect(
+    "navigate",
+    "Drive the mobile robot to `destination`.",
+    component_kind="mobile_robot",
+    args=("destination",),
+    outcomes=("started", "docked", "failed"),
+)
+_effect(
+    "robot_load",
+    "Take the workpiece from the docked station's exit conveyor.",
+    component_kind="mobile_robot",
+    outcomes=("loaded", "failed"),
+)
+_effect(
+    "robot_unload",
+    "Put the workpiece onto the docked station's entrance conveyor.",
+    component_kind="mobile_robot",
+    outcomes=("unloaded", "failed"),
+)
 _effect("alert", "Notify a human supervisor with `reason`.", args=("reason",), outcomes=("sent",))
 _effect("emergency_stop", "Halt all activity of the module.", outcomes=("stopped",))
 _effect("no_action", "Do nothing (logged, executes nothing).", outcomes=())

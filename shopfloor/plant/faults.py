@@ -4,6 +4,7 @@ The twin injects them (``services/twin_mujoco``); plant and scenario files are c
 against this registry when they load, so a misspelt fault is a load error naming the
 file and line ("Did you mean ...?"), not a rule that never fires.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,8 +31,9 @@ _fault("conveyor_stuck", "The conveyor does not move; a run call reports failed.
 _fault("holder_stuck", "The holder stays closed; a release reports failed.", component_kind="holder")
 _fault("switch_stuck", "The switch keeps its position; setting it reports failed.", component_kind="switch")
 _fault("sensor_dead", "The proximity sensor sees nothing.", component_kind="proximity_sensor")
-_fault("sensor_chatter", "The proximity sensor toggles on and off at random (seeded).",
-       component_kind="proximity_sensor")
+_fault(
+    "sensor_chatter", "The proximity sensor toggles on and off at random (seeded).", component_kind="proximity_sensor"
+)
 _fault("rfid_fail", "The RFID reader cannot read tags.", component_kind="rfid_reader")
 _fault("arm_pick_fail", "The robot arm drops the workpiece while picking.", component_kind="robot_arm")
 _fault("machine_fail", "The machine's process stops part-way.", component_kind="process_machine")
@@ -54,6 +56,8 @@ def trigger_fault_problem(name: str) -> str | None:
         return unknown
     if not FAULTS.get(name).announce:
         announced = [n for n, f in FAULTS.items() if f.announce]
-        return (f"fault {name!r} is not announced (it shows as the failure outcome of a function, "
-                f"answer that with `kind: outcome`); a fault trigger can name: {', '.join(announced)}")
+        return (
+            f"fault {name!r} is not announced (it shows as the failure outcome of a function, "
+            f"answer that with `kind: outcome`); a fault trigger can name: {', '.join(announced)}"
+        )
     return None

@@ -6,6 +6,7 @@ Stages, each reported with ``file:line:col: path: message``:
    something declared; "Did you mean ...?" for near misses);
 3. files (prompt templates exist and parse).
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -14,12 +15,12 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
-from shopfloor.plant.effects import check_functions
-from shopfloor.plant.models import Module, Plant
-from shopfloor.yamlpos import Loc, Positions, YamlSyntaxError, load_yaml
-from shopfloor.registry import did_you_mean
 from shopfloor.plant import checks
 from shopfloor.plant.components import COMPONENT_KINDS
+from shopfloor.plant.effects import check_functions
+from shopfloor.plant.models import Module, Plant
+from shopfloor.registry import did_you_mean
+from shopfloor.yamlpos import Loc, Positions, YamlSyntaxError, load_yaml
 
 
 @dataclass(frozen=True)
@@ -57,8 +58,11 @@ def _clean_loc(loc: Loc, positions: Positions) -> Loc:
     for i, part in enumerate(loc):
         candidate = kept + (part,)
         if candidate in positions.marks or i == len(loc) - 1:
-            if i == len(loc) - 1 and candidate not in positions.marks and isinstance(part, str) and (
-                "[" in part or part in _UNION_TAGS
+            if (
+                i == len(loc) - 1
+                and candidate not in positions.marks
+                and isinstance(part, str)
+                and ("[" in part or part in _UNION_TAGS)
             ):
                 continue
             kept = candidate
@@ -109,15 +113,20 @@ def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[
                 frag = plant.fragments.get(frag_name)
                 if frag is None:
                     if section == "components":
-                        errors.append((("modules", mid, "use", u),
-                                       f"unknown fragment {frag_name!r}."
-                                       f"{did_you_mean(frag_name, list(plant.fragments))}"))
+                        errors.append(
+                            (
+                                ("modules", mid, "use", u),
+                                f"unknown fragment {frag_name!r}.{did_you_mean(frag_name, list(plant.fragments))}",
+                            )
+                        )
                     continue
                 target = before if frag.placement == "before" else after
                 for i, item in enumerate(getattr(frag, section)):
                     target[getattr(item, key)] = (item, ("fragments", frag_name, section, i))
-            own = {getattr(item, key): (item, ("modules", mid, section, i))
-                   for i, item in enumerate(getattr(module, section))}
+            own = {
+                getattr(item, key): (item, ("modules", mid, section, i))
+                for i, item in enumerate(getattr(module, section))
+            }
             # An own part replaces a fragment part of the same id in place.
             for part in (before, after):
                 for k in list(part):
@@ -140,15 +149,15 @@ def _resolve_fragments(plant: Plant) -> tuple[Plant, dict[Loc, Loc], list[tuple[
     return plant.model_copy(update={"modules": modules}), origins, errors
 
 
-def parse_plant(text: str, file: str = "<string>", path: Path | None = None,
-                check_files: bool = True) -> LoadedPlant:
+def parse_plant(text: str, file: str = "<string>", path: Path | None = None, check_files: bool = True) -> LoadedPlant:
     try:
         data, positions = load_yaml(text, file)
     except YamlSyntaxError as exc:
         raise PlantError("yaml", [Problem(exc.where, "", exc.message)]) from None
     if not isinstance(data, dict):
-        raise PlantError("schema", [Problem(f"{file}:1:1", "", "a plant file is a mapping with "
-                                            "`plant:` and `modules:` at the top")])
+        raise PlantError(
+            "schema", [Problem(f"{file}:1:1", "", "a plant file is a mapping with `plant:` and `modules:` at the top")]
+        )
     # Stage 1: schema.
     try:
         plant = Plant.model_validate(data)
@@ -164,10 +173,11 @@ def parse_plant(text: str, file: str = "<string>", path: Path | None = None,
                 if allowed:
                     msg += f" Allowed: {', '.join(allowed)}"
             elif err["type"] == "union_tag_invalid":
-
                 tag = err.get("input", {}).get("kind") if isinstance(err.get("input"), dict) else None
-                msg = (f"unknown component kind {tag!r}.{did_you_mean(str(tag), COMPONENT_KINDS.names())}"
-                       f" Known: {', '.join(COMPONENT_KINDS.names())}")
+                msg = (
+                    f"unknown component kind {tag!r}.{did_you_mean(str(tag), COMPONENT_KINDS.names())}"
+                    f" Known: {', '.join(COMPONENT_KINDS.names())}"
+                )
                 loc = loc + ("kind",) if (loc + ("kind",)) in positions.marks else loc
             problems.append(Problem(str(positions.find(loc)), format_loc(loc), msg))
         raise PlantError("schema", problems) from None
@@ -176,8 +186,7 @@ def parse_plant(text: str, file: str = "<string>", path: Path | None = None,
     resolved, origins, frag_errors = _resolve_fragments(plant)
     loaded = LoadedPlant(resolved, path, positions, digest, origins)
     if frag_errors:
-        raise PlantError("references", [Problem(loaded.where(loc), format_loc(loc), m)
-                                        for loc, m in frag_errors])
+        raise PlantError("references", [Problem(loaded.where(loc), format_loc(loc), m) for loc, m in frag_errors])
     # Stage 2: cross references.
 
     findings = checks.check_references(resolved) + check_functions(resolved)

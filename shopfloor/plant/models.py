@@ -3,6 +3,7 @@
 Load plants with :func:`shopfloor.plant.load_plant`; these models only describe the
 shape. Cross-references between parts are checked by :mod:`shopfloor.plant.checks`.
 """
+
 from __future__ import annotations
 
 import re
@@ -45,7 +46,7 @@ class Param(_Strict):
         return v
 
     @model_validator(mode="after")
-    def _consistent(self) -> "Param":
+    def _consistent(self) -> Param:
         if self.enum is not None and self.free_text:
             raise ValueError("a parameter cannot be both free_text and an enum")
         if self.min is not None and self.max is not None and self.min > self.max:
@@ -140,9 +141,12 @@ class SopStep(_Strict):
     text: str
     when: str | None = Field(None, description="Event rule id this step answers.")
     do: str | None = Field(None, description="The call this step makes (may hold {{ task.* }}).")
-    reason: str | None = Field(None, description="The reason the SOP program gives when it takes this step "
-                               "(may hold {{ task.* }}, e.g. the task's value the call's argument comes from); "
-                               "default: the step's text.")
+    reason: str | None = Field(
+        None,
+        description="The reason the SOP program gives when it takes this step "
+        "(may hold {{ task.* }}, e.g. the task's value the call's argument comes from); "
+        "default: the step's text.",
+    )
 
 
 class Procedure(_Strict):
@@ -171,7 +175,7 @@ class Interlock(_Strict):
     timeout_s: float = Field(120.0, gt=0, description="Release after this much plant time without an `until` event.")
 
     @model_validator(mode="after")
-    def _engaged_somehow(self) -> "Interlock":
+    def _engaged_somehow(self) -> Interlock:
         if not self.on_calls and not self.on_events:
             raise ValueError(f"interlock {self.id!r} needs `on_calls:` or `on_events:` (what engages it)")
         return self
@@ -199,15 +203,16 @@ def _task_patterns(v: list[str] | None) -> list[str] | None:
         except re.error as exc:
             raise ValueError(f"bad task pattern {p!r}: {exc}") from None
         if not [g for g in rx.groupindex if not g.startswith("_")]:
-            raise ValueError(f"task pattern {p!r} names no variable: use a named group such as "
-                             "(?P<destination>...)")
+            raise ValueError(f"task pattern {p!r} names no variable: use a named group such as (?P<destination>...)")
     return v
 
 
-TASK_PATTERNS_DOC = ("Regexes with named groups that read variables out of a task's text for SOP "
-                     "templates (``{{ task.<group> }}``), searched in order, later ones winning; groups "
-                     "whose name starts with _ are not variables. Whatever the patterns say, a task also "
-                     "has ``text``, its ``key: value`` pairs and the task's declared params.")
+TASK_PATTERNS_DOC = (
+    "Regexes with named groups that read variables out of a task's text for SOP "
+    "templates (``{{ task.<group> }}``), searched in order, later ones winning; groups "
+    "whose name starts with _ are not variables. Whatever the patterns say, a task also "
+    "has ``text``, its ``key: value`` pairs and the task's declared params."
+)
 
 
 class Transfer(_Strict):
@@ -219,11 +224,13 @@ class Transfer(_Strict):
     origin_slot: int = Field(0, ge=0, description="Index of the <...> slot that names the origin.")
     destination_slot: int = Field(1, ge=0, description="Index of the <...> slot that names the destination.")
     destination_variable: str = Field(
-        "destination", description="The task variable (see `task_patterns`) that holds a transfer "
-                                   "task's destination, for a plan's final transfer.")
+        "destination",
+        description="The task variable (see `task_patterns`) that holds a transfer "
+        "task's destination, for a plan's final transfer.",
+    )
 
     @model_validator(mode="after")
-    def _distinct(self) -> "Transfer":
+    def _distinct(self) -> Transfer:
         if self.origin_slot == self.destination_slot:
             raise ValueError("origin_slot and destination_slot must be different slots")
         return self
@@ -235,7 +242,7 @@ class Module(_Strict):
     capabilities: list[str] = Field(
         default_factory=list,
         description="Task templates the manager may assign: <name> is free text, <a|b|c> one of the "
-                    "alternatives (the manager's constrained decoding follows them).",
+        "alternatives (the manager's constrained decoding follows them).",
     )
     use: list[str] = Field(default_factory=list, description="Fragments whose parts it includes.")
     origin: tuple[float, float] = (0.0, 0.0)
@@ -247,15 +254,20 @@ class Module(_Strict):
     component_intro: str | None = Field(None, description="Opening line of the component section.")
     inactivity_timeout: float | None = Field(None, gt=0)
     transport: bool = Field(
-        False, description="Its tasks carry workpieces between modules: the manager routes them from the "
-                           "plant's conveyor links (its first capability has <from> and <to> slots).")
+        False,
+        description="Its tasks carry workpieces between modules: the manager routes them from the "
+        "plant's conveyor links (its first capability has <from> and <to> slots).",
+    )
     task_start: Literal["after_previous", "with_previous"] = Field(
         "after_previous",
         description="with_previous: its tasks are assigned together with the plan's preceding task "
-                    "(e.g. a transport that must be on its way while the station works).",
+        "(e.g. a transport that must be on its way while the station works).",
     )
-    transfer: Transfer = Field(default_factory=Transfer, description="With `transport: true`: where the "
-                               "transfer task's template and its origin and destination slots are.")
+    transfer: Transfer = Field(
+        default_factory=Transfer,
+        description="With `transport: true`: where the "
+        "transfer task's template and its origin and destination slots are.",
+    )
     task_patterns: list[str] | None = Field(None, description=TASK_PATTERNS_DOC + " Default: the plant's.")
     interlocks: list[Interlock] = Field(
         default_factory=list,
@@ -264,8 +276,8 @@ class Module(_Strict):
     expected_reactions: dict[str, str] = Field(
         default_factory=dict,
         description="Event rule id (or module_id.rule_id) of a fault the SOP does not cover → the "
-                    "expected call, e.g. h2_failed: \"alert_to_supervisor('Holder H2 failure')\". "
-                    "The SOP program and the dataset teacher answer with it.",
+        "expected call, e.g. h2_failed: \"alert_to_supervisor('Holder H2 failure')\". "
+        "The SOP program and the dataset teacher answer with it.",
     )
 
     @field_validator("task_patterns")
@@ -291,7 +303,8 @@ class Module(_Strict):
         """The rules that log this module's accepted calls (trigger ``call``), or the built-in
         one (:data:`BUILTIN_CALL_TEXT`) if it declares none."""
         return [r for r in self.events if r.trigger.kind == "call"] or [
-            EventRule(id="builtin_call", trigger=Trigger(kind="call"), source="Operator", text=BUILTIN_CALL_TEXT)]
+            EventRule(id="builtin_call", trigger=Trigger(kind="call"), source="Operator", text=BUILTIN_CALL_TEXT)
+        ]
 
     def function_of_effect(self, effect_type: str) -> Function | None:
         """The module's first function whose effect is ``effect_type`` (``alert``,
@@ -304,9 +317,11 @@ class Module(_Strict):
         a :class:`ValueError` saying what to declare if the module has none."""
         fn = self.function_of_effect("no_action")
         if fn is None:
-            raise ValueError(f"module {self.name!r} has no function of effect 'no_action' (the answer when "
-                             "nothing is to be done): declare one, e.g. {name: wait, description: Nothing "
-                             "to do now., effect: {type: no_action}}")
+            raise ValueError(
+                f"module {self.name!r} has no function of effect 'no_action' (the answer when "
+                "nothing is to be done): declare one, e.g. {name: wait, description: Nothing "
+                "to do now., effect: {type: no_action}}"
+            )
         return f"{fn.name}()"
 
 
@@ -345,8 +360,11 @@ class Decoding(_Strict):
     max_tokens: int = Field(160, gt=0)
     grammar: bool = Field(True, description="Constrain output to the module's function schema.")
     seed: int = 0
-    timeout_s: float = Field(300.0, gt=0, description="Longest a decision may take (an embedded model on a "
-                                                        "busy CPU evaluates a cold prompt slowly).")
+    timeout_s: float = Field(
+        300.0,
+        gt=0,
+        description="Longest a decision may take (an embedded model on a busy CPU evaluates a cold prompt slowly).",
+    )
     retries: int = Field(1, ge=0)
 
 
@@ -360,7 +378,7 @@ class Agent(_Strict):
     trigger_sources: list[Source] = Field(
         default_factory=lambda: ["System", "Manager", "Operator"],
         description="Sources of events that start a decision. The log line of a call "
-                    "('<Module> calls function: ...') never does.",
+        "('<Module> calls function: ...') never does.",
     )
     decoding: Decoding = Field(default_factory=Decoding)
 
@@ -390,10 +408,14 @@ DEFAULT_PLANNING_RULES = [
 class Planning(_Strict):
     """What the manager's prompt says about planning in this plant."""
 
-    plans_for: str = Field("the automation modules", description="Who the plan's tasks are for, as the "
-                           "manager's role sentence ends: 'tasks for <plans_for>'.")
-    rules: list[str] = Field(default_factory=lambda: list(DEFAULT_PLANNING_RULES),
-                             description="The planning rules of the manager prompt, one a line.")
+    plans_for: str = Field(
+        "the automation modules",
+        description="Who the plan's tasks are for, as the manager's role sentence ends: 'tasks for <plans_for>'.",
+    )
+    rules: list[str] = Field(
+        default_factory=lambda: list(DEFAULT_PLANNING_RULES),
+        description="The planning rules of the manager prompt, one a line.",
+    )
 
 
 class ObjectKind(_Strict):
@@ -404,7 +426,8 @@ class ObjectKind(_Strict):
 
     carries: bool = Field(False, description="Other objects ride on it (a carrier); it is never processed itself.")
     shape: ShapeName | None = Field(
-        None, description="Its shape whatever the scenario says; default: the scenario's `shape:`.")
+        None, description="Its shape whatever the scenario says; default: the scenario's `shape:`."
+    )
     id_prefix: str | None = Field(None, description="Prefix of generated object ids; default: the kind's name.")
 
 
@@ -434,10 +457,13 @@ class Plant(_Strict):
     @classmethod
     def _check_task_patterns(cls, v: list[str]) -> list[str]:
         return _task_patterns(v) or []
+
     objects: dict[str, ObjectKind] = Field(
-        default_factory=_default_object_kinds, min_length=1,
+        default_factory=_default_object_kinds,
+        min_length=1,
         description="Kinds of objects in the plant (scenario objects name one; the first that carries "
-                    "nothing is the default). Default: workpiece, and carrier that carries one.")
+        "nothing is the default). Default: workpiece, and carrier that carries one.",
+    )
 
     @property
     def name(self) -> str:

@@ -1,4 +1,5 @@
 """JSON Schema of plant files, generated from the pydantic models."""
+
 from __future__ import annotations
 
 from typing import Any

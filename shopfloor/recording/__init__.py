@@ -12,6 +12,7 @@
 - :func:`view_run`: open a recording in the viewer, or say how.
 - :func:`read_recording`: what a recording holds (entities, timelines, texts), for tests.
 """
+
 from shopfloor.plant.effects import is_failure_outcome
 from shopfloor.recording.levels import ERROR, INFO, WARN, event_level, rule_levels
 from shopfloor.recording.read import RecordingContents, read_recording
@@ -22,9 +23,31 @@ from shopfloor.recording.styles import SIM_TIME, WALL_TIME, default_blueprint, w
 from shopfloor.recording.view import run_recordings, view_run
 
 __all__ = [
-    "ERROR", "INFO", "RRD_FILE", "RecorderService", "RecordingContents", "RunRecorder", "SIM_TIME",
-    "SceneGeom", "WALL_TIME", "WARN", "body_names", "body_poses", "build_recorder", "build_recorder_service",
-    "default_blueprint", "event_level", "is_failure_outcome", "moving_bodies", "mujoco_scene",
-    "read_recording", "recording_path", "rule_levels", "run_recording_id", "run_recordings", "twin_model",
-    "view_run", "workpiece_rgb",
+    "ERROR",
+    "INFO",
+    "RRD_FILE",
+    "RecorderService",
+    "RecordingContents",
+    "RunRecorder",
+    "SIM_TIME",
+    "SceneGeom",
+    "WALL_TIME",
+    "WARN",
+    "body_names",
+    "body_poses",
+    "build_recorder",
+    "build_recorder_service",
+    "default_blueprint",
+    "event_level",
+    "is_failure_outcome",
+    "moving_bodies",
+    "mujoco_scene",
+    "read_recording",
+    "recording_path",
+    "rule_levels",
+    "run_recording_id",
+    "run_recordings",
+    "twin_model",
+    "view_run",
+    "workpiece_rgb",
 ]

@@ -4,6 +4,7 @@ Quaternions are MuJoCo's ``(w, x, y, z)``; Rerun takes ``(x, y, z, w)`` (:func:`
 Rotations, rotation matrices and the angle between two orientations come from
 ``mujoco.mju_*``, not hand-written formulas.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable
@@ -49,13 +50,32 @@ def workpiece_archetype(kind: str, shape: str, rgb: tuple[int, int, int], label:
     solid = rr.components.FillMode.Solid
     colour = [*rgb, 255]
     if kind == "carrier":
-        return rr.Boxes3D(half_sizes=[[0.04, 0.04, 0.01]], centers=[[0, 0, 0.01]], colors=[colour],
-                          fill_mode=solid, labels=[label], show_labels=False)
+        return rr.Boxes3D(
+            half_sizes=[[0.04, 0.04, 0.01]],
+            centers=[[0, 0, 0.01]],
+            colors=[colour],
+            fill_mode=solid,
+            labels=[label],
+            show_labels=False,
+        )
     if shape in ("box", "cube"):
-        return rr.Boxes3D(half_sizes=[[0.02, 0.02, 0.02]], centers=[[0, 0, 0.02]], colors=[colour],
-                          fill_mode=solid, labels=[label], show_labels=False)
-    return rr.Cylinders3D(lengths=[0.03], radii=[0.02], centers=[[0, 0, 0.015]], colors=[colour],
-                          fill_mode=solid, labels=[label], show_labels=False)
+        return rr.Boxes3D(
+            half_sizes=[[0.02, 0.02, 0.02]],
+            centers=[[0, 0, 0.02]],
+            colors=[colour],
+            fill_mode=solid,
+            labels=[label],
+            show_labels=False,
+        )
+    return rr.Cylinders3D(
+        lengths=[0.03],
+        radii=[0.02],
+        centers=[[0, 0, 0.015]],
+        colors=[colour],
+        fill_mode=solid,
+        labels=[label],
+        show_labels=False,
+    )
 
 
 def geom_archetypes(geoms: list[SceneGeom]):
@@ -71,34 +91,84 @@ def geom_archetypes(geoms: list[SceneGeom]):
         quats = [rr.Quaternion(xyzw=xyzw(g.quat)) for g in gs]
         labels = [g.name for g in gs]
         if kind == "box":
-            yield "boxes", rr.Boxes3D(half_sizes=[g.size for g in gs], centers=[g.pos for g in gs],
-                                      quaternions=quats, colors=colors, fill_mode=solid, labels=labels,
-                                      show_labels=False)
+            yield (
+                "boxes",
+                rr.Boxes3D(
+                    half_sizes=[g.size for g in gs],
+                    centers=[g.pos for g in gs],
+                    quaternions=quats,
+                    colors=colors,
+                    fill_mode=solid,
+                    labels=labels,
+                    show_labels=False,
+                ),
+            )
         elif kind == "plane":
             half = [(g.size[0] or 5.0, g.size[1] or 5.0, 0.0005) for g in gs]
             centers = [(rotate(g.quat, (0, 0, -0.0005)) + np.asarray(g.pos)).tolist() for g in gs]
-            yield "planes", rr.Boxes3D(half_sizes=half, centers=centers, quaternions=quats, colors=colors,
-                                       fill_mode=solid, labels=labels, show_labels=False)
+            yield (
+                "planes",
+                rr.Boxes3D(
+                    half_sizes=half,
+                    centers=centers,
+                    quaternions=quats,
+                    colors=colors,
+                    fill_mode=solid,
+                    labels=labels,
+                    show_labels=False,
+                ),
+            )
         elif kind in ("sphere", "ellipsoid"):
             half = [(g.size[0],) * 3 if kind == "sphere" else g.size for g in gs]
-            yield ("spheres" if kind == "sphere" else "ellipsoids"), rr.Ellipsoids3D(
-                half_sizes=half, centers=[g.pos for g in gs], quaternions=quats, colors=colors,
-                fill_mode=solid, labels=labels, show_labels=False)
+            yield (
+                ("spheres" if kind == "sphere" else "ellipsoids"),
+                rr.Ellipsoids3D(
+                    half_sizes=half,
+                    centers=[g.pos for g in gs],
+                    quaternions=quats,
+                    colors=colors,
+                    fill_mode=solid,
+                    labels=labels,
+                    show_labels=False,
+                ),
+            )
         elif kind == "cylinder":
-            yield "cylinders", rr.Cylinders3D(lengths=[2 * g.size[1] for g in gs], radii=[g.size[0] for g in gs],
-                                              centers=[g.pos for g in gs], quaternions=quats, colors=colors,
-                                              fill_mode=solid, labels=labels, show_labels=False)
+            yield (
+                "cylinders",
+                rr.Cylinders3D(
+                    lengths=[2 * g.size[1] for g in gs],
+                    radii=[g.size[0] for g in gs],
+                    centers=[g.pos for g in gs],
+                    quaternions=quats,
+                    colors=colors,
+                    fill_mode=solid,
+                    labels=labels,
+                    show_labels=False,
+                ),
+            )
         elif kind == "capsule":
             # Rerun's capsule runs from its origin along +z; MuJoCo's is centred.
             starts = [(np.asarray(g.pos) + rotate(g.quat, (0, 0, -g.size[1]))).tolist() for g in gs]
-            yield "capsules", rr.Capsules3D(lengths=[2 * g.size[1] for g in gs], radii=[g.size[0] for g in gs],
-                                            translations=starts, quaternions=quats, colors=colors,
-                                            fill_mode=solid, labels=labels, show_labels=False)
+            yield (
+                "capsules",
+                rr.Capsules3D(
+                    lengths=[2 * g.size[1] for g in gs],
+                    radii=[g.size[0] for g in gs],
+                    translations=starts,
+                    quaternions=quats,
+                    colors=colors,
+                    fill_mode=solid,
+                    labels=labels,
+                    show_labels=False,
+                ),
+            )
         elif kind == "mesh":
             for i, g in enumerate(gs):
                 if g.vertices is None or g.faces is None:
                     continue
                 r = rotation_matrix(g.quat)
                 verts = (np.asarray(g.vertices, dtype=np.float64) @ r.T + np.asarray(g.pos)).astype(np.float32)
-                yield f"mesh_{i}", rr.Mesh3D(vertex_positions=verts, triangle_indices=np.asarray(g.faces),
-                                             albedo_factor=colors[i])
+                yield (
+                    f"mesh_{i}",
+                    rr.Mesh3D(vertex_positions=verts, triangle_indices=np.asarray(g.faces), albedo_factor=colors[i]),
+                )

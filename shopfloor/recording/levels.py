@@ -3,6 +3,7 @@
 Generic: it reads the event rule's trigger (a fault, a timeout, a failure outcome) when
 the plant is known, and otherwise the words of the text. No plant names here.
 """
+
 from __future__ import annotations
 
 import re
@@ -14,11 +15,17 @@ from shopfloor.plant.effects import is_failure_outcome
 INFO, WARN, ERROR = "INFO", "WARN", "ERROR"
 _RANK = {"TRACE": 0, "DEBUG": 1, INFO: 2, WARN: 3, ERROR: 4, "CRITICAL": 5}
 
-_ERROR_TEXT = re.compile(r"\b(exception|error|errors|emergency|fault|faults|crash(?:ed)?|abort(?:ed)?|"
-                         r"power loss|lost power)\b", re.I)
-_WARN_TEXT = re.compile(r"(\bfail|\bfailure|\btime[ -]?out|\btimed out|\bnot\b|n't\b|\bcannot\b|\bunable\b|"
-                        r"\binvalid\b|\bmissing\b|\breject|\bunexpected|\balert|\bwarning|\bno free\b|"
-                        r"\bnone (?:found|free)\b|\bmismatch)", re.I)
+_ERROR_TEXT = re.compile(
+    r"\b(exception|error|errors|emergency|fault|faults|crash(?:ed)?|abort(?:ed)?|"
+    r"power loss|lost power)\b",
+    re.I,
+)
+_WARN_TEXT = re.compile(
+    r"(\bfail|\bfailure|\btime[ -]?out|\btimed out|\bnot\b|n't\b|\bcannot\b|\bunable\b|"
+    r"\binvalid\b|\bmissing\b|\breject|\bunexpected|\balert|\bwarning|\bno free\b|"
+    r"\bnone (?:found|free)\b|\bmismatch)",
+    re.I,
+)
 
 
 def rule_levels(plant: Any) -> dict[tuple[str | None, str], str]:

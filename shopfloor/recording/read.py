@@ -2,6 +2,7 @@
 
 For tests and quick checks (``read_recording(path).texts_at("events")``).
 """
+
 from __future__ import annotations
 
 from collections import defaultdict
@@ -29,7 +30,8 @@ class RecordingContents:
     scalars: dict[str, list[tuple[float | None, float]]] = field(default_factory=lambda: defaultdict(list))
     # entity → [(sim time in s, translation)]
     translations: dict[str, list[tuple[float | None, tuple[float, ...]]]] = field(
-        default_factory=lambda: defaultdict(list))
+        default_factory=lambda: defaultdict(list)
+    )
     values: dict[str, list[dict[str, Any]]] = field(default_factory=lambda: defaultdict(list))
     # the blueprint's views: (kind such as "3D"/"TextLog"/"TimeSeries", name, origin)
     views: list[tuple[str, str | None, str | None]] = field(default_factory=list)
@@ -72,8 +74,12 @@ def read_recording(path: str | Path) -> RecordingContents:
     recs = reader.recordings()
     if not recs:
         raise ValueError(f"{p} holds no recording")
-    out = RecordingContents(path=p, application_id=recs[0].application_id, recording_id=recs[0].recording_id,
-                            blueprints=len(reader.blueprints()))
+    out = RecordingContents(
+        path=p,
+        application_id=recs[0].application_id,
+        recording_id=recs[0].recording_id,
+        blueprints=len(reader.blueprints()),
+    )
     for bp in reader.blueprints()[:1]:
         for chunk in reader.stream(store=bp).to_chunks():
             if not chunk.entity_path.startswith("/view/"):
@@ -83,15 +89,20 @@ def read_recording(path: str | Path) -> RecordingContents:
             if "ViewBlueprint:class_identifier" not in names:
                 continue
 
-            def first(col: str, i: int) -> Any:
-                if col not in names:
+            def first(col: str, i: int) -> Any:  # noqa: B023 (called in this iteration only)
+                if col not in names:  # noqa: B023
                     return None
-                v = rb.column(col)[i].as_py()
+                v = rb.column(col)[i].as_py()  # noqa: B023
                 return v[0] if isinstance(v, list) and v else v
 
             for i in range(rb.num_rows):
-                out.views.append((first("ViewBlueprint:class_identifier", i), first("ViewBlueprint:display_name", i),
-                                  first("ViewBlueprint:space_origin", i)))
+                out.views.append(
+                    (
+                        first("ViewBlueprint:class_identifier", i),
+                        first("ViewBlueprint:display_name", i),
+                        first("ViewBlueprint:space_origin", i),
+                    )
+                )
     for chunk in reader.stream().to_chunks():
         ent = chunk.entity_path
         if ent.startswith("/__"):
@@ -118,6 +129,7 @@ def read_recording(path: str | Path) -> RecordingContents:
                 out.translations[ent].append((t, tuple(cols["Transform3D:translation"][i][0])))
             extra = {n: cols[n][i] for n in comps if ":" not in n and cols[n][i] is not None}
             if extra:
-                out.values[ent].append({k: (v[0] if isinstance(v, list) and len(v) == 1 else v)
-                                        for k, v in extra.items()})
+                out.values[ent].append(
+                    {k: (v[0] if isinstance(v, list) and len(v) == 1 else v) for k, v in extra.items()}
+                )
     return out

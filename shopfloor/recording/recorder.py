@@ -23,6 +23,7 @@ Timelines: ``sim_time`` (simulated seconds since midnight, the primary one) and
 Several processes can write parts of one run: recorders given the same run directory
 share a recording id, so ``rerun runs/<ts>/*.rrd`` shows them as one recording.
 """
+
 from __future__ import annotations
 
 import atexit
@@ -77,14 +78,25 @@ class RunRecorder:
     second part of the same run).
     """
 
-    def __init__(self, path: str | Path, plant_name: str, *, agents: Iterable[str] = (),
-                 modules: Mapping[str, str] | None = None,
-                 rule_levels: dict[tuple[str | None, str], str] | None = None,
-                 pose_rate_hz: float = 10.0, pos_eps: float = 1e-4, angle_eps: float = 1e-3,
-                 recording_id: str | uuid.UUID | None = None, application_id: str | None = None,
-                 blueprint: bool | Any = True, queue_size: int = 100_000,
-                 flush_tick_s: float = 5.0, flush_bytes: int = 8 * 1024 * 1024,
-                 column_chunk_s: float = 30.0) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        plant_name: str,
+        *,
+        agents: Iterable[str] = (),
+        modules: Mapping[str, str] | None = None,
+        rule_levels: dict[tuple[str | None, str], str] | None = None,
+        pose_rate_hz: float = 10.0,
+        pos_eps: float = 1e-4,
+        angle_eps: float = 1e-3,
+        recording_id: str | uuid.UUID | None = None,
+        application_id: str | None = None,
+        blueprint: bool | Any = True,
+        queue_size: int = 100_000,
+        flush_tick_s: float = 5.0,
+        flush_bytes: int = 8 * 1024 * 1024,
+        column_chunk_s: float = 30.0,
+    ) -> None:
         if pose_rate_hz <= 0:
             raise ValueError("pose_rate_hz must be positive")
         self.path = recording_path(path)
@@ -116,7 +128,7 @@ class RunRecorder:
         self._moving_cache: dict[int, list[int]] = {}
 
     # --- lifecycle ------------------------------------------------------------------
-    def start(self) -> "RunRecorder":
+    def start(self) -> RunRecorder:
         if self._running:
             return self
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -162,7 +174,7 @@ class RunRecorder:
     def running(self) -> bool:
         return self._running
 
-    def __enter__(self) -> "RunRecorder":
+    def __enter__(self) -> RunRecorder:
         return self.start()
 
     def __exit__(self, *exc) -> None:
@@ -202,9 +214,10 @@ class RunRecorder:
         accepted sample; the writer then logs only the bodies that moved.
         """
         t = float(t)
-        copied = {name: ((float(p[0]), float(p[1]), float(p[2])),
-                         (float(q[0]), float(q[1]), float(q[2]), float(q[3])))
-                  for name, (p, q) in poses.items()}
+        copied = {
+            name: ((float(p[0]), float(p[1]), float(p[2])), (float(q[0]), float(q[1]), float(q[2]), float(q[3])))
+            for name, (p, q) in poses.items()
+        }
         slot = math.floor(t * self.pose_rate_hz + 1e-9)
         with self._pose_lock:
             if self._pose_slot is not None and self._pose_slot - 1 <= slot <= self._pose_slot:
@@ -279,11 +292,19 @@ class RunRecorder:
     # --- the logger thread -------------------------------------------------------------
     # --- the logger thread -------------------------------------------------------------
     def _run(self) -> None:
-        writer = RecordingWriter(self.path, application_id=self.application_id, recording_id=self.recording_id,
-                                 recording_name=f"{self.plant_name} {self.path.parent.name}",
-                                 rule_levels=self.rule_levels, pos_eps=self.pos_eps, angle_eps=self.angle_eps,
-                                 flush_tick_s=self.flush_tick_s, flush_bytes=self.flush_bytes,
-                                 column_chunk_s=self.column_chunk_s, stats=self.stats)
+        writer = RecordingWriter(
+            self.path,
+            application_id=self.application_id,
+            recording_id=self.recording_id,
+            recording_name=f"{self.plant_name} {self.path.parent.name}",
+            rule_levels=self.rule_levels,
+            pos_eps=self.pos_eps,
+            angle_eps=self.angle_eps,
+            flush_tick_s=self.flush_tick_s,
+            flush_bytes=self.flush_bytes,
+            column_chunk_s=self.column_chunk_s,
+            stats=self.stats,
+        )
         try:
             bp = None
             if self.blueprint is True:

@@ -5,6 +5,7 @@ body that carries them and where they sit in that body's frame); :func:`body_pos
 gives every body's world pose from an ``mjData``. Nothing here knows any plant: it works
 for any model. Quaternions are MuJoCo's ``(w, x, y, z)`` throughout.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable
@@ -16,8 +17,15 @@ import numpy as np
 GeomKind = Literal["plane", "sphere", "capsule", "ellipsoid", "cylinder", "box", "mesh"]
 
 # mjtGeom values (stable across MuJoCo versions; hfield and sdf are not drawn).
-_KINDS: dict[int, GeomKind] = {0: "plane", 2: "sphere", 3: "capsule", 4: "ellipsoid", 5: "cylinder",
-                               6: "box", 7: "mesh"}
+_KINDS: dict[int, GeomKind] = {
+    0: "plane",
+    2: "sphere",
+    3: "capsule",
+    4: "ellipsoid",
+    5: "cylinder",
+    6: "box",
+    7: "mesh",
+}
 _DEFAULT_RGBA = (0.5, 0.5, 0.5, 1.0)
 
 Pose = tuple[tuple[float, float, float], tuple[float, float, float, float]]
@@ -78,8 +86,9 @@ def _geom_rgba(model: Any, g: int) -> tuple[float, float, float, float]:
     return rgba
 
 
-def mujoco_scene(model: Any, *, groups: Iterable[int] | None = (0, 1, 2),
-                 include_invisible: bool = False) -> list[SceneGeom]:
+def mujoco_scene(
+    model: Any, *, groups: Iterable[int] | None = (0, 1, 2), include_invisible: bool = False
+) -> list[SceneGeom]:
     """The visible geoms of a MuJoCo ``mjModel`` as :class:`SceneGeom`.
 
     ``groups``: geom groups to keep (MuJoCo's viewer shows 0-2 by default; collision-only
@@ -111,21 +120,31 @@ def mujoco_scene(model: Any, *, groups: Iterable[int] | None = (0, 1, 2),
                 continue
             va, vn = int(model.mesh_vertadr[m]), int(model.mesh_vertnum[m])
             fa, fn = int(model.mesh_faceadr[m]), int(model.mesh_facenum[m])
-            vertices = np.array(model.mesh_vert[va:va + vn], dtype=np.float32)
-            faces = np.array(model.mesh_face[fa:fa + fn], dtype=np.uint32)
-        out.append(SceneGeom(
-            name=model.geom(g).name or f"{names[b]}_geom{g}",
-            kind=kind, body=names[b], body_id=b,
-            size=_t3(model.geom_size[g]), rgba=rgba,
-            pos=_t3(model.geom_pos[g]), quat=_t4(model.geom_quat[g]),
-            body_fixed=fixed, body_pos=_t3(data.xpos[b]), body_quat=_t4(data.xquat[b]),
-            vertices=vertices, faces=faces,
-        ))
+            vertices = np.array(model.mesh_vert[va : va + vn], dtype=np.float32)
+            faces = np.array(model.mesh_face[fa : fa + fn], dtype=np.uint32)
+        out.append(
+            SceneGeom(
+                name=model.geom(g).name or f"{names[b]}_geom{g}",
+                kind=kind,
+                body=names[b],
+                body_id=b,
+                size=_t3(model.geom_size[g]),
+                rgba=rgba,
+                pos=_t3(model.geom_pos[g]),
+                quat=_t4(model.geom_quat[g]),
+                body_fixed=fixed,
+                body_pos=_t3(data.xpos[b]),
+                body_quat=_t4(data.xquat[b]),
+                vertices=vertices,
+                faces=faces,
+            )
+        )
     return out
 
 
-def body_poses(model: Any, data: Any, *, include_world: bool = False,
-               bodies: Iterable[int] | None = None) -> dict[str, Pose]:
+def body_poses(
+    model: Any, data: Any, *, include_world: bool = False, bodies: Iterable[int] | None = None
+) -> dict[str, Pose]:
     """``{body name: ((x, y, z), (w, x, y, z))}``: world poses after the last step/forward.
 
     Copies the values (``data`` keeps changing). Body 0 (the world) is left out unless
@@ -139,8 +158,7 @@ def body_poses(model: Any, data: Any, *, include_world: bool = False,
 
 def moving_bodies(model: Any) -> list[int]:
     """Ids of the bodies that can move (not welded to the world, or mocap)."""
-    return [b for b in range(1, model.nbody)
-            if int(model.body_weldid[b]) != 0 or int(model.body_mocapid[b]) >= 0]
+    return [b for b in range(1, model.nbody) if int(model.body_weldid[b]) != 0 or int(model.body_mocapid[b]) >= 0]
 
 
 _MODEL_ATTRS = ("model", "mj_model", "mjmodel", "_model", "_mj_model")

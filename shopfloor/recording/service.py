@@ -5,6 +5,7 @@ Inputs (subscribers): ``keys.events`` (EventBatch), ``keys.decisions_all`` (Deci
 workpieces). Zenoh callbacks decode and hand the payloads to a :class:`RunRecorder`,
 whose own thread writes the file, so this can run in any process of the plant.
 """
+
 from __future__ import annotations
 
 import logging
@@ -34,8 +35,16 @@ class RecorderService(Service):
 
     kind = "recorder"
 
-    def __init__(self, session: zenoh.Session, keys: Keys, recorder: RunRecorder, *,
-                 name: str | None = None, own_recorder: bool = True, workpieces: bool = True) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        keys: Keys,
+        recorder: RunRecorder,
+        *,
+        name: str | None = None,
+        own_recorder: bool = True,
+        workpieces: bool = True,
+    ) -> None:
         super().__init__(session, keys, name)
         self.recorder = recorder
         self.own_recorder = own_recorder
@@ -46,8 +55,12 @@ class RecorderService(Service):
     def _on_start(self) -> None:
         if not self.recorder.running:
             self.recorder.start()
-        for key, handler in ((self.keys.events, self._on_events), (self.keys.decisions_all, self._on_decision),
-                             (self.keys.state_all, self._on_state), (self.keys.snapshot, self._on_snapshot)):
+        for key, handler in (
+            (self.keys.events, self._on_events),
+            (self.keys.decisions_all, self._on_decision),
+            (self.keys.state_all, self._on_state),
+            (self.keys.snapshot, self._on_snapshot),
+        ):
             self._inputs.append(self.declare_subscriber(key, self._decoding(handler)))
 
     def _on_stop(self) -> None:
@@ -107,8 +120,9 @@ def build_recorder(loaded: Any, path: str | Path, plant_name: str | None = None,
     return RunRecorder(path, plant_name or plant.plant.name, **options)
 
 
-def build_recorder_service(loaded: Any, session: zenoh.Session, keys: Keys, path: str | Path,
-                           **options) -> RecorderService:
+def build_recorder_service(
+    loaded: Any, session: zenoh.Session, keys: Keys, path: str | Path, **options
+) -> RecorderService:
     """The recorder service for ``loaded`` on ``session`` (not started).
 
     ``path`` is the run directory (the recording is ``run.rrd`` in it) or an ``.rrd``

@@ -4,6 +4,7 @@ Generic: colour words of a workpiece's data, MuJoCo's rgba as 8-bit colours, and
 layout of views (3D plant, state plots per module, the event log, each agent's
 decisions) that knows no plant.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
@@ -18,11 +19,25 @@ MAX_TEXT = 4000
 
 # Generic colour words → RGB, for workpieces whose data names a colour.
 COLOURS: dict[str, tuple[int, int, int]] = {
-    "red": (210, 40, 40), "green": (40, 170, 60), "blue": (40, 80, 210), "white": (240, 240, 240),
-    "black": (30, 30, 30), "yellow": (235, 205, 40), "orange": (240, 140, 30), "grey": (140, 140, 140),
-    "gray": (140, 140, 140), "silver": (190, 190, 200), "purple": (130, 60, 170), "violet": (140, 80, 200),
-    "pink": (240, 140, 180), "brown": (130, 80, 40), "cyan": (40, 200, 210), "magenta": (210, 40, 190),
-    "gold": (212, 175, 55), "beige": (225, 210, 170), "transparent": (200, 220, 235),
+    "red": (210, 40, 40),
+    "green": (40, 170, 60),
+    "blue": (40, 80, 210),
+    "white": (240, 240, 240),
+    "black": (30, 30, 30),
+    "yellow": (235, 205, 40),
+    "orange": (240, 140, 30),
+    "grey": (140, 140, 140),
+    "gray": (140, 140, 140),
+    "silver": (190, 190, 200),
+    "purple": (130, 60, 170),
+    "violet": (140, 80, 200),
+    "pink": (240, 140, 180),
+    "brown": (130, 80, 40),
+    "cyan": (40, 200, 210),
+    "magenta": (210, 40, 190),
+    "gold": (212, 175, 55),
+    "beige": (225, 210, 170),
+    "transparent": (200, 220, 235),
 }
 CARRIER_RGB = (90, 90, 100)
 WORKPIECE_RGB = (200, 200, 200)

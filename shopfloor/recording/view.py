@@ -1,4 +1,5 @@
 """Open a run's recording in the Rerun viewer (``shopfloor view RUN``)."""
+
 from __future__ import annotations
 
 import os
@@ -54,11 +55,19 @@ def view_run(run_dir_or_rrd: str | Path, *, open_viewer: bool = True) -> str:
     args = " ".join(_shown(f) for f in files)
     exe = viewer_executable()
     if open_viewer and exe and has_display():
-        subprocess.Popen([exe, *map(str, files)], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                         stderr=subprocess.DEVNULL, start_new_session=True)
+        subprocess.Popen(
+            [exe, *map(str, files)],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
         return f"Opened {args} in the Rerun viewer."
-    why = ("no display here (DISPLAY / WAYLAND_DISPLAY unset)" if not has_display()
-           else "the Rerun viewer (`rerun`) is not installed" if not exe else "not opened")
-    return (f"Recording: {args} ({why}).\n"
-            f"Open it with:  rerun {args}\n"
-            f"or in a browser:  rerun --web-viewer {args}")
+    why = (
+        "no display here (DISPLAY / WAYLAND_DISPLAY unset)"
+        if not has_display()
+        else "the Rerun viewer (`rerun`) is not installed"
+        if not exe
+        else "not opened"
+    )
+    return f"Recording: {args} ({why}).\nOpen it with:  rerun {args}\nor in a browser:  rerun --web-viewer {args}"

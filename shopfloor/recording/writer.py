@@ -6,6 +6,7 @@ It keeps what it needs to write little: poses of bodies that moved, state fields
 changed, and poses and states buffered per entity as one column chunk per
 ``column_chunk_s`` of simulated time.
 """
+
 from __future__ import annotations
 
 import math
@@ -32,10 +33,21 @@ class RecordingWriter:
     ``stats`` counts the transforms written.
     """
 
-    def __init__(self, path: Path, *, application_id: str, recording_id: str, recording_name: str,
-                 rule_levels: dict[tuple[str | None, str], str] | None = None, pos_eps: float = 1e-4,
-                 angle_eps: float = 1e-3, flush_tick_s: float = 5.0, flush_bytes: int = 8 * 1024 * 1024,
-                 column_chunk_s: float = 30.0, stats: Counter | None = None) -> None:
+    def __init__(
+        self,
+        path: Path,
+        *,
+        application_id: str,
+        recording_id: str,
+        recording_name: str,
+        rule_levels: dict[tuple[str | None, str], str] | None = None,
+        pos_eps: float = 1e-4,
+        angle_eps: float = 1e-3,
+        flush_tick_s: float = 5.0,
+        flush_bytes: int = 8 * 1024 * 1024,
+        column_chunk_s: float = 30.0,
+        stats: Counter | None = None,
+    ) -> None:
         self.path = path
         self.application_id = application_id
         self.recording_id = recording_id
@@ -64,9 +76,15 @@ class RecordingWriter:
         self._series_styled: set[tuple[str, ...]] = set()
         self._workpieces: dict[str, tuple[Any, ...]] = {}
         self._workpiece_pos: dict[str, tuple[float, float, float]] = {}
-        self._handlers = {"event": self._w_event, "decision": self._w_decision, "state": self._w_state,
-                          "poses": self._w_poses, "model": self._w_model, "workpieces": self._w_workpieces,
-                          "text": self._w_text}
+        self._handlers = {
+            "event": self._w_event,
+            "decision": self._w_decision,
+            "state": self._w_state,
+            "poses": self._w_poses,
+            "model": self._w_model,
+            "workpieces": self._w_workpieces,
+            "text": self._w_text,
+        }
 
     # --- the stream -------------------------------------------------------------------
     def open(self, blueprint: Any = None, wall: float = 0.0) -> None:
@@ -76,8 +94,9 @@ class RecordingWriter:
         # Bigger chunks than Rerun's default (200 ms): each body's poses of ~10 s go into
         # one chunk, which keeps a long run's file small.
         batcher = rr.ChunkBatcherConfig(flush_tick=self.flush_tick_s, flush_num_bytes=self.flush_bytes)
-        rec = rr.RecordingStream(application_id=self.application_id, recording_id=self.recording_id,
-                                 batcher_config=batcher)
+        rec = rr.RecordingStream(
+            application_id=self.application_id, recording_id=self.recording_id, batcher_config=batcher
+        )
         rec.save(self.path, default_blueprint=blueprint)
         rec.set_log_time_enabled(False)
         rec.set_log_tick_enabled(False)
@@ -128,8 +147,9 @@ class RecordingWriter:
             extra["rule"] = e.rule
         if e.module:
             extra["module"] = e.module
-        self._rec.log(["events", e.scope or "unscoped"], rr.TextLog(short(e.line()), level=level),
-                      rr.AnyValues(**extra))
+        self._rec.log(
+            ["events", e.scope or "unscoped"], rr.TextLog(short(e.line()), level=level), rr.AnyValues(**extra)
+        )
 
     # decisions -------------------------------------------------------------------------
     def _w_decision(self, wall: float, d: Any) -> None:
@@ -145,17 +165,26 @@ class RecordingWriter:
         blocked_by = getattr(d, "blocked_by", None)
         refused = getattr(d, "refused", None)
         blocked = {None: "", "task": "BLOCKED by the task check"}.get(blocked_by, f"BLOCKED by interlock {blocked_by}")
-        status = (blocked or ("valid after a task check refusal" if refused else "valid")) if valid else (
-            f"INVALID ({error})" if error else "INVALID")
-        text = (f"{call or '(no call)'}  [{status}, {'executed' if executed else 'not executed'}, "
-                f"{latency:.2f} s, answers #{getattr(d, 'answers_seq', '?')}]")
+        status = (
+            (blocked or ("valid after a task check refusal" if refused else "valid"))
+            if valid
+            else (f"INVALID ({error})" if error else "INVALID")
+        )
+        text = (
+            f"{call or '(no call)'}  [{status}, {'executed' if executed else 'not executed'}, "
+            f"{latency:.2f} s, answers #{getattr(d, 'answers_seq', '?')}]"
+        )
         if reason:
             text += f"  reason: {reason}"
         level = INFO if valid and not blocked_by and not refused else WARN
-        values: dict[str, Any] = {"valid": valid, "executed": executed, "latency_s": latency,
-                                  "answers_seq": int(getattr(d, "answers_seq", -1)),
-                                  "model": str(getattr(d, "model", "")),
-                                  "raw_output": short(getattr(d, "raw_output", ""), 2000)}
+        values: dict[str, Any] = {
+            "valid": valid,
+            "executed": executed,
+            "latency_s": latency,
+            "answers_seq": int(getattr(d, "answers_seq", -1)),
+            "model": str(getattr(d, "model", "")),
+            "raw_output": short(getattr(d, "raw_output", ""), 2000),
+        }
         for key in ("call", "reason", "error", "blocked_by", "refused", "prompt_digest"):
             v = getattr(d, key, None)
             if v is not None:
@@ -182,9 +211,13 @@ class RecordingWriter:
             if isinstance(value, bool) or (isinstance(value, (int, float)) and math.isfinite(value)):
                 if key not in self._series_styled:
                     self._series_styled.add(key)
-                    self._rec.log(entity, rr.SeriesLines(
-                        names=[".".join(path)],
-                        interpolation_mode=rr.components.InterpolationMode.StepAfter), static=True)
+                    self._rec.log(
+                        entity,
+                        rr.SeriesLines(
+                            names=[".".join(path)], interpolation_mode=rr.components.InterpolationMode.StepAfter
+                        ),
+                        static=True,
+                    )
                 self._column(tuple(entity), "scalar", float(value))
             else:
                 self._column(tuple(entity), "text", (short(f"{'.'.join(path)} = {value}", 500), "DEBUG"))
@@ -205,9 +238,13 @@ class RecordingWriter:
             if first.body_id != 0:
                 if first.body_fixed:
                     self._fixed.add(body)
-                    rec.log(["world", body], rr.Transform3D(translation=list(first.body_pos),
-                                                            quaternion=rr.Quaternion(xyzw=xyzw(first.body_quat))),
-                            static=True)
+                    rec.log(
+                        ["world", body],
+                        rr.Transform3D(
+                            translation=list(first.body_pos), quaternion=rr.Quaternion(xyzw=xyzw(first.body_quat))
+                        ),
+                        static=True,
+                    )
                 elif body not in self._last_pose:
                     initial[body] = (first.body_pos, first.body_quat)
             for kind, archetype in geom_archetypes(gs):
@@ -243,10 +280,13 @@ class RecordingWriter:
     def _column(self, parts: tuple[str, ...], kind: str, value: Any) -> None:
         """Buffer one row of ``kind`` (transform, scalar, text) for ``parts`` at the current times."""
         t = self._sim_t
-        if self._cols_t0 is not None and (t is None or t < self._cols_t0 - self.column_chunk_s  # a new episode
-                                          or t - self._cols_t0 >= self.column_chunk_s
-                                          or self._wall - self._cols_wall0 >= 2 * self.column_chunk_s
-                                          or self._cols_rows >= 200_000):
+        if self._cols_t0 is not None and (
+            t is None
+            or t < self._cols_t0 - self.column_chunk_s  # a new episode
+            or t - self._cols_t0 >= self.column_chunk_s
+            or self._wall - self._cols_wall0 >= 2 * self.column_chunk_s
+            or self._cols_rows >= 200_000
+        ):
             self._flush_columns()
         if t is None:  # no simulated time yet: write it at once, on the wall-clock timeline only
             self._cols[(_entity(parts), kind)] = ([None], [self._wall], [value])
@@ -271,8 +311,10 @@ class RecordingWriter:
             if ts[0] is not None:
                 indexes.insert(0, rr.TimeColumn(SIM_TIME, duration=np.asarray(ts, dtype=np.float64)))
             if kind == "transform":
-                columns = rr.Transform3D.columns(translation=np.asarray([v[0] for v in values], dtype=np.float32),
-                                                 quaternion=np.asarray([v[1] for v in values], dtype=np.float32))
+                columns = rr.Transform3D.columns(
+                    translation=np.asarray([v[0] for v in values], dtype=np.float32),
+                    quaternion=np.asarray([v[1] for v in values], dtype=np.float32),
+                )
             elif kind == "scalar":
                 columns = rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64))
             else:
@@ -330,8 +372,12 @@ def _flatten(state: Mapping[str, Any], prefix: tuple[str, ...] = (), depth: int 
         path = (*prefix, str(k))
         if isinstance(v, Mapping) and depth < 2:
             yield from _flatten(v, path, depth + 1)
-        elif isinstance(v, (list, tuple)) and len(v) <= 4 and all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) for x in v) and v:
+        elif (
+            isinstance(v, (list, tuple))
+            and len(v) <= 4
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+            and v
+        ):
             for i, x in enumerate(v):
                 yield (*path, str(i)), x
         else:

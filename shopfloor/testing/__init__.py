@@ -2,6 +2,7 @@
 
 Nothing here is used by production code paths; a scripted model is never a default.
 """
+
 from shopfloor.testing.scripted import CannedBackend, ScriptedBackend
 from shopfloor.testing.wait import wait_until
 

@@ -1,4 +1,5 @@
 """Pytest fixtures (loaded with ``pytest_plugins = ["shopfloor.testing.fixtures"]``)."""
+
 from __future__ import annotations
 
 import pytest
@@ -23,8 +24,11 @@ def zenoh_pair(bus_configs):
         b = connect_cfg.open()
         try:
             # Linked once each sees the other as a peer.
-            wait_until(lambda: list(a.info.peers_zid()) and list(b.info.peers_zid()),
-                       timeout=10, message="the two Zenoh sessions to connect")
+            wait_until(
+                lambda: list(a.info.peers_zid()) and list(b.info.peers_zid()),
+                timeout=10,
+                message="the two Zenoh sessions to connect",
+            )
             yield a, b
         finally:
             b.close()

@@ -5,6 +5,7 @@ SOP teacher), manager requests with a plan given by the test, and summaries with
 sentence. :class:`CannedBackend` replays given raw outputs (for fuzzing the runner's
 defences).
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator

@@ -7,8 +7,9 @@ from typing import TypeVar
 T = TypeVar("T")
 
 
-def wait_until(condition: Callable[[], T], timeout: float = 5.0, interval: float = 0.01,
-               message: str = "condition") -> T:
+def wait_until(
+    condition: Callable[[], T], timeout: float = 5.0, interval: float = 0.01, message: str = "condition"
+) -> T:
     """Poll ``condition`` until it returns a truthy value; fail after ``timeout`` seconds."""
     deadline = time.monotonic() + timeout
     while True:
