@@ -36,6 +36,12 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
+# ruff (lint and format) and mypy, configured in pyproject.toml; CI runs them before the tests.
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/mypy
+
 schema: $(STAMP)
 	$(BIN)/shopfloor schema > schemas/plant.schema.json
 
