@@ -113,13 +113,15 @@ def sop_walk(
             )
         )
         events.append(ev)
+        call_rule = module.call_rules()[0]  # the module's own call sentence
+        call_text = _ENV.from_string(call_rule.text).render(module=name, call=bound.canonical())
         events.append(
             Event(
                 t=t,
                 scope=name,
-                source="Operator",
-                text=f"{name} calls function: {bound.canonical()}.",
-                rule="call",
+                source=call_rule.source,
+                text=call_text.strip(),
+                rule=call_rule.id,
                 module=module_id,
             )
         )
