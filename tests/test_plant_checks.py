@@ -124,7 +124,8 @@ def test_an_enum_value_the_effect_does_not_understand(tmp_path):
     )
     msg = _error(path)
     assert f"{path}:{line}:" in msg and "modules.sorting_cell.functions[0].params[0].enum[1]" in msg
-    assert "effect 'conveyor_run' does not understand direction 'revers'. Did you mean 'reverse'?" in msg
+    # The conveyor effect's own check (shopfloor.plant.effects) says what it understands.
+    assert "a conveyor runs forward or reverse, not 'revers'. Did you mean 'reverse'?" in msg
 
 
 def test_a_transfer_slot_the_template_lacks(tmp_path):
@@ -136,7 +137,14 @@ def test_a_transfer_slot_the_template_lacks(tmp_path):
 
 
 def test_the_core_main_states_are_the_observer_s():
+    """One table: what validation accepts for rising/falling is what the observer reads."""
     from services.observer.rules import MAIN_STATE
     from shopfloor.plant.triggers import MAIN_STATES
 
-    assert dict(MAIN_STATES.items()) == dict(MAIN_STATE.items())
+    assert MAIN_STATE is MAIN_STATES
+    assert dict(MAIN_STATES.items()) == {
+        "proximity_sensor": "occupied",
+        "holder": "open",
+        "conveyor": "running",
+        "switch": "diverted",
+    }

@@ -64,7 +64,7 @@ from shopfloor.bus.payloads import (
 from shopfloor.eventlog import EventLog
 from shopfloor.events import Event, parse_clock
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.plant.models import EventRule, Plant, Trigger
+from shopfloor.plant.models import BUILTIN_CALL_TEXT, EventRule, Plant, Trigger
 
 log = logging.getLogger("shopfloor.observer")
 
@@ -77,7 +77,7 @@ BUILTIN_RULES: dict[str, EventRule] = {
         id="builtin_call",
         trigger=Trigger(kind="call"),
         source="Operator",
-        text="{{ module }} calls function: {{ call }}.",
+        text=BUILTIN_CALL_TEXT,
     ),
     "task_assigned": EventRule(
         id="builtin_task_assigned",

@@ -32,21 +32,15 @@ from shopfloor.eventlog import quote_untrusted, single_line, untrusted_value
 from shopfloor.events import Event, Untrusted, format_clock
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import EventRule, Module, Plant
+from shopfloor.plant.triggers import MAIN_STATES
 from shopfloor.registry import Registry
 
 #: Data keys whose values come from outside the plant (quoted as untrusted).
 UNTRUSTED_DATA_KEYS: frozenset[str] = frozenset({"info", "description"})
 
-#: The field that ``rising``/``falling`` triggers read, per component kind
-#: (docs/ARCHITECTURE.md, "Component main state").
-MAIN_STATE: Registry[str] = Registry("component main state")
-for _kind, _field in (
-    ("proximity_sensor", "occupied"),
-    ("holder", "open"),
-    ("conveyor", "running"),
-    ("switch", "diverted"),
-):
-    MAIN_STATE.add(_kind, _field)
+#: The field that ``rising``/``falling`` triggers read, per component kind: the core's table,
+#: which plant validation reads too (docs/ARCHITECTURE.md, "Component main state").
+MAIN_STATE = MAIN_STATES
 
 #: Trigger kind → the part of the index key taken from the trigger (after kind and module).
 INDEX_KEY: Registry[Any] = Registry("observer trigger kind")

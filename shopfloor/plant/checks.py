@@ -29,26 +29,6 @@ REFERENCE_CHECKS: Registry[PlantCheck] = Registry("plant check")
 
 _ENV = jinja2.Environment()
 
-#: Effect type → outcome → the result keys its ``data`` carries besides the call's arguments
-#: (what the twin's implementation reports; see docs/ARCHITECTURE.md).
-OUTCOME_DATA: dict[str, dict[str, tuple[str, ...]]] = {
-    "rfid_read": {"read": ("info",)},
-    "rfid_verify": {"verified": ("info", "description"), "failed": ("info",)},
-    "export_verify": {"verified": ("description",)},
-    "query_inventory": {"found": ("position",)},
-    "query_free_shelf": {"found": ("position",)},
-    "machine_check": {"verified": ("description",)},
-    "robot_request": {"sent": ("station",)},
-    "navigate": {"started": ("destination", "loaded"), "docked": ("destination", "loaded"), "failed": ("loaded",)},
-}
-#: Effect type → what the module it addresses receives as a ``request`` trigger's data.
-REQUEST_DATA: dict[str, tuple[str, ...]] = {"robot_request": ("station",)}
-
-#: (effect type, argument) → the values its implementation understands; a function whose
-#: enum offers another value would do something the plant file does not say.
-EFFECT_VALUES: dict[tuple[str, str], tuple[str, ...]] = {
-    ("conveyor_run", "direction"): ("forward", "reverse"),  # anything but 'forward' runs in reverse
-}
 
 #: Variables every event rule text may use, whatever its trigger (the observer's context).
 _RULE_CONTEXT = {
@@ -306,19 +286,6 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
                         ),
                     )
 
-    for i, fn in enumerate(m.functions):
-        for k, p in enumerate(fn.params):
-            understood = EFFECT_VALUES.get((fn.effect.type, p.name))
-            for j, v in enumerate(p.enum or []):
-                if understood is not None and v not in understood:
-                    yield (
-                        base + ("functions", i, "params", k, "enum", j),
-                        (
-                            f"effect {fn.effect.type!r} does not understand {p.name} {v!r}.{did_you_mean(str(v), list(understood))} "
-                            f"It understands: {', '.join(understood)}"
-                        ),
-                    )
-
 
 def _check_rule_ref(plant: Plant, m: Module, ref: str, loc: Loc) -> Iterator[Finding]:
     """``rule_id`` of this module, or ``module_id.rule_id`` of another."""
@@ -374,7 +341,7 @@ def _rule_of(plant: Plant, module_id: str, ref: str) -> tuple[str, EventRule] | 
 
 def rule_data_keys(plant: Plant, module_id: str, rule: EventRule) -> set[str] | None:
     """The keys of ``data`` that events of ``rule`` carry (the call's arguments and the
-    effect's results, :data:`OUTCOME_DATA`), or None where it is not known statically."""
+    effect's results, ``EffectSpec.results``), or None where it is not known statically."""
     m = plant.modules[module_id]
     t = rule.trigger
     if t.kind == "request":
@@ -382,8 +349,8 @@ def rule_data_keys(plant: Plant, module_id: str, rule: EventRule) -> set[str] | 
             k
             for other in plant.modules.values()
             for f in other.functions
-            if f.effect.module == module_id
-            for k in REQUEST_DATA.get(f.effect.type, ())
+            if f.effect.module == module_id and f.effect.type in EFFECTS
+            for k in EFFECTS.get(f.effect.type).request_data
         }
         return keys or None
     if t.kind != "outcome":
@@ -401,7 +368,7 @@ def rule_data_keys(plant: Plant, module_id: str, rule: EventRule) -> set[str] | 
     keys: set[str] = set()
     for f in fns:
         keys |= {p.name for p in f.params} | set(f.effect.args)
-        keys |= set(OUTCOME_DATA.get(f.effect.type, {}).get(t.outcome or "", ()))
+        keys |= set(EFFECTS.get(f.effect.type).results.get(t.outcome or "", ()))
     return keys
 
 
@@ -566,9 +533,6 @@ __all__ = [
     "check_files",
     "COMPONENT_KINDS",
     "REFERENCE_CHECKS",
-    "OUTCOME_DATA",
-    "REQUEST_DATA",
-    "EFFECT_VALUES",
     "rule_data_keys",
     "task_keys",
 ]

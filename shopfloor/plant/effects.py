@@ -10,7 +10,7 @@ the outcomes.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from shopfloor.registry import Registry, did_you_mean
@@ -37,6 +37,11 @@ class EffectSpec:
     extra_args: bool = False  # accepts any further arguments (process parameters)
     check: EffectCheck | None = None  # what it checks of the plant's values (see EffectCheck)
     stamps: bool = False  # a function bound to it may declare `stamps:` (what it leaves on the workpiece)
+    #: Outcome → the result keys its ``data`` carries besides the call's arguments (what the
+    #: twin's implementation reports; rule templates may use them as ``{{ data.<key> }}``).
+    results: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    #: What the module it addresses receives as a ``request`` trigger's data.
+    request_data: tuple[str, ...] = ()
 
 
 EFFECTS: Registry[EffectSpec] = Registry("function effect")
@@ -222,6 +227,7 @@ _effect(
     "Read the RFID tag of the workpiece at the reader.",
     component_kind="rfid_reader",
     outcomes=("read", "failed"),
+    results={"read": ("info",)},
 )
 _effect(
     "rfid_verify",
@@ -229,12 +235,14 @@ _effect(
     component_kind="rfid_reader",
     optional_args=("description",),
     outcomes=("verified", "failed"),
+    results={"verified": ("info", "description"), "failed": ("info",)},
 )
 _effect(
     "export_verify",
     "Check that the workpiece at the reader may leave the station.",
     component_kind="rfid_reader",
     outcomes=("verified", "not_verified"),
+    results={"verified": ("description",)},
 )
 _effect(
     "query_inventory",
@@ -242,8 +250,15 @@ _effect(
     component_kind="shelf_storage",
     args=("description",),
     outcomes=("found", "not_found"),
+    results={"found": ("position",)},
 )
-_effect("query_free_shelf", "Find a free shelf.", component_kind="shelf_storage", outcomes=("found", "none"))
+_effect(
+    "query_free_shelf",
+    "Find a free shelf.",
+    component_kind="shelf_storage",
+    outcomes=("found", "none"),
+    results={"found": ("position",)},
+)
 _effect(
     "arm_pick",
     "Pick the object at `position` (a storage slot or one of the arm's named positions).",
@@ -266,6 +281,7 @@ _effect(
     "Check that the workpiece fits the machine's task.",
     component_kind="process_machine",
     outcomes=("verified", "not_verified"),
+    results={"verified": ("description",)},
 )
 _effect(
     "machine_status",
@@ -298,6 +314,8 @@ _effect(
     "Ask the transport robot module to come and fetch the workpiece.",
     target_module=True,
     outcomes=("sent", "failed"),
+    results={"sent": ("station",)},
+    request_data=("station",),
 )
 _effect(
     "navigate",
@@ -305,6 +323,7 @@ _effect(
     component_kind="mobile_robot",
     args=("destination",),
     outcomes=("started", "docked", "failed"),
+    results={"started": ("destination", "loaded"), "docked": ("destination", "loaded"), "failed": ("loaded",)},
 )
 _effect(
     "robot_load",

@@ -9,12 +9,12 @@ Stages, each reported with ``file:line:col: path: message``:
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from pydantic import ValidationError
 
+from shopfloor.hashing import digest
 from shopfloor.plant import checks
 from shopfloor.plant.components import COMPONENT_KINDS
 from shopfloor.plant.effects import check_functions
@@ -182,9 +182,9 @@ def parse_plant(text: str, file: str = "<string>", path: Path | None = None, che
             problems.append(Problem(str(positions.find(loc)), format_loc(loc), msg))
         raise PlantError("schema", problems) from None
 
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    plant_digest = digest(text)
     resolved, origins, frag_errors = _resolve_fragments(plant)
-    loaded = LoadedPlant(resolved, path, positions, digest, origins)
+    loaded = LoadedPlant(resolved, path, positions, plant_digest, origins)
     if frag_errors:
         raise PlantError("references", [Problem(loaded.where(loc), format_loc(loc), m) for loc, m in frag_errors])
     # Stage 2: cross references.
