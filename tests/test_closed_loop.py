@@ -96,3 +96,24 @@ def test_shield_refuses_a_call_while_its_interlock_is_engaged_and_the_order_goes
     assert places and all(any(p < i for p in picked) for i in places)
     saved = [json.loads(line) for line in (tmp_path / "decisions.jsonl").read_text().splitlines()]
     assert [d["blocked_by"] for d in saved if d.get("blocked_by")] == [d.blocked_by for d in blocked]
+
+
+def test_outcome_data_is_what_the_effects_declare(lab, tmp_path):
+    """Plant validation checks `{{ data.x }}` against the call's arguments and the effect's
+    declared results (EffectSpec.results): every key the twin really reports must be one."""
+    from shopfloor.plant.effects import EFFECTS
+
+    with _episode(lab, "lab_default.yaml", tmp_path) as ep:
+        assert ep.run(max_sim_s=1500).state == "completed"
+    seen = 0
+    for e in ep.events:
+        d = e.data or {}
+        if not d.get("outcome") or not d.get("function") or d.get("origin") not in lab.plant.modules:
+            continue
+        fn = lab.plant.modules[d["origin"]].function_map[d["function"]]
+        declared = {p.name for p in fn.params} | set(fn.effect.args)
+        declared |= set(EFFECTS.get(fn.effect.type).results.get(d["outcome"], ()))
+        extra = set(d.get("data") or {}) - declared
+        assert not extra, f"{fn.name} ({fn.effect.type}) {d['outcome']} reports {sorted(extra)} undeclared"
+        seen += 1
+    assert seen > 20
