@@ -300,3 +300,68 @@ def test_an_evaluation_rows_selection_names_its_split_and_its_tags():
     assert _selection({"split": None, "tags": {"scenario_fault": "switch_stuck"}}) == "scenario_fault=switch_stuck"
     assert _selection({"split": "test", "tags": {}}) == "split test"
     assert _selection({}) == "all"
+
+
+def test_a_mixture_renders_each_dataset_with_the_plant_its_manifest_names(lab, tmp_path):
+    """A dataset made on another plant (a generated variant) names its plant file in the
+    manifest: training renders its cases with that plant's prompt and scores its calls with
+    that plant's functions, beside cases of the plant training was given."""
+    from shopfloor.finetune.data import DatasetPart, build_examples, load_mixture
+    from shopfloor.plant.loader import load_plant
+
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    scope = sorter.plant.modules["sorting_cell"].name
+    case = TestCase(
+        id="s0",
+        point=TestPoint(
+            module="sorting_cell",
+            agent="sorter_operator",
+            history=[],
+            new=[
+                Event(t=28800, scope=scope, source="System", text="PE1 sees a parcel at the start of the infeed belt.")
+            ],
+        ),
+        expected="run_belts('forward', 6)",
+        reason="parcel at PE1",
+        type="sop",
+    )
+    suites = {f"s{i}": [case.model_copy(update={"id": f"s{i}-0"})] for i in range(12)}
+    out = tmp_path / "sorter_cases"
+    write_dataset(
+        out,
+        suites,
+        Manifest(
+            plant="sorter",
+            plant_digest=sorter.digest,
+            plant_file=str((ROOT / "plants" / "sorter.yaml").resolve()),
+            generator="test",
+        ),
+    )
+    lab_suites = {f"l{i}": [_case(lab, 1, cid=f"l{i}-0")] for i in range(12)}
+    write_dataset(tmp_path / "lab_cases", lab_suites, Manifest(plant="lab", plant_digest=lab.digest, generator="test"))
+    splits, info = load_mixture([DatasetPart(tmp_path / "lab_cases"), DatasetPart(out)], lab)
+    assert [p["plant"] for p in info] == ["lab", "sorter"]
+    sorter_cases = [c for c in splits.train if c.point.module == "sorting_cell"]
+    assert sorter_cases and all(splits.plant_for(c, lab) is splits.plants[0] for c in sorter_cases)
+    assert all(splits.plant_for(c, lab) is lab for c in splits.train if c.point.module == "inspection_station")
+
+    tok = CharTokenizer()
+    builders: dict = {}
+
+    def builder_of(c):
+        plant = splits.plant_for(c, lab)
+        return builders.setdefault(id(plant), ExampleBuilder(plant, tok))
+
+    examples, report = build_examples(splits.train, builder_of)
+    assert report.examples == len(splits.train)
+    by_module = {e.module: tok.decode(e.prompt_ids) for e in examples}
+    assert "run_belts" in by_module["sorting_cell"] and "conveyor_1_run" not in by_module["sorting_cell"]
+    assert "conveyor_1_run" in by_module["inspection_station"]
+    sorter_ex = next(e for e in examples if e.module == "sorting_cell")
+    assert "run_belts" in sorter_ex.functions  # scored with the sorter's functions
+
+    # A manifest naming a plant file that is not there is a clear error, not the wrong prompt.
+    bad = tmp_path / "bad"
+    write_dataset(bad, suites, Manifest(plant="sorter", plant_digest="x", plant_file="nowhere.yaml", generator="t"))
+    with pytest.raises(ValueError, match="plant_file 'nowhere.yaml' does not exist"):
+        load_mixture([DatasetPart(bad)], lab)

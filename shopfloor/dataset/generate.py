@@ -13,6 +13,7 @@ and the teacher's call. Answers to faults the SOP does not cover are ``unexpecte
 from __future__ import annotations
 
 import dataclasses
+import os
 import random
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -374,6 +375,7 @@ def generate(
     manifest = Manifest(
         plant=loaded.plant.name,
         plant_digest=loaded.digest,
+        plant_file=os.path.relpath(loaded.path.resolve(), Path(out).resolve()) if loaded.path else None,
         generator=generator,
         seed=seed,
         params={

@@ -56,6 +56,11 @@ class Manifest(_Model):
     v: Literal[1] = 1
     plant: str
     plant_digest: str
+    plant_file: str | None = Field(
+        None,
+        description="The plant file the cases were made on, relative to the dataset directory "
+        "(a generated variant's own file; training and evaluation render its prompts with it).",
+    )
     generator: str
     seed: int | None = None
     params: dict[str, Any] = Field(default_factory=dict)
@@ -128,6 +133,24 @@ def write_dataset(directory: Path, suites: dict[str, list[TestCase]], manifest: 
     )
     (directory / "manifest.json").write_text(manifest.model_dump_json(indent=2) + "\n", encoding="utf-8")
     return manifest
+
+
+def dataset_plant_file(directory: Path, manifest: Manifest | None = None) -> Path | None:
+    """The plant file a dataset directory names in its manifest (``plant_file``), or None.
+
+    Raises ``ValueError`` when the manifest names a file that is not there."""
+    directory = Path(directory)
+    if manifest is None:
+        mpath = directory / "manifest.json"
+        if not mpath.is_file():
+            return None
+        manifest = Manifest.model_validate_json(mpath.read_text(encoding="utf-8"))
+    if not manifest.plant_file:
+        return None
+    path = (directory / manifest.plant_file).resolve()
+    if not path.is_file():
+        raise ValueError(f"{directory}/manifest.json: plant_file {manifest.plant_file!r} does not exist ({path})")
+    return path
 
 
 def read_dataset(directory: Path) -> tuple[Manifest | None, dict[str, list[TestCase]]]:

@@ -29,9 +29,9 @@ from typing import Protocol
 
 from shopfloor.calls import CallError, canonical_text
 from shopfloor.dataset.export import split_cases
-from shopfloor.dataset.model import TestCase, read_dataset, split_of
+from shopfloor.dataset.model import TestCase, dataset_plant_file, read_dataset, split_of
 from shopfloor.dataset.plans import PlanCase, is_plan_dataset, load_plan_cases, plan_json
-from shopfloor.plant.loader import LoadedPlant
+from shopfloor.plant.loader import LoadedPlant, load_plant
 from shopfloor.prompts import PromptRenderer
 
 IGNORE = -100  # label of a position without loss (PyTorch's cross-entropy ignore_index)
@@ -76,6 +76,8 @@ class Example:
     prompt_ids: list[int]
     completion_ids: list[int]
     history_dropped: int = 0
+    # The module's functions in the case's own plant (a mixture may hold several plants).
+    functions: dict | None = field(default=None, repr=False, compare=False)
 
     @property
     def input_ids(self) -> list[int]:
@@ -188,26 +190,39 @@ class ExampleBuilder:
                 return None
             keep, prompt = best
         return Example(
-            case.id, case.point.module, case.type, case.expected, prompt, completion, history_dropped=n_history - keep
+            case.id,
+            case.point.module,
+            case.type,
+            case.expected,
+            prompt,
+            completion,
+            history_dropped=n_history - keep,
+            functions=self.loaded.plant.modules[case.point.module].function_map,
         )
 
     def build_all(self, cases: Sequence[TestCase]) -> tuple[list[Example], BuildReport]:
-        report = BuildReport()
-        out: list[Example] = []
-        for case in cases:
-            ex = self.build(case)
-            if ex is None:
-                report.skipped.append(case.id)
-                continue
-            if ex.history_dropped:
-                report.shortened += 1
-                report.history_events_dropped += ex.history_dropped
-            out.append(ex)
-        report.examples = len(out)
-        if out:
-            report.max_len = max(len(e) for e in out)
-            report.mean_len = sum(len(e) for e in out) / len(out)
-        return out, report
+        return build_examples(cases, lambda case: self)
+
+
+def build_examples(cases: Sequence, builder_of) -> tuple[list[Example], BuildReport]:
+    """Every case as an :class:`Example` by its own builder (``builder_of(case)``: one per
+    plant in a mixture of plants), with what was shortened or skipped."""
+    report = BuildReport()
+    out: list[Example] = []
+    for case in cases:
+        ex = builder_of(case).build(case)
+        if ex is None:
+            report.skipped.append(case.id)
+            continue
+        if ex.history_dropped:
+            report.shortened += 1
+            report.history_events_dropped += ex.history_dropped
+        out.append(ex)
+    report.examples = len(out)
+    if out:
+        report.max_len = max(len(e) for e in out)
+        report.mean_len = sum(len(e) for e in out) / len(out)
+    return out, report
 
 
 def manifest_digest(dataset: Path) -> str | None:
@@ -225,9 +240,36 @@ class DatasetSplits:
     test: list[TestCase]
     suites: dict[str, str]  # suite → split
     manifest: dict | None
+    # Cases made on another plant than the one training was given (a dataset whose manifest
+    # names its own plant file, e.g. a generated variant): id(case) → that plant.
+    case_plants: dict[int, LoadedPlant] = field(default_factory=dict, repr=False)
+
+    def plant_for(self, case, default: LoadedPlant) -> LoadedPlant:
+        return self.case_plants.get(id(case), default)
+
+    @property
+    def plants(self) -> list[LoadedPlant]:
+        """The plants of the cases made on another plant (each once)."""
+        seen: dict[int, LoadedPlant] = {}
+        for lp in self.case_plants.values():
+            seen.setdefault(id(lp), lp)
+        return list(seen.values())
 
     def counts(self) -> dict[str, int]:
         return {"train": len(self.train), "validation": len(self.validation), "test": len(self.test)}
+
+
+def plant_of_dataset(dataset: Path, default: LoadedPlant, cache: dict[Path, LoadedPlant] | None = None) -> LoadedPlant:
+    """The plant a dataset's cases are rendered with: the plant file its manifest names
+    (``plant_file``, a generated variant's own) when that is another plant than
+    ``default``, else ``default``."""
+    path = dataset_plant_file(Path(dataset))
+    if path is None or (default.path is not None and default.path.resolve() == path):
+        return default
+    cache = {} if cache is None else cache
+    if path not in cache:
+        cache[path] = load_plant(path)
+    return cache[path]
 
 
 def load_splits(
@@ -320,8 +362,14 @@ def load_mixture(
     suites: dict[str, str] = {}
     info: list[dict] = []
     manifest = None
+    case_plants: dict[int, LoadedPlant] = {}
+    plant_cache: dict[Path, LoadedPlant] = {}
     for i, part in enumerate(parts):
-        s = load_splits(part.path, loaded, holdout_fault=holdout_fault)
+        part_plant = plant_of_dataset(part.path, loaded, plant_cache)
+        s = load_splits(part.path, part_plant, holdout_fault=holdout_fault)
+        if part_plant is not loaded:
+            for c in s.train + s.validation + s.test:
+                case_plants[id(c)] = part_plant
         available = len(s.train)
         chosen = s.train
         if part.train_sample is not None and part.train_sample < available:
@@ -336,13 +384,15 @@ def load_mixture(
         info.append(
             {
                 "dataset": str(part.path),
+                "plant": part_plant.plant.name,
+                "plant_digest": part_plant.digest,
                 "manifest_sha256": manifest_digest(part.path),
                 "train_sample": part.train_sample,
                 "train_available": available,
                 "cases": {"train": len(chosen), "validation": len(s.validation), "test": len(s.test)},
             }
         )
-    return DatasetSplits(train, validation, test, suites, manifest), info
+    return DatasetSplits(train, validation, test, suites, manifest, case_plants), info
 
 
 def parse_oversample(text: str) -> tuple[str, str, int]:

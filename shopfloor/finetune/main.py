@@ -26,6 +26,7 @@ from shopfloor.finetune.data import (
     DatasetSplits,
     ExampleBuilder,
     Tokenizer,
+    build_examples,
     load_mixture,
     manifest_digest,
     parse_oversample,
@@ -110,10 +111,17 @@ def run_finetune(
     t0 = time.perf_counter()
     out = Path(out)
     notes: list[str] = []
-    builder = ExampleBuilder(loaded, tokenizer, max_tokens)
+    builders: dict[int, ExampleBuilder] = {}
+
+    def builder_of(case) -> ExampleBuilder:  # one per plant: a mixture may hold generated variants
+        plant = splits.plant_for(case, loaded)
+        if id(plant) not in builders:
+            builders[id(plant)] = ExampleBuilder(plant, tokenizer, max_tokens)
+        return builders[id(plant)]
+
     train_cases = splits.train[:limit] if limit else splits.train
-    train_ex, train_rep = builder.build_all(train_cases)
-    val_ex, val_rep = builder.build_all(splits.validation)
+    train_ex, train_rep = build_examples(train_cases, builder_of)
+    val_ex, val_rep = build_examples(splits.validation, builder_of)
     for name, rep in (("train", train_rep), ("validation", val_rep)):
         if rep.shortened or rep.skipped:
             log(
@@ -190,6 +198,9 @@ def run_finetune(
             "manifest_sha256": manifest_digest(dataset),
             "plant": loaded.plant.name,
             "plant_digest": loaded.digest,
+            **(
+                {"other_plants": sorted({f"{p.plant.name} {p.digest}" for p in splits.plants})} if splits.plants else {}
+            ),
             "split_seed": 0,
             "cases": splits.counts(),
             "limit": limit,

@@ -231,7 +231,7 @@ def command_accuracy(model, tokenizer: Tokenizer, examples: Sequence[Example], l
             continue
         text = greedy_answer(model, tokenizer, ex.prompt_ids, config)
         _, cmd = answer_fields(text)
-        fm = loaded.plant.modules[ex.module].function_map
+        fm = ex.functions if ex.functions is not None else loaded.plant.modules[ex.module].function_map
         rows.append(
             {
                 "id": ex.id,
