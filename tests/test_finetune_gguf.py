@@ -178,3 +178,30 @@ def test_full_model_gguf_keeps_the_base_tokenizer_and_weights(real_base, tmp_pat
             llm.close()
     assert answers[0] == answers[1]  # same tokens in, same greedy tokens out
     assert np.corrcoef(logits[0], logits[1])[0, 1] > 0.99
+
+
+def test_a_committed_adapter_converts_back_to_peft_exactly(real_base, tmp_path):
+    """``models/*/peft`` is not committed; training goes on from ``adapter.gguf`` converted
+    back: converting that PEFT folder again gives the very same tensors."""
+    import numpy as np
+    from gguf import GGUFReader
+
+    from shopfloor.finetune.convert import ConverterError, convert_lora, converter_dir, peft_from_gguf_adapter
+
+    from .conftest import ROOT
+
+    try:
+        converter = converter_dir()
+    except ConverterError as exc:
+        pytest.skip(f"LoRA converter unavailable: {exc}")
+    checkpoint, _, _ = real_base
+    source = ROOT / "models" / "lab4" / "adapter.gguf"
+    peft_dir = peft_from_gguf_adapter(source, tmp_path / "peft", checkpoint)
+    again = convert_lora(peft_dir, checkpoint, tmp_path / "again.gguf", outtype="f16", converter=converter)
+    want = {t.name: np.array(t.data) for t in GGUFReader(str(source)).tensors}
+    got = {t.name: np.array(t.data) for t in GGUFReader(str(again)).tensors}
+    assert set(got) == set(want) and len(want) == 252
+    assert all(np.array_equal(got[k], want[k]) for k in want)
+    assert float(GGUFReader(str(again)).fields["adapter.lora.alpha"].contents()) == 32.0
+    with pytest.raises(ConverterError, match="not a LoRA adapter"):
+        peft_from_gguf_adapter(real_base[1], tmp_path / "x", checkpoint)

@@ -25,6 +25,19 @@ def load_or_exit(plant: Path, check_files: bool = True):
         raise typer.Exit(1) from None
 
 
+def dataset_plant_or_exit(dataset: Path) -> Path:
+    """The plant file a dataset directory's manifest names, or exit asking for --plant."""
+    from shopfloor.dataset.model import dataset_plant_file
+
+    try:
+        path = dataset_plant_file(dataset) if dataset.is_dir() else None
+    except ValueError as exc:
+        fail(str(exc))
+    if path is None:
+        fail(f"{dataset}: its manifest names no plant file (plant_file): pass --plant PLANT.yaml")
+    return path
+
+
 def load_cases(loaded, dataset: Path):
     """Cases of a dataset directory, or of a file in the reference JSON Lines format."""
     from shopfloor.dataset import read_dataset

@@ -8,12 +8,14 @@ from pathlib import Path
 import typer
 
 from shopfloor.cli.base import app
-from shopfloor.cli.common import fail, has_tags, load_cases, load_or_exit, parse_tags
+from shopfloor.cli.common import dataset_plant_or_exit, fail, has_tags, load_cases, load_or_exit, parse_tags
 
 
 @app.command("eval")
 def eval_cmd(
-    plant: Path = typer.Option(..., "--plant", "-p"),
+    plant: Path | None = typer.Option(
+        None, "--plant", "-p", help="Default: the plant file the dataset's manifest names (plant_file)."
+    ),
     dataset: Path = typer.Option(..., "--dataset", "-d", help="Dataset directory or reference-format file."),
     model: list[str] = typer.Option(
         ["sop-program"],
@@ -40,7 +42,7 @@ def eval_cmd(
     from shopfloor.dataset.evaluate import Judge, evaluate, misses, model_answerer, sop_program_answerer, table
     from shopfloor.dataset.model import split_of
 
-    lp = load_or_exit(plant)
+    lp = load_or_exit(plant or dataset_plant_or_exit(dataset))
     wanted = parse_tags(tag)
     from shopfloor.dataset.plans import is_plan_dataset
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.metadata
+import json
 import os
 import shutil
 import subprocess
@@ -296,3 +297,69 @@ def write_full_gguf(
     writer.write_tensors_to_file()
     writer.close()
     return out
+
+
+#: llama.cpp's tensor names of a Gemma 3 block → the transformers module they adapt.
+_GGUF_TO_HF = {
+    "attn_q": "self_attn.q_proj",
+    "attn_k": "self_attn.k_proj",
+    "attn_v": "self_attn.v_proj",
+    "attn_output": "self_attn.o_proj",
+    "ffn_gate": "mlp.gate_proj",
+    "ffn_up": "mlp.up_proj",
+    "ffn_down": "mlp.down_proj",
+}
+
+
+def peft_from_gguf_adapter(adapter: Path, out_dir: Path, base_checkpoint: Path, dropout: float = 0.05) -> Path:
+    """A PEFT folder (``adapter_config.json`` + ``adapter_model.safetensors``) holding the
+    LoRA weights of a GGUF adapter, so training can go on from a model whose ``peft/`` was
+    not kept (``models/*/peft`` is not committed; ``adapter.gguf`` is). The inverse of
+    :func:`convert_lora` for the architectures of :data:`_GGUF_TO_HF` (Gemma 3): f16 weights
+    come back exactly (converting the result again gives the same tensors)."""
+    import gguf
+    import numpy as np
+    from safetensors.numpy import save_file
+
+    adapter, out_dir = Path(adapter), Path(out_dir)
+    reader = gguf.GGUFReader(str(adapter))
+    fields = {k: f.contents() for k, f in reader.fields.items() if k.startswith(("general.", "adapter."))}
+    if fields.get("general.type") != "adapter" or fields.get("adapter.type") != "lora":
+        raise ConverterError(f"{adapter}: not a LoRA adapter (general.type {fields.get('general.type')!r})")
+    arch = fields.get("general.architecture")
+    if arch != "gemma3":
+        raise ConverterError(f"{adapter}: architecture {arch!r}; only gemma3 adapters convert back")
+    alpha = float(fields["adapter.lora.alpha"])
+    tensors: dict[str, np.ndarray] = {}
+    targets: set[str] = set()
+    ranks: set[int] = set()
+    for t in reader.tensors:
+        parts = t.name.split(".")  # blk.<i>.<kind>.weight.lora_a|lora_b
+        if len(parts) != 5 or parts[0] != "blk" or parts[2] not in _GGUF_TO_HF or parts[4] not in ("lora_a", "lora_b"):
+            raise ConverterError(f"{adapter}: tensor {t.name!r} is not a Gemma 3 LoRA tensor this converter knows")
+        module = _GGUF_TO_HF[parts[2]]
+        targets.add(module.rsplit(".", 1)[1])
+        ab = "lora_A" if parts[4] == "lora_a" else "lora_B"
+        data = np.array(t.data, dtype=np.float32)  # numpy shape: (r, in) for A, (out, r) for B
+        if ab == "lora_A":
+            ranks.add(data.shape[0])
+        tensors[f"base_model.model.model.layers.{int(parts[1])}.{module}.{ab}.weight"] = data
+    if len(ranks) != 1:
+        raise ConverterError(f"{adapter}: LoRA ranks differ across tensors ({sorted(ranks)})")
+    (rank,) = ranks
+    out_dir.mkdir(parents=True, exist_ok=True)
+    save_file(tensors, str(out_dir / "adapter_model.safetensors"))
+    config = {
+        "peft_type": "LORA",
+        "task_type": "CAUSAL_LM",
+        "base_model_name_or_path": str(base_checkpoint),
+        "r": rank,
+        "lora_alpha": alpha,
+        "lora_dropout": dropout,
+        "target_modules": sorted(targets),
+        "bias": "none",
+        "fan_in_fan_out": False,
+        "inference_mode": False,
+    }
+    (out_dir / "adapter_config.json").write_text(json.dumps(config, indent=2) + "\n")
+    return out_dir

@@ -89,6 +89,18 @@ def add_lora(model, r: int = 16, alpha: int = 32, dropout: float = 0.05, targets
     return peft_model
 
 
+def restored_peft(adapter_gguf: Path, model) -> Path:
+    """A PEFT folder converted from ``adapter_gguf``, cached by the file's digest."""
+    from shopfloor.finetune.convert import peft_from_gguf_adapter
+
+    digest = hashlib.sha256(Path(adapter_gguf).read_bytes()).hexdigest()[:16]
+    target = cache_dir() / "peft" / digest
+    if not (target / "adapter_config.json").is_file():
+        base = getattr(getattr(model, "config", None), "_name_or_path", "") or ""
+        peft_from_gguf_adapter(Path(adapter_gguf), target, Path(base))
+    return target
+
+
 def load_lora(model, adapter_dir):
     """Wrap ``model`` with a trained LoRA adapter (a ``peft/`` folder), trainable, to go on
     training it (``shopfloor finetune --init-adapter models/NAME``): same rank, alpha and
@@ -99,6 +111,9 @@ def load_lora(model, adapter_dir):
     adapter_dir = Path(adapter_dir)
     if (adapter_dir / "peft" / "adapter_config.json").is_file():
         adapter_dir = adapter_dir / "peft"
+    elif not (adapter_dir / "adapter_config.json").is_file() and (adapter_dir / "adapter.gguf").is_file():
+        # A committed model keeps adapter.gguf, not peft/: convert it back (exact for f16).
+        adapter_dir = restored_peft(adapter_dir / "adapter.gguf", model)
     if not (adapter_dir / "adapter_config.json").is_file():
         raise FileNotFoundError(
             f"{adapter_dir}: no LoRA adapter here (expected adapter_config.json, or a "
