@@ -81,3 +81,81 @@ def finetune(
             indent=2,
         )
     )
+
+
+@app.command()
+def adapt(
+    plant: Path = typer.Argument(..., help="The plant file to adapt an operator model to."),
+    spec: Path | None = typer.Option(
+        None, help="Generator spec (default: plants/generators/<plant>.yaml, else derived from the plant)."
+    ),
+    start: str | None = typer.Option(
+        None,
+        "--from",
+        help="Model to start from (default: local/gemma3-270m+generalist when it is installed, else the base).",
+    ),
+    name: str | None = typer.Option(None, help="The new model's name (default <plant>-adapted)."),
+    work: Path | None = typer.Option(None, help="Working folder (default runs/adapt/<plant>); a rerun goes on there."),
+    scenarios: int = typer.Option(60, help="Scenarios labelled by the SOP teacher for the first round."),
+    onpolicy_scenarios: int = typer.Option(16, help="Scenarios of the on-policy round (the trained model acts)."),
+    onpolicy: bool = typer.Option(True, help="Run the on-policy round."),
+    device: str = typer.Option("cpu", help="cpu | cuda"),
+    epochs: int = typer.Option(1),
+    lr: float | None = typer.Option(None, help="Learning rate (default 2e-4)."),
+    max_tokens: int = typer.Option(2500, help="Longest training example in tokens."),
+    train_limit: int | None = typer.Option(None, help="Train on at most this many examples per round."),
+    replay: int = typer.Option(120, help="First-round train cases replayed in the on-policy round."),
+    eval_limit: int | None = typer.Option(None, help="Evaluate on at most this many test cases."),
+    install: bool = typer.Option(True, help="Install the new model if it beats the start model."),
+    seed: int = typer.Option(0),
+    restart: bool = typer.Option(False, help="Start over in the working folder instead of going on."),
+) -> None:
+    """From a plant file to an operator model for it: generate scenarios, label them with the
+    SOP teacher on the twin, train a LoRA from the generalist, run the on-policy round,
+    evaluate on the held-out split against the SOP program and the start model, write the card,
+    and install the model in the plant's models: only if it beats the start model. Resumable:
+    run the same command again after a kill. Needs the training extra."""
+    from shopfloor.finetune.adapt import AdaptConfig, Adapter, AdaptError
+    from shopfloor.llm.catalog import models_dir
+    from shopfloor.plant.loader import PlantError
+
+    if start is None:
+        start = (
+            "local/gemma3-270m+generalist"
+            if (models_dir() / "generalist" / "adapter.gguf").is_file()
+            else "local/gemma3-270m"
+        )
+    stem = plant.stem
+    config = AdaptConfig(
+        plant=plant,
+        start=start,
+        name=name or f"{stem}-adapted",
+        work=work or Path("runs") / "adapt" / stem,
+        spec=spec,
+        scenarios=scenarios,
+        onpolicy_scenarios=onpolicy_scenarios,
+        seed=seed,
+        device=device,
+        epochs=epochs,
+        lr=lr,
+        max_tokens=max_tokens,
+        train_limit=train_limit,
+        replay=replay,
+        eval_limit=eval_limit,
+        install=install,
+        onpolicy=onpolicy,
+    )
+    try:
+        report = Adapter(config, restart=restart, log=lambda m: typer.echo(m, err=True)).run()
+    except (AdaptError, PlantError, ImportError, ValueError, FileNotFoundError) as exc:
+        fail(str(exc))
+    typer.echo(
+        json.dumps(
+            {k: report[k] for k in ("plant", "start", "model")}
+            | {
+                "evaluate": report["stages"].get("evaluate", {}).get("scores"),
+                "install": report["stages"].get("install", {}).get("summary"),
+            },
+            indent=2,
+        )
+    )

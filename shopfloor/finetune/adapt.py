@@ -1,0 +1,508 @@
+"""``shopfloor adapt PLANT``: from a plant file to an operator model for it, in one command.
+
+Stages, each recorded in ``<work>/state.json`` when it completes (a killed run goes on
+from the first stage not done; a stage cut off part-way runs again from its start):
+
+1. ``spec``: the generator spec (``--spec``, else ``plants/generators/<plant>.yaml`` next to
+   the plant, else one derived from the plant by :func:`shopfloor.dataset.derive.derive_spec`);
+2. ``data``: scenarios drawn from it, run on the twin in lockstep with every agent answered
+   by the SOP teacher, every decision point recorded (``shopfloor dataset generate``);
+3. ``train``: a LoRA trained from the start model (its adapter, else a fresh one);
+4. ``onpolicy``: the trained model acts on new scenarios, the teacher labels every state it
+   reaches, each wrong answer kept (DAgger with intervention);
+5. ``retrain``: training goes on on those mistakes with replay of the first data (skipped
+   when the learner made none);
+6. ``evaluate``: the held-out test split (suites never trained on) answered by the SOP
+   program, the start model and the new model (greedy, grammar on), written into the card;
+7. ``install``: the new model is copied into ``models/`` and set as the plant's default
+   model (``models: default:``) only if it beats the start model on that split.
+
+Time: every stage reports progress on stderr, and after each one the time left is estimated
+from the rates measured so far in this run (scenarios per second, seconds per training
+example, per evaluated case), with defaults measured on two CPU cores before a rate is known.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import yaml
+
+from shopfloor.hashing import digest
+from shopfloor.llm.catalog import check_name, models_dir, split_model_name
+from shopfloor.plant.loader import LoadedPlant, load_plant
+
+STAGES = ("spec", "data", "train", "onpolicy", "retrain", "evaluate", "install")
+STATE_FILE = "state.json"
+
+#: Rates before this run has measured its own (two busy CPU cores, Gemma 3 270M).
+DEFAULT_RATES = {
+    "scenario_s": 1.0,  # one scenario on the twin with the SOP teacher
+    "learner_scenario_s": 60.0,  # one scenario with the learner acting (an LLM call per decision)
+    "train_example_s": 3.5,  # one training example (LoRA, bf16, tail logits), CPU
+    "eval_case_s": 2.5,  # one evaluated case, embedded model
+    "load_s": 60.0,  # loading and dequantizing the base for training, converting the adapter
+}
+
+
+class AdaptError(RuntimeError):
+    """A plant or option ``adapt`` cannot work with; the message says what to change."""
+
+
+@dataclass
+class AdaptConfig:
+    plant: Path
+    start: str  # model string the adapter starts from (local/<base>[+NAME])
+    name: str  # the new model's name (models/<name>)
+    work: Path
+    spec: Path | None = None
+    scenarios: int = 60
+    onpolicy_scenarios: int = 16
+    seed: int = 0
+    device: str = "cpu"
+    epochs: int = 1
+    lr: float | None = None
+    max_tokens: int = 2500
+    train_limit: int | None = None
+    replay: int = 120  # first-round train cases replayed in the on-policy round
+    eval_limit: int | None = None
+    install: bool = True
+    onpolicy: bool = True
+
+    def key(self) -> str:
+        """What a resumed run must share with the run it goes on from."""
+        d = asdict(self)
+        for k in ("install", "eval_limit"):
+            d.pop(k)
+        return digest(json.dumps(d, sort_keys=True, default=str))
+
+
+@dataclass
+class AdaptState:
+    config_key: str
+    done: dict[str, dict] = field(default_factory=dict)  # stage → what it produced
+    rates: dict[str, float] = field(default_factory=dict)
+
+    @classmethod
+    def load(cls, work: Path, key: str, restart: bool = False) -> AdaptState:
+        path = work / STATE_FILE
+        if path.is_file() and not restart:
+            raw = json.loads(path.read_text(encoding="utf-8"))
+            if raw.get("config_key") != key:
+                raise AdaptError(
+                    f"{work} holds a run with other options ({path}); use the same options to go on, "
+                    "--restart to start over there, or another --work"
+                )
+            return cls(raw["config_key"], raw.get("done", {}), raw.get("rates", {}))
+        return cls(key)
+
+    def save(self, work: Path) -> None:
+        work.mkdir(parents=True, exist_ok=True)
+        tmp = work / (STATE_FILE + ".tmp")
+        tmp.write_text(json.dumps(asdict(self), indent=2, default=str) + "\n", encoding="utf-8")
+        tmp.replace(work / STATE_FILE)
+
+    def rate(self, name: str) -> float:
+        return self.rates.get(name, DEFAULT_RATES[name])
+
+
+def default_spec_path(plant: Path) -> Path | None:
+    """``plants/generators/<plant file stem>.yaml`` beside the plant file, when there is one."""
+    candidate = Path(plant).resolve().parent / "generators" / f"{Path(plant).stem}.yaml"
+    return candidate if candidate.is_file() else None
+
+
+def set_default_model(plant_file: Path, model: str) -> str:
+    """Set ``models: default:`` of a plant file to ``model``, keeping the rest of the text
+    (comments, order) as it is; returns the model it had before (or "")."""
+    text = Path(plant_file).read_text(encoding="utf-8")
+    lines = text.splitlines(keepends=True)
+    start = next((i for i, ln in enumerate(lines) if re.match(r"^models:\s*(#.*)?$", ln)), None)
+    before = ""
+    if start is None:
+        block = f"models:\n  default: {model}\n\n"
+        at = next((i for i, ln in enumerate(lines) if re.match(r"^modules:", ln)), len(lines))
+        lines.insert(at, block)
+    else:
+        i = start + 1
+        found = None
+        while i < len(lines) and (lines[i].startswith((" ", "\t")) or not lines[i].strip()):
+            m = re.match(r"^(\s+)default:\s*(\S+)(.*)$", lines[i].rstrip("\n"))
+            if m:
+                found = i
+                before = m.group(2)
+                lines[i] = f"{m.group(1)}default: {model}{m.group(3)}\n"
+                break
+            i += 1
+        if found is None:
+            lines.insert(start + 1, f"  default: {model}\n")
+    new = "".join(lines)
+    Path(plant_file).write_text(new, encoding="utf-8")
+    raw = yaml.safe_load(new)
+    if not isinstance(raw, dict) or raw.get("models", {}).get("default") != model:
+        Path(plant_file).write_text(text, encoding="utf-8")
+        raise AdaptError(f"{plant_file}: could not set models: default: {model} (the file is left as it was)")
+    return before
+
+
+def _fmt(seconds: float) -> str:
+    seconds = max(0, int(seconds))
+    return f"{seconds // 60} min {seconds % 60:02d} s" if seconds >= 60 else f"{seconds} s"
+
+
+class Adapter:
+    """One ``shopfloor adapt`` run (see the module docstring)."""
+
+    def __init__(self, config: AdaptConfig, *, restart: bool = False, log: Callable[[str], None] | None = None) -> None:
+        self.config = config
+        self.work = Path(config.work)
+        self.log = log or (lambda msg: print(msg, flush=True))
+        check_name(config.name)
+        self.loaded: LoadedPlant = load_plant(Path(config.plant))
+        base, start_name = split_model_name(config.start)
+        self.base = base
+        self.start_name = start_name
+        self.start_dir = models_dir() / start_name if start_name else None
+        if self.start_dir is not None and not (self.start_dir / "adapter.gguf").is_file():
+            raise AdaptError(f"start model {config.start!r}: no adapter at {self.start_dir / 'adapter.gguf'}")
+        self.repo_models = models_dir()
+        self.state = AdaptState.load(self.work, config.key(), restart)
+        self.t0 = time.monotonic()
+
+    # --- paths -----------------------------------------------------------------------
+    @property
+    def models(self) -> Path:
+        """Models trained by this run (and a link to the start model), as a models folder."""
+        return self.work / "models"
+
+    def model_string(self, name: str) -> str:
+        return f"local/{self.base}+{name}"
+
+    # --- the run ---------------------------------------------------------------------
+    def run(self) -> dict:
+        self.models.mkdir(parents=True, exist_ok=True)
+        if self.start_dir is not None:
+            link = self.models / self.start_dir.name
+            if not link.exists():
+                link.symlink_to(self.start_dir.resolve(), target_is_directory=True)
+        previous = os.environ.get("SHOPFLOOR_MODELS_DIR")
+        os.environ["SHOPFLOOR_MODELS_DIR"] = str(self.models.resolve())
+        try:
+            for i, stage in enumerate(STAGES, 1):
+                if stage in self.state.done:
+                    self.log(
+                        f"[adapt {i}/{len(STAGES)}] {stage}: done before ({self.state.done[stage].get('summary', '')})"
+                    )
+                    continue
+                self.log(f"[adapt {i}/{len(STAGES)}] {stage}: {self.describe(stage)}")
+                t = time.monotonic()
+                result = getattr(self, f"stage_{stage}")()
+                result["seconds"] = round(time.monotonic() - t, 1)
+                self.state.done[stage] = result
+                self.state.save(self.work)
+                left = self.estimate_left()
+                self.log(
+                    f"[adapt {i}/{len(STAGES)}] {stage}: {result.get('summary', 'done')} in {_fmt(result['seconds'])}"
+                    + (f"; about {_fmt(left)} left" if left else "")
+                )
+        finally:
+            if previous is None:
+                os.environ.pop("SHOPFLOOR_MODELS_DIR", None)
+            else:
+                os.environ["SHOPFLOOR_MODELS_DIR"] = previous
+        report = {
+            "plant": self.loaded.plant.name,
+            "start": self.config.start,
+            "model": self.model_string(self.config.name),
+            "stages": self.state.done,
+            "wall_s_this_run": round(time.monotonic() - self.t0, 1),
+        }
+        (self.work / "report.json").write_text(json.dumps(report, indent=2, default=str) + "\n", encoding="utf-8")
+        return report
+
+    def describe(self, stage: str) -> str:
+        c = self.config
+        return {
+            "spec": "the generator spec" + (f" {c.spec}" if c.spec else ""),
+            "data": f"{c.scenarios} scenarios labelled by the SOP teacher on the twin",
+            "train": f"LoRA from {c.start}, {c.epochs} epoch(s), device {c.device}",
+            "onpolicy": f"{c.onpolicy_scenarios} scenarios with the trained model acting",
+            "retrain": "training on the learner's mistakes with replay",
+            "evaluate": "the held-out test split: SOP program, start model, new model",
+            "install": "install the new model if it beats the start model",
+        }[stage] + f" (estimated {_fmt(self.estimate(stage))})"
+
+    def estimate(self, stage: str) -> float:
+        c, r = self.config, self.state.rate
+        train_cases = self.state.done.get("data", {}).get("train_cases", c.scenarios * 4)
+        if c.train_limit:
+            train_cases = min(train_cases, c.train_limit)
+        if stage == "spec":
+            return 1.0
+        if stage == "data":
+            return c.scenarios * r("scenario_s")
+        if stage == "train":
+            return r("load_s") + c.epochs * train_cases * r("train_example_s")
+        if stage == "onpolicy":
+            return c.onpolicy_scenarios * r("learner_scenario_s") if c.onpolicy else 0.0
+        if stage == "retrain":
+            return (r("load_s") + c.epochs * (c.replay + 40) * r("train_example_s")) if c.onpolicy else 0.0
+        if stage == "evaluate":
+            n = self.state.done.get("data", {}).get("test_cases", c.scenarios // 10 * 4)
+            if c.eval_limit:
+                n = min(n, c.eval_limit)
+            return 2 * n * r("eval_case_s") + 2 * r("load_s") / 4
+        return 1.0
+
+    def estimate_left(self) -> float:
+        return sum(self.estimate(s) for s in STAGES if s not in self.state.done)
+
+    # --- stages ------------------------------------------------------------------------
+    def stage_spec(self) -> dict:
+        from shopfloor.dataset.generate import load_spec
+
+        out = self.work / "generator.yaml"
+        source = self.config.spec or default_spec_path(self.config.plant)
+        if source is not None:
+            load_spec(Path(source))  # a broken spec fails here, with its file and line
+            shutil.copyfile(source, out)
+            how = f"copied from {source}"
+        else:
+            try:
+                from shopfloor.dataset.derive import derive_spec, spec_to_yaml
+            except ImportError as exc:  # pragma: no cover - the derive module ships with this one
+                raise AdaptError(f"no generator spec for {self.config.plant} and none can be derived: {exc}") from None
+            out.write_text(spec_to_yaml(derive_spec(self.loaded)), encoding="utf-8")
+            load_spec(out)
+            how = "derived from the plant"
+        return {"spec": str(out), "summary": f"spec {how}"}
+
+    def stage_data(self) -> dict:
+        from shopfloor.dataset.generate import generate, load_spec
+        from shopfloor.dataset.model import split_of
+        from shopfloor.progress import Progress
+
+        c = self.config
+        spec = load_spec(self.work / "generator.yaml")
+        out = self.work / "data"
+        bar = Progress("adapt: data", c.scenarios, unit=" scenarios")
+        t = time.monotonic()
+
+        def progress(i, n, name, state, kept):
+            bar.update(i, f"{name}: {state}, {kept} cases")
+
+        manifest, stats = generate(self.loaded, spec, out, c.scenarios, seed=c.seed, progress=progress)
+        bar.close()
+        self.state.rates["scenario_s"] = (time.monotonic() - t) / max(1, c.scenarios)
+        split = {"train": 0, "validation": 0, "test": 0}
+        for name, n in manifest.suites.items():
+            split[split_of(name)] += n
+        if split["test"] == 0 or split["train"] == 0:
+            raise AdaptError(
+                f"{c.scenarios} scenarios gave no {'test' if split['test'] == 0 else 'train'} suites "
+                f"(split {split}); use more --scenarios"
+            )
+        return {
+            "dataset": str(out),
+            "cases": manifest.counts["total"]["cases"],
+            "types": manifest.counts["type"],
+            "train_cases": split["train"],
+            "validation_cases": split["validation"],
+            "test_cases": split["test"],
+            "failed_scenarios": stats.failures[:10],
+            "summary": f"{manifest.counts['total']['cases']} cases ({split['train']} train, {split['test']} test)",
+        }
+
+    def _finetune(self, datasets: list[str], init: Path | None, name: str) -> dict:
+        from shopfloor.finetune.main import finetune_main
+
+        c = self.config
+        t = time.monotonic()
+        card = finetune_main(
+            datasets,
+            Path(c.plant),
+            base=self.base,
+            method="lora",
+            epochs=c.epochs,
+            out=self.models / name,
+            device=c.device,
+            seed=c.seed,
+            lr=c.lr,
+            max_tokens=c.max_tokens,
+            limit=c.train_limit,
+            grad_accum=4,
+            init_adapter=init,
+            validation_limit=16,
+            log=lambda m: self.log(f"  {m}"),
+        )
+        n = card["data"]["train"]["examples"] * c.epochs
+        train_s = card["wall_seconds"]["train"]
+        if n:
+            self.state.rates["train_example_s"] = train_s / n
+        self.state.rates["load_s"] = max(0.0, time.monotonic() - t - train_s)
+        return card
+
+    def stage_train(self) -> dict:
+        name = f"{self.config.name}-r1"
+        card = self._finetune([str(self.work / "data")], self.start_dir, name)
+        v = card.get("validation", {}).get("command") or {}
+        return {
+            "model": self.model_string(name),
+            "examples": card["data"]["train"]["examples"],
+            "validation_lenient": v.get("lenient"),
+            "summary": f"{self.model_string(name)} trained on {card['data']['train']['examples']} examples",
+        }
+
+    def stage_onpolicy(self) -> dict:
+        from shopfloor.dataset.generate import generate, load_spec
+        from shopfloor.progress import Progress
+
+        c = self.config
+        if not c.onpolicy:
+            return {"skipped": True, "summary": "skipped (--no-onpolicy)"}
+        spec = load_spec(self.work / "generator.yaml")
+        out = self.work / "onpolicy"
+        learner = self.state.done["train"]["model"]
+        bar = Progress("adapt: on-policy", c.onpolicy_scenarios, unit=" scenarios")
+        t = time.monotonic()
+
+        def progress(i, n, name, state, kept):
+            bar.update(i, f"{name}: {state}, {kept} cases")
+
+        manifest, _ = generate(
+            self.loaded,
+            spec,
+            out,
+            c.onpolicy_scenarios,
+            seed=c.seed + 100_000,
+            progress=progress,
+            learner=learner,
+            intervene=True,
+            every_fault=False,
+        )
+        bar.close()
+        self.state.rates["learner_scenario_s"] = (time.monotonic() - t) / max(1, c.onpolicy_scenarios)
+        wrong = sum(1 for cases in _suites(out).values() for case in cases if case.tags.get("learner") == "wrong")
+        return {
+            "dataset": str(out),
+            "cases": manifest.counts["total"]["cases"],
+            "learner_wrong": wrong,
+            "summary": f"the learner was wrong at {wrong} of {manifest.counts['total']['cases']} decision points",
+        }
+
+    def stage_retrain(self) -> dict:
+        c = self.config
+        r1 = f"{c.name}-r1"
+        onp = self.state.done.get("onpolicy", {})
+        if onp.get("skipped") or not onp.get("learner_wrong"):
+            shutil.rmtree(self.models / c.name, ignore_errors=True)
+            shutil.copytree(self.models / r1, self.models / c.name, ignore=shutil.ignore_patterns("peft"))
+            _rename_card(self.models / c.name, c.name, self.base)
+            return {"model": self.model_string(c.name), "summary": "nothing to retrain on: the first round's model"}
+        datasets = [str(self.work / "onpolicy"), f"{self.work / 'data'}:{c.replay}"]
+        card = self._finetune(datasets, self.models / r1, c.name)
+        return {
+            "model": self.model_string(c.name),
+            "examples": card["data"]["train"]["examples"],
+            "summary": f"{self.model_string(c.name)} trained on {card['data']['train']['examples']} examples",
+        }
+
+    def stage_evaluate(self) -> dict:
+        from shopfloor.dataset.evaluate import evaluate, model_answerer, sop_program_answerer
+        from shopfloor.dataset.model import split_of
+        from shopfloor.finetune.card import add_evaluation
+        from shopfloor.llm.backends import backend_for
+        from shopfloor.llm.local import local_model
+        from shopfloor.progress import Progress
+
+        c = self.config
+        suites = _suites(self.work / "data")
+        cases = [case for name, cs in sorted(suites.items()) if split_of(name) == "test" for case in cs]
+        if c.eval_limit:
+            cases = cases[: c.eval_limit]
+        t = time.monotonic()
+        reports = []
+        models = ["sop-program", c.start, self.model_string(c.name)]
+        n_llm = 0
+        for m in models:
+            bar = Progress(f"adapt: eval {m}", len(cases))
+            if m == "sop-program":
+                answerer = sop_program_answerer(self.loaded)
+            else:
+                answerer = model_answerer(self.loaded, backend_for(m), m, grammar=True)
+                n_llm += len(cases)
+            reports.append(evaluate(self.loaded, cases, answerer, m, str(self.work / "data"), progress=bar))
+            bar.close()
+            if m.startswith("local/"):
+                local_model(m.split("/", 1)[1]).unload()  # one embedded model in memory at a time
+        if n_llm:
+            self.state.rates["eval_case_s"] = (time.monotonic() - t) / n_llm
+        (self.work / "eval.json").write_text(json.dumps(reports, indent=2, ensure_ascii=False) + "\n")
+        add_evaluation(
+            self.models / c.name,
+            reports,
+            {"dataset": str(self.work / "data"), "split": "test", "tags": {}, "grammar": True},
+        )
+        rows = {r["model"]: _score(r) for r in reports}
+        return {
+            "cases": len(cases),
+            "scores": rows,
+            "summary": ", ".join(f"{m} {s['lenient']:.1%} lenient" for m, s in rows.items()),
+        }
+
+    def stage_install(self) -> dict:
+        c = self.config
+        scores = self.state.done["evaluate"]["scores"]
+        new, old = scores[self.model_string(c.name)], scores[c.start]
+        better = new["lenient"] > old["lenient"] or (new["lenient"] == old["lenient"] and new["strict"] > old["strict"])
+        if not c.install:
+            return {"installed": False, "summary": "not installed (--no-install)"}
+        if not better:
+            return {
+                "installed": False,
+                "summary": f"not installed: {new['lenient']:.1%} lenient does not beat the start model's "
+                f"{old['lenient']:.1%}",
+            }
+        target = self.repo_models / c.name
+        shutil.rmtree(target, ignore_errors=True)
+        shutil.copytree(self.models / c.name, target, ignore=shutil.ignore_patterns("peft"))
+        before = set_default_model(Path(c.plant), self.model_string(c.name))
+        return {
+            "installed": True,
+            "model_dir": str(target),
+            "previous_default": before,
+            "summary": f"installed {target}; {c.plant} models: default: {self.model_string(c.name)} (was {before or '-'})",
+        }
+
+
+def _score(report: dict) -> dict:
+    total = report.get("overall") or {}
+    return {
+        "strict": total.get("strict") or 0.0,
+        "lenient": total.get("lenient") or 0.0,
+        "n": total.get("n", 0),
+        "sop_lenient": (report.get("sop") or {}).get("lenient"),
+        "unexpected_lenient": (report.get("unexpected") or {}).get("lenient"),
+    }
+
+
+def _suites(dataset: Path) -> dict:
+    from shopfloor.dataset.model import read_dataset
+
+    return read_dataset(dataset)[1]
+
+
+def _rename_card(folder: Path, name: str, base: str) -> None:
+    path = folder / "card.json"
+    if path.is_file():
+        card = json.loads(path.read_text(encoding="utf-8"))
+        card["name"] = name
+        card["model_string"] = f"local/{base}+{name}"
+        path.write_text(json.dumps(card, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")

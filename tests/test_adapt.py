@@ -1,0 +1,162 @@
+"""``shopfloor adapt``: the stages run in order, a killed run goes on where it stopped, a run
+with other options in the same folder is refused, and the plant's default model is set
+only when the new model is installed (the rest of the plant file kept as it was).
+
+The data stage runs for real (the twin with the SOP teacher); the training stages need the
+training extra and the embedded model, and are exercised by the slow test at the end."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+import yaml
+
+from shopfloor.finetune import adapt as adapt_mod
+from shopfloor.finetune.adapt import STAGES, AdaptConfig, Adapter, AdaptError, set_default_model
+from shopfloor.plant.loader import load_plant
+
+from .conftest import ROOT
+
+
+def _plant_copy(tmp_path):
+    """plants/lab.yaml and its generator spec where this test may edit them."""
+    plants = tmp_path / "plants"
+    (plants / "generators").mkdir(parents=True)
+    shutil.copyfile(ROOT / "plants" / "lab.yaml", plants / "lab.yaml")
+    shutil.copyfile(ROOT / "plants" / "generators" / "lab.yaml", plants / "generators" / "lab.yaml")
+    text = (plants / "lab.yaml").read_text()
+    (plants / "lab.yaml").write_text(text.replace("prompts: ../prompts", f"prompts: {ROOT / 'prompts'}"))
+    return plants / "lab.yaml"
+
+
+def test_set_default_model_edits_only_that_line(tmp_path):
+    plant = _plant_copy(tmp_path)
+    before_text = plant.read_text()
+    old = set_default_model(plant, "local/gemma3-270m+lab-adapted")
+    assert old == yaml.safe_load(before_text)["models"]["default"]
+    after = plant.read_text()
+    assert yaml.safe_load(after)["models"]["default"] == "local/gemma3-270m+lab-adapted"
+    changed = [(a, b) for a, b in zip(before_text.splitlines(), after.splitlines()) if a != b]
+    assert len(changed) == 1 and "default:" in changed[0][1]
+    assert load_plant(plant).plant.name == "lab"
+    # A plant without a models: block gets one.
+    bare = tmp_path / "bare.yaml"
+    bare.write_text("plant:\n  name: x\nmodules: {}\n")
+    assert set_default_model(bare, "local/gemma3-270m") == ""
+    assert yaml.safe_load(bare.read_text())["models"] == {"default": "local/gemma3-270m"}
+
+
+def _config(tmp_path, plant, **kw):
+    return AdaptConfig(
+        plant=plant,
+        start="local/gemma3-270m+lab4",
+        name="lab-adapted",
+        work=tmp_path / "work",
+        scenarios=30,
+        **kw,
+    )
+
+
+def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch):
+    plant = _plant_copy(tmp_path)
+    ran: list[str] = []
+
+    def fake(stage):
+        def run(self):
+            ran.append(stage)
+            if stage == "train" and ran.count("train") == 1:
+                raise KeyboardInterrupt  # killed part-way through training
+            return {"summary": f"{stage} stand-in"}
+
+        return run
+
+    # The heavy stages are stand-ins here (real ones: the slow test below); spec and data run.
+    for stage in ("train", "onpolicy", "retrain", "evaluate", "install"):
+        monkeypatch.setattr(Adapter, f"stage_{stage}", fake(stage))
+    calls = []
+    real_generate = __import__("shopfloor.dataset.generate", fromlist=["generate"]).generate
+
+    def counting_generate(*a, **kw):
+        calls.append(1)
+        return real_generate(*a, **kw)
+
+    monkeypatch.setattr("shopfloor.dataset.generate.generate", counting_generate)
+    logs: list[str] = []
+    with pytest.raises(KeyboardInterrupt):
+        Adapter(_config(tmp_path, plant), log=logs.append).run()
+    state = json.loads((tmp_path / "work" / "state.json").read_text())
+    assert list(state["done"]) == ["spec", "data"]
+    data = state["done"]["data"]
+    assert data["test_cases"] > 0 and data["train_cases"] > data["test_cases"]
+    assert (tmp_path / "work" / "data" / "manifest.json").is_file() and len(calls) == 1
+    assert any("about" in line and "left" in line for line in logs)  # the estimate of the time left
+
+    report = Adapter(_config(tmp_path, plant), log=logs.append).run()
+    assert len(calls) == 1  # the data were not made again
+    assert ran == ["train", "train", "onpolicy", "retrain", "evaluate", "install"]
+    assert list(report["stages"]) == list(STAGES)
+    assert any("data: done before" in line for line in logs)
+
+    with pytest.raises(AdaptError, match="other options"):
+        Adapter(_config(tmp_path, plant, scenarios=31))
+    Adapter(_config(tmp_path, plant, scenarios=31), restart=True)  # --restart starts over
+
+
+def test_bad_input_is_a_clear_error(tmp_path):
+    plant = _plant_copy(tmp_path)
+    with pytest.raises(AdaptError, match="no adapter"):
+        Adapter(AdaptConfig(plant=plant, start="local/gemma3-270m+nothing-here", name="x", work=tmp_path / "w"))
+    with pytest.raises(ValueError, match="model name"):
+        Adapter(AdaptConfig(plant=plant, start="local/gemma3-270m", name="a b", work=tmp_path / "w"))
+    config = _config(tmp_path, plant)
+    config.scenarios = 3  # too few for a test split
+    with pytest.raises(AdaptError, match="no test suites|no train suites"):
+        Adapter(config).run()
+
+
+def test_install_only_when_the_new_model_beats_the_start(tmp_path, monkeypatch):
+    plant = _plant_copy(tmp_path)
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(ROOT / "models"))
+    a = Adapter(_config(tmp_path, plant))
+    a.repo_models = tmp_path / "repo_models"
+    new = a.model_string("lab-adapted")
+    (a.models / "lab-adapted").mkdir(parents=True)
+    (a.models / "lab-adapted" / "card.json").write_text("{}")
+    a.state.done["evaluate"] = {
+        "scores": {new: {"lenient": 0.9, "strict": 0.8}, a.config.start: {"lenient": 0.9, "strict": 0.8}}
+    }
+    got = a.stage_install()
+    assert not got["installed"] and "does not beat" in got["summary"]
+    assert "lab-adapted" not in plant.read_text()
+    a.state.done["evaluate"]["scores"][new] = {"lenient": 0.95, "strict": 0.8}
+    got = a.stage_install()
+    assert got["installed"] and (tmp_path / "repo_models" / "lab-adapted" / "card.json").is_file()
+    assert yaml.safe_load(plant.read_text())["models"]["default"] == new
+
+
+@pytest.mark.slow
+def test_adapt_end_to_end_on_the_real_model(tmp_path):
+    """All stages for real, tiny: a few scenarios, a few training steps on the real base."""
+    pytest.importorskip("torch")
+    pytest.importorskip("peft")
+    pytest.importorskip("llama_cpp")
+    from shopfloor.finetune.convert import ConverterError, converter_dir
+
+    try:
+        converter_dir()
+    except ConverterError as exc:
+        pytest.skip(f"LoRA converter unavailable: {exc}")
+    plant = _plant_copy(tmp_path)
+    config = _config(tmp_path, plant, train_limit=4, onpolicy_scenarios=1, eval_limit=3, max_tokens=2200)
+    a = Adapter(config, log=lambda m: None)
+    a.repo_models = tmp_path / "repo_models"
+    report = a.run()
+    scores = report["stages"]["evaluate"]["scores"]
+    assert set(scores) == {"sop-program", config.start, a.model_string(config.name)}
+    assert scores["sop-program"]["lenient"] == 1.0
+    card = json.loads((a.models / config.name / "card.json").read_text())
+    assert {row["model"] for row in card["evaluation"]} == set(scores)
+    assert report["stages"]["install"]["installed"] in (True, False)
+    assert adapt_mod.STATE_FILE in {p.name for p in (tmp_path / "work").iterdir()}
