@@ -90,3 +90,65 @@ def schema() -> None:
     from shopfloor.plant.schema import plant_json_schema
 
     typer.echo(json.dumps(plant_json_schema(), indent=2, sort_keys=True))
+
+
+# --- shopfloor plant generate (procedurally generated plants) ---------------------------------
+
+
+def _plant_group() -> typer.Typer:
+    """The ``shopfloor plant`` command group, created by whichever command block asks first."""
+    for info in app.registered_groups:
+        if info.name == "plant" and info.typer_instance is not None:
+            return info.typer_instance
+    group = typer.Typer(help="Plant files made for you: generated, mutated.", no_args_is_help=True)
+    app.add_typer(group, name="plant")
+    return group
+
+
+@_plant_group().command("generate")
+def plant_generate(
+    family: str = typer.Option(..., "--family", "-f", help="Topology family: line, divert or cell."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the first plant (the k-th plant: seed + k)."),
+    count: int = typer.Option(1, "--count", "-n", min=1, help="Number of plants."),
+    out: Path = typer.Option(..., "--out", "-o", help="Directory; with --count > 1, one subdirectory per plant."),
+    check: bool = typer.Option(
+        False,
+        "--check",
+        help="Also load each written plant from its directory and run its default scenario with the SOP "
+        "teacher on the twin (generation always checks its draws; this checks the files as written).",
+    ),
+) -> None:
+    """Generate plants of a topology family: plant.yaml, generator.yaml and scenarios/default.yaml
+    per plant, each one checked (it loads; its default order completes with the SOP teacher on the
+    twin; an invalid draw is drawn again from a derived seed)."""
+    from shopfloor.dataset.procgen import FAMILIES, check_generated, generate_plant, write_generated
+    from shopfloor.registry import did_you_mean
+
+    if family not in FAMILIES:
+        fail(f"unknown family {family!r}.{did_you_mean(family, list(FAMILIES))} Known: {', '.join(FAMILIES)}")
+    failed = False
+    for k in range(count):
+        target = out if count == 1 else out / f"{family}_{seed + k}"
+        try:
+            gp = generate_plant(family, seed + k, out_dir=target)
+        except RuntimeError as exc:
+            typer.echo(f"error: {exc}", err=True)
+            failed = True
+            continue
+        path = write_generated(gp, target)
+        retried = [s for s, why in gp.attempts if why != "ok"]
+        note = f" (draws {retried} were invalid; drawn from seed {gp.draw_seed})" if retried else ""
+        facts = gp.facts
+        typer.echo(
+            f"ok: {path}: plant {gp.name!r}, {facts['domain']}, modules {', '.join(facts['modules'])}, "
+            f"{facts['sop_steps']} SOP steps, one object's cycle {facts['cycle_s']:.0f} s{note}"
+        )
+        if check:
+            why = check_generated(gp, out_dir=target)
+            if why is not None:
+                typer.echo(f"error: {path}: {why}", err=True)
+                failed = True
+            else:
+                typer.echo(f"checked: {path}: loads; its default scenario completes with the SOP teacher")
+    if failed:
+        raise typer.Exit(1)

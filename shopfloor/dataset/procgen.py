@@ -559,7 +559,7 @@ class _Builder:
         m.react("power_lost", "power lost")
         m.event("stalled", {"kind": "timeout", "after": self.timeout}, f"No progress for {self.timeout} seconds.")
         m.react("stalled", "no progress")
-        m.faults.append({"fault": "electrical", "module": m.mid, "t": "{{ 20 + arrival }}"})
+        m.faults.append({"fault": "electrical", "module": m.mid, "t": "{{ arrival + power_cut }}"})
 
     def sensor(
         self, m: _Module, belt: str, at: float, place: str, rid: str, range_m: float | None = None
@@ -819,14 +819,28 @@ class _Builder:
         sw_at = m.components[[c.get("id") for c in m.components].index(st["holder"])]["at"] + 0.2
         lane_len = self.rng.choice((0.35, 0.45, 0.55))
         side = self.rng.choice((-1, 1))
-        lane = self.driven_belt(m, "reject", (sw_at, 0.03 * side), (sw_at, (0.03 + lane_len) * side), self.rng.choice((0.1, 0.15, 0.2)), f"takes the rejected {items} to the bin")
+        # A short chute (always running) from the switch to the driven reject belt: the belt's
+        # sensor sees only what the switch pushed off (a passing object stays far from it).
+        chute = self.names.belt("chute")
+        m.components.append(
+            {
+                "kind": "conveyor",
+                "id": chute,
+                "start": [round(sw_at, 3), 0.03 * side],
+                "end": [round(sw_at, 3), 0.2 * side],
+                "speed": 0.1,
+                "description": f"The chute {chute} runs all the time and takes what the switch pushes off to the reject belt.",
+            }
+        )
+        lane = self.driven_belt(m, "reject", (sw_at, 0.23 * side), (sw_at, (0.23 + lane_len) * side), self.rng.choice((0.1, 0.15, 0.2)), f"takes the rejected {items} to the bin")
+        m.components[[c.get("id") for c in m.components].index(chute)]["feeds"] = lane["id"]
         m.components.append(
             {
                 "kind": "switch",
                 "id": sw,
                 "conveyor": p["main"],
                 "at": round(sw_at, 3),
-                "divert_to": lane["id"],
+                "divert_to": chute,
                 "diverting": [divert_v],
                 "passing": [pass_v],
                 "description": f"The {_human(sw)} pushes the next {item} into the reject lane when set to {divert_v}, or lets it go on when set to {pass_v}.",
@@ -849,7 +863,7 @@ class _Builder:
         m.step(chk["ok"], f"{sfn}('{pass_v}')", f"When the {item} passes {chk['what']}, set the {_human(sw)} to {pass_v}.")
         m.step(chk["bad"], f"{sfn}('{divert_v}')", f"When the {item} fails {chk['what']}, set the {_human(sw)} to {divert_v}.")
         m.step(sw_set, f"{st['fn']}()", f"When the {_human(sw)} is set, open {st['holder']}.")
-        lane_sid, _ = self.sensor(m, lane["id"], 0.0, "reject lane", "in_reject_lane", range_m=0.04)
+        lane_sid, _ = self.sensor(m, lane["id"], 0.03, "reject lane", "in_reject_lane", range_m=0.03)
         m.step("in_reject_lane", f"{lane['fn']}('forward', {lane['time']})", f"When {lane_sid} sees the {item} in the reject lane, run {lane['id']} forward for {lane['time']} seconds.")
         exit_sid, _ = self.sensor(m, p["main"], p["end"] - 0.06, "exit", "at_exit")
         m.done = ["at_exit", lane["stopped"]]
@@ -1059,6 +1073,8 @@ class _Builder:
             "product": list(self.products),
             "gap": [gap_min, gap_min + 2, gap_min + 5, gap_min + 10],
             "arrival": [0, 2, 5],
+            # a power cut while the first object is on its way (seconds after its arrival)
+            "power_cut": sorted({max(2, gap_min // 4), max(3, gap_min // 2), max(4, 3 * gap_min // 4)}),
         }
         recipes = []
         check = first.extra.get("check")
@@ -1083,11 +1099,11 @@ class _Builder:
 
         for n, weight in ((1, 1.0), (2, 2.0), (3, 1.0)):
             order = plans[n][0].replace("PRODUCT", "{{ product }}")
-            recipes.append({"name": f"{NUMBER_WORDS[n]}_{self.domain.items}", "weight": weight, "order": order, "plan": plan_of(n), "scenario": arrivals(n, None)})
+            recipes.append({"name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}", "weight": weight, "order": order, "plan": plan_of(n), "scenario": arrivals(n, None)})
         if check:
             for n, bad in ((1, 0), (2, 1)):
                 order = plans[n][0].replace("PRODUCT", "{{ product }}")
-                r = {"name": f"{NUMBER_WORDS[n]}_{self.domain.items}_one_bad", "weight": 1.5 if self.family == "divert" else 0.5, "order": order, "plan": plan_of(n), "scenario": arrivals(n, bad)}
+                r = {"name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}_one_bad", "weight": 1.5 if self.family == "divert" else 0.5, "order": order, "plan": plan_of(n), "scenario": arrivals(n, bad)}
                 if self.family == "line":
                     r["situation"] = "check_failed"
                 recipes.append(r)
@@ -1096,8 +1112,8 @@ class _Builder:
             slots = b.extra["slots"]
             taken = slots[: self.rng.choice((1, 2))]
             inv = "".join(
-                f"  - {{module: {b.mid}, storage: {b.extra['storage']}, position: {s}, workpiece: {{kind: {item}, description: old {item}}}}}\n"
-                for s in taken
+                f"  - {{module: {b.mid}, storage: {b.extra['storage']}, position: {s}, workpiece: {{id: stored_{item}{k + 1}, kind: {item}, description: old {item}}}}}\n"
+                for k, s in enumerate(taken)
             )
             scen = arrivals(2, None).replace("arrivals:\n", f"inventory:\n{inv}arrivals:\n")
             recipes.append({"name": f"two_{self.domain.items}_{b.extra['storage_word']}_part_full", "weight": 1.5, "order": plans[2][0].replace("PRODUCT", "{{ product }}"), "plan": plan_of(2), "scenario": scen})
