@@ -16,6 +16,7 @@ from shopfloor.cli import app
 from shopfloor.dataset.generate import generate, load_spec
 from shopfloor.dataset.procgen import FAMILIES, check_generated, generate_plant, write_generated
 from shopfloor.orchestration.episode import Episode
+from shopfloor.plant.faults import FAULTS
 from shopfloor.plant.loader import load_plant
 from shopfloor.teacher import SopTeacher
 
@@ -64,8 +65,6 @@ def test_every_family_draws_plants_that_load_with_a_complete_plant(plants, famil
     assert spec.plant == plant.name and spec.faults and len(spec.recipes) >= 3
     # every fault template names a fault of a kind the plant has
     kinds = {c.kind for m in plant.modules.values() for c in m.components}
-    from shopfloor.plant.faults import FAULTS
-
     for f in spec.faults:
         want = FAULTS.get(f["fault"]).component_kind
         assert want is None or want in kinds, f
@@ -135,17 +134,24 @@ def test_the_default_order_completes_with_the_sop_teacher_on_the_twin(plants, fa
     assert {d.call.split("(")[0] for d in ep.decisions if d.call and not d.executed} <= idle
     # physically: every machine's run left its stamp on the object it worked on
     first = twin.object(sc.arrivals[0].object.id)
-    processes = {c.process for c in loaded.plant.modules[next(iter(loaded.plant.modules))].components if c.kind == "process_machine"}
+    processes = {
+        c.process
+        for c in loaded.plant.modules[next(iter(loaded.plant.modules))].components
+        if c.kind == "process_machine"
+    }
     stamped = {p["process"] for p in first.data.get("processes", [])}
     runs = {
         c.process
         for m in loaded.plant.modules.values()
         for c in m.components
-        if c.kind == "process_machine" and any(f.effect.component == c.id and f.effect.type == "machine_run" for f in m.functions)
+        if c.kind == "process_machine"
+        and any(f.effect.component == c.id and f.effect.type == "machine_run" for f in m.functions)
     }
     assert runs <= stamped <= processes
     if family == "cell":
-        storage = next(c for c in loaded.plant.modules[list(loaded.plant.modules)[1]].components if c.kind == "shelf_storage")
+        storage = next(
+            c for c in loaded.plant.modules[list(loaded.plant.modules)[1]].components if c.kind == "shelf_storage"
+        )
         pallet = twin.behaviours[(list(loaded.plant.modules)[1], storage.id)]
         assert sum(o is not None for o in pallet.slots.values()) == 2
     if family == "divert":  # the second object fails the check: the switch sends it to the reject lane
@@ -171,7 +177,8 @@ def test_a_broken_draw_is_reported_and_generation_labels_a_generated_plant(plant
 def test_cli_plant_generate_writes_checked_plants(tmp_path):
     runner = CliRunner()
     res = runner.invoke(
-        app, ["plant", "generate", "--family", "divert", "--seed", "5", "--count", "2", "--out", str(tmp_path), "--check"]
+        app,
+        ["plant", "generate", "--family", "divert", "--seed", "5", "--count", "2", "--out", str(tmp_path), "--check"],
     )
     assert res.exit_code == 0, res.output
     for seed in (5, 6):

@@ -30,6 +30,7 @@ fails is drawn again from a derived seed, and the seeds tried are recorded.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import random
@@ -194,7 +195,17 @@ DOMAINS: tuple[Domain, ...] = (
                 "quenching",
                 "quench",
                 "quench",
-                (_p("temp_c", 400, 900, 50, "degrees C", "from {v} degrees C", "Start temperature in degrees Celsius."),),
+                (
+                    _p(
+                        "temp_c",
+                        400,
+                        900,
+                        50,
+                        "degrees C",
+                        "from {v} degrees C",
+                        "Start temperature in degrees Celsius.",
+                    ),
+                ),
                 "quench it",
             ),
         ),
@@ -348,7 +359,17 @@ _ALERT_NAMES = (
     "call_line_lead",
     "flag_issue",
 )
-_IDLE_NAMES = ("hold_on", "idle", "do_nothing", "keep_waiting", "pause", "no_op", "standby", "nothing_to_do", "sit_tight")
+_IDLE_NAMES = (
+    "hold_on",
+    "idle",
+    "do_nothing",
+    "keep_waiting",
+    "pause",
+    "no_op",
+    "standby",
+    "nothing_to_do",
+    "sit_tight",
+)
 _STOP_NAMES = ("halt_line", "stop_everything", "freeze_cell", "abort_all", "kill_motion", "hard_stop", "halt_all")
 _SWITCH_VALUES = (
     ("eject", "keep"),
@@ -414,7 +435,7 @@ class _Names:
         self.used.add(name)
         return name
 
-    def _num(self) -> int:
+    def number(self) -> int:
         self.n += self.rng.randrange(1, 4)
         return self.n
 
@@ -423,13 +444,13 @@ class _Names:
         return self.unique(f"{self.sensor_prefix}{self.sensor_n}")
 
     def holder(self, place: str) -> str:
-        return self.unique(self.holder_style.format(place=_ident(place), letter=next(self.letters), n=self._num()))
+        return self.unique(self.holder_style.format(place=_ident(place), letter=next(self.letters), n=self.number()))
 
     def belt(self, role: str) -> str:
-        return self.unique(self.belt_style.format(role=_ident(role), letter=next(self.letters), n=self._num()))
+        return self.unique(self.belt_style.format(role=_ident(role), letter=next(self.letters), n=self.number()))
 
     def machine(self, noun: str) -> str:
-        return self.unique(self.machine_style.format(noun=_ident(noun), n=self._num()))
+        return self.unique(self.machine_style.format(noun=_ident(noun), n=self.number()))
 
     def fn(self, style: str, **kw: str) -> str:
         return self.unique(_ident(style.format(**kw)))
@@ -541,8 +562,19 @@ class _Builder:
             level="planning",
             scopes=[self.scope],
         )
-        m.event("job_in", {"kind": "task_assigned"}, self.rng.choice(("New job: {{ task }}.", "Job: {{ task }}.")), source="Manager", level="planning")
-        m.event("call_made", {"kind": "call"}, self.rng.choice(("{{ module }} issues {{ call }}.", "{{ module }} calls {{ call }}.")), source="Operator")
+        m.event(
+            "job_in",
+            {"kind": "task_assigned"},
+            self.rng.choice(("New job: {{ task }}.", "Job: {{ task }}.")),
+            source="Manager",
+            level="planning",
+        )
+        m.event(
+            "call_made",
+            {"kind": "call"},
+            self.rng.choice(("{{ module }} issues {{ call }}.", "{{ module }} calls {{ call }}.")),
+            source="Operator",
+        )
         m.event(
             "alerted",
             {"kind": "outcome", "function": self.alert, "outcome": "sent"},
@@ -599,7 +631,9 @@ class _Builder:
         )
         pid = _ident(place).lower()
         opened = m.event(f"{pid}_open", {"kind": "outcome", "component": hid, "outcome": "released"}, f"{hid} is open.")
-        stuck = m.event(f"{pid}_stuck", {"kind": "outcome", "component": hid, "outcome": "failed"}, f"{hid} does not open.")
+        stuck = m.event(
+            f"{pid}_stuck", {"kind": "outcome", "component": hid, "outcome": "failed"}, f"{hid} does not open."
+        )
         m.react(stuck, f"{_human(place)} stop stuck")
         m.faults.append(
             {"fault": "holder_stuck", "module": m.mid, "component": hid, "on_call": {"function": fn, "n": 1}}
@@ -639,9 +673,7 @@ class _Builder:
                 args.append(str(value))
             params.append(spec)
             words.append(p.phrase.format(v=value))
-        example_args = ", ".join(
-            f"'{prm['enum'][0]}'" if "enum" in prm else str(prm["typical"][0]) for prm in params
-        )
+        example_args = ", ".join(f"'{prm['enum'][0]}'" if "enum" in prm else str(prm["typical"][0]) for prm in params)
         m.functions.append(
             {
                 "name": fn,
@@ -654,9 +686,17 @@ class _Builder:
         )
         pid = _ident(md.place).lower()
         data = " ".join(f"{{{{ data.{p.name} }}}}" for p in md.params)
-        started = m.event(f"{pid}_started", {"kind": "outcome", "function": fn, "outcome": "started"}, f"The {md.noun} starts ({data}).")
-        finished = m.event(f"{pid}_done", {"kind": "outcome", "function": fn, "outcome": "finished"}, f"The {md.noun} is done.")
-        failed = m.event(f"{pid}_failed", {"kind": "outcome", "function": fn, "outcome": "failed"}, f"The {md.noun} failed.")
+        started = m.event(
+            f"{pid}_started",
+            {"kind": "outcome", "function": fn, "outcome": "started"},
+            f"The {md.noun} starts ({data}).",
+        )
+        finished = m.event(
+            f"{pid}_done", {"kind": "outcome", "function": fn, "outcome": "finished"}, f"The {md.noun} is done."
+        )
+        failed = m.event(
+            f"{pid}_failed", {"kind": "outcome", "function": fn, "outcome": "failed"}, f"The {md.noun} failed."
+        )
         del started
         m.react(failed, f"{md.noun} failure")
         m.faults.append({"fault": "machine_fail", "module": m.mid, "component": mid, "t": 0})
@@ -688,11 +728,19 @@ class _Builder:
                 "effect": {"type": "machine_check", "component": cid},
             }
         )
-        ok = m.event("check_ok", {"kind": "outcome", "function": fn, "outcome": "verified"}, f"The {m.item} passes {cd.what}.")
-        bad = m.event("check_bad", {"kind": "outcome", "function": fn, "outcome": "not_verified"}, f"The {m.item} fails {cd.what}.")
+        ok = m.event(
+            "check_ok", {"kind": "outcome", "function": fn, "outcome": "verified"}, f"The {m.item} passes {cd.what}."
+        )
+        bad = m.event(
+            "check_bad",
+            {"kind": "outcome", "function": fn, "outcome": "not_verified"},
+            f"The {m.item} fails {cd.what}.",
+        )
         return {"fn": fn, "ok": ok, "bad": bad, "what": cd.what, "noun": cd.noun, "process": cd.process}
 
-    def driven_belt(self, m: _Module, role: str, start: tuple[float, float], end: tuple[float, float], speed: float, what: str) -> dict:
+    def driven_belt(
+        self, m: _Module, role: str, start: tuple[float, float], end: tuple[float, float], speed: float, what: str
+    ) -> dict:
         bid = self.names.belt(role)
         m.components.append(
             {
@@ -721,11 +769,22 @@ class _Builder:
             }
         )
         rid = _ident(role).lower()
-        m.event(f"{rid}_running", {"kind": "outcome", "component": bid, "outcome": "started"}, f"{bid} runs for {{{{ data.time }}}} seconds.", source="Operator")
-        stopped = m.event(f"{rid}_stopped", {"kind": "outcome", "component": bid, "outcome": "stopped"}, f"{bid} has stopped.")
-        failed = m.event(f"{rid}_failed", {"kind": "outcome", "component": bid, "outcome": "failed"}, f"{bid} does not move.")
+        m.event(
+            f"{rid}_running",
+            {"kind": "outcome", "component": bid, "outcome": "started"},
+            f"{bid} runs for {{{{ data.time }}}} seconds.",
+            source="Operator",
+        )
+        stopped = m.event(
+            f"{rid}_stopped", {"kind": "outcome", "component": bid, "outcome": "stopped"}, f"{bid} has stopped."
+        )
+        failed = m.event(
+            f"{rid}_failed", {"kind": "outcome", "component": bid, "outcome": "failed"}, f"{bid} does not move."
+        )
         m.react(failed, f"{_human(role)} belt stuck")
-        m.faults.append({"fault": "conveyor_stuck", "module": m.mid, "component": bid, "on_call": {"function": fn, "n": 1}})
+        m.faults.append(
+            {"fault": "conveyor_stuck", "module": m.mid, "component": bid, "on_call": {"function": fn, "n": 1}}
+        )
         return {"id": bid, "fn": fn, "time": t, "stopped": stopped}
 
     # --- a process line ----------------------------------------------------------------------
@@ -750,7 +809,11 @@ class _Builder:
         m.components.append(comp)
         entry_place = self.rng.choice(_ENTRY_PLACES)
         entry = self.stop_at(m, main, entry_at, entry_place)
-        m.step(entry["at"], f"{entry['fn']}()", f"When {entry['sensor']} sees a {m.item} at the {entry['place']} stop, open {entry['holder']} to let it in.")
+        m.step(
+            entry["at"],
+            f"{entry['fn']}()",
+            f"When {entry['sensor']} sees a {m.item} at the {entry['place']} stop, open {entry['holder']} to let it in.",
+        )
         for i in range(stations):
             self.machine_station(m, main, stops[i])
         out: dict[str, Any] = {"main": main, "end": end, "entry": entry}
@@ -758,14 +821,22 @@ class _Builder:
             cd = self.rng.choice(self.domain.checks)
             st = self.stop_at(m, main, stops[-1], cd.place)
             chk = self.check_machine(m, st["holder"], stops[-1], cd)
-            m.step(st["at"], f"{chk['fn']}()", f"When {st['sensor']} sees the {m.item} at the {st['place']} stop, let the {chk['noun']} check it.")
+            m.step(
+                st["at"],
+                f"{chk['fn']}()",
+                f"When {st['sensor']} sees the {m.item} at the {st['place']} stop, let the {chk['noun']} check it.",
+            )
             out.update(check=chk, check_stop=st)
         return out
 
     # --- families ---------------------------------------------------------------------------------
     def line(self) -> None:
         item, items = self.domain.item, self.domain.items
-        m = self.module(item.capitalize(), f"responsible for taking one {item} at a time through its stations", f"process one {item} of '<product>'")
+        m = self.module(
+            item.capitalize(),
+            f"responsible for taking one {item} at a time through its stations",
+            f"process one {item} of '<product>'",
+        )
         self.common(m)
         stations = self.rng.choice((1, 2, 3))
         check = self.rng.random() < 0.6
@@ -777,16 +848,31 @@ class _Builder:
             m.extra["check"] = chk
         lo = self.rng.choice((0.3, 0.4, 0.5, 0.6))
         x0 = p["end"] + 0.05
-        out = self.driven_belt(m, "outfeed", (x0, 0.0), (x0 + lo, 0.0), self.rng.choice((0.1, 0.15, 0.2)), f"takes the finished {items} away")
+        out = self.driven_belt(
+            m,
+            "outfeed",
+            (x0, 0.0),
+            (x0 + lo, 0.0),
+            self.rng.choice((0.1, 0.15, 0.2)),
+            f"takes the finished {items} away",
+        )
         m.components[0]["feeds"] = out["id"]
         sid, _ = self.sensor(m, out["id"], 0.03, "outfeed", "on_outfeed", range_m=0.03)
-        m.step("on_outfeed", f"{out['fn']}('forward', {out['time']})", f"When {sid} sees the {item} on the outfeed, run {out['id']} forward for {out['time']} seconds.")
+        m.step(
+            "on_outfeed",
+            f"{out['fn']}('forward', {out['time']})",
+            f"When {sid} sees the {item} on the outfeed, run {out['id']} forward for {out['time']} seconds.",
+        )
         m.done = [out["stopped"]]
         m.extra["stations"] = stations
 
     def divert(self) -> None:
         item, items = self.domain.item, self.domain.items
-        m = self.module(item.capitalize(), f"responsible for checking each {item} and sending those that fail to the reject lane", "")
+        m = self.module(
+            item.capitalize(),
+            f"responsible for checking each {item} and sending those that fail to the reject lane",
+            "",
+        )
         self.common(m)
         stations = self.rng.choice((0, 1))
         p = self.process_line(m, stations, True, None, reject=True)
@@ -794,7 +880,7 @@ class _Builder:
         m.capability = f"check one {item} of '<product>' and send it on if it passes {chk['what']}"
         rfid = self.rng.random() < 0.5
         if rfid:  # read the tag first, then check
-            rid = self.names.unique(self.rng.choice(("tag_reader", "RF1", "reader", "tag_eye")) if False else f"RF{self.names._num()}")
+            rid = self.names.unique(f"{self.rng.choice(('RF', 'TR', 'ID', 'RD'))}{self.names.number()}")
             m.components.append(
                 {
                     "kind": "rfid_reader",
@@ -804,10 +890,24 @@ class _Builder:
                     "description": f"The tag reader {rid} reads the tag of the {item} at {st['holder']}.",
                 }
             )
-            fn = self.names.fn(self.rng.choice(("read_{r}", "scan_{item}_tag", "{r}_read", "read_{item}_tag")), r=rid, item=item)
-            m.functions.append({"name": fn, "description": f"Read the tag of the {item} at {st['holder']}.", "effect": {"type": "rfid_read", "component": rid}})
-            read = m.event("tag_read", {"kind": "outcome", "component": rid, "outcome": "read"}, f"Tag of the {item}: {{{{ data.info }}}}")
-            failed = m.event("tag_failed", {"kind": "outcome", "component": rid, "outcome": "failed"}, "The tag cannot be read.")
+            fn = self.names.fn(
+                self.rng.choice(("read_{r}", "scan_{item}_tag", "{r}_read", "read_{item}_tag")), r=rid, item=item
+            )
+            m.functions.append(
+                {
+                    "name": fn,
+                    "description": f"Read the tag of the {item} at {st['holder']}.",
+                    "effect": {"type": "rfid_read", "component": rid},
+                }
+            )
+            read = m.event(
+                "tag_read",
+                {"kind": "outcome", "component": rid, "outcome": "read"},
+                f"Tag of the {item}: {{{{ data.info }}}}",
+            )
+            failed = m.event(
+                "tag_failed", {"kind": "outcome", "component": rid, "outcome": "failed"}, "The tag cannot be read."
+            )
             m.react(failed, "tag unreadable")
             m.faults.append({"fault": "rfid_fail", "module": m.mid, "component": rid, "t": 0})
             # The check step becomes: at the stop, read the tag; when read, check.
@@ -832,7 +932,14 @@ class _Builder:
                 "description": f"The chute {chute} runs all the time and takes what the switch pushes off to the reject belt.",
             }
         )
-        lane = self.driven_belt(m, "reject", (sw_at, 0.23 * side), (sw_at, (0.23 + lane_len) * side), self.rng.choice((0.1, 0.15, 0.2)), f"takes the rejected {items} to the bin")
+        lane = self.driven_belt(
+            m,
+            "reject",
+            (sw_at, 0.23 * side),
+            (sw_at, (0.23 + lane_len) * side),
+            self.rng.choice((0.1, 0.15, 0.2)),
+            f"takes the rejected {items} to the bin",
+        )
         m.components[[c.get("id") for c in m.components].index(chute)]["feeds"] = lane["id"]
         m.components.append(
             {
@@ -851,20 +958,47 @@ class _Builder:
             {
                 "name": sfn,
                 "description": f"Set the {_human(sw)} for the next {item}.",
-                "params": [{"name": "action", "type": "string", "enum": [divert_v, pass_v], "description": f"'{divert_v}' sends the {item} to the reject lane, '{pass_v}' lets it go on."}],
+                "params": [
+                    {
+                        "name": "action",
+                        "type": "string",
+                        "enum": [divert_v, pass_v],
+                        "description": f"'{divert_v}' sends the {item} to the reject lane, '{pass_v}' lets it go on.",
+                    }
+                ],
                 "examples": [f"{sfn}('{pass_v}')", f"{sfn}('{divert_v}')"],
                 "effect": {"type": "switch_set", "component": sw},
             }
         )
-        sw_set = m.event("switch_set", {"kind": "outcome", "component": sw, "outcome": "set"}, f"The {_human(sw)} is set to {{{{ data.action }}}}.")
-        sw_stuck = m.event("switch_stuck", {"kind": "outcome", "component": sw, "outcome": "failed"}, f"The {_human(sw)} does not move.")
+        sw_set = m.event(
+            "switch_set",
+            {"kind": "outcome", "component": sw, "outcome": "set"},
+            f"The {_human(sw)} is set to {{{{ data.action }}}}.",
+        )
+        sw_stuck = m.event(
+            "switch_stuck",
+            {"kind": "outcome", "component": sw, "outcome": "failed"},
+            f"The {_human(sw)} does not move.",
+        )
         m.react(sw_stuck, f"{_human(sw)} stuck")
-        m.faults.append({"fault": "switch_stuck", "module": m.mid, "component": sw, "on_call": {"function": sfn, "n": 1}})
-        m.step(chk["ok"], f"{sfn}('{pass_v}')", f"When the {item} passes {chk['what']}, set the {_human(sw)} to {pass_v}.")
-        m.step(chk["bad"], f"{sfn}('{divert_v}')", f"When the {item} fails {chk['what']}, set the {_human(sw)} to {divert_v}.")
+        m.faults.append(
+            {"fault": "switch_stuck", "module": m.mid, "component": sw, "on_call": {"function": sfn, "n": 1}}
+        )
+        m.step(
+            chk["ok"], f"{sfn}('{pass_v}')", f"When the {item} passes {chk['what']}, set the {_human(sw)} to {pass_v}."
+        )
+        m.step(
+            chk["bad"],
+            f"{sfn}('{divert_v}')",
+            f"When the {item} fails {chk['what']}, set the {_human(sw)} to {divert_v}.",
+        )
         m.step(sw_set, f"{st['fn']}()", f"When the {_human(sw)} is set, open {st['holder']}.")
         lane_sid, _ = self.sensor(m, lane["id"], 0.03, "reject lane", "in_reject_lane", range_m=0.03)
-        m.step("in_reject_lane", f"{lane['fn']}('forward', {lane['time']})", f"When {lane_sid} sees the {item} in the reject lane, run {lane['id']} forward for {lane['time']} seconds.")
+        m.step(
+            "in_reject_lane",
+            f"{lane['fn']}('forward', {lane['time']})",
+            f"When {lane_sid} sees the {item} in the reject lane, run {lane['id']} forward for {lane['time']} seconds.",
+        )
         exit_sid, _ = self.sensor(m, p["main"], p["end"] - 0.06, "exit", "at_exit")
         m.done = ["at_exit", lane["stopped"]]
         m.extra.update(check=chk, switch=(divert_v, pass_v), rfid=rfid, stations=stations)
@@ -872,10 +1006,18 @@ class _Builder:
     def cell(self) -> None:
         item, items = self.domain.item, self.domain.items
         label_a = self.rng.choice(("Process", "Prep", "Finishing", "Treatment", "Work"))
-        a = self.module(label_a, f"responsible for taking one {item} at a time through its stations to the pick cell", f"process one {item} of '<product>'")
+        a = self.module(
+            label_a,
+            f"responsible for taking one {item} at a time through its stations to the pick cell",
+            f"process one {item} of '<product>'",
+        )
         storage_word = self.rng.choice(self.domain.storage)
         label_b = self.rng.choice(("Stacking", "Loading", "Pick", "Packing", "Stowing"))
-        b = self.module(label_b, f"responsible for setting every {item} that reaches its pick stop onto a free place of the {storage_word}", f"stack the {item} onto the {storage_word}")
+        b = self.module(
+            label_b,
+            f"responsible for setting every {item} that reaches its pick stop onto a free place of the {storage_word}",
+            f"stack the {item} onto the {storage_word}",
+        )
         self.common(a)
         self.common(b)
         stations = self.rng.choice((1, 2))
@@ -903,7 +1045,7 @@ class _Builder:
         rows = self.rng.sample(_ROW_LETTERS, k=self.rng.choice((1, 2)))
         cols0 = self.rng.choice((1, 10, 20))
         cols = list(range(cols0, cols0 + self.rng.choice((3, 4, 5))))
-        sto = self.names.unique(f"{storage_word}_{self.names._num()}" if self.rng.random() < 0.5 else storage_word)
+        sto = self.names.unique(f"{storage_word}_{self.names.number()}" if self.rng.random() < 0.5 else storage_word)
         slots = [f"{r}_{c}" for r in rows for c in cols]
         b.components.append(
             {
@@ -916,7 +1058,9 @@ class _Builder:
                 "description": f"The {storage_word} {sto} has {len(slots)} places, {slots[0]} to {slots[-1]}.",
             }
         )
-        arm = self.names.unique(self.rng.choice(("arm", "picker", "stacker", "robot_arm", "gripper")) + f"_{self.names._num()}")
+        arm = self.names.unique(
+            self.rng.choice(("arm", "picker", "stacker", "robot_arm", "gripper")) + f"_{self.names.number()}"
+        )
         pos_name = self.rng.choice(_PICK_POSITIONS)
         b.components.append(
             {
@@ -932,25 +1076,76 @@ class _Builder:
             }
         )
         positions = [pos_name, *slots]
-        free_fn = self.names.fn(self.rng.choice(("find_free_{w}", "free_place_{w}", "query_{w}", "next_free_{w}")), w=storage_word)
-        pick_fn = self.names.fn(self.rng.choice(("pick_{item}", "{arm}_pick", "grab_{item}", "lift_{item}")), item=item, arm=arm)
-        place_fn = self.names.fn(self.rng.choice(("place_{item}", "{arm}_place", "put_{item}", "set_down_{item}")), item=item, arm=arm)
+        free_fn = self.names.fn(
+            self.rng.choice(("find_free_{w}", "free_place_{w}", "query_{w}", "next_free_{w}")), w=storage_word
+        )
+        pick_fn = self.names.fn(
+            self.rng.choice(("pick_{item}", "{arm}_pick", "grab_{item}", "lift_{item}")), item=item, arm=arm
+        )
+        place_fn = self.names.fn(
+            self.rng.choice(("place_{item}", "{arm}_place", "put_{item}", "set_down_{item}")), item=item, arm=arm
+        )
         home_fn = self.names.fn(self.rng.choice(("home_{arm}", "{arm}_home", "park_{arm}", "retract_{arm}")), arm=arm)
-        pos_param = {"name": "position", "type": "string", "enum": positions, "description": f"'{pos_name}' or a place such as '{slots[0]}'."}
+        pos_param = {
+            "name": "position",
+            "type": "string",
+            "enum": positions,
+            "description": f"'{pos_name}' or a place such as '{slots[0]}'.",
+        }
         b.functions += [
-            {"name": free_fn, "description": f"Find a free place on {sto}.", "effect": {"type": "query_free_shelf", "component": sto}},
-            {"name": pick_fn, "description": f"Let the arm pick the {item} at a position.", "params": [pos_param], "examples": [f"{pick_fn}('{pos_name}')"], "effect": {"type": "arm_pick", "component": arm}},
-            {"name": place_fn, "description": f"Let the arm set the {item} it holds onto a position.", "params": [pos_param], "examples": [f"{place_fn}('{slots[-1]}')"], "effect": {"type": "arm_place", "component": arm}},
-            {"name": home_fn, "description": "Move the arm back to its home pose.", "effect": {"type": "arm_reset", "component": arm}},
+            {
+                "name": free_fn,
+                "description": f"Find a free place on {sto}.",
+                "effect": {"type": "query_free_shelf", "component": sto},
+            },
+            {
+                "name": pick_fn,
+                "description": f"Let the arm pick the {item} at a position.",
+                "params": [pos_param],
+                "examples": [f"{pick_fn}('{pos_name}')"],
+                "effect": {"type": "arm_pick", "component": arm},
+            },
+            {
+                "name": place_fn,
+                "description": f"Let the arm set the {item} it holds onto a position.",
+                "params": [pos_param],
+                "examples": [f"{place_fn}('{slots[-1]}')"],
+                "effect": {"type": "arm_place", "component": arm},
+            },
+            {
+                "name": home_fn,
+                "description": "Move the arm back to its home pose.",
+                "effect": {"type": "arm_reset", "component": arm},
+            },
         ]
-        free = b.event("place_free", {"kind": "outcome", "function": free_fn, "outcome": "found"}, f"Place {{{{ data.position }}}} of {sto} is free.")
+        free = b.event(
+            "place_free",
+            {"kind": "outcome", "function": free_fn, "outcome": "found"},
+            f"Place {{{{ data.position }}}} of {sto} is free.",
+        )
         full = b.event("storage_full", {"kind": "outcome", "function": free_fn, "outcome": "none"}, f"{sto} is full.")
         b.react(full, f"{storage_word} full")
-        picked = b.event("picked", {"kind": "outcome", "function": pick_fn, "outcome": "finished"}, f"The arm holds the {item} from {{{{ data.position }}}}.")
-        pick_failed = b.event("pick_failed", {"kind": "outcome", "function": pick_fn, "outcome": "failed"}, "The arm could not pick at {{ data.position }}.")
+        picked = b.event(
+            "picked",
+            {"kind": "outcome", "function": pick_fn, "outcome": "finished"},
+            f"The arm holds the {item} from {{{{ data.position }}}}.",
+        )
+        pick_failed = b.event(
+            "pick_failed",
+            {"kind": "outcome", "function": pick_fn, "outcome": "failed"},
+            "The arm could not pick at {{ data.position }}.",
+        )
         b.react(pick_failed, "arm pick error")
-        placed = b.event("placed", {"kind": "outcome", "function": place_fn, "outcome": "finished"}, f"The {item} is on place {{{{ data.position }}}}.")
-        place_failed = b.event("place_failed", {"kind": "outcome", "function": place_fn, "outcome": "failed"}, "The arm could not place at {{ data.position }}.")
+        placed = b.event(
+            "placed",
+            {"kind": "outcome", "function": place_fn, "outcome": "finished"},
+            f"The {item} is on place {{{{ data.position }}}}.",
+        )
+        place_failed = b.event(
+            "place_failed",
+            {"kind": "outcome", "function": place_fn, "outcome": "failed"},
+            "The arm could not place at {{ data.position }}.",
+        )
         b.react(place_failed, "arm place error")
         home = b.event("arm_home", {"kind": "outcome", "function": home_fn, "outcome": "finished"}, "The arm is home.")
         b.interlocks.append(
@@ -964,10 +1159,22 @@ class _Builder:
             }
         )
         b.faults.append({"fault": "arm_pick_fail", "module": b.mid, "component": arm, "t": 0})
-        b.step(st["at"], f"{free_fn}()", f"When {st['sensor']} sees a {item} at the {st['place']} stop, find a free place on {sto}.")
-        b.step(free, f"{pick_fn}('{pos_name}')", f"When a free place is known, let the arm pick the {item} at the {pos_name}.")
-        b.step(picked, f"{place_fn}('{{{{ memory.place_free.position }}}}')", f"When the arm holds the {item}, set it onto the free place.")
-        b.step(placed, f"{home_fn}()", "When the {item} is on its place, move the arm home.".format(item=item))
+        b.step(
+            st["at"],
+            f"{free_fn}()",
+            f"When {st['sensor']} sees a {item} at the {st['place']} stop, find a free place on {sto}.",
+        )
+        b.step(
+            free,
+            f"{pick_fn}('{pos_name}')",
+            f"When a free place is known, let the arm pick the {item} at the {pos_name}.",
+        )
+        b.step(
+            picked,
+            f"{place_fn}('{{{{ memory.place_free.position }}}}')",
+            f"When the arm holds the {item}, set it onto the free place.",
+        )
+        b.step(placed, f"{home_fn}()", f"When the {item} is on its place, move the arm home.")
         b.done = [home]
         b.extra.update(storage=sto, slots=slots, storage_word=storage_word)
 
@@ -1047,7 +1254,11 @@ class _Builder:
         arrivals = []
         bad = "check" in self.modules[0].extra and self.family == "divert"
         for i in range(2):
-            obj: dict[str, Any] = {"id": f"{self.domain.item}{i + 1}", "kind": self.domain.item, "description": f"{self.products[0]} {self.domain.item}"}
+            obj: dict[str, Any] = {
+                "id": f"{self.domain.item}{i + 1}",
+                "kind": self.domain.item,
+                "description": f"{self.products[0]} {self.domain.item}",
+            }
             if bad and i == 1:
                 obj["data"] = {"reject": [self.modules[0].extra["check"]["process"]]}
             if self.modules[0].extra.get("rfid"):
@@ -1099,11 +1310,25 @@ class _Builder:
 
         for n, weight in ((1, 1.0), (2, 2.0), (3, 1.0)):
             order = plans[n][0].replace("PRODUCT", "{{ product }}")
-            recipes.append({"name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}", "weight": weight, "order": order, "plan": plan_of(n), "scenario": arrivals(n, None)})
+            recipes.append(
+                {
+                    "name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}",
+                    "weight": weight,
+                    "order": order,
+                    "plan": plan_of(n),
+                    "scenario": arrivals(n, None),
+                }
+            )
         if check:
             for n, bad in ((1, 0), (2, 1)):
                 order = plans[n][0].replace("PRODUCT", "{{ product }}")
-                r = {"name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}_one_bad", "weight": 1.5 if self.family == "divert" else 0.5, "order": order, "plan": plan_of(n), "scenario": arrivals(n, bad)}
+                r = {
+                    "name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}_one_bad",
+                    "weight": 1.5 if self.family == "divert" else 0.5,
+                    "order": order,
+                    "plan": plan_of(n),
+                    "scenario": arrivals(n, bad),
+                }
                 if self.family == "line":
                     r["situation"] = "check_failed"
                 recipes.append(r)
@@ -1116,7 +1341,15 @@ class _Builder:
                 for k, s in enumerate(taken)
             )
             scen = arrivals(2, None).replace("arrivals:\n", f"inventory:\n{inv}arrivals:\n")
-            recipes.append({"name": f"two_{self.domain.items}_{b.extra['storage_word']}_part_full", "weight": 1.5, "order": plans[2][0].replace("PRODUCT", "{{ product }}"), "plan": plan_of(2), "scenario": scen})
+            recipes.append(
+                {
+                    "name": f"two_{self.domain.items}_{b.extra['storage_word']}_part_full",
+                    "weight": 1.5,
+                    "order": plans[2][0].replace("PRODUCT", "{{ product }}"),
+                    "plan": plan_of(2),
+                    "scenario": scen,
+                }
+            )
         faults = [f for m in self.modules for f in m.faults]
         # one template per fault kind: a component drawn from a fault variable
         by_kind: dict[str, list[dict]] = {}
@@ -1171,6 +1404,11 @@ class GeneratedPlant:
 
 def _dump(data: Any) -> str:
     return yaml.safe_dump(data, sort_keys=False, width=120, allow_unicode=True)
+
+
+def _same(backend: Any, _model: str) -> Any:
+    """The one backend for every model of an episode."""
+    return backend
 
 
 class _DrawError(ValueError):
@@ -1236,10 +1474,16 @@ def _cycle_time(b: _Builder, plant_yaml: str, name: str) -> tuple[float, int]:
     worst, events = 0.0, 0
     for extra in variants:
         obj = {"id": "probe", "kind": b.domain.item, "description": f"{b.products[0]} {b.domain.item}", **extra}
-        text = _dump({"plant": name, "order": order, "arrivals": [{"t": 0, "module": mid, "conveyor": belt, "at": 0.05, "object": obj}]})
+        text = _dump(
+            {
+                "plant": name,
+                "order": order,
+                "arrivals": [{"t": 0, "module": mid, "conveyor": belt, "at": 0.05, "object": obj}],
+            }
+        )
         sc = parse_scenario(text, f"<{name} probe>", plant=loaded.plant)
         teacher = SopTeacher(loaded, plans={order: tasks})
-        with Episode(loaded, lambda _m: teacher, scenario=sc, seed=0, record=False) as ep:
+        with Episode(loaded, functools.partial(_same, teacher), scenario=sc, seed=0, record=False) as ep:
             result = ep.run(max_sim_s=300)
         if result.state != "completed":
             return math.inf, 0
@@ -1286,7 +1530,7 @@ def check_generated(gp: GeneratedPlant, out_dir: Path | None = None, max_sim_s: 
         except (PlantError, ScenarioError, ValueError) as exc:
             return f"invalid: {str(exc).splitlines()[0]}"
         example = next(ex for ex in loaded.plant.planning_examples if ex.order == sc.order)
-        teacher = SopTeacher(loaded, plans={sc.order: [t.model_dump() for t in example.tasks]})
+        teacher = SopTeacher(loaded, plans={example.order: [t.model_dump() for t in example.tasks]})
         with Episode(loaded, lambda _m: teacher, scenario=sc, seed=0, record=False) as ep:
             result = ep.run(max_sim_s=max_sim_s)
         if result.state != "completed":
@@ -1311,7 +1555,9 @@ def generate_plant(
     if family not in FAMILIES:
         from shopfloor.registry import did_you_mean
 
-        raise ValueError(f"unknown family {family!r}.{did_you_mean(family, list(FAMILIES))} Known: {', '.join(FAMILIES)}")
+        raise ValueError(
+            f"unknown family {family!r}.{did_you_mean(family, list(FAMILIES))} Known: {', '.join(FAMILIES)}"
+        )
     prompts = _prompts_ref(out_dir) if out_dir is not None else str(PROMPTS_DIR)
     attempts: list[tuple[int, str]] = []
     for k in range(MAX_ATTEMPTS):
