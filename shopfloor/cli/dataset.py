@@ -96,7 +96,12 @@ def record(
 @dataset_app.command("generate")
 def dataset_generate(
     plant: Path = typer.Option(..., "--plant", "-p"),
-    spec: Path = typer.Option(..., "--spec", help="Generator spec (plants/generators/<plant>.yaml)."),
+    spec: Path | None = typer.Option(
+        None,
+        "--spec",
+        help="Generator spec (plants/generators/<plant>.yaml); default: one derived from the plant "
+        "(written to <out>/generator.yaml).",
+    ),
     scenarios: int = typer.Option(100, help="Number of randomised scenarios (one suite each)."),
     seed: int = typer.Option(0),
     idle_rate: float = typer.Option(0.15, help="Share of 'nothing to do' decision points kept."),
@@ -132,13 +137,24 @@ def dataset_generate(
 ) -> None:
     """Generate test suites by operating the twin with the SOP teacher on randomised
     scenarios with injected faults; reproducible from the seed (see the manifest)."""
+    from shopfloor.dataset.derive import DeriveError, derive, spec_to_yaml
     from shopfloor.dataset.generate import generate, load_spec
 
     lp = load_or_exit(plant)
     if intervene and learner is None:
         fail("--intervene needs --learner (it says what happens where the learner is wrong)")
+    out = out or Path("datasets") / lp.plant.name
+    spec_file = spec
     try:
-        sp = load_spec(spec)
+        if spec is None:
+            derived = derive(lp, seed=seed)
+            spec_file = out / "generator.yaml"
+            out.mkdir(parents=True, exist_ok=True)
+            spec_file.write_text(spec_to_yaml(derived.spec, derived.notes), encoding="utf-8")
+            typer.echo(f"derived a generator spec from {plant}: {spec_file} (edit it and pass it with --spec)", err=True)
+            sp = derived.spec
+        else:
+            sp = load_spec(spec)
         given = {
             "unexpected_ratio": unexpected_ratio,
             "fault_rate": fault_rate,
@@ -148,9 +164,10 @@ def dataset_generate(
         overrides = {k: v for k, v in given.items() if v is not None}
         if overrides:
             sp = sp.model_validate({**sp.model_dump(), **overrides})
+    except DeriveError as exc:
+        fail(f"cannot derive a generator spec: {exc}")
     except (ValueError, OSError) as exc:
         fail(str(exc))
-    out = out or Path("datasets") / lp.plant.name
 
     def progress(i, n, name, state, kept):
         typer.echo(f"[{i}/{n}] {name}: {state}, {kept} cases", err=True)
@@ -168,6 +185,7 @@ def dataset_generate(
         beta=beta,
         intervene=intervene,
         every_fault=learner is None,
+        params={"spec": str(spec_file), "spec_derived": spec is None},
     )
     typer.echo(
         f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
@@ -175,6 +193,41 @@ def dataset_generate(
     )
     for f in stats.failures:
         typer.echo(f"warning: scenario failed: {f}", err=True)
+
+
+@dataset_app.command("derive-spec")
+def dataset_derive_spec(
+    plant: Path = typer.Option(..., "--plant", "-p"),
+    out: Path | None = typer.Option(None, "--out", "-o", help="Spec file to write (default: print it)."),
+    scenario: list[Path] = typer.Option(
+        [], "--scenario", help="Scenario files to derive from (repeatable; default: the plant's scenarios/*.yaml)."
+    ),
+    dry_run: bool = typer.Option(
+        True, "--dry-run/--no-dry-run", help="Run each recipe once to keep only the faults a run can meet."
+    ),
+) -> None:
+    """A generator spec derived from the plant alone (its scenario files, planning examples,
+    capabilities, objects and components), for `shopfloor dataset generate --spec`."""
+    from shopfloor.dataset.derive import DeriveError, derive, spec_to_yaml
+
+    lp = load_or_exit(plant)
+    for s in scenario:
+        if not s.is_file():
+            fail(f"{s}: no such file")
+    try:
+        derived = derive(lp, scenario or None, dry_run=dry_run)
+    except DeriveError as exc:
+        fail(f"cannot derive a generator spec: {exc}")
+    text = spec_to_yaml(derived.spec, derived.notes)
+    if out is None:
+        typer.echo(text, nl=False)
+        return
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text, encoding="utf-8")
+    sp = derived.spec
+    typer.echo(f"wrote {out}: {len(sp.recipes)} recipes, {len(sp.faults)} fault templates")
+    for n in derived.notes:
+        typer.echo(f"  {n}")
 
 
 @dataset_app.command("select")

@@ -328,8 +328,12 @@ def generate(
     learner: str | None = None,
     beta: float = 0.0,
     intervene: bool = False,
+    params: dict[str, Any] | None = None,
+    visited: list[TestCase] | None = None,
 ) -> tuple[Manifest, GenerateStats]:
-    """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``."""
+    """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``.
+    ``params``: more to record in the manifest (e.g. where the spec is); ``visited``: a list
+    that gets every case before balancing (what the teacher reached, e.g. for SOP coverage)."""
     rng = random.Random(seed)
     stats = GenerateStats()
     suites: dict[str, list[TestCase]] = {}
@@ -356,6 +360,8 @@ def generate(
         stats.stopped += state == "stopped"
         stats.other += state not in ("completed", "stopped")
         stats.decisions += len(cases)
+        if visited is not None:
+            visited.extend(cases)
         if cases:
             suites[d.name] = cases
         if progress:
@@ -392,6 +398,7 @@ def generate(
             "stopped": stats.stopped,
             "other": stats.other,
             "failures": stats.failures[:20],
+            **(params or {}),
         },
     )
     return write_dataset(out, suites, manifest), stats
