@@ -581,22 +581,25 @@ def synthesize(loaded: LoadedPlant, tasks: list[dict], pool: dict[str, list[dict
         cap = matching(m.capabilities, t["task"]) if m.capabilities else None
         values = cap.match(t["task"]) if cap else None
         free = [v for s, v in zip(cap.slots, values or (), strict=False) if isinstance(s, Slot)] if cap else []
-        wanted = pool.get(default, [{}])[0] if pool.get(default) else {}
+        wanted = pool[default][0] if pool.get(default) else {}
         obj: dict[str, Any] = {k: v for k, v in wanted.items() if k != "data"}
-        if free:
-            obj = {"description": free[0], **({"shape": wanted["shape"]} if wanted.get("shape") else {})}
-        effects = {f.effect.type for f in m.functions if proc and any(st.do and st.do.startswith(f.name + "(") for st in proc.steps)}
+        called = [f for f in m.functions if proc and any(st.do and st.do.startswith(f.name + "(") for st in proc.steps)]
+        effects = {f.effect.type for f in called}
         shelf = next((c for c in m.components if isinstance(c, ShelfStorage)), None)
-        kind_obj = {"kind": default, **obj} if default != "workpiece" or obj.get("kind") else obj
+        # The task's free text names the object where the module looks it up or checks it.
+        if free and (shelf is not None or "rfid_verify" in effects):
+            obj = {"description": free[0], **({"shape": wanted["shape"]} if wanted.get("shape") else {})}
+        kind_obj = {"kind": default, **obj}
         if shelf is not None and carrier is not None and "query_inventory" in effects:
-            inventory.append({"module": t["module"], "position": shelf.shelf_ids()[len(inventory)], "workpiece": kind_obj})
+            position = shelf.shelf_ids()[len(inventory)]
+            inventory.append({"module": t["module"], "position": position, "workpiece": kind_obj})
             thing: dict[str, Any] = {"kind": carrier}
         elif carrier is not None and "query_free_shelf" in effects:
             thing = {"kind": carrier, "carrying": kind_obj}
         else:
-            thing = kind_obj or {"kind": default}
+            thing = kind_obj
         arrivals.append(
-            {"t": 2.0 + ARRIVAL_GAP * len(arrivals), "module": t["module"], "conveyor": belt.id, "at": at, "object": thing}
+            {"t": ARRIVAL_GAP * len(arrivals), "module": t["module"], "conveyor": belt.id, "at": at, "object": thing}
         )
     if not arrivals:
         return None
