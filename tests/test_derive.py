@@ -120,7 +120,15 @@ def test_cli_generate_without_spec_derives_one(tmp_path):
     # The written spec is a spec `--spec` takes.
     again = runner.invoke(
         app,
-        ["dataset", "derive-spec", "--plant", str(PLANTS / "sorter.yaml"), "--no-dry-run", "--out", str(tmp_path / "g.yaml")],
+        [
+            "dataset",
+            "derive-spec",
+            "--plant",
+            str(PLANTS / "sorter.yaml"),
+            "--no-dry-run",
+            "--out",
+            str(tmp_path / "g.yaml"),
+        ],
     )
     assert again.exit_code == 0, again.output
     GeneratorSpec.model_validate(yaml.safe_load((tmp_path / "g.yaml").read_text()))

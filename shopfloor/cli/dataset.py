@@ -151,7 +151,9 @@ def dataset_generate(
             spec_file = out / "generator.yaml"
             out.mkdir(parents=True, exist_ok=True)
             spec_file.write_text(spec_to_yaml(derived.spec, derived.notes), encoding="utf-8")
-            typer.echo(f"derived a generator spec from {plant}: {spec_file} (edit it and pass it with --spec)", err=True)
+            typer.echo(
+                f"derived a generator spec from {plant}: {spec_file} (edit it and pass it with --spec)", err=True
+            )
             sp = derived.spec
         else:
             sp = load_spec(spec)

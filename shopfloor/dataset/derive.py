@@ -168,9 +168,9 @@ def plan_for(loaded: LoadedPlant, order: str) -> Job | None:
     for ex in scored:
         if difflib.SequenceMatcher(None, _tokens(ex.order), _tokens(order)).ratio() < ANALOGY_MIN:
             break
-        tasks = analogy(loaded, ex.order, [t.model_dump() for t in ex.tasks], order)
-        if tasks is not None:
-            return Job(order, tasks, f"analogy with {ex.order!r}")
+        adapted = analogy(loaded, ex.order, [t.model_dump() for t in ex.tasks], order)
+        if adapted is not None:
+            return Job(order, adapted, f"analogy with {ex.order!r}")
     return None
 
 
@@ -457,7 +457,9 @@ def _make_recipes(
         _put(data, requested[0], requested[1], _mark(tpl, f"{var}.object | tojson"))  # type: ignore[index]
         order_t = "{{ " + var + ".order }}"
         plan_t = [{"module": t["module"], "task": "{{ " + var + f".tasks[{k}] }}}}"} for k, t in enumerate(plan_t)]
-    recipes = [Recipe(name=name, order=order_t, plan=plan_t, scenario=tpl.render(data), situation=src.situation)]
+    recipes = [
+        Recipe(name=name, weight=1.0, order=order_t, plan=plan_t, scenario=tpl.render(data), situation=src.situation)
+    ]
     # A requested object missing from storage.
     if requested is not None and requested[0] == "inventory" and not src.situation:
         rule = _missing_rule(loaded, data["inventory"][requested[1]]["module"])
@@ -467,20 +469,27 @@ def _make_recipes(
             if not gone["inventory"]:
                 del gone["inventory"]
             recipes.append(
-                Recipe(name=f"{name}_{rule}", weight=0.4, order=order_t, plan=plan_t, scenario=tpl.render(gone), situation=rule)
+                Recipe(
+                    name=f"{name}_{rule}",
+                    weight=0.4,
+                    order=order_t,
+                    plan=plan_t,
+                    scenario=tpl.render(gone),
+                    situation=rule,
+                )
             )
     # Data a check reads on the requested object (or, with none, on the first arriving
     # object): each variant its own recipe; a branch the SOP covers, or a situation it does not.
     target = requested or next(((w, i) for w, i, o in slots if o and w == "arrivals"), None)
     modules = {t["module"] for t in src.job.tasks}
-    for k in kn:
-        if target is None or (k.branch and requested is None) or k.module not in modules or src.situation:
+    for knob in kn:
+        if target is None or (knob.branch and requested is None) or knob.module not in modules or src.situation:
             continue  # arriving objects already draw their branch variants; one situation at a time
         bad = json.loads(json.dumps(data))
         rorder, rplan = order_t, plan_t
         if target == requested and jobs:
-            var = f"{name}_{k.rule}_job"
-            tpl.variables[var] = [{**j, "object": _merge(j["object"], k.data)} for j in jobs]
+            var = f"{name}_{knob.rule}_job"
+            tpl.variables[var] = [{**j, "object": _merge(j["object"], knob.data)} for j in jobs]
             _put(bad, target[0], target[1], _mark(tpl, f"{var}.object | tojson"))
             rorder = "{{ " + var + ".order }}"
             rplan = [{"module": t["module"], "task": "{{ " + var + f".tasks[{n}] }}}}"} for n, t in enumerate(plan_t)]
@@ -488,15 +497,15 @@ def _make_recipes(
             obj = next(o for w, i, o in _slots(src.data) if (w, i) == target)
             if (obj.get("kind") or _default_kind(plant)) in carriers:
                 continue
-            _put(bad, target[0], target[1], _merge(_clean(obj), k.data))
+            _put(bad, target[0], target[1], _merge(_clean(obj), knob.data))
         recipes.append(
             Recipe(
-                name=f"{name}_{k.rule}",
+                name=f"{name}_{knob.rule}",
                 weight=0.4,
                 order=rorder,
                 plan=rplan,
                 scenario=tpl.render(bad),
-                situation=None if k.branch else k.rule,
+                situation=None if knob.branch else knob.rule,
             )
         )
     return recipes, tpl.variables
@@ -718,9 +727,7 @@ def filter_faults(loaded: LoadedPlant, faults: list[dict], seen: Probe) -> list[
 
 
 # --- the spec -----------------------------------------------------------------------------
-def derive(
-    loaded: LoadedPlant, scenarios: list[Path] | None = None, seed: int = 0, dry_run: bool = True
-) -> Derived:
+def derive(loaded: LoadedPlant, scenarios: list[Path] | None = None, seed: int = 0, dry_run: bool = True) -> Derived:
     """The spec and notes on what was used or skipped (see :func:`derive_spec`). ``dry_run``:
     run each recipe once on the twin with the SOP teacher to keep only the faults a run can
     meet (a fault on a function the SOP never reaches would only repeat a normal run)."""
@@ -787,7 +794,9 @@ def derive(
                         break
                     values.append(descs[0])
             if len(values) != len(cap.slots):
-                notes.append(f"{mid}: capability {template!r} not generated: no value for its slots (no object in a scenario file)")
+                notes.append(
+                    f"{mid}: capability {template!r} not generated: no value for its slots (no object in a scenario file)"
+                )
                 continue
             task = cap.fill(values)
             tasks = [{"module": mid, "task": task}]
@@ -812,8 +821,7 @@ def derive(
             f"plant {plant.name!r}: nothing to derive a generator spec from: add a scenario file "
             f"({where}/{plant.name}_<name>.yaml with `plant: {plant.name}`, an `order:` and its `arrivals:`) "
             "or a planning example (`planning_examples:` in the plant, an order and its tasks) whose modules "
-            "take work in"
-            + (f"; {'; '.join(notes)}" if notes else "")
+            "take work in" + (f"; {'; '.join(notes)}" if notes else "")
         )
     recipes: list[Recipe] = []
     variables: dict[str, list[Any]] = {}
@@ -825,7 +833,12 @@ def derive(
         rs, vs = _make_recipes(loaded, src, pool, kn, rng)
         recipes += rs
         variables.update(vs)
-    firsts = [float(a.get("t", 0)) for s in sources for a in (s.data.get("arrivals") or [])[:1] if not isinstance(a.get("t"), str)]
+    firsts = [
+        float(a.get("t", 0))
+        for s in sources
+        for a in (s.data.get("arrivals") or [])[:1]
+        if not isinstance(a.get("t"), str)
+    ]
     most = max((len(s.data.get("arrivals") or []) for s in sources), default=1)
     faults, fault_variables = derive_faults(loaded, min(firsts, default=0.0), most)
     spec = GeneratorSpec(
@@ -834,6 +847,8 @@ def derive(
         recipes=recipes,
         fault_rate=0.6,
         unexpected_ratio=0.3,
+        idle_turns=1,
+        idle_by_trigger=False,
         faults=faults,
         fault_variables=fault_variables,
     )
@@ -915,9 +930,7 @@ def sop_coverage(loaded: LoadedPlant, cases: list[TestCase]) -> dict[str, dict[s
                 continue
             fn = c.expected.split("(", 1)[0]
             for key, st in steps:
-                if c.reason == st.text[:300] or (
-                    st.reason and st.do and st.do.split("(", 1)[0].strip() == fn
-                ):
+                if c.reason == st.text[:300] or (st.reason and st.do and st.do.split("(", 1)[0].strip() == fn):
                     hits[key] += 1
         out[mid] = {
             "steps": len(steps),
