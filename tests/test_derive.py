@@ -115,6 +115,7 @@ def test_cli_generate_without_spec_derives_one(tmp_path):
     )
     assert result.exit_code == 0, result.output
     assert f"{out}/generator.yaml" in result.output
+    assert "SOP steps reached by the teacher: " in result.output
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["params"]["spec"] == str(out / "generator.yaml") and manifest["params"]["spec_derived"]
     # The written spec is a spec `--spec` takes.

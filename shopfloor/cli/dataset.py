@@ -137,8 +137,9 @@ def dataset_generate(
 ) -> None:
     """Generate test suites by operating the twin with the SOP teacher on randomised
     scenarios with injected faults; reproducible from the seed (see the manifest)."""
-    from shopfloor.dataset.derive import DeriveError, derive, spec_to_yaml
+    from shopfloor.dataset.derive import DeriveError, derive, sop_coverage, spec_to_yaml
     from shopfloor.dataset.generate import generate, load_spec
+    from shopfloor.dataset.model import read_dataset
 
     lp = load_or_exit(plant)
     if intervene and learner is None:
@@ -174,6 +175,8 @@ def dataset_generate(
     def progress(i, n, name, state, kept):
         typer.echo(f"[{i}/{n}] {name}: {state}, {kept} cases", err=True)
 
+    visited: list = []
+
     manifest, stats = generate(
         lp,
         sp,
@@ -188,11 +191,21 @@ def dataset_generate(
         intervene=intervene,
         every_fault=learner is None,
         params={"spec": str(spec_file), "spec_derived": spec is None},
+        visited=visited,
     )
     typer.echo(
         f"wrote {out}: {manifest.counts['total']['cases']} cases in {len(manifest.suites)} suites; "
         f"types {manifest.counts['type']}; faults {manifest.counts['fault']}"
     )
+    _, suites = read_dataset(out)
+    kept = [c for cs in suites.values() for c in cs]
+    for label, cases in (("reached by the teacher", visited), ("in the dataset", kept)):
+        cov = sop_coverage(lp, cases)
+        typer.echo(
+            f"SOP steps {label}: {sum(c['reached'] for c in cov.values())}/{sum(c['steps'] for c in cov.values())} ("
+            + ", ".join(f"{m} {c['reached']}/{c['steps']}" for m, c in cov.items())
+            + ")"
+        )
     for f in stats.failures:
         typer.echo(f"warning: scenario failed: {f}", err=True)
 
