@@ -253,7 +253,10 @@ class Adapter:
         if stage == "onpolicy":
             return c.onpolicy_scenarios * r("learner_scenario_s") if c.onpolicy else 0.0
         if stage == "retrain":
-            return (r("load_s") + c.epochs * (c.replay + 40) * r("train_example_s")) if c.onpolicy else 0.0
+            n = c.replay + 40
+            if c.train_limit:
+                n = min(n, c.train_limit)
+            return (r("load_s") + c.epochs * n * r("train_example_s")) if c.onpolicy else 0.0
         if stage == "evaluate":
             n = self.state.done.get("data", {}).get("test_cases", c.scenarios // 10 * 4)
             if c.eval_limit:
