@@ -90,3 +90,61 @@ def schema() -> None:
     from shopfloor.plant.schema import plant_json_schema
 
     typer.echo(json.dumps(plant_json_schema(), indent=2, sort_keys=True))
+
+
+# --- shopfloor plant mutate (plant variants; shopfloor.dataset.variants) -----------------------
+
+plant_app = typer.Typer(help="Plant files: variants and generated plants.", no_args_is_help=True)
+app.add_typer(plant_app, name="plant")
+
+
+@plant_app.command("mutate")
+def plant_mutate(
+    plant: Path = typer.Argument(..., help="Source plant YAML file."),
+    spec: Path | None = typer.Option(None, "--spec", help="Its generator spec (plants/generators/<plant>.yaml)."),
+    mutator: Path = typer.Option(Path("plants/mutators/default.yaml"), "--mutator", help="Mutator spec."),
+    seed: int = typer.Option(..., "--seed", help="Seed of the first variant (the k-th has seed + k)."),
+    count: int = typer.Option(1, "--count", min=1, help="Number of variants."),
+    exclude: str = typer.Option("", "--exclude", help="Kinds of edit left out, comma separated (e.g. retime,reorder)."),
+    out: Path = typer.Option(..., "--out", "-o", help="Folder; each variant goes to OUT/<plant>_v<seed>/."),
+    check: bool = typer.Option(False, "--check", help="Run SOP-teacher episodes on the twin; reject failing variants."),
+) -> None:
+    """Draw plant variants (renamed parts, other run times, values, step order, wording, a
+    module fewer) and write each as plant.yaml + generator.yaml + scenarios/ + variant.json."""
+    import shutil
+
+    from shopfloor.dataset.variants import check_kinds, check_variant, load_mutator, mutate, write_variant
+    from shopfloor.plant.loader import PlantError
+
+    load_or_exit(plant)
+    try:
+        kinds = check_kinds(exclude.split(","))
+        spec_model = load_mutator(mutator)
+    except ValueError as exc:
+        fail(str(exc))
+    if spec is not None and not spec.is_file():
+        fail(f"{spec}: no such generator spec")
+    rejected = 0
+    for k in range(count):
+        try:
+            v = mutate(plant, spec, spec_model, seed + k, exclude_kinds=kinds)
+        except (PlantError, ValueError, OSError) as exc:
+            fail(f"variant seed {seed + k}: {exc}")
+        target = out / v.name
+        typer.echo(f"{v.name}: {', '.join(sorted(v.kinds())) or 'no edit'}")
+        for op in v.ops:
+            typer.echo(f"  {op.kind}: {op.detail}")
+        for op in v.rejected:
+            typer.echo(f"  (not applied) {op.kind}: {op.detail}")
+        if check:
+            ok, why = check_variant(v)
+            typer.echo(f"  check: {'ok' if ok else 'REJECTED'}: {why}")
+            if not ok:
+                rejected += 1
+                if target.is_dir():
+                    shutil.rmtree(target)
+                continue
+        write_variant(v, target)
+        typer.echo(f"  wrote {target}/plant.yaml")
+    if check:
+        typer.echo(f"{count - rejected} of {count} variants pass the twin check")

@@ -154,6 +154,9 @@ class Variant:
     rejected: list[Op]
     rename: dict[str, str]
     prompts_dir: Path
+    source_plant: Path
+    source_spec: Path | None
+    source_scenarios: list[Path]
 
     def kinds(self) -> set[str]:
         return {o.kind for o in self.ops}
@@ -920,6 +923,9 @@ def mutate(
         rejected=rejected,
         rename=dict(st.rename),
         prompts_dir=prompts_dir,
+        source_plant=plant_path,
+        source_spec=Path(spec_path) if spec_path is not None else None,
+        source_scenarios=paths,
     )
 
 
@@ -956,54 +962,82 @@ def write_variant(variant: Variant, out_dir: str | Path) -> Path:
 # --- the twin check ---------------------------------------------------------------------------
 
 
-def check_variant(variant: Variant, max_sim_s: float = 1500.0) -> tuple[bool, str]:
-    """SOP-teacher episodes of the variant on the twin, fault-free: one draw of each recipe of
-    its generator spec (so every procedure an edit touched runs), or its scenario files.
-    (ok, what ran and, for the first that did not complete, why)."""
+def _episodes(variant: Variant, loaded: LoadedPlant) -> list[tuple[str, str, list[dict] | None]]:
+    """(name, scenario text, plan) of the fault-free episodes that check a variant."""
+    if variant.spec_text is None:
+        return [(name, text, None) for name, text in variant.scenarios.items()]
+    gs = GeneratorSpec.model_validate(yaml.safe_load(variant.spec_text))
+    runs = []
+    for k, recipe in enumerate(gs.recipes):
+        if recipe.situation:
+            continue  # it ends with the alert it makes, by design
+        calm = gs.model_copy(update={"fault_rate": 0.0, "recipes": [recipe]})
+        d = draw(calm, random.Random(variant.seed * 1000 + k), k)
+        data = yaml.safe_load(d.scenario_text)
+        data.update(order=d.order, seed=variant.seed)
+        runs.append((d.name, yaml.safe_dump(data, sort_keys=False), d.plan))
+    return runs
+
+
+def _run_episode(loaded: LoadedPlant, name: str, text: str, plan: list[dict] | None, seed: int, max_sim_s: float):
+    """The end state of one SOP-teacher episode and its message (None: no plan to run it with)."""
     from services.twin_mujoco import ScenarioError, parse_scenario
     from shopfloor.orchestration.episode import Episode
     from shopfloor.teacher import SopTeacher
 
     try:
+        sc = parse_scenario(text, name, plant=loaded.plant)
+    except ScenarioError as exc:
+        return "invalid", exc.problems[0]
+    if plan is None:
+        plan = next(
+            ([t.model_dump() for t in ex.tasks] for ex in loaded.plant.planning_examples if ex.order == sc.order), None
+        )
+    if plan is None and len(loaded.plant.modules) == 1:
+        plan = [{"module": next(iter(loaded.plant.modules)), "task": sc.order or ""}]
+    if plan is None:
+        return None
+    teacher = SopTeacher(loaded, default_plan=plan)
+    with Episode(loaded, lambda m: teacher, scenario=sc, seed=seed, record=False) as ep:
+        result = ep.run(sc.order, max_sim_s=max_sim_s)
+    return result.state, result.message
+
+
+def _source_of(variant: Variant) -> Variant:
+    """The variant with no edit (same seed, same draws): what the source plant does."""
+    plain_spec = MutatorSpec(name="identity")
+    return mutate(variant.source_plant, variant.source_spec, plain_spec, variant.seed, scenario_paths=variant.source_scenarios)
+
+
+def check_variant(variant: Variant, max_sim_s: float = 600.0) -> tuple[bool, str]:
+    """SOP-teacher episodes of the variant on the twin, fault-free: one draw of each recipe
+    of its generator spec (every procedure an edit touched runs), or its scenario files.
+    Each must complete, or, where the source plant's own episode does not complete either
+    (a step the SOP program cannot take), end as the source's does. (ok, what happened)."""
+    try:
         loaded = variant.load()
     except PlantError as exc:
         return False, f"invalid plant: {exc.problems[0]}"
-    runs: list[tuple[str, str, list[dict] | None]] = []  # (name, scenario text, plan)
-    if variant.spec_text is not None:
-        gs = GeneratorSpec.model_validate(yaml.safe_load(variant.spec_text))
-        for k, recipe in enumerate(gs.recipes):
-            if recipe.situation:
-                continue  # it ends with the alert it makes, by design
-            calm = gs.model_copy(update={"fault_rate": 0.0, "recipes": [recipe]})
-            d = draw(calm, random.Random(variant.seed * 1000 + k), k)
-            data = yaml.safe_load(d.scenario_text)
-            data.update(order=d.order, seed=variant.seed)
-            runs.append((d.name, yaml.safe_dump(data, sort_keys=False), d.plan))
-    else:
-        runs = [(name, text, None) for name, text in variant.scenarios.items()]
+    runs = _episodes(variant, loaded)
     if not runs:
         return False, "no generator spec and no scenario file to run"
     done = []
+    source: tuple[LoadedPlant, dict] | None = None
     for name, text, plan in runs:
-        try:
-            sc = parse_scenario(text, name, plant=loaded.plant)
-        except ScenarioError as exc:
-            return False, f"{name}: {exc.problems[0]}"
-        if plan is None:
-            plan = next(
-                ([t.model_dump() for t in ex.tasks] for ex in loaded.plant.planning_examples if ex.order == sc.order),
-                None,
-            )
-        if plan is None and len(loaded.plant.modules) == 1:
-            plan = [{"module": next(iter(loaded.plant.modules)), "task": sc.order or ""}]
-        if plan is None:
-            continue  # a scenario whose plan no planning example gives
-        teacher = SopTeacher(loaded, default_plan=plan)
-        with Episode(loaded, lambda m, t=teacher: t, scenario=sc, seed=variant.seed, record=False) as ep:
-            result = ep.run(sc.order, max_sim_s=max_sim_s)
-        if result.state != "completed":
-            return False, f"{name}: {result.state}: {result.message}"
-        done.append(name)
+        got = _run_episode(loaded, name, text, plan, variant.seed, max_sim_s)
+        if got is None:
+            continue  # no planning example gives the plan of its order
+        state, message = got
+        if state != "completed":
+            if source is None:
+                src = _source_of(variant)
+                source = (src.load(), {n: (t, p) for n, t, p in _episodes(src, src.load())})
+            src_loaded, src_runs = source
+            theirs = _run_episode(src_loaded, name, *src_runs[name], variant.seed, max_sim_s) if name in src_runs else None
+            if theirs is None or theirs[0] != state:
+                return False, f"{name}: {state}: {message}"
+            state = f"{state} (as the source plant)"
+        done.append(f"{name}: {state}")
     if not done:
         return False, "no scenario with a known plan to run"
-    return True, f"completed: {', '.join(done)}"
+    return True, "; ".join(done)
