@@ -85,7 +85,9 @@ def test_a_renamed_lab_variant_loads_and_its_prompts_name_only_the_new_names(ren
 def test_the_teacher_labels_a_renamed_variant_with_the_new_names(renamed, tmp_path):
     v, loaded, out = renamed
     spec = load_spec(out / "generator.yaml")
-    small = spec.model_copy(update={"faults": [f for f in spec.faults if f["fault"] in ("holder_stuck", "conveyor_stuck")]})
+    small = spec.model_copy(
+        update={"faults": [f for f in spec.faults if f["fault"] in ("holder_stuck", "conveyor_stuck")]}
+    )
     manifest, stats = generate(loaded, small, tmp_path / "ds", scenarios=2, seed=1)
     assert not stats.failures and stats.completed + stats.stopped == 2
     _, suites = read_dataset(tmp_path / "ds")
@@ -149,7 +151,9 @@ def test_a_reordered_chain_still_completes_on_the_twin(default):
 
 @pytest.mark.parametrize("name", ["sorter", "bottling"])
 def test_variants_of_the_sorter_and_the_bottling_plant_load(default, name, tmp_path):
-    always = MutatorSpec(name="all", **{k: getattr(default, k).model_copy(update={"p": 1.0}) for k in KINDS if k != "module"})
+    always = MutatorSpec(
+        name="all", **{k: getattr(default, k).model_copy(update={"p": 1.0}) for k in KINDS if k != "module"}
+    )
     v = mutate(ROOT / "plants" / f"{name}.yaml", None, always, seed=2)
     assert "rename" in v.kinds() and v.scenarios
     loaded = load_plant(write_variant(v, tmp_path))
@@ -160,7 +164,9 @@ def test_variants_of_the_sorter_and_the_bottling_plant_load(default, name, tmp_p
 
     load_scenario(tmp_path / "scenarios" / f"{name}_default.yaml", plant=loaded.plant)
     for mid in loaded.plant.modules:
-        assert not _old_names_in(PromptRenderer(loaded).operator(mid, []), {k: x for k, x in v.rename.items() if " " not in k})
+        assert not _old_names_in(
+            PromptRenderer(loaded).operator(mid, []), {k: x for k, x in v.rename.items() if " " not in k}
+        )
 
 
 def test_a_bad_mutator_spec_is_a_clear_error(tmp_path):

@@ -88,7 +88,14 @@ class ParamsSpec(_Op):
 class ReorderSpec(_Op):
     swaps: int = Field(1, ge=1)
     effects: list[str] = Field(
-        default_factory=lambda: ["machine_check", "machine_status", "rfid_verify", "export_verify", "query_inventory", "query_free_shelf"],
+        default_factory=lambda: [
+            "machine_check",
+            "machine_status",
+            "rfid_verify",
+            "export_verify",
+            "query_inventory",
+            "query_free_shelf",
+        ],
         description="Effect types of calls that may change places in a chain (they move nothing).",
     )
 
@@ -386,23 +393,23 @@ def _op_rename(st: _State, spec: RenameSpec) -> None:
         for i, old in enumerate(order, 1):
             if rng.random() >= spec.share:
                 continue
-            new = _pattern_name(pattern, i, offset)
-            if new in taken or new == old:
+            new_id = _pattern_name(pattern, i, offset)
+            if new_id in taken or new_id == old:
                 continue
-            taken.add(new)
-            ren.add(old, new)
+            taken.add(new_id)
+            ren.add(old, new_id)
     # Functions: a whole-name table, patterns, then their words (one choice per variant).
     word_choice = {w: rng.choice(alts) for w, alts in spec.function_words.items() if rng.random() < spec.share}
     pattern_choice = [(re.compile(p.match), rng.choice(p.to)) for p in spec.function_patterns]
     for name in sorted(_functions(plant)):
         own_tokens = [ren.tokens.get(w, w) for w in name.split("_")]
         if rng.random() >= spec.share:
-            new = "_".join(own_tokens)  # a renamed component in its name is renamed all the same
-            if new != name and new not in taken:
-                taken.add(new)
-                ren.add(name, new)
+            kept = "_".join(own_tokens)  # a renamed component in its name is renamed all the same
+            if kept != name and kept not in taken:
+                taken.add(kept)
+                ren.add(name, kept)
             continue
-        new = None
+        new: str | None = None
         if name in spec.function_names:
             new = rng.choice(spec.function_names[name])
         else:
@@ -420,7 +427,7 @@ def _op_rename(st: _State, spec: RenameSpec) -> None:
     # Module display names, word by word.
     names = {m["name"] for m in (plant.get("modules") or {}).values()}
     word_pick = {w: rng.choice(alts) for w, alts in spec.module_words.items()}
-    for mid, m in (plant.get("modules") or {}).items():
+    for m in (plant.get("modules") or {}).values():
         old = m["name"]
         if rng.random() >= spec.share:
             continue
@@ -551,7 +558,13 @@ def _op_params(st: _State, spec: ParamsSpec) -> None:
                 for v in p.get("enum") or []:
                     if isinstance(v, str) and v in spec.enum_values and v not in values:
                         values[v] = rng.choice(spec.enum_values[v])
-    enum_all = {v for part in _modules_and_fragments(plant) for f in part.get("functions") or [] for p in f.get("params") or [] for v in p.get("enum") or []}
+    enum_all = {
+        v
+        for part in _modules_and_fragments(plant)
+        for f in part.get("functions") or []
+        for p in f.get("params") or []
+        for v in p.get("enum") or []
+    }
     values = {k: v for k, v in values.items() if v != k and v not in enum_all}
     if values and len(set(values.values())) == len(values):
         quoted = re.compile(r"(['\"])(" + "|".join(map(re.escape, values)) + r")\1")
@@ -587,13 +600,21 @@ def _op_params(st: _State, spec: ParamsSpec) -> None:
     # Alert texts: phrases inside the expected reactions' quoted reasons.
     if spec.alert_phrases:
         changed = 0
-        rx = re.compile(r"(?<![A-Za-z])(" + "|".join(map(re.escape, sorted(spec.alert_phrases, key=len, reverse=True))) + r")(?![A-Za-z])")
+        rx = re.compile(
+            r"(?<![A-Za-z])("
+            + "|".join(map(re.escape, sorted(spec.alert_phrases, key=len, reverse=True)))
+            + r")(?![A-Za-z])"
+        )
         for part in _modules_and_fragments(plant):
             reactions = part.get("expected_reactions") or {}
             for k, v in reactions.items():
                 if rng.random() < 0.5:
                     continue
-                new = re.sub(r"'([^']*)'", lambda m: "'" + rx.sub(lambda w: rng.choice(spec.alert_phrases[w.group(1)]), m.group(1)) + "'", v)
+                new = re.sub(
+                    r"'([^']*)'",
+                    lambda m: "'" + rx.sub(lambda w: rng.choice(spec.alert_phrases[w.group(1)]), m.group(1)) + "'",
+                    v,
+                )
                 if new != v:
                     reactions[k] = new
                     changed += 1
@@ -698,7 +719,8 @@ def _op_paraphrase(st: _State, spec: ParaphraseSpec) -> None:
     patterns = [
         re.compile(p)
         for a in (plant.get("agents") or {}).values()
-        for sel in ((a.get("subscription") or {}).get("include") or []) + ((a.get("subscription") or {}).get("exclude") or [])
+        for sel in ((a.get("subscription") or {}).get("include") or [])
+        + ((a.get("subscription") or {}).get("exclude") or [])
         for p in sel.get("patterns") or []
     ]
     for part in _modules_and_fragments(plant):
@@ -882,7 +904,11 @@ def mutate(
     gen = None
     if spec_path is not None:
         gen = _plain(yaml.safe_load(Path(spec_path).read_text(encoding="utf-8")))
-    paths = [Path(p) for p in scenario_paths] if scenario_paths is not None else _scenario_files(plant_path, source.plant.name)
+    paths = (
+        [Path(p) for p in scenario_paths]
+        if scenario_paths is not None
+        else _scenario_files(plant_path, source.plant.name)
+    )
     scenarios = {p.name: _plain(yaml.safe_load(p.read_text(encoding="utf-8"))) for p in paths}
     rng = random.Random(f"{source.plant.name}:{seed}")
     st = _State(plant, gen, scenarios, rng)
@@ -967,7 +993,7 @@ def _episodes(variant: Variant, loaded: LoadedPlant) -> list[tuple[str, str, lis
     if variant.spec_text is None:
         return [(name, text, None) for name, text in variant.scenarios.items()]
     gs = GeneratorSpec.model_validate(yaml.safe_load(variant.spec_text))
-    runs = []
+    runs: list[tuple[str, str, list[dict] | None]] = []
     for k, recipe in enumerate(gs.recipes):
         if recipe.situation:
             continue  # it ends with the alert it makes, by design
@@ -979,7 +1005,9 @@ def _episodes(variant: Variant, loaded: LoadedPlant) -> list[tuple[str, str, lis
     return runs
 
 
-def _run_episode(loaded: LoadedPlant, name: str, text: str, plan: list[dict] | None, seed: int, max_sim_s: float):
+def _run_episode(
+    loaded: LoadedPlant, name: str, text: str, plan: list[dict] | None, seed: int, max_sim_s: float
+) -> tuple[str, str] | None:
     """The end state of one SOP-teacher episode and its message (None: no plan to run it with)."""
     from services.twin_mujoco import ScenarioError, parse_scenario
     from shopfloor.orchestration.episode import Episode
@@ -1006,7 +1034,9 @@ def _run_episode(loaded: LoadedPlant, name: str, text: str, plan: list[dict] | N
 def _source_of(variant: Variant) -> Variant:
     """The variant with no edit (same seed, same draws): what the source plant does."""
     plain_spec = MutatorSpec(name="identity")
-    return mutate(variant.source_plant, variant.source_spec, plain_spec, variant.seed, scenario_paths=variant.source_scenarios)
+    return mutate(
+        variant.source_plant, variant.source_spec, plain_spec, variant.seed, scenario_paths=variant.source_scenarios
+    )
 
 
 def check_variant(variant: Variant, max_sim_s: float = 600.0) -> tuple[bool, str]:
@@ -1033,7 +1063,10 @@ def check_variant(variant: Variant, max_sim_s: float = 600.0) -> tuple[bool, str
                 src = _source_of(variant)
                 source = (src.load(), {n: (t, p) for n, t, p in _episodes(src, src.load())})
             src_loaded, src_runs = source
-            theirs = _run_episode(src_loaded, name, *src_runs[name], variant.seed, max_sim_s) if name in src_runs else None
+            theirs = None
+            if name in src_runs:
+                src_text, src_plan = src_runs[name]
+                theirs = _run_episode(src_loaded, name, src_text, src_plan, variant.seed, max_sim_s)
             if theirs is None or theirs[0] != state:
                 return False, f"{name}: {state}: {message}"
             state = f"{state} (as the source plant)"
