@@ -14,7 +14,7 @@ modules:
   sorting_cell:
     name: Sorting Cell
     role: responsible for reading the tag of each arriving parcel and routing it to the accepted outlet or to the reject bin
-    capabilities: ["sort the incoming parcels, rejecting those whose tag says '<reject criterion>'"]
+    capabilities: ["sort one parcel, sending it to the reject bin if its tag says '<reject criterion>'"]
     component_intro: "There are three belts in this sorting cell. They carry the parcels:"
     components:
       - {kind: conveyor, id: infeed_belt, start: [0.0, 0.0], end: [1.0, 0.0], speed: 0.2, feeds: accept_belt,
@@ -29,6 +29,8 @@ modules:
          description: "PE2 is a photo eye at the end of the accept belt; it sees a parcel leave."}
       - {kind: holder, id: gate, conveyor: infeed_belt, at: 0.5, release_time: 2.0,
          description: "The gate stops each parcel at the tag reader until it is opened."}
+      - {kind: proximity_sensor, id: PE4, conveyor: reject_chute, at: 0.1, range: 0.03,
+         description: "PE4 is a photo eye on the reject chute; it sees a rejected parcel go to the bin."}
       - {kind: proximity_sensor, id: PE3, conveyor: infeed_belt, at: 0.5, range: 0.03,
          description: "PE3 is a photo eye at the gate; it sees a parcel waiting there."}
       - {kind: rfid_reader, id: tag_reader, conveyor: infeed_belt, at: 0.5,
@@ -72,6 +74,7 @@ modules:
       - {id: parcel_at_gate, trigger: {kind: rising, component: PE3}, text: "PE3 sees a parcel at the gate."}
       - {id: parcel_left_gate, trigger: {kind: falling, component: PE3}, text: "The parcel has left the gate."}
       - {id: parcel_shipped, trigger: {kind: rising, component: PE2}, text: "PE2 sees a parcel at the shipping outlet."}
+      - {id: parcel_rejected, trigger: {kind: rising, component: PE4}, text: "PE4 sees a parcel on the reject chute."}
       - {id: belts_started, trigger: {kind: outcome, component: infeed_belt, outcome: started}, source: Operator, text: "The belts run for {{ data.time }} seconds."}
       - {id: belts_failed, trigger: {kind: outcome, component: infeed_belt, outcome: failed}, text: "The belts do not move."}
       - {id: gate_opened, trigger: {kind: outcome, component: gate, outcome: released}, text: "The gate is open."}
@@ -82,16 +85,29 @@ modules:
       - {id: operator_called, trigger: {kind: outcome, function: call_operator, outcome: sent}, source: Operator, text: "An operator is called: {{ data.reason }}."}
     sop:
       - name: sorting
+        done: [parcel_shipped, parcel_rejected]
         steps:
           - {when: parcel_arrived, do: "run_belts('forward', 6)", text: "When PE1 sees a parcel at the infeed, run the belts forward for 6 seconds."}
           - {when: parcel_at_gate, do: "read_tag()", text: "When PE3 sees a parcel at the gate, read its tag."}
-          - {when: tag_read, text: "When the tag is read, set the diverter to divert if the tag matches the order's reject criterion, otherwise to continue."}
+          - {when: tag_read, do: "set_diverter('{{ 'divert' if task.criterion and task.criterion in data.info else 'continue' }}')",
+             text: "When the tag is read, set the diverter to divert if the tag matches the order's reject criterion, otherwise to continue."}
           - {when: diverter_set, do: "open_gate()", text: "When the diverter is set, open the gate."}
           - {when: parcel_left_gate, do: "run_belts('forward', 6)", text: "When the parcel has left the gate, run the belts forward for 6 seconds."}
     expected_reactions:
       gate_stuck: "call_operator('gate failure')"
       tag_failed: "call_operator('tag unreadable')"
       belts_failed: "call_operator('belt failure')"
+
+# The order's reject criterion is the quoted text of the task ("... whose tag says 'damaged'").
+task_patterns:
+  - "'(?P<criterion>[^']+)'"
+
+planning_examples:
+  - order: "sort the incoming parcels, rejecting those whose tag says 'damaged'"
+    tasks:
+      - {module: sorting_cell, task: "sort one parcel, sending it to the reject bin if its tag says 'damaged'"}
+      - {module: sorting_cell, task: "sort one parcel, sending it to the reject bin if its tag says 'damaged'"}
+      - {module: sorting_cell, task: "sort one parcel, sending it to the reject bin if its tag says 'damaged'"}
 
 agents:
   sorter_operator:

@@ -90,8 +90,13 @@ def test_a_plant_without_scenario_files(tmp_path):
     assert d.spec.recipes and d.spec.recipes[0].name == "example_0"
     assert not [n for n in d.notes if "dry run ends" in n and "example_0:" in n], d.notes
     # Without them the error says what to add.
+    raw = yaml.safe_load((PLANTS / "sorter.yaml").read_text())
+    raw.pop("planning_examples", None)
+    raw["plant"]["prompts"] = str(PLANTS.parent / "prompts")
+    bare = tmp_path / "sorter.yaml"
+    bare.write_text(yaml.safe_dump(raw, sort_keys=False))
     with pytest.raises(DeriveError, match=r"add a scenario file .*sorter_<name>\.yaml.* or a planning example"):
-        derive(load_plant(PLANTS / "sorter.yaml"), scenarios=[])
+        derive(load_plant(bare), scenarios=[])
 
 
 def test_fault_templates_render_to_valid_faults(derived):
@@ -138,6 +143,7 @@ def test_cli_generate_without_spec_derives_one(tmp_path):
 def test_cli_derive_spec_says_what_to_add(tmp_path):
     plant = yaml.safe_load((PLANTS / "sorter.yaml").read_text())
     plant["plant"]["name"] = "lonely"
+    plant.pop("planning_examples", None)
     plant["plant"]["prompts"] = str(ROOT / "prompts")
     path = tmp_path / "lonely.yaml"
     path.write_text(yaml.safe_dump(plant))

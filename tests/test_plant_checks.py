@@ -38,7 +38,7 @@ def test_a_data_field_the_outcome_does_not_carry(tmp_path):
         "The belts run for {{ data.tme }} seconds.",
     )
     msg = _error(path)
-    assert f"{path}:{line}:" in msg and "modules.sorting_cell.events[7].text" in msg
+    assert f"{path}:{line}:" in msg and "modules.sorting_cell.events[8].text" in msg
     assert "unknown data field 'data.tme'. Did you mean 'data.time'?" in msg
 
 

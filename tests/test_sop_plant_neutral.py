@@ -4,6 +4,7 @@ apart by `where:`, the idle function whatever its name, calls found by the call 
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -32,10 +33,14 @@ def _branching_sorter(tmp_path: Path):
         '      - {id: tag_reject, trigger: {kind: outcome, component: tag_reader, outcome: read, where: {info: reject}}, text: "The tag says reject."}\n'
         '      - {id: tag_pass, trigger: {kind: outcome, component: tag_reader, outcome: read, where: {info: pass}}, text: "The tag says pass."}\n',
     )
-    text = text.replace(
-        '          - {when: tag_read, text: "When the tag is read, set the diverter to divert if the tag matches the order\'s reject criterion, otherwise to continue."}\n',
-        '          - {when: tag_reject, do: "set_diverter(\'divert\')", text: "When the tag says reject, divert."}\n'
-        '          - {when: tag_pass, do: "set_diverter(\'continue\')", text: "When the tag says pass, continue."}\n',
+    text = re.sub(
+        r"          - \{when: tag_read, .*?\}\n(?=          - \{when: diverter_set)",
+        lambda _: (
+            '          - {when: tag_reject, do: "set_diverter(\'divert\')", text: "When the tag says reject, divert."}\n'
+            '          - {when: tag_pass, do: "set_diverter(\'continue\')", text: "When the tag says pass, continue."}\n'
+        ),
+        text,
+        flags=re.S,
     )
     assert "tag_pass" in text and "when: tag_pass" in text
     return _plant(tmp_path, text)

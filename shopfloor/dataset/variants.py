@@ -246,8 +246,8 @@ def _token_re(names: Iterable[str]) -> re.Pattern | None:
 
 @dataclass
 class _Renamer:
-    """One identifier map applied to every string: identifier-like names (``BG56``,
-    ``conveyor_1_run``) as whole tokens anywhere; word-like ones (``load``, ``gate``) only
+    """One identifier map applied to every string: identifier-like names (``PX3``,
+    ``run_belt_1``) as whole tokens anywhere; word-like ones (``load``, ``gate``) only
     where a string is the name or calls it (``load(``); display names as phrases."""
 
     tokens: dict[str, str] = field(default_factory=dict)
