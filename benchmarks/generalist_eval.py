@@ -1,0 +1,118 @@
+"""Command accuracy of operator models per held-out group (issue #17), greedy, grammar on.
+
+    .venv/bin/python benchmarks/generalist_eval.py -m local/gemma3-270m+generalist -m local/gemma3-270m+lab4 \
+        [--heldout datasets/heldout] [--dev ../shared/benchmarks/paper_dev.jsonl] [--json out.json]
+
+Groups: every ``<heldout>/<group>/<dataset>/`` (each dataset rendered with the plant its
+manifest names), the lab's own test split (``datasets/lab``, split test) and the reference
+dev file when it is there. For ``lab_*`` groups (edits of the lab) the cases on an edited SOP
+step (tag ``edited_step=yes``) are reported apart; ``--other-limit`` caps the other cases
+evaluated per dataset there (a seeded sample), since the edited steps are what is measured.
+Models run one after another (one llama.cpp model in memory at a time); the SOP program is
+the reference (100 % by construction on teacher-labelled cases). Prints a table; ``--json``
+writes every report (rows per case included).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from shopfloor.dataset.evaluate import evaluate, model_answerer  # noqa: E402
+from shopfloor.dataset.importer import import_reference_jsonl  # noqa: E402
+from shopfloor.dataset.metrics import summarize  # noqa: E402
+from shopfloor.dataset.model import dataset_plant_file, read_dataset, split_of  # noqa: E402
+from shopfloor.llm.backends import backend_for  # noqa: E402
+from shopfloor.llm.local import local_model  # noqa: E402
+from shopfloor.plant.loader import load_plant  # noqa: E402
+
+
+def selections(heldout: Path, dev: Path | None, other_limit: int | None, seed: int) -> list[dict]:
+    """What is evaluated: (group, dataset, plant, cases) rows."""
+    out: list[dict] = []
+    for group_dir in sorted(p for p in heldout.iterdir() if p.is_dir() and p.name != "plants"):
+        for ds in sorted(p for p in group_dir.iterdir() if (p / "manifest.json").is_file()):
+            plant = load_plant(dataset_plant_file(ds) or ROOT / "plants" / "lab.yaml")
+            _, suites = read_dataset(ds)
+            cases = [c for _, cs in sorted(suites.items()) for c in cs]
+            if group_dir.name.startswith("lab_") and other_limit is not None:
+                edited = [c for c in cases if c.tags.get("edited_step") == "yes"]
+                others = [c for c in cases if c.tags.get("edited_step") != "yes"]
+                random.Random(seed).shuffle(others)
+                cases = edited + sorted(others[:other_limit], key=lambda c: c.id)
+            out.append({"group": group_dir.name, "dataset": str(ds), "plant": plant, "cases": cases})
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    _, suites = read_dataset(ROOT / "datasets" / "lab")
+    test = [c for name, cs in sorted(suites.items()) if split_of(name) == "test" for c in cs]
+    out.append({"group": "lab_test", "dataset": "datasets/lab (split test)", "plant": lab, "cases": test})
+    if dev is not None and dev.is_file():
+        report = import_reference_jsonl(dev, lab)
+        out.append({"group": "dev", "dataset": str(dev), "plant": lab, "cases": report.cases})
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("-m", "--model", action="append", required=True)
+    ap.add_argument("--heldout", type=Path, default=ROOT / "datasets" / "heldout")
+    ap.add_argument("--dev", type=Path, default=ROOT.parent / "shared" / "benchmarks" / "paper_dev.jsonl")
+    ap.add_argument("--group", action="append", help="only these groups (repeatable)")
+    ap.add_argument("--other-limit", type=int, default=12, help="cases not on an edited step, per lab_* dataset")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args(argv)
+    rows = selections(args.heldout, args.dev, args.other_limit, args.seed)
+    if args.group:
+        rows = [r for r in rows if r["group"] in args.group]
+    results: dict = {"models": args.model, "load_avg_start": os.getloadavg(), "groups": {}}
+    for model in args.model:
+        t0 = time.perf_counter()
+        for r in rows:
+            lp = r["plant"]
+            resolved = lp.plant.resolve_model(model)
+            answerer = model_answerer(lp, backend_for(resolved), resolved, grammar=True)
+            report = evaluate(lp, r["cases"], answerer, model, r["dataset"], progress=True)
+            g = results["groups"].setdefault(r["group"], {}).setdefault(model, [])
+            g.append(report)
+        if model.startswith("local/"):
+            local_model(model.split("/", 1)[1]).unload()
+        results.setdefault("wall_s", {})[model] = round(time.perf_counter() - t0, 1)
+    results["load_avg_end"] = os.getloadavg()
+    summary: dict = {}
+    print(f"{'group':<14}{'model':<34}{'all':>18}{'sop':>18}{'unexpected':>18}{'edited steps':>18}")
+    for group, by_model in results["groups"].items():
+        for model, reports in by_model.items():
+            cases = [c for rep in reports for c in rep["cases"]]
+            s = summarize(cases)
+            edited = []
+            for rep, sel in zip(reports, [x for x in rows if x["group"] == group], strict=True):
+                ids = {c.id for c in sel["cases"] if c.tags.get("edited_step") == "yes"}
+                edited += [c for c in rep["cases"] if c["id"] in ids]
+            s["edited_step"] = summarize(edited)["overall"] if edited else None
+            summary.setdefault(group, {})[model] = s
+
+            def cell(b):
+                return f"{b['strict']:.1%}/{b['lenient']:.1%} ({b['n']})" if b and b.get("n") else "-"
+
+            print(
+                f"{group:<14}{model[-32:]:<34}{cell(s['overall']):>18}{cell(s['sop']):>18}"
+                f"{cell(s['unexpected']):>18}{cell(s['edited_step']):>18}"
+            )
+    results["summary"] = summary
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(results, indent=2, ensure_ascii=False, default=str) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,202 @@
+"""Data for the generalist operator (issue #17): plant variants and generated plants, each
+labelled by the SOP teacher on the twin, and the held-out groups it is measured on.
+
+    .venv/bin/python scripts/generalist_data.py [--out datasets/generalist] [--heldout datasets/heldout]
+
+Train (``<out>/train/<name>/``, one dataset per plant, its plant in ``<out>/plants/<name>/``):
+- variants of the lab with every kind of edit but ``retime`` and ``reorder`` (those kinds
+  of edit on the lab are held out), plants/mutators/default.yaml;
+- the bottling plant and variants of it (every kind of edit);
+- generated plants of the families but the held-out one (shopfloor.dataset.procgen).
+Held out (``<heldout>/<group>/<name>/``), never trained on:
+- ``sorter``: plants/sorter.yaml (a derived generator spec);
+- ``<family>``: generated plants of the held-out family (default ``divert``);
+- ``lab_retime``, ``lab_reorder``: lab variants with only that kind of edit; their cases of
+  an edited SOP step are tagged ``edited_step=yes``.
+Every dataset's manifest names its plant file (``plant_file``), so ``shopfloor finetune``
+and ``shopfloor eval`` render its prompts with that plant. Writes ``<out>/groups.json`` and
+``<heldout>/groups.json`` (what was made, with the edits of each variant).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from shopfloor.dataset.derive import derive_spec, spec_to_yaml  # noqa: E402
+from shopfloor.dataset.generate import generate, load_spec  # noqa: E402
+from shopfloor.dataset.model import read_dataset, write_dataset  # noqa: E402
+from shopfloor.dataset.procgen import FAMILIES, generate_plant, write_generated  # noqa: E402
+from shopfloor.dataset.variants import KINDS, check_variant, load_mutator, mutate, write_variant  # noqa: E402
+from shopfloor.plant.loader import load_plant  # noqa: E402
+
+PLANTS = ROOT / "plants"
+
+
+def _label(plant_file: Path, spec_file: Path | None, out: Path, scenarios: int, seed: int) -> dict:
+    """Generate ``scenarios`` with the SOP teacher into ``out``; the spec derived if none."""
+    loaded = load_plant(plant_file)
+    if spec_file is None or not spec_file.is_file():
+        spec_file = plant_file.parent / "generator.yaml"
+        spec_file.write_text(spec_to_yaml(derive_spec(loaded)), encoding="utf-8")
+    spec = load_spec(spec_file)
+    t = time.perf_counter()
+    manifest, stats = generate(loaded, spec, out, scenarios, seed=seed)
+    return {
+        "plant": loaded.plant.name,
+        "plant_file": str(plant_file.relative_to(ROOT)),
+        "dataset": str(out.relative_to(ROOT)),
+        "cases": manifest.counts["total"]["cases"],
+        "types": manifest.counts["type"],
+        "failed_scenarios": len(stats.failures),
+        "seconds": round(time.perf_counter() - t, 1),
+    }
+
+
+def _steps(loaded) -> set[tuple[str, str]]:
+    return {
+        (mid, " ".join(step.text.split()))
+        for mid, module in loaded.plant.modules.items()
+        for proc in module.sop
+        for step in proc.steps
+        if step.text
+    }
+
+
+def _tag_edited_steps(dataset: Path, source: Path, variant_plant: Path) -> dict:
+    """Tag each case ``edited_step=yes|no``: yes where its SOP step is one the edit changed."""
+    edited = _steps(load_plant(variant_plant)) - _steps(load_plant(source))
+    manifest, suites = read_dataset(dataset)
+    n = 0
+    for cases in suites.values():
+        for c in cases:
+            hit = c.type == "sop" and (c.point.module, " ".join(c.reason.split())) in edited
+            c.tags["edited_step"] = "yes" if hit else "no"
+            n += hit
+    assert manifest is not None
+    write_dataset(dataset, suites, manifest)
+    return {"edited_steps": len(edited), "cases_on_edited_steps": n}
+
+
+def _variant(plant: Path, spec: Path | None, mutator, seed: int, exclude, plants_dir: Path, tries: int = 6):
+    """A variant that passes the twin check (seeds seed, seed + 1000, ... until one does)."""
+    for k in range(tries):
+        v = mutate(plant, spec, mutator, seed + 1000 * k, exclude_kinds=exclude)
+        if not v.ops:
+            continue
+        ok, why = check_variant(v)
+        if ok:
+            target = plants_dir / v.name
+            write_variant(v, target)
+            return v, target / "plant.yaml"
+        print(f"  {v.name}: rejected by the twin check: {why}", file=sys.stderr)
+    raise RuntimeError(f"no valid variant of {plant} from seed {seed}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", type=Path, default=ROOT / "datasets" / "generalist")
+    ap.add_argument("--heldout", type=Path, default=ROOT / "datasets" / "heldout")
+    ap.add_argument("--mutator", type=Path, default=PLANTS / "mutators" / "default.yaml")
+    ap.add_argument("--lab-variants", type=int, default=6)
+    ap.add_argument("--bottling-variants", type=int, default=4)
+    ap.add_argument("--generated", type=int, default=5, help="generated plants per trained family")
+    ap.add_argument("--heldout-family", default="divert", choices=sorted(FAMILIES))
+    ap.add_argument("--heldout-generated", type=int, default=3)
+    ap.add_argument("--heldout-lab-variants", type=int, default=2, help="per held-out kind of edit")
+    ap.add_argument("--scenarios", type=int, default=14, help="scenarios per trained plant")
+    ap.add_argument("--heldout-scenarios", type=int, default=16)
+    ap.add_argument(
+        "--heldout-lab-scenarios",
+        type=int,
+        default=48,
+        help="per held-out lab variant (few cases reach an edited step)",
+    )
+    ap.add_argument("--only", choices=["train", "heldout"], help="make only one side")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    mutator = load_mutator(args.mutator)
+    lab, lab_spec, bottling = PLANTS / "lab.yaml", PLANTS / "generators" / "lab.yaml", PLANTS / "bottling.yaml"
+    held_kinds = ("retime", "reorder")
+    s = args.seed
+
+    def log(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
+    if args.only in (None, "train"):
+        out, plants_dir = args.out, args.out / "plants"
+        made: list[dict] = []
+
+        def add(plant_file: Path, spec: Path | None, name: str, **extra) -> None:
+            row = _label(plant_file, spec, out / "train" / name, args.scenarios, s + len(made))
+            made.append({**row, **extra})
+            log(f"train {name}: {row['cases']} cases ({row['seconds']} s)")
+
+        for k in range(args.lab_variants):
+            v, pf = _variant(lab, lab_spec, mutator, s + 1 + k, held_kinds, plants_dir)
+            add(pf, pf.parent / "generator.yaml", v.name, edits=[str(op) for op in v.ops])
+        add(bottling, None, "bottling")
+        for k in range(args.bottling_variants):
+            v, pf = _variant(bottling, None, mutator, s + 1 + k, (), plants_dir)
+            add(pf, None, v.name, edits=[str(op) for op in v.ops])
+        for family in sorted(FAMILIES):
+            if family == args.heldout_family:
+                continue
+            for k in range(args.generated):
+                gp = generate_plant(family, s + 1 + k)
+                target = plants_dir / f"{family}_{s + 1 + k}"
+                pf = write_generated(gp, target)
+                add(pf, target / "generator.yaml", target.name, family=family)
+        (out / "groups.json").write_text(
+            json.dumps({"kinds_held_out_on_the_lab": list(held_kinds), "train": made}, indent=2) + "\n"
+        )
+        log(f"train: {sum(r['cases'] for r in made)} cases on {len(made)} plants")
+
+    if args.only in (None, "heldout"):
+        out, plants_dir = args.heldout, args.heldout / "plants"
+        groups: dict[str, list[dict]] = {}
+
+        def hold(group: str, plant_file: Path, spec: Path | None, name: str, n: int | None = None, **extra) -> dict:
+            row = _label(plant_file, spec, out / group / name, n or args.heldout_scenarios, s + 500 + len(groups))
+            row.update(extra)
+            groups.setdefault(group, []).append(row)
+            log(f"heldout {group}/{name}: {row['cases']} cases ({row['seconds']} s)")
+            return row
+
+        sorter_dir = plants_dir / "sorter"
+        sorter_dir.mkdir(parents=True, exist_ok=True)
+        spec_file = sorter_dir / "generator.yaml"
+        spec_file.write_text(spec_to_yaml(derive_spec(load_plant(PLANTS / "sorter.yaml"))), encoding="utf-8")
+        hold("sorter", PLANTS / "sorter.yaml", spec_file, "sorter")
+        for k in range(args.heldout_generated):
+            gp = generate_plant(args.heldout_family, s + 101 + k)
+            target = plants_dir / f"{args.heldout_family}_{s + 101 + k}"
+            pf = write_generated(gp, target)
+            hold(args.heldout_family, pf, target / "generator.yaml", target.name)
+        for i, kind in enumerate(held_kinds):
+            others = [k for k in KINDS if k != kind]
+            for k in range(args.heldout_lab_variants):
+                v, pf = _variant(lab, lab_spec, mutator, s + 100 * (i + 1) + k, others, plants_dir)
+                row = hold(
+                    f"lab_{kind}",
+                    pf,
+                    pf.parent / "generator.yaml",
+                    v.name,
+                    n=args.heldout_lab_scenarios,
+                    edits=[str(op) for op in v.ops],
+                )
+                row.update(_tag_edited_steps(out / f"lab_{kind}" / v.name, lab, pf))
+        (out / "groups.json").write_text(json.dumps(groups, indent=2) + "\n")
+        for g, rows in groups.items():
+            log(f"heldout {g}: {sum(r['cases'] for r in rows)} cases on {len(rows)} plants")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
