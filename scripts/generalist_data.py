@@ -39,15 +39,23 @@ from shopfloor.plant.loader import load_plant  # noqa: E402
 PLANTS = ROOT / "plants"
 
 
-def _label(plant_file: Path, spec_file: Path | None, out: Path, scenarios: int, seed: int) -> dict:
-    """Generate ``scenarios`` with the SOP teacher into ``out``; the spec derived if none."""
+def _label(
+    plant_file: Path,
+    spec_file: Path | None,
+    out: Path,
+    scenarios: int,
+    seed: int,
+    visited: list | None = None,
+) -> dict:
+    """Generate ``scenarios`` with the SOP teacher into ``out``; the spec derived if none.
+    ``visited`` receives every decision point before balancing."""
     loaded = load_plant(plant_file)
     if spec_file is None or not spec_file.is_file():
         spec_file = plant_file.parent / "generator.yaml"
         spec_file.write_text(spec_to_yaml(derive_spec(loaded)), encoding="utf-8")
     spec = load_spec(spec_file)
     t = time.perf_counter()
-    manifest, stats = generate(loaded, spec, out, scenarios, seed=seed)
+    manifest, stats = generate(loaded, spec, out, scenarios, seed=seed, visited=visited)
     return {
         "plant": loaded.plant.name,
         "plant_file": str(plant_file.relative_to(ROOT)),
@@ -69,19 +77,33 @@ def _steps(loaded) -> set[tuple[str, str]]:
     }
 
 
-def _tag_edited_steps(dataset: Path, source: Path, variant_plant: Path) -> dict:
-    """Tag each case ``edited_step=yes|no``: yes where its SOP step is one the edit changed."""
+def _tag_edited_steps(dataset: Path, source: Path, variant_plant: Path, visited: list) -> dict:
+    """Tag each case ``edited_step=yes|no``: yes where its SOP step is one the edit changed.
+    Balancing keeps few cases of a rare step, so every decision point on an edited step the
+    teacher visited is put back into its scenario's suite (its split stays its suite's)."""
     edited = _steps(load_plant(variant_plant)) - _steps(load_plant(source))
+
+    def on_edited(c) -> bool:
+        return c.type == "sop" and (c.point.module, " ".join(c.reason.split())) in edited
+
     manifest, suites = read_dataset(dataset)
+    kept = {(name, c.id) for name, cases in suites.items() for c in cases}
+    added = 0
+    for c in visited:
+        name = c.tags.get("scenario")
+        if on_edited(c) and name in suites and (name, c.id) not in kept:
+            suites[name].append(c)
+            kept.add((name, c.id))
+            added += 1
     n = 0
     for cases in suites.values():
         for c in cases:
-            hit = c.type == "sop" and (c.point.module, " ".join(c.reason.split())) in edited
+            hit = on_edited(c)
             c.tags["edited_step"] = "yes" if hit else "no"
             n += hit
     assert manifest is not None
     write_dataset(dataset, suites, manifest)
-    return {"edited_steps": len(edited), "cases_on_edited_steps": n}
+    return {"edited_steps": len(edited), "cases_on_edited_steps": n, "edited_cases_put_back": added}
 
 
 def _variant(plant: Path, spec: Path | None, mutator, seed: int, exclude, plants_dir: Path, tries: int = 6):
@@ -162,8 +184,11 @@ def main(argv: list[str] | None = None) -> int:
         out, plants_dir = args.heldout, args.heldout / "plants"
         groups: dict[str, list[dict]] = {}
 
-        def hold(group: str, plant_file: Path, spec: Path | None, name: str, n: int | None = None, **extra) -> dict:
-            row = _label(plant_file, spec, out / group / name, n or args.heldout_scenarios, s + 500 + len(groups))
+        def hold(
+            group: str, plant_file: Path, spec: Path | None, name: str, n: int | None = None, visited=None, **extra
+        ) -> dict:
+            seed = s + 500 + len(groups)
+            row = _label(plant_file, spec, out / group / name, n or args.heldout_scenarios, seed, visited)
             row.update(extra)
             groups.setdefault(group, []).append(row)
             log(f"heldout {group}/{name}: {row['cases']} cases ({row['seconds']} s)")
@@ -173,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
         sorter_dir.mkdir(parents=True, exist_ok=True)
         spec_file = sorter_dir / "generator.yaml"
         spec_file.write_text(spec_to_yaml(derive_spec(load_plant(PLANTS / "sorter.yaml"))), encoding="utf-8")
-        hold("sorter", PLANTS / "sorter.yaml", spec_file, "sorter")
+        hold("sorter", PLANTS / "sorter.yaml", spec_file, "sorter", n=3 * args.heldout_scenarios)
         for k in range(args.heldout_generated):
             gp = generate_plant(args.heldout_family, s + 101 + k)
             target = plants_dir / f"{args.heldout_family}_{s + 101 + k}"
@@ -183,15 +208,17 @@ def main(argv: list[str] | None = None) -> int:
             others = [k for k in KINDS if k != kind]
             for k in range(args.heldout_lab_variants):
                 v, pf = _variant(lab, lab_spec, mutator, s + 100 * (i + 1) + k, others, plants_dir)
+                visited: list = []
                 row = hold(
                     f"lab_{kind}",
                     pf,
                     pf.parent / "generator.yaml",
                     v.name,
                     n=args.heldout_lab_scenarios,
+                    visited=visited,
                     edits=[str(op) for op in v.ops],
                 )
-                row.update(_tag_edited_steps(out / f"lab_{kind}" / v.name, lab, pf))
+                row.update(_tag_edited_steps(out / f"lab_{kind}" / v.name, lab, pf, visited))
         (out / "groups.json").write_text(json.dumps(groups, indent=2) + "\n")
         for g, rows in groups.items():
             log(f"heldout {g}: {sum(r['cases'] for r in rows)} cases on {len(rows)} plants")

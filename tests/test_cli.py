@@ -335,3 +335,24 @@ def test_dataset_select_keeps_the_cases_of_a_call_suite_by_suite(tmp_path):
         app, ["dataset", "select", "--dataset", str(src), "--call", "fly", "--out", str(tmp_path / "y")]
     )
     assert result.exit_code != 0 and "no case matches" in result.output
+
+
+def test_demo_refuses_a_run_directory_that_holds_a_run(tmp_path):
+    (tmp_path / "events.jsonl").write_text("")
+    result = runner.invoke(
+        app,
+        [
+            "demo",
+            "--plant",
+            "plants/sorter.yaml",
+            "--scenario",
+            "plants/scenarios/sorter_default.yaml",
+            "--model",
+            "sop-program",
+            "--run-dir",
+            str(tmp_path),
+            "--quiet",
+        ],
+    )
+    assert result.exit_code == 1 and "holds a run already" in result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit)

@@ -85,10 +85,13 @@ def bus_config(mode: str, listen: list[str], connect: list[str]):
         fail(f"bad bus settings: {exc}")
 
 
-def new_run_dir(run_dir: Path | None) -> Path:
+def new_run_dir(run_dir: Path | None, fresh: bool = False) -> Path:
+    """The run directory (default ``runs/<timestamp>``), made; ``fresh``: one that holds no run yet."""
     import time as _time
 
     d = run_dir or Path("runs") / _time.strftime("%Y%m%d-%H%M%S")
+    if fresh and (d / "events.jsonl").exists():
+        fail(f"{d} holds a run already (events.jsonl): give another --run-dir, or remove it")
     d.mkdir(parents=True, exist_ok=True)
     return d
 

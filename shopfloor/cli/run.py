@@ -145,7 +145,7 @@ def demo(
         sc = load_scenario(scenario, plant=lp.plant)
     except ScenarioError as exc:
         fail(str(exc))
-    rd = new_run_dir(run_dir)
+    rd = new_run_dir(run_dir, fresh=True)
     typer.echo(f"Shopfloor demo: plant {lp.plant.name!r}, scenario {scenario}, run directory {rd}", err=True)
     models = sorted({model or lp.plant.resolve_model(a.model) for a in lp.plant.agents.values()})
     typer.echo(f"models: {', '.join(models)}; clock: lockstep", err=True)
