@@ -6,8 +6,8 @@
 Groups: every ``<heldout>/<group>/<dataset>/`` (each dataset rendered with the plant its
 manifest names), the lab's own test split (``datasets/lab``, split test) and the reference
 dev file when it is there. For ``lab_*`` groups (edits of the lab) the cases on an edited SOP
-step (tag ``edited_step=yes``) are reported apart; ``--other-limit`` caps the other cases
-evaluated per dataset there (a seeded sample), since the edited steps are what is measured.
+step (tag ``edited_step=yes``) are reported apart; a seeded sample of ``--edited-limit`` of
+them and ``--other-limit`` of the other cases is evaluated per dataset there.
 Models run one after another (one llama.cpp model in memory at a time); the SOP program is
 the reference (100 % by construction on teacher-labelled cases). Prints a table; ``--json``
 writes every report (rows per case included).
@@ -35,7 +35,7 @@ from shopfloor.llm.local import local_model  # noqa: E402
 from shopfloor.plant.loader import load_plant  # noqa: E402
 
 
-def selections(heldout: Path, dev: Path | None, other_limit: int | None, seed: int) -> list[dict]:
+def selections(heldout: Path, dev: Path | None, other_limit: int, edited_limit: int, seed: int) -> list[dict]:
     """What is evaluated: (group, dataset, plant, cases) rows."""
     out: list[dict] = []
     for group_dir in sorted(p for p in heldout.iterdir() if p.is_dir() and p.name != "plants"):
@@ -43,11 +43,12 @@ def selections(heldout: Path, dev: Path | None, other_limit: int | None, seed: i
             plant = load_plant(dataset_plant_file(ds) or ROOT / "plants" / "lab.yaml")
             _, suites = read_dataset(ds)
             cases = [c for _, cs in sorted(suites.items()) for c in cs]
-            if group_dir.name.startswith("lab_") and other_limit is not None:
+            if group_dir.name.startswith("lab_"):
                 edited = [c for c in cases if c.tags.get("edited_step") == "yes"]
                 others = [c for c in cases if c.tags.get("edited_step") != "yes"]
+                random.Random(seed).shuffle(edited)
                 random.Random(seed).shuffle(others)
-                cases = edited + sorted(others[:other_limit], key=lambda c: c.id)
+                cases = sorted(edited[:edited_limit] + others[:other_limit], key=lambda c: c.id)
             out.append({"group": group_dir.name, "dataset": str(ds), "plant": plant, "cases": cases})
     lab = load_plant(ROOT / "plants" / "lab.yaml")
     _, suites = read_dataset(ROOT / "datasets" / "lab")
@@ -66,10 +67,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dev", type=Path, default=ROOT.parent / "shared" / "benchmarks" / "paper_dev.jsonl")
     ap.add_argument("--group", action="append", help="only these groups (repeatable)")
     ap.add_argument("--other-limit", type=int, default=12, help="cases not on an edited step, per lab_* dataset")
+    ap.add_argument("--edited-limit", type=int, default=40, help="cases on an edited step, per lab_* dataset")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
-    rows = selections(args.heldout, args.dev, args.other_limit, args.seed)
+    rows = selections(args.heldout, args.dev, args.other_limit, args.edited_limit, args.seed)
     if args.group:
         rows = [r for r in rows if r["group"] in args.group]
     results: dict = {"models": args.model, "load_avg_start": os.getloadavg(), "groups": {}}
