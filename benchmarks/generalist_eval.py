@@ -70,6 +70,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--edited-limit", type=int, default=40, help="cases on an edited step, per lab_* dataset")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", type=Path)
+    ap.add_argument(
+        "--card", type=Path, action="append", default=[], help="a model folder (models/NAME): add its rows to its card"
+    )
     args = ap.parse_args(argv)
     rows = selections(args.heldout, args.dev, args.other_limit, args.edited_limit, args.seed)
     if args.group:
@@ -89,6 +92,7 @@ def main(argv: list[str] | None = None) -> int:
         results.setdefault("wall_s", {})[model] = round(time.perf_counter() - t0, 1)
     results["load_avg_end"] = os.getloadavg()
     summary: dict = {}
+    edited_rows: dict = {}
     print(f"{'group':<14}{'model':<34}{'all':>18}{'sop':>18}{'unexpected':>18}{'edited steps':>18}")
     for group, by_model in results["groups"].items():
         for model, reports in by_model.items():
@@ -99,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
                 ids = {c.id for c in sel["cases"] if c.tags.get("edited_step") == "yes"}
                 edited += [c for c in rep["cases"] if c["id"] in ids]
             s["edited_step"] = summarize(edited)["overall"] if edited else None
+            edited_rows.setdefault(group, {})[model] = edited
             summary.setdefault(group, {})[model] = s
 
             def cell(b):
@@ -109,6 +114,19 @@ def main(argv: list[str] | None = None) -> int:
                 f"{cell(s['unexpected']):>18}{cell(s['edited_step']):>18}"
             )
     results["summary"] = summary
+    for folder in args.card:
+        from shopfloor.finetune.card import add_evaluation
+
+        for group, by_model in results["groups"].items():
+            for model, reports in by_model.items():
+                if not model.endswith("+" + folder.name):
+                    continue
+                cases = [c for rep in reports for c in rep["cases"]]
+                merged = {"model": model, "dataset": f"held-out group {group}", **summarize(cases), "cases": cases}
+                add_evaluation(
+                    folder, [merged], {"dataset": f"group {group}", "split": None, "tags": {}, "grammar": True}
+                )
+        print(f"added to {folder / 'card.md'}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(results, indent=2, ensure_ascii=False, default=str) + "\n")
