@@ -5,6 +5,11 @@
 cold: the agent's static prompt prefix is not cached (every saved state dropped first);
 warm-same: the agent decided last, its prefix (and the events both logs share) is live;
 warm-restored: another agent decided in between; the prefix's saved state is restored.
+--variants runs the phases once per model configuration in the same process (e.g.
+``plain,flash,spec``: no flash attention and no drafting / flash attention / flash
+attention and speculative greedy decoding) and counts the answers that differ from the
+first variant's. --beside repeats the phases while a second process (this script with
+--worker) makes decisions in a loop: the phases then read ``cold+beside`` and so on.
 Event logs are the dev points' logs where --dev names a file that has them for a module,
 else synthetic logs walked along the module's SOP (rule texts rendered with sample data).
 Figures: latency p50/p95, prompt tokens, tokens served from the cache, new tokens
@@ -18,6 +23,7 @@ import json
 import os
 import platform
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -125,7 +131,42 @@ def summarize(samples: list[dict]) -> dict:
         "new_tokens": mean("new_tokens"),
         "completion_tokens": mean("completion_tokens"),
         "valid": sum(s["valid"] for s in samples),
+        "wait_s": mean("wait_s"),
     }
+
+
+#: --variants: named LocalSettings changes, combined with '+' (``spec+nolock``).
+VARIANTS = {
+    "default": {},
+    "plain": {"flash_attn": False, "speculate": 0},
+    "flash": {"flash_attn": True, "speculate": 0},
+    "spec": {"flash_attn": True, "speculate": 8},
+    "nolock": {"host_lock": False},
+    "lock": {"host_lock": True},
+}
+
+
+def variant_settings(name: str) -> dict:
+    out: dict = {}
+    for part in name.split("+"):
+        if part.startswith("spec") and part[4:].isdigit():
+            out.update(flash_attn=True, speculate=int(part[4:]))
+        elif part in VARIANTS:
+            out.update(VARIANTS[part])
+        else:
+            raise SystemExit(f"unknown variant {part!r}; known: {', '.join(VARIANTS)}, specN")
+    return out
+
+
+def worker_env(settings: dict) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    if "flash_attn" in settings:
+        env["SHOPFLOOR_LOCAL_FLASH_ATTN"] = "1" if settings["flash_attn"] else "0"
+    if "speculate" in settings:
+        env["SHOPFLOOR_LOCAL_SPECULATE"] = str(settings["speculate"])
+    if "host_lock" in settings:
+        env["SHOPFLOOR_LOCAL_HOST_LOCK"] = "1" if settings["host_lock"] else "0"
+    return env
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -142,6 +183,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--free", action="store_true", help="free-form decoding (no grammar)")
     ap.add_argument("--hint", default="none", choices=["none", "step", "call"])
     ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--variants", default="default", help="model configurations to compare, e.g. plain,flash,spec")
+    ap.add_argument("--beside", action="store_true", help="repeat the phases beside a second inference process")
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
 
     provider, _ = provider_for(args.model)
@@ -159,9 +203,6 @@ def main(argv: list[str] | None = None) -> int:
         logs[mid] = dev[:: max(1, len(dev) // n)][:n] if dev else synthetic_logs(loaded, mid, n)
     name = args.model.split("/", 1)[1]
     model = local_model(name)
-    t0 = time.perf_counter()
-    _ = model.llama
-    load_s = time.perf_counter() - t0
     decoding = Decoding(grammar=not args.free, max_tokens=160)
 
     def one(mid: str, events: list[Event], phase: str) -> dict:
@@ -179,49 +220,125 @@ def main(argv: list[str] | None = None) -> int:
             "valid": decision is not None,
             "prefix_tokens": model.count_tokens(prefix),
             "events": len(events),
+            "wait_s": round(model.last_wait_s, 3),
+            "text": c.text,
         }
         print(
-            f"  {phase:<14} {mid:<20} {c.latency_s:6.2f}s prompt {c.prompt_tokens:5d} cached "
+            f"  {phase:<20} {mid:<20} {c.latency_s:6.2f}s prompt {c.prompt_tokens:5d} cached "
             f"{c.cached_tokens:5d} out {c.completion_tokens:3d}",
             file=sys.stderr,
             flush=True,
         )
         return s
 
-    samples: list[dict] = []
-    # cold: nothing cached
-    for mid in operators:
-        for events in logs[mid][: args.cold_per_module]:
-            model.forget_prefixes()
-            samples.append(one(mid, events, "cold"))
-    # warm, same agent as the previous decision (the prime call makes it the previous one)
-    for mid in operators:
-        one(mid, logs[mid][0], "prime")
-        for events in logs[mid][1 : 1 + args.per_module]:
-            samples.append(one(mid, events, "warm-same"))
-    # warm, another agent decided in between (saved prefix state restored)
-    for k in range(1, 1 + args.per_module):
-        for mid in operators:
-            if k < len(logs[mid]):
-                samples.append(one(mid, logs[mid][k], "warm-restored"))
+    if args.worker:  # the load beside a measurement: decisions round the modules until killed
+        print("ready", flush=True)
+        while True:
+            for k in range(1, n):
+                for mid in operators:
+                    if k < len(logs[mid]):
+                        one(mid, logs[mid][k], "beside-worker")
+                        print("ready", flush=True)
 
-    phases = {p: summarize([s for s in samples if s["phase"] == p]) for p in ("cold", "warm-same", "warm-restored")}
-    prefix_tokens = {mid: next((s["prefix_tokens"] for s in samples if s["module"] == mid), None) for mid in operators}
-    threads = model.settings.n_threads
-    print(
-        f"model {args.model} ({'grammar' if not args.free else 'free-form'}, hint {args.hint}), "
-        f"{threads} threads, load {load_s:.2f}s, load average {os.getloadavg()[0]:.1f}"
-    )
-    print("static prefix tokens: " + ", ".join(f"{m} {t}" for m, t in prefix_tokens.items()))
-    head = f"{'phase':<14} {'n':>3} {'p50 s':>7} {'p95 s':>7} {'prompt':>7} {'cached':>7} {'new':>6} {'out':>5}"
-    print(head)
-    print("-" * len(head))
-    for p, s in phases.items():
-        if s["n"]:
+    def phases_once(suffix: str) -> list[dict]:
+        samples: list[dict] = []
+        # cold: nothing cached
+        for mid in operators:
+            for events in logs[mid][: args.cold_per_module]:
+                model.forget_prefixes()
+                samples.append(one(mid, events, "cold" + suffix))
+        # warm, same agent as the previous decision (the prime call makes it the previous one)
+        for mid in operators:
+            one(mid, logs[mid][0], "prime" + suffix)
+            for events in logs[mid][1 : 1 + args.per_module]:
+                samples.append(one(mid, events, "warm-same" + suffix))
+        # warm, another agent decided in between (saved prefix state restored)
+        for k in range(1, 1 + args.per_module):
+            for mid in operators:
+                if k < len(logs[mid]):
+                    samples.append(one(mid, logs[mid][k], "warm-restored" + suffix))
+        return samples
+
+    def beside(settings: dict) -> subprocess.Popen:
+        cmd = [sys.executable, __file__, "--worker", "--plant", args.plant, "--model", args.model]
+        cmd += ["--dev", args.dev or "", "--per-module", str(args.per_module), "--hint", args.hint]
+        cmd += ["--free"] if args.free else []
+        proc = subprocess.Popen(cmd, env=worker_env(settings), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+        assert proc.stdout is not None
+        for _ in range(2):  # started, then its first decision made (its model loaded, a prefix cached)
+            if not proc.stdout.readline():
+                raise SystemExit("the --beside worker ended early")
+        return proc
+
+    runs = []
+    for variant in args.variants.split(","):
+        settings = variant_settings(variant)
+        model.reconfigure(**settings)
+        t0 = time.perf_counter()
+        _ = model.llama
+        load_s = time.perf_counter() - t0
+        stats0 = dict(model.spec_stats)
+        load_avg = os.getloadavg()
+        samples = phases_once("")
+        spec = {k: v - stats0[k] for k, v in model.spec_stats.items()}
+        if args.beside:
+            proc = beside(settings)
+            try:
+                samples += phases_once("+beside")
+            finally:
+                proc.terminate()
+                proc.wait()
+        names = ("cold", "warm-same", "warm-restored")
+        names += tuple(p + "+beside" for p in names) if args.beside else ()
+        phases = {p: summarize([s for s in samples if s["phase"] == p]) for p in names}
+        prefix_tokens = {
+            mid: next((s["prefix_tokens"] for s in samples if s["module"] == mid), None) for mid in operators
+        }
+        threads = model.settings.threads
+        print(
+            f"model {args.model} ({'grammar' if not args.free else 'free-form'}, hint {args.hint}), variant "
+            f"{variant} {model.settings}, {threads} threads, load {load_s:.2f}s, load average "
+            f"{load_avg[0]:.2f} at start, {os.getloadavg()[0]:.2f} at end"
+        )
+        print("static prefix tokens: " + ", ".join(f"{m} {t}" for m, t in prefix_tokens.items()))
+        if spec["batches"]:
             print(
-                f"{p:<14} {s['n']:>3} {s['p50_s']:>7.2f} {s['p95_s']:>7.2f} {s['prompt_tokens']:>7} "
-                f"{s['cached_tokens']:>7} {s['new_tokens']:>6} {s['completion_tokens']:>5}"
+                f"speculative: {spec['batches']} batches, {spec['drafted']} tokens drafted, {spec['accepted']} accepted"
             )
+        head = (
+            f"{'phase':<20} {'n':>3} {'p50 s':>7} {'p95 s':>7} {'prompt':>7} {'cached':>7} {'new':>6} {'out':>5}"
+            f" {'wait':>6}"
+        )
+        print(head)
+        print("-" * len(head))
+        for p, s in phases.items():
+            if s["n"]:
+                print(
+                    f"{p:<20} {s['n']:>3} {s['p50_s']:>7.2f} {s['p95_s']:>7.2f} {s['prompt_tokens']:>7} "
+                    f"{s['cached_tokens']:>7} {s['new_tokens']:>6} {s['completion_tokens']:>5} {s['wait_s']:>6}"
+                )
+        run = {
+            "variant": variant,
+            "settings": settings,
+            "threads": threads,
+            "load_s": round(load_s, 2),
+            "load_avg_start": load_avg,
+            "load_avg_end": os.getloadavg(),
+            "speculative": spec,
+            "prefix_tokens": prefix_tokens,
+            "phases": phases,
+            "samples": samples,
+        }
+        if runs:
+            first = runs[0]["samples"]
+            pairs = [(a, b) for a, b in zip(first, samples, strict=False) if a["phase"] == b["phase"]]
+            differ = [(a, b) for a, b in pairs if a["text"] != b["text"]]
+            run["differs_from_first"] = len(differ)
+            print(f"answers that differ from variant {runs[0]['variant']}: {len(differ)} of {len(pairs)}")
+            for a, b in differ:
+                print(f"  {a['phase']} {a['module']}:\n    {a['text']!r}\n    {b['text']!r}")
+        runs.append(run)
+        print()
     if args.json:
         Path(args.json).write_text(
             json.dumps(
@@ -229,14 +346,12 @@ def main(argv: list[str] | None = None) -> int:
                     "model": args.model,
                     "grammar": not args.free,
                     "hint": args.hint,
-                    "threads": threads,
-                    "load_s": round(load_s, 2),
-                    "load_avg": os.getloadavg(),
                     "host": platform.node(),
                     "event_logs": "dev+synthetic" if from_dev else "synthetic",
-                    "prefix_tokens": prefix_tokens,
-                    "phases": phases,
-                    "samples": samples,
+                    # the first variant's figures where earlier versions had them
+                    **{k: runs[0][k] for k in ("threads", "load_s", "prefix_tokens", "phases", "samples")},
+                    "load_avg": runs[0]["load_avg_start"],
+                    "runs": runs,
                 },
                 indent=1,
             )

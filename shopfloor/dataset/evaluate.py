@@ -122,6 +122,19 @@ class Judge:
         return int(m.group()) if m else None
 
 
+def prefix_order(cases: list[TestCase]) -> list[int]:
+    """The order to ask the cases in: grouped by agent (module, agent; groups in order of first
+    appearance, cases in their own order within a group), so consecutive cases share the
+    prompt's static prefix, which the embedded model keeps in its live KV cache."""
+    first: dict[tuple[str, str], int] = {}
+    for i, case in enumerate(cases):
+        first.setdefault((case.point.module, case.point.agent or case.point.module), i)
+    return sorted(
+        range(len(cases)),
+        key=lambda i: (first[(cases[i].point.module, cases[i].point.agent or cases[i].point.module)], i),
+    )
+
+
 def evaluate(
     loaded: LoadedPlant,
     cases: list[TestCase],
@@ -131,13 +144,15 @@ def evaluate(
     judge: Judge | None = None,
     concurrency: int = 1,
     progress: Progress | bool = True,
+    group: bool = True,
 ) -> dict:
     """Score ``answerer`` on ``cases``; return the report (see the module docstring).
 
     ``progress``: True reports each case on stderr (n/N, the running strict and lenient
     accuracy; a live bar on a terminal, a line every few seconds elsewhere), a
     :class:`~shopfloor.progress.Progress` reports there (its ``total`` set to the cases),
-    False is silent."""
+    False is silent. Cases are asked in :func:`prefix_order` (in their own order when ``group`` is
+    False); the report lists them in their own order."""
     results: list[dict | None] = [None] * len(cases)
     if isinstance(progress, Progress):
         bar, own = progress, False
@@ -171,8 +186,9 @@ def evaluate(
         results[i] = row
 
     done = strict = lenient = 0
+    order = prefix_order(cases) if group else list(range(len(cases)))
     with ThreadPoolExecutor(max_workers=max(1, concurrency)) as pool:
-        for i, _ in enumerate(pool.map(one, range(len(cases)))):
+        for i, _ in zip(order, pool.map(one, order), strict=True):
             row = results[i]
             done += 1
             strict += bool(row and row["strict"])

@@ -22,16 +22,19 @@ from __future__ import annotations
 
 import atexit
 import ctypes
+import fcntl
 import json
 import math
 import os
 import sys
+import tempfile
 import threading
 import time
 import weakref
 from collections import OrderedDict
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator
+from contextlib import AbstractContextManager, contextmanager, nullcontext
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TextIO
 
@@ -131,16 +134,178 @@ def install_llama_log() -> None:
     llama_cpp.llama_log_set(_log_callback, ctypes.c_void_p(0))
 
 
+# --- one inference at a time per host ------------------------------------------------------
+
+
+def host_lock_path() -> Path:
+    """The host-wide inference lock file: ``$SHOPFLOOR_LOCAL_LOCK_FILE``, else ``shopfloor/llama.lock``
+    under ``$XDG_RUNTIME_DIR``, else ``/tmp/shopfloor-$UID/llama.lock``."""
+    raw = os.environ.get("SHOPFLOOR_LOCAL_LOCK_FILE")
+    if raw:
+        return Path(raw)
+    runtime = os.environ.get("XDG_RUNTIME_DIR")
+    if runtime and os.path.isdir(runtime) and os.access(runtime, os.W_OK):
+        return Path(runtime) / "shopfloor" / "llama.lock"
+    return Path(tempfile.gettempdir()) / f"shopfloor-{os.getuid()}" / "llama.lock"
+
+
+class HostLock:
+    """An exclusive lock shared by every process (``flock`` on a file) and thread (a mutex) of a host.
+
+    llama.cpp spins every thread it is given: two processes computing at once on the same
+    cores slow each other many times over. Held around each completion's compute, they
+    take turns at full speed instead. A lock file that cannot be opened leaves the lock
+    to the threads of this process."""
+
+    def __init__(self, path: Path | str | None = None) -> None:
+        self._path = Path(path) if path is not None else None
+        self._mutex = threading.Lock()
+        self._fd: int | None = None
+        self._opened = False
+
+    @property
+    def path(self) -> Path:
+        return self._path if self._path is not None else host_lock_path()
+
+    def _file(self) -> int | None:
+        if not self._opened:
+            self._opened = True
+            path = self.path
+            try:
+                path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+                self._fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+            except OSError:
+                self._fd = None
+        return self._fd
+
+    @contextmanager
+    def held(self) -> Iterator[float]:
+        """Hold the lock; yields the seconds spent waiting for it."""
+        t0 = time.perf_counter()
+        with self._mutex:
+            fd = self._file()
+            if fd is not None:
+                fcntl.flock(fd, fcntl.LOCK_EX)
+            try:
+                yield time.perf_counter() - t0
+            finally:
+                if fd is not None:
+                    fcntl.flock(fd, fcntl.LOCK_UN)
+
+
+#: The process's host lock (every :class:`LocalModel` takes it unless its settings say not to).
+HOST_LOCK = HostLock()
+
+
+# --- drafting: prompt lookup and grammar literals ---------------------------------------------
+
+_NGRAM = 4  # longest token n-gram looked up
+
+
+def gbnf_literals(gbnf: str) -> list[str]:
+    """The string literals of a GBNF grammar (``"..."`` outside character classes), unescaped."""
+    out: list[str] = []
+    i, n = 0, len(gbnf)
+    escapes = {"n": "\n", "t": "\t", "r": "\r", "\\": "\\", '"': '"', "]": "]", "[": "[", "-": "-", "^": "^"}
+    while i < n:
+        ch = gbnf[i]
+        if ch == "#":  # a comment runs to the end of the line
+            while i < n and gbnf[i] != "\n":
+                i += 1
+        elif ch == "[":
+            i += 1
+            while i < n and gbnf[i] != "]":
+                i += 2 if gbnf[i] == "\\" else 1
+        elif ch == '"':
+            i += 1
+            buf: list[str] = []
+            while i < n and gbnf[i] != '"':
+                c = gbnf[i]
+                if c == "\\" and i + 1 < n:
+                    e = gbnf[i + 1]
+                    width = {"x": 2, "u": 4, "U": 8}.get(e)
+                    if width:
+                        try:
+                            buf.append(chr(int(gbnf[i + 2 : i + 2 + width], 16)))
+                        except ValueError:
+                            pass
+                        i += 2 + width
+                        continue
+                    buf.append(escapes.get(e, e))
+                    i += 2
+                    continue
+                buf.append(c)
+                i += 1
+            if buf:
+                out.append("".join(buf))
+        i += 1
+    return out
+
+
+class PromptLookup:
+    """Draft tokens by prompt lookup: the tokens that followed the latest earlier occurrence of
+    the context's last n tokens (n from :data:`_NGRAM` down to 1)."""
+
+    def __init__(self, corpus: list[int]) -> None:
+        self.toks: list[int] = []
+        self._index: list[dict[tuple[int, ...], int]] = [{} for _ in range(_NGRAM + 1)]
+        for t in corpus:
+            self.push(t)
+
+    def push(self, token: int) -> None:
+        toks = self.toks
+        i = len(toks)  # n-grams ending just before ``token`` now have a continuation
+        toks.append(token)
+        for n in range(1, min(_NGRAM, i) + 1):
+            self._index[n][tuple(toks[i - n : i])] = i
+
+    def draft(self, k: int) -> list[int]:
+        toks = self.toks
+        size = len(toks)
+        for n in range(min(_NGRAM, size), 0, -1):
+            j = self._index[n].get(tuple(toks[size - n :]))
+            if j is not None:
+                # A one-token match is a weak guess: draft little on it.
+                return toks[j : min(j + (k if n > 1 else min(k, 2)), size)]
+        return []
+
+
 class LocalModelError(RuntimeError):
     """The embedded model cannot answer (missing weights, prompt too long, bad grammar)."""
+
+
+def usable_cores() -> int:
+    """The CPU cores this process may run on (its affinity mask; all cores where that is unknown)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def _env_flag(name: str, default: bool) -> bool:
+    raw = os.environ.get(name, "").strip().lower()
+    if not raw:
+        return default
+    return raw not in ("0", "false", "no", "off")
 
 
 @dataclass(frozen=True)
 class LocalSettings:
     n_ctx: int = 8192  # the storage station's prompt is ~3k static + up to ~1.2k event tokens
-    n_threads: int = 2
+    n_threads: int = 0  # 0: the cores this process may use (usable_cores())
     n_batch: int = 512
     max_prefix_states: int = 8
+    flash_attn: bool = True  # faster prompt evaluation on the CPU (SHOPFLOOR_LOCAL_FLASH_ATTN=0: off)
+    #: Greedy decoding drafts up to this many tokens (prompt lookup, grammar literals) and verifies
+    #: them in one batch; 0 decodes one token at a time (SHOPFLOOR_LOCAL_SPECULATE).
+    speculate: int = 8
+    #: Completions of every process of this user on this host take turns (:class:`HostLock`;
+    #: SHOPFLOOR_LOCAL_HOST_LOCK=0: off).
+    host_lock: bool = True
+
+    @property
+    def threads(self) -> int:
+        return self.n_threads if self.n_threads > 0 else usable_cores()
 
     @classmethod
     def from_env(cls) -> LocalSettings:
@@ -149,7 +314,11 @@ class LocalSettings:
             return int(raw) if raw else default
 
         return cls(
-            n_ctx=num("SHOPFLOOR_LOCAL_N_CTX", cls.n_ctx), n_threads=num("SHOPFLOOR_LOCAL_THREADS", cls.n_threads)
+            n_ctx=num("SHOPFLOOR_LOCAL_N_CTX", cls.n_ctx),
+            n_threads=num("SHOPFLOOR_LOCAL_THREADS", cls.n_threads),
+            flash_attn=_env_flag("SHOPFLOOR_LOCAL_FLASH_ATTN", cls.flash_attn),
+            speculate=num("SHOPFLOOR_LOCAL_SPECULATE", cls.speculate),
+            host_lock=_env_flag("SHOPFLOOR_LOCAL_HOST_LOCK", cls.host_lock),
         )
 
 
@@ -161,6 +330,7 @@ class LocalResult:
     cached_tokens: int
     latency_s: float
     finish_reason: str
+    wait_s: float = 0.0  # of latency_s, waiting for the host lock (another process computing)
 
 
 @dataclass
@@ -206,6 +376,12 @@ class LocalModel:
         self._grammars_ok: set[str] = set()
         self.load_s: float | None = None
         self.full_grammar_passes = 0  # decoding steps where no likely token fitted the grammar
+        #: speculative greedy decoding: verification batches, tokens drafted, drafts accepted
+        self.spec_stats = {"batches": 0, "drafted": 0, "accepted": 0}
+        self._batch = None
+        self._batch_size = 0
+        self.last_wait_s = 0.0  # the last completion's wait for the host lock
+        self.host_lock = HOST_LOCK
 
     # --- loading --------------------------------------------------------------------
     @property
@@ -229,15 +405,23 @@ class LocalModel:
                 self._llama = Llama(
                     model_path=path,
                     n_ctx=s.n_ctx,
-                    n_threads=s.n_threads,
-                    n_threads_batch=s.n_threads,
+                    n_threads=s.threads,
+                    n_threads_batch=s.threads,
                     n_batch=s.n_batch,
+                    flash_attn=s.flash_attn,
                     verbose=LLAMA_LOG.verbose,
                     **extra,
                 )
                 _LOADED.add(self)
                 self.load_s = time.perf_counter() - t0
             return self._llama
+
+    def reconfigure(self, **changes) -> None:
+        """Change settings (fields of :class:`LocalSettings`); the model loads again on next use."""
+        with self._lock:
+            self.unload()
+            self._prefix_tokens.clear()
+            self.settings = replace(self.settings, **changes)
 
     @property
     def loaded(self) -> bool:
@@ -248,6 +432,9 @@ class LocalModel:
         with self._lock:
             llm, self._llama = self._llama, None
             self._states.clear()
+            if self._batch is not None:
+                self._batch.close()
+                self._batch = None
             if llm is not None:
                 llm.close()
 
@@ -409,14 +596,21 @@ class LocalModel:
                     f"{n_ctx} tokens of local model {self.name!r}; show fewer events or set "
                     "SHOPFLOOR_LOCAL_N_CTX"
                 )
-            cached = self._prepare(prefix_tokens, tokens, key)
-            self._eval_prompt(tokens)
-            deadline = t0 + timeout_s if timeout_s else None
-            text, n_out, finish = self._sample(
-                grammar, max_tokens, temperature, seed, stop or [], top_k, stop_on_json, deadline
-            )
+            with self.compute_lock() as wait_s:
+                cached = self._prepare(prefix_tokens, tokens, key)
+                self._eval_prompt(tokens)
+                deadline = t0 + timeout_s if timeout_s else None
+                text, n_out, finish = self._sample(
+                    grammar, max_tokens, temperature, seed, stop or [], top_k, stop_on_json, deadline, tokens
+                )
             latency = time.perf_counter() - t0
-        return LocalResult(text, len(tokens), n_out, cached, latency, finish)
+            self.last_wait_s = wait_s
+        return LocalResult(text, len(tokens), n_out, cached, latency, finish, wait_s)
+
+    def compute_lock(self) -> AbstractContextManager[float]:
+        """:attr:`host_lock` held (unless the settings turn it off) around a completion's compute;
+        yields the seconds waited for it."""
+        return self.host_lock.held() if self.settings.host_lock else nullcontext(0.0)
 
     def _eval_prompt(self, tokens: list[int]) -> None:
         llm = self.llama
@@ -440,6 +634,7 @@ class LocalModel:
         top_k: int,
         stop_on_json: bool = False,
         deadline: float | None = None,
+        prompt: list[int] | None = None,
     ) -> tuple[str, int, str]:
         """Generate after the evaluated prompt.
 
@@ -505,6 +700,31 @@ class LocalModel:
                 ids, vals = ids[sel], vals[sel]
             return choose(ids, vals)
 
+        def done(token: int | None, out: list[int]) -> tuple[str, str | None]:
+            """Append ``token`` (accepting it in the grammar); the text so far, and why to stop (or None)."""
+            if token is None or llama_cpp.llama_vocab_is_eog(vocab, token):
+                return llm.detokenize(out).decode("utf-8", errors="ignore") if out else "", "stop"
+            out.append(token)
+            if smpl is not None:
+                llama_cpp.llama_sampler_accept(smpl, token)
+            text = llm.detokenize(out).decode("utf-8", errors="ignore")
+            hit = min((text.find(s) for s in stop if s and s in text), default=-1)
+            if hit >= 0:
+                return text[:hit], "stop"
+            if smpl is not None and allowed(eos):  # the grammar is complete
+                return text, "stop"
+            if stop_on_json and text.rstrip().endswith("}") and _holds_json_object(text):
+                return text, "stop"
+            return text, None
+
+        if temperature <= 0 and self.settings.speculate > 0 and prompt is not None:
+            try:
+                literals = [t for lit in gbnf_literals(grammar) for t in self.tokenize(lit)] if grammar else []
+                return self._greedy_speculative(pick, done, max_tokens, deadline, literals + prompt)
+            finally:
+                if smpl is not None:
+                    llama_cpp.llama_sampler_free(smpl)
+
         out: list[int] = []
         finish = "length"
         text = ""
@@ -538,6 +758,90 @@ class LocalModel:
             if smpl is not None:
                 llama_cpp.llama_sampler_free(smpl)
         return text, len(out), finish
+
+    def _greedy_speculative(
+        self,
+        pick: Callable[[object], int | None],
+        done: Callable[[int | None, list[int]], tuple[str, str | None]],
+        max_tokens: int,
+        deadline: float | None,
+        corpus: list[int],
+    ) -> tuple[str, int, str]:
+        """Greedy decoding that verifies drafted tokens in one batch.
+
+        After each chosen token, up to :attr:`LocalSettings.speculate` tokens are drafted
+        (:class:`PromptLookup` over the grammar's literals, the prompt and the output so far)
+        and decoded together with it, logits for every position. The next token is then
+        chosen from the row of the last accepted one exactly as one-at-a-time decoding
+        would choose it (``pick``: greedy under the grammar); while it equals the next
+        draft, that draft's row already holds the following logits. At the first mismatch
+        the unverified drafts leave the KV cache and a new batch starts with the chosen token."""
+        import llama_cpp
+        import numpy as np
+
+        llm = self.llama
+        n_vocab = llm.n_vocab()
+        n_ctx = self.settings.n_ctx
+        k_max = self.settings.speculate
+        lookup = PromptLookup(corpus)
+        batch = self._verify_batch()
+        out: list[int] = []
+        text, finish = "", "length"
+        fed: list[int] = []  # the last verification batch's tokens, fed[0] at position ``base``
+        row = -1  # the logits row to choose from: -1 the prompt's last token, else fed[row]'s
+        base = llm.n_tokens
+        stats = self.spec_stats
+        while True:
+            if deadline is not None and time.perf_counter() > deadline:
+                finish = "timeout"
+                break
+            ptr = llama_cpp.llama_get_logits_ith(llm.ctx, row)
+            token = pick(np.ctypeslib.as_array(ptr, shape=(n_vocab,)))
+            text, why = done(token, out)
+            if why is not None:
+                finish = why
+                break
+            if len(out) >= max_tokens:
+                break
+            assert token is not None
+            lookup.push(token)
+            if 0 <= row < len(fed) - 1 and fed[row + 1] == token:
+                row += 1  # the draft was right: its row holds the next logits
+                stats["accepted"] += 1
+                continue
+            if row >= 0:
+                self._truncate(base + row + 1)  # drop the rejected drafts
+            base = llm.n_tokens
+            room = min(k_max, max_tokens - len(out) - 1, n_ctx - base - 1)
+            drafts = lookup.draft(room) if room > 0 else []
+            fed = [token, *drafts]
+            batch.set_batch(fed, n_past=base, logits_all=True)
+            if llama_cpp.llama_decode(llm.ctx, batch.batch) != 0:
+                raise LocalModelError(f"local model {self.name!r}: llama_decode failed at position {base}")
+            llm.input_ids[base : base + len(fed)] = fed
+            llm.n_tokens = base + len(fed)
+            stats["batches"] += 1
+            stats["drafted"] += len(drafts)
+            row = 0
+        if row >= 0:
+            self._truncate(base + row + 1)
+        return text, len(out), finish
+
+    def _verify_batch(self):
+        from llama_cpp import _internals
+
+        size = self.settings.speculate + 1
+        if self._batch is None or self._batch_size != size:
+            self._batch = _internals.LlamaBatch(n_tokens=size, embd=0, n_seq_max=1, verbose=False)
+            self._batch_size = size
+        return self._batch
+
+    def _truncate(self, n: int) -> None:
+        """Keep the first ``n`` evaluated tokens (KV cache and llama-cpp-python's bookkeeping)."""
+        llm = self.llama
+        if n < llm.n_tokens:
+            llm._ctx.kv_cache_seq_rm(-1, n, -1)
+            llm.n_tokens = n
 
 
 _MODELS: dict[str, LocalModel] = {}
