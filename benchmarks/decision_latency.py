@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/decision_latency.py [--per-module 4] [--json out.json]
 
 cold: the agent's static prompt prefix is not cached (every saved state dropped first);
+cold-disk: as cold, but the prefix state is read from the on-disk cache (a new process);
 warm-same: the agent decided last, its prefix (and the events both logs share) is live;
 warm-restored: another agent decided in between; the prefix's saved state is restored.
 --variants runs the phases once per model configuration in the same process (e.g.
@@ -142,6 +143,7 @@ VARIANTS = {
     "flash": {"flash_attn": True, "speculate": 0},
     "spec": {"flash_attn": True, "speculate": 8},
     "nolock": {"host_lock": False},
+    "nodisk": {"disk_cache": False},
     "lock": {"host_lock": True},
 }
 
@@ -166,6 +168,8 @@ def worker_env(settings: dict) -> dict:
         env["SHOPFLOOR_LOCAL_SPECULATE"] = str(settings["speculate"])
     if "host_lock" in settings:
         env["SHOPFLOOR_LOCAL_HOST_LOCK"] = "1" if settings["host_lock"] else "0"
+    if "disk_cache" in settings:
+        env["SHOPFLOOR_LOCAL_KV_CACHE"] = "1" if settings["disk_cache"] else "0"
     return env
 
 
@@ -242,11 +246,19 @@ def main(argv: list[str] | None = None) -> int:
 
     def phases_once(suffix: str) -> list[dict]:
         samples: list[dict] = []
-        # cold: nothing cached
+        # cold: nothing cached (the state computed goes to the on-disk cache, where that is on)
+        model.disk_reads = False
         for mid in operators:
             for events in logs[mid][: args.cold_per_module]:
                 model.forget_prefixes()
                 samples.append(one(mid, events, "cold" + suffix))
+        model.disk_reads = True
+        # cold-disk: a new process would start so, the prefix state read from the on-disk cache
+        if model.kv_cache_dir is not None:
+            for mid in operators:
+                for events in logs[mid][: args.cold_per_module]:
+                    model.forget_prefixes()
+                    samples.append(one(mid, events, "cold-disk" + suffix))
         # warm, same agent as the previous decision (the prime call makes it the previous one)
         for mid in operators:
             one(mid, logs[mid][0], "prime" + suffix)
@@ -288,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
             finally:
                 proc.terminate()
                 proc.wait()
-        names = ("cold", "warm-same", "warm-restored")
+        names = ("cold", "cold-disk", "warm-same", "warm-restored")
         names += tuple(p + "+beside" for p in names) if args.beside else ()
         phases = {p: summarize([s for s in samples if s["phase"] == p]) for p in names}
         prefix_tokens = {

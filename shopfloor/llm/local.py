@@ -23,6 +23,7 @@ from __future__ import annotations
 import atexit
 import ctypes
 import fcntl
+import hashlib
 import json
 import math
 import os
@@ -298,10 +299,14 @@ class LocalSettings:
     flash_attn: bool = True  # faster prompt evaluation on the CPU (SHOPFLOOR_LOCAL_FLASH_ATTN=0: off)
     #: Greedy decoding drafts up to this many tokens (prompt lookup, grammar literals) and verifies
     #: them in one batch; 0 decodes one token at a time (SHOPFLOOR_LOCAL_SPECULATE).
-    speculate: int = 8
+    speculate: int = 0
     #: Completions of every process of this user on this host take turns (:class:`HostLock`;
     #: SHOPFLOOR_LOCAL_HOST_LOCK=0: off).
     host_lock: bool = True
+    #: Prefix KV states kept on disk too (:meth:`LocalModel.kv_cache_dir`; SHOPFLOOR_LOCAL_KV_CACHE=0: off),
+    #: at most this many MiB (least recently used files dropped; SHOPFLOOR_LOCAL_KV_CACHE_MB).
+    disk_cache: bool = True
+    disk_cache_mb: int = 1024
 
     @property
     def threads(self) -> int:
@@ -319,6 +324,8 @@ class LocalSettings:
             flash_attn=_env_flag("SHOPFLOOR_LOCAL_FLASH_ATTN", cls.flash_attn),
             speculate=num("SHOPFLOOR_LOCAL_SPECULATE", cls.speculate),
             host_lock=_env_flag("SHOPFLOOR_LOCAL_HOST_LOCK", cls.host_lock),
+            disk_cache=_env_flag("SHOPFLOOR_LOCAL_KV_CACHE", cls.disk_cache),
+            disk_cache_mb=num("SHOPFLOOR_LOCAL_KV_CACHE_MB", cls.disk_cache_mb),
         )
 
 
@@ -382,6 +389,9 @@ class LocalModel:
         self._batch_size = 0
         self.last_wait_s = 0.0  # the last completion's wait for the host lock
         self.host_lock = HOST_LOCK
+        self.disk_hits = 0  # prefixes restored from the on-disk cache
+        self.disk_reads = True  # False: prefix states go to disk but are never read (a benchmark's cold start)
+        self._identity: str | None = None
 
     # --- loading --------------------------------------------------------------------
     @property
@@ -421,6 +431,7 @@ class LocalModel:
         with self._lock:
             self.unload()
             self._prefix_tokens.clear()
+            self._identity = None
             self.settings = replace(self.settings, **changes)
 
     @property
@@ -528,6 +539,72 @@ class LocalModel:
         llm._requires_eval = True  # logits are not part of the state: decode before sampling
         return True
 
+    # --- prefix states on disk --------------------------------------------------------------
+    @property
+    def kv_cache_dir(self) -> Path | None:
+        """Where prefix states of this model go on disk (``$SHOPFLOOR_LOCAL_KV_CACHE_DIR``, else
+        ``~/.cache/shopfloor/kv``), or None when the disk cache is off."""
+        if not self.settings.disk_cache:
+            return None
+        raw = os.environ.get("SHOPFLOOR_LOCAL_KV_CACHE_DIR")
+        return Path(raw) if raw else Path.home() / ".cache" / "shopfloor" / "kv"
+
+    def _model_identity(self) -> str:
+        """What a saved state depends on: the GGUF file, the adapter's bytes, llama.cpp, attention kind."""
+        if self._identity is None:
+            import llama_cpp
+
+            path = Path(self._path_fn())
+            st = path.stat()
+            parts = [str(path.resolve()), str(st.st_size), str(st.st_mtime_ns), llama_cpp.__version__]
+            if self.lora_path is not None:
+                parts.append(hashlib.sha256(Path(self.lora_path).read_bytes()).hexdigest())
+            parts.append(f"flash_attn={self.settings.flash_attn}")
+            self._identity = digest("\n".join(parts))
+        return self._identity
+
+    def _disk_file(self, key: str) -> Path | None:
+        base = self.kv_cache_dir
+        if base is None:
+            return None
+        return base / f"{self._model_identity()}-{key}.kv"
+
+    def _load_disk_state(self, key: str, tokens: list[int]) -> _PrefixState | None:
+        path = self._disk_file(key) if self.disk_reads else None
+        if path is None or not path.is_file():
+            return None
+        try:
+            raw = path.read_bytes()
+            head, _, data = raw.partition(b"\n")
+            meta = json.loads(head)
+            if meta.get("tokens") != digest(json.dumps(tokens)) or not data:
+                return None
+            os.utime(path)  # recently used
+        except (OSError, ValueError):
+            return None
+        return _PrefixState(list(tokens), data)
+
+    def _store_disk_state(self, key: str) -> None:
+        path = self._disk_file(key)
+        state = self._states.get(key)
+        if path is None or state is None:
+            return
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            head = json.dumps({"tokens": digest(json.dumps(state.tokens)), "n": len(state.tokens)}).encode()
+            tmp.write_bytes(head + b"\n" + state.data)
+            os.replace(tmp, path)
+            files = sorted(path.parent.glob("*.kv"), key=lambda p: p.stat().st_mtime)
+            total = sum(p.stat().st_size for p in files)
+            cap = self.settings.disk_cache_mb * 1024 * 1024
+            while files and total > cap:
+                old = files.pop(0)
+                total -= old.stat().st_size
+                old.unlink(missing_ok=True)
+        except OSError:  # a cache that cannot be written is no cache
+            pass
+
     def _prepare(self, prefix_tokens: list[int], tokens: list[int], key: str) -> int:
         """Put the prefix into the KV cache; return how many prompt tokens are reused."""
         llm = self.llama
@@ -538,6 +615,14 @@ class LocalModel:
         if state is not None and self._restore_state(state):
             self._states.move_to_end(key)
             return len(prefix_tokens)
+        disk = self._load_disk_state(key, prefix_tokens)
+        if disk is not None and self._restore_state(disk):
+            self._states[key] = disk
+            self._states.move_to_end(key)
+            while len(self._states) > self.settings.max_prefix_states:
+                self._states.popitem(last=False)
+            self.disk_hits += 1
+            return len(prefix_tokens)
         # Cold: evaluate the prefix (after any part shared with what is cached) and keep it.
         if common > 0 and llm._ctx.kv_cache_seq_rm(-1, common, -1):
             llm.n_tokens = common
@@ -547,6 +632,7 @@ class LocalModel:
             common = 0
         llm.eval(prefix_tokens[common:])
         self._save_state(key, prefix_tokens)
+        self._store_disk_state(key)
         return common
 
     def forget_prefixes(self) -> None:
