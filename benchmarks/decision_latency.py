@@ -137,7 +137,7 @@ def summarize(samples: list[dict]) -> dict:
 
 
 #: --variants: named LocalSettings changes, combined with '+' (``spec+nolock``).
-VARIANTS = {
+VARIANTS: dict[str, dict[str, object]] = {
     "default": {},
     "plain": {"flash_attn": False, "speculate": 0},
     "flash": {"flash_attn": True, "speculate": 0},
@@ -149,7 +149,7 @@ VARIANTS = {
 
 
 def variant_settings(name: str) -> dict:
-    out: dict = {}
+    out: dict[str, object] = {}
     for part in name.split("+"):
         if part.startswith("spec") and part[4:].isdigit():
             out.update(flash_attn=True, speculate=int(part[4:]))
@@ -189,6 +189,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", help="write the figures here")
     ap.add_argument("--variants", default="default", help="model configurations to compare, e.g. plain,flash,spec")
     ap.add_argument("--beside", action="store_true", help="repeat the phases beside a second inference process")
+    ap.add_argument("--beside-cold", action="store_true", help="with --beside: the cold phases too")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
 
@@ -244,17 +245,17 @@ def main(argv: list[str] | None = None) -> int:
                         one(mid, logs[mid][k], "beside-worker")
                         print("ready", flush=True)
 
-    def phases_once(suffix: str) -> list[dict]:
+    def phases_once(suffix: str, cold: bool = True) -> list[dict]:
         samples: list[dict] = []
         # cold: nothing cached (the state computed goes to the on-disk cache, where that is on)
         model.disk_reads = False
-        for mid in operators:
+        for mid in operators if cold else []:
             for events in logs[mid][: args.cold_per_module]:
                 model.forget_prefixes()
                 samples.append(one(mid, events, "cold" + suffix))
         model.disk_reads = True
         # cold-disk: a new process would start so, the prefix state read from the on-disk cache
-        if model.kv_cache_dir is not None:
+        if model.kv_cache_dir is not None and cold:
             for mid in operators:
                 for events in logs[mid][: args.cold_per_module]:
                     model.forget_prefixes()
@@ -282,7 +283,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise SystemExit("the --beside worker ended early")
         return proc
 
-    runs = []
+    runs: list[dict] = []
     for variant in args.variants.split(","):
         settings = variant_settings(variant)
         model.reconfigure(**settings)
@@ -296,11 +297,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.beside:
             proc = beside(settings)
             try:
-                samples += phases_once("+beside")
+                samples += phases_once("+beside", cold=args.beside_cold)
             finally:
                 proc.terminate()
                 proc.wait()
-        names = ("cold", "cold-disk", "warm-same", "warm-restored")
+        names: tuple[str, ...] = ("cold", "cold-disk", "warm-same", "warm-restored")
         names += tuple(p + "+beside" for p in names) if args.beside else ()
         phases = {p: summarize([s for s in samples if s["phase"] == p]) for p in names}
         prefix_tokens = {
