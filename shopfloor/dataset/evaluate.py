@@ -124,15 +124,19 @@ class Judge:
 
 def prefix_order(cases: list[TestCase]) -> list[int]:
     """The order to ask the cases in: grouped by agent (module, agent; groups in order of first
-    appearance, cases in their own order within a group), so consecutive cases share the
-    prompt's static prefix, which the embedded model keeps in its live KV cache."""
+    appearance), so consecutive cases share the prompt's static prefix, which the embedded model
+    keeps in its live KV cache; within a group sorted by event log (lines compared in order, then
+    the case's own position), so a case whose log extends another's comes right after it and the
+    events both logs share are reused too."""
     first: dict[tuple[str, str], int] = {}
     for i, case in enumerate(cases):
         first.setdefault((case.point.module, case.point.agent or case.point.module), i)
-    return sorted(
-        range(len(cases)),
-        key=lambda i: (first[(cases[i].point.module, cases[i].point.agent or cases[i].point.module)], i),
-    )
+
+    def key(i: int) -> tuple[int, list[str], int]:
+        point = cases[i].point
+        return first[(point.module, point.agent or point.module)], [e.line() for e in point.events], i
+
+    return sorted(range(len(cases)), key=key)
 
 
 def evaluate(
