@@ -69,6 +69,7 @@ def _answer(model: LocalModel, prefix: str, rest: str, gbnf: str, speculate: int
 @pytest.fixture
 def no_disk(model, tmp_path, monkeypatch):
     monkeypatch.setenv("SHOPFLOOR_LOCAL_KV_CACHE_DIR", str(tmp_path / "kv"))
+    model.settings = replace(model.settings, disk_cache=False)
     return model
 
 
@@ -126,18 +127,24 @@ def test_kv_bookkeeping_survives_rejected_drafts(no_disk):
     assert _answer(model, p2, r2, gbnf, 0, cold=False) == expected
 
 
-def test_disk_prefix_state_restores_exactly(no_disk):
-    """A prefix state read from the on-disk cache gives the answer the computed prefix gives."""
+def test_disk_prefix_state_is_the_ram_state(no_disk):
+    """The on-disk cache holds the bytes of the in-RAM prefix state, and a cold call reads it."""
     model = no_disk
+    model.settings = replace(model.settings, disk_cache=True)
     prompts, gbnf = _robot()
     prefix, rest = prompts[0]
     model.disk_reads = False
-    computed = _answer(model, prefix, rest, gbnf, 0, cold=True)  # computes the prefix, writes it to disk
-    model.disk_reads = True
+    try:
+        _answer(model, prefix, rest, gbnf, 0, cold=True)  # computes the prefix, writes it to disk
+    finally:
+        model.disk_reads = True
+    (path,) = model.kv_cache_dir.glob("*.kv")
+    assert path.read_bytes().partition(b"\n")[2] == next(reversed(model._states.values())).data
     hits = model.disk_hits
-    assert _answer(model, prefix, rest, gbnf, 0, cold=True) == computed
-    assert model.disk_hits == hits + 1
-    assert list(model.kv_cache_dir.glob("*.kv"))
+    text = _answer(model, prefix, rest, gbnf, 0, cold=True)
+    assert model.disk_hits == hits + 1 and model.grammar_accepts(gbnf, text)
+    model.settings = replace(model.settings, disk_cache=False)
+    assert model.kv_cache_dir is None
 
 
 def test_gbnf_literals_and_prompt_lookup():

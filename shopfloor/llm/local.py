@@ -296,16 +296,23 @@ class LocalSettings:
     n_threads: int = 0  # 0: the cores this process may use (usable_cores())
     n_batch: int = 512
     max_prefix_states: int = 8
-    flash_attn: bool = True  # faster prompt evaluation on the CPU (SHOPFLOOR_LOCAL_FLASH_ATTN=0: off)
+    #: Flash attention: ~20 % faster prompt evaluation on the CPU, but other float rounding, so a
+    #: greedy answer can change (seen on a robot prompt; 0 of the 38 dev answers): opt-in
+    #: (SHOPFLOOR_LOCAL_FLASH_ATTN=1).
+    flash_attn: bool = False
     #: Greedy decoding drafts up to this many tokens (prompt lookup, grammar literals) and verifies
-    #: them in one batch; 0 decodes one token at a time (SHOPFLOOR_LOCAL_SPECULATE).
+    #: them in one batch; 0 decodes one token at a time (SHOPFLOOR_LOCAL_SPECULATE). Opt-in:
+    #: llama.cpp's logits for a batch of several tokens differ from one-token decoding (by up to
+    #: ~2 logits on this CPU build), so an answer can change.
     speculate: int = 0
     #: Completions of every process of this user on this host take turns (:class:`HostLock`;
     #: SHOPFLOOR_LOCAL_HOST_LOCK=0: off).
     host_lock: bool = True
-    #: Prefix KV states kept on disk too (:meth:`LocalModel.kv_cache_dir`; SHOPFLOOR_LOCAL_KV_CACHE=0: off),
-    #: at most this many MiB (least recently used files dropped; SHOPFLOOR_LOCAL_KV_CACHE_MB).
-    disk_cache: bool = True
+    #: Prefix KV states kept on disk too (:meth:`LocalModel.kv_cache_dir`; SHOPFLOOR_LOCAL_KV_CACHE=1: on),
+    #: at most this many MiB (least recently used files dropped; SHOPFLOOR_LOCAL_KV_CACHE_MB). Opt-in:
+    #: a restored state (as the in-RAM one of warm-restored decisions) is not bit-equal to the
+    #: prefix computed cold, so a fresh process's answer can change.
+    disk_cache: bool = False
     disk_cache_mb: int = 1024
 
     @property
