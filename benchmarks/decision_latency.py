@@ -144,6 +144,7 @@ VARIANTS: dict[str, dict[str, object]] = {
     "spec": {"flash_attn": True, "speculate": 8},
     "nolock": {"host_lock": False},
     "nodisk": {"disk_cache": False},
+    "disk": {"disk_cache": True},
     "lock": {"host_lock": True},
 }
 
