@@ -51,7 +51,10 @@ def _label(
     ``visited`` receives every decision point before balancing."""
     loaded = load_plant(plant_file)
     if spec_file is None or not spec_file.is_file():
-        spec_file = plant_file.parent / "generator.yaml"
+        # Derived beside the plant when the plant is a generated one, else beside the data's plants.
+        base = plant_file.parent if plant_file.parent != PLANTS else out.parent.parent / "plants" / loaded.plant.name
+        base.mkdir(parents=True, exist_ok=True)
+        spec_file = base / "generator.yaml"
         spec_file.write_text(spec_to_yaml(derive_spec(loaded)), encoding="utf-8")
     spec = load_spec(spec_file)
     t = time.perf_counter()
