@@ -49,14 +49,8 @@ def test_set_default_model_edits_only_that_line(tmp_path):
 
 
 def _config(tmp_path, plant, **kw):
-    return AdaptConfig(
-        plant=plant,
-        start="local/gemma3-270m+lab4",
-        name="lab-adapted",
-        work=tmp_path / "work",
-        scenarios=30,
-        **kw,
-    )
+    kw = {"scenarios": 30, **kw}
+    return AdaptConfig(plant=plant, start="local/gemma3-270m+lab4", name="lab-adapted", work=tmp_path / "work", **kw)
 
 
 def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch):
