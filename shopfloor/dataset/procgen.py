@@ -1558,7 +1558,9 @@ def generate_plant(
         raise ValueError(
             f"unknown family {family!r}.{did_you_mean(family, list(FAMILIES))} Known: {', '.join(FAMILIES)}"
         )
-    prompts = _prompts_ref(out_dir) if out_dir is not None else str(PROMPTS_DIR)
+    # Drawn (and checked, wherever check_generated puts it) with the absolute prompts folder;
+    # write_generated makes it relative to where the plant is written.
+    prompts = str(PROMPTS_DIR)
     attempts: list[tuple[int, str]] = []
     for k in range(MAX_ATTEMPTS):
         draw_seed = seed if k == 0 else seed * 1000 + 7919 * k
