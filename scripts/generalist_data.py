@@ -7,7 +7,8 @@ Train (``<out>/train/<name>/``, one dataset per plant, its plant in ``<out>/plan
 - variants of the lab with every kind of edit but ``retime`` and ``reorder`` (those kinds
   of edit on the lab are held out), plants/mutators/default.yaml;
 - the bottling plant and variants of it (every kind of edit);
-- generated plants of the families but the held-out one (shopfloor.dataset.procgen).
+- generated plants of the families but the held-out one (shopfloor.dataset.procgen), and
+  (``--generated-variants``) variants of them with every kind of edit.
 Held out (``<heldout>/<group>/<name>/``), never trained on:
 - ``sorter``: plants/sorter.yaml (a derived generator spec);
 - ``<family>``: generated plants of the held-out family (default ``divert``);
@@ -132,6 +133,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lab-variants", type=int, default=6)
     ap.add_argument("--bottling-variants", type=int, default=4)
     ap.add_argument("--generated", type=int, default=5, help="generated plants per trained family")
+    ap.add_argument(
+        "--generated-variants",
+        type=int,
+        default=0,
+        help="mutated variants (every kind of edit) of the trained families' generated plants, per family",
+    )
+    ap.add_argument(
+        "--prechecks",
+        type=float,
+        default=0.0,
+        help="chance a trained family's machine gets the verify-then-status chain (reorderable)",
+    )
+    ap.add_argument(
+        "--reorder-variants",
+        type=int,
+        default=0,
+        help="variants of the trained families' generated plants with their step order edited, per family",
+    )
     ap.add_argument("--heldout-family", default="divert", choices=sorted(FAMILIES))
     ap.add_argument("--heldout-generated", type=int, default=3)
     ap.add_argument("--heldout-lab-variants", type=int, default=2, help="per held-out kind of edit")
@@ -146,6 +165,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", choices=["train", "heldout"], help="make only one side")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
+    args.out, args.heldout = args.out.resolve(), args.heldout.resolve()
     mutator = load_mutator(args.mutator)
     lab, lab_spec, bottling = PLANTS / "lab.yaml", PLANTS / "generators" / "lab.yaml", PLANTS / "bottling.yaml"
     held_kinds = ("retime", "reorder")
@@ -174,10 +194,30 @@ def main(argv: list[str] | None = None) -> int:
             if family == args.heldout_family:
                 continue
             for k in range(args.generated):
-                gp = generate_plant(family, s + 1 + k)
+                gp = generate_plant(family, s + 1 + k, prechecks=args.prechecks)
                 target = plants_dir / f"{family}_{s + 1 + k}"
                 pf = write_generated(gp, target)
                 add(pf, target / "generator.yaml", target.name, family=family)
+                if k < args.generated_variants:
+                    # Step order and run times edited on plants other than the lab: the
+                    # model learns to follow the order it reads, not an order it remembers.
+                    v, vpf = _variant(pf, target / "generator.yaml", mutator, s + 1 + k, (), plants_dir)
+                    add(vpf, vpf.parent / "generator.yaml", v.name, family=family, edits=[str(op) for op in v.ops])
+                if k < args.reorder_variants:
+                    only = tuple(x for x in KINDS if x != "reorder")
+                    try:
+                        v, vpf = _variant(pf, target / "generator.yaml", mutator, s + 501 + k, only, plants_dir)
+                    except RuntimeError as exc:  # a plant without a chain that commutes
+                        log(f"  no reordered variant of {target.name}: {exc}")
+                    else:
+                        if any(op.kind == "reorder" for op in v.ops):
+                            add(
+                                vpf,
+                                vpf.parent / "generator.yaml",
+                                v.name,
+                                family=family,
+                                edits=[str(op) for op in v.ops],
+                            )
         (out / "groups.json").write_text(
             json.dumps({"kinds_held_out_on_the_lab": list(held_kinds), "train": made}, indent=2) + "\n"
         )

@@ -187,3 +187,28 @@ def test_cli_plant_generate_writes_checked_plants(tmp_path):
     assert res.output.count("checked:") == 2
     bad = runner.invoke(app, ["plant", "generate", "--family", "devert", "--out", str(tmp_path / "x")])
     assert bad.exit_code == 1 and "Did you mean 'divert'" in bad.output
+
+
+def test_prechecks_add_the_lab_chain_that_the_mutator_can_reorder(tmp_path):
+    """With ``prechecks`` a machine is preceded by verify → status → run (the lab's chain);
+    the plant still completes its order, the mutator's ``reorder`` finds the two queries to
+    swap, and the swapped plant completes too. Without the option the draw is unchanged."""
+    from shopfloor.dataset.variants import KINDS, check_variant, load_mutator, mutate
+
+    assert (
+        generate_plant("line", 2, check=False).plant_yaml
+        == generate_plant("line", 2, check=False, prechecks=0.0).plant_yaml
+    )
+    gp = generate_plant("line", 2, prechecks=1.0)  # checked on the twin by the SOP teacher
+    pf = write_generated(gp, tmp_path / "line")
+    loaded = load_plant(pf)
+    effects = {fn.effect.type for m in loaded.plant.modules.values() for fn in m.functions}
+    assert {"machine_check", "machine_status", "machine_run"} <= effects
+    mutator = load_mutator(ROOT / "plants" / "mutators" / "default.yaml")
+    others = [k for k in KINDS if k != "reorder"]
+    variants = [mutate(pf, tmp_path / "line" / "generator.yaml", mutator, s, exclude_kinds=others) for s in range(6)]
+    swapped = [v for v in variants if v.ops]
+    assert swapped, "no seed drew a reorder"
+    assert all(op.kind == "reorder" and "swapped" in op.detail for v in swapped for op in v.ops)
+    ok, why = check_variant(swapped[0])
+    assert ok, why

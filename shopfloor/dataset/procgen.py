@@ -495,10 +495,14 @@ class _Module:
 class _Builder:
     """Draws the parts of a plant and writes their functions, rules and SOP steps."""
 
-    def __init__(self, family: str, seed: int) -> None:
+    def __init__(self, family: str, seed: int, prechecks: float = 0.0) -> None:
         self.family = family
         self.seed = seed
         self.rng = random.Random(f"procgen/{family}/{seed}")
+        # Pre-checks draw from their own stream, so a plant drawn without them is the same
+        # plant it always was.
+        self.prechecks = prechecks
+        self.pre_rng = random.Random(f"procgen/{family}/{seed}/prechecks")
         rng = self.rng
         self.names = _Names(rng)
         self.domain = rng.choice(DOMAINS)
@@ -701,12 +705,63 @@ class _Builder:
         m.react(failed, f"{md.noun} failure")
         m.faults.append({"fault": "machine_fail", "module": m.mid, "component": mid, "t": 0})
         sensor = st["sensor"]
+        run = f"{fn}({', '.join(args)})"
+        action = f"{md.action} {' and '.join(words)}."
+        if self.prechecks and self.pre_rng.random() < self.prechecks:
+            ready = self.prechecked(m, mid, md.noun, pid, st, sensor)
+            m.step(ready, run, f"When the {md.noun} is ready, {action}")
+        else:
+            m.step(st["at"], run, f"When {sensor} sees the {m.item} at the {st['place']} stop, {action}")
+        m.step(finished, f"{st['fn']}()", f"When the {md.noun} is done, open {st['holder']}.")
+
+    def prechecked(self, m: _Module, mid: str, noun: str, pid: str, st: dict, sensor: str) -> str:
+        """The lab's chain before a machine runs: verify the object may be processed, then ask
+        whether the machine is ready (two queries that commute: the mutator's ``reorder`` can
+        swap them). Writes both functions, their outcome events and the two SOP steps; returns
+        the event the machine's run answers."""
+        check_fn = self.names.fn("{c}_verify_{item}", c=mid, item=m.item)
+        status_fn = self.names.fn("{c}_status", c=mid)
+        m.functions.append(
+            {
+                "name": check_fn,
+                "description": f"Verify that the {m.item} at {st['holder']} may be processed by the {noun}.",
+                "effect": {"type": "machine_check", "component": mid},
+            }
+        )
+        m.functions.append(
+            {
+                "name": status_fn,
+                "description": f"Report whether the {noun} is ready.",
+                "effect": {"type": "machine_status", "component": mid},
+            }
+        )
+        verified = m.event(
+            f"{pid}_verified",
+            {"kind": "outcome", "function": check_fn, "outcome": "verified"},
+            f"The {m.item} is verified for the {noun}.",
+        )
+        refused = m.event(
+            f"{pid}_not_verified",
+            {"kind": "outcome", "function": check_fn, "outcome": "not_verified"},
+            f"The {m.item} may not be processed by the {noun}.",
+        )
+        ready = m.event(
+            f"{pid}_ready", {"kind": "outcome", "function": status_fn, "outcome": "ready"}, f"The {noun} is ready."
+        )
+        busy = m.event(
+            f"{pid}_not_ready",
+            {"kind": "outcome", "function": status_fn, "outcome": "not_ready"},
+            f"The {noun} is not ready.",
+        )
+        m.react(refused, f"{m.item} not verified")
+        m.react(busy, f"{noun} not ready")
         m.step(
             st["at"],
-            f"{fn}({', '.join(args)})",
-            f"When {sensor} sees the {m.item} at the {st['place']} stop, {md.action} {' and '.join(words)}.",
+            f"{check_fn}()",
+            f"When {sensor} sees the {m.item} at the {st['place']} stop, verify that it may be processed.",
         )
-        m.step(finished, f"{st['fn']}()", f"When the {md.noun} is done, open {st['holder']}.")
+        m.step(verified, f"{status_fn}()", f"When the {m.item} is verified, check the status of the {noun}.")
+        return ready
 
     def check_machine(self, m: _Module, holder: str, at: float, cd: CheckDraw) -> dict[str, str]:
         cid = self.names.machine(cd.noun)
@@ -1415,11 +1470,11 @@ class _DrawError(ValueError):
     """A draw that is not a valid plant."""
 
 
-def _draw(family: str, seed: int, prompts: str) -> tuple[str, str, str, str, dict]:
+def _draw(family: str, seed: int, prompts: str, prechecks: float = 0.0) -> tuple[str, str, str, str, dict]:
     """One draw: the plant, its spec and its default scenario. Objects arrive one after the other,
     each after the one before is done (the SOP's first step answers an object reaching the entry
     stop), so the gap between arrivals is measured: one object's cycle on the twin, plus margin."""
-    b = _Builder(family, seed)
+    b = _Builder(family, seed, prechecks)
     plant = b.plant(prompts)
     name = plant["plant"]["name"]
     header = (
@@ -1546,12 +1601,15 @@ def generate_plant(
     check: bool = True,
     out_dir: Path | None = None,
     on_attempt: Callable[[int, str], object] | None = None,
+    prechecks: float = 0.0,
 ) -> GeneratedPlant:
     """One plant of ``family`` drawn from ``seed`` (reproducible). With ``check`` (default) it
     loads and its default scenario completes with the SOP teacher on the twin; a draw that
     does not is drawn again from a derived seed (recorded in ``attempts``). ``out_dir``: where
     the files will be written (for the prompts path; default: the repository's ``plants/``
-    depth, ``../prompts`` style resolved when written)."""
+    depth, ``../prompts`` style resolved when written). ``prechecks``: the chance that a
+    process machine is preceded by the lab's verify-then-status chain (0: never, the plant
+    drawn as without the option)."""
     if family not in FAMILIES:
         from shopfloor.registry import did_you_mean
 
@@ -1565,7 +1623,7 @@ def generate_plant(
     for k in range(MAX_ATTEMPTS):
         draw_seed = seed if k == 0 else seed * 1000 + 7919 * k
         try:
-            plant_yaml, spec_yaml, scen_yaml, name, facts = _draw(family, draw_seed, prompts)
+            plant_yaml, spec_yaml, scen_yaml, name, facts = _draw(family, draw_seed, prompts, prechecks)
         except _DrawError as exc:
             attempts.append((draw_seed, str(exc)))
             if on_attempt is not None:

@@ -1,0 +1,209 @@
+plant: lab_v4
+variables:
+  workpiece:
+  - description: white plastic cylinder
+    colour: white
+    material: plastic
+    Material: Plastic
+    shape: cylinder
+  - description: red plastic cylinder
+    colour: red
+    material: plastic
+    Material: Plastic
+    shape: cylinder
+  - description: black metal cube
+    colour: black
+    material: metal
+    Material: Metal
+    shape: cube
+  - description: blue plastic cube
+    colour: blue
+    material: plastic
+    Material: Plastic
+    shape: cube
+  - description: grey aluminium cylinder
+    colour: grey
+    material: aluminium
+    Material: Aluminium
+    shape: cylinder
+  - description: green wooden cube
+    colour: green
+    material: wood
+    Material: Wood
+    shape: cube
+  - description: yellow plastic cylinder
+    colour: yellow
+    material: plastic
+    Material: Plastic
+    shape: cylinder
+  other:
+  - description: silver metal cylinder
+    colour: grey
+    material: metal
+    shape: cylinder
+  - description: white wooden cube
+    colour: white
+    material: wood
+    shape: cube
+  shelf:
+  - A_11
+  - A_12
+  - A_13
+  - A_14
+  - A_15
+  - B_11
+  - B_12
+  - B_13
+  - B_14
+  - B_15
+  - C_11
+  - C_12
+  - C_13
+  - C_14
+  - C_15
+  other_shelf:
+  - A_11
+  - B_12
+  - C_15
+  paint_color:
+  - red
+  - blue
+  - green
+  - yellow
+  - white
+  - black
+  paint_mode:
+  - full
+  - triangle
+  - stripe
+  - dot
+  processing:
+  - Drilling
+  - Milling
+  rpm:
+  - 800
+  - 1000
+  - 1200
+  - 1500
+  - 2000
+  depth:
+  - 0.5
+  - 1.0
+  - 1.5
+  - 2.0
+  length:
+  - 8
+  - 10
+  - 12
+  - 15
+  - 20
+  arrival:
+  - 5
+  - 10
+  - 23
+  - 30
+recipes:
+- name: retrieval_missing
+  weight: 0.4
+  situation: workpiece_missing
+  order: take a {{ workpiece.description }} out of storage and bring it to me
+  plan:
+  - module: storage_station
+    task: retrieve a '{{ workpiece.description }}' from the stock workstation
+  scenario: |
+    plant: lab_v4
+    inventory:
+      - module: storage_station
+        position: {{ other_shelf }}
+        workpiece: {description: {{ other.description }}, colour: {{ other.colour }}, material: {{ other.material }}, shape: {{ other.shape }}}
+    arrivals:
+      - {t: {{ arrival }}, module: storage_station, conveyor: belt_d, at: PX21, object: {kind: carrier}}
+- name: import
+  weight: 1
+  order: put the {{ workpiece.description }} into storage
+  plan:
+  - module: storage_station
+    task: import a '{{ workpiece.description }}' into the stock workstation
+  scenario: |
+    plant: lab_v4
+    inventory:
+      - module: storage_station
+        position: {{ other_shelf }}
+        workpiece: {description: {{ other.description }}, colour: {{ other.colour }}, material: {{ other.material }}, shape: {{ other.shape }}}
+    arrivals:
+      - {t: {{ arrival }}, module: storage_station, conveyor: belt_d, at: PX21,
+         object: {kind: carrier, carrying: {description: {{ workpiece.description }}, colour: {{ workpiece.colour }}, material: {{ workpiece.material }}, shape: {{ workpiece.shape }}}}}
+fault_rate: 0.85
+unexpected_ratio: 0.3
+faults:
+- fault: conveyor_stuck
+  module: '{{ station }}'
+  component: '{{ conveyor }}'
+  on_call:
+    function: '{{ {"\"belt_d\"": "move_belt_1", "\"belt_a\"": "conveyor_2_run"}[(conveyor | tojson)] }}'
+    n: 1
+- fault: holder_stuck
+  module: '{{ station }}'
+  component: '{{ holder }}'
+  on_call:
+    function: '{{ {"\"H1\"": "open_H1", "\"HD103\"": "open_HD103"}[(holder | tojson)] }}'
+    n: 1
+- fault: switch_stuck
+  module: '{{ handover_station }}'
+  component: W1
+  on_call:
+    function: set_switch
+    n: 1
+- fault: sensor_dead
+  module: '{{ station }}'
+  component: '{{ sensor }}'
+- fault: sensor_chatter
+  module: '{{ station }}'
+  component: '{{ sensor }}'
+  t: 0
+- fault: rfid_fail
+  module: '{{ rfid_station }}'
+  component: ID11
+  t: 0
+- fault: arm_pick_fail
+  module: storage_station
+  component: arm
+  t: 0
+- fault: machine_fail
+  module: '{{ machine.station }}'
+  component: '{{ machine.id }}'
+  t: 0
+- fault: communication
+  module: '{{ handover_station }}'
+  t: 0
+- fault: electrical
+  module: '{{ station }}'
+  t: '{{ 40 + arrival }}'
+- fault: robot_load_fail
+  module: robot
+  component: robotino
+  t: 0
+fault_variables:
+  station:
+  - storage_station
+  - inspection_station
+  - cnc_station
+  conveyor:
+  - belt_d
+  - belt_a
+  holder:
+  - H1
+  - HD103
+  sensor:
+  - PX28
+  - BG21
+  - PX26
+  handover_station:
+  - inspection_station
+  - cnc_station
+  rfid_station:
+  - storage_station
+  - inspection_station
+  machine:
+  - station: cnc_station
+    id: cnc
