@@ -88,80 +88,32 @@ def geom_archetypes(geoms: list[SceneGeom]):
         groups.setdefault(g.kind, []).append(g)
     for kind, gs in groups.items():
         colors = [rgba8(g.rgba) for g in gs]
-        quats = [rr.Quaternion(xyzw=xyzw(g.quat)) for g in gs]
-        labels = [g.name for g in gs]
+        # What every solid shape archetype takes the same way.
+        common = {
+            "quaternions": [rr.Quaternion(xyzw=xyzw(g.quat)) for g in gs],
+            "colors": colors,
+            "fill_mode": solid,
+            "labels": [g.name for g in gs],
+            "show_labels": False,
+        }
         if kind == "box":
-            yield (
-                "boxes",
-                rr.Boxes3D(
-                    half_sizes=[g.size for g in gs],
-                    centers=[g.pos for g in gs],
-                    quaternions=quats,
-                    colors=colors,
-                    fill_mode=solid,
-                    labels=labels,
-                    show_labels=False,
-                ),
-            )
+            yield "boxes", rr.Boxes3D(half_sizes=[g.size for g in gs], centers=[g.pos for g in gs], **common)
         elif kind == "plane":
             half = [(g.size[0] or 5.0, g.size[1] or 5.0, 0.0005) for g in gs]
             centers = [(rotate(g.quat, (0, 0, -0.0005)) + np.asarray(g.pos)).tolist() for g in gs]
-            yield (
-                "planes",
-                rr.Boxes3D(
-                    half_sizes=half,
-                    centers=centers,
-                    quaternions=quats,
-                    colors=colors,
-                    fill_mode=solid,
-                    labels=labels,
-                    show_labels=False,
-                ),
-            )
+            yield "planes", rr.Boxes3D(half_sizes=half, centers=centers, **common)
         elif kind in ("sphere", "ellipsoid"):
             half = [(g.size[0],) * 3 if kind == "sphere" else g.size for g in gs]
-            yield (
-                ("spheres" if kind == "sphere" else "ellipsoids"),
-                rr.Ellipsoids3D(
-                    half_sizes=half,
-                    centers=[g.pos for g in gs],
-                    quaternions=quats,
-                    colors=colors,
-                    fill_mode=solid,
-                    labels=labels,
-                    show_labels=False,
-                ),
-            )
+            name = "spheres" if kind == "sphere" else "ellipsoids"
+            yield name, rr.Ellipsoids3D(half_sizes=half, centers=[g.pos for g in gs], **common)
         elif kind == "cylinder":
-            yield (
-                "cylinders",
-                rr.Cylinders3D(
-                    lengths=[2 * g.size[1] for g in gs],
-                    radii=[g.size[0] for g in gs],
-                    centers=[g.pos for g in gs],
-                    quaternions=quats,
-                    colors=colors,
-                    fill_mode=solid,
-                    labels=labels,
-                    show_labels=False,
-                ),
-            )
+            lengths, radii = [2 * g.size[1] for g in gs], [g.size[0] for g in gs]
+            yield "cylinders", rr.Cylinders3D(lengths=lengths, radii=radii, centers=[g.pos for g in gs], **common)
         elif kind == "capsule":
             # Rerun's capsule runs from its origin along +z; MuJoCo's is centred.
             starts = [(np.asarray(g.pos) + rotate(g.quat, (0, 0, -g.size[1]))).tolist() for g in gs]
-            yield (
-                "capsules",
-                rr.Capsules3D(
-                    lengths=[2 * g.size[1] for g in gs],
-                    radii=[g.size[0] for g in gs],
-                    translations=starts,
-                    quaternions=quats,
-                    colors=colors,
-                    fill_mode=solid,
-                    labels=labels,
-                    show_labels=False,
-                ),
-            )
+            lengths, radii = [2 * g.size[1] for g in gs], [g.size[0] for g in gs]
+            yield "capsules", rr.Capsules3D(lengths=lengths, radii=radii, translations=starts, **common)
         elif kind == "mesh":
             for i, g in enumerate(gs):
                 if g.vertices is None or g.faces is None:
