@@ -44,12 +44,20 @@ class Collector:
             return list(self.items)
 
 
+def _operator(module: str) -> str:
+    from shopfloor.plant.loader import load_plant
+
+    plant = load_plant(ROOT / "plants" / "lab.yaml").plant
+    return next(a for a, ag in plant.agents.items() if ag.role == "operator" and ag.module == module)
+
+
 def observations(col: Collector) -> list:
     return [o for batch in col.snapshot() for o in batch.items]
 
 
-def command(session, keys: Keys, module: str, call: str, request_id: str) -> CommandReply:
-    req = CommandRequest(request_id=request_id, module=module, call=call, agent="tester")
+def command(session, keys: Keys, module: str, call: str, request_id: str, agent: str | None = None) -> CommandReply:
+    """A call as the module's operator sends it (the gateway's scope check reads the sender)."""
+    req = CommandRequest(request_id=request_id, module=module, call=call, agent=agent or _operator(module))
     for reply in session.get(keys.command(module), payload=encode(req), timeout=10):
         if reply.ok is not None:
             return decode(CommandReply, reply.ok.payload.to_bytes())
@@ -101,7 +109,7 @@ def test_a_call_through_the_queryable_is_observed_on_the_bus(lab, zenoh_pair):
             wait_until(arrived, timeout=20, message="BG51 to see the carrier on the bus")
             items = observations(obs)
             calls = [o for o in items if o.type == "call"]
-            assert [c.request_id for c in calls] == ["bus-1"] and calls[0].agent == "tester"
+            assert [c.request_id for c in calls] == ["bus-1"] and calls[0].agent == "inspection_operator"
             started = next(o for o in items if o.type == "outcome" and o.outcome == "started")
             assert calls[0].tseq < started.tseq and started.data == {"direction": "forward", "time": 13}
             assert [o.tseq for o in items] == sorted(o.tseq for o in items), "observations arrive in tseq order"

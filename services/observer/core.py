@@ -54,6 +54,7 @@ from shopfloor.bus.payloads import (
     CallAccepted,
     Clock,
     Fault,
+    GatewayNotice,
     ObservationBatch,
     OrderStatus,
     Outcome,
@@ -68,7 +69,7 @@ from shopfloor.plant.models import BUILTIN_CALL_TEXT, EventRule, Plant, Trigger
 
 log = logging.getLogger("shopfloor.observer")
 
-Observation = StateChange | Outcome | CallAccepted | Request | Fault
+Observation = StateChange | Outcome | CallAccepted | Request | Fault | GatewayNotice
 Item = Observation | ObservationBatch | TaskAssignment | OrderStatus | Clock
 
 #: Sentences used for modules whose plant declares no rule of that kind.
@@ -78,6 +79,12 @@ BUILTIN_RULES: dict[str, EventRule] = {
         trigger=Trigger(kind="call"),
         source="Operator",
         text=BUILTIN_CALL_TEXT,
+    ),
+    "gateway": EventRule(
+        id="builtin_gateway",
+        trigger=Trigger(kind="gateway"),
+        source="System",
+        text="Gateway: {{ message }}",
     ),
     "task_assigned": EventRule(
         id="builtin_task_assigned",
@@ -396,6 +403,18 @@ class Observer:
             self.rules.render(rule, obs.t, text_vars, dict(text_vars, data=raw), data, out)
         return True
 
+    def _on_gateway(self, obs: GatewayNotice, out: Rendering) -> bool:
+        rules = [
+            r
+            for r in (self.rules.lookup("gateway", obs.module) or self._builtins("gateway", obs.module))
+            if all({"kind": obs.kind, **obs.data}.get(k) == v for k, v in r.rule.trigger.where.items())
+        ]
+        data: dict[str, Any] = {"origin": obs.module, "tseq": obs.tseq, "gateway": obs.kind, **obs.data}
+        text_vars = {"message": obs.message, "kind": obs.kind, "data": obs.data}
+        for rule in rules:
+            self.rules.render(rule, obs.t, text_vars, text_vars, data, out)
+        return bool(rules)
+
     # --- helpers ----------------------------------------------------------------------
     def _builtins(self, kind: str, mid: str) -> list[CompiledRule]:
         rule = self._builtin.get((kind, mid))
@@ -430,6 +449,7 @@ class Observer:
 
 
 _HANDLERS = {
+    "gateway": Observer._on_gateway,
     "state": Observer._on_state,
     "outcome": Observer._on_outcome,
     "call": Observer._on_call,

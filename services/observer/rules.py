@@ -53,6 +53,7 @@ INDEX_KEY.add("task_assigned", lambda t: None)
 INDEX_KEY.add("task_received", lambda t: None)
 INDEX_KEY.add("timeout", lambda t: None)
 INDEX_KEY.add("fault", lambda t: t.fault)
+INDEX_KEY.add("gateway", lambda t: None)
 
 
 def _finalize(value: Any) -> Any:

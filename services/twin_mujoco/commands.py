@@ -1,7 +1,8 @@
 """Function calls on the twin: validate, execute once per request id, reply.
 
-A call is parsed and bound against the module's declared functions; a bad call is
-rejected with an ``error_code`` and changes nothing. An accepted call is observed
+Every call first passes the command gateway (:mod:`shopfloor.gateway`: form, scope,
+interlocks, task, rate, policy, audit); a refused call gets the gateway's ``error_code`` and
+``check`` and changes nothing. An accepted call is observed
 (``CallAccepted``), counts towards faults waiting for the n-th call, and runs its
 effect's implementation (:data:`~services.twin_mujoco.effects.EFFECT_IMPLS`), which
 reports the outcomes. A module without power only runs the effects that need none.
@@ -14,8 +15,7 @@ from typing import TYPE_CHECKING
 
 from services.twin_mujoco.effects import EFFECT_IMPLS, EffectContext
 from shopfloor.bus.payloads import CallAccepted, CommandReply
-from shopfloor.calls import CallError, bind_call, parse_call
-from shopfloor.registry import did_you_mean
+from shopfloor.gateway import LOCAL
 
 if TYPE_CHECKING:
     from services.twin_mujoco.core import Twin
@@ -36,35 +36,58 @@ class Commands:
         self._replies: dict[str, CommandReply] = {}
         self._calls: Counter = Counter()
 
-    def execute(self, call: str, module: str, request_id: str | None = None, agent: str | None = None) -> CommandReply:
-        """Validate and execute one call on ``module`` (see :meth:`Twin.execute`)."""
+    def execute(
+        self,
+        call: str,
+        module: str,
+        request_id: str | None = None,
+        agent: str | None = None,
+        *,
+        identity: str = LOCAL,
+        reason: str | None = None,
+        approval_id: str | None = None,
+        context: list[str] | tuple[str, ...] = (),
+    ) -> CommandReply:
+        """Gate, then execute one call on ``module`` (see :meth:`Twin.execute`)."""
         rid = request_id or f"local-{len(self._replies) + 1}"
         if rid in self._replies:
             return self._replies[rid]
-        reply = self._execute(call, module, rid, agent)
+        reply = self._execute(call, module, rid, agent, identity, reason, approval_id, context)
         if len(self._replies) >= MAX_REPLIES:
             self._replies.pop(next(iter(self._replies)))
         self._replies[rid] = reply
         return reply
 
-    def _execute(self, text: str, module: str, rid: str, agent: str | None) -> CommandReply:
+    def _execute(self, text, module, rid, agent, identity, reason, approval_id, context) -> CommandReply:
         tw = self.twin
-        mod = tw.plant.modules.get(module)
-        if mod is None:
+        verdict = tw.gateway.admit(
+            module,
+            text,
+            identity=identity,
+            request_id=rid,
+            t=tw.now,
+            task=self.tasks.get(module),
+            reason=reason,
+            approval_id=approval_id,
+            context=context,
+        )
+        if not verdict.allowed:
             return CommandReply(
                 request_id=rid,
                 accepted=False,
-                error_code="unknown_module",
+                canonical=verdict.canonical,
+                error_code=verdict.code,
+                check=verdict.check,
+                approval_id=verdict.approval.id if verdict.approval else None,
+                message=verdict.message,
                 t=tw.now,
-                message=f"unknown module {module!r}.{did_you_mean(module, list(tw.plant.modules))}",
             )
-        try:
-            bound = bind_call(parse_call(text), mod.function_map)
-        except CallError as exc:
-            return CommandReply(request_id=rid, accepted=False, error_code=exc.code, message=str(exc), t=tw.now)
+        bound = verdict.bound
+        assert bound is not None
         fn = bound.function
         canonical = bound.canonical()
         tw.reporter.emit(CallAccepted, module=module, call=canonical, agent=agent, request_id=rid)
+        tw.gateway.executed(module, verdict, rid, tw.now, approval_id)
         self._calls[(module, fn.name)] += 1
         for p in tw.faults.due_by_call(module, fn.name, self._calls[(module, fn.name)]):
             tw.activate_fault(p.kind, p.module, p.component, p.duration, p.params)

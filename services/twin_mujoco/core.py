@@ -49,8 +49,16 @@ from services.twin_mujoco.ownership import Ownership
 from services.twin_mujoco.reporting import Reporter
 from services.twin_mujoco.scenario import Scenario, ScenarioError, check_against_plant, parse_time
 from services.twin_mujoco.sensing import Sensing
-from shopfloor.bus.payloads import CommandReply, ComponentState, FaultInjection, Snapshot, WorkpieceState
+from shopfloor.bus.payloads import (
+    CommandReply,
+    ComponentState,
+    FaultInjection,
+    GatewayNotice,
+    Snapshot,
+    WorkpieceState,
+)
 from shopfloor.events import parse_clock
+from shopfloor.gateway import LOCAL, Approval, AuditLog, Gateway
 from shopfloor.plant.effects import FAILURE_OUTCOMES
 
 __all__ = ["FAILURE_OUTCOMES", "MAX_REPLIES", "POWERLESS_OK", "Twin"]
@@ -68,6 +76,7 @@ class Twin:
         timestep: float = 0.025,
         control_dt: float = 0.1,
         keep_history: bool = True,
+        audit: AuditLog | None = None,
     ) -> None:
         self.loaded = loaded
         self.plant = getattr(loaded, "plant", loaded)
@@ -83,6 +92,10 @@ class Twin:
         self.t0 = parse_clock(self.plant.plant.clock_start)
         self.sim_clock = SimClock(self.t0, self.control_dt)
         self.reporter = Reporter(self, keep_history)
+        #: The one enforcement point every call passes (shopfloor.gateway): fed the twin's own
+        #: observations, it decides before :class:`Commands` touches an actuator.
+        self.gateway = Gateway(self.plant, audit)
+        self.reporter.listeners.append(self.gateway.observe)
         self.commands = Commands(self)
         self.injector = FaultInjector(self)
         self.ownership = Ownership(self)
@@ -332,14 +345,62 @@ class Twin:
         self.injector.activate(kind, module, component, duration, params)
 
     # --- calls --------------------------------------------------------------------------
-    def execute(self, call: str, module: str, request_id: str | None = None, agent: str | None = None) -> CommandReply:
-        """Validate and execute one call on ``module``.
+    def execute(
+        self,
+        call: str,
+        module: str,
+        request_id: str | None = None,
+        agent: str | None = None,
+        *,
+        identity: str = LOCAL,
+        reason: str | None = None,
+        context: list[str] | tuple[str, ...] = (),
+    ) -> CommandReply:
+        """Validate, gate and execute one call on ``module``.
 
-        Returns the reply (accepted or rejected with ``error_code``). A rejected call
-        changes nothing. A request id seen before gets the same reply again and is not
-        executed twice.
+        Returns the reply (accepted, or rejected with ``error_code`` and the gateway's
+        ``check``; a call that needs a human's approval: ``error_code='approval_pending'``
+        and ``approval_id``). A rejected call changes nothing. A request id seen before gets
+        the same reply again and is not executed twice. ``identity``: who sent it, as the
+        gateway's scope check reads it (:data:`LOCAL`: an in-process caller; a bus request
+        gets the sender's identity).
         """
-        return self.commands.execute(call, module, request_id, agent)
+        reply = self.commands.execute(
+            call, module, request_id, agent, identity=identity, reason=reason, context=context
+        )
+        self._gateway_notices()
+        return reply
+
+    def approve(self, approval_id: str, call_hash: str, by: str = LOCAL) -> CommandReply:
+        """A human approves a pending call (bound to its exact hash): every gate is checked again
+        now and the call runs if they pass. Raises GatewayError if it cannot be approved."""
+        a = self.gateway.approve(approval_id, call_hash, by, self.now)
+        reply = self.commands.execute(
+            a.call, a.module, f"approval-{a.id}", a.identity, identity=a.identity, reason=a.reason, approval_id=a.id
+        )
+        if not reply.accepted:
+            a.state = "refused"
+            self.gateway.notices.append(
+                {"kind": "approval_refused", **a.public(), "message": f"approved {a.call} refused now: {reply.message}"}
+            )
+        self._gateway_notices()
+        return reply
+
+    def reject(self, approval_id: str, why: str, by: str = LOCAL) -> Approval:
+        a = self.gateway.reject(approval_id, by, why, self.now)
+        self._gateway_notices()
+        return a
+
+    def _gateway_notices(self) -> None:
+        """The gateway's notices as observations (the agents see them as events)."""
+        if not self.gateway.notices:
+            return
+        notices, self.gateway.notices = self.gateway.notices, []
+        for n in notices:
+            kind = n["kind"]
+            message = n.get("message") or _notice_text(n)
+            data = {k: v for k, v in n.items() if k in ("interlock", "id", "call", "state", "expires_t", "risk", "why")}
+            self.reporter.emit(GatewayNotice, module=n["module"], kind=kind, message=message, data=data)
 
     @property
     def tasks(self) -> dict[str, str]:
@@ -396,3 +457,18 @@ class Twin:
         self.sim_clock.advance()
         own.hand_over()
         self.sensing.sense()
+        self.gateway.tick(self.now)
+        self._gateway_notices()
+
+
+def _notice_text(n: dict[str, Any]) -> str:
+    kind, call = n["kind"], n.get("call")
+    if kind == "approval_pending":
+        return f"{call} waits for approval {n['id']} ({n['risk']} risk)."
+    if kind == "approval_approved":
+        return f"{call} approved by {n.get('decided_by')}."
+    if kind == "approval_rejected":
+        return f"{call} rejected by {n.get('decided_by')}: {n.get('why') or 'no reason given'}."
+    if kind == "approval_expired":
+        return f"approval {n.get('approval') or n.get('id')} for {call} expired; not executed."
+    return f"{kind}: {call or ''}".strip()

@@ -50,6 +50,8 @@ class Reporter:
         self.undrained: list = []
         self._tseq = 0
         self._dirty: dict[str, Behaviour] = {}
+        #: Called with every observation as it is made (the command gateway's interlocks).
+        self.listeners: list = []
 
     # --- observations -------------------------------------------------------------------
     def emit(self, cls, **fields):
@@ -59,6 +61,8 @@ class Reporter:
         self.undrained.append(obs)
         if self.keep_history:
             self.history.append(obs)
+        for listener in self.listeners:
+            listener(obs)
         return obs
 
     def drain(self) -> list:

@@ -83,6 +83,9 @@ from shopfloor.bus.payloads import (
 from shopfloor.bus.service import Service
 from shopfloor.lockstep import LockstepBarrier
 
+#: The identity of a bus request that names none: it may command nothing.
+ANONYMOUS = "anonymous"
+
 log = logging.getLogger("shopfloor.twin")
 
 ClockMode = Literal["realtime", "fast", "lockstep"]
@@ -240,7 +243,17 @@ class TwinService(Service):
             )
         else:
             with self.sim_lock:
-                reply = self.twin.execute(req.call, module, req.request_id, req.agent)
+                # The sender's identity as it names itself, until the bus authenticates it
+                # (an mTLS session's certificate): the gateway's scope check reads it.
+                reply = self.twin.execute(
+                    req.call,
+                    module,
+                    req.request_id,
+                    req.agent,
+                    identity=req.agent or ANONYMOUS,
+                    reason=req.reason,
+                    context=req.context,
+                )
                 self._publish()
         query.reply(query.key_expr, encode(reply))
 

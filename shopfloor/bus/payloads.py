@@ -130,7 +130,23 @@ class Fault(Payload):
     data: dict[str, Any] = Field(default_factory=dict)
 
 
-Observation = Annotated[StateChange | Outcome | CallAccepted | Request | Fault, Field(discriminator="type")]
+class GatewayNotice(Payload):
+    """What the command gateway tells the module's log: an interlock watchdog expired (the
+    interlock stays engaged), an approval is pending, approved, rejected or expired, or an
+    approved call was refused when it came to run (``gateway`` triggers; built-in sentence)."""
+
+    type: Literal["gateway"] = "gateway"
+    tseq: int
+    t: float
+    module: str
+    kind: str
+    message: str
+    data: dict[str, Any] = Field(default_factory=dict)
+
+
+Observation = Annotated[
+    StateChange | Outcome | CallAccepted | Request | Fault | GatewayNotice, Field(discriminator="type")
+]
 
 
 class ObservationBatch(Payload):
@@ -151,6 +167,9 @@ class CommandRequest(Payload):
     call: str = Field(max_length=4000)
     agent: str | None = None
     reason: str | None = Field(None, max_length=2000)
+    context: list[str] = Field(
+        default_factory=list, max_length=20, description="Events the sender saw (shown with a pending approval)."
+    )
 
 
 class CommandReply(Payload):
@@ -160,6 +179,10 @@ class CommandReply(Payload):
     error_code: str | None = None
     message: str = ""
     t: float | None = None
+    check: str | None = Field(None, description="The gateway check that refused it (shopfloor.gateway.CHECKS).")
+    approval_id: str | None = Field(
+        None, description="The pending approval it waits for (error_code approval_pending)."
+    )
 
 
 class FaultInjection(Payload):

@@ -23,6 +23,7 @@ from services.agent_runner.operator import OperatorAgent
 from services.summarizer.summarizer import Summarizer
 from shopfloor.bus.payloads import Clock, CommandReply, CommandRequest, Decision, EventBatch, encode
 from shopfloor.events import Event
+from shopfloor.gateway import LOCAL, Approval, AuditLog
 from shopfloor.llm.backend import ModelBackend
 from shopfloor.lockstep import MAX_DECISIONS_AT_ONE_TIME, TurnScheduler
 from shopfloor.plant.loader import LoadedPlant
@@ -48,6 +49,8 @@ class EpisodeResult:
     blocked: int = 0  # valid calls the safety shield refused
     corrected: int = 0  # decisions answered again after the task check refused a call
     decision_latency_s: list[float] = field(default_factory=list)
+    #: The command gateway's tally: executed, refused by check, approvals by state, engaged.
+    gateway: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         d = dict(self.__dict__)
@@ -74,10 +77,18 @@ class Episode:
         pose_period_s: float = 0.2,
         on_decision: Callable | None = None,
         on_progress: Callable[[str, float, int, str | None], object] | None = None,
+        approver: Callable[[Approval], tuple[bool, str]] | None = None,
+        audit_key: bytes | None = None,
     ) -> None:
         """``on_progress(phase, plant_seconds, decisions, agent)`` is called before the plan
         (``planning``), before each decision (``deciding``, with the agent id) and after each
-        plant step (``step``), e.g. :func:`shopfloor.progress.episode_progress`."""
+        plant step (``step``), e.g. :func:`shopfloor.progress.episode_progress`.
+
+        ``approver(approval) -> (approve, why)`` answers the gateway's pending approvals
+        before the clock moves (lockstep: time waits for it); without one a pending call
+        waits in plant time and expires after the plant's ``approval_ttl_s``. Every command
+        passes the twin's gateway; with a run directory its audit log is ``audit.jsonl``
+        (HMAC-SHA256 with ``audit_key``)."""
         from services.observer import Observer
         from services.twin_mujoco import Twin
         from shopfloor.eventlog import EventLog
@@ -88,11 +99,13 @@ class Episode:
         self.echo = echo
         self.step_s = step_s
         self.pose_period_s = pose_period_s
-        self.twin = Twin(loaded, scenario, seed=seed)
-        self.scenario = scenario
         log_path = self.run_dir / "events.jsonl" if self.run_dir else None
         if log_path is not None and log_path.exists():
             raise FileExistsError(f"{log_path} exists: an episode needs a fresh run directory")
+        self.audit = AuditLog(self.run_dir / "audit.jsonl", audit_key) if self.run_dir else None
+        self.twin = Twin(loaded, scenario, seed=seed, audit=self.audit)
+        self.approver = approver
+        self.scenario = scenario
         self.observer = Observer(loaded, log=EventLog(log_path).open() if log_path else None)
         renderer = PromptRenderer(loaded)
 
@@ -153,7 +166,31 @@ class Episode:
         return events
 
     def _execute(self, request: CommandRequest) -> CommandReply:
-        return self.twin.execute(request.call, request.module, request.request_id, request.agent)
+        return self.twin.execute(
+            request.call,
+            request.module,
+            request.request_id,
+            request.agent,
+            identity=request.agent or LOCAL,
+            reason=request.reason,
+            context=request.context,
+        )
+
+    def _answer_approvals(self) -> None:
+        """The approver decides every pending approval before time moves on."""
+        if self.approver is None:
+            return
+        for a in self.twin.gateway.pending():
+            ok, why = self.approver(a)
+            if ok:
+                reply = self.twin.approve(a.id, a.call_hash, by=LOCAL)
+                if self.echo:
+                    self.echo(f"    ↳ approved {a.call} ({a.id}): {'executed' if reply.accepted else reply.message}")
+            else:
+                self.twin.reject(a.id, why, by=LOCAL)
+                if self.echo:
+                    self.echo(f"    ↳ rejected {a.call} ({a.id}): {why}")
+            self._feed(self.twin.drain())
 
     def _record_decision(self, d: Decision) -> None:
         self.decisions.append(d)
@@ -204,6 +241,9 @@ class Episode:
                 break
             if verdict.kind != "advance":
                 continue  # another pass at this time
+            if self.approver is not None and self.twin.gateway.pending():
+                self._answer_approvals()
+                continue  # the approvals' events may start decisions at this time
             obs = self.twin.step(self.step_s)
             self._feed(obs, Clock(t=self.twin.now, mode="lockstep"))
             if self.on_progress is not None:
@@ -252,6 +292,7 @@ class Episode:
             blocked=sum(d.blocked_by is not None for d in self.decisions),
             corrected=sum(d.refused is not None and d.blocked_by is None for d in self.decisions),
             decision_latency_s=[d.latency_s for d in self.decisions],
+            gateway=self.twin.gateway.summary(),
         )
         if self.run_dir:
             (self.run_dir / "summary.txt").write_text(summary.text + "\n")
@@ -269,6 +310,8 @@ class Episode:
         return result
 
     def close(self) -> None:
+        if self.audit is not None:
+            self.audit.close()
         if self._decisions_file:
             self._decisions_file.close()
             self._decisions_file = None

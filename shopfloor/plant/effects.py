@@ -42,9 +42,29 @@ class EffectSpec:
     results: dict[str, tuple[str, ...]] = field(default_factory=dict)
     #: What the module it addresses receives as a ``request`` trigger's data.
     request_data: tuple[str, ...] = ()
+    #: The gateway's default risk of a function bound to it (``Function.risk`` overrides).
+    risk: str = "medium"
 
 
 EFFECTS: Registry[EffectSpec] = Registry("function effect")
+
+#: Effects that only read, report or tell a human: the gateway's ``low`` risk by default.
+#: Everything else moves something (``medium``); a plant raises a function to ``high``.
+#: ``emergency_stop`` is low and, at the gateway, always allowed: it never waits.
+LOW_RISK_EFFECTS = frozenset(
+    {
+        "rfid_read",
+        "rfid_verify",
+        "export_verify",
+        "query_inventory",
+        "query_free_shelf",
+        "machine_check",
+        "machine_status",
+        "alert",
+        "emergency_stop",
+        "no_action",
+    }
+)
 
 
 def _values(fn: Function, arg: str, loc: Loc) -> list[tuple[Loc, Any]] | None:
@@ -197,6 +217,7 @@ def check_functions(plant: Plant) -> list[Finding]:
 
 
 def _effect(name: str, description: str, **kw) -> None:
+    kw.setdefault("risk", "low" if name in LOW_RISK_EFFECTS else "medium")
     EFFECTS.add(name, EffectSpec(name=name, description=description, **kw))
 
 

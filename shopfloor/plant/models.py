@@ -18,6 +18,8 @@ from shopfloor.plant.faults import trigger_fault_problem
 Source = Literal["System", "Operator", "Manager"]
 Level = Literal["field", "control", "planning"]
 ParamType = Literal["string", "float", "int", "bool"]
+Risk = Literal["low", "medium", "high"]
+Policy = Literal["auto", "approve", "deny"]
 
 IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -88,6 +90,17 @@ class Function(_Strict):
     stamps: list[Stamp] = Field(
         default_factory=list,
         description="What a successful run leaves on the workpiece (machine_run effects only).",
+    )
+    risk: Risk | None = Field(
+        None,
+        description="low | medium | high: what the gateway's policy (`gateway: policy:`) applies to "
+        "a call. Default: from the effect type (alerts, checks and queries low, actuators medium).",
+    )
+    cooldown_s: float | None = Field(
+        None,
+        ge=0,
+        description="The gateway refuses a call of this function less than this much plant time "
+        "after the module's last executed one (a rate limit, like a cooldownMs).",
     )
 
     @field_validator("name")
@@ -443,8 +456,37 @@ class PlantInfo(_Strict):
     manager_scope: str = Field("MES", description="Scope of the manager's events.")
 
 
+class GatewayIdentity(_Strict):
+    """Who besides the plant's operators may send commands (a console, an HMI, an MCP client),
+    and what it may do. An operator agent may command its own module only."""
+
+    modules: list[str] = Field(default_factory=list, description="Modules it may command; ['*']: all.")
+    approve: bool = Field(False, description="It may approve or reject pending calls.")
+    description: str = ""
+
+    def may_command(self, module: str) -> bool:
+        return "*" in self.modules or module in self.modules
+
+
+class GatewaySpec(_Strict):
+    """The command gateway's rules (``shopfloor.gateway``): what each risk level needs, how long an
+    approval stays open, and the identities besides the operators."""
+
+    policy: dict[Risk, Policy] = Field(
+        default_factory=lambda: {"low": "auto", "medium": "auto", "high": "approve"},
+        description="Per risk level: auto (executed when every check passes), approve (a human "
+        "must approve the exact call first) or deny. Levels left out are auto.",
+    )
+    approval_ttl_s: float = Field(120.0, gt=0, description="Plant seconds a pending approval stays open.")
+    identities: dict[str, GatewayIdentity] = Field(default_factory=dict)
+
+    def policy_for(self, risk: str) -> str:
+        return self.policy.get(risk, "auto")  # type: ignore[call-overload]
+
+
 class Plant(_Strict):
     plant: PlantInfo
+    gateway: GatewaySpec = Field(default_factory=GatewaySpec)
     models: dict[str, str] = Field(default_factory=dict, description="Alias → litellm model.")
     fragments: dict[str, Fragment] = Field(default_factory=dict)
     modules: dict[str, Module] = Field(min_length=1)

@@ -42,6 +42,12 @@ _trigger("timeout", "A module with an open task saw no event for `after` seconds
 _trigger(
     "fault", "A fault with no function outcome (power loss, communication).", needs=("fault",), variables=("data",)
 )
+_trigger(
+    "gateway",
+    "The command gateway's notice: an interlock watchdog expired, an approval pending / approved / "
+    "rejected / expired, an approved call refused when it came to run (`where: {kind: ...}` picks one).",
+    variables=("message", "kind", "data"),
+)
 
 
 #: Component kind → the field that is its main state, what ``rising`` / ``falling`` rules

@@ -1,0 +1,26 @@
+"""The command gateway (the one enforcement point in front of the actuator) and its audit log."""
+
+from shopfloor.gateway.audit import AuditError, AuditLog, VerifyResult, load_key, read_records, verify
+from shopfloor.gateway.checks import TASK_CHECK, TaskCheck, call_rule_ids, matching_rules
+from shopfloor.gateway.core import CHECKS, LOCAL, Approval, Gateway, GatewayError, Verdict, call_hash, function_risk
+
+__all__ = [
+    "CHECKS",
+    "LOCAL",
+    "TASK_CHECK",
+    "Approval",
+    "AuditError",
+    "AuditLog",
+    "Gateway",
+    "GatewayError",
+    "TaskCheck",
+    "Verdict",
+    "VerifyResult",
+    "call_hash",
+    "call_rule_ids",
+    "function_risk",
+    "load_key",
+    "matching_rules",
+    "read_records",
+    "verify",
+]
