@@ -231,3 +231,23 @@ def test_a_command_whose_audit_record_cannot_be_made_durable_is_refused(tmp_path
     reply = twin.execute("open_entry_stop()", "bottling_cell", identity="bottling_operator")
     assert not reply.accepted and reply.check == "audit" and "fail closed" in reply.message
     assert _calls(twin) == ["stand_by()"]
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda d: d.update(gateway={"identities": {"hmi": {"modules": ["paint_shop"]}}}), "unknown module 'paint_shop'"),
+        (lambda d: d.update(gateway={"identities": {"bottling_operator": {}}}), "also an agent's id"),
+        (lambda d: d.update(gateway={"policy": {"extreme": "auto"}}), "extreme"),
+        (lambda d: _fn(d, "bottling_cell", "open_entry_stop").update(risk="none"), "risk"),
+        (
+            lambda d: d["modules"]["palletizing_cell"]["interlocks"][0].update(until=["pallet_full", "no_progress"]),
+            "trigger kind 'timeout'",
+        ),
+    ],
+)
+def test_a_broken_gateway_section_is_a_clear_load_error(tmp_path, edit, message):
+    from shopfloor.plant.loader import PlantError
+
+    with pytest.raises(PlantError, match=message):
+        load_plant(_edited(tmp_path, BOTTLING, edit))

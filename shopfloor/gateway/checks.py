@@ -8,13 +8,15 @@ from typing import Any
 
 from shopfloor.bus.payloads import CallAccepted, Fault, Outcome, StateChange
 from shopfloor.calls import BoundCall, CallError, format_value, parse_and_bind
+from shopfloor.plant.checks import GATEWAY_OBSERVABLE
 from shopfloor.plant.models import EventRule, Module
 from shopfloor.plant.triggers import MAIN_STATES
 from shopfloor.sop import render_task_call, task_call_templates
 
 #: Trigger kinds an observation of the twin can fire (the others, tasks, requests and
-#: inactivity timeouts, come from the manager or the observer's clock).
-OBSERVABLE_TRIGGERS = frozenset({"outcome", "rising", "falling", "call", "fault"})
+#: inactivity timeouts, come from the manager or the observer's clock); the plant check
+#: refuses an interlock that would engage or release on another kind.
+OBSERVABLE_TRIGGERS = GATEWAY_OBSERVABLE
 
 
 def _where(rule: EventRule, data: dict[str, Any]) -> bool:

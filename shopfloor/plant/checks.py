@@ -56,6 +56,11 @@ _DICT_METHODS = {"get", "items", "keys", "values"}
 _PAIR = re.compile(r"['\"]?([A-Za-z_][A-Za-z0-9_]*)['\"]?\s*[:=]\s*('[^']*'|\"[^\"]*\"|[-+0-9.]+|[A-Za-z_<]+)")
 
 
+#: Trigger kinds the command gateway can match on the twin's observations (its interlocks
+#: engage and release on them): shopfloor.gateway.checks.OBSERVABLE_TRIGGERS.
+GATEWAY_OBSERVABLE = frozenset({"outcome", "rising", "falling", "call", "fault"})
+
+
 def _unknown(what: str, name: str, known: list[str]) -> str:
     hint = did_you_mean(name, known)
     listed = ", ".join(known) if len(known) <= 12 else ", ".join(known[:12]) + ", ..."
@@ -247,6 +252,11 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
             for j, rid in enumerate(getattr(lock, fld)):
                 if rid not in m.event_map:
                     yield lloc + (fld, j), _unknown("event rule", rid, rule_ids)
+                elif m.event_map[rid].trigger.kind not in GATEWAY_OBSERVABLE:
+                    yield lloc + (fld, j), (
+                        f"event rule {rid!r} has trigger kind {m.event_map[rid].trigger.kind!r}: the command "
+                        f"gateway sees only the twin's observations ({', '.join(sorted(GATEWAY_OBSERVABLE))})"
+                    )
 
     for rule_ref, call in m.expected_reactions.items():
         yield from _check_rule_ref(plant, m, rule_ref, base + ("expected_reactions", rule_ref))
@@ -474,6 +484,17 @@ def check_references(plant: Plant) -> list[Finding]:
 def _check_modules(plant: Plant) -> Iterator[Finding]:
     for mid, m in plant.modules.items():
         yield from _check_module(plant, mid, m)
+
+
+@REFERENCE_CHECKS.register("gateway")
+def _check_gateway(plant: Plant) -> Iterator[Finding]:
+    for name, ident in plant.gateway.identities.items():
+        loc: Loc = ("gateway", "identities", name)
+        if name in plant.agents:
+            yield loc, f"identity {name!r} is also an agent's id: name it otherwise (an agent's scope is its module)"
+        for j, mid in enumerate(ident.modules):
+            if mid != "*" and mid not in plant.modules:
+                yield loc + ("modules", j), _unknown("module", mid, list(plant.modules))
 
 
 @REFERENCE_CHECKS.register("plant")
