@@ -236,7 +236,10 @@ def test_a_command_whose_audit_record_cannot_be_made_durable_is_refused(tmp_path
 @pytest.mark.parametrize(
     "edit, message",
     [
-        (lambda d: d.update(gateway={"identities": {"hmi": {"modules": ["paint_shop"]}}}), "unknown module 'paint_shop'"),
+        (
+            lambda d: d.update(gateway={"identities": {"hmi": {"modules": ["paint_shop"]}}}),
+            "unknown module 'paint_shop'",
+        ),
         (lambda d: d.update(gateway={"identities": {"bottling_operator": {}}}), "also an agent's id"),
         (lambda d: d.update(gateway={"policy": {"extreme": "auto"}}), "extreme"),
         (lambda d: _fn(d, "bottling_cell", "open_entry_stop").update(risk="none"), "risk"),

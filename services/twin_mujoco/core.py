@@ -391,6 +391,19 @@ class Twin:
         self._gateway_notices()
         return a
 
+    def clear_interlock(self, module: str, interlock: str, by: str = LOCAL) -> None:
+        """A human releases an engaged interlock (its watchdog expired, say); recorded."""
+        self.gateway.clear(module, interlock, by, self.now)
+        self.gateway.notices.append(
+            {
+                "kind": "interlock_cleared",
+                "module": module,
+                "interlock": interlock,
+                "message": f"interlock {interlock!r} cleared by {by}.",
+            }
+        )
+        self._gateway_notices()
+
     def _gateway_notices(self) -> None:
         """The gateway's notices as observations (the agents see them as events)."""
         if not self.gateway.notices:

@@ -68,6 +68,8 @@ import zenoh
 from services.twin_mujoco.core import Twin
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (
+    ApprovalReply,
+    ApprovalRequest,
     Clock,
     CommandReply,
     CommandRequest,
@@ -81,6 +83,7 @@ from shopfloor.bus.payloads import (
     encode,
 )
 from shopfloor.bus.service import Service
+from shopfloor.gateway import GatewayError
 from shopfloor.lockstep import LockstepBarrier
 
 #: The identity of a bus request that names none: it may command nothing.
@@ -174,6 +177,7 @@ class TwinService(Service):
             self._state_pubs[(b.module, b.id)] = self.declare_publisher(k.state(b.module, b.id))
         for mid in self.twin.plant.modules:
             self.declare_queryable(k.command(mid), lambda q, mid=mid: self._on_command(mid, q))
+        self.declare_queryable(k.approvals, self._on_approval)
         self.declare_subscriber(k.faults, self._on_fault)
         self.declare_subscriber(k.lockstep_all, self._on_lockstep)
         self.declare_subscriber(k.lockstep_watermark, self._on_watermark)
@@ -256,6 +260,42 @@ class TwinService(Service):
                 )
                 self._publish()
         query.reply(query.key_expr, encode(reply))
+
+    def _on_approval(self, query: zenoh.Query) -> None:
+        """The gateway's humans: list pending approvals, approve / reject one, clear an interlock."""
+        try:
+            if query.payload is None:
+                raise PayloadError("an approvals query needs an ApprovalRequest payload")
+            req = decode(ApprovalRequest, query.payload.to_bytes())
+        except PayloadError as exc:
+            query.reply(query.key_expr, encode(ApprovalReply(ok=False, message=str(exc))))
+            return
+        gw = self.twin.gateway
+        ok, message, executed = True, "", None
+        try:
+            with self.sim_lock:
+                by = req.by or ANONYMOUS
+                if req.action == "approve":
+                    executed = self.twin.approve(req.approval_id or "", req.call_hash or "", by=by)
+                    ok, message = executed.accepted, executed.message
+                elif req.action == "reject":
+                    message = f"{self.twin.reject(req.approval_id or '', req.why or '', by=by).call} rejected"
+                elif req.action == "clear":
+                    self.twin.clear_interlock(req.module or "", req.interlock or "", by=by)
+                    message = f"interlock {req.interlock} of {req.module} cleared"
+                self._publish()
+        except GatewayError as exc:
+            ok, message = False, str(exc)
+        with self.sim_lock:
+            out = ApprovalReply(
+                ok=ok,
+                message=message,
+                reply=executed,
+                pending=[a.public() for a in gw.pending()],
+                engaged=gw.summary()["engaged"],
+            )
+        self._changed.set()
+        query.reply(query.key_expr, encode(out))
 
     def _on_fault(self, sample: zenoh.Sample) -> None:
         try:
@@ -369,7 +409,8 @@ class TwinService(Service):
                     self._paused = held
                     with self.sim_lock:
                         self._put_clock(paused=held)
-                go = self._lockstep_gate() if lockstep else not held
+                # In lockstep the clock waits for a human deciding a pending approval.
+                go = (self._lockstep_gate() and not self.twin.gateway.pending()) if lockstep else not held
                 if not go:
                     wall0, sim0 = time.monotonic(), tw.elapsed  # realtime resumes from here
                     self._changed.wait(0.05 if lockstep else 0.002)

@@ -54,6 +54,12 @@ class Keys:
         return f"{self.root}/cmd/{_part(module)}"
 
     @property
+    def approvals(self) -> str:
+        """Queryable of the command gateway: ``ApprovalRequest`` (list, approve, reject, clear)
+        → ``ApprovalReply``."""
+        return f"{self.root}/gateway/approvals"
+
+    @property
     def faults(self) -> str:
         """Put a fault injection here."""
         return f"{self.root}/faults"

@@ -185,6 +185,29 @@ class CommandReply(Payload):
     )
 
 
+class ApprovalRequest(Payload):
+    """To the command gateway: ``list`` the pending approvals, ``approve`` one (bound to the
+    hash of the exact call it shows), ``reject`` one (``why``), or ``clear`` an engaged
+    interlock (``module``, ``interlock``). ``by``: who decides (an identity the plant lets
+    approve)."""
+
+    action: Literal["list", "approve", "reject", "clear"]
+    by: str = Field("", max_length=128)
+    approval_id: str | None = Field(None, max_length=64)
+    call_hash: str | None = Field(None, max_length=64)
+    why: str | None = Field(None, max_length=500)
+    module: str | None = None
+    interlock: str | None = None
+
+
+class ApprovalReply(Payload):
+    ok: bool
+    message: str = ""
+    pending: list[dict[str, Any]] = Field(default_factory=list)
+    reply: CommandReply | None = Field(None, description="The approved call's execution (approve).")
+    engaged: list[str] = Field(default_factory=list)
+
+
 class FaultInjection(Payload):
     module: str
     component: str | None = None

@@ -1,4 +1,5 @@
-"""``shopfloor audit verify``: check a run's hash-chained gateway audit log."""
+"""``shopfloor audit verify`` (a run's hash-chained gateway audit log) and ``shopfloor approvals``
+(the gateway's pending calls, from any host on the bus)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 import typer
 
 from shopfloor.cli.base import app
-from shopfloor.cli.common import fail
+from shopfloor.cli.common import MODE_HELP, bus_config, fail, load_or_exit
 
 audit_app = typer.Typer(help="The command gateway's audit log (tamper-evident).", no_args_is_help=True)
 app.add_typer(audit_app, name="audit")
@@ -34,4 +35,117 @@ def audit_verify(
         fail(str(exc))
     typer.echo(res.summary(path))
     if not res.ok:
+        raise typer.Exit(1)
+
+
+approvals_app = typer.Typer(
+    help="Calls waiting for a human (select-before-operate): list, approve, reject; clear an interlock.",
+    no_args_is_help=True,
+)
+app.add_typer(approvals_app, name="approvals")
+
+_BY_HELP = "Who decides: an identity the plant's `gateway: identities:` lets approve."
+
+
+def _gateway(plant: Path, mode: str, connect: list[str], request):
+    from shopfloor.bus.keys import Keys
+    from shopfloor.gateway.client import NoGateway, ask_gateway
+
+    lp = load_or_exit(plant)
+    with bus_config(mode, [], connect).open() as session:
+        try:
+            return ask_gateway(session, Keys(lp.plant.name), request)
+        except NoGateway as exc:
+            fail(str(exc))
+
+
+def _show(pending: list[dict]) -> None:
+    if not pending:
+        typer.echo("no pending approvals")
+    for a in pending:
+        typer.echo(
+            f"{a['id']}  {a['module']}: {a['call']}  ({a['risk']} risk, from {a['identity']}, "
+            f"expires at plant time {a['expires_t']:.0f} s)\n    reason: {a.get('reason') or '-'}\n    hash: {a['call_hash']}"
+        )
+        for line in a.get("context") or []:
+            typer.echo(f"    | {line}")
+
+
+@approvals_app.command("list")
+def approvals_list(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    mode: str = typer.Option("peer", help=MODE_HELP),
+    connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+) -> None:
+    """The calls waiting for approval, with the exact call, its hash and the sender's reason."""
+    from shopfloor.bus.payloads import ApprovalRequest
+
+    out = _gateway(plant, mode, connect, ApprovalRequest(action="list"))
+    _show(out.pending)
+    for e in out.engaged:
+        typer.echo(f"engaged interlock: {e}")
+
+
+@approvals_app.command("approve")
+def approvals_approve(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    approval_id: str = typer.Argument(..., help="The approval's id (from `shopfloor approvals list`)."),
+    by: str = typer.Option(..., help=_BY_HELP),
+    call_hash: str | None = typer.Option(
+        None, "--hash", help="The call's hash as listed (default: the one listed now)."
+    ),
+    mode: str = typer.Option("peer", help=MODE_HELP),
+    connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+) -> None:
+    """Approve one pending call; the gateway checks every gate again and runs it."""
+    from shopfloor.bus.payloads import ApprovalRequest
+
+    if call_hash is None:
+        listed = _gateway(plant, mode, connect, ApprovalRequest(action="list"))
+        match = next((a for a in listed.pending if a["id"] == approval_id), None)
+        if match is None:
+            fail(f"no pending approval {approval_id!r}")
+        typer.echo(f"approving {match['module']}: {match['call']}")
+        call_hash = match["call_hash"]
+    out = _gateway(
+        plant, mode, connect, ApprovalRequest(action="approve", approval_id=approval_id, call_hash=call_hash, by=by)
+    )
+    typer.echo(out.message)
+    if not out.ok:
+        raise typer.Exit(1)
+
+
+@approvals_app.command("reject")
+def approvals_reject(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    approval_id: str = typer.Argument(..., help="The approval's id."),
+    by: str = typer.Option(..., help=_BY_HELP),
+    why: str = typer.Option(..., help="Why (the agent sees it in its log)."),
+    mode: str = typer.Option("peer", help=MODE_HELP),
+    connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+) -> None:
+    """Reject one pending call; it is never executed."""
+    from shopfloor.bus.payloads import ApprovalRequest
+
+    out = _gateway(plant, mode, connect, ApprovalRequest(action="reject", approval_id=approval_id, by=by, why=why))
+    typer.echo(out.message)
+    if not out.ok:
+        raise typer.Exit(1)
+
+
+@approvals_app.command("clear")
+def approvals_clear(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    module: str = typer.Argument(..., help="Module id."),
+    interlock: str = typer.Argument(..., help="Interlock id (engaged, e.g. after its watchdog expired)."),
+    by: str = typer.Option(..., help=_BY_HELP),
+    mode: str = typer.Option("peer", help=MODE_HELP),
+    connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+) -> None:
+    """Release an engaged interlock by hand (recorded in the audit log)."""
+    from shopfloor.bus.payloads import ApprovalRequest
+
+    out = _gateway(plant, mode, connect, ApprovalRequest(action="clear", module=module, interlock=interlock, by=by))
+    typer.echo(out.message)
+    if not out.ok:
         raise typer.Exit(1)

@@ -253,9 +253,12 @@ def _check_module(plant: Plant, mid: str, m: Module) -> Iterator[Finding]:
                 if rid not in m.event_map:
                     yield lloc + (fld, j), _unknown("event rule", rid, rule_ids)
                 elif m.event_map[rid].trigger.kind not in GATEWAY_OBSERVABLE:
-                    yield lloc + (fld, j), (
-                        f"event rule {rid!r} has trigger kind {m.event_map[rid].trigger.kind!r}: the command "
-                        f"gateway sees only the twin's observations ({', '.join(sorted(GATEWAY_OBSERVABLE))})"
+                    yield (
+                        lloc + (fld, j),
+                        (
+                            f"event rule {rid!r} has trigger kind {m.event_map[rid].trigger.kind!r}: the command "
+                            f"gateway sees only the twin's observations ({', '.join(sorted(GATEWAY_OBSERVABLE))})"
+                        ),
                     )
 
     for rule_ref, call in m.expected_reactions.items():
