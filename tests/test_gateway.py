@@ -254,3 +254,36 @@ def test_a_broken_gateway_section_is_a_clear_load_error(tmp_path, edit, message)
 
     with pytest.raises(PlantError, match=message):
         load_plant(_edited(tmp_path, BOTTLING, edit))
+
+
+def test_an_episode_with_every_actuator_call_approved_completes_and_its_audit_verifies(tmp_path):
+    """Every command of a whole order through the gateway, each medium-risk call approved by
+    a scripted approver before the clock moves (the SOP teacher plays the operators)."""
+    from services.twin_mujoco import load_scenario
+    from shopfloor.gateway import approve_from
+    from shopfloor.orchestration.episode import Episode
+    from shopfloor.teacher import SopTeacher
+
+    loaded = load_plant(BOTTLING)
+    sc = load_scenario(ROOT / "plants" / "scenarios" / "bottling_default.yaml", plant=loaded.plant)
+    example = next(ex for ex in loaded.plant.planning_examples if ex.order == sc.order)
+    teacher = SopTeacher(loaded, plans={sc.order: [t.model_dump() for t in example.tasks]})
+    asked = []
+
+    def approver(a):
+        asked.append(a.call)
+        return True, ""
+
+    run = tmp_path / "run"
+    with Episode(
+        loaded, lambda _m: teacher, scenario=sc, seed=0, record=False, run_dir=run,
+        gateway_policy=approve_from("medium"), approver=approver,
+    ) as ep:  # fmt: skip
+        result = ep.run(max_sim_s=900)
+    assert result.state == "completed", result.message
+    assert asked and result.gateway["approvals"] == {"executed": len(asked)}
+    assert verify(run / "audit.jsonl").ok
+    kinds = [r["kind"] for r in read_records(run / "audit.jsonl")]
+    assert kinds.count("approved") == len(asked) and "outcome" in kinds
+    text = (run / "events.jsonl").read_text()
+    assert "waits for approval" in text and "approved by local" in text

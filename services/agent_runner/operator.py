@@ -27,6 +27,7 @@ from services.agent_runner.shield import TASK_CHECK, Shield, TaskCheck
 from shopfloor.bus.payloads import CommandReply, CommandRequest, Decision
 from shopfloor.calls import as_python
 from shopfloor.events import Event, subscribed
+from shopfloor.gateway import SILENT_NOTICES
 from shopfloor.hashing import digest
 from shopfloor.llm.answer import AnswerError, BoundAnswer, parse_decision
 from shopfloor.llm.backend import ModelBackend, ModelRequest
@@ -90,6 +91,8 @@ class OperatorAgent:
             return False
         if event.rule is not None and (event.module or "", event.rule) in self._call_rules:
             return False
+        if event.data.get("gateway") in SILENT_NOTICES:
+            return False  # its call waits for a human, or was approved: nothing new to decide
         return not event.text.startswith(f"{self.module.name} calls function:")
 
     def observe(self, events: list[Event]) -> None:

@@ -64,6 +64,7 @@ from shopfloor.bus.payloads import (
 )
 from shopfloor.eventlog import EventLog
 from shopfloor.events import Event, parse_clock
+from shopfloor.gateway import SILENT_NOTICES
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import BUILTIN_CALL_TEXT, EventRule, Plant, Trigger
 
@@ -94,6 +95,15 @@ BUILTIN_RULES: dict[str, EventRule] = {
         text="task assigned: {{ task }}.",
     ),
 }
+
+
+#: The sentence of a gateway notice logged in the manager's scope (pending, approved, cleared).
+GATEWAY_INFO_RULE = EventRule(
+    id="builtin_gateway_info",
+    trigger=Trigger(kind="gateway"),
+    source="System",
+    text="Gateway: {{ module }}: {{ message }}",
+)
 
 
 @dataclass
@@ -142,14 +152,19 @@ class Observer:
         for kind, rule in BUILTIN_RULES.items():
             for mid in self.plant.modules:
                 if not self.rules.has_rules(kind, mid):
-                    self._builtin[(kind, mid)] = CompiledRule(
-                        mid,
-                        rule,
-                        -1,
-                        compile_template(self.rules.env, rule.text),
-                        (self.plant.modules[mid].name,),
-                        (self.rules.resolve_scope(self.plant.modules[mid].name),),
-                    )
+                    self._builtin[(kind, mid)] = self._compile_builtin(mid, rule, self.plant.modules[mid].name)
+        # A call waiting for a human (or approved) is news for the plant's people, not for the
+        # operator whose call it is: logged in the manager's scope, out of the operators' window.
+        for mid in self.plant.modules:
+            if not self.rules.has_rules("gateway", mid):
+                self._builtin[("gateway_info", mid)] = self._compile_builtin(
+                    mid, GATEWAY_INFO_RULE, self.plant.plant.manager_scope
+                )
+
+    def _compile_builtin(self, mid: str, rule: EventRule, scope: str) -> CompiledRule:
+        return CompiledRule(
+            mid, rule, -1, compile_template(self.rules.env, rule.text), (scope,), (self.rules.resolve_scope(scope),)
+        )
 
     # --- in-process use -------------------------------------------------------------
     def feed(self, *items: Item | Iterable[Item]) -> list[Event]:
@@ -406,7 +421,10 @@ class Observer:
     def _on_gateway(self, obs: GatewayNotice, out: Rendering) -> bool:
         rules = [
             r
-            for r in (self.rules.lookup("gateway", obs.module) or self._builtins("gateway", obs.module))
+            for r in (
+                self.rules.lookup("gateway", obs.module)
+                or self._builtins("gateway_info" if obs.kind in SILENT_NOTICES else "gateway", obs.module)
+            )
             if all({"kind": obs.kind, **obs.data}.get(k) == v for k, v in r.rule.trigger.where.items())
         ]
         data: dict[str, Any] = {"origin": obs.module, "tseq": obs.tseq, "gateway": obs.kind, **obs.data}

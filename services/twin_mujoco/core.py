@@ -77,6 +77,7 @@ class Twin:
         control_dt: float = 0.1,
         keep_history: bool = True,
         audit: AuditLog | None = None,
+        gateway_policy: dict[str, str] | None = None,
     ) -> None:
         self.loaded = loaded
         self.plant = getattr(loaded, "plant", loaded)
@@ -94,7 +95,7 @@ class Twin:
         self.reporter = Reporter(self, keep_history)
         #: The one enforcement point every call passes (shopfloor.gateway): fed the twin's own
         #: observations, it decides before :class:`Commands` touches an actuator.
-        self.gateway = Gateway(self.plant, audit)
+        self.gateway = Gateway(self.plant, audit, gateway_policy)
         self.reporter.listeners.append(self.gateway.observe)
         self.commands = Commands(self)
         self.injector = FaultInjector(self)

@@ -132,13 +132,31 @@ def demo(
     max_sim_s: float = typer.Option(1800.0, help="Give up after this much plant time (s)."),
     run_dir: Path | None = typer.Option(None, help="Default runs/<timestamp>."),
     quiet: bool = typer.Option(False, help="Do not print the live event log."),
+    approve: str | None = typer.Option(
+        None,
+        help="low | medium | high: calls of this risk or higher wait for an approval, which a scripted "
+        "approver gives (the select-before-operate round trip, in the log, the audit and the recording).",
+    ),
 ) -> None:
     """The whole plant, all agents, the embedded local model, lockstep clock: runs the
     scenario's order and prints the live event log, the summary and an honest outcome.
-    Writes events.jsonl, decisions.jsonl, run.rrd, summary.txt and outcome.json."""
+    Every command passes the command gateway. Writes events.jsonl, decisions.jsonl,
+    audit.jsonl (hash-chained), run.rrd, summary.txt and outcome.json."""
     from services.twin_mujoco import ScenarioError, load_scenario
+    from shopfloor.gateway import approve_from, verify
     from shopfloor.llm.backends import backend_for
     from shopfloor.orchestration.episode import Episode
+
+    policy = None
+    if approve is not None:
+        try:
+            policy = approve_from(approve)
+        except ValueError as exc:
+            fail(str(exc))
+
+    def scripted_approver(a) -> tuple[bool, str]:
+        typer.echo(f"    ↳ approval {a.id}: {a.module}: {a.call} ({a.risk} risk) — the scripted approver approves")
+        return True, ""
 
     lp = load_or_exit(plant)
     try:
@@ -163,6 +181,8 @@ def demo(
             run_dir=rd,
             echo=None if quiet else typer.echo,
             on_progress=episode_progress(bar),
+            gateway_policy=policy,
+            approver=scripted_approver if policy else None,
         ) as ep,
     ):
         result = ep.run(order_text, max_sim_s=max_sim_s)
@@ -178,6 +198,14 @@ def demo(
         f"{f', {result.corrected} answered again after the task check refused a call' if result.corrected else ''}"
         f"); {result.sim_seconds:.0f} s plant time "
         f"in {result.wall_seconds:.0f} s wall"
+    )
+    gw = result.gateway
+    refused = ", ".join(f"{n} by {check}" for check, n in sorted(gw.get("refused", {}).items())) or "none"
+    approvals = ", ".join(f"{n} {state}" for state, n in sorted(gw.get("approvals", {}).items()))
+    audit = verify(rd / "audit.jsonl")
+    typer.echo(
+        f"gateway: {gw.get('executed', 0)} executed, refused: {refused}"
+        f"{f'; approvals: {approvals}' if approvals else ''}; audit log: {audit.summary(rd / 'audit.jsonl')}"
     )
     typer.echo(
         f"event log: {rd / 'events.jsonl'}; decisions: {rd / 'decisions.jsonl'}; recording: {rd / 'run.rrd'} "

@@ -2,11 +2,25 @@
 
 from shopfloor.gateway.audit import AuditError, AuditLog, VerifyResult, load_key, read_records, verify
 from shopfloor.gateway.checks import TASK_CHECK, TaskCheck, call_rule_ids, matching_rules
-from shopfloor.gateway.core import CHECKS, LOCAL, Approval, Gateway, GatewayError, Verdict, call_hash, function_risk
+from shopfloor.gateway.core import (
+    CHECKS,
+    LOCAL,
+    RISKS,
+    SILENT_NOTICES,
+    Approval,
+    Gateway,
+    GatewayError,
+    Verdict,
+    approve_from,
+    call_hash,
+    function_risk,
+)
 
 __all__ = [
     "CHECKS",
     "LOCAL",
+    "RISKS",
+    "SILENT_NOTICES",
     "TASK_CHECK",
     "Approval",
     "AuditError",
@@ -15,6 +29,7 @@ __all__ = [
     "GatewayError",
     "TaskCheck",
     "Verdict",
+    "approve_from",
     "VerifyResult",
     "call_hash",
     "call_rule_ids",

@@ -55,6 +55,18 @@ LOCAL = "local"
 #: The checks in the order they run (``audit``: the record could not be made durable).
 CHECKS = ("form", "scope", "interlock", "task", "rate", "policy", "approval", "audit")
 MAX_CONTEXT_LINES = 20
+#: Gateway notices that start no decision: the agent's call is on its way (pending, approved)
+#: or a human acted. Rejected, expired or refused approvals and expired watchdogs do.
+SILENT_NOTICES = frozenset({"approval_pending", "approval_approved", "interlock_cleared"})
+RISKS = ("low", "medium", "high")
+POLICIES = ("auto", "approve", "deny")
+
+
+def approve_from(level: str) -> dict[str, str]:
+    """The policy that asks a human for every call of risk ``level`` or higher."""
+    if level not in RISKS:
+        raise ValueError(f"unknown risk level {level!r}: one of {', '.join(RISKS)}")
+    return {r: "approve" for r in RISKS[RISKS.index(level) :]}
 
 
 def call_hash(module: str, canonical: str) -> str:
@@ -118,9 +130,15 @@ class GatewayError(ValueError):
 class Gateway:
     """See the module docstring. Thread-safe; time is the plant's (``t`` arguments)."""
 
-    def __init__(self, plant: Plant, audit: AuditLog | None = None) -> None:
+    def __init__(self, plant: Plant, audit: AuditLog | None = None, policy: dict[str, str] | None = None) -> None:
+        """``policy``: risk level → auto | approve | deny, over the plant's (a deployment's say)."""
         self.plant = plant
         self.spec = plant.gateway
+        if policy:
+            bad = {k: v for k, v in policy.items() if k not in RISKS or v not in POLICIES}
+            if bad:
+                raise ValueError(f"bad gateway policy {bad}: levels {', '.join(RISKS)}, values {', '.join(POLICIES)}")
+            self.spec = self.spec.model_copy(update={"policy": {**self.spec.policy, **policy}})
         self.audit = audit
         self._lock = threading.RLock()
         self.locks: dict[tuple[str, str], LockState] = {}

@@ -79,6 +79,7 @@ class Episode:
         on_progress: Callable[[str, float, int, str | None], object] | None = None,
         approver: Callable[[Approval], tuple[bool, str]] | None = None,
         audit_key: bytes | None = None,
+        gateway_policy: dict[str, str] | None = None,
     ) -> None:
         """``on_progress(phase, plant_seconds, decisions, agent)`` is called before the plan
         (``planning``), before each decision (``deciding``, with the agent id) and after each
@@ -88,7 +89,8 @@ class Episode:
         before the clock moves (lockstep: time waits for it); without one a pending call
         waits in plant time and expires after the plant's ``approval_ttl_s``. Every command
         passes the twin's gateway; with a run directory its audit log is ``audit.jsonl``
-        (HMAC-SHA256 with ``audit_key``)."""
+        (HMAC-SHA256 with ``audit_key``); ``gateway_policy`` overrides the plant's policy
+        per risk level."""
         from services.observer import Observer
         from services.twin_mujoco import Twin
         from shopfloor.eventlog import EventLog
@@ -103,7 +105,7 @@ class Episode:
         if log_path is not None and log_path.exists():
             raise FileExistsError(f"{log_path} exists: an episode needs a fresh run directory")
         self.audit = AuditLog(self.run_dir / "audit.jsonl", audit_key) if self.run_dir else None
-        self.twin = Twin(loaded, scenario, seed=seed, audit=self.audit)
+        self.twin = Twin(loaded, scenario, seed=seed, audit=self.audit, gateway_policy=gateway_policy)
         self.approver = approver
         self.scenario = scenario
         self.observer = Observer(loaded, log=EventLog(log_path).open() if log_path else None)
