@@ -59,7 +59,14 @@ def _twin(ctx: UpContext) -> Service:
             lockstep_timeout=ctx.extra.get("lockstep_timeout", 120.0),
         )
     return build_twin_service(
-        ctx.loaded, ctx.session, ctx.keys, scenario_path=ctx.scenario, clock=ctx.clock, seed=ctx.seed, **options
+        ctx.loaded,
+        ctx.session,
+        ctx.keys,
+        scenario_path=ctx.scenario,
+        clock=ctx.clock,
+        seed=ctx.seed,
+        audit_path=ctx.run_dir / "audit.jsonl",
+        **options,
     )
 
 
@@ -82,7 +89,13 @@ def _agents(ctx: UpContext) -> Service:
     from services.agent_runner.service import AgentRunnerService
 
     return AgentRunnerService(
-        ctx.session, ctx.keys, ctx.loaded, ctx.backend, agents=ctx.agents, lockstep=ctx.clock == "lockstep"
+        ctx.session,
+        ctx.keys,
+        ctx.loaded,
+        ctx.backend,
+        agents=ctx.agents,
+        lockstep=ctx.clock == "lockstep",
+        decisions_path=ctx.run_dir / "decisions.jsonl",
     )
 
 

@@ -15,6 +15,7 @@ the scripted operators complete the default order is test_closed_loop's concern)
 from __future__ import annotations
 
 import itertools
+import json
 import threading
 import time
 
@@ -219,6 +220,14 @@ def test_shopfloor_up_all_in_lockstep_and_an_order_from_another_session(lab, tmp
     assert [e.line() for e in got] == [e.line() for e in expected]
     assert [_without_request_ids(e) for e in got] == [_without_request_ids(e) for e in expected]
     assert (run_dir / "events.jsonl").stat().st_size > 0
+    # `shopfloor up` persists its decisions and the gateway's audit log, which verifies.
+    from shopfloor.gateway import read_records, verify
+
+    decisions = [json.loads(line) for line in (run_dir / "decisions.jsonl").read_text().splitlines()]
+    assert decisions and all(d["agent"] for d in decisions)
+    assert verify(run_dir / "audit.jsonl").ok
+    executed = [r for r in read_records(run_dir / "audit.jsonl") if r["kind"] == "executed"]
+    assert len(executed) == sum(d["executed"] for d in decisions)
 
 
 def test_fast_clock_smoke(lab, tmp_path, zenoh_pair):

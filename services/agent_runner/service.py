@@ -33,6 +33,7 @@ from __future__ import annotations
 import logging
 import queue
 from collections.abc import Callable
+from pathlib import Path
 
 import zenoh
 
@@ -132,9 +133,11 @@ class AgentRunnerService(LogWorkerService):
         name: str = "operators",
         command_timeout: float = 30.0,
         request_ids: Callable[[str], str] | None = None,
+        decisions_path: Path | None = None,
     ) -> None:
         """``request_ids(agent)`` gives each call's request id (default: a random one); the
-        twin answers a repeated id with its first reply, so ids must be unique per twin."""
+        twin answers a repeated id with its first reply, so ids must be unique per twin.
+        ``decisions_path``: every decision is also appended there (JSON Lines), not only published."""
         super().__init__(session, keys, name)
         self.loaded = loaded
         renderer = PromptRenderer(loaded)
@@ -156,8 +159,13 @@ class AgentRunnerService(LogWorkerService):
         self.decisions = 0
         self.turns = 0
         self.on_decision: Callable | None = None
+        self.decisions_path = decisions_path
+        self._decisions_file = None
 
     def _on_start(self) -> None:
+        if self.decisions_path is not None:
+            self.decisions_path.parent.mkdir(parents=True, exist_ok=True)
+            self._decisions_file = open(self.decisions_path, "a", encoding="utf-8")  # noqa: SIM115 (closed on stop)
         self._pubs = {a.agent_id: self.declare_publisher(self.keys.decisions(a.agent_id)) for a in self.agents}
         self._flags = {a.agent_id: self.declare_publisher(self.keys.lockstep(a.agent_id)) for a in self.agents}
         if self.lockstep:
@@ -169,6 +177,12 @@ class AgentRunnerService(LogWorkerService):
             self._flag(a)
         self._execute = bus_executor(self.session, self.keys, self.command_timeout)
         self._start_worker(self.loaded)
+
+    def _on_stop(self) -> None:
+        super()._on_stop()
+        if self._decisions_file is not None:
+            self._decisions_file.close()
+            self._decisions_file = None
 
     def _on_turn(self, sample: zenoh.Sample) -> None:
         turn = decode(LockstepTurn, sample.payload.to_bytes())
@@ -197,6 +211,9 @@ class AgentRunnerService(LogWorkerService):
         if outcome is None:
             return
         self.decisions += 1
+        if self._decisions_file is not None:
+            self._decisions_file.write(outcome.decision.model_dump_json() + "\n")
+            self._decisions_file.flush()
         self._pubs[agent.agent_id].put(encode(outcome.decision))
         if self.on_decision is not None:
             self.on_decision(outcome.decision)

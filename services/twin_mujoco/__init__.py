@@ -24,6 +24,7 @@ from services.twin_mujoco.effects import EFFECT_IMPLS
 from services.twin_mujoco.faults import FAULTS
 from services.twin_mujoco.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 from services.twin_mujoco.service import CLOCK_MODES, TwinService
+from shopfloor.gateway import AuditLog
 
 __all__ = [
     "BEHAVIOURS",
@@ -41,15 +42,28 @@ __all__ = [
 
 
 def build_twin_service(
-    loaded, session, keys, scenario_path: str | Path | None = None, clock: str = "fast", seed: int = 0, **options
+    loaded,
+    session,
+    keys,
+    scenario_path: str | Path | None = None,
+    clock: str = "fast",
+    seed: int = 0,
+    *,
+    audit_path: str | Path | None = None,
+    audit_key: bytes | None = None,
+    gateway_policy: dict[str, str] | None = None,
+    **options,
 ) -> TwinService:
     """A :class:`TwinService` for ``loaded`` (a LoadedPlant) on ``session``; not started.
 
     ``scenario_path``: a scenario file (checked against the plant; ScenarioError names
     file:line); None: an empty plant. ``clock``: realtime | fast | lockstep. ``options``
     go to TwinService (realtime_factor, snapshot_period, lockstep_start, lockstep_timeout,
-    lockstep_max_decisions, name).
+    lockstep_max_decisions, name). ``audit_path``: the command gateway's audit log (appended,
+    its chain continued; HMAC with ``audit_key``); ``gateway_policy``: risk level → auto |
+    approve | deny over the plant's.
     """
     scenario = load_scenario(scenario_path, plant=loaded.plant) if scenario_path is not None else None
-    twin = Twin(loaded, scenario, seed=seed, keep_history=False)
+    audit = AuditLog(audit_path, audit_key) if audit_path is not None else None
+    twin = Twin(loaded, scenario, seed=seed, keep_history=False, audit=audit, gateway_policy=gateway_policy)
     return TwinService(session, keys, twin, clock=clock, **options)

@@ -201,6 +201,8 @@ class TwinService(Service):
         if self._thread is not None:
             self._thread.join(timeout=10)
             self._thread = None
+        if self.twin.gateway.audit is not None:
+            self.twin.gateway.audit.close()
 
     def _observers_alive(self) -> set[str]:
         """Observers alive now: they subscribed before their token, so they see what follows."""
