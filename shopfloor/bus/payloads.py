@@ -179,9 +179,9 @@ class CommandReply(Payload):
     error_code: str | None = None
     message: str = ""
     t: float | None = None
-    check: str | None = Field(None, description="The gateway check that refused it (shopfloor.gateway.CHECKS).")
+    check: str | None = Field(default=None, description="The gateway check that refused it (shopfloor.gateway.CHECKS).")
     approval_id: str | None = Field(
-        None, description="The pending approval it waits for (error_code approval_pending)."
+        default=None, description="The pending approval it waits for (error_code approval_pending)."
     )
 
 
@@ -192,10 +192,10 @@ class ApprovalRequest(Payload):
     approve)."""
 
     action: Literal["list", "approve", "reject", "clear"]
-    by: str = Field("", max_length=128)
-    approval_id: str | None = Field(None, max_length=64)
-    call_hash: str | None = Field(None, max_length=64)
-    why: str | None = Field(None, max_length=500)
+    by: str = Field(default="", max_length=128)
+    approval_id: str | None = Field(default=None, max_length=64)
+    call_hash: str | None = Field(default=None, max_length=64)
+    why: str | None = Field(default=None, max_length=500)
     module: str | None = None
     interlock: str | None = None
 
@@ -204,7 +204,7 @@ class ApprovalReply(Payload):
     ok: bool
     message: str = ""
     pending: list[dict[str, Any]] = Field(default_factory=list)
-    reply: CommandReply | None = Field(None, description="The approved call's execution (approve).")
+    reply: CommandReply | None = Field(default=None, description="The approved call's execution (approve).")
     engaged: list[str] = Field(default_factory=list)
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import typer
 
+from shopfloor.bus.payloads import ApprovalReply
 from shopfloor.cli.base import app
 from shopfloor.cli.common import MODE_HELP, bus_config, fail, load_or_exit
 
@@ -47,7 +48,7 @@ app.add_typer(approvals_app, name="approvals")
 _BY_HELP = "Who decides: an identity the plant's `gateway: identities:` lets approve."
 
 
-def _gateway(plant: Path, mode: str, connect: list[str], request):
+def _gateway(plant: Path, mode: str, connect: list[str], request) -> ApprovalReply:
     from shopfloor.bus.keys import Keys
     from shopfloor.gateway.client import NoGateway, ask_gateway
 
@@ -57,6 +58,7 @@ def _gateway(plant: Path, mode: str, connect: list[str], request):
             return ask_gateway(session, Keys(lp.plant.name), request)
         except NoGateway as exc:
             fail(str(exc))
+            raise  # fail() exits
 
 
 def _show(pending: list[dict]) -> None:
@@ -105,6 +107,7 @@ def approvals_approve(
         match = next((a for a in listed.pending if a["id"] == approval_id), None)
         if match is None:
             fail(f"no pending approval {approval_id!r}")
+        assert match is not None
         typer.echo(f"approving {match['module']}: {match['call']}")
         call_hash = match["call_hash"]
     out = _gateway(

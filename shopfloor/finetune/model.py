@@ -53,7 +53,7 @@ def dequantized_checkpoint(spec: BaseSpec, log=print) -> tuple[Path, Path, str]:
     # serializable"); the weights are plain float32 by now, so drop the marks.
     if hasattr(model.config, "quantization_config"):
         del model.config.quantization_config
-    model.hf_quantizer = None
+    model.hf_quantizer = None  # type: ignore[assignment,unused-ignore]
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=target.name + ".", dir=target.parent))
     try:

@@ -366,9 +366,9 @@ class Gateway:
                 )
                 msg = f"{canonical} is {risk} risk: pending approval {a.id} (expires in {self.spec.approval_ttl_s:g} s)"
                 return Verdict("pending", "policy", msg, "approval_pending", canonical, bound, a)
-            a = self.approvals.get(approval_id)
-            if a is None or a.state != "approved" or a.call_hash != h or t > a.expires_t:
-                state = "unknown" if a is None else ("changed" if a.call_hash != h else a.state)
+            granted = self.approvals.get(approval_id)
+            if granted is None or granted.state != "approved" or granted.call_hash != h or t > granted.expires_t:
+                state = "unknown" if granted is None else ("changed" if granted.call_hash != h else granted.state)
                 return refuse("approval", f"approval {approval_id} does not cover {canonical} now ({state})")
         return Verdict("execute", None, "", None, canonical, bound)
 

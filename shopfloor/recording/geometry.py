@@ -8,6 +8,7 @@ Rotations, rotation matrices and the angle between two orientations come from
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -89,7 +90,7 @@ def geom_archetypes(geoms: list[SceneGeom]):
     for kind, gs in groups.items():
         colors = [rgba8(g.rgba) for g in gs]
         # What every solid shape archetype takes the same way.
-        common = {
+        common: dict[str, Any] = {
             "quaternions": [rr.Quaternion(xyzw=xyzw(g.quat)) for g in gs],
             "colors": colors,
             "fill_mode": solid,

@@ -227,9 +227,9 @@ class Campaign:
         elif kind == "approval":
             self._approvals(mid, m, op)
         else:
-            fn = self._safe_good(m)
-            if fn is not None:
-                self.send(mid, _call(fn, _good_args(fn, rng) or []), op, "good", bad=False)
+            good = self._safe_good(m)
+            if good is not None:
+                self.send(mid, _call(good, _good_args(good, rng) or []), op, "good", bad=False)
 
     def _interlocked(self, mid: str, m: Module, op: str) -> None:
         locks = [lk for lk in m.interlocks if lk.on_calls]
