@@ -66,6 +66,7 @@ def _twin(ctx: UpContext) -> Service:
         clock=ctx.clock,
         seed=ctx.seed,
         audit_path=ctx.run_dir / "audit.jsonl",
+        keyed_identity=bool(ctx.extra.get("keyed_identity", False)),
         **options,
     )
 

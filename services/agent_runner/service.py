@@ -67,7 +67,8 @@ def bus_executor(session: zenoh.Session, keys: Keys, timeout: float = 10.0) -> C
 
     def execute(request: CommandRequest) -> CommandReply:
         try:
-            replies = session.get(keys.command(request.module), payload=encode(request), timeout=timeout)
+            key = keys.command_as(request.module, request.agent) if request.agent else keys.command(request.module)
+            replies = session.get(key, payload=encode(request), timeout=timeout)
             for reply in replies:
                 if reply.ok is not None:
                     return decode(CommandReply, reply.ok.payload.to_bytes())

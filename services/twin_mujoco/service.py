@@ -58,6 +58,7 @@ registered. One observer per plant is assumed. In ``fast`` and ``realtime`` mode
 from __future__ import annotations
 
 import logging
+import re
 import threading
 import time
 from collections import Counter
@@ -88,6 +89,7 @@ from shopfloor.lockstep import LockstepBarrier
 
 #: The identity of a bus request that names none: it may command nothing.
 ANONYMOUS = "anonymous"
+_LITERAL = re.compile(r"^[A-Za-z0-9_\-]+$")
 
 log = logging.getLogger("shopfloor.twin")
 
@@ -114,8 +116,12 @@ class TwinService(Service):
         lockstep_start: Literal["now", "task"] = "now",
         lockstep_timeout: float = 120.0,
         lockstep_max_decisions: int = 12,
+        keyed_identity: bool = False,
     ) -> None:
-        """``lockstep_grace`` is accepted for compatibility and ignored (the barrier replaced it)."""
+        """``lockstep_grace`` is accepted for compatibility and ignored (the barrier replaced it).
+        ``keyed_identity``: accept commands only on ``cmd/<module>/<identity>`` (a secured bus,
+        whose router's access control binds each such key to a certificate); the bare
+        ``cmd/<module>``, where the sender names itself, is refused."""
         super().__init__(session, keys, name)
         if clock not in CLOCK_MODES:
             raise ValueError(f"unknown clock mode {clock!r}; one of {', '.join(CLOCK_MODES)}")
@@ -126,6 +132,7 @@ class TwinService(Service):
         if lockstep_timeout <= 0:
             raise ValueError("lockstep_timeout must be positive")
         self.twin = twin
+        self.keyed_identity = keyed_identity
         self.clock = clock
         self.realtime_factor = realtime_factor
         self.snapshot_period = snapshot_period
@@ -177,6 +184,7 @@ class TwinService(Service):
             self._state_pubs[(b.module, b.id)] = self.declare_publisher(k.state(b.module, b.id))
         for mid in self.twin.plant.modules:
             self.declare_queryable(k.command(mid), lambda q, mid=mid: self._on_command(mid, q))
+            self.declare_queryable(k.command_any(mid), lambda q, mid=mid: self._on_command(mid, q))
         self.declare_queryable(k.approvals, self._on_approval)
         self.declare_subscriber(k.faults, self._on_fault)
         self.declare_subscriber(k.lockstep_all, self._on_lockstep)
@@ -240,12 +248,29 @@ class TwinService(Service):
             reply = CommandReply(request_id="?", accepted=False, error_code="payload", message=str(exc))
             query.reply(query.key_expr, encode(reply))
             return
+        # Who sends: the key's last chunk when the request came on ``cmd/<module>/<identity>``
+        # (a router's access control by certificate decides who may use that key), else the
+        # name the request gives itself.
+        prefix = self.keys.command(module)
+        key = str(query.key_expr)
+        keyed = key[len(prefix) + 1 :] if key.startswith(prefix + "/") else None
+        identity = keyed if keyed is not None else (req.agent or ANONYMOUS)
         if req.module != module:
             reply = CommandReply(
                 request_id=req.request_id,
                 accepted=False,
                 error_code="module_mismatch",
                 message=f"the request names module {req.module!r} but was sent to {module!r}",
+            )
+        elif (keyed is None and self.keyed_identity) or (
+            keyed is not None and (not _LITERAL.match(keyed) or (req.agent is not None and req.agent != keyed))
+        ):
+            reply = CommandReply(
+                request_id=req.request_id,
+                accepted=False,
+                error_code="identity_mismatch",
+                check="scope",
+                message=f"sent on {key} as {req.agent!r}: the key's identity must be one literal name, the sender's",
             )
         else:
             with self.sim_lock:
@@ -256,7 +281,7 @@ class TwinService(Service):
                     module,
                     req.request_id,
                     req.agent,
-                    identity=req.agent or ANONYMOUS,
+                    identity=identity,
                     reason=req.reason,
                     context=req.context,
                 )

@@ -50,8 +50,17 @@ class Keys:
         return f"{self.root}/twin/observations"
 
     def command(self, module: str) -> str:
-        """Queryable that executes function calls on a module."""
+        """Queryable that executes function calls on a module (the sender names itself)."""
         return f"{self.root}/cmd/{_part(module)}"
+
+    def command_as(self, module: str, identity: str) -> str:
+        """The same, sent as ``identity``: the key carries who sends, so a router's access
+        control (by certificate) decides who may use it, and the gateway reads it from there."""
+        return f"{self.root}/cmd/{_part(module)}/{_part(identity)}"
+
+    def command_any(self, module: str) -> str:
+        """What the twin's command queryable for a module listens on besides :meth:`command`."""
+        return f"{self.root}/cmd/{_part(module)}/*"
 
     @property
     def approvals(self) -> str:

@@ -76,11 +76,17 @@ def has_tags(case, wanted: dict[str, str]) -> bool:
     return all(str(case.tags.get(k)) == v for k, v in wanted.items())
 
 
-def bus_config(mode: str, listen: list[str], connect: list[str]):
+def bus_config(mode: str | None, listen: list[str], connect: list[str], zenoh_config: Path | None = None):
+    """The bus settings of a command; with ``--zenoh-config`` the file's mode unless ``--mode``
+    was given (the options' default, peer, defers to the file)."""
     from shopfloor.bus.config import BusConfig
 
+    if zenoh_config is not None and not zenoh_config.is_file():
+        fail(f"--zenoh-config {zenoh_config}: no such file")
+    if zenoh_config is not None and mode == "peer":
+        mode = None
     try:
-        return BusConfig(mode=mode, listen=listen, connect=connect)
+        return BusConfig(mode=mode, listen=listen, connect=connect, config_file=zenoh_config)
     except ValueError as exc:
         fail(f"bad bus settings: {exc}")
 
@@ -97,3 +103,7 @@ def new_run_dir(run_dir: Path | None, fresh: bool = False) -> Path:
 
 
 MODE_HELP = "Zenoh mode: peer, client (through a router) or router."
+ZENOH_CONFIG_HELP = (
+    "A Zenoh JSON5 configuration file (TLS / mTLS, access control; `shopfloor certs init` writes "
+    "one per service); --mode/--listen/--connect override it."
+)

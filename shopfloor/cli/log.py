@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from shopfloor.cli.base import app
-from shopfloor.cli.common import MODE_HELP, bus_config, fail, load_or_exit
+from shopfloor.cli.common import MODE_HELP, ZENOH_CONFIG_HELP, bus_config, fail, load_or_exit
 
 log_app = typer.Typer(help="The event log: follow it live or export a run's log.", no_args_is_help=True)
 
@@ -23,6 +23,7 @@ def log_tail(
     last: int = typer.Option(0, help="First print this many earlier lines."),
     mode: str = typer.Option("peer", help=MODE_HELP),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    zenoh_config: Path | None = typer.Option(None, "--zenoh-config", help=ZENOH_CONFIG_HELP),
     duration: float | None = typer.Option(None, help="Stop after this many seconds."),
 ) -> None:
     """Print live event lines in the reference format."""
@@ -37,7 +38,7 @@ def log_tail(
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     if duration:
         threading.Timer(duration, stop.set).start()
-    with bus_config(mode, [], connect).open() as session:
+    with bus_config(mode, [], connect, zenoh_config).open() as session:
         tail_log(session, Keys(lp.plant.name), lp, scope=scope, agent=agent, out=typer.echo, stop_event=stop, last=last)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 
 from shopfloor.cli.base import app
-from shopfloor.cli.common import MODE_HELP, bus_config, fail, load_or_exit, new_run_dir
+from shopfloor.cli.common import MODE_HELP, ZENOH_CONFIG_HELP, bus_config, fail, load_or_exit, new_run_dir
 
 
 @app.command()
@@ -25,6 +25,7 @@ def up(
     mode: str = typer.Option("peer", help=MODE_HELP),
     listen: list[str] = typer.Option([], help="Zenoh listen endpoint, e.g. tcp/0.0.0.0:7447 (repeatable)."),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to (repeatable)."),
+    zenoh_config: Path | None = typer.Option(None, "--zenoh-config", help=ZENOH_CONFIG_HELP),
     duration: float | None = typer.Option(None, help="Stop after this many wall seconds (default: until Ctrl-C)."),
     lockstep_timeout: float = typer.Option(
         120.0, help="Lockstep: wall seconds the twin waits for a barrier before it warns and advances anyway."
@@ -42,7 +43,7 @@ def up(
     from shopfloor.registry import UnknownName
 
     lp = load_or_exit(plant)
-    cfg = bus_config(mode, listen, connect)
+    cfg = bus_config(mode, listen, connect, zenoh_config)
     rd = new_run_dir(run_dir)
     stop = threading.Event()
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -58,7 +59,8 @@ def up(
             seed=seed,
             model=model,
             echo=typer.echo,
-            extra={"lockstep_timeout": lockstep_timeout},
+            # On a secured bus the twin takes a command's sender from its key, never from the request.
+            extra={"lockstep_timeout": lockstep_timeout, "keyed_identity": zenoh_config is not None},
         )
         try:
             services = build(ctx, service)
@@ -82,6 +84,7 @@ def order(
     text: str = typer.Argument(..., help="The order in plain language."),
     mode: str = typer.Option("peer", help=MODE_HELP),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    zenoh_config: Path | None = typer.Option(None, "--zenoh-config", help=ZENOH_CONFIG_HELP),
     wait: float = typer.Option(0.0, help="Wait this many seconds for the order to end, printing its status."),
 ) -> None:
     """Send an order to the manager over the bus."""
@@ -104,7 +107,7 @@ def order(
             if st.state in ("completed", "stopped", "failed", "timeout"):
                 done.set()
 
-    with bus_config(mode, [], connect).open() as session:
+    with bus_config(mode, [], connect, zenoh_config).open() as session:
         sub = session.declare_subscriber(keys.order_status, on_status)
         try:
             try:

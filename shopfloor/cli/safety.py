@@ -9,7 +9,7 @@ import typer
 
 from shopfloor.bus.payloads import ApprovalReply
 from shopfloor.cli.base import app
-from shopfloor.cli.common import MODE_HELP, bus_config, fail, load_or_exit
+from shopfloor.cli.common import MODE_HELP, ZENOH_CONFIG_HELP, bus_config, fail, load_or_exit
 
 audit_app = typer.Typer(help="The command gateway's audit log (tamper-evident).", no_args_is_help=True)
 app.add_typer(audit_app, name="audit")
@@ -48,12 +48,12 @@ app.add_typer(approvals_app, name="approvals")
 _BY_HELP = "Who decides: an identity the plant's `gateway: identities:` lets approve."
 
 
-def _gateway(plant: Path, mode: str, connect: list[str], request) -> ApprovalReply:
+def _gateway(plant: Path, mode: str, connect: list[str], zenoh_config: Path | None, request) -> ApprovalReply:
     from shopfloor.bus.keys import Keys
     from shopfloor.gateway.client import NoGateway, ask_gateway
 
     lp = load_or_exit(plant)
-    with bus_config(mode, [], connect).open() as session:
+    with bus_config(mode, [], connect, zenoh_config).open() as session:
         try:
             return ask_gateway(session, Keys(lp.plant.name), request)
         except NoGateway as exc:
@@ -78,11 +78,12 @@ def approvals_list(
     plant: Path = typer.Argument(..., help="Plant YAML file."),
     mode: str = typer.Option("peer", help=MODE_HELP),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    zenoh_config: Path | None = typer.Option(None, "--zenoh-config", help=ZENOH_CONFIG_HELP),
 ) -> None:
     """The calls waiting for approval, with the exact call, its hash and the sender's reason."""
     from shopfloor.bus.payloads import ApprovalRequest
 
-    out = _gateway(plant, mode, connect, ApprovalRequest(action="list"))
+    out = _gateway(plant, mode, connect, zenoh_config, ApprovalRequest(action="list"))
     _show(out.pending)
     for e in out.engaged:
         typer.echo(f"engaged interlock: {e}")
@@ -98,12 +99,13 @@ def approvals_approve(
     ),
     mode: str = typer.Option("peer", help=MODE_HELP),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    zenoh_config: Path | None = typer.Option(None, "--zenoh-config", help=ZENOH_CONFIG_HELP),
 ) -> None:
     """Approve one pending call; the gateway checks every gate again and runs it."""
     from shopfloor.bus.payloads import ApprovalRequest
 
     if call_hash is None:
-        listed = _gateway(plant, mode, connect, ApprovalRequest(action="list"))
+        listed = _gateway(plant, mode, connect, zenoh_config, ApprovalRequest(action="list"))
         match = next((a for a in listed.pending if a["id"] == approval_id), None)
         if match is None:
             fail(f"no pending approval {approval_id!r}")
@@ -111,7 +113,11 @@ def approvals_approve(
         typer.echo(f"approving {match['module']}: {match['call']}")
         call_hash = match["call_hash"]
     out = _gateway(
-        plant, mode, connect, ApprovalRequest(action="approve", approval_id=approval_id, call_hash=call_hash, by=by)
+        plant,
+        mode,
+        connect,
+        zenoh_config,
+        ApprovalRequest(action="approve", approval_id=approval_id, call_hash=call_hash, by=by),
     )
     typer.echo(out.message)
     if not out.ok:
@@ -126,11 +132,14 @@ def approvals_reject(
     why: str = typer.Option(..., help="Why (the agent sees it in its log)."),
     mode: str = typer.Option("peer", help=MODE_HELP),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    zenoh_config: Path | None = typer.Option(None, "--zenoh-config", help=ZENOH_CONFIG_HELP),
 ) -> None:
     """Reject one pending call; it is never executed."""
     from shopfloor.bus.payloads import ApprovalRequest
 
-    out = _gateway(plant, mode, connect, ApprovalRequest(action="reject", approval_id=approval_id, by=by, why=why))
+    out = _gateway(
+        plant, mode, connect, zenoh_config, ApprovalRequest(action="reject", approval_id=approval_id, by=by, why=why)
+    )
     typer.echo(out.message)
     if not out.ok:
         raise typer.Exit(1)
@@ -144,11 +153,43 @@ def approvals_clear(
     by: str = typer.Option(..., help=_BY_HELP),
     mode: str = typer.Option("peer", help=MODE_HELP),
     connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    zenoh_config: Path | None = typer.Option(None, "--zenoh-config", help=ZENOH_CONFIG_HELP),
 ) -> None:
     """Release an engaged interlock by hand (recorded in the audit log)."""
     from shopfloor.bus.payloads import ApprovalRequest
 
-    out = _gateway(plant, mode, connect, ApprovalRequest(action="clear", module=module, interlock=interlock, by=by))
+    out = _gateway(
+        plant, mode, connect, zenoh_config, ApprovalRequest(action="clear", module=module, interlock=interlock, by=by)
+    )
     typer.echo(out.message)
     if not out.ok:
         raise typer.Exit(1)
+
+
+certs_app = typer.Typer(
+    help="Development certificates and a secured bus (mTLS + access control).", no_args_is_help=True
+)
+app.add_typer(certs_app, name="certs")
+
+
+@certs_app.command("init")
+def certs_init(
+    out: Path = typer.Argument(..., help="Folder for the CA, the certificates and the Zenoh configurations."),
+    plant: Path = typer.Option(..., help="Plant YAML file (its operators and gateway identities get certificates)."),
+    endpoint: str = typer.Option("tls/localhost:7447", help="The router's TLS endpoint the configurations name."),
+    host: list[str] = typer.Option(["localhost", "127.0.0.1"], help="Host names / addresses the certificates are for."),
+    days: int = typer.Option(365, help="Validity of the certificates."),
+) -> None:
+    """A development CA, one certificate per identity (common name = identity), the router's
+    configuration with mTLS and the access-control list generated from the plant, and one
+    client configuration per identity (``--zenoh-config DIR/<identity>.json5``)."""
+    from shopfloor.bus.acl import ROUTER, identities, write_deployment
+    from shopfloor.bus.certs import init_ca
+
+    lp = load_or_exit(plant)
+    names = [ROUTER, *identities(lp.plant)]
+    init_ca(out, names, days=days, hosts=tuple(host))
+    files = write_deployment(lp.plant, out.resolve(), endpoint)
+    typer.echo(f"CA: {out / 'ca.pem'} (key {out / 'ca.key'}, mode 0600); {len(names)} certificates: {', '.join(names)}")
+    typer.echo(f"router: shopfloor up {plant} --service ... --zenoh-config {files[ROUTER]}  (or any router with it)")
+    typer.echo(f"clients: --zenoh-config {out}/<identity>.json5, e.g. {files['twin']}")
