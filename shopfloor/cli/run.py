@@ -21,6 +21,7 @@ def up(
     clock: str = typer.Option("fast", help="realtime | fast | lockstep (twin and agents)."),
     seed: int = typer.Option(0),
     model: str | None = typer.Option(None, help="Use this model for every agent."),
+    agent: list[str] = typer.Option([], help="With --service agents: only these operators (repeatable; default all)."),
     run_dir: Path | None = typer.Option(None, help="Where the event log and recording go (default runs/<timestamp>)."),
     mode: str = typer.Option("peer", help=MODE_HELP),
     listen: list[str] = typer.Option([], help="Zenoh listen endpoint, e.g. tcp/0.0.0.0:7447 (repeatable)."),
@@ -58,6 +59,7 @@ def up(
             clock=clock,
             seed=seed,
             model=model,
+            agents=agent or None,
             echo=typer.echo,
             # On a secured bus the twin takes a command's sender from its key, never from the request.
             extra={"lockstep_timeout": lockstep_timeout, "keyed_identity": zenoh_config is not None},
