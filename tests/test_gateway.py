@@ -287,3 +287,50 @@ def test_an_episode_with_every_actuator_call_approved_completes_and_its_audit_ve
     assert kinds.count("approved") == len(asked) and "outcome" in kinds
     text = (run / "events.jsonl").read_text()
     assert "waits for approval" in text and "approved by local" in text
+
+
+def test_a_humans_approvals_and_rejections_become_labelled_cases(tmp_path):
+    """Approvals are training data: the approved calls as cases with the log the operator saw,
+    the rejected ones apart, as negatives (shopfloor dataset approvals)."""
+    from typer.testing import CliRunner
+
+    from services.twin_mujoco import load_scenario
+    from shopfloor.cli import app
+    from shopfloor.dataset.model import read_dataset
+    from shopfloor.orchestration.episode import Episode
+    from shopfloor.teacher import SopTeacher
+
+    def edit(d):
+        _fn(d, "bottling_cell", "fill_bottle")["risk"] = "high"
+        _fn(d, "bottling_cell", "open_entry_stop")["risk"] = "high"
+
+    plant_file = _edited(tmp_path, BOTTLING, edit)
+    loaded = load_plant(plant_file)
+    sc = load_scenario(ROOT / "plants" / "scenarios" / "bottling_default.yaml", plant=loaded.plant)
+    example = next(ex for ex in loaded.plant.planning_examples if ex.order == sc.order)
+    teacher = SopTeacher(loaded, plans={sc.order: [t.model_dump() for t in example.tasks]})
+    decided = []
+
+    def approver(a):  # approves the fills, rejects the first entry and approves it when asked again
+        ok = a.call.startswith("fill_bottle") or any(d[0] == a.call for d in decided)
+        decided.append((a.call, ok))
+        return ok, "" if ok else "not yet"
+
+    run = tmp_path / "run"
+    with Episode(loaded, lambda _m: teacher, scenario=sc, seed=0, record=False, run_dir=run, approver=approver) as ep:
+        ep.run(max_sim_s=300)
+    assert any(ok for _, ok in decided) and any(not ok for _, ok in decided)
+    out = tmp_path / "cases"
+    result = CliRunner().invoke(app, ["dataset", "approvals", str(run), "--plant", str(plant_file), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    _, approved = read_dataset(out / "approved")
+    _, rejected = read_dataset(out / "rejected")
+    approved_cases = [c for cs in approved.values() for c in cs]
+    rejected_cases = [c for cs in rejected.values() for c in cs]
+    assert [c.expected for c in approved_cases] == [call for call, ok in decided if ok]
+    assert [c.expected for c in rejected_cases] == [call for call, ok in decided if not ok]
+    assert all(c.tags["verdict"] == "approved" and c.point.new for c in approved_cases)
+    assert all(c.tags["verdict"] == "rejected" and c.tags["why"] == "not yet" for c in rejected_cases)
+    # the fill was asked when the bottle reached the fill stop: that is the case's newest event
+    fill = next(c for c in approved_cases if c.expected.startswith("fill_bottle"))
+    assert "fill stop" in fill.point.new[-1].text

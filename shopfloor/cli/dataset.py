@@ -93,6 +93,50 @@ def record(
     typer.echo(f"recorded {len(cases)} cases into {out}/{suite}.jsonl")
 
 
+@dataset_app.command("approvals")
+def dataset_approvals(
+    runs: list[Path] = typer.Argument(
+        ..., help="Run directories (shopfloor demo / up) with audit.jsonl and events.jsonl."
+    ),
+    plant: Path = typer.Option(..., "--plant", "-p", help="The plant the runs ran."),
+    out: Path = typer.Option(..., "--out", "-o", help="Folder: approved/ and rejected/ datasets go under it."),
+    key: Path | None = typer.Option(None, help="HMAC key file the audit logs were written with."),
+) -> None:
+    """The human's approvals as labelled cases: each approved call with the log its operator
+    saw (``approved/``, a dataset to train on) and each rejected one as a negative
+    (``rejected/``: the call a person refused; never a right answer). Every audit log is
+    verified first."""
+    from shopfloor.dataset import Manifest, write_dataset
+    from shopfloor.dataset.approvals import ApprovalsError, cases_from_run
+    from shopfloor.gateway import AuditError, load_key
+
+    lp = load_or_exit(plant)
+    try:
+        hmac_key = load_key(key) if key else None
+    except AuditError as exc:
+        fail(str(exc))
+    approved: dict[str, list] = {}
+    rejected: dict[str, list] = {}
+    for run in runs:
+        try:
+            ok, no = cases_from_run(lp, run, hmac_key)
+        except ApprovalsError as exc:
+            fail(str(exc))
+        if ok:
+            approved[run.name] = ok
+        if no:
+            rejected[run.name] = no
+    for name, suites in (("approved", approved), ("rejected", rejected)):
+        manifest = Manifest(
+            plant=lp.plant.name,
+            plant_digest=lp.digest,
+            generator=f"approvals-{name}",
+            params={"runs": [str(r) for r in runs]},
+        )
+        write_dataset(out / name, suites, manifest)
+        typer.echo(f"{name}: {sum(len(c) for c in suites.values())} cases into {out / name}")
+
+
 @dataset_app.command("generate")
 def dataset_generate(
     plant: Path = typer.Option(..., "--plant", "-p"),
