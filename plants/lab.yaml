@@ -456,6 +456,7 @@ modules:
         examples: ["run_CNC(tool='drill', spindle_rpm=1200, cutting_depth=1.0, cutting_length=12)"]
         effect: {type: machine_run, component: cnc}
         stamps: [{result: drilled, when: {tool: drill}}, {result: milled, when: {tool: mill}}]
+        risk: high  # the gateway's policy below runs it unasked; `shopfloor demo --approve high` asks a human
       - name: unload_workpiece
         description: This function is used to unload the workpiece out of the CNC machine back onto Holder H1.
         effect: {type: machine_unload, component: cnc}
@@ -685,6 +686,12 @@ planning_examples:
       - {module: painting_station, task: "paint the workpiece with the parameter {'color': 'blue', 'mode': 'stripe'}"}
       - {module: cnc_station, task: "process the workpiece with the parameter {'material': 'Metal', 'processing': 'Milling', 'spindle_rpm': 1200, 'cutting_depth': 1.0, 'cutting_length': 12}"}
       - {module: robot, task: "load the workpiece from CNC Station and transport it to user"}
+
+# The command gateway (README "Safety"): which risk levels need a human. The lab runs its
+# high-risk call (the CNC) unasked; a deployment or `shopfloor demo --approve high` asks.
+gateway:
+  policy: {low: auto, medium: auto, high: auto}
+  approval_ttl_s: 120
 
 agents:
   storage_operator: &operator {role: operator, module: storage_station, model: operator, template: operator_compact.j2}
