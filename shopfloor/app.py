@@ -67,6 +67,7 @@ def _twin(ctx: UpContext) -> Service:
         seed=ctx.seed,
         audit_path=ctx.run_dir / "audit.jsonl",
         keyed_identity=bool(ctx.extra.get("keyed_identity", False)),
+        gateway_policy=ctx.extra.get("gateway_policy"),
         **options,
     )
 

@@ -22,6 +22,11 @@ def up(
     seed: int = typer.Option(0),
     model: str | None = typer.Option(None, help="Use this model for every agent."),
     agent: list[str] = typer.Option([], help="With --service agents: only these operators (repeatable; default all)."),
+    approve: str | None = typer.Option(
+        None,
+        help="low | medium | high: calls of this risk or higher wait for a human's approval "
+        "(`shopfloor approvals`), over the plant's gateway policy (a deployment's say).",
+    ),
     run_dir: Path | None = typer.Option(None, help="Where the event log and recording go (default runs/<timestamp>)."),
     mode: str = typer.Option("peer", help=MODE_HELP),
     listen: list[str] = typer.Option([], help="Zenoh listen endpoint, e.g. tcp/0.0.0.0:7447 (repeatable)."),
@@ -41,9 +46,14 @@ def up(
 
     from shopfloor.app import UpContext, build
     from shopfloor.bus.keys import Keys
+    from shopfloor.gateway import approve_from
     from shopfloor.registry import UnknownName
 
     lp = load_or_exit(plant)
+    try:
+        policy = approve_from(approve) if approve else None
+    except ValueError as exc:
+        fail(str(exc))
     cfg = bus_config(mode, listen, connect, zenoh_config)
     rd = new_run_dir(run_dir)
     stop = threading.Event()
@@ -62,7 +72,11 @@ def up(
             agents=agent or None,
             echo=typer.echo,
             # On a secured bus the twin takes a command's sender from its key, never from the request.
-            extra={"lockstep_timeout": lockstep_timeout, "keyed_identity": zenoh_config is not None},
+            extra={
+                "lockstep_timeout": lockstep_timeout,
+                "keyed_identity": zenoh_config is not None,
+                "gateway_policy": policy,
+            },
         )
         try:
             services = build(ctx, service)
