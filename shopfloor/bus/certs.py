@@ -41,7 +41,10 @@ def init_ca(
     now = dt.datetime.now(dt.UTC)
     ca_pem, ca_key_path = out / "ca.pem", out / "ca.key"
     if ca_pem.exists() and ca_key_path.exists():
-        ca_key = serialization.load_pem_private_key(ca_key_path.read_bytes(), None)
+        loaded = serialization.load_pem_private_key(ca_key_path.read_bytes(), None)
+        if not isinstance(loaded, ec.EllipticCurvePrivateKey):
+            raise ValueError(f"{ca_key_path}: not the EC key `shopfloor certs init` writes")
+        ca_key = loaded
         ca = x509.load_pem_x509_certificate(ca_pem.read_bytes())
     else:
         ca_key = ec.generate_private_key(ec.SECP256R1())

@@ -60,6 +60,7 @@ def cases_from_run(
             expected=gate["canonical"],
             reason=gate.get("reason") or "",
             type="sop",
+            prompt=None,
             tags={
                 "source": "approval",
                 "verdict": verdict,
