@@ -61,6 +61,13 @@ def _gateway(plant: Path, mode: str, connect: list[str], zenoh_config: Path | No
             raise  # fail() exits
 
 
+def _report(out: ApprovalReply) -> None:
+    """Print the gateway's answer; exit 1 if it refused."""
+    typer.echo(out.message)
+    if not out.ok:
+        raise typer.Exit(1)
+
+
 def _show(pending: list[dict]) -> None:
     if not pending:
         typer.echo("no pending approvals")
@@ -119,9 +126,7 @@ def approvals_approve(
         zenoh_config,
         ApprovalRequest(action="approve", approval_id=approval_id, call_hash=call_hash, by=by),
     )
-    typer.echo(out.message)
-    if not out.ok:
-        raise typer.Exit(1)
+    _report(out)
 
 
 @approvals_app.command("reject")
@@ -140,9 +145,7 @@ def approvals_reject(
     out = _gateway(
         plant, mode, connect, zenoh_config, ApprovalRequest(action="reject", approval_id=approval_id, by=by, why=why)
     )
-    typer.echo(out.message)
-    if not out.ok:
-        raise typer.Exit(1)
+    _report(out)
 
 
 @approvals_app.command("clear")
@@ -161,9 +164,7 @@ def approvals_clear(
     out = _gateway(
         plant, mode, connect, zenoh_config, ApprovalRequest(action="clear", module=module, interlock=interlock, by=by)
     )
-    typer.echo(out.message)
-    if not out.ok:
-        raise typer.Exit(1)
+    _report(out)
 
 
 certs_app = typer.Typer(
