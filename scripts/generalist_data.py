@@ -152,6 +152,13 @@ def main(argv: list[str] | None = None) -> int:
         help="variants of the trained families' generated plants with their step order edited, per family",
     )
     ap.add_argument("--heldout-family", default="divert", choices=sorted(FAMILIES))
+    ap.add_argument(
+        "--families",
+        action="append",
+        choices=sorted(FAMILIES),
+        help="generate only these trained families (repeatable; default: all but the held-out one)",
+    )
+    ap.add_argument("--no-bottling", action="store_true", help="leave the bottling plant itself out")
     ap.add_argument("--heldout-generated", type=int, default=3)
     ap.add_argument("--heldout-lab-variants", type=int, default=2, help="per held-out kind of edit")
     ap.add_argument("--scenarios", type=int, default=14, help="scenarios per trained plant")
@@ -186,11 +193,12 @@ def main(argv: list[str] | None = None) -> int:
         for k in range(args.lab_variants):
             v, pf = _variant(lab, lab_spec, mutator, s + 1 + k, held_kinds, plants_dir)
             add(pf, pf.parent / "generator.yaml", v.name, edits=[str(op) for op in v.ops])
-        add(bottling, None, "bottling")
+        if not args.no_bottling:
+            add(bottling, None, "bottling")
         for k in range(args.bottling_variants):
             v, pf = _variant(bottling, None, mutator, s + 1 + k, (), plants_dir)
             add(pf, None, v.name, edits=[str(op) for op in v.ops])
-        for family in sorted(FAMILIES):
+        for family in sorted(args.families or FAMILIES):
             if family == args.heldout_family:
                 continue
             for k in range(args.generated):

@@ -162,6 +162,42 @@ def test_the_default_order_completes_with_the_sop_teacher_on_the_twin(plants, fa
         mid = next(iter(loaded.plant.modules))
         switch = next(c for c in loaded.plant.modules[mid].components if c.kind == "switch")
         assert twin.behaviours[(mid, switch.id)].diverted  # still set for the rejected one
+    if family == "sort":  # the second tag names the order's condition: that one goes to the reject lane
+        rules = [e.rule for e in ep.events]
+        assert rules.count("tag_read") == 2 and rules.count("at_exit") == rules.count("in_reject_lane") == 1
+        sets = [d.call for d in ep.decisions if d.executed and d.call and "switch_set" in _effects(loaded, d.call)]
+        divert_v, pass_v = next(
+            (c.diverting[0], c.passing[0])
+            for m in loaded.plant.modules.values()
+            for c in m.components
+            if c.kind == "switch"
+        )
+        assert [s.split("'")[1] for s in sets] == [pass_v, divert_v]
+
+
+def _effects(loaded, call: str) -> set[str]:
+    name = call.split("(")[0]
+    return {f.effect.type for m in loaded.plant.modules.values() for f in m.functions if f.name == name}
+
+
+def test_a_sort_plant_takes_its_reject_condition_from_the_job_not_from_the_tag_alone(plants, tmp_path):
+    """The same tag is sent on or rejected depending on the condition the order names."""
+    gp, loaded, d = plants["sort", 0]
+    mid = next(iter(loaded.plant.modules))
+    from shopfloor.sop import task_variables
+
+    crit = yaml.safe_load(gp.generator_yaml)["variables"]["verdict"]
+    assert all(v["criterion"] != v["other"] for v in crit) and {v["other"] for v in crit} - {"ok"}
+    module = loaded.plant.modules[mid]
+    example = loaded.plant.planning_examples[0]
+    task = example.tasks[0].task
+    assert task_variables(task, patterns=module)["criterion"] in example.order
+    other = next(v["other"] for v in crit if v["other"] != "ok")
+    assert task_variables(task.rsplit("'", 2)[0] + f"'{other}'", patterns=module)["criterion"] == other
+    # the generator's recipes name the criterion in the order, the plan and the rejected tag
+    spec = load_spec(d / "generator.yaml")
+    bad = [r for r in spec.recipes if "one_bad" in r.name]
+    assert bad and all("verdict.criterion" in r.order and "verdict.criterion" in r.scenario for r in bad)
 
 
 def test_a_broken_draw_is_reported_and_generation_labels_a_generated_plant(plants, tmp_path):

@@ -19,6 +19,9 @@ object only has to be carried on):
 - ``divert``: one module: an entry stop, 0-1 process stations, a check stop (optionally an
   RFID read before the check), a switch that sends the object on or into a driven reject
   lane; the branches of the check set the switch.
+- ``sort``: as ``divert`` without a check machine: the tag read at the last stop is compared
+  with the condition the order names (``task_patterns`` read it from the task), which sets the
+  switch (the task-conditional step of a sorting line).
 - ``cell``: two modules: a process line (entry stop, 1-2 stations) whose belt feeds a pick
   cell (a pick stop, a robot arm, a shelf storage: a pallet, a rack, a tray...); the pick
   cell's task starts with the line's (``task_start: with_previous``).
@@ -378,6 +381,21 @@ _SWITCH_VALUES = (
     ("bin", "go"),
     ("drop", "onward"),
     ("aside", "straight"),
+)
+#: Where a ``sort`` plant reads the tag, and the conditions a tag can name (the order names one
+#: to reject; the others and "ok" pass).
+_TAG_PLACES = ("reading", "tag", "scan", "id_check", "label")
+_CONDITIONS = ("damaged", "cracked", "dented", "leaking", "expired", "mislabeled", "wet", "scratched")
+#: The SOP's words for the task-conditional step ({sw}, {d}: divert value, {p}: pass value).
+_CRITERION_TEXTS = (
+    "When the tag is read, set the {sw} to {d} if the tag says the condition the job rejects, otherwise to {p}.",
+    "When the tag is read: if it names the job's reject condition, set the {sw} to {d}; if not, set it to {p}.",
+    "When the tag is read, compare it with the job: set the {sw} to {d} if it shows the condition to reject, else to {p}.",
+)
+_CRITERION_PHRASES = (
+    "rejecting it if its tag says",
+    "sending it to the reject lane if its tag says",
+    "taking it out if its tag reads",
 )
 _SWITCH_NOUNS = ("pusher", "flipper", "paddle", "kicker", "diverter_arm", "gate_arm", "sweeper")
 _ENTRY_PLACES = ("intake", "inlet", "queue", "lead_in", "infeed", "buffer")
@@ -842,13 +860,130 @@ class _Builder:
         )
         return {"id": bid, "fn": fn, "time": t, "stopped": stopped}
 
+    def tag_reader(self, m: _Module, belt: str, st: dict) -> dict[str, str]:
+        """An RFID reader at the stop ``st``, its read function, its read / failed events (a
+        failed read is alerted) and its fault; returns the function and the read event."""
+        item = m.item
+        rid = self.names.unique(f"{self.rng.choice(('RF', 'TR', 'ID', 'RD'))}{self.names.number()}")
+        m.components.append(
+            {
+                "kind": "rfid_reader",
+                "id": rid,
+                "conveyor": belt,
+                "at": m.components[[c.get("id") for c in m.components].index(st["holder"])]["at"],
+                "description": f"The tag reader {rid} reads the tag of the {item} at {st['holder']}.",
+            }
+        )
+        fn = self.names.fn(
+            self.rng.choice(("read_{r}", "scan_{item}_tag", "{r}_read", "read_{item}_tag")), r=rid, item=item
+        )
+        m.functions.append(
+            {
+                "name": fn,
+                "description": f"Read the tag of the {item} at {st['holder']}.",
+                "effect": {"type": "rfid_read", "component": rid},
+            }
+        )
+        read = m.event(
+            "tag_read",
+            {"kind": "outcome", "component": rid, "outcome": "read"},
+            f"Tag of the {item}: {{{{ data.info }}}}",
+        )
+        failed = m.event(
+            "tag_failed", {"kind": "outcome", "component": rid, "outcome": "failed"}, "The tag cannot be read."
+        )
+        m.react(failed, "tag unreadable")
+        m.faults.append({"fault": "rfid_fail", "module": m.mid, "component": rid, "t": 0})
+        return {"fn": fn, "read": read, "reader": rid}
+
+    def switch_lane(self, m: _Module, belt: str, st: dict) -> dict[str, Any]:
+        """A switch just after the stop ``st`` that pushes the object down a short chute onto a
+        driven reject belt (with a sensor whose step runs it), its set function and events (a
+        stuck switch is alerted) and faults. Returns the function, the two values, the set
+        event and the lane."""
+        item, items = m.item, self.domain.items
+        divert_v, pass_v = self.rng.choice(_SWITCH_VALUES)
+        sw = self.names.unique(self.rng.choice(_SWITCH_NOUNS))
+        sw_at = m.components[[c.get("id") for c in m.components].index(st["holder"])]["at"] + 0.2
+        lane_len = self.rng.choice((0.35, 0.45, 0.55))
+        side = self.rng.choice((-1, 1))
+        # A short chute (always running) from the switch to the driven reject belt: the belt's
+        # sensor sees only what the switch pushed off (a passing object stays far from it).
+        chute = self.names.belt("chute")
+        m.components.append(
+            {
+                "kind": "conveyor",
+                "id": chute,
+                "start": [round(sw_at, 3), 0.03 * side],
+                "end": [round(sw_at, 3), 0.2 * side],
+                "speed": 0.1,
+                "description": f"The chute {chute} runs all the time and takes what the switch pushes off to the reject belt.",
+            }
+        )
+        lane = self.driven_belt(
+            m,
+            "reject",
+            (sw_at, 0.23 * side),
+            (sw_at, (0.23 + lane_len) * side),
+            self.rng.choice((0.1, 0.15, 0.2)),
+            f"takes the rejected {items} to the bin",
+        )
+        m.components[[c.get("id") for c in m.components].index(chute)]["feeds"] = lane["id"]
+        m.components.append(
+            {
+                "kind": "switch",
+                "id": sw,
+                "conveyor": belt,
+                "at": round(sw_at, 3),
+                "divert_to": chute,
+                "diverting": [divert_v],
+                "passing": [pass_v],
+                "description": f"The {_human(sw)} pushes the next {item} into the reject lane when set to {divert_v}, or lets it go on when set to {pass_v}.",
+            }
+        )
+        sfn = self.names.fn(self.names.switch_fn_style, s=sw, item=item)
+        m.functions.append(
+            {
+                "name": sfn,
+                "description": f"Set the {_human(sw)} for the next {item}.",
+                "params": [
+                    {
+                        "name": "action",
+                        "type": "string",
+                        "enum": [divert_v, pass_v],
+                        "description": f"'{divert_v}' sends the {item} to the reject lane, '{pass_v}' lets it go on.",
+                    }
+                ],
+                "examples": [f"{sfn}('{pass_v}')", f"{sfn}('{divert_v}')"],
+                "effect": {"type": "switch_set", "component": sw},
+            }
+        )
+        sw_set = m.event(
+            "switch_set",
+            {"kind": "outcome", "component": sw, "outcome": "set"},
+            f"The {_human(sw)} is set to {{{{ data.action }}}}.",
+        )
+        sw_stuck = m.event(
+            "switch_stuck",
+            {"kind": "outcome", "component": sw, "outcome": "failed"},
+            f"The {_human(sw)} does not move.",
+        )
+        m.react(sw_stuck, f"{_human(sw)} stuck")
+        m.faults.append(
+            {"fault": "switch_stuck", "module": m.mid, "component": sw, "on_call": {"function": sfn, "n": 1}}
+        )
+        return {"fn": sfn, "divert": divert_v, "pass": pass_v, "set": sw_set, "lane": lane, "human": _human(sw)}
+
     # --- a process line ----------------------------------------------------------------------
-    def process_line(self, m: _Module, stations: int, last_check: bool, feeds: str | None, reject: bool) -> dict:
+    def process_line(
+        self, m: _Module, stations: int, last_check: bool, feeds: str | None, reject: bool, tag_stop: bool = False
+    ) -> dict:
         """Main belt (always on) with an entry stop, ``stations`` machine stations and, with
-        ``last_check``, a check stop (whose result sets a switch when ``reject``)."""
+        ``last_check``, a check stop (whose result sets a switch when ``reject``); with
+        ``tag_stop``, a last stop with no machine (``check_stop``, for a tag reader)."""
         sp, speed = self.spacing, self.speed
         entry_at = 0.15
-        stops = [entry_at + sp * (i + 1) for i in range(stations + (1 if last_check else 0))]
+        stops = [entry_at + sp * (i + 1) for i in range(stations + (1 if last_check or tag_stop else 0))]
         end = (stops[-1] if stops else entry_at) + (0.45 if reject else 0.3)
         main = self.names.belt("main")
         comp: dict[str, Any] = {
@@ -882,6 +1017,8 @@ class _Builder:
                 f"When {st['sensor']} sees the {m.item} at the {st['place']} stop, let the {chk['noun']} check it.",
             )
             out.update(check=chk, check_stop=st)
+        elif tag_stop:
+            out["check_stop"] = self.stop_at(m, main, stops[-1], self.rng.choice(_TAG_PLACES))
         return out
 
     # --- families ---------------------------------------------------------------------------------
@@ -922,7 +1059,7 @@ class _Builder:
         m.extra["stations"] = stations
 
     def divert(self) -> None:
-        item, items = self.domain.item, self.domain.items
+        item = self.domain.item
         m = self.module(
             item.capitalize(),
             f"responsible for checking each {item} and sending those that fail to the reject lane",
@@ -935,119 +1072,27 @@ class _Builder:
         m.capability = f"check one {item} of '<product>' and send it on if it passes {chk['what']}"
         rfid = self.rng.random() < 0.5
         if rfid:  # read the tag first, then check
-            rid = self.names.unique(f"{self.rng.choice(('RF', 'TR', 'ID', 'RD'))}{self.names.number()}")
-            m.components.append(
-                {
-                    "kind": "rfid_reader",
-                    "id": rid,
-                    "conveyor": p["main"],
-                    "at": m.components[[c.get("id") for c in m.components].index(st["holder"])]["at"],
-                    "description": f"The tag reader {rid} reads the tag of the {item} at {st['holder']}.",
-                }
-            )
-            fn = self.names.fn(
-                self.rng.choice(("read_{r}", "scan_{item}_tag", "{r}_read", "read_{item}_tag")), r=rid, item=item
-            )
-            m.functions.append(
-                {
-                    "name": fn,
-                    "description": f"Read the tag of the {item} at {st['holder']}.",
-                    "effect": {"type": "rfid_read", "component": rid},
-                }
-            )
-            read = m.event(
-                "tag_read",
-                {"kind": "outcome", "component": rid, "outcome": "read"},
-                f"Tag of the {item}: {{{{ data.info }}}}",
-            )
-            failed = m.event(
-                "tag_failed", {"kind": "outcome", "component": rid, "outcome": "failed"}, "The tag cannot be read."
-            )
-            m.react(failed, "tag unreadable")
-            m.faults.append({"fault": "rfid_fail", "module": m.mid, "component": rid, "t": 0})
+            tag = self.tag_reader(m, p["main"], st)
             # The check step becomes: at the stop, read the tag; when read, check.
             check_step = m.steps.pop()
-            m.step(st["at"], f"{fn}()", f"When {st['sensor']} sees the {item} at the {st['place']} stop, read its tag.")
-            m.step(read, check_step["do"], f"When the tag is read, let the {chk['noun']} check the {item}.")
-        divert_v, pass_v = self.rng.choice(_SWITCH_VALUES)
-        sw = self.names.unique(self.rng.choice(_SWITCH_NOUNS))
-        sw_at = m.components[[c.get("id") for c in m.components].index(st["holder"])]["at"] + 0.2
-        lane_len = self.rng.choice((0.35, 0.45, 0.55))
-        side = self.rng.choice((-1, 1))
-        # A short chute (always running) from the switch to the driven reject belt: the belt's
-        # sensor sees only what the switch pushed off (a passing object stays far from it).
-        chute = self.names.belt("chute")
-        m.components.append(
-            {
-                "kind": "conveyor",
-                "id": chute,
-                "start": [round(sw_at, 3), 0.03 * side],
-                "end": [round(sw_at, 3), 0.2 * side],
-                "speed": 0.1,
-                "description": f"The chute {chute} runs all the time and takes what the switch pushes off to the reject belt.",
-            }
-        )
-        lane = self.driven_belt(
-            m,
-            "reject",
-            (sw_at, 0.23 * side),
-            (sw_at, (0.23 + lane_len) * side),
-            self.rng.choice((0.1, 0.15, 0.2)),
-            f"takes the rejected {items} to the bin",
-        )
-        m.components[[c.get("id") for c in m.components].index(chute)]["feeds"] = lane["id"]
-        m.components.append(
-            {
-                "kind": "switch",
-                "id": sw,
-                "conveyor": p["main"],
-                "at": round(sw_at, 3),
-                "divert_to": chute,
-                "diverting": [divert_v],
-                "passing": [pass_v],
-                "description": f"The {_human(sw)} pushes the next {item} into the reject lane when set to {divert_v}, or lets it go on when set to {pass_v}.",
-            }
-        )
-        sfn = self.names.fn(self.names.switch_fn_style, s=sw, item=item)
-        m.functions.append(
-            {
-                "name": sfn,
-                "description": f"Set the {_human(sw)} for the next {item}.",
-                "params": [
-                    {
-                        "name": "action",
-                        "type": "string",
-                        "enum": [divert_v, pass_v],
-                        "description": f"'{divert_v}' sends the {item} to the reject lane, '{pass_v}' lets it go on.",
-                    }
-                ],
-                "examples": [f"{sfn}('{pass_v}')", f"{sfn}('{divert_v}')"],
-                "effect": {"type": "switch_set", "component": sw},
-            }
-        )
-        sw_set = m.event(
-            "switch_set",
-            {"kind": "outcome", "component": sw, "outcome": "set"},
-            f"The {_human(sw)} is set to {{{{ data.action }}}}.",
-        )
-        sw_stuck = m.event(
-            "switch_stuck",
-            {"kind": "outcome", "component": sw, "outcome": "failed"},
-            f"The {_human(sw)} does not move.",
-        )
-        m.react(sw_stuck, f"{_human(sw)} stuck")
-        m.faults.append(
-            {"fault": "switch_stuck", "module": m.mid, "component": sw, "on_call": {"function": sfn, "n": 1}}
-        )
+            m.step(
+                st["at"],
+                f"{tag['fn']}()",
+                f"When {st['sensor']} sees the {item} at the {st['place']} stop, read its tag.",
+            )
+            m.step(tag["read"], check_step["do"], f"When the tag is read, let the {chk['noun']} check the {item}.")
+        sw = self.switch_lane(m, p["main"], st)
+        sfn, divert_v, pass_v = sw["fn"], sw["divert"], sw["pass"]
         m.step(
-            chk["ok"], f"{sfn}('{pass_v}')", f"When the {item} passes {chk['what']}, set the {_human(sw)} to {pass_v}."
+            chk["ok"], f"{sfn}('{pass_v}')", f"When the {item} passes {chk['what']}, set the {sw['human']} to {pass_v}."
         )
         m.step(
             chk["bad"],
             f"{sfn}('{divert_v}')",
-            f"When the {item} fails {chk['what']}, set the {_human(sw)} to {divert_v}.",
+            f"When the {item} fails {chk['what']}, set the {sw['human']} to {divert_v}.",
         )
-        m.step(sw_set, f"{st['fn']}()", f"When the {_human(sw)} is set, open {st['holder']}.")
+        m.step(sw["set"], f"{st['fn']}()", f"When the {sw['human']} is set, open {st['holder']}.")
+        lane = sw["lane"]
         lane_sid, _ = self.sensor(m, lane["id"], 0.03, "reject lane", "in_reject_lane", range_m=0.03)
         m.step(
             "in_reject_lane",
@@ -1057,6 +1102,47 @@ class _Builder:
         exit_sid, _ = self.sensor(m, p["main"], p["end"] - 0.06, "exit", "at_exit")
         m.done = ["at_exit", lane["stopped"]]
         m.extra.update(check=chk, switch=(divert_v, pass_v), rfid=rfid, stations=stations)
+
+    def sort(self) -> None:
+        """The switch is set from the job, not from a machine: the tag read at the last stop is
+        compared with the condition the order names (``task_patterns`` read it out of the task)."""
+        item = self.domain.item
+        m = self.module(
+            item.capitalize(),
+            f"responsible for reading the tag of each {item} and sending those the job names to the reject lane",
+            "",
+        )
+        self.common(m)
+        stations = self.rng.choice((0, 1))
+        p = self.process_line(m, stations, False, None, reject=True, tag_stop=True)
+        st = p["check_stop"]
+        phrase = self.rng.choice(_CRITERION_PHRASES)
+        m.capability = f"check one {item} of '<product>', {phrase} '<criterion>'"
+        verb = phrase.rsplit(" ", 1)[-1]
+        m.extra["task_patterns"] = [f"{verb} '(?P<criterion>[^']+)'"]
+        m.extra["criteria"] = self.rng.sample(_CONDITIONS, k=4)
+        tag = self.tag_reader(m, p["main"], st)
+        m.step(
+            st["at"], f"{tag['fn']}()", f"When {st['sensor']} sees the {item} at the {st['place']} stop, read its tag."
+        )
+        sw = self.switch_lane(m, p["main"], st)
+        sfn, divert_v, pass_v = sw["fn"], sw["divert"], sw["pass"]
+        m.step(
+            tag["read"],
+            f"{sfn}('{{{{ '{divert_v}' if task.criterion and task.criterion in data.info else '{pass_v}' }}}}')",
+            self.rng.choice(_CRITERION_TEXTS).format(sw=sw["human"], d=divert_v, p=pass_v),
+        )
+        m.step(sw["set"], f"{st['fn']}()", f"When the {sw['human']} is set, open {st['holder']}.")
+        lane = sw["lane"]
+        lane_sid, _ = self.sensor(m, lane["id"], 0.03, "reject lane", "in_reject_lane", range_m=0.03)
+        m.step(
+            "in_reject_lane",
+            f"{lane['fn']}('forward', {lane['time']})",
+            f"When {lane_sid} sees the {item} in the reject lane, run {lane['id']} forward for {lane['time']} seconds.",
+        )
+        self.sensor(m, p["main"], p["end"] - 0.06, "exit", "at_exit")
+        m.done = ["at_exit", lane["stopped"]]
+        m.extra.update(switch=(divert_v, pass_v), rfid=True, stations=stations)
 
     def cell(self) -> None:
         item, items = self.domain.item, self.domain.items
@@ -1249,6 +1335,8 @@ class _Builder:
                 mod["origin"] = m.extra["origin"]
             if "task_start" in m.extra:
                 mod["task_start"] = m.extra["task_start"]
+            if "task_patterns" in m.extra:
+                mod["task_patterns"] = m.extra["task_patterns"]
             mod["component_intro"] = f"The {m.name} has these parts:"
             mod["components"] = m.components
             mod["functions"] = m.functions
@@ -1286,17 +1374,27 @@ class _Builder:
             "agents": agents,
         }
 
-    def tasks(self, product: str) -> list[dict]:
+    @property
+    def criterion(self) -> str | None:
+        """The condition a ``sort`` plant's default order rejects (None for other families)."""
+        crit = self.modules[0].extra.get("criteria")
+        return crit[0] if crit else None
+
+    def tasks(self, product: str, criterion: str | None = None) -> list[dict]:
         out = []
         for m in self.modules:
-            out.append({"module": m.mid, "task": m.capability.replace("<product>", product)})
+            task = m.capability.replace("<product>", product)
+            task = task.replace("<criterion>", criterion or self.criterion or "")
+            out.append({"module": m.mid, "task": task})
         return out
 
-    def order(self, product: str, n: int) -> tuple[str, list[dict]]:
+    def order(self, product: str, n: int, criterion: str | None = None) -> tuple[str, list[dict]]:
         item, items = self.domain.item, self.domain.items
-        verb = {"line": "process", "divert": "check", "cell": "process and stack"}[self.family]
+        verb = {"line": "process", "divert": "check", "sort": "check", "cell": "process and stack"}[self.family]
         order = f"{verb} {NUMBER_WORDS[n]} {items if n > 1 else item} of {product}"
-        return order, [t for _ in range(n) for t in self.tasks(product)]
+        if self.family == "sort":
+            order += f", rejecting any whose tag says '{criterion or self.criterion}'"
+        return order, [t for _ in range(n) for t in self.tasks(product, criterion)]
 
     def first_conveyor(self) -> tuple[str, str]:
         m = self.modules[0]
@@ -1316,13 +1414,18 @@ class _Builder:
             }
             if bad and i == 1:
                 obj["data"] = {"reject": [self.modules[0].extra["check"]["process"]]}
-            if self.modules[0].extra.get("rfid"):
+            if self.family == "sort":
+                cond = self.criterion if i == 1 else "ok"
+                obj["rfid"] = f"{self.domain.item} {1000 + i + 1}: {self.products[0]}, condition: {cond}"
+            elif self.modules[0].extra.get("rfid"):
                 obj["rfid"] = f"{self.domain.item} {1000 + i + 1}: {self.products[0]}"
             arrivals.append({"t": i * gap, "module": mid, "conveyor": belt, "at": 0.05, "object": obj})
         return {
             "plant": name,
             "description": f"Two {self.domain.items} arrive {gap} s apart"
-            + ("; the second one fails the check." if bad else "."),
+            + ("; the second one fails the check" if bad else "")
+            + ("; the second one's tag names the rejected condition" if self.family == "sort" else "")
+            + ".",
             "seed": 0,
             "order": order,
             "arrivals": arrivals,
@@ -1345,10 +1448,17 @@ class _Builder:
         recipes = []
         check = first.extra.get("check")
         rfid = first.extra.get("rfid")
-        plans = {n: self.order("PRODUCT", n) for n in (1, 2, 3)}
+        sort = self.family == "sort"
+        plans = {n: self.order("PRODUCT", n, "CRITERION" if sort else None) for n in (1, 2, 3)}
+        if sort:  # the condition the order rejects, and the one the other tags name
+            crit = first.extra["criteria"]
+            variables["verdict"] = [{"criterion": c, "other": o} for c in crit for o in ("ok", *crit) if o != c]
+
+        def fill(text: str) -> str:
+            return text.replace("PRODUCT", "{{ product }}").replace("CRITERION", "{{ verdict.criterion }}")
 
         def plan_of(n: int) -> list[dict]:
-            return [{k: v.replace("PRODUCT", "{{ product }}") for k, v in t.items()} for t in plans[n][1]]
+            return [{k: fill(v) for k, v in t.items()} for t in plans[n][1]]
 
         def arrivals(n: int, bad: int | None) -> str:
             lines = []
@@ -1356,7 +1466,11 @@ class _Builder:
                 data = ""
                 if bad is not None and i == bad and check:
                     data = f", data: {{reject: [{check['process']}]}}"
-                tag = f', rfid: "{item} {{{{ 1000 + {i} }}}}: {{{{ product }}}}"' if rfid else ""
+                if sort:
+                    cond = "verdict.criterion" if i == bad else "verdict.other"
+                    tag = f', rfid: "{item} {{{{ 1000 + {i} }}}}: {{{{ product }}}}, condition: {{{{ {cond} }}}}"'
+                else:
+                    tag = f', rfid: "{item} {{{{ 1000 + {i} }}}}: {{{{ product }}}}"' if rfid else ""
                 lines.append(
                     f"  - {{t: {{{{ arrival + {i} * gap }}}}, module: {mid}, conveyor: {belt}, at: 0.05, "
                     f"object: {{id: {item}{i + 1}, kind: {item}, description: '{{{{ product }}}} {item}'{tag}{data}}}}}"
@@ -1364,7 +1478,7 @@ class _Builder:
             return f"plant: {name}\narrivals:\n" + "\n".join(lines) + "\n"
 
         for n, weight in ((1, 1.0), (2, 2.0), (3, 1.0)):
-            order = plans[n][0].replace("PRODUCT", "{{ product }}")
+            order = fill(plans[n][0])
             recipes.append(
                 {
                     "name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}",
@@ -1374,12 +1488,13 @@ class _Builder:
                     "scenario": arrivals(n, None),
                 }
             )
-        if check:
-            for n, bad in ((1, 0), (2, 1)):
-                order = plans[n][0].replace("PRODUCT", "{{ product }}")
+        if check or sort:
+            for n, bad in ((1, 0), (2, 1)) if check else ((1, 0), (2, 1), (2, 0), (3, 1)):
+                order = fill(plans[n][0])
                 r = {
-                    "name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}_one_bad",
-                    "weight": 1.5 if self.family == "divert" else 0.5,
+                    "name": f"{NUMBER_WORDS[n]}_{self.domain.items if n > 1 else item}_one_bad"
+                    + (f"_{NUMBER_WORDS[bad + 1]}" if sort and n > 1 else ""),
+                    "weight": 1.5 if self.family in ("divert", "sort") else 0.5,
                     "order": order,
                     "plan": plan_of(n),
                     "scenario": arrivals(n, bad),
@@ -1526,6 +1641,9 @@ def _cycle_time(b: _Builder, plant_yaml: str, name: str) -> tuple[float, int]:
     variants: list[dict] = [{}]
     if b.family == "divert" and check:
         variants.append({"data": {"reject": [check["process"]]}})
+    if b.family == "sort":
+        tag = f"{b.domain.item} 1000: {b.products[0]}, condition:"
+        variants = [{"rfid": f"{tag} ok"}, {"rfid": f"{tag} {b.criterion}"}]
     worst, events = 0.0, 0
     for extra in variants:
         obj = {"id": "probe", "kind": b.domain.item, "description": f"{b.products[0]} {b.domain.item}", **extra}
@@ -1552,6 +1670,8 @@ FAMILIES: dict[str, str] = {
     "line": "one module: entry stop, 1-3 machine stations (a check at the last one, sometimes), driven outfeed",
     "divert": "one module: entry stop, 0-1 machine stations, a check (an RFID read first, sometimes), "
     "a switch to a driven reject lane",
+    "sort": "one module: entry stop, 0-1 machine stations, a tag read at the last stop, a switch set from "
+    "the condition the order names (the job's criterion, not a machine's check) to a driven reject lane",
     "cell": "two modules: a process line feeding a pick cell (robot arm, shelf storage), tasks started together",
 }
 
