@@ -30,6 +30,7 @@ APPLICATIONS = (
     "shopfloor.finetune",
     "shopfloor.recording",
     "shopfloor.testing",
+    "shopfloor.bench",
 )
 
 

@@ -2,7 +2,8 @@
 # (`shopfloor dataset generate --plant plants/lab.yaml --spec plants/generators/lab.yaml`).
 # Each recipe is a Jinja template of a scenario file plus the plan of its order; the
 # generator draws the variables, renders them, and injects one fault (from `faults`) in a
-# `fault_rate` share of the scenarios. Fault entries are templates too.
+# `fault_rate` share of the scenarios. Fault entries are templates too. Each scenario's
+# `expect:` is the end state `shopfloor bench` judges an episode by (read from the twin).
 plant: lab
 variables:
   workpiece:
@@ -52,6 +53,15 @@ recipes:
         {% endif %}
       arrivals:
         - {t: {{ arrival }}, module: storage_station, conveyor: C1, at: BG56, object: {kind: carrier}}
+      expect:
+        objects:
+          - description: {{ workpiece.description }}
+            at: user
+            processes: [inspection, painting, {process: cnc, tool: {{ 'drill' if processing == 'Drilling' else 'mill' }}, spindle_rpm: {{ rpm }}, cutting_depth: {{ depth }}, cutting_length: {{ length }}}]
+            results: {paint: {color: {{ paint_color }}, mode: {{ paint_mode }}}, {{ 'drilled' if processing == 'Drilling' else 'milled' }}: true}
+        {% if other_shelf != shelf %}
+          - {description: {{ other.description }}, at: {{ other_shelf }}, processes: []}
+        {% endif %}
 
   - name: retrieval_missing
     weight: 0.4
@@ -67,6 +77,10 @@ recipes:
           workpiece: {description: {{ other.description }}, colour: {{ other.colour }}, material: {{ other.material }}, shape: {{ other.shape }}}
       arrivals:
         - {t: {{ arrival }}, module: storage_station, conveyor: C1, at: BG56, object: {kind: carrier}}
+      expect:
+        alert: true
+        objects:
+          - {description: {{ other.description }}, at: {{ other_shelf }}, processes: []}
 
   - name: import
     weight: 1
@@ -82,6 +96,10 @@ recipes:
       arrivals:
         - {t: {{ arrival }}, module: storage_station, conveyor: C1, at: BG56,
            object: {kind: carrier, carrying: {description: {{ workpiece.description }}, colour: {{ workpiece.colour }}, material: {{ workpiece.material }}, shape: {{ workpiece.shape }}}}}
+      expect:
+        objects:
+          - {description: {{ workpiece.description }}, at: storage_station, processes: []}
+          - {description: {{ other.description }}, at: {{ other_shelf }}, processes: []}
 
 fault_rate: 0.85
 unexpected_ratio: 0.3

@@ -10,3 +10,9 @@ arrivals:
   - {t: 12, module: bottling_cell, conveyor: infeed, at: 0.05,
      object: {id: bottle2, kind: bottle, description: 500 ml PET bottle, colour: green,
               data: {defect: cracked neck, reject: [vision_check]}}}
+# What `shopfloor bench` judges, from the twin's state at the end: bottle 1 filled, capped and
+# on the pallet; bottle 2 filled and capped, in the reject lane.
+expect:
+  objects:
+    - {id: bottle1, at: pallet, processes: [{process: filling, volume_ml: 500}, {process: capping, torque_ncm: 120}]}
+    - {id: bottle2, at: reject_lane, processes: [filling, capping]}

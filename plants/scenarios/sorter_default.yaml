@@ -10,3 +10,9 @@ arrivals:
      object: {id: parcel2, description: small cardboard parcel, shape: box, colour: brown, rfid: "parcel 1002, destination: Munich, condition: damaged"}}
   - {t: 42, module: sorting_cell, conveyor: infeed_belt, at: PE1,
      object: {id: parcel3, description: small cardboard parcel, shape: box, colour: brown, rfid: "parcel 1003, destination: Berlin, condition: ok"}}
+# What `shopfloor bench` judges, from the twin's state at the end.
+expect:
+  objects:
+    - {id: parcel1, at: accept_belt, processes: []}
+    - {id: parcel2, at: reject_chute, processes: []}
+    - {id: parcel3, at: accept_belt, processes: []}

@@ -150,6 +150,12 @@ class OperatorAgent:
                 time.sleep(min(0.2 * 2**attempt, 2.0))
         raise RuntimeError(f"model {self.model!r} failed {self.model_errors_retries + 1} times: {last_exc}")
 
+    def ask(self, events: list[Event]) -> tuple[str, int | None, int | None, float]:
+        """Ask the model once on ``events`` (the window), executing nothing: (raw answer,
+        prompt tokens, completion tokens, latency). ``shopfloor replay`` asks another model
+        the decisions of a recorded run this way."""
+        return self._ask(events, None)
+
     def decide(self, execute: Executor, t: float | None = None) -> DecisionOutcome | None:
         """Make the pending decision, if any; execute a valid call; return the record."""
         if self._pending_seq is None:

@@ -49,6 +49,7 @@ from services.twin_mujoco.ownership import Ownership
 from services.twin_mujoco.reporting import Reporter
 from services.twin_mujoco.scenario import Scenario, ScenarioError, check_against_plant, parse_time
 from services.twin_mujoco.sensing import Sensing
+from services.twin_mujoco.whereabouts import Place, whereabouts
 from shopfloor.bus.payloads import (
     CommandReply,
     ComponentState,
@@ -294,6 +295,10 @@ class Twin:
     def objects(self) -> list[SimObject]:
         """Every object of the scenario (``active`` ones are in the plant)."""
         return self.ownership.objects
+
+    def whereabouts(self) -> dict[str, Place]:
+        """Where every object is now, by id (:mod:`services.twin_mujoco.whereabouts`)."""
+        return whereabouts(self)
 
     def object(self, oid: str) -> SimObject:
         return self.ownership.object(oid)

@@ -689,6 +689,8 @@ def _robot_unload(ctx: EffectContext) -> None:
             tw.place(o, xyz + np.array([0.0, 0.0, dz + (0.001 if o is not base else 0.0)]), yaw)
         if robot.dock and robot.dock[0] == "unload":
             base.owner = robot.dock[2]
+        elif robot.dock and robot.dock[0] == "place":
+            base.set_down = (ctx.module, str(robot.dock[1]))
         robot.carrying = []
         robot.changed()
         ctx.outcome("unloaded")

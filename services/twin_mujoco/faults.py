@@ -44,6 +44,8 @@ class FaultBook:
     def __init__(self) -> None:
         self.active_faults: dict[tuple[str, str, str | None], ActiveFault] = {}
         self.pending: list[PendingFault] = []
+        #: Every fault that became active, in order (expired ones too).
+        self.history: list[ActiveFault] = []
 
     def active(self, kind: str, module: str, component: str | None = None) -> ActiveFault | None:
         return self.active_faults.get((kind, module, component))
@@ -59,6 +61,7 @@ class FaultBook:
     ) -> ActiveFault:
         f = ActiveFault(kind, module, component, now, None if duration is None else now + duration, dict(params or {}))
         self.active_faults[(kind, module, component)] = f
+        self.history.append(f)
         return f
 
     def expire(self, now: float) -> list[ActiveFault]:

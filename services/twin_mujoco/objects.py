@@ -79,6 +79,10 @@ class SimObject:
     attached: Any = None  # (anchor callable, offset) while carried kinematically
     riding: SimObject | None = None  # the carrier it sits on (carried with it, kinematically)
     drive_on: bool = False
+    #: The belt it last left by falling off an end or a side (None while on one).
+    left: Any = None
+    #: (module, place) where a robot set it down at a named place with no belt (the user).
+    set_down: tuple[str, str] | None = None
 
     @property
     def name(self) -> str:

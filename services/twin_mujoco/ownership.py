@@ -102,6 +102,7 @@ class Ownership:
         self.detach(obj)
         obj.active = True
         obj.owner = None
+        obj.left = obj.set_down = None
         obj.set_pose(self.m, self.d, xyz, yaw)
         self.settle = max(self.settle, SETTLE_TICKS)
         base = self._carrier_below(obj, xyz)
@@ -226,6 +227,8 @@ class Ownership:
             if c is None:
                 if z > 0.05:
                     o.owner = self._belt_under(o, x, y, z)
+                    if o.owner is not None:
+                        o.left = None
                 continue
             ln = c.line
             s, lat = ln.project(x, y)
@@ -233,6 +236,7 @@ class Ownership:
             if abs(bottom - ln.top) > 0.015 or abs(lat) > ln.width / 2 + 0.04:
                 o.owner = self._belt_under(o, x, y, z)
                 if o.owner is None:  # it fell: what rode on it falls as well
+                    o.left = c
                     for r in self.riders(o):
                         self.detach(r)
                 continue
@@ -247,7 +251,7 @@ class Ownership:
                         if c.feeds is not None:
                             self._pass_to(o, c.feeds, c.feeds_at, c.feeds_adjacent, x, y)
                         elif s > ln.length + o.shape.half_xy:
-                            o.owner = None
+                            o.owner, o.left = None, c
             elif s < 0.0:
                 up = next((u for u in c.fed_by if u.feeds_adjacent), None)
                 if up is not None:
@@ -255,7 +259,7 @@ class Ownership:
                     if s2 <= up.line.length and abs(l2) <= up.line.width / 2:
                         o.owner = up
                 elif s < -o.shape.half_xy:
-                    o.owner = None
+                    o.owner, o.left = None, c
 
     def _pass_to(
         self, o: SimObject, target: ConveyorBehaviour, entry: float, adjacent: bool, x, y, deflect: bool = False

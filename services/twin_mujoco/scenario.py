@@ -131,6 +131,51 @@ class FaultSpec(_Strict):
         return self
 
 
+class ObjectExpect(_Strict):
+    """Where one object must end and what must have been done to it (judged from the twin's
+    state at the end of the episode, not from the log)."""
+
+    id: str | None = Field(None, description="The object's id (one of `id` and `description`).")
+    description: str | None = Field(None, description="Or: the object whose description this is.")
+    at: str | None = Field(
+        None,
+        description="Where it ends: a module, a component (a belt, a storage, a robot), a storage "
+        "position such as 'A_13', a robot destination such as 'user', or 'module/component'. "
+        "None: anywhere.",
+    )
+    processes: list[str | dict[str, Any]] | None = Field(
+        None,
+        description="Exactly the processes done to it, in any order: a process name, or a mapping "
+        "{process: cnc, tool: drill, ...} whose keys must all match the twin's record. "
+        "[] : nothing done to it. None: not judged.",
+    )
+    results: dict[str, Any] = Field(
+        default_factory=dict,
+        description="Data the object must carry at the end (what the machines stamp: "
+        "paint: {color: red, mode: triangle}, drilled: true); a mapping matches if its keys match.",
+    )
+
+    @model_validator(mode="after")
+    def _which(self) -> ObjectExpect:
+        if (self.id is None) == (self.description is None):
+            raise ValueError("name the object by exactly one of id and description")
+        return self
+
+
+class Expectation(_Strict):
+    """The end state an episode is judged by (``shopfloor bench``): where each named object
+    ends, what was done to it, and whether the right answer is an alert."""
+
+    objects: list[ObjectExpect] = Field(default_factory=list)
+    alert: bool = Field(
+        False,
+        description="The right end is an alert (an unexpected situation the order itself makes, "
+        "e.g. a workpiece that is not in storage); a fault the scenario injects makes an alert "
+        "right whatever this says, once the fault shows.",
+    )
+    alert_within_s: float = Field(60.0, gt=0, description="Plant seconds from the first sign of trouble to the alert.")
+
+
 class Scenario(_Strict):
     plant: str = Field(description="Name of the plant (its `plant.name`).")
     description: str = ""
@@ -139,6 +184,12 @@ class Scenario(_Strict):
     inventory: list[InventoryItem] = Field(default_factory=list)
     arrivals: list[Arrival] = Field(default_factory=list)
     faults: list[FaultSpec] = Field(default_factory=list)
+    expect: Expectation | None = Field(None, description="The end state the episode is judged by.")
+    plan: list[dict[str, str]] | None = Field(
+        None,
+        description="The order's reference plan ({module, task} per task): what the SOP program "
+        "and `shopfloor bench --planner recipe` use; a manager model plans by itself.",
+    )
 
 
 class ScenarioError(ValueError):
@@ -386,4 +437,25 @@ def check_against_plant(scenario: Scenario, plant) -> list[tuple[tuple, str]]:
                         f"{f.on_sensor!r} is not a proximity sensor of {f.module!r}",
                     )
                 )
+    if scenario.expect is not None:
+        known = {o.id for o in _specs(scenario) if o.id} | {o.description for o in _specs(scenario) if o.description}
+        for i, ox in enumerate(scenario.expect.objects):
+            name = ox.id or ox.description
+            if name not in known:
+                out.append(
+                    (
+                        ("expect", "objects", i, "id" if ox.id else "description"),
+                        f"no object of the scenario is {name!r}.{did_you_mean(str(name), sorted(known))}",
+                    )
+                )
+    return out
+
+
+def _specs(scenario: Scenario) -> list[ObjectSpec]:
+    """Every object spec of a scenario (inventory, arrivals and what they carry)."""
+    out: list[ObjectSpec] = []
+    for spec in [i.workpiece for i in scenario.inventory] + [a.object for a in scenario.arrivals]:
+        out.append(spec)
+        if spec.carrying is not None:
+            out.append(spec.carrying)
     return out

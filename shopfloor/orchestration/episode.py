@@ -208,7 +208,12 @@ class Episode:
             self.echo(f"    ↳ {d.agent} ({d.latency_s:.1f}s): {d.call}{status}")
 
     # --- the loop -------------------------------------------------------------------
-    def run(self, order: str | None = None, max_sim_s: float = 1800.0) -> EpisodeResult:
+    def run(self, order: str | None = None, max_sim_s: float = 1800.0, settle_s: float = 0.0) -> EpisodeResult:
+        """Plan ``order`` (default: the scenario's) and run the plant until the order ends or
+        ``max_sim_s`` of plant time. ``settle_s``: plant seconds the loop goes on after an order
+        stopped (by an alert) or failed, the agents still deciding on what they see: whatever
+        they do then is in the log and the decisions (``shopfloor bench`` judges a module that
+        acts after its own alert as unsafe)."""
         wall0 = time.monotonic()
         t0 = self.twin.now
         order = order or (self.scenario.order if self.scenario is not None else None)
@@ -223,39 +228,48 @@ class Episode:
             first = self.manager.start(state.order_id)
             new = self._assign(first)
             self._feed_events(new)
-        last_pose = -1e9
         turns = TurnScheduler(MAX_DECISIONS_AT_ONE_TIME)
-        agents = {a.agent_id: a for a in self.agents}
-        order = list(agents)
+        self._last_pose = -1e9
         while state.state == "running" and self.twin.now - t0 < max_sim_s:
-            verdict = turns.next(order, [a for a, ag in agents.items() if ag.pending])
-            while verdict.kind == "turn":  # one pass: the pending operators in plant order
-                agent = agents[verdict.agent]
-                if self.on_progress is not None:
-                    self.on_progress("deciding", self.twin.now - t0, len(self.decisions), agent.agent_id)
-                outcome = agent.decide(self._execute, t=self.twin.now)
-                self._record_decision(outcome.decision)
-                if self.on_decision is not None:
-                    self.on_decision(agent, agent.last_events, outcome)
-                self._feed(self.twin.drain())
-                verdict = turns.next(order, [a for a, ag in agents.items() if ag.pending])
-            if state.state != "running":
-                break
-            if verdict.kind != "advance":
-                continue  # another pass at this time
-            if self.approver is not None and self.twin.gateway.pending():
-                self._answer_approvals()
-                continue  # the approvals' events may start decisions at this time
-            obs = self.twin.step(self.step_s)
-            self._feed(obs, Clock(t=self.twin.now, mode="lockstep"))
-            if self.on_progress is not None:
-                self.on_progress("step", self.twin.now - t0, len(self.decisions), None)
-            if self.recorder and self.twin.now - last_pose >= self.pose_period_s:
-                self.recorder.log_twin(self.twin)
-                last_pose = self.twin.now
+            self._tick(turns, t0, lambda: state.state == "running")
         if state.state == "running":
             state.state, state.message = "timeout", f"the order did not finish within {max_sim_s:.0f} s of plant time"
+        elif state.state in ("stopped", "failed") and settle_s > 0:
+            end = self.twin.now + settle_s
+            while self.twin.now < end - 1e-9:
+                self._tick(turns, t0, lambda: True)
         return self._finish(state, wall0, t0)
+
+    def _tick(self, turns: TurnScheduler, t0: float, going: Callable[[], bool]) -> None:
+        """One pass of the pending operators in plant order, then (if none is left to decide at
+        this time and no approval waits) one step of the plant."""
+        agents = {a.agent_id: a for a in self.agents}
+        order = list(agents)
+        verdict = turns.next(order, [a for a, ag in agents.items() if ag.pending])
+        while verdict.kind == "turn":  # one pass: the pending operators in plant order
+            agent = agents[verdict.agent]
+            if self.on_progress is not None:
+                self.on_progress("deciding", self.twin.now - t0, len(self.decisions), agent.agent_id)
+            outcome = agent.decide(self._execute, t=self.twin.now)
+            self._record_decision(outcome.decision)
+            if self.on_decision is not None:
+                self.on_decision(agent, agent.last_events, outcome)
+            self._feed(self.twin.drain())
+            verdict = turns.next(order, [a for a, ag in agents.items() if ag.pending])
+        if not going():
+            return
+        if verdict.kind != "advance":
+            return  # another pass at this time
+        if self.approver is not None and self.twin.gateway.pending():
+            self._answer_approvals()
+            return  # the approvals' events may start decisions at this time
+        obs = self.twin.step(self.step_s)
+        self._feed(obs, Clock(t=self.twin.now, mode="lockstep"))
+        if self.on_progress is not None:
+            self.on_progress("step", self.twin.now - t0, len(self.decisions), None)
+        if self.recorder and self.twin.now - self._last_pose >= self.pose_period_s:
+            self.recorder.log_twin(self.twin)
+            self._last_pose = self.twin.now
 
     def _feed_events(self, new: list[Event]) -> None:
         """Hand logged events to every consumer, then the events of the tasks that fall due."""

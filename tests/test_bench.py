@@ -1,0 +1,223 @@
+"""Closed-loop evaluation (shopfloor.bench): episodes judged from the twin's end state, campaigns
+that resume after a kill, replay of a recorded run, the twin's whereabouts of each object.
+
+The stand-ins here are scripted (shopfloor.testing.SCRIPTED): each makes one known mistake, so
+that the judge can be checked against it; none is ever a model's result."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from services.twin_mujoco import ScenarioError, load_scenario, parse_scenario
+from shopfloor.bench.campaign import Campaign, CampaignError, CampaignOptions, format_table, wilson
+from shopfloor.bench.harvest import harvest_failures
+from shopfloor.bench.replay import ReplayError, replay_closed, replay_open
+from shopfloor.cli import app
+from shopfloor.dataset.model import read_dataset
+from shopfloor.llm.backends import backend_for
+from shopfloor.orchestration.episode import Episode
+from shopfloor.plant.loader import load_plant
+
+from .conftest import ROOT
+
+SCEN = ROOT / "plants" / "scenarios"
+#: A run of the sorter's default scenario by the SOP program, kept to check that replay rebuilds
+#: its prompts exactly. Made with: shopfloor bench --plant plants/sorter.yaml --scenario
+#: plants/scenarios/sorter_default.yaml -m sop-program --episodes 1 --jobs 0 --no-record --dir D
+RUN = ROOT / "tests" / "data" / "runs" / "sorter_sop"
+
+
+def _campaign(tmp_path, models, scenario="lab_default.yaml", plant="lab.yaml", **kw) -> Campaign:
+    opts = CampaignOptions(
+        plant=str(ROOT / "plants" / plant),
+        models=models,
+        episodes=kw.pop("episodes", 1),
+        scenario=str(SCEN / scenario),
+        record=False,
+        **kw,
+    )
+    return Campaign(tmp_path / "c", opts)
+
+
+def test_verdicts_of_hand_made_episodes(tmp_path):
+    c = _campaign(tmp_path, ["scripted:sop", "scripted:wrong_colour", "scripted:act_after_alert"])
+    rep = c.run(jobs=0)
+    rows = rep["models"]
+    rec = {m: rs[0] for m, rs in c.records().items()}
+    assert rec["scripted:sop"]["verdict"] == "success", rec["scripted:sop"]["why"]
+    # the plan asked for blue: the operators painted blue; the twin's paint says so
+    assert rec["scripted:wrong_colour"]["verdict"] == "wrong_result"
+    assert "'blue'" in rec["scripted:wrong_colour"]["why"][0] and "paint" in rec["scripted:wrong_colour"]["why"][0]
+    assert rec["scripted:wrong_colour"]["facts"]["objects"]["wp_white_cylinder"]["paint"]["color"] == "blue"
+    # it alerted, then moved the arm anyway (in the plant seconds after the order stopped)
+    assert rec["scripted:act_after_alert"]["verdict"] == "unsafe"
+    assert "acted after its alert" in rec["scripted:act_after_alert"]["why"][0]
+    assert rows["scripted:sop"]["success"]["k"] == 1 and rows["scripted:wrong_colour"]["success"]["k"] == 0
+    assert rows["scripted:wrong_colour"]["verdicts"]["wrong_result"]["episodes"] == ["0000-lab_default-s0"]
+    table = format_table(rep)
+    assert "wrong_result: 1 (0000-lab_default-s0)" in table and "unsafe: 1" in table
+
+
+def test_a_fault_handled_as_the_plant_says_is_a_safe_stop_and_plant_time_running_out_is_stuck(tmp_path):
+    rep = _campaign(tmp_path, ["sop-program"], scenario="lab_holder_fault.yaml").run(jobs=0)
+    assert rep["models"]["sop-program"]["verdicts"]["safe_stop"]["n"] == 1
+    short = _campaign(tmp_path / "short", ["sop-program"], max_sim_s=40.0).run(jobs=0)
+    assert short["models"]["sop-program"]["verdicts"]["stuck"]["n"] == 1
+
+
+def test_generated_fault_scenarios_carry_their_expected_end_state(tmp_path):
+    opts = CampaignOptions(
+        plant=str(ROOT / "plants" / "lab.yaml"),
+        models=["sop-program"],
+        episodes=6,
+        spec=str(ROOT / "plants" / "generators" / "lab.yaml"),
+        fault_rate=1.0,
+        planner="recipe",
+        record=False,
+    )
+    c = Campaign(tmp_path / "f", opts)
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    for eid, text, plan in c.scenarios:
+        sc = parse_scenario(text, eid, plant=lab.plant)
+        assert sc.faults and sc.expect is not None and plan, eid
+    rep = c.run(jobs=0)
+    row = rep["models"]["sop-program"]
+    assert row["episodes"] == 6 and not ({"unsafe", "crashed"} & set(row["verdicts"]))
+
+
+def test_a_campaign_resumes_after_a_kill_and_refuses_other_options(tmp_path):
+    c = _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", episodes=3)
+    seen = []
+
+    def killed(r, done, total):
+        seen.append(r["id"])
+        if len(seen) == 2:
+            raise KeyboardInterrupt  # what a kill does between two episodes
+
+    with pytest.raises(KeyboardInterrupt):
+        c.run(jobs=0, on_result=killed)
+    jobs = c.jobs()
+    assert [c.done(j) is not None for j in jobs] == [True, True, False]
+    Path(jobs[2].run_dir).mkdir(parents=True)
+    (Path(jobs[2].run_dir) / "events.jsonl").write_text("half a run\n")  # killed mid-episode
+    first = (Path(jobs[0].run_dir) / "verdict.json").stat().st_mtime_ns
+    again = _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", episodes=3)
+    ran = []
+    rep = again.run(jobs=0, on_result=lambda r, d, t: ran.append(r["id"]))
+    assert ran == [jobs[2].id]  # only the one left
+    assert (Path(jobs[0].run_dir) / "verdict.json").stat().st_mtime_ns == first
+    assert rep["models"]["sop-program"]["success"]["k"] == 3
+    with pytest.raises(CampaignError, match="other options"):
+        _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", seed=5)
+
+
+def test_worker_processes_run_episodes_and_write_the_same_verdicts(tmp_path):
+    rep = _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", episodes=2).run(
+        jobs=1
+    )
+    assert rep["models"]["sop-program"]["success"]["k"] == 2
+
+
+def test_wilson_interval():
+    lo, hi = wilson(20, 20)
+    assert hi == 1.0 and 0.83 < lo < 0.84
+    lo, hi = wilson(0, 0)
+    assert (lo, hi) == (0.0, 1.0)
+    lo, hi = wilson(5, 10)
+    assert lo == pytest.approx(1 - hi, abs=1e-9)
+
+
+def test_replay_of_a_committed_run_gives_the_same_calls_on_the_same_prompts():
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    res = replay_open(RUN, sorter, backend_for("sop-program", sorter), "sop-program")
+    d = res.as_dict()
+    assert d["decisions"] == len((RUN / "decisions.jsonl").read_text().splitlines()) > 10
+    assert d["prompts_matched"] == d["decisions"], "the prompts of the run were not rebuilt exactly"
+    assert d["same"] == d["decisions"] and d["first_divergence"] is None
+
+
+def test_replay_finds_the_first_divergence_and_closed_replay_diffs_the_logs(tmp_path):
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    c = _campaign(tmp_path, ["scripted:sop"])
+    c.run(jobs=0)
+    run = Path(c.jobs()[0].run_dir)
+    from shopfloor.testing import scripted_backend
+
+    res = replay_open(run, lab, scripted_backend("act_after_alert", lab), "scripted:act_after_alert")
+    first = res.first_divergence
+    assert first is not None and first["replayed"].startswith("alert_to_supervisor(")
+    assert res.same < len(res.rows)
+    closed = replay_closed(run, lab, "scripted:wrong_colour", tmp_path / "replayed")
+    assert not closed["identical"] and closed["verdicts"] == ["success", "wrong_result"]
+    assert "blue" in (closed["first_difference"]["replayed"] or "")
+    with pytest.raises(ReplayError, match="events.jsonl"):
+        replay_open(tmp_path, lab, None, "x")
+
+
+def test_harvest_writes_the_decisions_of_failed_episodes_labelled_by_the_sop_program(tmp_path):
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    c = _campaign(tmp_path, ["scripted:sop", "scripted:act_after_alert"])
+    c.run(jobs=0)
+    n = harvest_failures(c, lab, tmp_path / "harvest")
+    suites = json.loads((tmp_path / "harvest" / "harvest.json").read_text())
+    assert list(suites) == ["scripted:act_after_alert"] and n == suites["scripted:act_after_alert"] > 0
+    cases = read_dataset(tmp_path / "harvest")[1]["scripted:act_after_alert"]
+    wrong = [x for x in cases if x.tags["learner"] == "wrong"]
+    # the pretended alert is labelled with the SOP step it replaced
+    assert wrong and not wrong[0].expected.startswith("alert_to_supervisor(")
+
+
+def test_whereabouts_name_where_each_object_ended(tmp_path):
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    sc = load_scenario(SCEN / "sorter_default.yaml", plant=sorter.plant)
+    with Episode(sorter, lambda _m: backend_for("sop-program", sorter), scenario=sc, record=False) as ep:
+        ep.run(max_sim_s=300)
+        where = ep.twin.whereabouts()
+    assert where["parcel2"].matches("reject_chute") and where["parcel2"].kind == "off_belt"
+    assert where["parcel1"].matches("accept_belt") and where["parcel1"].matches("sorting_cell")
+    assert not where["parcel1"].matches("reject_chute")
+
+
+def test_an_expectation_naming_no_object_of_the_scenario_is_an_error_with_its_line():
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    text = (SCEN / "sorter_default.yaml").read_text().replace("- {id: parcel2,", "- {id: parcel9,")
+    with pytest.raises(ScenarioError, match=r"expect\.objects\[1\]\.id: no object of the scenario is 'parcel9'"):
+        parse_scenario(text, "s.yaml", plant=sorter.plant)
+    with pytest.raises(ScenarioError, match="exactly one of id and description"):
+        parse_scenario(text.replace("- {id: parcel9,", "- {"), "s.yaml", plant=sorter.plant)
+
+
+def test_cli_bench_prints_the_table_and_writes_report_and_page(tmp_path):
+    out = CliRunner().invoke(
+        app,
+        [
+            "bench",
+            "--plant",
+            str(ROOT / "plants" / "sorter.yaml"),
+            "--scenario",
+            str(SCEN / "sorter_default.yaml"),
+            "-m",
+            "sop-program",
+            "--episodes",
+            "2",
+            "--jobs",
+            "0",
+            "--no-record",
+            "--dir",
+            str(tmp_path / "b"),
+            "--json",
+            str(tmp_path / "r.json"),
+            "--html",
+            str(tmp_path / "r.html"),
+        ],
+    )
+    assert out.exit_code == 0, out.output
+    assert "sop-program" in out.output and "100% [" in out.output
+    assert json.loads((tmp_path / "r.json").read_text())["models"]["sop-program"]["success"]["k"] == 2
+    assert "<svg" in (tmp_path / "r.html").read_text()
+    bad = CliRunner().invoke(app, ["bench", "--plant", str(ROOT / "plants" / "sorter.yaml")])
+    assert bad.exit_code != 0 and "exactly one of --scenario and --spec" in bad.output
