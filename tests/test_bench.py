@@ -28,7 +28,7 @@ SCEN = ROOT / "plants" / "scenarios"
 #: A run of the sorter's default scenario by the SOP program, kept to check that replay rebuilds
 #: its prompts exactly. Made with: shopfloor bench --plant plants/sorter.yaml --scenario
 #: plants/scenarios/sorter_default.yaml -m sop-program --episodes 1 --jobs 0 --no-record --dir D
-RUN = ROOT / "tests" / "data" / "runs" / "sorter_sop"
+RUN = ROOT / "tests" / "data" / "recorded" / "sorter_sop"
 
 
 def _campaign(tmp_path, models, scenario="lab_default.yaml", plant="lab.yaml", **kw) -> Campaign:
