@@ -414,3 +414,32 @@ def test_a_narrative_that_echoes_its_prompt_is_left_out_of_the_summary():
         clean_narrative(told, prompt)
         == "The robot delivered the workpiece. No alerts. Step 0 ran. Step 1 ran. Step 2 ran."
     )
+
+
+def test_decide_on_sop_events_skips_events_the_sop_never_answers_and_still_completes(lab):
+    """With ``decide_on: sop_events`` an operator decides only on events its SOP answers or
+    reacts to (and tasks, faults, timeouts); the default order still completes, with fewer
+    decisions, and every event is still in the prompt's window."""
+    from services.agent_runner.operator import actionable_rules
+    from services.twin_mujoco import load_scenario
+    from shopfloor.orchestration.episode import Episode
+
+    from .conftest import LAB_PLAN, ROOT
+
+    storage = lab.plant.modules["storage_station"]
+    rules = actionable_rules(storage)
+    assert {s.when for s in storage.sop[0].steps if s.when} <= rules
+    assert set(storage.expected_reactions) <= rules
+    quiet = {r.id for r in storage.events} - rules  # e.g. a carrier passing a sensor: the SOP says nothing
+    assert quiet
+    sc = load_scenario(ROOT / "plants" / "scenarios" / "lab_default.yaml", plant=lab.plant)
+    results = {}
+    for mode in ("every_event", "sop_events"):
+        backend = ScriptedBackend(lab, default_plan=LAB_PLAN)
+        with Episode(lab, lambda _m, b=backend: b, scenario=sc, seed=0, record=False, decide_on=mode) as ep:
+            results[mode] = ep.run(max_sim_s=1500)
+            seen = ep.agents[0].history
+    assert results["every_event"].state == results["sop_events"].state == "completed"
+    assert results["sop_events"].decisions < 0.7 * results["every_event"].decisions
+    assert results["sop_events"].executed == results["every_event"].executed
+    assert any(e.rule in quiet for e in seen)  # shown, only no decision of its own

@@ -32,6 +32,7 @@ from shopfloor.hashing import digest
 from shopfloor.llm.answer import AnswerError, BoundAnswer, parse_decision
 from shopfloor.llm.backend import ModelBackend, ModelRequest
 from shopfloor.plant.loader import LoadedPlant
+from shopfloor.plant.models import Module
 from shopfloor.prompts import PromptRenderer, current_task
 
 log = logging.getLogger("shopfloor.agent")
@@ -47,6 +48,19 @@ class DecisionOutcome:
     reply: CommandReply | None
 
 
+#: Trigger kinds whose events may always call for an action (a task, a fault, no progress).
+ALWAYS_ACTIONABLE = frozenset({"task_assigned", "task_received", "fault", "timeout"})
+
+
+def actionable_rules(module: Module) -> frozenset[str]:
+    """The ids of ``module``'s event rules that an SOP step answers (its ``when``), that have an
+    expected reaction, or whose trigger kind may always call for one (:data:`ALWAYS_ACTIONABLE`)."""
+    out = {step.when for sop in module.sop for step in sop.steps if step.when}
+    out |= set(module.expected_reactions)
+    out |= {r.id for r in module.events if r.trigger.kind in ALWAYS_ACTIONABLE}
+    return frozenset(out)
+
+
 class OperatorAgent:
     def __init__(
         self,
@@ -56,6 +70,7 @@ class OperatorAgent:
         renderer: PromptRenderer | None = None,
         model_errors_retries: int = 2,
         request_ids: Callable[[], str] | None = None,
+        decide_on: str | None = None,
     ) -> None:
         self.loaded = loaded
         self.agent_id = agent_id
@@ -81,6 +96,9 @@ class OperatorAgent:
         self._idle_fns = {f.name for f in self.module.functions if f.effect.type == "no_action"}
         self.shield = Shield(self.module_id, self.module)
         self.task_check = TaskCheck(self.module)
+        self.decide_on = decide_on or self.agent.decide_on
+        #: With decide_on sop_events: the module's rules whose events may call for an action.
+        self._actionable = actionable_rules(self.module)
 
     # --- events -------------------------------------------------------------------
     def sees(self, event: Event) -> bool:
@@ -93,6 +111,13 @@ class OperatorAgent:
             return False
         if event.data.get("gateway") in SILENT_NOTICES:
             return False  # its call waits for a human, or was approved: nothing new to decide
+        if (
+            self.decide_on == "sop_events"
+            and event.rule is not None
+            and event.module == self.module_id
+            and event.rule not in self._actionable
+        ):
+            return False  # a rule of this module that no SOP step answers and nothing reacts to
         return not event.text.startswith(f"{self.module.name} calls function:")
 
     def observe(self, events: list[Event]) -> None:

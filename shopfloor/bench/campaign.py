@@ -56,6 +56,7 @@ class Job:
     max_sim_s: float = MAX_SIM_S
     record: bool = True
     settle_s: float = 0.0
+    decide_on: str | None = None
 
 
 #: Plant seconds the loop goes on after an alert stopped the order (what agents do then is judged).
@@ -75,6 +76,11 @@ class CampaignOptions:
     max_sim_s: float = MAX_SIM_S
     record: bool = True
     settle_s: float = SETTLE_S
+    #: For a scenario file: each arrival of episode i > 0 comes up to this many seconds later
+    #: (drawn from the campaign seed and i), so that seeds differ in what the agents see.
+    jitter_s: float = 5.0
+    #: Every operator's decide_on over the plant's (None: the plant's).
+    decide_on: str | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def key(self) -> dict[str, Any]:
@@ -100,6 +106,14 @@ def episode_scenarios(opts: CampaignOptions) -> list[tuple[str, str, list[dict] 
         for i in range(opts.episodes):
             data = dict(base)
             data["seed"] = opts.seed + i
+            if i > 0 and opts.jitter_s > 0:
+                rng = random.Random(f"bench/{opts.seed}/{i}")
+                data["arrivals"] = [
+                    {**a, "t": round(a.get("t", 0.0) + rng.uniform(0, opts.jitter_s), 1)}
+                    if isinstance(a.get("t", 0), (int, float))
+                    else a
+                    for a in base.get("arrivals", [])
+                ]
             out.append((f"{i:04d}-{name}-s{opts.seed + i}", yaml.safe_dump(data, sort_keys=False), base.get("plan")))
         return out
     if not opts.spec:
@@ -169,7 +183,13 @@ def run_job(job: Job) -> dict[str, Any]:
     try:
         backend = _backend(job.model, loaded, job.plan, job.planner)
         ep = Episode(
-            loaded, lambda _m: backend, scenario=scenario, seed=scenario.seed or 0, run_dir=run_dir, record=job.record
+            loaded,
+            lambda _m: backend,
+            scenario=scenario,
+            seed=scenario.seed or 0,
+            run_dir=run_dir,
+            record=job.record,
+            decide_on=job.decide_on,
         )
         result = ep.run(max_sim_s=job.max_sim_s, settle_s=job.settle_s)
         j = judge(
@@ -296,6 +316,7 @@ class Campaign:
                         self.opts.max_sim_s,
                         self.opts.record,
                         self.opts.settle_s,
+                        self.opts.decide_on,
                     )
                 )
         return out

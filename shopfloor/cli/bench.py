@@ -32,6 +32,12 @@ def bench(
     jobs: int = typer.Option(1, min=0, help="Worker processes (0: in this process)."),
     max_sim_s: float = typer.Option(1500.0, help="Plant seconds before an episode is stuck."),
     settle_s: float = typer.Option(30.0, help="Plant seconds the loop goes on after an alert stopped an order."),
+    jitter_s: float = typer.Option(
+        5.0, "--jitter", min=0.0, help="Scenario file: arrivals of episodes after the first up to this late (s)."
+    ),
+    decide_on: str | None = typer.Option(
+        None, help="Every operator's decide_on over the plant's: every_event or sop_events."
+    ),
     no_record: bool = typer.Option(False, "--no-record", help="Write no .rrd recordings."),
     json_out: Path | None = typer.Option(None, "--json", help="Also write the report here."),
     html: Path | None = typer.Option(None, help="Write the verdict bars and plant-time distribution (HTML)."),
@@ -47,6 +53,8 @@ def bench(
 
     if (scenario is None) == (spec is None):
         fail("give exactly one of --scenario and --spec")
+    if decide_on not in (None, "every_event", "sop_events"):
+        fail(f"--decide-on is every_event or sop_events, not {decide_on!r}")
     if planner not in ("model", "recipe"):
         fail(f"--planner is model or recipe, not {planner!r}")
     loaded = load_or_exit(plant)
@@ -63,6 +71,8 @@ def bench(
         max_sim_s=max_sim_s,
         record=not no_record,
         settle_s=settle_s,
+        jitter_s=jitter_s,
+        decide_on=decide_on,
     )
     try:
         campaign = Campaign(out, opts)

@@ -80,6 +80,7 @@ class Episode:
         approver: Callable[[Approval], tuple[bool, str]] | None = None,
         audit_key: bytes | None = None,
         gateway_policy: dict[str, str] | None = None,
+        decide_on: str | None = None,
     ) -> None:
         """``on_progress(phase, plant_seconds, decisions, agent)`` is called before the plan
         (``planning``), before each decision (``deciding``, with the agent id) and after each
@@ -90,7 +91,8 @@ class Episode:
         waits in plant time and expires after the plant's ``approval_ttl_s``. Every command
         passes the twin's gateway; with a run directory its audit log is ``audit.jsonl``
         (HMAC-SHA256 with ``audit_key``); ``gateway_policy`` overrides the plant's policy
-        per risk level."""
+        per risk level. ``decide_on``: every operator's ``decide_on`` over the plant's
+        (``every_event`` / ``sop_events``)."""
         from services.observer import Observer
         from services.twin_mujoco import Twin
         from shopfloor.eventlog import EventLog
@@ -116,7 +118,14 @@ class Episode:
 
         counter = iter(range(1, 1 << 62))
         self.agents = [
-            OperatorAgent(loaded, a, backend(ag.model), renderer, request_ids=lambda a=a: f"{a}-{next(counter)}")
+            OperatorAgent(
+                loaded,
+                a,
+                backend(ag.model),
+                renderer,
+                request_ids=lambda a=a: f"{a}-{next(counter)}",
+                decide_on=decide_on,
+            )
             for a, ag in self.plant.agents.items()
             if ag.role == "operator"
         ]

@@ -393,6 +393,14 @@ class Agent(_Strict):
         description="Sources of events that start a decision. The log line of a call "
         "('<Module> calls function: ...') never does.",
     )
+    decide_on: Literal["every_event", "sop_events"] = Field(
+        "every_event",
+        description="Which events start a decision: every event of a trigger source, or "
+        "(sop_events) only those the module's SOP answers or reacts to (a step's `when`, an "
+        "expected reaction, a task, a fault, a timeout) and events no rule of the plant names; the "
+        "others are still shown in the prompt, they only start no decision of their own (the SOP "
+        "says nothing is to be done on them).",
+    )
     decoding: Decoding = Field(default_factory=Decoding)
 
     @property
