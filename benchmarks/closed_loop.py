@@ -28,7 +28,7 @@ from shopfloor.plant.loader import load_plant  # noqa: E402
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("-m", "--model", action="append", help="default: the lab's default alias")
+    ap.add_argument("-m", "--model", action="append", help="default: 'plant' (every agent the model the lab names)")
     ap.add_argument("--default-episodes", type=int, default=20)
     ap.add_argument("--fault-episodes", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
@@ -40,7 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     plant = ROOT / "plants" / "lab.yaml"
     loaded = load_plant(plant)
-    models = [loaded.plant.resolve_model("default") if m == "default" else m for m in (args.model or ["default"])]
+    models = args.model or ["plant"]
+    agents = {a: loaded.plant.resolve_model(ag.model) for a, ag in loaded.plant.agents.items()}
     campaigns = {
         "default_order": CampaignOptions(
             plant=str(plant),
@@ -62,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
             record=not args.no_record,
         ),
     }
-    out: dict = {"load_avg_start": os.getloadavg(), "campaigns": {}, "models": {}}
+    out: dict = {"load_avg_start": os.getloadavg(), "plant_models": agents, "campaigns": {}, "models": {}}
     for name, opts in campaigns.items():
         if opts.episodes <= 0:
             continue

@@ -146,21 +146,33 @@ class _RoleBackend:
         return (self.operator if request.role == "operator" else self.planner).complete(request)
 
 
-def _backend(model: str, loaded, plan: list[dict] | None, planner: str):
+#: The model name of a campaign row where every agent uses the model its plant names.
+PLANT_MODELS = "plant"
+
+
+def backend_factory(model: str, loaded, plan: list[dict] | None, planner: str):
+    """``backend(resolved model of an agent) -> backend`` for an episode of ``model``:
+    ``plant`` (every agent the model its plant names), ``sop-program``, ``scripted:NAME`` (a
+    test double), or a model for every operator (the manager and the summarizer then keep the
+    plant's). With ``planner`` recipe, the manager follows the recipe's plan instead."""
     from shopfloor.llm.backends import backend_for
     from shopfloor.teacher import SopTeacher
 
     examples = {ex.order: [t.model_dump() for t in ex.tasks] for ex in loaded.plant.planning_examples}
     teacher = SopTeacher(loaded, plans=examples, default_plan=plan)
     if model == SopTeacher.name:
-        return teacher
+        return lambda _name: teacher
     if model.startswith("scripted:"):  # a test double from shopfloor.testing (never a result)
         from shopfloor.testing import scripted_backend
 
-        return scripted_backend(model.split(":", 1)[1], loaded, plan)
-    else:
-        operator = backend_for(model)
-    return _RoleBackend(operator, teacher if planner == "recipe" else operator)
+        double = scripted_backend(model.split(":", 1)[1], loaded, plan)
+        return lambda _name: double
+
+    def make(name: str):
+        operator = backend_for(name if model == PLANT_MODELS else model)
+        return _RoleBackend(operator, teacher if planner == "recipe" else backend_for(name))
+
+    return make
 
 
 def run_job(job: Job) -> dict[str, Any]:
@@ -181,10 +193,9 @@ def run_job(job: Job) -> dict[str, Any]:
     scenario = parse_scenario(job.scenario, f"<{job.id}>", plant=loaded.plant)
     ep = None
     try:
-        backend = _backend(job.model, loaded, job.plan, job.planner)
         ep = Episode(
             loaded,
-            lambda _m: backend,
+            backend_factory(job.model, loaded, job.plan, job.planner),
             scenario=scenario,
             seed=scenario.seed or 0,
             run_dir=run_dir,

@@ -20,10 +20,10 @@ def bench(
     episodes: int = typer.Option(20, min=1, help="Episodes per model."),
     seed: int = typer.Option(0, help="The campaign seed (episode i: seed + i, its draw from the seed and i)."),
     model: list[str] = typer.Option(
-        ["default"],
+        ["plant"],
         "--model",
         "-m",
-        help="Model for the operators (repeatable); 'default': the plant's default alias; "
+        help="Model for the operators (repeatable); 'plant': every agent the model its plant names; "
         "'sop-program': the SOP program as the reference row.",
     ),
     fault_rate: float | None = typer.Option(None, min=0.0, max=1.0, help="Share of episodes with a fault (spec)."),
@@ -58,7 +58,7 @@ def bench(
     if planner not in ("model", "recipe"):
         fail(f"--planner is model or recipe, not {planner!r}")
     loaded = load_or_exit(plant)
-    models = [loaded.plant.resolve_model("default") if m == "default" else m for m in model]
+    models = list(model)
     opts = CampaignOptions(
         plant=str(plant),
         models=models,
