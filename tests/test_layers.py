@@ -31,6 +31,7 @@ APPLICATIONS = (
     "shopfloor.recording",
     "shopfloor.testing",
     "shopfloor.bench",
+    "shopfloor.interfaces",
 )
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-from shopfloor.cli import bench, dataset, evaluate, log, plant, run, safety, train  # noqa: E402,F401,I001  (they register commands, in this order)
+from shopfloor.cli import bench, dataset, evaluate, interfaces, log, plant, run, safety, train  # noqa: E402,F401,I001  (they register commands, in this order)
 from shopfloor.cli.base import app  # noqa: E402
 
 

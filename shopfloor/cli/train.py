@@ -83,6 +83,10 @@ def finetune(
     )
 
 
+#: The generalist operator models, newest first (the default start of `shopfloor adapt`).
+GENERALISTS = ("generalist3", "generalist")
+
+
 @app.command()
 def adapt(
     plant: Path = typer.Argument(..., help="The plant file to adapt an operator model to."),
@@ -92,7 +96,8 @@ def adapt(
     start: str | None = typer.Option(
         None,
         "--from",
-        help="Model to start from (default: local/gemma3-270m+generalist when it is installed, else the base).",
+        help="Model to start from (default: the newest generalist installed, generalist3 then generalist, "
+        "else the base).",
     ),
     name: str | None = typer.Option(None, help="The new model's name (default <plant>-adapted)."),
     work: Path | None = typer.Option(None, help="Working folder (default runs/adapt/<plant>); a rerun goes on there."),
@@ -120,11 +125,8 @@ def adapt(
     from shopfloor.plant.loader import PlantError
 
     if start is None:
-        start = (
-            "local/gemma3-270m+generalist"
-            if (models_dir() / "generalist" / "adapter.gguf").is_file()
-            else "local/gemma3-270m"
-        )
+        found = [g for g in GENERALISTS if (models_dir() / g / "adapter.gguf").is_file()]
+        start = f"local/gemma3-270m+{found[0]}" if found else "local/gemma3-270m"
     stem = plant.stem
     config = AdaptConfig(
         plant=plant,

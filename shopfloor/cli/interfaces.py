@@ -1,0 +1,42 @@
+"""``shopfloor mcp PLANT``: the plant as an MCP server (:mod:`shopfloor.interfaces.mcp_server`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from shopfloor.cli.base import app
+from shopfloor.cli.common import MODE_HELP, ZENOH_CONFIG_HELP, bus_config, fail, load_or_exit
+
+
+@app.command("mcp")
+def mcp(
+    plant: Path = typer.Argument(..., help="Plant YAML file (its running services are reached over the bus)."),
+    identity: str = typer.Option(
+        ..., help="Who the MCP client is to the gateway: one of the plant's `gateway: identities:`."
+    ),
+    http: str | None = typer.Option(None, help="HOST:PORT: serve streamable HTTP there instead of stdio."),
+    mode: str = typer.Option("peer", help=MODE_HELP),
+    connect: list[str] = typer.Option([], help="Zenoh endpoint to connect to."),
+    zenoh_config: Path | None = typer.Option(None, "--zenoh-config", help=ZENOH_CONFIG_HELP),
+) -> None:
+    """Serve the plant to MCP clients: the plant file, SOPs and live log as resources; events,
+    state and functions as tools; calls and orders through the command gateway."""
+    from shopfloor.interfaces.mcp_server import BusPlant, McpPlantError, build_server
+
+    loaded = load_or_exit(plant)
+    with bus_config(mode, [], connect, zenoh_config).open() as session:
+        try:
+            link = BusPlant(session, loaded, identity)
+        except McpPlantError as exc:
+            fail(str(exc))
+        with link:
+            srv = build_server(link)
+            if http is None:
+                srv.run("stdio")
+            else:
+                host, _, port = http.rpartition(":")
+                if not port.isdigit():
+                    fail(f"--http {http}: give HOST:PORT")
+                srv.run("streamable-http", host=host or "127.0.0.1", port=int(port))
