@@ -129,12 +129,30 @@ def _summarizer(ctx: UpContext) -> Service:
     )
 
 
-# Start order: the log first (so nothing is missed), the twin last.
+@SERVICES.register("opcua")
+def _opcua(ctx: UpContext):
+    """The plant as an OPC UA server (started only when named: it needs a plant identity)."""
+    from shopfloor.interfaces.bus_plant import BusPlant
+    from shopfloor.interfaces.opcua_server import OpcUaService
+
+    identity = ctx.extra.get("opcua_identity", "opcua")
+    return OpcUaService(
+        BusPlant(ctx.session, ctx.loaded, identity),
+        ctx.extra.get("opcua_endpoint", "opc.tcp://127.0.0.1:4840/shopfloor/"),
+        certificate=ctx.extra.get("opcua_certificate"),
+        private_key=ctx.extra.get("opcua_private_key"),
+    )
+
+
+# Start order: the log first (so nothing is missed), the twin last; the interfaces after it.
 ORDER = ["observer", "recorder", "summarizer", "manager", "agents", "twin"]
+#: Services started only when named (``all`` does not include them).
+ON_REQUEST = ["opcua"]
 
 
 def build(ctx: UpContext, names: list[str]) -> list[Service]:
     wanted = ORDER if "all" in names else names
+    wanted = list(wanted) + [n for n in names if n in ON_REQUEST and n not in wanted]
     for n in wanted:
         SERVICES.get(n)  # unknown names fail before anything starts
-    return [SERVICES.get(n)(ctx) for n in ORDER if n in wanted]
+    return [SERVICES.get(n)(ctx) for n in ORDER + ON_REQUEST if n in wanted]

@@ -10,7 +10,8 @@ import pytest
 from services.observer import ObserverService
 from services.twin_mujoco import Twin, TwinService
 from shopfloor.bus.keys import Keys
-from shopfloor.interfaces.mcp_server import BusPlant, McpPlantError, build_server
+from shopfloor.interfaces.bus_plant import BusPlant, PlantLinkError
+from shopfloor.interfaces.mcp_server import build_server
 from shopfloor.plant.loader import load_plant
 from shopfloor.testing import wait_until
 
@@ -101,7 +102,7 @@ def test_mcp_client_reads_the_plant_and_asks_the_gateway(tmp_path, zenoh_pair):
 
 def test_an_identity_the_plant_does_not_declare_is_refused_and_approval_tools_need_the_right(tmp_path, zenoh_session):
     loaded = _plant(tmp_path, approve=False)
-    with pytest.raises(McpPlantError, match="not in the plant's gateway"):
+    with pytest.raises(PlantLinkError, match="not in the plant's gateway"):
         BusPlant(zenoh_session, loaded, "someone")
     plant = BusPlant(zenoh_session, loaded, "assistant")
     srv = build_server(plant)

@@ -23,13 +23,14 @@ def mcp(
 ) -> None:
     """Serve the plant to MCP clients: the plant file, SOPs and live log as resources; events,
     state and functions as tools; calls and orders through the command gateway."""
-    from shopfloor.interfaces.mcp_server import BusPlant, McpPlantError, build_server
+    from shopfloor.interfaces.bus_plant import BusPlant, PlantLinkError
+    from shopfloor.interfaces.mcp_server import build_server
 
     loaded = load_or_exit(plant)
     with bus_config(mode, [], connect, zenoh_config).open() as session:
         try:
             link = BusPlant(session, loaded, identity)
-        except McpPlantError as exc:
+        except PlantLinkError as exc:
             fail(str(exc))
         with link:
             srv = build_server(link)

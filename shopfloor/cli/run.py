@@ -15,7 +15,11 @@ from shopfloor.cli.common import MODE_HELP, ZENOH_CONFIG_HELP, bus_config, fail,
 def up(
     plant: Path = typer.Argument(..., help="Plant YAML file."),
     service: list[str] = typer.Option(
-        ["all"], "--service", "-s", help="twin, observer, agents, manager, summarizer, recorder, or all."
+        ["all"],
+        "--service",
+        "-s",
+        help="twin, observer, agents, manager, summarizer, recorder, or all; opcua (the plant as an "
+        "OPC UA server) only when named.",
     ),
     scenario: Path | None = typer.Option(None, help="Scenario YAML (twin)."),
     clock: str = typer.Option("fast", help="realtime | fast | lockstep (twin and agents)."),
@@ -36,6 +40,10 @@ def up(
     lockstep_timeout: float = typer.Option(
         120.0, help="Lockstep: wall seconds the twin waits for a barrier before it warns and advances anyway."
     ),
+    opcua_endpoint: str = typer.Option("opc.tcp://127.0.0.1:4840/shopfloor/", help="--service opcua: its endpoint."),
+    opcua_identity: str = typer.Option("opcua", help="--service opcua: its identity (`gateway: identities:`)."),
+    opcua_cert: Path | None = typer.Option(None, help="--service opcua: server certificate (Basic256Sha256)."),
+    opcua_key: Path | None = typer.Option(None, help="--service opcua: its private key."),
 ) -> None:
     """Run services on the bus: one alone (they find each other over Zenoh, across hosts
     through a router) or all in one process. With --clock lockstep the plant's time
@@ -76,16 +84,24 @@ def up(
                 "lockstep_timeout": lockstep_timeout,
                 "keyed_identity": zenoh_config is not None,
                 "gateway_policy": policy,
+                "opcua_endpoint": opcua_endpoint,
+                "opcua_identity": opcua_identity,
+                "opcua_certificate": opcua_cert,
+                "opcua_private_key": opcua_key,
             },
         )
         try:
             services = build(ctx, service)
-        except UnknownName as exc:
+        except (UnknownName, ValueError) as exc:  # an unknown service, an identity the plant lacks
             fail(str(exc))
         started = []
         try:
             for svc in services:
-                svc.start()
+                try:
+                    svc.start()
+                except RuntimeError as exc:  # e.g. the OPC UA port taken
+                    typer.echo(f"error: {exc}", err=True)
+                    raise typer.Exit(1) from None
                 started.append(svc)
                 typer.echo(f"started {svc.kind} ({svc.name})", err=True)
             stop.wait(duration)

@@ -1,0 +1,160 @@
+"""The plant as an OPC UA server (asyncua) on a free loopback port, over a real twin and observer on
+in-process Zenoh, tested with asyncua's own client: browse, read, a data-change subscription that
+follows a sensor edge, a method call executed through the command gateway, an out-of-range
+argument refused before the twin acts."""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+
+import pytest
+
+from services.observer import ObserverService
+from services.twin_mujoco import Twin, TwinService, load_scenario
+from shopfloor.bus.keys import Keys
+from shopfloor.interfaces.bus_plant import BusPlant
+from shopfloor.plant.loader import load_plant
+
+from .conftest import ROOT
+from .test_gateway import BOTTLING, _edited
+
+asyncua = pytest.importorskip("asyncua")
+from asyncua import Client, ua  # noqa: E402
+
+from shopfloor.interfaces.opcua_server import OpcUaGateway, is_loopback  # noqa: E402
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _plant(tmp_path):
+    def edit(d):
+        d["gateway"] = {"identities": {"hmi": {"modules": ["bottling_cell"], "description": "an OPC UA client"}}}
+
+    return load_plant(_edited(tmp_path, BOTTLING, edit))
+
+
+class Edges:
+    def __init__(self):
+        self.values: list = []
+
+    def datachange_notification(self, node, val, data):
+        self.values.append(val)
+
+
+def test_opc_ua_clients_browse_follow_and_call_through_the_gateway(tmp_path, zenoh_pair):
+    loaded = _plant(tmp_path)
+    twin_side, client_side = zenoh_pair
+    keys = Keys(loaded.plant.name)
+    sc = load_scenario(ROOT / "plants" / "scenarios" / "bottling_default.yaml", plant=loaded.plant)
+    sc = sc.model_copy(update={"plant": loaded.plant.name})
+    twin = Twin(loaded, sc, keep_history=True)
+    url = f"opc.tcp://127.0.0.1:{_free_port()}/shopfloor/"
+
+    async def scenario(plant: BusPlant):
+        async with OpcUaGateway(plant, url), Client(url) as c:
+            idx = await c.get_namespace_index(f"urn:shopfloor:{loaded.plant.name}")
+            root = await c.nodes.objects.get_child(f"{idx}:{loaded.plant.name}")
+            modules = {(await n.read_browse_name()).Name for n in await root.get_children()}
+            assert modules == {m.name for m in loaded.plant.modules.values()}
+            cell = await root.get_child(f"{idx}:Bottling Cell")
+            fill = await cell.get_child(f"{idx}:fill_bottle")
+            args = await (await fill.get_child("0:InputArguments")).read_value()
+            assert [a.Name for a in args] == ["volume_ml"] and "1500" in args[0].Description.Text
+            # a sensor's state variable appears with the twin's first snapshot; follow its edges
+            sensor = next(
+                x.id for x in loaded.plant.modules["bottling_cell"].components if x.kind == "proximity_sensor"
+            )
+            comp = await cell.get_child(f"{idx}:{sensor}")
+            for _ in range(100):
+                kids = {(await n.read_browse_name()).Name: n for n in await comp.get_children()}
+                if "occupied" in kids:
+                    break
+                await asyncio.sleep(0.1)
+            occupied = kids["occupied"]
+            assert isinstance(await occupied.read_value(), bool)
+            edges = Edges()
+            sub = await c.create_subscription(50, edges)
+            await sub.subscribe_data_change(occupied)
+            for _ in range(150):
+                if True in edges.values:
+                    break
+                await asyncio.sleep(0.1)
+            assert True in edges.values, f"no rising edge of {sensor} seen: {edges.values}"
+            # a method call: the gateway executes it on the twin
+            gate = await cell.get_child(f"{idx}:set_reject_gate")
+            executed, check, message, approval = await cell.call_method(gate, "pass")
+            assert executed is True and check == "", message
+            # out of range: refused by the gateway's form check, before the twin acts
+            executed, check, message, _ = await cell.call_method(fill, ua.Variant(99999, ua.VariantType.Int64))
+            assert executed is False and check == "form" and "1500" in message
+            # the variables are read-only: a write would go around the gateway
+            with pytest.raises(ua.UaStatusCodeError):
+                await occupied.write_value(False)
+            latest = await (await cell.get_child(f"{idx}:LatestEvent")).read_value()
+            assert latest.startswith("[Bottling Cell]")
+
+    with (
+        ObserverService(twin_side, keys, loaded, tmp_path / "events.jsonl"),
+        TwinService(twin_side, keys, twin, clock="fast", snapshot_period=0.2),
+        BusPlant(client_side, loaded, "hmi", timeout=10) as plant,
+    ):
+        asyncio.run(scenario(plant))
+    calls = [o.call for o in twin.history if o.type == "call"]
+    assert calls == ["set_reject_gate('pass')"]
+
+
+def test_an_insecure_endpoint_serves_only_loopback_and_calls_can_be_refused(tmp_path, zenoh_session):
+    loaded = _plant(tmp_path)
+    plant = BusPlant(zenoh_session, loaded, "hmi")
+    assert is_loopback("opc.tcp://127.0.0.1:4840/x") and is_loopback("opc.tcp://localhost:4840")
+    with pytest.raises(ValueError, match="must be on loopback"):
+        OpcUaGateway(plant, "opc.tcp://0.0.0.0:4840/shopfloor/")
+    url = f"opc.tcp://127.0.0.1:{_free_port()}/shopfloor/"
+
+    async def refused():
+        async with OpcUaGateway(plant, url, allow_insecure_calls=False) as gw, Client(url) as c:
+            idx = await c.get_namespace_index(f"urn:shopfloor:{loaded.plant.name}")
+            cell = await c.nodes.objects.get_child([f"{idx}:{loaded.plant.name}", f"{idx}:Bottling Cell"])
+            gate = await cell.get_child(f"{idx}:set_reject_gate")
+            assert gw.secure is False
+            return await cell.call_method(gate, "pass")
+
+    executed, check, message, _ = asyncio.run(refused())
+    assert executed is False and check == "security" and "Basic256Sha256" in message
+
+
+def test_one_command_starts_the_twin_and_an_opc_ua_server_a_client_can_browse(tmp_path):
+    """`shopfloor up PLANT --service twin --service observer --service opcua`, in its own process."""
+    import subprocess
+    import sys
+
+    plant = _edited(tmp_path, BOTTLING, lambda d: d.update(gateway={"identities": {"opcua": {"modules": ["*"]}}}))
+    url = f"opc.tcp://127.0.0.1:{_free_port()}/shopfloor/"
+    cmd = [sys.executable, "-m", "shopfloor.cli", "up", str(plant), "-s", "twin", "-s", "observer", "-s", "opcua"]
+    cmd += ["--opcua-endpoint", url, "--duration", "60", "--run-dir", str(tmp_path / "run")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+    async def browse():
+        for _ in range(200):
+            try:
+                async with Client(url) as c:
+                    idx = await c.get_namespace_index("urn:shopfloor:bottling")
+                    root = await c.nodes.objects.get_child(f"{idx}:bottling")
+                    return {(await n.read_browse_name()).Name for n in await root.get_children()}
+            except (OSError, asyncio.TimeoutError, ua.UaError):
+                if proc.poll() is not None:
+                    raise AssertionError(proc.stdout.read()) from None
+                await asyncio.sleep(0.2)
+        raise AssertionError("the OPC UA server did not come up")
+
+    try:
+        assert asyncio.run(browse()) == {"Bottling Cell", "Palletizing Cell"}
+    finally:
+        proc.terminate()
+        out, _ = proc.communicate(timeout=30)
+    assert "started opcua" in out, out
