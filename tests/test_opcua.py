@@ -146,7 +146,7 @@ def test_one_command_starts_the_twin_and_an_opc_ua_server_a_client_can_browse(tm
                     idx = await c.get_namespace_index("urn:shopfloor:bottling")
                     root = await c.nodes.objects.get_child(f"{idx}:bottling")
                     return {(await n.read_browse_name()).Name for n in await root.get_children()}
-            except (OSError, asyncio.TimeoutError, ua.UaError):
+            except (TimeoutError, OSError, ua.UaError):
                 if proc.poll() is not None:
                     raise AssertionError(proc.stdout.read()) from None
                 await asyncio.sleep(0.2)
