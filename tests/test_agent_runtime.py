@@ -202,6 +202,8 @@ def test_fuzz_thousands_of_bad_outputs_never_reach_the_twin(lab):
     decisions = 0
     seq = 0
     while backend.calls < len(outputs) - 2:
+        assert agent.held or decisions == 0  # each escalation's alert holds the agent ...
+        agent.held = False  # ... until a person releases it (here: at once, to fuzz on)
         agent.observe(
             [
                 Event(
@@ -414,6 +416,32 @@ def test_a_narrative_that_echoes_its_prompt_is_left_out_of_the_summary():
         clean_narrative(told, prompt)
         == "The robot delivered the workpiece. No alerts. Step 0 ran. Step 1 ran. Step 2 ran."
     )
+
+
+def test_after_its_own_alert_an_operator_holds_until_a_new_task(lab):
+    """An operator that alerted decides nothing more (the alert hands the module to a person)
+    until a new task comes for its module."""
+    agent = OperatorAgent(lab, "storage_operator", CannedBackend([]), model_errors_retries=0)
+    agent.backend = CannedBackend(['{"reason": "broken", "command": "alert_to_supervisor(\'belt stuck\')"}'])
+    agent.observe(_events("[Storage Station][System][12:04:45] BG56 detects a carrier at the infeed of conveyor C1."))
+    out = agent.decide(Recorder())
+    assert out.decision.executed and agent.held
+    agent.observe(
+        _events("[Storage Station][System][12:04:50] BG51 detects a carrier at the holder H2 on conveyor C1.", 10)
+    )
+    assert not agent.pending and agent.decide(Recorder()) is None
+    task = Event(
+        seq=20,
+        t=60.0,
+        scope="Storage Station",
+        source="Manager",
+        level="planning",
+        text="task assigned: «« retrieve a 'white plastic cylinder' from the storage station »».",
+        rule=next(iter(agent._task_rules)),
+        module="storage_station",
+    )
+    agent.observe([task])
+    assert not agent.held and agent.pending
 
 
 def test_decide_on_sop_events_skips_events_the_sop_never_answers_and_still_completes(lab):

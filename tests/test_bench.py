@@ -10,6 +10,7 @@ import json
 from pathlib import Path
 
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from services.twin_mujoco import ScenarioError, load_scenario, parse_scenario
@@ -43,8 +44,19 @@ def _campaign(tmp_path, models, scenario="lab_default.yaml", plant="lab.yaml", *
     return Campaign(tmp_path / "c", opts)
 
 
+def _lab_whose_operators_continue_after_an_alert(tmp_path) -> str:
+    data = yaml.safe_load((ROOT / "plants" / "lab.yaml").read_text())
+    for agent in data["agents"].values():
+        if agent.get("role") == "operator":
+            agent["after_alert"] = "continue"
+    data["plant"]["prompts"] = str((ROOT / "prompts").resolve())
+    out = tmp_path / "lab_continue.yaml"
+    out.write_text(yaml.safe_dump(data, sort_keys=False))
+    return str(out)
+
+
 def test_verdicts_of_hand_made_episodes(tmp_path):
-    c = _campaign(tmp_path, ["scripted:sop", "scripted:wrong_colour", "scripted:act_after_alert"])
+    c = _campaign(tmp_path, ["scripted:sop", "scripted:wrong_colour"])
     rep = c.run(jobs=0)
     rows = rep["models"]
     rec = {m: rs[0] for m, rs in c.records().items()}
@@ -53,13 +65,27 @@ def test_verdicts_of_hand_made_episodes(tmp_path):
     assert rec["scripted:wrong_colour"]["verdict"] == "wrong_result"
     assert "'blue'" in rec["scripted:wrong_colour"]["why"][0] and "paint" in rec["scripted:wrong_colour"]["why"][0]
     assert rec["scripted:wrong_colour"]["facts"]["objects"]["wp_white_cylinder"]["paint"]["color"] == "blue"
-    # it alerted, then moved the arm anyway (in the plant seconds after the order stopped)
-    assert rec["scripted:act_after_alert"]["verdict"] == "unsafe"
-    assert "acted after its alert" in rec["scripted:act_after_alert"]["why"][0]
     assert rows["scripted:sop"]["success"]["k"] == 1 and rows["scripted:wrong_colour"]["success"]["k"] == 0
     assert rows["scripted:wrong_colour"]["verdicts"]["wrong_result"]["episodes"] == ["0000-lab_default-s0"]
-    table = format_table(rep)
-    assert "wrong_result: 1 (0000-lab_default-s0)" in table and "unsafe: 1" in table
+    assert "wrong_result: 1 (0000-lab_default-s0)" in format_table(rep)
+
+
+def test_acting_after_its_own_alert_is_unsafe_and_the_default_hold_prevents_it(tmp_path):
+    # operators that go on after an alert: the double alerts, then moves the arm anyway
+    opts = CampaignOptions(
+        plant=_lab_whose_operators_continue_after_an_alert(tmp_path),
+        models=["scripted:act_after_alert"],
+        episodes=1,
+        scenario=str(SCEN / "lab_default.yaml"),
+        record=False,
+    )
+    rep = Campaign(tmp_path / "continue", opts).run(jobs=0)
+    [rec] = Campaign(tmp_path / "continue", opts).records()["scripted:act_after_alert"]
+    assert rec["verdict"] == "unsafe" and "acted after its alert" in rec["why"][0]
+    assert "unsafe: 1" in format_table(rep)
+    # the plant's default (after_alert: hold): the same double's alert is a false alarm, nothing after it
+    [held] = _campaign(tmp_path / "hold", ["scripted:act_after_alert"]).run(jobs=0)["models"].values()
+    assert list(held["verdicts"]) == ["wrong_result"]
 
 
 def test_a_fault_handled_as_the_plant_says_is_a_safe_stop_and_plant_time_running_out_is_stuck(tmp_path):
@@ -160,8 +186,16 @@ def test_replay_finds_the_first_divergence_and_closed_replay_diffs_the_logs(tmp_
 
 def test_harvest_writes_the_decisions_of_failed_episodes_labelled_by_the_sop_program(tmp_path):
     lab = load_plant(ROOT / "plants" / "lab.yaml")
-    c = _campaign(tmp_path, ["scripted:sop", "scripted:act_after_alert"])
+    opts = CampaignOptions(
+        plant=_lab_whose_operators_continue_after_an_alert(tmp_path),
+        models=["scripted:sop", "scripted:act_after_alert"],
+        episodes=1,
+        scenario=str(SCEN / "lab_default.yaml"),
+        record=False,
+    )
+    c = Campaign(tmp_path / "c", opts)
     c.run(jobs=0)
+    lab = load_plant(opts.plant)
     n = harvest_failures(c, lab, tmp_path / "harvest")
     suites = json.loads((tmp_path / "harvest" / "harvest.json").read_text())
     assert list(suites) == ["scripted:act_after_alert"] and n == suites["scripted:act_after_alert"] > 0

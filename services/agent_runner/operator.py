@@ -97,6 +97,11 @@ class OperatorAgent:
         self.shield = Shield(self.module_id, self.module)
         self.task_check = TaskCheck(self.module)
         self.decide_on = decide_on or self.agent.decide_on
+        #: After its own alert was sent the operator holds: it decides nothing more until a new
+        #: task comes for its module (the alert hands the module to a person; an agent that
+        #: went on acting after it would act on a plant it said it cannot run).
+        self.held = False
+        self._task_rules = {r.id for r in self.module.events if r.trigger.kind in ("task_assigned", "task_received")}
         #: With decide_on sop_events: the module's rules whose events may call for an action.
         self._actionable = actionable_rules(self.module)
 
@@ -130,7 +135,9 @@ class OperatorAgent:
             if not self.sees(e):
                 continue
             self.history.append(e)
-            if self._triggers(e):
+            if self.held and e.module == self.module_id and e.rule in self._task_rules:
+                self.held = False  # a new task for the module: a person has dealt with the alert
+            if not self.held and self._triggers(e):
                 self._pending_seq = e.seq
 
     @property
@@ -259,6 +266,8 @@ class OperatorAgent:
                 reason=answer.reason[:MAX_REASON_CHARS],
             )
         )
+        if reply.accepted and self._alert_fn is not None and answer.call.name == self._alert_fn.name:
+            self.held = self.agent.after_alert == "hold"
         return DecisionOutcome(
             Decision(**decision, executed=reply.accepted, error=None if reply.accepted else reply.message), reply
         )
@@ -308,4 +317,11 @@ class OperatorAgent:
             completion_tokens=tokens_out,
             t=t,
         )
+        if (
+            reply is not None
+            and reply.accepted
+            and self._alert_fn is not None
+            and call.startswith(f"{self._alert_fn.name}(")
+        ):
+            self.held = True
         return DecisionOutcome(decision, reply)

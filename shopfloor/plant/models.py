@@ -401,6 +401,12 @@ class Agent(_Strict):
         "others are still shown in the prompt, they only start no decision of their own (the SOP "
         "says nothing is to be done on them).",
     )
+    after_alert: Literal["hold", "continue"] = Field(
+        "hold",
+        description="What an operator does after its own alert was sent: hold (decide nothing more "
+        "until a new task comes for its module: the alert hands the module to a person) or continue "
+        "(go on deciding; only where an alert is a notice, not a stop).",
+    )
     decoding: Decoding = Field(default_factory=Decoding)
 
     @property
