@@ -141,6 +141,7 @@ def _opcua(ctx: UpContext):
         ctx.extra.get("opcua_endpoint", "opc.tcp://127.0.0.1:4840/shopfloor/"),
         certificate=ctx.extra.get("opcua_certificate"),
         private_key=ctx.extra.get("opcua_private_key"),
+        trusted=ctx.extra.get("opcua_trusted"),
     )
 
 

@@ -158,3 +158,59 @@ def test_one_command_starts_the_twin_and_an_opc_ua_server_a_client_can_browse(tm
         proc.terminate()
         out, _ = proc.communicate(timeout=30)
     assert "started opcua" in out, out
+
+
+def _app_cert(folder, name: str, uri: str, server: bool):
+    from asyncua.crypto.cert_gen import setup_self_signed_certificate
+    from cryptography.x509.oid import ExtendedKeyUsageOID
+
+    key, cert = folder / f"{name}.pem", folder / f"{name}.der"
+    use = [ExtendedKeyUsageOID.SERVER_AUTH if server else ExtendedKeyUsageOID.CLIENT_AUTH]
+    asyncio.run(setup_self_signed_certificate(key, cert, uri, "localhost", use, {"commonName": name}))
+    return cert, key
+
+
+def test_the_secured_endpoint_rejects_a_client_without_a_trusted_certificate(tmp_path, zenoh_pair):
+    from asyncua.crypto.security_policies import SecurityPolicyBasic256Sha256
+
+    loaded = _plant(tmp_path)
+    twin_side, client_side = zenoh_pair
+    keys = Keys(loaded.plant.name)
+    twin = Twin(loaded, keep_history=True)
+    server_cert, server_key = _app_cert(tmp_path, "server", "urn:shopfloor:server", server=True)
+    good_cert, good_key = _app_cert(tmp_path, "hmi", "urn:shopfloor:hmi", server=False)
+    trusted = tmp_path / "trusted"  # the client certificates the server accepts (no keys)
+    trusted.mkdir()
+    (trusted / "hmi.der").write_bytes(good_cert.read_bytes())
+    rogue_dir = tmp_path / "rogue"
+    rogue_dir.mkdir()
+    rogue_cert, rogue_key = _app_cert(rogue_dir, "rogue", "urn:shopfloor:rogue", server=False)
+    url = f"opc.tcp://127.0.0.1:{_free_port()}/shopfloor/"
+
+    async def client(cert, key, uri):
+        c = Client(url)
+        c.application_uri = uri
+        await c.set_security(SecurityPolicyBasic256Sha256, str(cert), str(key), server_certificate=str(server_cert))
+        return c
+
+    async def scenario(plant: BusPlant):
+        async with OpcUaGateway(plant, url, certificate=server_cert, private_key=server_key, trusted=trusted) as gw:
+            assert gw.secure and gw.allow_insecure_calls is False
+            async with await client(good_cert, good_key, "urn:shopfloor:hmi") as c:
+                idx = await c.get_namespace_index(f"urn:shopfloor:{loaded.plant.name}")
+                cell = await c.nodes.objects.get_child([f"{idx}:{loaded.plant.name}", f"{idx}:Bottling Cell"])
+                executed, check, message, _ = await cell.call_method(f"{idx}:set_reject_gate", "reject")
+                assert executed is True, message
+            with pytest.raises(Exception):  # noqa: B017 - asyncua raises several kinds here
+                async with await client(rogue_cert, rogue_key, "urn:shopfloor:rogue") as c:
+                    await c.nodes.objects.get_children()
+            with pytest.raises(Exception):  # noqa: B017 - no endpoint without security
+                async with Client(url) as c:
+                    await c.nodes.objects.get_children()
+
+    with (
+        TwinService(twin_side, keys, twin, clock="fast"),
+        BusPlant(client_side, loaded, "hmi", timeout=10) as plant,
+    ):
+        asyncio.run(scenario(plant))
+    assert [o.call for o in twin.history if o.type == "call"] == ["set_reject_gate('reject')"]

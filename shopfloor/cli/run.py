@@ -44,6 +44,9 @@ def up(
     opcua_identity: str = typer.Option("opcua", help="--service opcua: its identity (`gateway: identities:`)."),
     opcua_cert: Path | None = typer.Option(None, help="--service opcua: server certificate (Basic256Sha256)."),
     opcua_key: Path | None = typer.Option(None, help="--service opcua: its private key."),
+    opcua_trusted: Path | None = typer.Option(
+        None, help="--service opcua: folder of the client certificates (or their CA) it accepts."
+    ),
 ) -> None:
     """Run services on the bus: one alone (they find each other over Zenoh, across hosts
     through a router) or all in one process. With --clock lockstep the plant's time
@@ -88,6 +91,7 @@ def up(
                 "opcua_identity": opcua_identity,
                 "opcua_certificate": opcua_cert,
                 "opcua_private_key": opcua_key,
+                "opcua_trusted": opcua_trusted,
             },
         )
         try:

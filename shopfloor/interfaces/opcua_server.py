@@ -34,6 +34,8 @@ from urllib.parse import urlparse
 
 from asyncua import Server, ua
 from asyncua.common.methods import uamethod
+from asyncua.crypto.truststore import TrustStore
+from asyncua.crypto.validator import CertificateValidator, CertificateValidatorOptions
 
 from shopfloor.interfaces.bus_plant import BusPlant
 from shopfloor.plant.models import Function, Param
@@ -104,9 +106,16 @@ class OpcUaGateway:
         *,
         certificate: Path | None = None,
         private_key: Path | None = None,
+        trusted: Path | None = None,
         allow_insecure_calls: bool | None = None,
     ) -> None:
+        """``certificate`` / ``private_key``: the server's application instance certificate (RSA,
+        DER or PEM) and key: the endpoint is then Basic256Sha256 SignAndEncrypt only.
+        ``trusted``: a folder of the client certificates (or their CA) it accepts; a client
+        whose certificate is not trusted there cannot open a session."""
         secure = certificate is not None and private_key is not None
+        if trusted is not None and not secure:
+            raise ValueError("a trust list needs a secured endpoint: give the server's certificate and key")
         if not secure and not is_loopback(endpoint):
             raise ValueError(
                 f"{endpoint}: an endpoint without security must be on loopback; give a certificate and key "
@@ -115,7 +124,7 @@ class OpcUaGateway:
         self.plant = plant
         self.endpoint = endpoint
         self.secure = secure
-        self.certificate, self.private_key = certificate, private_key
+        self.certificate, self.private_key, self.trusted = certificate, private_key, trusted
         # Calls without security only where asked (default: on loopback development endpoints).
         self.allow_insecure_calls = (not secure) if allow_insecure_calls is None else allow_insecure_calls
         self.server = Server()
@@ -137,6 +146,13 @@ class OpcUaGateway:
             await self.server.load_certificate(str(self.certificate))
             await self.server.load_private_key(str(self.private_key))
             self.server.set_security_policy([ua.SecurityPolicyType.Basic256Sha256_SignAndEncrypt])
+            if self.trusted is not None:
+                store = TrustStore([Path(self.trusted)], [])
+                await store.load()
+                # TRUSTED must be asked for: asyncua's default options check time and URI only, and
+                # would let any self-signed client in whatever the trust store holds.
+                options = CertificateValidatorOptions.TRUSTED_VALIDATION | CertificateValidatorOptions.PEER_CLIENT
+                self.server.set_certificate_validator(CertificateValidator(options, store))
         else:
             self.server.set_security_policy([ua.SecurityPolicyType.NoSecurity])
         self.idx = await self.server.register_namespace(NAMESPACE.format(plant=p.name))
