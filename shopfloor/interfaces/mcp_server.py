@@ -110,7 +110,7 @@ def build_server(plant: BusPlant) -> MCPServer:
 
     @srv.tool(annotations=ToolAnnotations(destructive_hint=True))
     def request_call(module: str, call: str, reason: str = "") -> dict[str, Any]:
-        """Ask the plant's gateway to execute one call, e.g. conveyor_1_run('forward', 13): the verdict
+        """Ask the plant's gateway to execute one call, e.g. open_gate() or run_belts('forward', 6): the verdict
         (executed, refused by which check, or waiting for approval with its id)."""
         return plant.request_call(module, call, reason)
 
