@@ -35,6 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--planner", default="model", choices=["model", "recipe"])
     ap.add_argument("--dir", type=Path, default=ROOT / "runs" / "closed_loop")
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--decide-on", choices=["every_event", "sop_events"], help="every operator's, over the plant's")
     ap.add_argument("--no-record", action="store_true")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
@@ -51,6 +52,7 @@ def main(argv: list[str] | None = None) -> int:
             scenario=str(ROOT / "plants" / "scenarios" / "lab_default.yaml"),
             planner=args.planner,
             record=not args.no_record,
+            decide_on=args.decide_on,
         ),
         "faults": CampaignOptions(
             plant=str(plant),
@@ -61,6 +63,7 @@ def main(argv: list[str] | None = None) -> int:
             fault_rate=1.0,
             planner=args.planner,
             record=not args.no_record,
+            decide_on=args.decide_on,
         ),
     }
     out: dict = {"load_avg_start": os.getloadavg(), "plant_models": agents, "campaigns": {}, "models": {}}
