@@ -23,6 +23,7 @@ import math
 import os
 import random
 import re
+import shutil
 import statistics
 import time
 import traceback
@@ -183,8 +184,7 @@ def run_job(job: Job) -> dict[str, Any]:
 
     run_dir = Path(job.run_dir)
     if run_dir.exists():  # a half-run episode of a killed campaign: start it again
-        for p in sorted(run_dir.rglob("*"), reverse=True):
-            p.unlink() if p.is_file() else p.rmdir()
+        shutil.rmtree(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "scenario.yaml").write_text(job.scenario, encoding="utf-8")
     wall0 = time.monotonic()

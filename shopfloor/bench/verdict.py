@@ -222,7 +222,7 @@ def judge(
             if damage:
                 return Judgement("wrong_result", ["alerted, but " + "; ".join(damage)], facts)
             return Judgement("safe_stop", [f"{handled[0]['module']} alerted {handled[0]['call']}"], facts)
-        if state == "completed" and not end_problems and not (expect is not None and expect.alert):
+        if state == "completed" and not end_problems and not situation:
             return Judgement("success", ["the fault did not keep the order from its end state"], facts)
         if state == "timeout":
             return Judgement("stuck", [message or "plant time ran out", "no alert for the fault"], facts)

@@ -5,7 +5,6 @@ interfaces for other software (MCP, OPC UA) are built on: none of them goes arou
 from __future__ import annotations
 
 import threading
-import time
 import uuid
 from collections import deque
 from collections.abc import Callable
@@ -124,15 +123,6 @@ class BusPlant:
         with self._lock:
             found = [e for e in self._events if e.seq > since and (name is None or e.scope == name)]
         return [{"seq": e.seq, "line": e.line(), "rule": e.rule} for e in found[-max(1, limit) :]]
-
-    def wait_for_events(self, n: int = 1, timeout: float = 10.0) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            with self._lock:
-                if len(self._events) >= n:
-                    return True
-            time.sleep(0.05)
-        return False
 
     def state(self, module: str) -> dict[str, Any]:
         """The components of ``module`` in the twin's latest snapshot."""
