@@ -146,6 +146,8 @@ VARIANTS: dict[str, dict[str, object]] = {
     "nodisk": {"disk_cache": False},
     "disk": {"disk_cache": True},
     "lock": {"host_lock": True},
+    "force": {"force": True},
+    "noforce": {"force": False},
 }
 
 
@@ -169,6 +171,8 @@ def worker_env(settings: dict) -> dict:
         env["SHOPFLOOR_LOCAL_SPECULATE"] = str(settings["speculate"])
     if "host_lock" in settings:
         env["SHOPFLOOR_LOCAL_HOST_LOCK"] = "1" if settings["host_lock"] else "0"
+    if "force" in settings:
+        env["SHOPFLOOR_LOCAL_FORCE"] = "1" if settings["force"] else "0"
     if "disk_cache" in settings:
         env["SHOPFLOOR_LOCAL_KV_CACHE"] = "1" if settings["disk_cache"] else "0"
     return env
@@ -292,9 +296,11 @@ def main(argv: list[str] | None = None) -> int:
         _ = model.llama
         load_s = time.perf_counter() - t0
         stats0 = dict(model.spec_stats)
+        force0 = dict(model.force_stats)
         load_avg = os.getloadavg()
         samples = phases_once("")
         spec = {k: v - stats0[k] for k, v in model.spec_stats.items()}
+        forced = {k: v - force0[k] for k, v in model.force_stats.items()}
         if args.beside:
             proc = beside(settings)
             try:
@@ -319,6 +325,8 @@ def main(argv: list[str] | None = None) -> int:
             print(
                 f"speculative: {spec['batches']} batches, {spec['drafted']} tokens drafted, {spec['accepted']} accepted"
             )
+        if forced["runs"]:
+            print(f"grammar-forced: {forced['tokens']} tokens in {forced['runs']} runs")
         head = (
             f"{'phase':<20} {'n':>3} {'p50 s':>7} {'p95 s':>7} {'prompt':>7} {'cached':>7} {'new':>6} {'out':>5}"
             f" {'wait':>6}"
@@ -339,6 +347,7 @@ def main(argv: list[str] | None = None) -> int:
             "load_avg_start": load_avg,
             "load_avg_end": os.getloadavg(),
             "speculative": spec,
+            "forced": forced,
             "prefix_tokens": prefix_tokens,
             "phases": phases,
             "samples": samples,

@@ -84,6 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         _ = model.llama
         load_s = time.perf_counter() - t0
         stats0 = dict(model.spec_stats)
+        force0 = dict(model.force_stats)
         hits0 = model.disk_hits
         t0 = time.perf_counter()
         report = evaluate(loaded, cases, answerer, model_name, args.dev, progress=False, group=not args.original_order)
@@ -102,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
             "lenient": report["overall"]["lenient"],
             "errors": sum("error" in r for r in rows),
             "speculative": {k: v - stats0[k] for k, v in model.spec_stats.items()},
+            "forced": {k: v - force0[k] for k, v in model.force_stats.items()},
             "load_avg_start": load_avg,
             "load_avg_end": os.getloadavg(),
             "answers": [[r["id"], r["reason"], r["got"]] for r in rows],
@@ -111,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         line = (
             f"{variant:<16} {len(rows)} cases in {wall:6.1f}s (model load {load_s:.1f}s, per case p50 "
             f"{run['per_case_p50_s']:.2f}s), strict {run['strict']:.1%} lenient {run['lenient']:.1%}, "
-            f"{run['disk_hits']} prefixes from disk, load average {load_avg[0]:.2f} → {run['load_avg_end'][0]:.2f}"
+            f"{run['disk_hits']} prefixes from disk, {run['forced']['tokens']} tokens forced, load average {load_avg[0]:.2f} → {run['load_avg_end'][0]:.2f}"
         )
         if runs:
             first = runs[0]["answers"]

@@ -7,6 +7,7 @@ they skip where the weights package is missing."""
 
 from __future__ import annotations
 
+import itertools
 import subprocess
 import sys
 import threading
@@ -16,7 +17,7 @@ from dataclasses import replace
 import pytest
 
 from shopfloor.events import Event
-from shopfloor.llm.grammar import call_grammar
+from shopfloor.llm.grammar import call_grammar, gbnf_literal
 from shopfloor.llm.local import HostLock, LocalModel, LocalSettings, PromptLookup, gbnf_literals, local_model
 from shopfloor.plant.loader import load_plant
 from shopfloor.prompts import PromptRenderer
@@ -86,6 +87,8 @@ def test_speculative_loop_without_drafts_is_plain_greedy(no_disk, monkeypatch):
     model = no_disk
     prompts, gbnf = _robot()
     monkeypatch.setattr(PromptLookup, "draft", lambda self, k: [])
+    # the speculative loop decodes grammar-forced text a token at a time too: compare like with like
+    monkeypatch.setattr(model, "settings", replace(model.settings, force=False))
     before = model.spec_stats["batches"]
     for prefix, rest in prompts:
         plain = _answer(model, prefix, rest, gbnf, 0, cold=True)
@@ -189,6 +192,27 @@ def test_host_lock_serializes_threads(tmp_path):
     assert _overlap_count(HostLock(tmp_path / "l.lock"), 3, 15) == 1
 
 
+def test_forced_text_is_decoded_without_a_step_per_token(no_disk, monkeypatch):
+    """Text the grammar forces is taken as its canonical tokens, not chosen a step at a time: a
+    grammar with one sentence in its language is written whole with no decoding step; in an
+    answer with free text, the JSON skeleton around it is forced and the answer stays valid."""
+    model = no_disk
+    monkeypatch.setattr(model, "settings", replace(model.settings, force=True, speculate=0))
+    prompts, gbnf = _robot()
+    prefix, rest = prompts[0]
+    only = '{"reason":"the carrier waits", "command":"no_action()"}'
+    before = dict(model.force_stats)
+    model.forget_prefixes()
+    got = model.complete(prefix, rest, grammar="root ::= " + gbnf_literal(only), max_tokens=80)
+    assert got.text == only
+    assert model.force_stats["tokens"] - before["tokens"] == got.completion_tokens == len(model.tokenize(only))
+    assert model.force_stats["runs"] - before["runs"] == 1
+    before = dict(model.force_stats)
+    answer = model.complete(prefix, rest, grammar=gbnf, max_tokens=160).text
+    assert call_grammar(load_plant(ROOT / "plants" / "lab.yaml").plant.modules["robot"].functions).matches(answer)
+    assert model.force_stats["tokens"] - before["tokens"] >= 4  # at least the skeleton's tokens
+
+
 _CHILD = """
 import os, sys, time
 from shopfloor.llm.local import HostLock
@@ -217,6 +241,41 @@ def test_host_lock_serializes_processes(tmp_path):
     assert len(steps) == 30
     for enter, pid_in, leave, pid_out in steps:  # no other process entered in between
         assert (enter, leave) == ("enter", "exit") and pid_in == pid_out
+
+
+_BUSY = """
+import os, sys, time
+from shopfloor.llm.local import HostLock
+lock, log, start = HostLock(sys.argv[1]), sys.argv[2], float(sys.argv[3])
+while time.time() < start:
+    time.sleep(0.001)
+for _ in range(12):
+    with lock.held():  # asks again as soon as it has let go, as an agent deciding in a loop does
+        with open(log, "a") as f:
+            f.write(f"{os.getpid()}\\n")
+        time.sleep(0.02)
+"""
+
+
+def test_host_lock_is_fair_between_busy_processes(tmp_path):
+    """Two processes that each take the lock again right after letting go alternate: neither
+    holds it twice in a row while the other waits (plain flock lets one of them starve the other)."""
+    log = tmp_path / "log"
+    env = {"PYTHONPATH": str(ROOT)}
+    start = time.time() + 1.0
+    procs = [
+        subprocess.Popen([sys.executable, "-c", _BUSY, str(tmp_path / "l.lock"), str(log), str(start)], env=env)
+        for _ in range(2)
+    ]
+    for p in procs:
+        assert p.wait(timeout=60) == 0
+    order = log.read_text().split()
+    assert len(order) == 24
+    # once both are running (the first turn may go twice to whichever started first) they alternate
+    first_alternation = next(i for i in range(1, len(order)) if order[i] != order[i - 1])
+    body = order[first_alternation - 1 : -1]  # the last turns: one may finish first
+    runs = [len(list(g)) for _, g in itertools.groupby(body)]
+    assert max(runs) <= 1, order
 
 
 def _blocks(model: LocalModel) -> bool:

@@ -162,6 +162,7 @@ class HostLock:
         self._path = Path(path) if path is not None else None
         self._mutex = threading.Lock()
         self._fd: int | None = None
+        self._gate: int | None = None
         self._opened = False
 
     @property
@@ -175,18 +176,31 @@ class HostLock:
             try:
                 path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
                 self._fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
-            except OSError:
-                self._fd = None
+                self._gate = os.open(path.with_name(path.name + ".gate"), os.O_RDWR | os.O_CREAT, 0o600)
+            except OSError:  # no lock file: the threads of this process; no gate: exclusive, not fair
+                pass
         return self._fd
 
     @contextmanager
     def held(self) -> Iterator[float]:
-        """Hold the lock; yields the seconds spent waiting for it."""
+        """Hold the lock; yields the seconds spent waiting for it.
+
+        Fair between processes: a waiter queues on a second lock file (the gate) and keeps it
+        until it holds the lock, so a process that releases the lock and asks again at once
+        (an agent deciding in a loop) waits behind it instead of taking the lock back. Two
+        busy processes so alternate; ``flock`` alone lets one of them starve the other."""
         t0 = time.perf_counter()
         with self._mutex:
             fd = self._file()
             if fd is not None:
-                fcntl.flock(fd, fcntl.LOCK_EX)
+                if self._gate is not None:
+                    fcntl.flock(self._gate, fcntl.LOCK_EX)
+                    try:
+                        fcntl.flock(fd, fcntl.LOCK_EX)
+                    finally:
+                        fcntl.flock(self._gate, fcntl.LOCK_UN)
+                else:
+                    fcntl.flock(fd, fcntl.LOCK_EX)
             try:
                 yield time.perf_counter() - t0
             finally:
@@ -314,6 +328,10 @@ class LocalSettings:
     #: prefix computed cold, so a fresh process's answer can change.
     disk_cache: bool = False
     disk_cache_mb: int = 1024
+    #: Text the grammar forces (the answer's JSON skeleton, the rest of a function name that only
+    #: one function has, ...) is decoded as one batch of its own tokens, with logits for its
+    #: last token only, instead of one full decoding step per token (SHOPFLOOR_LOCAL_FORCE=0: off).
+    force: bool = True
 
     @property
     def threads(self) -> int:
@@ -333,6 +351,7 @@ class LocalSettings:
             host_lock=_env_flag("SHOPFLOOR_LOCAL_HOST_LOCK", cls.host_lock),
             disk_cache=_env_flag("SHOPFLOOR_LOCAL_KV_CACHE", cls.disk_cache),
             disk_cache_mb=num("SHOPFLOOR_LOCAL_KV_CACHE_MB", cls.disk_cache_mb),
+            force=_env_flag("SHOPFLOOR_LOCAL_FORCE", cls.force),
         )
 
 
@@ -392,6 +411,9 @@ class LocalModel:
         self.full_grammar_passes = 0  # decoding steps where no likely token fitted the grammar
         #: speculative greedy decoding: verification batches, tokens drafted, drafts accepted
         self.spec_stats = {"batches": 0, "drafted": 0, "accepted": 0}
+        #: grammar-forced text: runs found, tokens decoded in them without a decoding step each
+        self.force_stats: dict[str, float] = {"runs": 0, "tokens": 0, "probe_s": 0.0}
+        self._char_tokens: list[tuple[str, int]] | None = None
         self._batch = None
         self._batch_size = 0
         self.last_wait_s = 0.0  # the last completion's wait for the host lock
@@ -821,8 +843,18 @@ class LocalModel:
         out: list[int] = []
         finish = "length"
         text = ""
+        force = smpl is not None and self.settings.force
         try:
-            for _ in range(max_tokens):
+            pending: list[int] = []  # accepted tokens not yet decoded
+            if force:
+                lead, complete = self._forced(smpl, allowed, eos, max_tokens)
+                out.extend(lead)
+                text = llm.detokenize(out).decode("utf-8", errors="ignore") if out else ""
+                if complete:  # the grammar's whole language is one text
+                    finish = "stop"
+                elif lead:
+                    llm.eval(lead)
+            while finish == "length" and len(out) < max_tokens:
                 if deadline is not None and time.perf_counter() > deadline:
                     finish = "timeout"
                     break
@@ -833,8 +865,13 @@ class LocalModel:
                     finish = "stop"
                     break
                 out.append(token)
+                pending = [token]
                 if smpl is not None:
                     llama_cpp.llama_sampler_accept(smpl, token)
+                    if force:
+                        more, complete = self._forced(smpl, allowed, eos, max_tokens - len(out))
+                        out.extend(more)
+                        pending.extend(more)
                 text = llm.detokenize(out).decode("utf-8", errors="ignore")
                 hit = min((text.find(s) for s in stop if s and s in text), default=-1)
                 if hit >= 0:
@@ -846,11 +883,85 @@ class LocalModel:
                 if stop_on_json and text.rstrip().endswith("}") and _holds_json_object(text):
                     finish = "stop"
                     break
-                llm.eval([token])
+                llm.eval(pending)
         finally:
             if smpl is not None:
                 llama_cpp.llama_sampler_free(smpl)
         return text, len(out), finish
+
+    def _probe_tokens(self) -> list[tuple[str, int]]:
+        """Single-character tokens the forced-text probe tries: printable ASCII, then a few others."""
+        if self._char_tokens is None:
+            llm = self.llama
+            pairs = []
+            for ch in [chr(c) for c in range(0x20, 0x7F)] + list("\n\té€"):
+                ids = llm.tokenize(ch.encode("utf-8"), add_bos=False, special=False)
+                if len(ids) == 1 and llm.detokenize(ids).decode("utf-8", errors="ignore") == ch:
+                    pairs.append((ch, ids[0]))
+            self._char_tokens = pairs
+        return self._char_tokens
+
+    def _forced(self, smpl, allowed: Callable[[int], bool], eos: int, room: int) -> tuple[list[int], bool]:
+        """Tokens of the text the grammar now forces, accepted in ``smpl``; and whether the grammar
+        is then complete.
+
+        The forced text is found a character at a time on a clone of the grammar sampler: the
+        next character is forced while exactly one probe character fits and the end does not.
+        Its canonical tokens are taken except the last (the model may write that one merged with
+        what follows), or all of them when the grammar ends there. Free text (a reason) stops
+        the probe at its second fitting character, so the cost there is two checks."""
+        import llama_cpp
+
+        t0 = time.perf_counter()
+        probe = self._probe_tokens()
+        clone = llama_cpp.llama_sampler_clone(smpl)
+        one = (llama_cpp.llama_token_data * 1)()
+        arr = llama_cpp.llama_token_data_array(data=one, size=1, selected=-1, sorted=False)
+
+        def fits(token: int) -> bool:
+            one[0].id, one[0].logit, one[0].p = token, 0.0, 0.0
+            arr.size, arr.selected, arr.sorted = 1, -1, False
+            llama_cpp.llama_sampler_apply(clone, ctypes.byref(arr))
+            return math.isfinite(one[0].logit)
+
+        chars: list[str] = []
+        complete = False
+        try:
+            while len(chars) < 4 * max(room, 0):
+                if fits(eos):
+                    complete = bool(chars)
+                    break
+                only = None
+                for ch, tok in probe:
+                    if fits(tok):
+                        if only is not None:
+                            only = None
+                            break
+                        only = (ch, tok)
+                if only is None:
+                    break
+                chars.append(only[0])
+                llama_cpp.llama_sampler_accept(clone, only[1])
+        finally:
+            llama_cpp.llama_sampler_free(clone)
+        if not chars:
+            return [], False
+        llm = self.llama
+        tokens = llm.tokenize("".join(chars).encode("utf-8"), add_bos=False, special=False)
+        if not complete:
+            tokens = tokens[:-1]
+        tokens = tokens[:room]
+        taken: list[int] = []
+        for tok in tokens:
+            if not allowed(tok):  # never accept what the grammar rejects (llama.cpp aborts)
+                break
+            llama_cpp.llama_sampler_accept(smpl, tok)
+            taken.append(tok)
+        if taken:
+            self.force_stats["runs"] += 1
+            self.force_stats["tokens"] += len(taken)
+        self.force_stats["probe_s"] += time.perf_counter() - t0
+        return taken, complete and len(taken) == len(tokens)
 
     def _greedy_speculative(
         self,
