@@ -36,6 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dir", type=Path, default=ROOT / "runs" / "closed_loop")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--decide-on", choices=["every_event", "sop_events"], help="every operator's, over the plant's")
+    ap.add_argument("--repeat-s", type=float, help="every operator's repeat_s (plant seconds), over the plant's")
     ap.add_argument("--no-record", action="store_true")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
@@ -53,6 +54,7 @@ def main(argv: list[str] | None = None) -> int:
             planner=args.planner,
             record=not args.no_record,
             decide_on=args.decide_on,
+            repeat_s=args.repeat_s,
         ),
         "faults": CampaignOptions(
             plant=str(plant),
@@ -64,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
             planner=args.planner,
             record=not args.no_record,
             decide_on=args.decide_on,
+            repeat_s=args.repeat_s,
         ),
     }
     out: dict = {"load_avg_start": os.getloadavg(), "plant_models": agents, "campaigns": {}, "models": {}}

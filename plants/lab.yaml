@@ -693,8 +693,12 @@ gateway:
   policy: {low: auto, medium: auto, high: auto}
   approval_ttl_s: 120
 
+# repeat_s: an event just like one that started a decision less than 5 plant seconds before
+# starts none of its own (it is still in the prompt): a chattering sensor costs one decision
+# per 5 s, not one per edge (the fault campaign: 9,355 decisions → 3,056, the same verdicts).
 agents:
-  storage_operator: &operator {role: operator, module: storage_station, model: operator, template: operator_compact.j2}
+  storage_operator: &operator
+    {role: operator, module: storage_station, model: operator, template: operator_compact.j2, repeat_s: 5}
   inspection_operator: {<<: *operator, module: inspection_station}
   cnc_operator: {<<: *operator, module: cnc_station}
   painting_operator: {<<: *operator, module: painting_station}

@@ -197,7 +197,7 @@ def _adversarial_outputs(lab, n: int, seed: int = 7) -> list[str]:
 def test_fuzz_thousands_of_bad_outputs_never_reach_the_twin(lab):
     outputs = _adversarial_outputs(lab, 3000)
     backend = CannedBackend(outputs)
-    agent = OperatorAgent(lab, "storage_operator", backend, model_errors_retries=0)
+    agent = OperatorAgent(lab, "storage_operator", backend, model_errors_retries=0, repeat_s=0)
     rec = Recorder()
     decisions = 0
     seq = 0
@@ -471,3 +471,26 @@ def test_decide_on_sop_events_skips_events_the_sop_never_answers_and_still_compl
     assert results["sop_events"].decisions < 0.7 * results["every_event"].decisions
     assert results["sop_events"].executed == results["every_event"].executed
     assert any(e.rule in quiet for e in seen)  # shown, only no decision of its own
+
+
+def test_repeat_s_lets_a_chattering_sensor_start_one_decision_per_window(lab):
+    """With ``repeat_s`` an event just like one that started a decision less than that many plant
+    seconds before starts none of its own, but is in the prompt; after the window it decides again.
+    Other events are not held back. Off (0), every edge decides."""
+    edge = "[Storage Station][System][12:04:{s:02d}] BG56 detects a carrier at the infeed of conveyor C1."
+    other = "[Storage Station][System][12:04:{s:02d}] BG51 detects a carrier at the holder H2 on conveyor C1."
+    log = [edge.format(s=s) for s in (10, 11, 12, 13)] + [other.format(s=14), edge.format(s=16)]
+    counts = {}
+    for window in (0.0, 5.0):
+        agent = OperatorAgent(lab, "storage_operator", CannedBackend([]), model_errors_retries=0, repeat_s=window)
+        started = []
+        for i, line in enumerate(log):
+            agent.observe(_events(line, i))
+            if agent.pending:
+                started.append(line[-70:])
+                agent._pending_seq = None  # as a decision would
+        counts[window] = (len(started), agent.repeats_skipped)
+        if window:
+            assert started == [log[0][-70:], log[4][-70:], log[5][-70:]]  # 12:04:16 is 6 s after 12:04:10
+            assert [e.text for e in agent.history].count(agent.history[0].text) == 5  # all shown
+    assert counts == {0.0: (6, 0), 5.0: (3, 3)}

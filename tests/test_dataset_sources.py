@@ -152,6 +152,28 @@ def test_balance_idle_turns_give_waiting_more_picks_per_round():
     assert sorted(c.point.new[-1].rule for c in idle) == ["bg51_off", "c1_started", "task_received"]
 
 
+def test_balance_min_sop_keeps_steps_when_alerts_are_few():
+    """With few unexpected cases the ratio alone keeps only a couple of SOP cases; ``min_sop``
+    keeps at least that many (never more than there are); the unexpected ones stay whole."""
+    import random
+
+    from shopfloor.dataset import TestCase, TestPoint
+    from shopfloor.dataset.generate import balance
+    from shopfloor.events import Event
+
+    def case(i, expected, kind="sop"):
+        new = [Event(t=float(i), scope="Storage Station", source="System", text=f"e{i}.", rule="r")]
+        return TestCase(id=f"c{i}", point=TestPoint(module="storage_station", new=new), expected=expected, type=kind)
+
+    cases = [case(i, "conveyor_1_run('forward', 13)") for i in range(30)]
+    cases += [case(100, "alert_to_supervisor('x')", "unexpected")]
+    count = lambda out, kind: sum(c.type == kind for c in out["s"])  # noqa: E731
+    assert count(balance({"s": cases}, 0.3, random.Random(0)), "sop") == 2
+    out = balance({"s": cases}, 0.3, random.Random(0), min_sop=12)
+    assert (count(out, "sop"), count(out, "unexpected")) == (12, 1)
+    assert count(balance({"s": cases}, 0.3, random.Random(0), min_sop=99), "sop") == 30
+
+
 def test_on_policy_draw_labels_the_learners_states_with_the_teacher(lab, spec):
     """DAgger plumbing: a stand-in learner that always waits acts on the twin; the teacher
     labels the states it reaches, and where the learner was wrong the case keeps the

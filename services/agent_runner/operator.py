@@ -71,6 +71,7 @@ class OperatorAgent:
         model_errors_retries: int = 2,
         request_ids: Callable[[], str] | None = None,
         decide_on: str | None = None,
+        repeat_s: float | None = None,
     ) -> None:
         self.loaded = loaded
         self.agent_id = agent_id
@@ -104,6 +105,11 @@ class OperatorAgent:
         self._task_rules = {r.id for r in self.module.events if r.trigger.kind in ("task_assigned", "task_received")}
         #: With decide_on sop_events: the module's rules whose events may call for an action.
         self._actionable = actionable_rules(self.module)
+        #: repeat_s: when an event of each (module, rule, text) last started a decision
+        self._started: dict[tuple[str | None, str | None, str], float] = {}
+        #: events that would have started a decision but repeated one within repeat_s
+        self.repeats_skipped = 0
+        self.repeat_s = self.agent.repeat_s if repeat_s is None else repeat_s
 
     # --- events -------------------------------------------------------------------
     def sees(self, event: Event) -> bool:
@@ -137,8 +143,21 @@ class OperatorAgent:
             self.history.append(e)
             if self.held and e.module == self.module_id and e.rule in self._task_rules:
                 self.held = False  # a new task for the module: a person has dealt with the alert
-            if not self.held and self._triggers(e):
+            if not self.held and self._triggers(e) and not self._repeats(e):
                 self._pending_seq = e.seq
+
+    def _repeats(self, event: Event) -> bool:
+        """Whether ``event`` repeats one that started a decision less than ``repeat_s`` ago."""
+        window = self.repeat_s
+        if window <= 0:
+            return False
+        key = (event.module, event.rule, event.text)
+        last = self._started.get(key)
+        if last is not None and 0 <= event.t - last < window:
+            self.repeats_skipped += 1
+            return True
+        self._started[key] = event.t
+        return False
 
     @property
     def pending(self) -> bool:

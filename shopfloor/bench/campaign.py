@@ -58,6 +58,7 @@ class Job:
     record: bool = True
     settle_s: float = 0.0
     decide_on: str | None = None
+    repeat_s: float | None = None
 
 
 #: Plant seconds the loop goes on after an alert stopped the order (what agents do then is judged).
@@ -82,6 +83,8 @@ class CampaignOptions:
     jitter_s: float = 5.0
     #: Every operator's decide_on over the plant's (None: the plant's).
     decide_on: str | None = None
+    #: Every operator's repeat_s over the plant's (None: the plant's).
+    repeat_s: float | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def key(self) -> dict[str, Any]:
@@ -89,6 +92,8 @@ class CampaignOptions:
         d = asdict(self)
         d.pop("episodes")
         d.pop("models")
+        if d.get("repeat_s") is None:
+            d.pop("repeat_s")  # as campaigns written before the option
         return d
 
 
@@ -201,6 +206,7 @@ def run_job(job: Job) -> dict[str, Any]:
             run_dir=run_dir,
             record=job.record,
             decide_on=job.decide_on,
+            repeat_s=job.repeat_s,
         )
         result = ep.run(max_sim_s=job.max_sim_s, settle_s=job.settle_s)
         j = judge(
@@ -328,6 +334,7 @@ class Campaign:
                         self.opts.record,
                         self.opts.settle_s,
                         self.opts.decide_on,
+                        self.opts.repeat_s,
                     )
                 )
         return out

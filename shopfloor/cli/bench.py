@@ -38,6 +38,9 @@ def bench(
     decide_on: str | None = typer.Option(
         None, help="Every operator's decide_on over the plant's: every_event or sop_events."
     ),
+    repeat_s: float | None = typer.Option(
+        None, min=0.0, help="Every operator's repeat_s over the plant's (plant seconds; 0: off)."
+    ),
     no_record: bool = typer.Option(False, "--no-record", help="Write no .rrd recordings."),
     json_out: Path | None = typer.Option(None, "--json", help="Also write the report here."),
     html: Path | None = typer.Option(None, help="Write the verdict bars and plant-time distribution (HTML)."),
@@ -73,6 +76,7 @@ def bench(
         settle_s=settle_s,
         jitter_s=jitter_s,
         decide_on=decide_on,
+        repeat_s=repeat_s,
     )
     try:
         campaign = Campaign(out, opts)

@@ -262,6 +262,7 @@ def balance(
     max_cases: int | None = None,
     idle_by_trigger: bool = False,
     idle_turns: int = 1,
+    min_sop: int = 0,
 ) -> dict[str, list[TestCase]]:
     """Keep every unexpected case and a stratified sample of the sop ones (by module and
     function, so rare steps stay) so that unexpected cases make up about ``ratio``.
@@ -272,11 +273,16 @@ def balance(
     rising...), and a plain shuffle keeps a handful of arbitrary ones. The module's idle
     stratum keeps its one share of the round robin over functions, so idle cases do not
     crowd out the SOP steps; ``idle_turns`` gives it that many picks per round instead (in
-    a closed loop waiting is the commonest right answer)."""
+    a closed loop waiting is the commonest right answer).
+
+    ``min_sop``: keep at least this many sop cases (where there are so many) however few the
+    unexpected ones are: a plant whose faults seldom reach an alert would otherwise keep only
+    a couple of sop cases per alert and lose most of what the teacher labelled."""
     cases = [c for cs in suites.values() for c in cs]
     unexpected = [c for c in cases if c.type == "unexpected"]
     sop = [c for c in cases if c.type == "sop"]
     target = int(len(unexpected) * (1 - ratio) / ratio) if unexpected else len(sop)
+    target = max(target, min(min_sop, len(sop)))
     if max_cases is not None:
         target = min(target, max(0, max_cases - len(unexpected)))
     strata: dict[tuple[str, str], list[TestCase]] = {}
@@ -331,6 +337,7 @@ def generate(
     intervene: bool = False,
     params: dict[str, Any] | None = None,
     visited: list[TestCase] | None = None,
+    min_sop: int = 0,
 ) -> tuple[Manifest, GenerateStats]:
     """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``.
     ``params``: more to record in the manifest (e.g. where the spec is); ``visited``: a list
@@ -375,6 +382,7 @@ def generate(
             max_cases,
             idle_by_trigger=spec.idle_by_trigger,
             idle_turns=spec.idle_turns,
+            min_sop=min_sop,
         )
     stats.kept = sum(len(cs) for cs in suites.values())
     generator = "sop-teacher-on-twin" + (" (on policy)" if learner else "")
@@ -390,6 +398,7 @@ def generate(
             "fault_rate": spec.fault_rate,
             "unexpected_ratio": spec.unexpected_ratio,
             "max_cases": max_cases,
+            **({"min_sop": min_sop} if min_sop else {}),
             "recipes": [r.name for r in spec.recipes],
             **({"idle_by_trigger": True} if spec.idle_by_trigger else {}),
             **({"idle_turns": spec.idle_turns} if spec.idle_turns != 1 else {}),

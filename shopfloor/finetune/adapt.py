@@ -152,6 +152,13 @@ def set_default_model(plant_file: Path, model: str) -> str:
     return before
 
 
+#: The held-out split the data stage asks for: this share of the cases, and at least this many.
+MIN_TEST_SHARE = 0.05
+MIN_TEST_CASES = 20
+#: SOP-step cases kept per scenario drawn, however few alerts the faults led to (see ``balance``).
+MIN_SOP_PER_SCENARIO = 6
+
+
 def _fmt(seconds: float) -> str:
     seconds = max(0, int(seconds))
     return f"{seconds // 60} min {seconds % 60:02d} s" if seconds >= 60 else f"{seconds} s"
@@ -301,15 +308,31 @@ class Adapter:
         def progress(i, n, name, state, kept):
             bar.update(i, f"{name}: {state}, {kept} cases")
 
-        manifest, stats = generate(self.loaded, spec, out, c.scenarios, seed=c.seed, progress=progress)
+        # Suites go to train / validation / test by a hash of their name, so a few dozen scenarios
+        # can leave the test split nearly empty: draw more (the first draws stay the same) until
+        # it holds MIN_TEST_SHARE of the cases and at least MIN_TEST_CASES, up to 4x the scenarios.
+        n = c.scenarios
+        while True:
+            shutil.rmtree(out, ignore_errors=True)
+            manifest, stats = generate(
+                self.loaded, spec, out, n, seed=c.seed, progress=progress, min_sop=MIN_SOP_PER_SCENARIO * n
+            )
+            split = {"train": 0, "validation": 0, "test": 0}
+            for name, k in manifest.suites.items():
+                split[split_of(name)] += k
+            total = sum(split.values())
+            enough = split["test"] >= max(MIN_TEST_CASES, MIN_TEST_SHARE * total) and split["train"] > 0
+            if enough or n >= 4 * c.scenarios:
+                break
+            n = min(4 * c.scenarios, n + max(1, c.scenarios // 2))
+            bar.close()
+            self.log(f"  {split['test']} test cases of {total}: drawing {n} scenarios")
+            bar = Progress("adapt: data", n, unit=" scenarios")
         bar.close()
-        self.state.rates["scenario_s"] = (time.monotonic() - t) / max(1, c.scenarios)
-        split = {"train": 0, "validation": 0, "test": 0}
-        for name, n in manifest.suites.items():
-            split[split_of(name)] += n
+        self.state.rates["scenario_s"] = (time.monotonic() - t) / max(1, n)
         if split["test"] == 0 or split["train"] == 0:
             raise AdaptError(
-                f"{c.scenarios} scenarios gave no {'test' if split['test'] == 0 else 'train'} suites "
+                f"{n} scenarios gave no {'test' if split['test'] == 0 else 'train'} suites "
                 f"(split {split}); use more --scenarios"
             )
         return {
@@ -319,6 +342,7 @@ class Adapter:
             "train_cases": split["train"],
             "validation_cases": split["validation"],
             "test_cases": split["test"],
+            "scenarios": n,
             "failed_scenarios": stats.failures[:10],
             "summary": f"{manifest.counts['total']['cases']} cases ({split['train']} train, {split['test']} test)",
         }

@@ -81,6 +81,7 @@ class Episode:
         audit_key: bytes | None = None,
         gateway_policy: dict[str, str] | None = None,
         decide_on: str | None = None,
+        repeat_s: float | None = None,
     ) -> None:
         """``on_progress(phase, plant_seconds, decisions, agent)`` is called before the plan
         (``planning``), before each decision (``deciding``, with the agent id) and after each
@@ -92,7 +93,7 @@ class Episode:
         passes the twin's gateway; with a run directory its audit log is ``audit.jsonl``
         (HMAC-SHA256 with ``audit_key``); ``gateway_policy`` overrides the plant's policy
         per risk level. ``decide_on``: every operator's ``decide_on`` over the plant's
-        (``every_event`` / ``sop_events``)."""
+        (``every_event`` / ``sop_events``); ``repeat_s``: every operator's ``repeat_s``."""
         from services.observer import Observer
         from services.twin_mujoco import Twin
         from shopfloor.eventlog import EventLog
@@ -125,6 +126,7 @@ class Episode:
                 renderer,
                 request_ids=lambda a=a: f"{a}-{next(counter)}",
                 decide_on=decide_on,
+                repeat_s=repeat_s,
             )
             for a, ag in self.plant.agents.items()
             if ag.role == "operator"

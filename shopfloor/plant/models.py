@@ -401,6 +401,14 @@ class Agent(_Strict):
         "others are still shown in the prompt, they only start no decision of their own (the SOP "
         "says nothing is to be done on them).",
     )
+    repeat_s: float = Field(
+        0.0,
+        ge=0,
+        description="An event just like one (same module, rule and text) that started a decision "
+        "less than this many plant seconds before starts no decision of its own; it is still shown "
+        "in the prompt. A chattering sensor's edges then cost one decision per window instead of "
+        "one each, and the agent still sees them pile up in its log. 0: off (every event decides).",
+    )
     after_alert: Literal["hold", "continue"] = Field(
         "hold",
         description="What an operator does after its own alert was sent: hold (decide nothing more "
