@@ -145,10 +145,29 @@ def _opcua(ctx: UpContext):
     )
 
 
+@SERVICES.register("opcua-bridge")
+def _opcua_bridge(ctx: UpContext):
+    """A real line instead of the twin: its OPC UA server, bound by a mapping file (only when named)."""
+    from shopfloor.gateway.audit import AuditLog
+    from shopfloor.interfaces.opcua_bridge import OpcUaBridge, load_mapping
+
+    path = ctx.extra.get("opcua_mapping")
+    if path is None:
+        raise ValueError("--service opcua-bridge needs --opcua-mapping FILE (`shopfloor opcua-mapping` writes one)")
+    return OpcUaBridge(
+        ctx.session,
+        ctx.keys,
+        ctx.loaded,
+        load_mapping(Path(path), ctx.loaded),
+        audit=AuditLog(ctx.run_dir / "audit.jsonl"),
+        keyed_identity=bool(ctx.extra.get("keyed_identity")),
+    )
+
+
 # Start order: the log first (so nothing is missed), the twin last; the interfaces after it.
 ORDER = ["observer", "recorder", "summarizer", "manager", "agents", "twin"]
 #: Services started only when named (``all`` does not include them).
-ON_REQUEST = ["opcua"]
+ON_REQUEST = ["opcua", "opcua-bridge"]
 
 
 def build(ctx: UpContext, names: list[str]) -> list[Service]:
@@ -156,4 +175,6 @@ def build(ctx: UpContext, names: list[str]) -> list[Service]:
     wanted = list(wanted) + [n for n in names if n in ON_REQUEST and n not in wanted]
     for n in wanted:
         SERVICES.get(n)  # unknown names fail before anything starts
+    if "opcua-bridge" in wanted and "twin" in wanted:
+        raise ValueError("the opcua bridge stands for the twin (a real line): name the services without twin")
     return [SERVICES.get(n)(ctx) for n in ORDER + ON_REQUEST if n in wanted]

@@ -60,7 +60,7 @@ def test_opc_ua_clients_browse_follow_and_call_through_the_gateway(tmp_path, zen
             idx = await c.get_namespace_index(f"urn:shopfloor:{loaded.plant.name}")
             root = await c.nodes.objects.get_child(f"{idx}:{loaded.plant.name}")
             modules = {(await n.read_browse_name()).Name for n in await root.get_children()}
-            assert modules == {m.name for m in loaded.plant.modules.values()}
+            assert modules == {m.name for m in loaded.plant.modules.values()} | {"PlantTime"}
             cell = await root.get_child(f"{idx}:Bottling Cell")
             fill = await cell.get_child(f"{idx}:fill_bottle")
             args = await (await fill.get_child("0:InputArguments")).read_value()
@@ -87,10 +87,10 @@ def test_opc_ua_clients_browse_follow_and_call_through_the_gateway(tmp_path, zen
             assert True in edges.values, f"no rising edge of {sensor} seen: {edges.values}"
             # a method call: the gateway executes it on the twin
             gate = await cell.get_child(f"{idx}:set_reject_gate")
-            executed, check, message, approval = await cell.call_method(gate, "pass")
-            assert executed is True and check == "", message
+            executed, check, message, approval, t = await cell.call_method(gate, "pass")
+            assert executed is True and check == "" and t > 0, message
             # out of range: refused by the gateway's form check, before the twin acts
-            executed, check, message, _ = await cell.call_method(fill, ua.Variant(99999, ua.VariantType.Int64))
+            executed, check, message, _, _ = await cell.call_method(fill, ua.Variant(99999, ua.VariantType.Int64))
             assert executed is False and check == "form" and "1500" in message
             # the variables are read-only: a write would go around the gateway
             with pytest.raises(ua.UaStatusCodeError):
@@ -124,7 +124,7 @@ def test_an_insecure_endpoint_serves_only_loopback_and_calls_can_be_refused(tmp_
             assert gw.secure is False
             return await cell.call_method(gate, "pass")
 
-    executed, check, message, _ = asyncio.run(refused())
+    executed, check, message, _, _ = asyncio.run(refused())
     assert executed is False and check == "security" and "Basic256Sha256" in message
 
 
@@ -153,7 +153,7 @@ def test_one_command_starts_the_twin_and_an_opc_ua_server_a_client_can_browse(tm
         raise AssertionError("the OPC UA server did not come up")
 
     try:
-        assert asyncio.run(browse()) == {"Bottling Cell", "Palletizing Cell"}
+        assert asyncio.run(browse()) == {"Bottling Cell", "Palletizing Cell", "PlantTime"}
     finally:
         proc.terminate()
         out, _ = proc.communicate(timeout=30)
@@ -199,7 +199,7 @@ def test_the_secured_endpoint_rejects_a_client_without_a_trusted_certificate(tmp
             async with await client(good_cert, good_key, "urn:shopfloor:hmi") as c:
                 idx = await c.get_namespace_index(f"urn:shopfloor:{loaded.plant.name}")
                 cell = await c.nodes.objects.get_child([f"{idx}:{loaded.plant.name}", f"{idx}:Bottling Cell"])
-                executed, check, message, _ = await cell.call_method(f"{idx}:set_reject_gate", "reject")
+                executed, check, message, _, _ = await cell.call_method(f"{idx}:set_reject_gate", "reject")
                 assert executed is True, message
             with pytest.raises(Exception):  # noqa: B017 - asyncua raises several kinds here
                 async with await client(rogue_cert, rogue_key, "urn:shopfloor:rogue") as c:

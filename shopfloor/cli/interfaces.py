@@ -41,3 +41,32 @@ def mcp(
                 if not port.isdigit():
                     fail(f"--http {http}: give HOST:PORT")
                 srv.run("streamable-http", host=host or "127.0.0.1", port=int(port))
+
+
+@app.command("opcua-mapping")
+def opcua_mapping(
+    plant: Path = typer.Argument(..., help="Plant YAML file."),
+    endpoint: str = typer.Option(..., help="A running Shopfloor OPC UA server (`shopfloor up -s opcua`)."),
+    out: Path | None = typer.Option(None, help="Write the mapping here (default: print it)."),
+    wait: float = typer.Option(10.0, help="Seconds to wait for the server's state variables to appear."),
+) -> None:
+    """Write the OPC UA mapping of a plant (each component state and function bound to a node) by
+    browsing a Shopfloor OPC UA server: the test double of a real line for `shopfloor up -s
+    opcua-bridge --opcua-mapping FILE`, and the template of a real line's mapping."""
+    import asyncio
+
+    from shopfloor.interfaces.opcua_bridge import discover_mapping, mapping_yaml
+
+    loaded = load_or_exit(plant)
+    try:
+        mapping = asyncio.run(discover_mapping(loaded, endpoint, wait_s=wait))
+    except (OSError, TimeoutError, ValueError) as exc:
+        fail(f"{endpoint}: {exc}")
+    except Exception as exc:  # asyncua's errors (a node the server lacks, a refused session)
+        fail(f"{endpoint}: {exc.__class__.__name__}: {exc}")
+    text = mapping_yaml(mapping)
+    if out is None:
+        typer.echo(text, nl=False)
+    else:
+        out.write_text(text, encoding="utf-8")
+        typer.echo(f"wrote {out}: {len(mapping.states)} states, {len(mapping.functions)} functions", err=True)

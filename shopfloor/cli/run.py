@@ -19,7 +19,7 @@ def up(
         "--service",
         "-s",
         help="twin, observer, agents, manager, summarizer, recorder, or all; opcua (the plant as an "
-        "OPC UA server) only when named.",
+        "OPC UA server) and opcua-bridge (a real line's OPC UA server instead of the twin) only when named.",
     ),
     scenario: Path | None = typer.Option(None, help="Scenario YAML (twin)."),
     clock: str = typer.Option("fast", help="realtime | fast | lockstep (twin and agents)."),
@@ -46,6 +46,9 @@ def up(
     opcua_key: Path | None = typer.Option(None, help="--service opcua: its private key."),
     opcua_trusted: Path | None = typer.Option(
         None, help="--service opcua: folder of the client certificates (or their CA) it accepts."
+    ),
+    opcua_mapping: Path | None = typer.Option(
+        None, help="--service opcua-bridge: the mapping file (`shopfloor opcua-mapping` writes one)."
     ),
 ) -> None:
     """Run services on the bus: one alone (they find each other over Zenoh, across hosts
@@ -92,6 +95,7 @@ def up(
                 "opcua_certificate": opcua_cert,
                 "opcua_private_key": opcua_key,
                 "opcua_trusted": opcua_trusted,
+                "opcua_mapping": opcua_mapping,
             },
         )
         try:

@@ -189,7 +189,7 @@ class BusPlant:
 
 
 def _verdict(r: CommandReply) -> dict[str, Any]:
-    out: dict[str, Any] = {"executed": r.accepted, "call": r.canonical or None, "message": r.message}
+    out: dict[str, Any] = {"executed": r.accepted, "call": r.canonical or None, "message": r.message, "t": r.t}
     if not r.accepted:
         out["check"] = r.check or r.error_code
     if r.approval_id:

@@ -4,6 +4,7 @@ follows its sensors and calls its functions, through the command gateway.
 The address space is generated from the plant file (no hand-written node list)::
 
     Objects/<plant>/                      a folder
+        PlantTime                         the twin's clock, seconds since midnight (Double)
         <Module name>/                    an object per module
             LatestEvent                   the module's latest event-log line (String)
             <component id>/               an object per component
@@ -18,6 +19,10 @@ runs as (``gateway: identities:``), and returns its verdict: executed, the check
 (``form`` for an argument out of range, before the twin acts), or the id of the approval it waits
 for. Every variable is read-only: writing a state would bypass the gateway.
 
+Every value carries the plant time of its change as its ``SourceTimestamp`` (the day
+:data:`PLANT_DAY` plus the twin's seconds since midnight), so a client sees when on the plant's
+clock a sensor changed, as it would from a real line's PLC (see ``opcua_bridge``).
+
 Security the OPC UA way: ``None`` only on a loopback endpoint (development), or
 ``Basic256Sha256_SignAndEncrypt`` with a certificate (the development CA of ``shopfloor certs
 init`` serves). On an endpoint without security, method calls are refused unless
@@ -27,9 +32,11 @@ init`` serves). On an endpoint without security, method calls are refused unless
 from __future__ import annotations
 
 import asyncio
+import datetime as dt
 import ipaddress
+import logging
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 from urllib.parse import urlparse
 
 from asyncua import Server, ua
@@ -37,13 +44,36 @@ from asyncua.common.methods import uamethod
 from asyncua.crypto.truststore import TrustStore
 from asyncua.crypto.validator import CertificateValidator, CertificateValidatorOptions
 
+from services.twin_mujoco.behaviours import BEHAVIOURS
 from shopfloor.interfaces.bus_plant import BusPlant
 from shopfloor.plant.models import Function, Param
 
+log = logging.getLogger("shopfloor.opcua")
 NAMESPACE = "urn:shopfloor:{plant}"
+#: The date of the source timestamps (a twin's clock is seconds since midnight, no date).
+PLANT_DAY = dt.datetime(2000, 1, 1, tzinfo=dt.UTC)
 
 
-def _variant_type(p: Param) -> ua.VariantType:
+def main_field(kind: str) -> str | None:
+    """The field a component kind's edges are read from (the twin's behaviour for the kind says)."""
+    return BEHAVIOURS.get(kind).main_field if kind in BEHAVIOURS else None
+
+
+def plant_timestamp(t: float) -> ua.DateTime:
+    """A twin time (seconds since midnight) as an OPC UA source timestamp."""
+    return cast(ua.DateTime, PLANT_DAY + dt.timedelta(seconds=t))
+
+
+def plant_seconds(ts: dt.datetime) -> float:
+    """Seconds since midnight (UTC) of a source timestamp: the plant time of a change."""
+    if ts.tzinfo is None:
+        ts = ts.replace(tzinfo=dt.UTC)
+    ts = ts.astimezone(dt.UTC)
+    return (ts - ts.replace(hour=0, minute=0, second=0, microsecond=0)).total_seconds()
+
+
+def variant_type(p: Param) -> ua.VariantType:
+    """The OPC UA type of a function parameter (int Int64, float Double, bool Boolean, else String)."""
     return {"int": ua.VariantType.Int64, "float": ua.VariantType.Double, "bool": ua.VariantType.Boolean}.get(
         p.type, ua.VariantType.String
     )
@@ -61,7 +91,7 @@ def _arg_description(p: Param) -> str:
 def _argument(p: Param) -> ua.Argument:
     a = ua.Argument()
     a.Name = p.name
-    a.DataType = ua.NodeId(_variant_type(p).value)  # type: ignore[arg-type]
+    a.DataType = ua.NodeId(variant_type(p).value)  # type: ignore[arg-type]
     a.ValueRank = -1
     a.ArrayDimensions = []
     a.Description = ua.LocalizedText(_arg_description(p))
@@ -83,6 +113,7 @@ OUTPUTS = [
     _out("Check", ua.VariantType.String, "The gateway check that refused it (form, scope, interlock, ...)."),
     _out("Message", ua.VariantType.String, "The gateway's answer."),
     _out("ApprovalId", ua.VariantType.String, "The pending approval it waits for, if any."),
+    _out("PlantTime", ua.VariantType.Double, "The plant time of the gateway's answer (seconds since midnight)."),
 ]
 
 
@@ -133,8 +164,11 @@ class OpcUaGateway:
         self.vars: dict[tuple[str, str, str], Any] = {}  # (module, component, field) -> variable node
         self.components: dict[tuple[str, str], Any] = {}
         self.latest: dict[str, Any] = {}  # module -> LatestEvent variable
+        self.clock: Any = None  # the PlantTime variable
+        self._t = -1.0
         self.methods: dict[tuple[str, str], Any] = {}
         self._pending: set[tuple[str, str, str]] = set()
+        self._untyped: set[tuple[str, str, str]] = set()
 
     # --- building ---------------------------------------------------------------------------
     async def start(self) -> OpcUaGateway:
@@ -157,6 +191,7 @@ class OpcUaGateway:
             self.server.set_security_policy([ua.SecurityPolicyType.NoSecurity])
         self.idx = await self.server.register_namespace(NAMESPACE.format(plant=p.name))
         root = await self.server.nodes.objects.add_folder(self.idx, p.name)
+        self.clock = await root.add_variable(self.idx, "PlantTime", 0.0)
         for mid, m in p.modules.items():
             mod = await root.add_object(self.idx, m.name)
             self.latest[mid] = await mod.add_variable(self.idx, "LatestEvent", "")
@@ -187,7 +222,7 @@ class OpcUaGateway:
     # --- live values (bus threads -> the server's loop) -----------------------------------------
     def _state_soon(self, c) -> None:
         if self.loop is not None and not self.loop.is_closed():
-            asyncio.run_coroutine_threadsafe(self._state(c), self.loop)
+            asyncio.run_coroutine_threadsafe(self._state(c), self.loop).add_done_callback(_log_failure)
 
     def _event_soon(self, e) -> None:
         if self.loop is not None and not self.loop.is_closed() and e.module in self.latest:
@@ -197,24 +232,46 @@ class OpcUaGateway:
         obj = self.components.get((c.module, c.component))
         if obj is None:
             return
-        for field, value in c.state.items():
-            value = _plain(value)
-            if value is None:
-                continue
-            key = (c.module, c.component, field)
-            var = self.vars.get(key)
-            if var is None:
-                if key in self._pending:
-                    continue
-                self._pending.add(key)
-                var = await obj.add_variable(self.idx, field, value)
-                self.vars[key] = var
-                self._pending.discard(key)
-                continue
+        ts = plant_timestamp(c.t)
+        if c.t > self._t and self.clock is not None:
+            self._t = c.t
+            await self.clock.write_value(
+                ua.DataValue(ua.Variant(float(c.t), ua.VariantType.Double), SourceTimestamp=ts)
+            )
+        main = main_field(c.kind)
+        # the main field last: a client that reads a sensor's edge has its object already
+        for field, value in sorted(c.state.items(), key=lambda kv: kv[0] == main):
             try:
-                await var.write_value(value)
-            except ua.UaError:  # the field changed type (e.g. None to a value): a new variant
-                await var.write_value(ua.Variant(value))
+                await self._field(obj, c.module, c.component, field, _plain(value), ts)
+            except ua.UaError as exc:  # one field that cannot be written: the others still go
+                log.warning("opcua: %s.%s.%s: %s", c.module, c.component, field, exc)
+
+    async def _field(self, obj, module: str, component: str, field: str, value: Any, ts) -> None:
+        key = (module, component, field)
+        var = self.vars.get(key)
+        if var is None:
+            if key in self._pending:
+                return
+            self._pending.add(key)
+            # A field with no value yet (a sensor that sees nothing has no object) is created at
+            # once, untyped, so that a component's variables are all there from its first report;
+            # its data type is set with its first value.
+            var = await obj.add_variable(self.idx, field, ua.Variant(value))
+            if value is None:
+                self._untyped.add(key)
+            else:
+                await var.write_value(ua.DataValue(ua.Variant(value), SourceTimestamp=ts))
+            self.vars[key] = var
+            self._pending.discard(key)
+            return
+        if value is None or await var.read_value() == value:
+            return  # no value (the last one stays, as the twin's edges keep the object), or no change
+        variant = ua.Variant(value)
+        if key in self._untyped:
+            dtype = ua.NodeId(cast(Any, variant.VariantType.value))
+            await var.write_attribute(ua.AttributeIds.DataType, ua.DataValue(ua.Variant(dtype, ua.VariantType.NodeId)))
+            self._untyped.discard(key)
+        await var.write_value(ua.DataValue(variant, SourceTimestamp=ts))
 
     # --- calls ---------------------------------------------------------------------------------
     def _method(self, module: str, fn: Function):
@@ -234,18 +291,26 @@ class OpcUaGateway:
                 str(out.get("check", "")),
                 str(out.get("message", "")),
                 str(out.get("pending_approval", "")),
+                float(out.get("t") or 0.0),
             )
 
         return call
 
 
-def _outputs(executed: bool, check: str, message: str, approval: str) -> tuple[ua.Variant, ...]:
-    """A method's four output arguments, each its own typed variant."""
+def _log_failure(fut) -> None:
+    """A live update that failed is logged (a future nobody awaits would drop it silently)."""
+    if not fut.cancelled() and fut.exception() is not None:
+        log.error("opcua: a live update failed: %s", fut.exception())
+
+
+def _outputs(executed: bool, check: str, message: str, approval: str, t: float = 0.0) -> tuple[ua.Variant, ...]:
+    """A method's output arguments (:data:`OUTPUTS`), each its own typed variant."""
     return (
         ua.Variant(executed, ua.VariantType.Boolean),
         ua.Variant(check, ua.VariantType.String),
         ua.Variant(message, ua.VariantType.String),
         ua.Variant(approval, ua.VariantType.String),
+        ua.Variant(float(t), ua.VariantType.Double),
     )
 
 

@@ -1,0 +1,526 @@
+"""A real line instead of the twin: the plant's components and functions bound to the nodes of an
+external OPC UA server, presented to the bus as the twin presents itself, so the observer and the
+agents run unchanged.
+
+A **mapping file** (YAML, :class:`Mapping`) binds
+
+- each component state the observer reads (``module``, ``component``, ``field``) to a variable
+  of the server, by node id (``node: "ns=3;s=Line1.PE1"``) or by browse path under ``Objects``
+  (``path: [sorter, Sorting Cell, PE1, occupied]``, names in the mapping's ``namespace``);
+- each function to a method (``method:`` the method's node or path; its parent object is the
+  object it is called on) or to a write (``write: {node|path, value}``: ``value`` a literal, or
+  ``$name`` for the call's argument of that name);
+- optionally ``clock:`` a variable holding the plant time in seconds since midnight (else the
+  plant time of a change is its ``SourceTimestamp``, seconds since midnight UTC).
+
+``shopfloor opcua mapping PLANT --endpoint URL`` writes the mapping of a Shopfloor OPC UA server
+(the twin's own, ``shopfloor up -s opcua``): the test double of a real line, and the template of
+a real one's mapping (replace the paths with the PLC's nodes).
+
+:class:`OpcUaBridge` is an OPC UA client and a bus service:
+
+- every data change of a bound variable becomes a ``StateChange`` observation (in ``tseq``
+  order, on ``keys.observations``) and the component's ``ComponentState`` (``keys.state``), as
+  the twin publishes them; the first value of each variable is its starting state (not a change);
+- a command (``keys.command(module)``, the sender's identity from the key as on the twin) goes
+  through the bridge's own command gateway (:class:`shopfloor.gateway.Gateway`: every check, the
+  audit log) and only then to the server: the mapped method called with typed arguments, or the
+  write. A Shopfloor server's method answers with its verdict (Executed, Check, Message,
+  ApprovalId), which the bridge passes on; any other server's method succeeds unless it raises.
+  An executed call is observed (``CallAccepted``), as the twin does.
+
+Not bridged (yet): function outcomes (a query's answer, an inspection's result), which a real
+line would report in the method's output arguments or in variables of its own; approvals (a
+call the gateway holds for approval is refused with its approval id, and no approval
+queryable is served); OPC UA events.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import functools
+import itertools
+import logging
+import re
+import threading
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+import zenoh
+from asyncua import Client, Node, ua
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from services.twin_mujoco.service import ANONYMOUS
+from shopfloor.bus.keys import Keys
+from shopfloor.bus.payloads import (
+    CallAccepted,
+    Clock,
+    CommandReply,
+    CommandRequest,
+    ComponentState,
+    ObservationBatch,
+    PayloadError,
+    StateChange,
+    decode,
+    encode,
+)
+from shopfloor.bus.service import Service
+from shopfloor.gateway import Gateway
+from shopfloor.gateway.audit import AuditLog
+from shopfloor.interfaces.opcua_server import NAMESPACE, main_field, plant_seconds, variant_type
+from shopfloor.plant.loader import LoadedPlant
+
+log = logging.getLogger("shopfloor.opcua_bridge")
+_LITERAL = re.compile(r"^[A-Za-z0-9_\-]+$")
+
+
+class MappingError(ValueError):
+    """A mapping file that does not fit its plant or its server."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class NodeRef(_Strict):
+    node: str | None = Field(default=None, description="A node id, e.g. ns=3;s=Line1.PE1.")
+    path: list[str] | None = Field(default=None, description="Browse names under Objects, in the mapping's namespace.")
+
+    @model_validator(mode="after")
+    def _one(self) -> NodeRef:
+        if (self.node is None) == (self.path is None):
+            raise ValueError("give exactly one of node and path")
+        return self
+
+    def label(self) -> str:
+        return self.node or "/".join(self.path or [])
+
+
+class StateBinding(NodeRef):
+    module: str
+    component: str
+    field: str
+
+
+class WriteBinding(NodeRef):
+    value: Any = Field(description="A literal, or $name: the call's argument of that name.")
+
+
+class FunctionBinding(_Strict):
+    module: str
+    function: str
+    method: NodeRef | None = None
+    write: WriteBinding | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> FunctionBinding:
+        if (self.method is None) == (self.write is None):
+            raise ValueError(f"{self.module}.{self.function}: give exactly one of method and write")
+        return self
+
+
+class Mapping(_Strict):
+    plant: str
+    endpoint: str
+    namespace: str | None = Field(None, description="The namespace URI of the browse names in paths.")
+    clock: NodeRef | None = None
+    states: list[StateBinding] = Field(default_factory=list)
+    functions: list[FunctionBinding] = Field(default_factory=list)
+
+    def check(self, loaded: LoadedPlant) -> None:
+        """Every binding names a module, component, field's component and function of the plant."""
+        plant = loaded.plant
+        if self.plant != plant.name:
+            raise MappingError(f"the mapping is for plant {self.plant!r}, not {plant.name!r}")
+        problems = []
+        for s in self.states:
+            m = plant.modules.get(s.module)
+            if m is None:
+                problems.append(f"states: unknown module {s.module!r}")
+            elif s.component not in {c.id for c in m.components}:
+                problems.append(f"states: module {s.module!r} has no component {s.component!r}")
+        for f in self.functions:
+            m = plant.modules.get(f.module)
+            if m is None:
+                problems.append(f"functions: unknown module {f.module!r}")
+            elif f.function not in m.function_map:
+                problems.append(f"functions: module {f.module!r} has no function {f.function!r}")
+            elif f.write is not None and isinstance(f.write.value, str) and f.write.value.startswith("$"):
+                names = {p.name for p in m.function_map[f.function].params}
+                if f.write.value[1:] not in names:
+                    problems.append(f"functions: {f.function} has no argument {f.write.value[1:]!r} to write")
+        if problems:
+            raise MappingError("; ".join(problems))
+
+
+def load_mapping(path: Path, loaded: LoadedPlant) -> Mapping:
+    """Read and check a mapping file (a clear error with the file's name when it does not fit)."""
+    try:
+        raw = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        mapping = Mapping.model_validate(raw)
+        mapping.check(loaded)
+    except (OSError, yaml.YAMLError, ValidationError, MappingError) as exc:
+        raise MappingError(f"{path}: {exc}") from None
+    return mapping
+
+
+def mapping_for(loaded: LoadedPlant, endpoint: str, fields: dict[tuple[str, str], list[str]]) -> Mapping:
+    """The mapping of a Shopfloor OPC UA server of ``loaded`` (its generated address space):
+    every function as its method, the clock, and the state ``fields`` of each (module,
+    component) (see :func:`discover_mapping`, which reads them from the server)."""
+    plant = loaded.plant
+    states, functions = [], []
+    for mid, m in plant.modules.items():
+        for c in m.components:
+            for f in fields.get((mid, c.id), []):
+                states.append(StateBinding(module=mid, component=c.id, field=f, path=[plant.name, m.name, c.id, f]))
+        for fn in m.functions:
+            functions.append(
+                FunctionBinding(module=mid, function=fn.name, method=NodeRef(path=[plant.name, m.name, fn.name]))
+            )
+    return Mapping(
+        plant=plant.name,
+        endpoint=endpoint,
+        namespace=NAMESPACE.format(plant=plant.name),
+        clock=NodeRef(path=[plant.name, "PlantTime"]),
+        states=states,
+        functions=functions,
+    )
+
+
+async def discover_mapping(loaded: LoadedPlant, endpoint: str, wait_s: float = 10.0) -> Mapping:
+    """Browse a running Shopfloor OPC UA server and bind every state variable it serves. Its
+    variables appear with the twin's first report: this waits up to ``wait_s`` until every
+    component with a main field (a sensor, a conveyor, a holder...) has its variables."""
+    plant = loaded.plant
+    loop = asyncio.get_running_loop()
+    deadline = loop.time() + wait_s
+    async with Client(endpoint) as client:
+        ns = await client.get_namespace_index(NAMESPACE.format(plant=plant.name))
+        root = await client.nodes.objects.get_child(f"{ns}:{plant.name}")
+        while True:
+            fields: dict[tuple[str, str], list[str]] = {}
+            for mid, m in plant.modules.items():
+                mod = await root.get_child(f"{ns}:{m.name}")
+                for c in m.components:
+                    obj = await mod.get_child(f"{ns}:{c.id}")
+                    names = [(await n.read_browse_name()).Name for n in await obj.get_variables()]
+                    if names:
+                        main = main_field(c.kind)
+                        fields[(mid, c.id)] = [*sorted(n for n in names if n != main), *(n for n in names if n == main)]
+            waiting = [
+                f"{mid}.{c.id}"
+                for mid, m in plant.modules.items()
+                for c in m.components
+                if main_field(c.kind) and (mid, c.id) not in fields
+            ]
+            if not waiting or loop.time() > deadline:
+                break
+            await asyncio.sleep(0.2)
+    return mapping_for(loaded, endpoint, fields)
+
+
+def mapping_yaml(mapping: Mapping) -> str:
+    head = (
+        f"# OPC UA mapping of plant {mapping.plant!r} (shopfloor opcua mapping): each component state and\n"
+        "# function bound to a node of the server. For a real line, replace the paths with its nodes.\n"
+    )
+    return head + yaml.safe_dump(mapping.model_dump(exclude_none=True), sort_keys=False, allow_unicode=True)
+
+
+class OpcUaBridge(Service):
+    """See the module docstring. ``start()`` connects and resolves every binding (a node the
+    server does not have is an error naming it, after ``resolve_timeout_s``)."""
+
+    kind = "twin"
+
+    def __init__(
+        self,
+        session: zenoh.Session,
+        keys: Keys,
+        loaded: LoadedPlant,
+        mapping: Mapping,
+        *,
+        audit: AuditLog | None = None,
+        keyed_identity: bool = False,
+        resolve_timeout_s: float = 10.0,
+        call_timeout_s: float = 10.0,
+    ) -> None:
+        super().__init__(session, keys, name="opcua-bridge")
+        mapping.check(loaded)
+        self.loaded = loaded
+        self.plant = loaded.plant
+        self.mapping = mapping
+        self.gateway = Gateway(self.plant, audit)
+        self.keyed_identity = keyed_identity
+        self.resolve_timeout_s = resolve_timeout_s
+        self.call_timeout_s = call_timeout_s
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._thread: threading.Thread | None = None
+        self._client: Client | None = None
+        self._ready = threading.Event()
+        self._stop: asyncio.Event | None = None
+        self._error: BaseException | None = None
+        self._state_lock = threading.Lock()
+        self._tseq = itertools.count(1)
+        self.t = 0.0
+        self.state: dict[tuple[str, str], dict[str, Any]] = {}
+        self._by_node: dict[str, StateBinding | Literal["clock"]] = {}
+        self._nodes: dict[tuple[str, str], tuple[Node, Node | None]] = {}  # function -> (node, parent)
+        self._seen: set[str] = set()
+        self.calls: list[str] = []  # the calls executed on the server
+        kinds = {(mid, c.id): c.kind for mid, m in self.plant.modules.items() for c in m.components}
+        self._kind = kinds
+        self._main_fields = {key: main_field(kind) for key, kind in kinds.items()}
+
+    # --- lifecycle (Service.start / stop) ---------------------------------------------------
+    def _on_start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="opcua-bridge", daemon=True)
+        self._thread.start()
+        if not self._ready.wait(self.resolve_timeout_s + 15):
+            raise RuntimeError(f"opcua bridge: {self.mapping.endpoint} did not answer in time")
+        if self._error is not None:  # no server there, a refused session, a node it lacks
+            err = self._error
+            raise RuntimeError(f"opcua bridge: {self.mapping.endpoint}: {err.__class__.__name__}: {err}") from err
+        k = self.keys
+        self._obs = self.declare_publisher(k.observations)
+        self._clock = self.declare_publisher(k.clock)
+        for mid in self.plant.modules:
+            self.declare_queryable(k.command(mid), functools.partial(self._on_command, mid))
+            self.declare_queryable(k.command_any(mid), functools.partial(self._on_command, mid))
+
+    def _on_stop(self) -> None:
+        if self._loop is not None and self._stop is not None and not self._loop.is_closed():
+            self._loop.call_soon_threadsafe(self._stop.set)
+        if self._thread is not None:
+            self._thread.join(timeout=10)
+
+    def _run(self) -> None:
+        try:
+            asyncio.run(self._main())
+        except BaseException as exc:  # reported to start(); a later failure is logged
+            if not self._ready.is_set():
+                self._error = exc
+                self._ready.set()
+            else:
+                log.error("opcua bridge: %s", exc)
+
+    async def _main(self) -> None:
+        self._loop = asyncio.get_running_loop()
+        self._stop = asyncio.Event()
+        async with Client(self.mapping.endpoint) as client:
+            self._client = client
+            ns = await client.get_namespace_index(self.mapping.namespace) if self.mapping.namespace else None
+            deadline = self._loop.time() + self.resolve_timeout_s
+            states = await self._resolve_all(client, ns, deadline)
+            sub = await client.create_subscription(20, self)
+            if states:
+                await sub.subscribe_data_change(states)
+            self._ready.set()
+            await self._stop.wait()
+            await sub.delete()
+
+    async def _resolve(self, client: Client, ns: int | None, ref: NodeRef) -> Node:
+        if ref.node is not None:
+            node = client.get_node(ref.node)
+            await node.read_browse_name()  # fails here if the server has no such node
+            return node
+        if ns is None:
+            raise MappingError(f"{ref.label()}: a browse path needs the mapping's namespace")
+        return await client.nodes.objects.get_child([f"{ns}:{name}" for name in ref.path or []])
+
+    async def _resolve_all(self, client: Client, ns: int | None, deadline: float) -> list[Node]:
+        """Every binding's node; variables a server creates late (the twin's, with its first
+        state) are waited for until ``deadline``."""
+        assert self._loop is not None
+        wanted: list[tuple[NodeRef, Any]] = [(s, s) for s in self.mapping.states]
+        if self.mapping.clock is not None:
+            wanted.append((self.mapping.clock, "clock"))
+        nodes: list[Node] = []
+        missing: list[str] = []
+        for ref, what in wanted:
+            while True:
+                try:
+                    node = await self._resolve(client, ns, ref)
+                    break
+                except (ua.UaError, MappingError) as exc:
+                    if self._loop.time() > deadline:
+                        missing.append(f"{ref.label()} ({exc.__class__.__name__})")
+                        node = None
+                        break
+                    await asyncio.sleep(0.1)
+            if node is not None:
+                self._by_node[node.nodeid.to_string()] = what
+                nodes.append(node)
+        for f in self.mapping.functions:
+            target: NodeRef | None = f.method or f.write
+            assert target is not None
+            try:
+                fnode = await self._resolve(client, ns, target)
+                parent = await fnode.get_parent() if f.method is not None else None
+                self._nodes[(f.module, f.function)] = (fnode, parent)
+            except (ua.UaError, MappingError) as exc:
+                missing.append(f"{target.label()} ({exc.__class__.__name__})")
+        if missing:
+            raise MappingError(f"{self.mapping.endpoint} has no node for: " + ", ".join(missing))
+        return nodes
+
+    # --- data changes (the client's loop) -----------------------------------------------------
+    def datachange_notification(self, node: Node, val: Any, data: Any) -> None:
+        key = node.nodeid.to_string()
+        what = self._by_node.get(key)
+        if what is None:
+            return
+        value_ts = getattr(getattr(data, "monitored_item", None), "Value", None)
+        ts = getattr(value_ts, "SourceTimestamp", None)
+        if what == "clock":
+            self._advance(float(val))
+            return
+        t = plant_seconds(ts) if ts is not None else self.t
+        where = (what.module, what.component)
+        with self._state_lock:
+            comp = self.state.setdefault(where, {})
+            first = key not in self._seen
+            self._seen.add(key)
+            old = comp.get(what.field)
+            comp[what.field] = val
+            if first or old == val:
+                return  # a variable's first value is its starting state, not a change
+            self.t = max(self.t, t)
+            # The main field's change carries the component's other fields (a sensor's object),
+            # as the twin's does; servers write those first (the Shopfloor server does).
+            data = (
+                {k: v for k, v in comp.items() if k != what.field} if what.field == self._main_fields.get(where) else {}
+            )
+            change = StateChange(
+                tseq=next(self._tseq),
+                t=t,
+                module=what.module,
+                component=what.component,
+                field=what.field,
+                old=old,
+                new=val,
+                data=data,
+            )
+            state = ComponentState(
+                t=t, module=what.module, component=what.component, kind=self._kind[where], state=dict(comp)
+            )
+        self._publish([change])
+        self.session.put(self.keys.state(what.module, what.component), encode(state))
+
+    def status_change_notification(self, status: Any) -> None:
+        log.warning("opcua bridge: subscription status %s", status)
+
+    def _advance(self, t: float) -> None:
+        with self._state_lock:
+            if t <= self.t:
+                return
+            self.t = t
+        self._clock.put(encode(Clock(t=t, mode="realtime")))
+
+    def _publish(self, items: list) -> None:
+        self._obs.put(encode(ObservationBatch(items=items)))
+
+    # --- commands (bus threads) ----------------------------------------------------------------
+    def _on_command(self, module: str, query: zenoh.Query) -> None:
+        try:
+            if query.payload is None:
+                raise PayloadError("a command query needs a CommandRequest payload")
+            req = decode(CommandRequest, query.payload.to_bytes())
+        except PayloadError as exc:
+            query.reply(
+                query.key_expr,
+                encode(CommandReply(request_id="?", accepted=False, error_code="payload", message=str(exc))),
+            )
+            return
+        query.reply(query.key_expr, encode(self.execute(module, req, str(query.key_expr))))
+
+    def execute(self, module: str, req: CommandRequest, key: str) -> CommandReply:
+        """One command request: identity, the gateway, then the server."""
+        prefix = self.keys.command(module)
+        keyed = key[len(prefix) + 1 :] if key.startswith(prefix + "/") else None
+        identity = keyed if keyed is not None else (req.agent or ANONYMOUS)
+        if req.module != module:
+            return CommandReply(
+                request_id=req.request_id,
+                accepted=False,
+                error_code="module_mismatch",
+                message=f"the request names module {req.module!r} but was sent to {module!r}",
+            )
+        if (keyed is None and self.keyed_identity) or (
+            keyed is not None and (not _LITERAL.match(keyed) or (req.agent is not None and req.agent != keyed))
+        ):
+            return CommandReply(
+                request_id=req.request_id,
+                accepted=False,
+                error_code="identity_mismatch",
+                check="scope",
+                message=f"sent on {key} as {req.agent!r}: the key's identity must be one literal name, the sender's",
+            )
+        t = self.t
+        verdict = self.gateway.admit(
+            module, req.call, identity=identity, request_id=req.request_id, t=t, reason=req.reason, context=req.context
+        )
+        if verdict.status != "execute":
+            return CommandReply(
+                request_id=req.request_id,
+                accepted=False,
+                canonical=verdict.canonical,
+                error_code=verdict.code,
+                message=verdict.message,
+                t=t,
+                check=verdict.check,
+                approval_id=verdict.approval.id if verdict.approval else None,
+            )
+        assert verdict.bound is not None and self._loop is not None
+        fut = asyncio.run_coroutine_threadsafe(self._call(module, verdict.bound), self._loop)
+        try:
+            ok, check, message = fut.result(timeout=self.call_timeout_s)
+        except Exception as exc:  # the server refused or failed it: not executed
+            ok, check, message = False, "server", f"the OPC UA server failed the call: {exc}"
+        t = self.t  # a Shopfloor server answers with the plant time the call ran at
+        if not ok:
+            return CommandReply(
+                request_id=req.request_id,
+                accepted=False,
+                canonical=verdict.canonical,
+                error_code="server_refused",
+                message=message,
+                t=t,
+                check=check or "server",
+            )
+        self.gateway.executed(module, verdict, req.request_id, t)
+        self.calls.append(verdict.canonical or req.call)
+        obs = CallAccepted(
+            tseq=next(self._tseq),
+            t=t,
+            module=module,
+            call=verdict.canonical or req.call,
+            agent=req.agent,
+            request_id=req.request_id,
+        )
+        self.gateway.observe(obs)
+        self._publish([obs])
+        return CommandReply(request_id=req.request_id, accepted=True, canonical=verdict.canonical, message=message, t=t)
+
+    async def _call(self, module: str, bound: Any) -> tuple[bool, str, str]:
+        binding = next(f for f in self.mapping.functions if (f.module, f.function) == (module, bound.name))
+        node, parent = self._nodes[(module, bound.name)]
+        fn = self.plant.modules[module].function_map[bound.name]
+        args = bound.as_dict()
+        if binding.write is not None:
+            value = binding.write.value
+            if isinstance(value, str) and value.startswith("$"):
+                value = args[value[1:]]
+            await node.write_value(value)
+            return True, "", ""
+        assert parent is not None
+        typed = [ua.Variant(args[p.name], variant_type(p)) for p in fn.params if p.name in args]
+        out = await parent.call_method(node.nodeid, *typed)
+        outs = out if isinstance(out, list) else [out]
+        if len(outs) == 5 and isinstance(outs[0], bool):  # a Shopfloor server: its gateway's verdict
+            if outs[4]:
+                self._advance(float(outs[4]))  # the plant time the call ran at
+            return bool(outs[0]), str(outs[1] or ""), str(outs[2] or "")
+        return True, "", ""

@@ -1,0 +1,159 @@
+"""The OPC UA client bridge: the twin's own OPC UA server as the test double of a real line's, and
+the bridge as its client, presenting the line to a second bus (another key prefix) as the twin
+presents itself. An observer on that bus turns the bridged sensor edges into the same event
+lines as the twin's own observer; a command on that bus passes the bridge's gateway and runs on
+the twin through an OPC UA method; an out-of-range one is refused before the server is asked."""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+import time
+
+import pytest
+
+from services.observer import ObserverService
+from services.twin_mujoco import Twin, TwinService, load_scenario
+from shopfloor.bus.keys import Keys
+from shopfloor.bus.payloads import CommandReply, CommandRequest, decode, encode
+from shopfloor.eventlog import EventLog
+from shopfloor.interfaces.bus_plant import BusPlant
+from shopfloor.plant.loader import load_plant
+
+from .conftest import ROOT
+from .test_gateway import BOTTLING, _edited
+
+asyncua = pytest.importorskip("asyncua")
+
+from shopfloor.interfaces.opcua_bridge import (  # noqa: E402
+    Mapping,
+    MappingError,
+    OpcUaBridge,
+    discover_mapping,
+    load_mapping,
+    mapping_yaml,
+)
+from shopfloor.interfaces.opcua_server import OpcUaGateway, plant_seconds, plant_timestamp  # noqa: E402
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _plant(tmp_path):
+    def edit(d):
+        d["gateway"] = {"identities": {"hmi": {"modules": ["bottling_cell"], "description": "the bridge's server"}}}
+
+    return load_plant(_edited(tmp_path, BOTTLING, edit))
+
+
+def _ask(session, key: str, req: CommandRequest) -> CommandReply:
+    for reply in session.get(key, payload=encode(req), timeout=10):
+        if reply.ok is not None:
+            return decode(CommandReply, reply.ok.payload.to_bytes())
+    raise AssertionError(f"no reply on {key}")
+
+
+#: The event kinds the bridge carries: component state edges and accepted calls (not outcomes).
+BRIDGED = {"rising", "falling", "call"}
+
+
+def _bridged_lines(path, loaded) -> list[str]:
+    """The log's lines of events of the kinds the bridge carries."""
+    out = []
+    for e in EventLog.read(path):
+        rule = loaded.plant.modules[e.module].event_map.get(e.rule) if e.module and e.rule else None
+        if rule is not None and rule.trigger.kind in BRIDGED:
+            out.append(e.line())
+    return out
+
+
+def test_plant_time_round_trips_through_source_timestamps():
+    for t in (0.0, 28802.1, 43200.5, 86399.9):
+        assert abs(plant_seconds(plant_timestamp(t)) - t) < 1e-3
+
+
+def test_a_mapping_that_does_not_fit_the_plant_is_a_clear_error(tmp_path):
+    loaded = _plant(tmp_path)
+    bad = tmp_path / "map.yaml"
+    bad.write_text(
+        "plant: bottling\nendpoint: opc.tcp://127.0.0.1:4840/\nnamespace: urn:x\n"
+        "states: [{module: bottling_cell, component: no_such_sensor, field: occupied, path: [a]}]\n"
+        "functions: [{module: bottling_cell, function: fly, method: {node: 'ns=2;i=1'}}]\n"
+    )
+    with pytest.raises(MappingError, match="no component 'no_such_sensor'.*no function 'fly'"):
+        load_mapping(bad, loaded)
+    bad.write_text("plant: bottling\nendpoint: x\nfunctions: [{module: bottling_cell, function: fill_bottle}]\n")
+    with pytest.raises(MappingError, match="exactly one of method and write"):
+        load_mapping(bad, loaded)
+
+
+def test_the_bridge_carries_a_line_over_opc_ua_to_an_unchanged_observer(tmp_path, zenoh_pair):
+    loaded = _plant(tmp_path)
+    twin_side, bridge_side = zenoh_pair
+    keys = Keys(loaded.plant.name)
+    bridged = Keys(loaded.plant.name, prefix="bridged")  # the second bus: what agents of a real line see
+    sc = load_scenario(ROOT / "plants" / "scenarios" / "bottling_default.yaml", plant=loaded.plant)
+    sc = sc.model_copy(update={"plant": loaded.plant.name})
+    twin = Twin(loaded, sc, keep_history=True)
+    url = f"opc.tcp://127.0.0.1:{_free_port()}/shopfloor/"
+    log_a, log_b = tmp_path / "twin_events.jsonl", tmp_path / "bridged_events.jsonl"
+
+    async def scenario(plant: BusPlant):
+        async with OpcUaGateway(plant, url):
+            mapping = await discover_mapping(loaded, url, wait_s=20)
+            assert mapping.states and len(mapping.functions) == sum(
+                len(m.functions) for m in loaded.plant.modules.values()
+            )
+            text = mapping_yaml(mapping)
+            (tmp_path / "map.yaml").write_text(text)
+            assert load_mapping(tmp_path / "map.yaml", loaded) == Mapping.model_validate(mapping.model_dump())
+            loop = asyncio.get_running_loop()
+            bridge = OpcUaBridge(bridge_side, bridged, loaded, mapping)
+            observer = ObserverService(bridge_side, bridged, loaded, log_b)
+            await loop.run_in_executor(None, observer.start)
+            await loop.run_in_executor(None, bridge.start)
+            try:
+                # a command on the bridged bus: the bridge's gateway, then the OPC UA method, then the
+                # twin; the bottle it lets go passes the cell's sensors, whose edges come back
+                op = "bottling_operator"
+                ok = CommandRequest(request_id="b-1", module="bottling_cell", call="open_entry_stop()", agent=op)
+                reply = await loop.run_in_executor(None, _ask, bridge_side, bridged.command_as("bottling_cell", op), ok)
+                assert reply.accepted, reply
+                for _ in range(300):
+                    if len(_bridged_lines(log_b, loaded)) >= 2:
+                        break
+                    await asyncio.sleep(0.1)
+                bad = CommandRequest(request_id="b-2", module="bottling_cell", call="fill_bottle(99999)", agent=op)
+                reply = await loop.run_in_executor(
+                    None, _ask, bridge_side, bridged.command_as("bottling_cell", op), bad
+                )
+                assert not reply.accepted and reply.check == "form" and "1500" in reply.message
+                other = CommandRequest(request_id="b-3", module="palletizing_cell", call="stand_by()", agent=op)
+                reply = await loop.run_in_executor(  # another module's operator: the bridge's scope check
+                    None, _ask, bridge_side, bridged.command_as("palletizing_cell", op), other
+                )
+                assert not reply.accepted and reply.check == "scope"
+                await asyncio.sleep(1.0)
+                return bridge.calls
+            finally:
+                await loop.run_in_executor(None, bridge.stop)
+                await loop.run_in_executor(None, observer.stop)
+
+    t0 = time.monotonic()
+    with (
+        ObserverService(twin_side, keys, loaded, log_a),
+        TwinService(twin_side, keys, twin, clock="fast", snapshot_period=0.2),
+        BusPlant(twin_side, loaded, "hmi", timeout=10) as plant,
+    ):
+        calls = asyncio.run(scenario(plant))
+    assert time.monotonic() - t0 < 120
+    assert calls == ["open_entry_stop()"]
+    assert [o.call for o in twin.history if o.type == "call"] == ["open_entry_stop()"]  # the others never came
+    a, b = _bridged_lines(log_a, loaded), _bridged_lines(log_b, loaded)
+    assert len(b) >= 2, (a, b)
+    # the bridged observer wrote the twin's own lines, in order, from the bridge's start on
+    i = a.index(b[0])
+    assert a[i : i + len(b)] == b, (a, b)
