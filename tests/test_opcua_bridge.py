@@ -56,8 +56,8 @@ def _ask(session, key: str, req: CommandRequest) -> CommandReply:
     raise AssertionError(f"no reply on {key}")
 
 
-#: The event kinds the bridge carries: component state edges and accepted calls (not outcomes).
-BRIDGED = {"rising", "falling", "call"}
+#: The event kinds the bridge carries: component state edges, accepted calls, function outcomes.
+BRIDGED = {"rising", "falling", "call", "outcome"}
 
 
 def _bridged_lines(path, loaded) -> list[str]:
@@ -123,7 +123,7 @@ def test_the_bridge_carries_a_line_over_opc_ua_to_an_unchanged_observer(tmp_path
                 reply = await loop.run_in_executor(None, _ask, bridge_side, bridged.command_as("bottling_cell", op), ok)
                 assert reply.accepted, reply
                 for _ in range(300):
-                    if len(_bridged_lines(log_b, loaded)) >= 2:
+                    if len(_bridged_lines(log_b, loaded)) >= 3:
                         break
                     await asyncio.sleep(0.1)
                 bad = CommandRequest(request_id="b-2", module="bottling_cell", call="fill_bottle(99999)", agent=op)
@@ -153,7 +153,7 @@ def test_the_bridge_carries_a_line_over_opc_ua_to_an_unchanged_observer(tmp_path
     assert calls == ["open_entry_stop()"]
     assert [o.call for o in twin.history if o.type == "call"] == ["open_entry_stop()"]  # the others never came
     a, b = _bridged_lines(log_a, loaded), _bridged_lines(log_b, loaded)
-    assert len(b) >= 2, (a, b)
+    assert len(b) >= 3, (a, b)
     # the bridged observer wrote the twin's own lines, in order, from the bridge's start on
     i = a.index(b[0])
     assert a[i : i + len(b)] == b, (a, b)

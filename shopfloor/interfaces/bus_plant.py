@@ -18,7 +18,9 @@ from shopfloor.bus.payloads import (
     CommandReply,
     CommandRequest,
     ComponentState,
+    ObservationBatch,
     Order,
+    Outcome,
     PayloadError,
     Snapshot,
     decode,
@@ -67,19 +69,23 @@ class BusPlant:
         #: with every Event: what an interface keeps live (OPC UA variables).
         self.on_state: list[Callable[[ComponentState], None]] = []
         self.on_event: list[Callable[[Event], None]] = []
+        #: Called with every function outcome the twin reports (a query's answer, a check's result).
+        self.on_outcome: list[Callable[[Outcome], None]] = []
+        self._obs_sub = None
 
     def start(self) -> BusPlant:
         self._log.start(self._on_event)
         self._sub = self.session.declare_subscriber(self.keys.snapshot, self._on_snapshot)
         self._state_sub = self.session.declare_subscriber(self.keys.state_all, self._on_state)
+        self._obs_sub = self.session.declare_subscriber(self.keys.observations, self._on_observations)
         return self
 
     def close(self) -> None:
         self._log.stop()
-        for sub in (self._sub, self._state_sub):
+        for sub in (self._sub, self._state_sub, self._obs_sub):
             if sub is not None:
                 sub.undeclare()
-        self._sub = self._state_sub = None
+        self._sub = self._state_sub = self._obs_sub = None
 
     def __enter__(self) -> BusPlant:
         return self.start()
@@ -103,6 +109,18 @@ class BusPlant:
         for c in snap.components:
             for cb in self.on_state:
                 cb(c)
+
+    def _on_observations(self, sample) -> None:
+        if not self.on_outcome:
+            return
+        try:
+            batch = decode(ObservationBatch, sample.payload.to_bytes())
+        except PayloadError:
+            return
+        for obs in batch.items:
+            if isinstance(obs, Outcome):
+                for cb in self.on_outcome:
+                    cb(obs)
 
     def _on_state(self, sample) -> None:
         try:

@@ -29,8 +29,11 @@ a real one's mapping (replace the paths with the PLC's nodes).
   ApprovalId), which the bridge passes on; any other server's method succeeds unless it raises.
   An executed call is observed (``CallAccepted``), as the twin does.
 
-Not bridged (yet): function outcomes (a query's answer, an inspection's result), which a real
-line would report in the method's output arguments or in variables of its own; approvals (a
+- ``outcomes:`` a variable per module where the line reports function outcomes (a query's
+  answer, a check's result) as JSON objects (``outcome``, ``component``, ``function``, ``data``);
+  each change becomes an ``Outcome`` observation (the Shopfloor server's ``LatestOutcome``).
+
+Not bridged (yet): approvals (a
 call the gateway holds for approval is refused with its approval id, and no approval
 queryable is served); OPC UA events.
 """
@@ -40,6 +43,7 @@ from __future__ import annotations
 import asyncio
 import functools
 import itertools
+import json
 import logging
 import re
 import threading
@@ -60,6 +64,7 @@ from shopfloor.bus.payloads import (
     CommandRequest,
     ComponentState,
     ObservationBatch,
+    Outcome,
     PayloadError,
     StateChange,
     decode,
@@ -103,6 +108,13 @@ class StateBinding(NodeRef):
     field: str
 
 
+class OutcomeBinding(NodeRef):
+    """A variable where the line reports a module's function outcomes, each a JSON object with
+    ``outcome`` and optionally ``component``, ``function``, ``data``, ``request_id``."""
+
+    module: str
+
+
 class WriteBinding(NodeRef):
     value: Any = Field(description="A literal, or $name: the call's argument of that name.")
 
@@ -126,6 +138,7 @@ class Mapping(_Strict):
     namespace: str | None = Field(None, description="The namespace URI of the browse names in paths.")
     clock: NodeRef | None = None
     states: list[StateBinding] = Field(default_factory=list)
+    outcomes: list[OutcomeBinding] = Field(default_factory=list)
     functions: list[FunctionBinding] = Field(default_factory=list)
 
     def check(self, loaded: LoadedPlant) -> None:
@@ -140,6 +153,9 @@ class Mapping(_Strict):
                 problems.append(f"states: unknown module {s.module!r}")
             elif s.component not in {c.id for c in m.components}:
                 problems.append(f"states: module {s.module!r} has no component {s.component!r}")
+        for o in self.outcomes:
+            if o.module not in plant.modules:
+                problems.append(f"outcomes: unknown module {o.module!r}")
         for f in self.functions:
             m = plant.modules.get(f.module)
             if m is None:
@@ -170,8 +186,9 @@ def mapping_for(loaded: LoadedPlant, endpoint: str, fields: dict[tuple[str, str]
     every function as its method, the clock, and the state ``fields`` of each (module,
     component) (see :func:`discover_mapping`, which reads them from the server)."""
     plant = loaded.plant
-    states, functions = [], []
+    states, functions, outcomes = [], [], []
     for mid, m in plant.modules.items():
+        outcomes.append(OutcomeBinding(module=mid, path=[plant.name, m.name, "LatestOutcome"]))
         for c in m.components:
             for f in fields.get((mid, c.id), []):
                 states.append(StateBinding(module=mid, component=c.id, field=f, path=[plant.name, m.name, c.id, f]))
@@ -185,6 +202,7 @@ def mapping_for(loaded: LoadedPlant, endpoint: str, fields: dict[tuple[str, str]
         namespace=NAMESPACE.format(plant=plant.name),
         clock=NodeRef(path=[plant.name, "PlantTime"]),
         states=states,
+        outcomes=outcomes,
         functions=functions,
     )
 
@@ -335,6 +353,7 @@ class OpcUaBridge(Service):
         state) are waited for until ``deadline``."""
         assert self._loop is not None
         wanted: list[tuple[NodeRef, Any]] = [(s, s) for s in self.mapping.states]
+        wanted += [(o, o) for o in self.mapping.outcomes]
         if self.mapping.clock is not None:
             wanted.append((self.mapping.clock, "clock"))
         nodes: list[Node] = []
@@ -377,6 +396,9 @@ class OpcUaBridge(Service):
         if what == "clock":
             self._advance(float(val))
             return
+        if isinstance(what, OutcomeBinding):
+            self._outcome(what, key, val, plant_seconds(ts) if ts is not None else self.t)
+            return
         t = plant_seconds(ts) if ts is not None else self.t
         where = (what.module, what.component)
         with self._state_lock:
@@ -408,6 +430,35 @@ class OpcUaBridge(Service):
             )
         self._publish([change])
         self.session.put(self.keys.state(what.module, what.component), encode(state))
+
+    def _outcome(self, binding: OutcomeBinding, key: str, val: Any, t: float) -> None:
+        first = key not in self._seen
+        self._seen.add(key)
+        if first or not val:
+            return  # the value before the bridge started, or none yet
+        try:
+            raw = json.loads(val)
+            if not isinstance(raw, dict) or not isinstance(raw.get("outcome"), str):
+                raise ValueError("not an object with an 'outcome'")
+            with self._state_lock:
+                self.t = max(self.t, t)
+                obs = Outcome(
+                    tseq=next(self._tseq),
+                    t=t,
+                    module=binding.module,
+                    component=raw.get("component"),
+                    function=raw.get("function"),
+                    outcome=raw["outcome"],
+                    data=raw.get("data") or {},
+                    request_id=raw.get("request_id"),
+                )
+        except (ValueError, ValidationError) as exc:  # a line's bad report: logged, never acted on
+            msg = f"opcua bridge: {binding.label()}: ignored an outcome that is not one ({exc}): {str(val)[:200]}"
+            log.warning(msg)
+            self.errors.append(msg)
+            return
+        self.gateway.observe(obs)
+        self._publish([obs])
 
     def status_change_notification(self, status: Any) -> None:
         log.warning("opcua bridge: subscription status %s", status)

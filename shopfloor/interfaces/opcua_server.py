@@ -7,6 +7,8 @@ The address space is generated from the plant file (no hand-written node list)::
         PlantTime                         the twin's clock, seconds since midnight (Double)
         <Module name>/                    an object per module
             LatestEvent                   the module's latest event-log line (String)
+            LatestOutcome                 the module's latest function outcome (String, JSON:
+                                          component, function, outcome, data, request_id, tseq)
             <component id>/               an object per component
                 <state field>             a variable per field the twin reports (occupied, open,
                                           running, busy, position...), updated on every change
@@ -34,6 +36,7 @@ from __future__ import annotations
 import asyncio
 import datetime as dt
 import ipaddress
+import json
 import logging
 from pathlib import Path
 from typing import Any, cast
@@ -164,6 +167,7 @@ class OpcUaGateway:
         self.vars: dict[tuple[str, str, str], Any] = {}  # (module, component, field) -> variable node
         self.components: dict[tuple[str, str], Any] = {}
         self.latest: dict[str, Any] = {}  # module -> LatestEvent variable
+        self.outcomes: dict[str, Any] = {}  # module -> LatestOutcome variable
         self.clock: Any = None  # the PlantTime variable
         self._t = -1.0
         self.methods: dict[tuple[str, str], Any] = {}
@@ -195,6 +199,7 @@ class OpcUaGateway:
         for mid, m in p.modules.items():
             mod = await root.add_object(self.idx, m.name)
             self.latest[mid] = await mod.add_variable(self.idx, "LatestEvent", "")
+            self.outcomes[mid] = await mod.add_variable(self.idx, "LatestOutcome", "")
             for c in m.components:
                 self.components[(mid, c.id)] = await mod.add_object(self.idx, c.id)
             for fn in m.functions:
@@ -204,11 +209,16 @@ class OpcUaGateway:
         self.loop = asyncio.get_running_loop()
         self.plant.on_state.append(self._state_soon)
         self.plant.on_event.append(self._event_soon)
+        self.plant.on_outcome.append(self._outcome_soon)
         await self.server.start()
         return self
 
     async def stop(self) -> None:
-        for lst, cb in ((self.plant.on_state, self._state_soon), (self.plant.on_event, self._event_soon)):
+        for lst, cb in (
+            (self.plant.on_state, self._state_soon),
+            (self.plant.on_event, self._event_soon),
+            (self.plant.on_outcome, self._outcome_soon),
+        ):
             if cb in lst:
                 lst.remove(cb)
         await self.server.stop()
@@ -223,6 +233,24 @@ class OpcUaGateway:
     def _state_soon(self, c) -> None:
         if self.loop is not None and not self.loop.is_closed():
             asyncio.run_coroutine_threadsafe(self._state(c), self.loop).add_done_callback(_log_failure)
+
+    def _outcome_soon(self, o) -> None:
+        if self.loop is not None and not self.loop.is_closed() and o.module in self.outcomes:
+            text = json.dumps(
+                {
+                    "component": o.component,
+                    "function": o.function,
+                    "outcome": o.outcome,
+                    "data": o.data,
+                    "request_id": o.request_id,
+                    "tseq": o.tseq,  # so that the same outcome twice is two changes
+                },
+                default=str,
+            )
+            value = ua.DataValue(ua.Variant(text, ua.VariantType.String), SourceTimestamp=plant_timestamp(o.t))
+            asyncio.run_coroutine_threadsafe(self.outcomes[o.module].write_value(value), self.loop).add_done_callback(
+                _log_failure
+            )
 
     def _event_soon(self, e) -> None:
         if self.loop is not None and not self.loop.is_closed() and e.module in self.latest:
