@@ -59,17 +59,54 @@ def peak_rss_gb() -> float:
     return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6, 2)  # KiB on Linux
 
 
+def others_busy_cores(window_s: float = 1.0) -> float | None:
+    """How many cores other processes keep busy now: the machine's busy time over ``window_s``
+    (``/proc/stat``) less this process's own. None where ``/proc/stat`` cannot be read.
+
+    Not the load average: it trails by a minute, so right after a stage of this very process
+    (an on-policy round) it reads as if the cores were taken."""
+    import os
+    import time
+
+    def sample() -> tuple[float, float]:
+        with open("/proc/stat", encoding="ascii") as f:
+            parts = [float(x) for x in f.readline().split()[1:]]
+        idle = parts[3] + (parts[4] if len(parts) > 4 else 0.0)
+        return sum(parts), idle
+
+    try:
+        total0, idle0 = sample()
+        own0 = sum(os.times()[:2])
+        time.sleep(window_s)
+        total1, idle1 = sample()
+        own1 = sum(os.times()[:2])
+    except (OSError, ValueError, IndexError):
+        return None
+    ticks = total1 - total0
+    if ticks <= 0:
+        return None
+    cores = os.cpu_count() or 1
+    busy = (ticks - (idle1 - idle0)) / ticks * cores
+    return max(0.0, busy - (own1 - own0) / window_s)
+
+
 def auto_threads(log=log_stderr) -> int:
     """torch threads for this machine now: one when other processes keep the cores busy.
 
     Measured here (2 cores): with the load average at 4, one thread runs a LoRA step 3x
     faster than two (each parallel region waits for the thread whose core is taken);
-    on an idle machine two are about 1.8x faster than one."""
+    on an idle machine two are about 1.8x faster than one. What other processes use is read
+    over a second (:func:`others_busy_cores`), else from the load average."""
     import os
 
     import torch
 
     cores = torch.get_num_threads()
+    others = others_busy_cores()
+    if others is not None:
+        n = 1 if cores > 1 and others >= 0.5 else cores
+        log(f"torch threads: {n} (other processes busy on {others:.1f} of {cores} cores; set threads= to choose)")
+        return n
     load = os.getloadavg()[0]
     n = 1 if cores > 1 and load >= cores - 0.5 else cores
     log(f"torch threads: {n} (load average {load:.1f} on {cores} cores; set threads= to choose)")
