@@ -8,7 +8,7 @@ plant:
   manager_scope: Dispatch
 
 models:
-  default: local/gemma3-270m
+  default: local/gemma3-270m+sorter-adapted
 
 modules:
   sorting_cell:

@@ -84,11 +84,13 @@ def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch
     assert list(state["done"]) == ["spec", "data"]
     data = state["done"]["data"]
     assert data["test_cases"] > 0 and data["train_cases"] > data["test_cases"]
-    assert (tmp_path / "work" / "data" / "manifest.json").is_file() and len(calls) == 1
+    # more scenarios are drawn while the test split is too small (each time from the start)
+    assert (tmp_path / "work" / "data" / "manifest.json").is_file() and len(calls) >= 1
+    made = len(calls)
     assert any("about" in line and "left" in line for line in logs)  # the estimate of the time left
 
     report = Adapter(_config(tmp_path, plant), log=logs.append).run()
-    assert len(calls) == 1  # the data were not made again
+    assert len(calls) == made  # the data were not made again
     assert ran == ["train", "train", "onpolicy", "retrain", "evaluate", "install"]
     assert list(report["stages"]) == list(STAGES)
     assert any("data: done before" in line for line in logs)
