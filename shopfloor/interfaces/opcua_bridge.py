@@ -281,6 +281,9 @@ class OpcUaBridge(Service):
         self._stop: asyncio.Event | None = None
         self._error: BaseException | None = None
         self._state_lock = threading.Lock()
+        self._pub_lock = threading.Lock()
+        self._inflight = 0  # calls waiting for the server
+        self._held: list = []  # observations that came while one was
         self._tseq = itertools.count(1)
         self.t = 0.0
         self.state: dict[tuple[str, str], dict[str, Any]] = {}
@@ -416,7 +419,7 @@ class OpcUaBridge(Service):
                 {k: v for k, v in comp.items() if k != what.field} if what.field == self._main_fields.get(where) else {}
             )
             change = StateChange(
-                tseq=next(self._tseq),
+                tseq=0,  # numbered when published
                 t=t,
                 module=what.module,
                 component=what.component,
@@ -443,7 +446,7 @@ class OpcUaBridge(Service):
             with self._state_lock:
                 self.t = max(self.t, t)
                 obs = Outcome(
-                    tseq=next(self._tseq),
+                    tseq=0,  # numbered when published
                     t=t,
                     module=binding.module,
                     component=raw.get("component"),
@@ -471,7 +474,19 @@ class OpcUaBridge(Service):
         self._clock.put(encode(Clock(t=t, mode="realtime")))
 
     def _publish(self, items: list) -> None:
-        self._obs.put(encode(ObservationBatch(items=items)))
+        """Publish observations, numbered (``tseq``) in the order they go out. While a call is in
+        flight they wait for it: the server reports a call's effects (a stop opening, its outcome)
+        before the method returns, and the twin's order is the call first, then its effects."""
+        with self._pub_lock:
+            if self._inflight:
+                self._held.extend(items)
+                return
+            self._send(items)
+
+    def _send(self, items: list) -> None:  # with _pub_lock held
+        if items:
+            stamped = [o.model_copy(update={"tseq": next(self._tseq)}) for o in items]
+            self._obs.put(encode(ObservationBatch(items=stamped)))
 
     # --- commands (bus threads) ----------------------------------------------------------------
     def _on_command(self, module: str, query: zenoh.Query) -> None:
@@ -525,12 +540,37 @@ class OpcUaBridge(Service):
                 approval_id=verdict.approval.id if verdict.approval else None,
             )
         assert verdict.bound is not None and self._loop is not None
-        fut = asyncio.run_coroutine_threadsafe(self._call(module, verdict.bound), self._loop)
+        with self._pub_lock:
+            self._inflight += 1
+        call_obs: list = []
         try:
-            ok, check, message = fut.result(timeout=self.call_timeout_s)
-        except Exception as exc:  # the server refused or failed it: not executed
-            ok, check, message = False, "server", f"the OPC UA server failed the call: {exc}"
-        t = self.t  # a Shopfloor server answers with the plant time the call ran at
+            fut = asyncio.run_coroutine_threadsafe(self._call(module, verdict.bound), self._loop)
+            try:
+                ok, check, message = fut.result(timeout=self.call_timeout_s)
+            except Exception as exc:  # the server refused or failed it: not executed
+                ok, check, message = False, "server", f"the OPC UA server failed the call: {exc}"
+            t = self.t  # a Shopfloor server answers with the plant time the call ran at
+            if ok:
+                call_obs = [
+                    CallAccepted(
+                        tseq=0,
+                        t=t,
+                        module=module,
+                        call=verdict.canonical or req.call,
+                        agent=req.agent,
+                        request_id=req.request_id,
+                    )
+                ]
+                self.gateway.executed(module, verdict, req.request_id, t)
+                self.gateway.observe(call_obs[0])
+                self.calls.append(verdict.canonical or req.call)
+        finally:
+            with self._pub_lock:
+                self._inflight -= 1
+                held = self._held if not self._inflight else []
+                if not self._inflight:
+                    self._held = []
+                self._send(call_obs + held)  # the call first, then what it did
         if not ok:
             return CommandReply(
                 request_id=req.request_id,
@@ -541,18 +581,6 @@ class OpcUaBridge(Service):
                 t=t,
                 check=check or "server",
             )
-        self.gateway.executed(module, verdict, req.request_id, t)
-        self.calls.append(verdict.canonical or req.call)
-        obs = CallAccepted(
-            tseq=next(self._tseq),
-            t=t,
-            module=module,
-            call=verdict.canonical or req.call,
-            agent=req.agent,
-            request_id=req.request_id,
-        )
-        self.gateway.observe(obs)
-        self._publish([obs])
         return CommandReply(request_id=req.request_id, accepted=True, canonical=verdict.canonical, message=message, t=t)
 
     async def _call(self, module: str, bound: Any) -> tuple[bool, str, str]:
