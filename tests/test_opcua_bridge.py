@@ -7,7 +7,6 @@ the twin through an OPC UA method; an out-of-range one is refused before the ser
 from __future__ import annotations
 
 import asyncio
-import socket
 import time
 
 import pytest
@@ -18,10 +17,9 @@ from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import CommandReply, CommandRequest, decode, encode
 from shopfloor.eventlog import EventLog
 from shopfloor.interfaces.bus_plant import BusPlant
-from shopfloor.plant.loader import load_plant
 
 from .conftest import ROOT
-from .test_gateway import BOTTLING, _edited
+from .test_opcua import _free_port, _plant
 
 asyncua = pytest.importorskip("asyncua")
 
@@ -34,19 +32,6 @@ from shopfloor.interfaces.opcua_bridge import (  # noqa: E402
     mapping_yaml,
 )
 from shopfloor.interfaces.opcua_server import OpcUaGateway, plant_seconds, plant_timestamp  # noqa: E402
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _plant(tmp_path):
-    def edit(d):
-        d["gateway"] = {"identities": {"hmi": {"modules": ["bottling_cell"], "description": "the bridge's server"}}}
-
-    return load_plant(_edited(tmp_path, BOTTLING, edit))
 
 
 def _ask(session, key: str, req: CommandRequest) -> CommandReply:
