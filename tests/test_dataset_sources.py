@@ -77,6 +77,23 @@ def test_generation_is_deterministic_and_labels_faults(lab, spec, tmp_path):
     assert m1.generator == "sop-teacher-on-twin" and m1.seed == 3 and m1.plant_digest == lab.digest
 
 
+def test_kept_runs_make_a_larger_draw_run_only_the_new_scenarios(lab, spec, tmp_path, monkeypatch):
+    import shopfloor.dataset.generate as gen
+
+    small = spec.model_copy(update={"faults": [f for f in spec.faults if f["fault"] in ("holder_stuck",)]})
+    calls = []
+    real = gen.run_draw
+    monkeypatch.setattr(gen, "run_draw", lambda loaded, d, *a, **kw: calls.append(d.name) or real(loaded, d, *a, **kw))
+    runs: dict = {}
+    generate(lab, small, tmp_path / "a", scenarios=2, seed=4, runs=runs)
+    m3, _ = generate(lab, small, tmp_path / "b", scenarios=3, seed=4, runs=runs)
+    assert len(calls) == 3 and len(set(calls)) == 3, calls  # the first two were not run again
+    scratch, _ = generate(lab, small, tmp_path / "c", scenarios=3, seed=4)
+    _, kept = read_dataset(tmp_path / "b")
+    _, fresh = read_dataset(tmp_path / "c")
+    assert kept == fresh and m3.counts == scratch.counts
+
+
 def test_the_committed_dataset_meets_its_contract(lab):
     manifest, suites = read_dataset(ROOT / "datasets" / "lab")
     cases = [c for cs in suites.values() for c in cs]

@@ -412,14 +412,8 @@ class Twin:
 
     def _gateway_notices(self) -> None:
         """The gateway's notices as observations (the agents see them as events)."""
-        if not self.gateway.notices:
-            return
-        notices, self.gateway.notices = self.gateway.notices, []
-        for n in notices:
-            kind = n["kind"]
-            message = n.get("message") or _notice_text(n)
-            data = {k: v for k, v in n.items() if k in ("interlock", "id", "call", "state", "expires_t", "risk", "why")}
-            self.reporter.emit(GatewayNotice, module=n["module"], kind=kind, message=message, data=data)
+        for n in self.gateway.take_notices():
+            self.reporter.emit(GatewayNotice, **n)
 
     @property
     def tasks(self) -> dict[str, str]:
@@ -478,16 +472,3 @@ class Twin:
         self.sensing.sense()
         self.gateway.tick(self.now)
         self._gateway_notices()
-
-
-def _notice_text(n: dict[str, Any]) -> str:
-    kind, call = n["kind"], n.get("call")
-    if kind == "approval_pending":
-        return f"{call} waits for approval {n['id']} ({n['risk']} risk)."
-    if kind == "approval_approved":
-        return f"{call} approved by {n.get('decided_by')}."
-    if kind == "approval_rejected":
-        return f"{call} rejected by {n.get('decided_by')}: {n.get('why') or 'no reason given'}."
-    if kind == "approval_expired":
-        return f"approval {n.get('approval') or n.get('id')} for {call} expired; not executed."
-    return f"{kind}: {call or ''}".strip()

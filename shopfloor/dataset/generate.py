@@ -338,31 +338,48 @@ def generate(
     params: dict[str, Any] | None = None,
     visited: list[TestCase] | None = None,
     min_sop: int = 0,
+    runs: dict[int, tuple[str, list[TestCase], str] | str] | None = None,
 ) -> tuple[Manifest, GenerateStats]:
     """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``.
     ``params``: more to record in the manifest (e.g. where the spec is); ``visited``: a list
-    that gets every case before balancing (what the teacher reached, e.g. for SOP coverage)."""
+    that gets every case before balancing (what the teacher reached, e.g. for SOP coverage).
+
+    ``runs``: scenario runs kept between calls with the same plant, spec and arguments (draw
+    index -> name, cases and end state, or the error of a broken draw). The i-th draw depends
+    only on the seed and i, so a second call for more scenarios runs only the new ones and
+    writes what a call from scratch would."""
     rng = random.Random(seed)
     stats = GenerateStats()
     suites: dict[str, list[TestCase]] = {}
     kinds = sorted({f["fault"] for f in spec.faults}) if every_fault else []
     for i in range(scenarios):
         forced = kinds[i] if i < len(kinds) else None  # the first scenarios cover every fault kind
-        d = draw(spec, rng, i, fault_kind=forced)
-        try:
-            cases, state = run_draw(
-                loaded,
-                d,
-                seed + i,
-                idle_rate,
-                random.Random(seed * 100_003 + i),
-                learner=learner,
-                beta=beta,
-                intervene=intervene,
-            )
-        except Exception as exc:  # a broken draw is reported, not fatal
-            stats.failures.append(f"{d.name}: {exc}")
+        d = draw(spec, rng, i, fault_kind=forced)  # drawn even when kept: it advances rng
+        kept_run = runs.get(i) if runs is not None else None
+        if isinstance(kept_run, str):
+            stats.failures.append(kept_run)
             continue
+        if kept_run is not None:
+            _, cases, state = kept_run
+        else:
+            try:
+                cases, state = run_draw(
+                    loaded,
+                    d,
+                    seed + i,
+                    idle_rate,
+                    random.Random(seed * 100_003 + i),
+                    learner=learner,
+                    beta=beta,
+                    intervene=intervene,
+                )
+            except Exception as exc:  # a broken draw is reported, not fatal
+                stats.failures.append(f"{d.name}: {exc}")
+                if runs is not None:
+                    runs[i] = f"{d.name}: {exc}"
+                continue
+            if runs is not None:
+                runs[i] = (d.name, list(cases), state)
         stats.scenarios += 1
         stats.completed += state == "completed"
         stats.stopped += state == "stopped"

@@ -311,11 +311,13 @@ class Adapter:
         # Suites go to train / validation / test by a hash of their name, so a few dozen scenarios
         # can leave the test split nearly empty: draw more (the first draws stay the same) until
         # it holds MIN_TEST_SHARE of the cases and at least MIN_TEST_CASES, up to 4x the scenarios.
+        # Runs are kept between rounds: each round runs only its new scenarios.
         n = c.scenarios
+        runs: dict = {}
         while True:
             shutil.rmtree(out, ignore_errors=True)
             manifest, stats = generate(
-                self.loaded, spec, out, n, seed=c.seed, progress=progress, min_sop=MIN_SOP_PER_SCENARIO * n
+                self.loaded, spec, out, n, seed=c.seed, progress=progress, min_sop=MIN_SOP_PER_SCENARIO * n, runs=runs
             )
             split = {"train": 0, "validation": 0, "test": 0}
             for name, k in manifest.suites.items():

@@ -58,6 +58,8 @@ MAX_CONTEXT_LINES = 20
 #: Gateway notices that start no decision: the agent's call is on its way (pending, approved)
 #: or a human acted. Rejected, expired or refused approvals and expired watchdogs do.
 SILENT_NOTICES = frozenset({"approval_pending", "approval_approved", "interlock_cleared"})
+#: The fields of a notice its observation carries as data.
+NOTICE_DATA = ("interlock", "id", "call", "state", "expires_t", "risk", "why")
 RISKS = ("low", "medium", "high")
 POLICIES = ("auto", "approve", "deny")
 
@@ -448,6 +450,22 @@ class Gateway:
                 required=False,
             )
 
+    def take_notices(self) -> list[dict[str, Any]]:
+        """The notices raised since the last call, as the fields of a ``GatewayNotice``
+        observation (``module``, ``kind``, ``message``, ``data``): what the actuator's side (the
+        twin, the OPC UA bridge) tells the module's log."""
+        with self._lock:
+            notices, self.notices = self.notices, []
+        return [
+            {
+                "module": n["module"],
+                "kind": n["kind"],
+                "message": n.get("message") or notice_text(n),
+                "data": {k: v for k, v in n.items() if k in NOTICE_DATA},
+            }
+            for n in notices
+        ]
+
     def summary(self) -> dict[str, Any]:
         with self._lock:
             return {
@@ -456,3 +474,17 @@ class Gateway:
                 "approvals": dict(Counter(a.state for a in self.approvals.values())),
                 "engaged": sorted(f"{m}/{i}" + (" (expired)" if s.expired else "") for (m, i), s in self.locks.items()),
             }
+
+
+def notice_text(n: dict[str, Any]) -> str:
+    """The log sentence of a gateway notice that brings no message of its own."""
+    kind, call = n["kind"], n.get("call")
+    if kind == "approval_pending":
+        return f"{call} waits for approval {n['id']} ({n['risk']} risk)."
+    if kind == "approval_approved":
+        return f"{call} approved by {n.get('decided_by')}."
+    if kind == "approval_rejected":
+        return f"{call} rejected by {n.get('decided_by')}: {n.get('why') or 'no reason given'}."
+    if kind == "approval_expired":
+        return f"approval {n.get('approval') or n.get('id')} for {call} expired; not executed."
+    return f"{kind}: {call or ''}".strip()

@@ -33,9 +33,18 @@ a real one's mapping (replace the paths with the PLC's nodes).
   answer, a check's result) as JSON objects (``outcome``, ``component``, ``function``, ``data``);
   each change becomes an ``Outcome`` observation (the Shopfloor server's ``LatestOutcome``).
 
-Not bridged (yet): approvals (a
-call the gateway holds for approval is refused with its approval id, and no approval
-queryable is served); OPC UA events.
+The bridge's gateway is the line's enforcement point, as the twin's is the twin's: it sees every
+observation it publishes (interlocks engage and release on them, watchdogs and approvals expire
+with the line's clock), checks calls against the tasks assigned on the bus, publishes its
+notices (an approval pending, approved, rejected or expired; an interlock's watchdog) as
+``GatewayNotice`` observations, and serves ``keys.approvals`` (list, approve, reject, clear): an
+approved call passes every check again and is then called on the line.
+
+``security:`` opens the client session with ``Basic256Sha256 SignAndEncrypt`` and the bridge's
+own application certificate (the server must trust it); without it the session is unsecured,
+which a Shopfloor server allows on loopback only.
+
+Not bridged (yet): OPC UA events (the log is carried as the variables' changes).
 """
 
 from __future__ import annotations
@@ -58,20 +67,24 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from services.twin_mujoco.service import ANONYMOUS
 from shopfloor.bus.keys import Keys
 from shopfloor.bus.payloads import (
+    ApprovalReply,
+    ApprovalRequest,
     CallAccepted,
     Clock,
     CommandReply,
     CommandRequest,
     ComponentState,
+    GatewayNotice,
     ObservationBatch,
     Outcome,
     PayloadError,
     StateChange,
+    TaskAssignment,
     decode,
     encode,
 )
 from shopfloor.bus.service import Service
-from shopfloor.gateway import Gateway
+from shopfloor.gateway import Gateway, GatewayError
 from shopfloor.gateway.audit import AuditLog
 from shopfloor.interfaces.opcua_server import NAMESPACE, main_field, plant_seconds, variant_type
 from shopfloor.plant.loader import LoadedPlant
@@ -132,10 +145,47 @@ class FunctionBinding(_Strict):
         return self
 
 
+class Security(_Strict):
+    """The bridge's side of a secured session (``Basic256Sha256 SignAndEncrypt``): its application
+    instance certificate (DER) and private key (PEM), the server's certificate, and the
+    application URI its certificate names. Relative paths are read from the mapping file's folder."""
+
+    certificate: Path
+    private_key: Path
+    server_certificate: Path
+    application_uri: str = "urn:shopfloor:opcua-bridge"
+
+    def resolved(self, folder: Path) -> Security:
+        return self.model_copy(
+            update={k: folder / getattr(self, k) for k in ("certificate", "private_key", "server_certificate")}
+        )
+
+
+async def open_client(endpoint: str, security: Security | None) -> Client:
+    """A client for ``endpoint``, secured when ``security`` is given (not yet connected)."""
+    client = Client(endpoint)
+    if security is not None:
+        from asyncua.crypto.security_policies import SecurityPolicyBasic256Sha256
+
+        for what in ("certificate", "private_key", "server_certificate"):
+            if not getattr(security, what).is_file():
+                raise MappingError(f"security.{what}: no file {getattr(security, what)}")
+        client.application_uri = security.application_uri
+        await client.set_security(
+            SecurityPolicyBasic256Sha256,
+            str(security.certificate),
+            str(security.private_key),
+            server_certificate=str(security.server_certificate),
+            mode=ua.MessageSecurityMode.SignAndEncrypt,
+        )
+    return client
+
+
 class Mapping(_Strict):
     plant: str
     endpoint: str
     namespace: str | None = Field(None, description="The namespace URI of the browse names in paths.")
+    security: Security | None = Field(None, description="Open the session secured (Basic256Sha256 SignAndEncrypt).")
     clock: NodeRef | None = None
     states: list[StateBinding] = Field(default_factory=list)
     outcomes: list[OutcomeBinding] = Field(default_factory=list)
@@ -176,12 +226,16 @@ def load_mapping(path: Path, loaded: LoadedPlant) -> Mapping:
         raw = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
         mapping = Mapping.model_validate(raw)
         mapping.check(loaded)
+        if mapping.security is not None:
+            mapping = mapping.model_copy(update={"security": mapping.security.resolved(Path(path).parent)})
     except (OSError, yaml.YAMLError, ValidationError, MappingError) as exc:
         raise MappingError(f"{path}: {exc}") from None
     return mapping
 
 
-def mapping_for(loaded: LoadedPlant, endpoint: str, fields: dict[tuple[str, str], list[str]]) -> Mapping:
+def mapping_for(
+    loaded: LoadedPlant, endpoint: str, fields: dict[tuple[str, str], list[str]], security: Security | None = None
+) -> Mapping:
     """The mapping of a Shopfloor OPC UA server of ``loaded`` (its generated address space):
     every function as its method, the clock, and the state ``fields`` of each (module,
     component) (see :func:`discover_mapping`, which reads them from the server)."""
@@ -200,6 +254,7 @@ def mapping_for(loaded: LoadedPlant, endpoint: str, fields: dict[tuple[str, str]
         plant=plant.name,
         endpoint=endpoint,
         namespace=NAMESPACE.format(plant=plant.name),
+        security=security,
         clock=NodeRef(path=[plant.name, "PlantTime"]),
         states=states,
         outcomes=outcomes,
@@ -207,14 +262,16 @@ def mapping_for(loaded: LoadedPlant, endpoint: str, fields: dict[tuple[str, str]
     )
 
 
-async def discover_mapping(loaded: LoadedPlant, endpoint: str, wait_s: float = 10.0) -> Mapping:
+async def discover_mapping(
+    loaded: LoadedPlant, endpoint: str, wait_s: float = 10.0, security: Security | None = None
+) -> Mapping:
     """Browse a running Shopfloor OPC UA server and bind every state variable it serves. Its
     variables appear with the twin's first report: this waits up to ``wait_s`` until every
     component with a main field (a sensor, a conveyor, a holder...) has its variables."""
     plant = loaded.plant
     loop = asyncio.get_running_loop()
     deadline = loop.time() + wait_s
-    async with Client(endpoint) as client:
+    async with await open_client(endpoint, security) as client:
         ns = await client.get_namespace_index(NAMESPACE.format(plant=plant.name))
         root = await client.nodes.objects.get_child(f"{ns}:{plant.name}")
         while True:
@@ -236,7 +293,7 @@ async def discover_mapping(loaded: LoadedPlant, endpoint: str, wait_s: float = 1
             if not waiting or loop.time() > deadline:
                 break
             await asyncio.sleep(0.2)
-    return mapping_for(loaded, endpoint, fields)
+    return mapping_for(loaded, endpoint, fields, security)
 
 
 def mapping_yaml(mapping: Mapping) -> str:
@@ -244,7 +301,9 @@ def mapping_yaml(mapping: Mapping) -> str:
         f"# OPC UA mapping of plant {mapping.plant!r} (shopfloor opcua mapping): each component state and\n"
         "# function bound to a node of the server. For a real line, replace the paths with its nodes.\n"
     )
-    return head + yaml.safe_dump(mapping.model_dump(exclude_none=True), sort_keys=False, allow_unicode=True)
+    return head + yaml.safe_dump(
+        mapping.model_dump(mode="json", exclude_none=True), sort_keys=False, allow_unicode=True
+    )
 
 
 class OpcUaBridge(Service):
@@ -291,6 +350,7 @@ class OpcUaBridge(Service):
         self._nodes: dict[tuple[str, str], tuple[Node, Node | None]] = {}  # function -> (node, parent)
         self._seen: set[str] = set()
         self.calls: list[str] = []  # the calls executed on the server
+        self.tasks: dict[str, str] = {}  # each module's task, as assigned on the bus
         kinds = {(mid, c.id): c.kind for mid, m in self.plant.modules.items() for c in m.components}
         self._kind = kinds
         self._main_fields = {key: main_field(kind) for key, kind in kinds.items()}
@@ -307,6 +367,8 @@ class OpcUaBridge(Service):
         k = self.keys
         self._obs = self.declare_publisher(k.observations)
         self._clock = self.declare_publisher(k.clock)
+        self.declare_subscriber(k.tasks_all, self._on_task)
+        self.declare_queryable(k.approvals, self._on_approval)
         for mid in self.plant.modules:
             self.declare_queryable(k.command(mid), functools.partial(self._on_command, mid))
             self.declare_queryable(k.command_any(mid), functools.partial(self._on_command, mid))
@@ -330,7 +392,7 @@ class OpcUaBridge(Service):
     async def _main(self) -> None:
         self._loop = asyncio.get_running_loop()
         self._stop = asyncio.Event()
-        async with Client(self.mapping.endpoint) as client:
+        async with await open_client(self.mapping.endpoint, self.mapping.security) as client:
             self._client = client
             ns = await client.get_namespace_index(self.mapping.namespace) if self.mapping.namespace else None
             deadline = self._loop.time() + self.resolve_timeout_s
@@ -460,7 +522,6 @@ class OpcUaBridge(Service):
             log.warning(msg)
             self.errors.append(msg)
             return
-        self.gateway.observe(obs)
         self._publish([obs])
 
     def status_change_notification(self, status: Any) -> None:
@@ -472,6 +533,14 @@ class OpcUaBridge(Service):
                 return
             self.t = t
         self._clock.put(encode(Clock(t=t, mode="realtime")))
+        self.gateway.tick(t)  # watchdogs and approvals expire with the line's clock
+        self._notices()
+
+    def _notices(self) -> None:
+        """The gateway's notices, published as observations (after what raised them)."""
+        notices = self.gateway.take_notices()
+        if notices:
+            self._publish([GatewayNotice(tseq=0, t=self.t, **n) for n in notices])
 
     def _publish(self, items: list) -> None:
         """Publish observations, numbered (``tseq``) in the order they go out. While a call is in
@@ -486,6 +555,8 @@ class OpcUaBridge(Service):
     def _send(self, items: list) -> None:  # with _pub_lock held
         if items:
             stamped = [o.model_copy(update={"tseq": next(self._tseq)}) for o in items]
+            for o in stamped:  # in the order the bus gets them: interlocks engage and release on them
+                self.gateway.observe(o)
             self._obs.put(encode(ObservationBatch(items=stamped)))
 
     # --- commands (bus threads) ----------------------------------------------------------------
@@ -524,13 +595,39 @@ class OpcUaBridge(Service):
                 check="scope",
                 message=f"sent on {key} as {req.agent!r}: the key's identity must be one literal name, the sender's",
             )
+        return self._gate_and_call(
+            module, req.call, identity, req.request_id, agent=req.agent, reason=req.reason, context=req.context
+        )
+
+    def _gate_and_call(
+        self,
+        module: str,
+        call: str,
+        identity: str,
+        request_id: str,
+        *,
+        agent: str | None = None,
+        reason: str | None = None,
+        context: list[str] | tuple[str, ...] = (),
+        approval_id: str | None = None,
+    ) -> CommandReply:
+        """The gateway's verdict on one call, and if it may run, the call on the server."""
         t = self.t
         verdict = self.gateway.admit(
-            module, req.call, identity=identity, request_id=req.request_id, t=t, reason=req.reason, context=req.context
+            module,
+            call,
+            identity=identity,
+            request_id=request_id,
+            t=t,
+            task=self.tasks.get(module),
+            reason=reason,
+            approval_id=approval_id,
+            context=context,
         )
         if verdict.status != "execute":
+            self._notices()  # an approval pending
             return CommandReply(
-                request_id=req.request_id,
+                request_id=request_id,
                 accepted=False,
                 canonical=verdict.canonical,
                 error_code=verdict.code,
@@ -553,17 +650,11 @@ class OpcUaBridge(Service):
             if ok:
                 call_obs = [
                     CallAccepted(
-                        tseq=0,
-                        t=t,
-                        module=module,
-                        call=verdict.canonical or req.call,
-                        agent=req.agent,
-                        request_id=req.request_id,
+                        tseq=0, t=t, module=module, call=verdict.canonical or call, agent=agent, request_id=request_id
                     )
                 ]
-                self.gateway.executed(module, verdict, req.request_id, t)
-                self.gateway.observe(call_obs[0])
-                self.calls.append(verdict.canonical or req.call)
+                self.gateway.executed(module, verdict, request_id, t, approval_id)
+                self.calls.append(verdict.canonical or call)
         finally:
             with self._pub_lock:
                 self._inflight -= 1
@@ -571,9 +662,10 @@ class OpcUaBridge(Service):
                 if not self._inflight:
                     self._held = []
                 self._send(call_obs + held)  # the call first, then what it did
+        self._notices()  # e.g. the approval that let it run
         if not ok:
             return CommandReply(
-                request_id=req.request_id,
+                request_id=request_id,
                 accepted=False,
                 canonical=verdict.canonical,
                 error_code="server_refused",
@@ -581,7 +673,81 @@ class OpcUaBridge(Service):
                 t=t,
                 check=check or "server",
             )
-        return CommandReply(request_id=req.request_id, accepted=True, canonical=verdict.canonical, message=message, t=t)
+        return CommandReply(request_id=request_id, accepted=True, canonical=verdict.canonical, message=message, t=t)
+
+    # --- tasks and the gateway's humans (bus threads) -------------------------------------------
+    def _on_task(self, sample: zenoh.Sample) -> None:
+        try:
+            task = decode(TaskAssignment, sample.payload.to_bytes())
+        except PayloadError as exc:
+            log.warning("opcua bridge: %s", exc)
+            return
+        if task.task is None:
+            self.tasks.pop(task.module, None)
+        else:
+            self.tasks[task.module] = task.task
+
+    def _on_approval(self, query: zenoh.Query) -> None:
+        """List the pending approvals, approve / reject one, clear an interlock (as on the twin)."""
+        try:
+            if query.payload is None:
+                raise PayloadError("an approvals query needs an ApprovalRequest payload")
+            req = decode(ApprovalRequest, query.payload.to_bytes())
+        except PayloadError as exc:
+            query.reply(query.key_expr, encode(ApprovalReply(ok=False, message=str(exc))))
+            return
+        query.reply(query.key_expr, encode(self.decide(req)))
+
+    def decide(self, req: ApprovalRequest) -> ApprovalReply:
+        """One request of the gateway's humans; an approved call passes every check again and runs."""
+        gw, by = self.gateway, req.by or ANONYMOUS
+        ok, message = True, ""
+        executed: CommandReply | None = None
+        try:
+            if req.action == "approve":
+                a = gw.approve(req.approval_id or "", req.call_hash or "", by, self.t)
+                executed = self._gate_and_call(
+                    a.module,
+                    a.call,
+                    a.identity,
+                    f"approval-{a.id}",
+                    agent=a.identity,
+                    reason=a.reason,
+                    approval_id=a.id,
+                )
+                if not executed.accepted:
+                    a.state = "refused"
+                    gw.notices.append(
+                        {
+                            "kind": "approval_refused",
+                            **a.public(),
+                            "message": f"approved {a.call} refused now: {executed.message}",
+                        }
+                    )
+                ok, message = executed.accepted, executed.message
+            elif req.action == "reject":
+                message = f"{gw.reject(req.approval_id or '', by, req.why or '', self.t).call} rejected"
+            elif req.action == "clear":
+                gw.clear(req.module or "", req.interlock or "", by, self.t)
+                gw.notices.append(
+                    {
+                        "kind": "interlock_cleared",
+                        "module": req.module,
+                        "interlock": req.interlock,
+                        "message": f"interlock {req.interlock!r} cleared by {by}.",
+                    }
+                )
+                message = f"interlock {req.interlock} of {req.module} cleared"
+        except GatewayError as exc:
+            ok, message = False, str(exc)
+        self._notices()
+        return ApprovalReply(
+            ok=ok,
+            message=message,
+            reply=executed,
+            pending=[a.public() for a in gw.pending()],
+            engaged=gw.summary()["engaged"],
+        )
 
     async def _call(self, module: str, bound: Any) -> tuple[bool, str, str]:
         binding = next(f for f in self.mapping.functions if (f.module, f.function) == (module, bound.name))
