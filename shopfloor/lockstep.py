@@ -123,12 +123,16 @@ class LockstepBarrier:
         start: LockstepStart = "now",
         timeout: float = 120.0,
         max_decisions: int = MAX_DECISIONS_AT_ONE_TIME,
+        stepped: bool = False,
     ) -> None:
+        """``stepped``: time advances only while a stepping client allows it (a plain flag whose
+        ``until_t`` is ahead of plant time; none: time holds)."""
         if start not in ("now", "task"):
             raise ValueError(f"lockstep start must be 'now' or 'task', not {start!r}")
         if timeout <= 0:
             raise ValueError("the lockstep timeout must be positive")
         self.operators = list(operators)
+        self.stepped = stepped
         self.timeout = timeout
         self.scheduler = TurnScheduler(max_decisions)
         self.flags: dict[str, LockstepFlag] = {}
@@ -195,6 +199,16 @@ class LockstepBarrier:
         return gone
 
     # --- state ------------------------------------------------------------------------
+    def step_open(self, sim_t: float) -> bool:
+        """A stepping client lets time advance now: some plain flag's ``until_t`` is ahead of ``sim_t``."""
+        return any(
+            f.role is None and f.until_t is not None and sim_t < f.until_t - 1e-9 for f in self.flags.values()
+        )
+
+    def step_reached(self, sim_t: float) -> bool:
+        """A stepping client's step ended at ``sim_t`` (it is told: the clock is published)."""
+        return self.stepped and not self.step_open(sim_t)
+
     def holding(self) -> bool:
         """Some flag says a decision is pending (time is held)."""
         return any(f.pending for f in self.flags.values())
@@ -263,6 +277,9 @@ class LockstepBarrier:
         if any(f.role is None and f.pending for f in flags.values()):
             self._wait_since = None
             return WAIT  # a plain hold flag
+        if self.stepped and not self.step_open(sim_t):
+            self._wait_since = None
+            return WAIT  # a stepping client holds time
         if not self.started:
             managers = self._managers()
             self.started = any((f.tasks or 0) > 0 for f in managers) if managers else self.tasks_seen > 0

@@ -68,6 +68,7 @@ import zenoh
 
 from services.twin_mujoco.core import Twin
 from shopfloor.bus.keys import Keys
+from shopfloor.bus.lockstep_host import LockstepHost
 from shopfloor.bus.payloads import (
     ApprovalReply,
     ApprovalRequest,
@@ -75,7 +76,6 @@ from shopfloor.bus.payloads import (
     CommandReply,
     CommandRequest,
     FaultInjection,
-    LockstepFlag,
     ObservationBatch,
     ObserverWatermark,
     PayloadError,
@@ -85,7 +85,6 @@ from shopfloor.bus.payloads import (
 )
 from shopfloor.bus.service import Service
 from shopfloor.gateway import GatewayError
-from shopfloor.lockstep import LockstepBarrier
 
 #: The identity of a bus request that names none: it may command nothing.
 ANONYMOUS = "anonymous"
@@ -98,7 +97,7 @@ CLOCK_MODES = ("realtime", "fast", "lockstep")
 LOCKSTEP_STARTS = ("now", "task")
 
 
-class TwinService(Service):
+class TwinService(LockstepHost, Service):
     kind = "twin"
     MIN_SNAPSHOT_WALL = 0.2  # s: at most five snapshots a wall second, whatever the clock
 
@@ -117,11 +116,14 @@ class TwinService(Service):
         lockstep_timeout: float = 120.0,
         lockstep_max_decisions: int = 12,
         keyed_identity: bool = False,
+        stepped: bool = False,
     ) -> None:
         """``lockstep_grace`` is accepted for compatibility and ignored (the barrier replaced it).
         ``keyed_identity``: accept commands only on ``cmd/<module>/<identity>`` (a secured bus,
         whose router's access control binds each such key to a certificate); the bare
-        ``cmd/<module>``, where the sender names itself, is refused."""
+        ``cmd/<module>``, where the sender names itself, is refused. ``stepped`` (lockstep only):
+        time advances only as far as a stepping client's flag allows (``LockstepFlag.until_t``,
+        the OPC UA server's ``Step``), and the clock is published where each step ends."""
         super().__init__(session, keys, name)
         if clock not in CLOCK_MODES:
             raise ValueError(f"unknown clock mode {clock!r}; one of {', '.join(CLOCK_MODES)}")
@@ -131,6 +133,8 @@ class TwinService(Service):
             raise ValueError(f"lockstep_start must be one of {', '.join(LOCKSTEP_STARTS)}, not {lockstep_start!r}")
         if lockstep_timeout <= 0:
             raise ValueError("lockstep_timeout must be positive")
+        if stepped and clock != "lockstep":
+            raise ValueError("a stepped twin runs the lockstep clock")
         self.twin = twin
         self.keyed_identity = keyed_identity
         self.clock = clock
@@ -148,30 +152,18 @@ class TwinService(Service):
         self._paused = False
         self._hold = threading.Event()  # set: the simulation thread does not advance (tests, pause())
         self.rejected_faults: list[str] = []
-        #: The lockstep rule and its inputs (under self._lock; see shopfloor.lockstep).
-        self.barrier = LockstepBarrier(
+        self._init_lockstep(
             [a for a, ag in twin.plant.agents.items() if ag.role == "operator"],
             start=lockstep_start,
             timeout=lockstep_timeout,
             max_decisions=lockstep_max_decisions,
+            stepped=stepped,
         )
-        self._changed = threading.Event()  # barrier input arrived: re-evaluate now
-        self._listening: set[str] = set()  # observers alive when this twin started
         self.stats: Counter[str] = self.barrier.stats
-
-    @property
-    def flags(self) -> dict[str, LockstepFlag]:
-        """The lockstep flags of the participants, by agent."""
-        return self.barrier.flags
 
     @property
     def _wm(self) -> ObserverWatermark | None:
         return self.barrier.watermark
-
-    @property
-    def barrier_timeouts(self) -> int:
-        """Times the barrier was given up after ``lockstep_timeout`` (the twin advanced anyway)."""
-        return self.barrier.timeouts
 
     # --- lifecycle --------------------------------------------------------------------
     def _on_start(self) -> None:
@@ -179,7 +171,6 @@ class TwinService(Service):
         self._pub_obs = self.declare_publisher(k.observations)
         self._pub_clock = self.declare_publisher(k.clock)
         self._pub_snapshot = self.declare_publisher(k.snapshot)
-        self._pub_turn = self.declare_publisher(k.lockstep_turn)
         for b in self.twin.behaviours.values():
             self._state_pubs[(b.module, b.id)] = self.declare_publisher(k.state(b.module, b.id))
         for mid in self.twin.plant.modules:
@@ -187,13 +178,8 @@ class TwinService(Service):
             self.declare_queryable(k.command_any(mid), lambda q, mid=mid: self._on_command(mid, q))
         self.declare_queryable(k.approvals, self._on_approval)
         self.declare_subscriber(k.faults, self._on_fault)
-        self.declare_subscriber(k.lockstep_all, self._on_lockstep)
-        self.declare_subscriber(k.lockstep_watermark, self._on_watermark)
         self.declare_subscriber(k.tasks_all, self._on_task)
-        alive = self.session.liveliness().declare_subscriber(k.alive_all, self.guard(self._on_alive))
-        self._declared.append(alive)
-        if self.clock == "lockstep":
-            self._listening = self._observers_alive()
+        self._declare_lockstep(self.clock == "lockstep")
         with self.sim_lock:
             for st in self.twin.states():
                 self._state_pubs[(st.module, st.component)].put(encode(st))
@@ -211,17 +197,6 @@ class TwinService(Service):
             self._thread = None
         if self.twin.gateway.audit is not None:
             self.twin.gateway.audit.close()
-
-    def _observers_alive(self) -> set[str]:
-        """Observers alive now: they subscribed before their token, so they see what follows."""
-        names = set()
-        try:
-            for reply in self.session.liveliness().get(self.keys.alive_of("observer"), timeout=2.0):
-                if reply.ok is not None:
-                    names.add(str(reply.ok.key_expr).rsplit("/", 1)[-1])
-        except zenoh.ZError as exc:  # noqa: PERF203 - best effort
-            log.debug("liveliness query failed: %s", exc)
-        return names
 
     def pause(self) -> None:
         """Stop advancing simulated time (calls are still executed)."""
@@ -286,6 +261,8 @@ class TwinService(Service):
                     context=req.context,
                 )
                 self._publish()
+                with self._lock:  # what the call did is published up to here
+                    reply = reply.model_copy(update={"tseq": self.barrier.published_tseq})
         query.reply(query.key_expr, encode(reply))
 
     def _on_approval(self, query: zenoh.Query) -> None:
@@ -334,47 +311,6 @@ class TwinService(Service):
             log.warning("twin/%s: fault injection ignored: %s", self.name, exc)
             self.rejected_faults.append(str(exc))
 
-    def _on_lockstep(self, sample: zenoh.Sample) -> None:
-        try:
-            flag = decode(LockstepFlag, sample.payload.to_bytes())
-        except PayloadError as exc:
-            log.warning("twin/%s: %s", self.name, exc)
-            return
-        with self._lock:
-            self.barrier.on_flag(flag)
-        self._changed.set()
-
-    def _on_watermark(self, sample: zenoh.Sample) -> None:
-        try:
-            wm = decode(ObserverWatermark, sample.payload.to_bytes())
-        except PayloadError as exc:
-            log.warning("twin/%s: %s", self.name, exc)
-            return
-        with self._lock:
-            if self.barrier.on_watermark(wm, listening=wm.observer in self._listening):
-                log.info(
-                    "twin/%s: observer %s registered after tseq %d was published",
-                    self.name,
-                    wm.observer,
-                    self.barrier.published_tseq,
-                )
-        self._changed.set()
-
-    def _on_alive(self, sample: zenoh.Sample) -> None:
-        if sample.kind != zenoh.SampleKind.DELETE:
-            return
-        parts = str(sample.key_expr).split("/")
-        if len(parts) < 2:
-            return
-        service = "/".join(parts[-2:])
-        with self._lock:
-            if service.startswith("observer/"):
-                self._listening.discard(service.split("/", 1)[1])
-            gone = self.barrier.leave(service)
-        if gone:
-            log.info("twin/%s: %s left the lockstep barrier", self.name, ", ".join(gone))
-        self._changed.set()
-
     def _on_task(self, sample: zenoh.Sample) -> None:
         try:
             task = decode(TaskAssignment, sample.payload.to_bytes())
@@ -397,31 +333,6 @@ class TwinService(Service):
         with self._lock:
             return self.barrier.holding()
 
-    def blockers(self) -> list[str]:
-        """What the lockstep barrier waits for now (empty: settled)."""
-        with self._lock:
-            return self.barrier.blockers()
-
-    def _lockstep_gate(self) -> bool:
-        """Whether the lockstep clock may take a tick now; grants decision turns on the way."""
-        if self._hold.is_set():
-            return False
-        with self._lock:
-            verdict = self.barrier.gate(time.monotonic(), self.twin.now)
-        if verdict.timed_out is not None:
-            log.warning(
-                "twin/%s: lockstep barrier not settled after %.0f s (waiting for %s); advancing anyway",
-                self.name,
-                verdict.timed_out,
-                "; ".join(verdict.waiting_for),
-            )
-        if verdict.kind == "turn":
-            assert verdict.turn is not None
-            self._pub_turn.put(encode(verdict.turn))
-        elif verdict.kind == "again":
-            self._changed.set()  # the next pass, at once
-        return verdict.kind == "advance"
-
     # --- simulation thread -------------------------------------------------------------------
     def _run(self) -> None:
         tw = self.twin
@@ -437,7 +348,11 @@ class TwinService(Service):
                     with self.sim_lock:
                         self._put_clock(paused=held)
                 # In lockstep the clock waits for a human deciding a pending approval.
-                go = (self._lockstep_gate() and not self.twin.gateway.pending()) if lockstep else not held
+                go = (
+                    (not self._hold.is_set() and self._lockstep_gate(tw.now) and not self.twin.gateway.pending())
+                    if lockstep
+                    else not held
+                )
                 if not go:
                     wall0, sim0 = time.monotonic(), tw.elapsed  # realtime resumes from here
                     self._changed.wait(0.05 if lockstep else 0.002)
@@ -456,7 +371,8 @@ class TwinService(Service):
                         with self._lock:
                             wm = self.barrier.watermark
                             due = wm.next_deadline if wm is not None else None
-                        if obs or (due is not None and due <= tw.now):
+                            ended = self.barrier.step_reached(tw.now)  # a stepping client waits for it
+                        if obs or (due is not None and due <= tw.now) or ended:
                             clock = tw.now
                     self._publish(obs, clock=clock)
                 self.stats["steps"] += 1

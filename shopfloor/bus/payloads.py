@@ -183,6 +183,9 @@ class CommandReply(Payload):
     approval_id: str | None = Field(
         default=None, description="The pending approval it waits for (error_code approval_pending)."
     )
+    tseq: int | None = Field(
+        default=None, description="The last observation the twin had published when it answered (the call's effects)."
+    )
 
 
 class ApprovalRequest(Payload):
@@ -238,6 +241,11 @@ class LockstepFlag(Payload):
     deciding: int | None = None
     tasks: int | None = None
     statuses: int | None = None
+    until_t: float | None = Field(
+        None,
+        description="A plain flag that steps the twin: time may advance while it is before until_t, then holds "
+        "(the OPC UA server's Step method; a co-simulation master).",
+    )
 
 
 class LockstepTurn(Payload):

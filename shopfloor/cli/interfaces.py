@@ -49,17 +49,30 @@ def opcua_mapping(
     endpoint: str = typer.Option(..., help="A running Shopfloor OPC UA server (`shopfloor up -s opcua`)."),
     out: Path | None = typer.Option(None, help="Write the mapping here (default: print it)."),
     wait: float = typer.Option(10.0, help="Seconds to wait for the server's state variables to appear."),
+    cert: Path | None = typer.Option(None, help="The bridge's certificate (DER): a secured session."),
+    key: Path | None = typer.Option(None, help="The bridge's private key (PEM), with --cert."),
+    server_cert: Path | None = typer.Option(None, help="The server's certificate (DER), with --cert."),
 ) -> None:
     """Write the OPC UA mapping of a plant (each component state and function bound to a node) by
     browsing a Shopfloor OPC UA server: the test double of a real line for `shopfloor up -s
-    opcua-bridge --opcua-mapping FILE`, and the template of a real line's mapping."""
+    opcua-bridge --opcua-mapping FILE`, and the template of a real line's mapping. With --cert,
+    --key and --server-cert the session is Basic256Sha256 SignAndEncrypt, and the mapping says so
+    (the bridge opens its sessions the same way)."""
     import asyncio
 
-    from shopfloor.interfaces.opcua_bridge import discover_mapping, mapping_yaml
+    from shopfloor.interfaces.opcua_bridge import Security, discover_mapping, mapping_yaml
 
     loaded = load_or_exit(plant)
+    given = [x for x in (cert, key, server_cert) if x is not None]
+    if given and len(given) < 3:
+        fail("a secured session needs all of --cert, --key and --server-cert")
+    security = None
+    if cert is not None and key is not None and server_cert is not None:
+        security = Security(
+            certificate=cert.resolve(), private_key=key.resolve(), server_certificate=server_cert.resolve()
+        )
     try:
-        mapping = asyncio.run(discover_mapping(loaded, endpoint, wait_s=wait))
+        mapping = asyncio.run(discover_mapping(loaded, endpoint, wait_s=wait, security=security))
     except (OSError, TimeoutError, ValueError) as exc:
         fail(f"{endpoint}: {exc}")
     except Exception as exc:  # asyncua's errors (a node the server lacks, a refused session)

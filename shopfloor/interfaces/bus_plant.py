@@ -71,6 +71,9 @@ class BusPlant:
         self.on_event: list[Callable[[Event], None]] = []
         #: Called with every function outcome the twin reports (a query's answer, a check's result).
         self.on_outcome: list[Callable[[Outcome], None]] = []
+        #: Called with every batch of the twin's observations, in order (what a stepping server
+        #: hands its client).
+        self.on_batch: list[Callable[[ObservationBatch], None]] = []
         self._obs_sub = None
 
     def start(self) -> BusPlant:
@@ -111,16 +114,18 @@ class BusPlant:
                 cb(c)
 
     def _on_observations(self, sample) -> None:
-        if not self.on_outcome:
+        if not self.on_outcome and not self.on_batch:
             return
         try:
             batch = decode(ObservationBatch, sample.payload.to_bytes())
         except PayloadError:
             return
+        for on_batch in self.on_batch:
+            on_batch(batch)
         for obs in batch.items:
             if isinstance(obs, Outcome):
-                for cb in self.on_outcome:
-                    cb(obs)
+                for on_outcome in self.on_outcome:
+                    on_outcome(obs)
 
     def _on_state(self, sample) -> None:
         try:
@@ -208,6 +213,8 @@ class BusPlant:
 
 def _verdict(r: CommandReply) -> dict[str, Any]:
     out: dict[str, Any] = {"executed": r.accepted, "call": r.canonical or None, "message": r.message, "t": r.t}
+    if r.tseq is not None:
+        out["tseq"] = r.tseq
     if not r.accepted:
         out["check"] = r.check or r.error_code
     if r.approval_id:

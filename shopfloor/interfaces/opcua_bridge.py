@@ -66,6 +66,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from services.twin_mujoco.service import ANONYMOUS
 from shopfloor.bus.keys import Keys
+from shopfloor.bus.lockstep_host import LockstepHost
 from shopfloor.bus.payloads import (
     ApprovalReply,
     ApprovalRequest,
@@ -87,6 +88,7 @@ from shopfloor.bus.service import Service
 from shopfloor.gateway import Gateway, GatewayError
 from shopfloor.gateway.audit import AuditLog
 from shopfloor.interfaces.opcua_server import NAMESPACE, main_field, plant_seconds, variant_type
+from shopfloor.lockstep import LockstepStart
 from shopfloor.plant.loader import LoadedPlant
 
 log = logging.getLogger("shopfloor.opcua_bridge")
@@ -187,6 +189,11 @@ class Mapping(_Strict):
     namespace: str | None = Field(None, description="The namespace URI of the browse names in paths.")
     security: Security | None = Field(None, description="Open the session secured (Basic256Sha256 SignAndEncrypt).")
     clock: NodeRef | None = None
+    step: NodeRef | None = Field(
+        None,
+        description="A simulated line's Step method (the Shopfloor server's, stepping): in lockstep the bridge "
+        "steps the line one tick at a time and gets each tick's changes in order.",
+    )
     states: list[StateBinding] = Field(default_factory=list)
     outcomes: list[OutcomeBinding] = Field(default_factory=list)
     functions: list[FunctionBinding] = Field(default_factory=list)
@@ -234,7 +241,11 @@ def load_mapping(path: Path, loaded: LoadedPlant) -> Mapping:
 
 
 def mapping_for(
-    loaded: LoadedPlant, endpoint: str, fields: dict[tuple[str, str], list[str]], security: Security | None = None
+    loaded: LoadedPlant,
+    endpoint: str,
+    fields: dict[tuple[str, str], list[str]],
+    security: Security | None = None,
+    stepping: bool = False,
 ) -> Mapping:
     """The mapping of a Shopfloor OPC UA server of ``loaded`` (its generated address space):
     every function as its method, the clock, and the state ``fields`` of each (module,
@@ -256,6 +267,7 @@ def mapping_for(
         namespace=NAMESPACE.format(plant=plant.name),
         security=security,
         clock=NodeRef(path=[plant.name, "PlantTime"]),
+        step=NodeRef(path=[plant.name, "Simulation", "Step"]) if stepping else None,
         states=states,
         outcomes=outcomes,
         functions=functions,
@@ -293,7 +305,12 @@ async def discover_mapping(
             if not waiting or loop.time() > deadline:
                 break
             await asyncio.sleep(0.2)
-    return mapping_for(loaded, endpoint, fields, security)
+        try:
+            await root.get_child([f"{ns}:Simulation", f"{ns}:Step"])
+            stepping = True
+        except ua.UaError:
+            stepping = False
+    return mapping_for(loaded, endpoint, fields, security, stepping)
 
 
 def mapping_yaml(mapping: Mapping) -> str:
@@ -306,7 +323,7 @@ def mapping_yaml(mapping: Mapping) -> str:
     )
 
 
-class OpcUaBridge(Service):
+class OpcUaBridge(LockstepHost, Service):
     """See the module docstring. ``start()`` connects and resolves every binding (a node the
     server does not have is an error naming it, after ``resolve_timeout_s``)."""
 
@@ -323,9 +340,29 @@ class OpcUaBridge(Service):
         keyed_identity: bool = False,
         resolve_timeout_s: float = 10.0,
         call_timeout_s: float = 10.0,
+        lockstep: bool = False,
+        lockstep_start: LockstepStart = "task",
+        lockstep_timeout: float = 120.0,
+        lockstep_max_decisions: int = 12,
     ) -> None:
+        """``lockstep``: the bridge holds the bus's lockstep barrier, as a lockstep twin does, and
+        steps the line (the mapping's ``step``) one tick whenever the barrier lets time advance;
+        the changes of each tick come with the step's answer, in order (no subscription)."""
         super().__init__(session, keys, name="opcua-bridge")
         mapping.check(loaded)
+        if lockstep and mapping.step is None:
+            raise MappingError("lockstep needs the mapping's step: the Step method of a simulated line's server")
+        self.lockstep = lockstep
+        self._init_lockstep(
+            [a for a, ag in loaded.plant.agents.items() if ag.role == "operator"],
+            start=lockstep_start,
+            timeout=lockstep_timeout,
+            max_decisions=lockstep_max_decisions,
+        )
+        self._stepper: threading.Thread | None = None
+        self._step_node: tuple[Node, Node | None] | None = None
+        self._stopping = threading.Event()
+        self.steps = 0
         self.loaded = loaded
         self.plant = loaded.plant
         self.mapping = mapping
@@ -367,13 +404,23 @@ class OpcUaBridge(Service):
         k = self.keys
         self._obs = self.declare_publisher(k.observations)
         self._clock = self.declare_publisher(k.clock)
+        self._declare_lockstep(self.lockstep)
         self.declare_subscriber(k.tasks_all, self._on_task)
         self.declare_queryable(k.approvals, self._on_approval)
         for mid in self.plant.modules:
             self.declare_queryable(k.command(mid), functools.partial(self._on_command, mid))
             self.declare_queryable(k.command_any(mid), functools.partial(self._on_command, mid))
+        if self.lockstep:
+            self._stopping.clear()
+            self._stepper = threading.Thread(target=self._step_loop, name="opcua-bridge-steps", daemon=True)
+            self._stepper.start()
 
     def _on_stop(self) -> None:
+        self._stopping.set()
+        self._changed.set()
+        if self._stepper is not None:
+            self._stepper.join(timeout=self.call_timeout_s + 5)
+            self._stepper = None
         if self._loop is not None and self._stop is not None and not self._loop.is_closed():
             self._loop.call_soon_threadsafe(self._stop.set)
         if self._thread is not None:
@@ -397,9 +444,19 @@ class OpcUaBridge(Service):
             ns = await client.get_namespace_index(self.mapping.namespace) if self.mapping.namespace else None
             deadline = self._loop.time() + self.resolve_timeout_s
             states = await self._resolve_all(client, ns, deadline)
+            if self.lockstep:  # the starting state once; then each step's answer has the changes
+                assert self.mapping.step is not None
+                step = await self._resolve(client, ns, self.mapping.step)
+                self._step_node = (step, await step.get_parent())
+                for node in states:
+                    self._apply(node.nodeid.to_string(), await node.read_value(), None)
+                self._ready.set()
+                await self._stop.wait()
+                return
+            # Every change queued (a pulse shorter than the publishing interval is two changes).
             sub = await client.create_subscription(20, self)
             if states:
-                await sub.subscribe_data_change(states)
+                await sub.subscribe_data_change(states, queuesize=1000)
             self._ready.set()
             await self._stop.wait()
             await sub.delete()
@@ -452,19 +509,27 @@ class OpcUaBridge(Service):
 
     # --- data changes (the client's loop) -----------------------------------------------------
     def datachange_notification(self, node: Node, val: Any, data: Any) -> None:
-        key = node.nodeid.to_string()
-        what = self._by_node.get(key)
-        if what is None:
-            return
         value_ts = getattr(getattr(data, "monitored_item", None), "Value", None)
         ts = getattr(value_ts, "SourceTimestamp", None)
+        items = self._apply(node.nodeid.to_string(), val, plant_seconds(ts) if ts is not None else None)
+        if items:
+            self._publish(items)
+
+    def _apply(self, key: str, val: Any, t: float | None) -> list:
+        """One change of a bound variable: the observations it makes (none for a variable's first
+        value, which is its starting state, or for no change); a state's change also publishes the
+        component's state. ``t``: its plant time (None: the bridge's time)."""
+        what = self._by_node.get(key)
+        if what is None:
+            return []
         if what == "clock":
             self._advance(float(val))
-            return
+            return []
+        if t is None:
+            t = self.t
         if isinstance(what, OutcomeBinding):
-            self._outcome(what, key, val, plant_seconds(ts) if ts is not None else self.t)
-            return
-        t = plant_seconds(ts) if ts is not None else self.t
+            obs = self._outcome(what, key, val, t)
+            return [obs] if obs is not None else []
         where = (what.module, what.component)
         with self._state_lock:
             comp = self.state.setdefault(where, {})
@@ -473,7 +538,7 @@ class OpcUaBridge(Service):
             old = comp.get(what.field)
             comp[what.field] = val
             if first or old == val:
-                return  # a variable's first value is its starting state, not a change
+                return []
             self.t = max(self.t, t)
             # The main field's change carries the component's other fields (a sensor's object),
             # as the twin's does; servers write those first (the Shopfloor server does).
@@ -493,14 +558,21 @@ class OpcUaBridge(Service):
             state = ComponentState(
                 t=t, module=what.module, component=what.component, kind=self._kind[where], state=dict(comp)
             )
-        self._publish([change])
         self.session.put(self.keys.state(what.module, what.component), encode(state))
+        return [change]
 
-    def _outcome(self, binding: OutcomeBinding, key: str, val: Any, t: float) -> None:
+    def _changes(self, text: str) -> list:
+        """A stepping server's changes (JSON ``[[node id, value, plant time], ...]``), applied in order."""
+        items: list = []
+        for node, value, t in json.loads(text or "[]"):
+            items += self._apply(str(node), value, float(t))
+        return items
+
+    def _outcome(self, binding: OutcomeBinding, key: str, val: Any, t: float) -> Outcome | None:
         first = key not in self._seen
         self._seen.add(key)
         if first or not val:
-            return  # the value before the bridge started, or none yet
+            return None  # the value before the bridge started, or none yet
         try:
             raw = json.loads(val)
             if not isinstance(raw, dict) or not isinstance(raw.get("outcome"), str):
@@ -521,13 +593,15 @@ class OpcUaBridge(Service):
             msg = f"opcua bridge: {binding.label()}: ignored an outcome that is not one ({exc}): {str(val)[:200]}"
             log.warning(msg)
             self.errors.append(msg)
-            return
-        self._publish([obs])
+            return None
+        return obs
 
     def status_change_notification(self, status: Any) -> None:
         log.warning("opcua bridge: subscription status %s", status)
 
     def _advance(self, t: float) -> None:
+        if self.lockstep:
+            return  # time moves by steps
         with self._state_lock:
             if t <= self.t:
                 return
@@ -552,12 +626,58 @@ class OpcUaBridge(Service):
                 return
             self._send(items)
 
-    def _send(self, items: list) -> None:  # with _pub_lock held
-        if items:
+    def _send(self, items: list, clock: float | None = None) -> None:  # with _pub_lock held
+        if items or clock is not None:
             stamped = [o.model_copy(update={"tseq": next(self._tseq)}) for o in items]
             for o in stamped:  # in the order the bus gets them: interlocks engage and release on them
                 self.gateway.observe(o)
-            self._obs.put(encode(ObservationBatch(items=stamped)))
+            self._obs.put(encode(ObservationBatch(items=stamped, clock=clock)))
+            if self.lockstep:  # the observer must catch up before time moves on
+                with self._lock:
+                    self.barrier.on_published(tseq=stamped[-1].tseq if stamped else None, clock=clock)
+
+    # --- lockstep: the bridge steps the line --------------------------------------------------
+    def _step_loop(self) -> None:
+        try:
+            while not self._stopping.is_set():
+                self._changed.clear()
+                # as the lockstep twin: time waits for the barrier, and for a human deciding an approval
+                if not self._lockstep_gate(self.t) or self.gateway.pending():
+                    self._changed.wait(0.05)
+                    continue
+                self._step_once()
+        except Exception as exc:
+            msg = f"opcua bridge: the step loop failed: {exc.__class__.__name__}: {exc}"
+            log.error(msg)
+            self.errors.append(msg)
+
+    def _step_once(self) -> None:
+        """One tick of the line: its changes, the gateway's clock, then the observations (and the
+        clock, where the step has observations or the observer's deadline is due), as the twin."""
+        assert self._loop is not None
+        fut = asyncio.run_coroutine_threadsafe(self._step_call(), self._loop)
+        t, changes = fut.result(timeout=self.call_timeout_s + 30)
+        items = self._changes(changes)
+        with self._state_lock:
+            self.t = max(self.t, t)
+        self.gateway.tick(self.t)
+        items += [GatewayNotice(tseq=0, t=self.t, **n) for n in self.gateway.take_notices()]
+        with self._lock:
+            wm = self.barrier.watermark
+            due = wm.next_deadline if wm is not None else None
+        clock = self.t if items or (due is not None and due <= self.t) else None
+        with self._pub_lock:
+            self._send(items, clock=clock)
+        self.steps += 1
+
+    async def _step_call(self) -> tuple[float, str]:
+        assert self._step_node is not None
+        node, parent = self._step_node
+        if parent is None:
+            raise MappingError(f"{node}: a step method needs an object to be called on")
+        out = await parent.call_method(node.nodeid)
+        t, changes = out if isinstance(out, list) else (out, "[]")
+        return float(t), str(changes or "[]")
 
     # --- commands (bus threads) ----------------------------------------------------------------
     def _on_command(self, module: str, query: zenoh.Query) -> None:
@@ -642,8 +762,10 @@ class OpcUaBridge(Service):
         call_obs: list = []
         try:
             fut = asyncio.run_coroutine_threadsafe(self._call(module, verdict.bound), self._loop)
+            effects: list = []
             try:
-                ok, check, message = fut.result(timeout=self.call_timeout_s)
+                ok, check, message, changes = fut.result(timeout=self.call_timeout_s)
+                effects = self._changes(changes) if changes is not None else []
             except Exception as exc:  # the server refused or failed it: not executed
                 ok, check, message = False, "server", f"the OPC UA server failed the call: {exc}"
             t = self.t  # a Shopfloor server answers with the plant time the call ran at
@@ -661,7 +783,7 @@ class OpcUaBridge(Service):
                 held = self._held if not self._inflight else []
                 if not self._inflight:
                     self._held = []
-                self._send(call_obs + held)  # the call first, then what it did
+                self._send(call_obs + effects + held)  # the call first, then what it did
         self._notices()  # e.g. the approval that let it run
         if not ok:
             return CommandReply(
@@ -686,6 +808,9 @@ class OpcUaBridge(Service):
             self.tasks.pop(task.module, None)
         else:
             self.tasks[task.module] = task.task
+        with self._lock:
+            self.barrier.on_task()
+        self._changed.set()
 
     def _on_approval(self, query: zenoh.Query) -> None:
         """List the pending approvals, approve / reject one, clear an interlock (as on the twin)."""
@@ -749,7 +874,9 @@ class OpcUaBridge(Service):
             engaged=gw.summary()["engaged"],
         )
 
-    async def _call(self, module: str, bound: Any) -> tuple[bool, str, str]:
+    async def _call(self, module: str, bound: Any) -> tuple[bool, str, str, str | None]:
+        """The call on the server: executed, the check that refused it, its message, and (a
+        stepping Shopfloor server) the changes it made."""
         binding = next(f for f in self.mapping.functions if (f.module, f.function) == (module, bound.name))
         node, parent = self._nodes[(module, bound.name)]
         fn = self.plant.modules[module].function_map[bound.name]
@@ -759,13 +886,13 @@ class OpcUaBridge(Service):
             if isinstance(value, str) and value.startswith("$"):
                 value = args[value[1:]]
             await node.write_value(value)
-            return True, "", ""
+            return True, "", "", None
         assert parent is not None
         typed = [ua.Variant(args[p.name], variant_type(p)) for p in fn.params if p.name in args]
         out = await parent.call_method(node.nodeid, *typed)
         outs = out if isinstance(out, list) else [out]
-        if len(outs) == 5 and isinstance(outs[0], bool):  # a Shopfloor server: its gateway's verdict
+        if len(outs) in (5, 6) and isinstance(outs[0], bool):  # a Shopfloor server: its gateway's verdict
             if outs[4]:
                 self._advance(float(outs[4]))  # the plant time the call ran at
-            return bool(outs[0]), str(outs[1] or ""), str(outs[2] or "")
-        return True, "", ""
+            return bool(outs[0]), str(outs[1] or ""), str(outs[2] or ""), (str(outs[5]) if len(outs) == 6 else None)
+        return True, "", "", None

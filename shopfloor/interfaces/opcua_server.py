@@ -25,6 +25,14 @@ Every value carries the plant time of its change as its ``SourceTimestamp`` (the
 :data:`PLANT_DAY` plus the twin's seconds since midnight), so a client sees when on the plant's
 clock a sensor changed, as it would from a real line's PLC (see ``opcua_bridge``).
 
+**Stepping** (``stepping=True``, the twin ``stepped`` in lockstep): the server is a co-simulation
+slave. ``Objects/<plant>/Simulation/Step() -> (PlantTime, Changes)`` advances the twin one control
+tick and returns what changed, in the twin's order: a JSON list of ``[node id, value, plant
+time]``, one per variable write (a component's other fields before its main field, as on the
+variables). Each method then has a sixth output, ``Changes``: what the call did, the same way.
+A client that steps the twin (``opcua_bridge`` in lockstep) gets every change of every tick in
+order and at its plant time, whatever the subscription's publishing interval would merge.
+
 Security the OPC UA way: ``None`` only on a loopback endpoint (development), or
 ``Basic256Sha256_SignAndEncrypt`` with a certificate (the development CA of ``shopfloor certs
 init`` serves). On an endpoint without security, method calls are refused unless
@@ -38,6 +46,8 @@ import datetime as dt
 import ipaddress
 import json
 import logging
+import threading
+import time
 from pathlib import Path
 from typing import Any, cast
 from urllib.parse import urlparse
@@ -48,6 +58,7 @@ from asyncua.crypto.truststore import TrustStore
 from asyncua.crypto.validator import CertificateValidator, CertificateValidatorOptions
 
 from services.twin_mujoco.behaviours import BEHAVIOURS
+from shopfloor.bus.payloads import LockstepFlag, ObservationBatch, Outcome, StateChange, encode
 from shopfloor.interfaces.bus_plant import BusPlant
 from shopfloor.plant.models import Function, Param
 
@@ -118,6 +129,33 @@ OUTPUTS = [
     _out("ApprovalId", ua.VariantType.String, "The pending approval it waits for, if any."),
     _out("PlantTime", ua.VariantType.Double, "The plant time of the gateway's answer (seconds since midnight)."),
 ]
+CHANGES = _out("Changes", ua.VariantType.String, "What changed, in order: JSON [[node id, value, plant time], ...].")
+#: The stepping client's lockstep flag.
+STEPPER = "opcua-stepper"
+
+
+def state_node_id(idx: int, module: str, component: str, field: str) -> ua.NodeId:
+    """The node id of a component state variable (stable: a stepping client's changes name it)."""
+    return ua.NodeId(cast(Any, f"{module}.{component}.{field}"), cast(Any, idx))
+
+
+def outcome_node_id(idx: int, module: str) -> ua.NodeId:
+    return ua.NodeId(cast(Any, f"{module}.LatestOutcome"), cast(Any, idx))
+
+
+def outcome_text(o: Outcome) -> str:
+    """A function outcome as the module's ``LatestOutcome`` holds it (JSON)."""
+    return json.dumps(
+        {
+            "component": o.component,
+            "function": o.function,
+            "outcome": o.outcome,
+            "data": o.data,
+            "request_id": o.request_id,
+            "tseq": o.tseq,  # so that the same outcome twice is two changes
+        },
+        default=str,
+    )
 
 
 def is_loopback(url: str) -> bool:
@@ -142,11 +180,15 @@ class OpcUaGateway:
         private_key: Path | None = None,
         trusted: Path | None = None,
         allow_insecure_calls: bool | None = None,
+        stepping: bool = False,
+        step_timeout_s: float = 30.0,
     ) -> None:
         """``certificate`` / ``private_key``: the server's application instance certificate (RSA,
         DER or PEM) and key: the endpoint is then Basic256Sha256 SignAndEncrypt only.
         ``trusted``: a folder of the client certificates (or their CA) it accepts; a client
-        whose certificate is not trusted there cannot open a session."""
+        whose certificate is not trusted there cannot open a session. ``stepping``: serve
+        ``Simulation/Step`` and the ``Changes`` output (see the module docstring); the twin
+        must be ``stepped``."""
         secure = certificate is not None and private_key is not None
         if trusted is not None and not secure:
             raise ValueError("a trust list needs a secured endpoint: give the server's certificate and key")
@@ -173,6 +215,16 @@ class OpcUaGateway:
         self.methods: dict[tuple[str, str], Any] = {}
         self._pending: set[tuple[str, str, str]] = set()
         self._untyped: set[tuple[str, str, str]] = set()
+        self.stepping = stepping
+        self.step_timeout_s = step_timeout_s
+        # The changes journal of a stepping server (bus threads append, Step and calls drain).
+        self._journal_lock = threading.Condition()
+        self._journal: list[list[Any]] = []
+        self._journal_values: dict[str, Any] = {}
+        self._seen_tseq = -1
+        self._seen_clock = float("-inf")
+        self._twin_t: float | None = None
+        self.steps = 0
 
     # --- building ---------------------------------------------------------------------------
     async def start(self) -> OpcUaGateway:
@@ -196,29 +248,48 @@ class OpcUaGateway:
         self.idx = await self.server.register_namespace(NAMESPACE.format(plant=p.name))
         root = await self.server.nodes.objects.add_folder(self.idx, p.name)
         self.clock = await root.add_variable(self.idx, "PlantTime", 0.0)
+        if self.stepping:
+            sim = await root.add_object(self.idx, "Simulation")
+            await sim.add_method(
+                self.idx,
+                "Step",
+                self._step_method(),
+                [],
+                [_out("PlantTime", ua.VariantType.Double, "The plant time after the step."), CHANGES],
+            )
         for mid, m in p.modules.items():
             mod = await root.add_object(self.idx, m.name)
             self.latest[mid] = await mod.add_variable(self.idx, "LatestEvent", "")
-            self.outcomes[mid] = await mod.add_variable(self.idx, "LatestOutcome", "")
+            self.outcomes[mid] = await mod.add_variable(
+                outcome_node_id(self.idx, mid), ua.QualifiedName("LatestOutcome", self.idx), ""
+            )
             for c in m.components:
                 self.components[(mid, c.id)] = await mod.add_object(self.idx, c.id)
             for fn in m.functions:
                 self.methods[(mid, fn.name)] = await mod.add_method(
-                    self.idx, fn.name, self._method(mid, fn), [_argument(x) for x in fn.params], OUTPUTS
+                    self.idx,
+                    fn.name,
+                    self._method(mid, fn),
+                    [_argument(x) for x in fn.params],
+                    OUTPUTS + ([CHANGES] if self.stepping else []),
                 )
         self.loop = asyncio.get_running_loop()
         self.plant.on_state.append(self._state_soon)
         self.plant.on_event.append(self._event_soon)
         self.plant.on_outcome.append(self._outcome_soon)
+        if self.stepping:
+            self.plant.on_batch.append(self._journal_batch)
         await self.server.start()
         return self
 
     async def stop(self) -> None:
-        for lst, cb in (
+        callbacks: list[tuple[list, Any]] = [
             (self.plant.on_state, self._state_soon),
             (self.plant.on_event, self._event_soon),
             (self.plant.on_outcome, self._outcome_soon),
-        ):
+            (self.plant.on_batch, self._journal_batch),
+        ]
+        for lst, cb in callbacks:
             if cb in lst:
                 lst.remove(cb)
         await self.server.stop()
@@ -236,17 +307,7 @@ class OpcUaGateway:
 
     def _outcome_soon(self, o) -> None:
         if self.loop is not None and not self.loop.is_closed() and o.module in self.outcomes:
-            text = json.dumps(
-                {
-                    "component": o.component,
-                    "function": o.function,
-                    "outcome": o.outcome,
-                    "data": o.data,
-                    "request_id": o.request_id,
-                    "tseq": o.tseq,  # so that the same outcome twice is two changes
-                },
-                default=str,
-            )
+            text = outcome_text(o)
             value = ua.DataValue(ua.Variant(text, ua.VariantType.String), SourceTimestamp=plant_timestamp(o.t))
             asyncio.run_coroutine_threadsafe(self.outcomes[o.module].write_value(value), self.loop).add_done_callback(
                 _log_failure
@@ -261,6 +322,8 @@ class OpcUaGateway:
         if obj is None:
             return
         ts = plant_timestamp(c.t)
+        with self._journal_lock:
+            self._twin_t = c.t if self._twin_t is None else max(self._twin_t, c.t)
         if c.t > self._t and self.clock is not None:
             self._t = c.t
             await self.clock.write_value(
@@ -284,7 +347,9 @@ class OpcUaGateway:
             # A field with no value yet (a sensor that sees nothing has no object) is created at
             # once, untyped, so that a component's variables are all there from its first report;
             # its data type is set with its first value.
-            var = await obj.add_variable(self.idx, field, ua.Variant(value))
+            var = await obj.add_variable(
+                state_node_id(self.idx, module, component, field), ua.QualifiedName(field, self.idx), ua.Variant(value)
+            )
             if value is None:
                 self._untyped.add(key)
             else:
@@ -301,6 +366,72 @@ class OpcUaGateway:
             self._untyped.discard(key)
         await var.write_value(ua.DataValue(variant, SourceTimestamp=ts))
 
+    # --- stepping (a co-simulation slave) ------------------------------------------------------
+    def _journal_batch(self, batch: ObservationBatch) -> None:
+        """A batch of the twin's observations (bus thread): its variable changes, in order."""
+        with self._journal_lock:
+            for obs in batch.items:
+                self._seen_tseq = max(self._seen_tseq, obs.tseq)
+                self._twin_t = obs.t if self._twin_t is None else max(self._twin_t, obs.t)
+                if isinstance(obs, StateChange):
+                    main = main_field(self._kind(obs.module, obs.component) or "")
+                    fields = [(k, v) for k, v in obs.data.items() if k != obs.field] if obs.field == main else []
+                    for field, value in [*fields, (obs.field, obs.new)]:
+                        node = state_node_id(self.idx, obs.module, obs.component, field).to_string()
+                        value = _plain(value)
+                        if value is None or self._journal_values.get(node, object()) == value:
+                            continue  # as on the variables: no value, or no change
+                        self._journal_values[node] = value
+                        self._journal.append([node, value, obs.t])
+                elif isinstance(obs, Outcome) and obs.module in self.outcomes:
+                    self._journal.append([outcome_node_id(self.idx, obs.module).to_string(), outcome_text(obs), obs.t])
+            if batch.clock is not None:
+                self._seen_clock = max(self._seen_clock, batch.clock)
+                self._twin_t = batch.clock if self._twin_t is None else max(self._twin_t, batch.clock)
+            self._journal_lock.notify_all()
+
+    def _kind(self, module: str, component: str) -> str | None:
+        m = self.plant.plant.modules.get(module)
+        c = next((c for c in m.components if c.id == component), None) if m is not None else None
+        return c.kind if c is not None else None
+
+    def _take_changes(self, until: Any) -> str:
+        """Wait (worker thread) until ``until()`` holds, then the journal since the last take, as JSON."""
+        deadline = time.monotonic() + self.step_timeout_s
+        with self._journal_lock:
+            while not until():
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError(f"the twin did not answer within {self.step_timeout_s:.0f} s (is it stepped?)")
+                self._journal_lock.wait(left)
+            changes, self._journal = self._journal, []
+        return json.dumps(changes, default=str)
+
+    def step(self) -> tuple[float, str]:
+        """One control tick of the stepped twin (worker thread): the plant time after it, and the changes."""
+        with self._journal_lock:
+            if self._twin_t is None:
+                raise RuntimeError("the twin's time is not known yet (no report from it)")
+            target = self._twin_t + 1e-6
+        flag = LockstepFlag(agent=STEPPER, pending=False, until_t=target, service=f"opcua/{STEPPER}")
+        self.plant.session.put(self.plant.keys.lockstep(STEPPER), encode(flag))
+        changes = self._take_changes(lambda: self._seen_clock >= target)
+        self.steps += 1
+        with self._journal_lock:
+            return self._seen_clock, changes
+
+    def _step_method(self):
+        gateway = self
+
+        @uamethod
+        async def step(parent):
+            if not gateway.secure and not gateway.allow_insecure_calls:
+                return (ua.Variant(0.0, ua.VariantType.Double), ua.Variant("[]", ua.VariantType.String))
+            t, changes = await asyncio.get_running_loop().run_in_executor(None, gateway.step)
+            return (ua.Variant(float(t), ua.VariantType.Double), ua.Variant(changes, ua.VariantType.String))
+
+        return step
+
     # --- calls ---------------------------------------------------------------------------------
     def _method(self, module: str, fn: Function):
         gateway = self
@@ -311,16 +442,23 @@ class OpcUaGateway:
                 return _outputs(False, "security", "method calls need a secured endpoint (Basic256Sha256)", "")
             named = {p.name: a for p, a in zip(fn.params, args, strict=False) if a is not None}
             text = f"{fn.name}({', '.join(f'{k}={v!r}' for k, v in named.items())})"
-            out = await asyncio.get_running_loop().run_in_executor(
-                None, lambda: gateway.plant.request_call(module, text, "OPC UA method call")
-            )
-            return _outputs(
+
+            def ask() -> tuple[dict, str | None]:
+                out = gateway.plant.request_call(module, text, "OPC UA method call")
+                if not gateway.stepping:
+                    return out, None
+                upto = out.get("tseq", -1)  # what the call did, journalled up to there
+                return out, gateway._take_changes(lambda: gateway._seen_tseq >= upto)
+
+            out, changes = await asyncio.get_running_loop().run_in_executor(None, ask)
+            outputs = _outputs(
                 bool(out.get("executed")),
                 str(out.get("check", "")),
                 str(out.get("message", "")),
                 str(out.get("pending_approval", "")),
                 float(out.get("t") or 0.0),
             )
+            return outputs if changes is None else (*outputs, ua.Variant(changes, ua.VariantType.String))
 
         return call
 
