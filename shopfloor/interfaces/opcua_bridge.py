@@ -302,8 +302,14 @@ async def discover_mapping(
                 for c in m.components
                 if main_field(c.kind) and (mid, c.id) not in fields
             ]
-            if not waiting or loop.time() > deadline:
+            if not waiting:
                 break
+            if loop.time() > deadline:
+                raise MappingError(
+                    f"{endpoint}: no state variables for {', '.join(waiting)} after {wait_s:.0f} s: the server "
+                    "creates them with the twin's first report of each component (is the twin running, and was "
+                    "the server listening when it started?)"
+                )
             await asyncio.sleep(0.2)
         try:
             await root.get_child([f"{ns}:Simulation", f"{ns}:Step"])
