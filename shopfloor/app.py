@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import zenoh
 
@@ -51,13 +52,15 @@ SERVICES: Registry[Callable[[UpContext], Service]] = Registry("service")
 def _twin(ctx: UpContext) -> Service:
     from services.twin_mujoco import build_twin_service
 
-    options = {}
+    options: dict[str, Any] = {}
     if ctx.clock == "lockstep":
         # Time starts with the first task (the order), so the run does not depend on when it came.
         options = dict(
             lockstep_start=ctx.extra.get("lockstep_start", "task"),
             lockstep_timeout=ctx.extra.get("lockstep_timeout", 120.0),
         )
+        if ctx.extra.get("opcua_stepping"):  # the OPC UA server's client steps it (no order on this bus)
+            options.update(stepped=True, lockstep_start="now")
     return build_twin_service(
         ctx.loaded,
         ctx.session,
@@ -142,6 +145,7 @@ def _opcua(ctx: UpContext):
         certificate=ctx.extra.get("opcua_certificate"),
         private_key=ctx.extra.get("opcua_private_key"),
         trusted=ctx.extra.get("opcua_trusted"),
+        stepping=bool(ctx.extra.get("opcua_stepping")),
     )
 
 
@@ -161,6 +165,9 @@ def _opcua_bridge(ctx: UpContext):
         load_mapping(Path(path), ctx.loaded),
         audit=AuditLog(ctx.run_dir / "audit.jsonl"),
         keyed_identity=bool(ctx.extra.get("keyed_identity")),
+        lockstep=ctx.clock == "lockstep",
+        lockstep_start=ctx.extra.get("lockstep_start", "task"),
+        lockstep_timeout=ctx.extra.get("lockstep_timeout", 120.0),
     )
 
 
@@ -177,4 +184,12 @@ def build(ctx: UpContext, names: list[str]) -> list[Service]:
         SERVICES.get(n)  # unknown names fail before anything starts
     if "opcua-bridge" in wanted and "twin" in wanted:
         raise ValueError("the opcua bridge stands for the twin (a real line): name the services without twin")
-    return [SERVICES.get(n)(ctx) for n in ORDER + ON_REQUEST if n in wanted]
+    order = ORDER + ON_REQUEST
+    if ctx.extra.get("opcua_stepping"):
+        if ctx.clock != "lockstep" or not {"twin", "opcua"} <= set(wanted):
+            raise ValueError(
+                "--opcua-stepping steps the twin from its OPC UA server: -s twin -s opcua --clock lockstep"
+            )
+        order = [n for n in order if n != "opcua"]
+        order.insert(order.index("twin"), "opcua")  # listening before the twin's first report
+    return [SERVICES.get(n)(ctx) for n in order if n in wanted]

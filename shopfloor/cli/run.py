@@ -50,6 +50,11 @@ def up(
     opcua_mapping: Path | None = typer.Option(
         None, help="--service opcua-bridge: the mapping file (`shopfloor opcua-mapping` writes one)."
     ),
+    opcua_stepping: bool = typer.Option(
+        False,
+        help="--service twin --service opcua --clock lockstep: the twin moves only when an OPC UA client calls "
+        "Simulation/Step (a simulated line for `-s opcua-bridge --clock lockstep`).",
+    ),
 ) -> None:
     """Run services on the bus: one alone (they find each other over Zenoh, across hosts
     through a router) or all in one process. With --clock lockstep the plant's time
@@ -96,6 +101,7 @@ def up(
                 "opcua_private_key": opcua_key,
                 "opcua_trusted": opcua_trusted,
                 "opcua_mapping": opcua_mapping,
+                "opcua_stepping": opcua_stepping,
             },
         )
         try:

@@ -44,6 +44,13 @@ approved call passes every check again and is then called on the line.
 own application certificate (the server must trust it); without it the session is unsecured,
 which a Shopfloor server allows on loopback only.
 
+**Lockstep** (``lockstep=True``, a mapping with ``step:``): the bridge holds its bus's lockstep
+barrier, as a lockstep twin does (the participants' flags, the observer's watermark, decision
+turns), and whenever the barrier lets time advance it calls the line's ``Step`` method (a
+Shopfloor server in stepping mode, over a stepped twin) and publishes that tick's changes, which
+come in the answer, in order; a call's changes come with its answer. A whole episode on the
+control side is then the twin's own, line for line (``tests/test_opcua_lockstep.py``).
+
 Not bridged (yet): OPC UA events (the log is carried as the variables' changes).
 """
 
