@@ -214,3 +214,53 @@ def test_the_secured_endpoint_rejects_a_client_without_a_trusted_certificate(tmp
     ):
         asyncio.run(scenario(plant))
     assert [o.call for o in twin.history if o.type == "call"] == ["set_reject_gate('reject')"]
+
+
+def test_the_bus_development_ca_issues_the_opc_ua_certificates(tmp_path, zenoh_pair):
+    """`shopfloor certs init --opcua NAME` issues RSA application certificates from the bus's own
+    development CA: a server that trusts the CA accepts a client it issued, and not a self-signed one."""
+    from asyncua.crypto.security_policies import SecurityPolicyBasic256Sha256
+    from cryptography import x509
+
+    from shopfloor.bus.certs import init_ca, init_opcua, opcua_uri
+
+    loaded = _plant(tmp_path)
+    twin_side, client_side = zenoh_pair
+    keys = Keys(loaded.plant.name)
+    twin = Twin(loaded, keep_history=True)
+    pki = tmp_path / "pki"
+    init_ca(pki, ["twin"])  # the bus's certificates first: the OPC UA ones come from the same CA
+    made = init_opcua(pki, ["opcua", "hmi"])
+    (server_cert, server_key), (hmi_cert, hmi_key) = made["opcua"], made["hmi"]
+    ca = x509.load_pem_x509_certificate((pki / "ca.pem").read_bytes())
+    issued = x509.load_der_x509_certificate(hmi_cert.read_bytes())
+    assert issued.issuer == ca.subject and issued.public_key().key_size == 2048
+    assert (pki / "opcua" / "hmi.pem").stat().st_mode & 0o077 == 0  # the key is the owner's only
+    trusted = tmp_path / "trusted"
+    trusted.mkdir()
+    (trusted / "ca.pem").write_bytes((pki / "ca.pem").read_bytes())  # the CA, not each client
+    rogue_cert, rogue_key = _app_cert(tmp_path, "rogue", opcua_uri("hmi"), server=False)
+    url = f"opc.tcp://127.0.0.1:{_free_port()}/shopfloor/"
+
+    async def client(cert, key):
+        c = Client(url)
+        c.application_uri = opcua_uri("hmi")
+        await c.set_security(SecurityPolicyBasic256Sha256, str(cert), str(key), server_certificate=str(server_cert))
+        return c
+
+    async def scenario(plant: BusPlant):
+        async with OpcUaGateway(plant, url, certificate=server_cert, private_key=server_key, trusted=trusted):
+            async with await client(hmi_cert, hmi_key) as c:
+                idx = await c.get_namespace_index(f"urn:shopfloor:{loaded.plant.name}")
+                cell = await c.nodes.objects.get_child([f"{idx}:{loaded.plant.name}", f"{idx}:Bottling Cell"])
+                executed, _, message, _, _ = await cell.call_method(f"{idx}:set_reject_gate", "reject")
+                assert executed is True, message
+            with pytest.raises(Exception):  # noqa: B017 - asyncua raises several kinds here
+                async with await client(rogue_cert, rogue_key) as c:
+                    await c.nodes.objects.get_children()
+
+    with (
+        TwinService(twin_side, keys, twin, clock="fast"),
+        BusPlant(client_side, loaded, "hmi", timeout=10) as plant,
+    ):
+        asyncio.run(scenario(plant))

@@ -26,6 +26,52 @@ def _write_key(path: Path, key) -> None:
         f.write(data)
 
 
+def _ca(out: Path, days: int):
+    """The development CA in ``out`` (``ca.pem`` / ``ca.key``), made if missing."""
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives.asymmetric import ec
+    from cryptography.x509.oid import NameOID
+
+    out.mkdir(parents=True, exist_ok=True)
+    now = dt.datetime.now(dt.UTC)
+    ca_pem, ca_key_path = out / "ca.pem", out / "ca.key"
+    if ca_pem.exists() and ca_key_path.exists():
+        loaded = serialization.load_pem_private_key(ca_key_path.read_bytes(), None)
+        if not isinstance(loaded, ec.EllipticCurvePrivateKey):
+            raise ValueError(f"{ca_key_path}: not the EC key `shopfloor certs init` writes")
+        return x509.load_pem_x509_certificate(ca_pem.read_bytes()), loaded
+    ca_key = ec.generate_private_key(ec.SECP256R1())
+    name = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "shopfloor development CA")])
+    ca = (
+        x509.CertificateBuilder()
+        .subject_name(name)
+        .issuer_name(name)
+        .public_key(ca_key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(now - dt.timedelta(minutes=5))
+        .not_valid_after(now + dt.timedelta(days=days))
+        .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
+        .add_extension(x509.KeyUsage(True, False, False, False, False, True, True, False, False), critical=True)
+        .sign(ca_key, hashes.SHA256())
+    )
+    _write_key(ca_key_path, ca_key)
+    ca_pem.write_bytes(ca.public_bytes(serialization.Encoding.PEM))
+    return ca, ca_key
+
+
+def _sans(hosts: tuple[str, ...]) -> list:
+    from cryptography import x509
+
+    sans: list[x509.GeneralName] = []
+    for h in hosts:
+        try:
+            sans.append(x509.IPAddress(ipaddress.ip_address(h)))
+        except ValueError:
+            sans.append(x509.DNSName(h))
+    return sans
+
+
 def init_ca(
     out: Path, names: list[str], days: int = 365, hosts: tuple[str, ...] = ("localhost", "127.0.0.1")
 ) -> dict[str, Path]:
@@ -37,38 +83,9 @@ def init_ca(
     from cryptography.hazmat.primitives.asymmetric import ec
     from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
-    out.mkdir(parents=True, exist_ok=True)
+    ca, ca_key = _ca(out, days)
     now = dt.datetime.now(dt.UTC)
-    ca_pem, ca_key_path = out / "ca.pem", out / "ca.key"
-    if ca_pem.exists() and ca_key_path.exists():
-        loaded = serialization.load_pem_private_key(ca_key_path.read_bytes(), None)
-        if not isinstance(loaded, ec.EllipticCurvePrivateKey):
-            raise ValueError(f"{ca_key_path}: not the EC key `shopfloor certs init` writes")
-        ca_key = loaded
-        ca = x509.load_pem_x509_certificate(ca_pem.read_bytes())
-    else:
-        ca_key = ec.generate_private_key(ec.SECP256R1())
-        name = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "shopfloor development CA")])
-        ca = (
-            x509.CertificateBuilder()
-            .subject_name(name)
-            .issuer_name(name)
-            .public_key(ca_key.public_key())
-            .serial_number(x509.random_serial_number())
-            .not_valid_before(now - dt.timedelta(minutes=5))
-            .not_valid_after(now + dt.timedelta(days=days))
-            .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
-            .add_extension(x509.KeyUsage(True, False, False, False, False, True, True, False, False), critical=True)
-            .sign(ca_key, hashes.SHA256())
-        )
-        _write_key(ca_key_path, ca_key)
-        ca_pem.write_bytes(ca.public_bytes(serialization.Encoding.PEM))
-    sans: list[x509.GeneralName] = []
-    for h in hosts:
-        try:
-            sans.append(x509.IPAddress(ipaddress.ip_address(h)))
-        except ValueError:
-            sans.append(x509.DNSName(h))
+    sans = _sans(hosts)
     made = {}
     for n in names:
         key = ec.generate_private_key(ec.SECP256R1())
@@ -91,4 +108,61 @@ def init_ca(
         _write_key(out / f"{n}.key", key)
         (out / f"{n}.pem").write_bytes(cert.public_bytes(serialization.Encoding.PEM))
         made[n] = out / f"{n}.pem"
+    return made
+
+
+#: Where ``init_opcua`` writes (under the CA's folder).
+OPCUA_DIR = "opcua"
+
+
+def opcua_uri(name: str) -> str:
+    """The application URI of an OPC UA application certificate ``init_opcua`` issues."""
+    return f"urn:shopfloor:{name}"
+
+
+def init_opcua(
+    out: Path, names: list[str], days: int = 365, hosts: tuple[str, ...] = ("localhost", "127.0.0.1")
+) -> dict[str, tuple[Path, Path]]:
+    """OPC UA application instance certificates from the same development CA as the bus (made
+    if missing): RSA 2048 (Basic256Sha256 needs RSA; the bus's certificates are EC), the
+    application URI :func:`opcua_uri` and ``hosts`` as subject alternative names, for server and
+    client use. Writes ``opcua/<name>.der`` and its key ``opcua/<name>.pem`` (mode 0600); a server
+    given ``--opcua-trusted`` a folder holding ``ca.pem`` accepts every client the CA issued.
+    Returns name → (certificate, key)."""
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives.asymmetric import rsa
+    from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
+
+    ca, ca_key = _ca(out, days)
+    now = dt.datetime.now(dt.UTC)
+    folder = out / OPCUA_DIR
+    folder.mkdir(parents=True, exist_ok=True)
+    made = {}
+    for n in names:
+        key = rsa.generate_private_key(public_exponent=65537, key_size=2048)
+        cert = (
+            x509.CertificateBuilder()
+            .subject_name(x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, n)]))
+            .issuer_name(ca.subject)
+            .public_key(key.public_key())
+            .serial_number(x509.random_serial_number())
+            .not_valid_before(now - dt.timedelta(minutes=5))
+            .not_valid_after(now + dt.timedelta(days=days))
+            .add_extension(
+                x509.SubjectAlternativeName([x509.UniformResourceIdentifier(opcua_uri(n)), *_sans(hosts)]),
+                critical=False,
+            )
+            .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
+            .add_extension(x509.KeyUsage(True, True, True, True, False, False, False, False, False), critical=True)
+            .add_extension(
+                x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]),
+                critical=False,
+            )
+            .sign(ca_key, hashes.SHA256())
+        )
+        cert_path, key_path = folder / f"{n}.der", folder / f"{n}.pem"
+        _write_key(key_path, key)
+        cert_path.write_bytes(cert.public_bytes(serialization.Encoding.DER))
+        made[n] = (cert_path, key_path)
     return made

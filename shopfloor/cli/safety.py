@@ -180,12 +180,19 @@ def certs_init(
     endpoint: str = typer.Option("tls/localhost:7447", help="The router's TLS endpoint the configurations name."),
     host: list[str] = typer.Option(["localhost", "127.0.0.1"], help="Host names / addresses the certificates are for."),
     days: int = typer.Option(365, help="Validity of the certificates."),
+    opcua: list[str] = typer.Option(
+        [],
+        help="Also an OPC UA application certificate (RSA, DER) from the same CA for this name (repeatable: "
+        "the server, each client such as an HMI or the bridge).",
+    ),
 ) -> None:
     """A development CA, one certificate per identity (common name = identity), the router's
     configuration with mTLS and the access-control list generated from the plant, and one
-    client configuration per identity (``--zenoh-config DIR/<identity>.json5``)."""
+    client configuration per identity (``--zenoh-config DIR/<identity>.json5``). With --opcua,
+    OPC UA application certificates from the same CA (``DIR/opcua/<name>.der`` and ``.pem``):
+    a server given ``--opcua-trusted`` a folder with ``ca.pem`` accepts the clients it issued."""
     from shopfloor.bus.acl import ROUTER, identities, write_deployment
-    from shopfloor.bus.certs import init_ca
+    from shopfloor.bus.certs import init_ca, init_opcua, opcua_uri
 
     lp = load_or_exit(plant)
     names = [ROUTER, *identities(lp.plant)]
@@ -194,3 +201,5 @@ def certs_init(
     typer.echo(f"CA: {out / 'ca.pem'} (key {out / 'ca.key'}, mode 0600); {len(names)} certificates: {', '.join(names)}")
     typer.echo(f"router: shopfloor up {plant} --service ... --zenoh-config {files[ROUTER]}  (or any router with it)")
     typer.echo(f"clients: --zenoh-config {out}/<identity>.json5, e.g. {files['twin']}")
+    for name, (cert, key) in init_opcua(out, opcua, days=days, hosts=tuple(host)).items():
+        typer.echo(f"OPC UA {name}: {cert} (key {key}, application URI {opcua_uri(name)})")
