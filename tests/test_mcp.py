@@ -114,3 +114,52 @@ def test_an_identity_the_plant_does_not_declare_is_refused_and_approval_tools_ne
     assert "approve" not in anyio.run(names)
     with pytest.raises(PermissionError):
         plant.approvals("list")
+
+
+def test_shopfloor_mcp_serves_streamable_http_to_the_sdk_client(tmp_path):
+    """`shopfloor mcp PLANT --http HOST:PORT` in its own process, on the plant's bus over loopback;
+    the SDK's streamable-HTTP client lists the tools and a call it asks for runs on the twin."""
+    import socket
+    import subprocess
+    import sys
+
+    from shopfloor.bus.config import BusConfig, free_port
+
+    plant_file = _edited(
+        tmp_path,
+        BOTTLING,
+        lambda d: d.update(gateway={"identities": {"assistant": {"modules": ["bottling_cell"], "description": "MCP"}}}),
+    )
+    loaded = load_plant(plant_file)
+    keys = Keys(loaded.plant.name)
+    bus = f"tcp/127.0.0.1:{free_port()}"
+    port = free_port()
+    twin = Twin(loaded, keep_history=True)
+    cmd = [sys.executable, "-m", "shopfloor.cli", "mcp", str(plant_file), "--identity", "assistant"]
+    cmd += ["--connect", bus, "--http", f"127.0.0.1:{port}"]
+    with BusConfig(listen=[bus]).open() as session, TwinService(session, keys, twin, clock="fast"):
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+
+            def listening() -> bool:
+                if proc.poll() is not None:
+                    raise AssertionError(proc.stdout.read() if proc.stdout else "shopfloor mcp exited")
+                with socket.socket() as s:
+                    return s.connect_ex(("127.0.0.1", port)) == 0
+
+            wait_until(listening, timeout=60, interval=0.2, message="shopfloor mcp to listen")
+
+            async def session_():
+                async with mcp_client.Client(f"http://127.0.0.1:{port}/mcp") as c:
+                    tools = {t.name for t in (await c.list_tools()).tools}
+                    assert {"request_call", "bottling_cell__set_reject_gate"} <= tools, tools
+                    return _structured(
+                        await c.call_tool("bottling_cell__set_reject_gate", {"action": "reject", "reason": "http"})
+                    )
+
+            verdict = anyio.run(session_)
+        finally:
+            proc.terminate()
+            proc.communicate(timeout=30)
+    assert verdict["executed"] is True, verdict
+    assert [o.call for o in twin.history if o.type == "call"] == ["set_reject_gate('reject')"]
