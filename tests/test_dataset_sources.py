@@ -191,6 +191,38 @@ def test_balance_min_sop_keeps_steps_when_alerts_are_few():
     assert count(balance({"s": cases}, 0.3, random.Random(0), min_sop=99), "sop") == 30
 
 
+def test_balance_by_branch_keeps_a_steps_branches_in_equal_shares():
+    """A step that chooses by what it reads: 20 'continue' to 4 'divert'. By function, the
+    sample keeps the drawn ratio; by branch, each branch gets its share (numbers are no branch)."""
+    import random
+
+    from shopfloor.dataset import TestCase, TestPoint
+    from shopfloor.dataset.generate import balance
+    from shopfloor.events import Event
+    from shopfloor.finetune.adapt import branch_recall
+
+    def case(i, expected, kind="sop"):
+        new = [Event(t=float(i), scope="Sorting Cell", source="System", text=f"e{i}.", rule="r")]
+        return TestCase(id=f"c{i}", point=TestPoint(module="sorting_cell", new=new), expected=expected, type=kind)
+
+    cases = [case(300, "alert_supervisor('x')", "unexpected")]
+    cases += [case(i, "set_diverter('continue')") for i in range(20)]
+    cases += [case(100 + i, "set_diverter('divert')") for i in range(4)]
+    cases += [case(200 + i, f"run_belts('forward', {5 + i % 3})") for i in range(12)]
+
+    def kept(**kw):
+        out = balance({"s": cases}, 0.3, random.Random(0), min_sop=12, **kw)["s"]
+        return [sum(c.expected == f"set_diverter('{b}')" for c in out) for b in ("divert", "continue")]
+
+    divert, cont = kept()
+    assert divert + cont == 6 and divert < 3  # two strata (set_diverter, run_belts): the drawn ratio
+    assert kept(by_branch=True) == [4, 4]  # three: divert, continue, run_belts('forward', #)
+    report = [{"type": c.type, "expected": c.expected, "lenient": "continue" in c.expected} for c in cases]
+    recall = branch_recall(report)  # always 'continue': 100 % on one branch, 0 % on the other
+    assert recall["set_diverter('divert')"]["recall"] == 0.0 and recall["set_diverter('continue')"]["recall"] == 1.0
+    assert "run_belts('forward', #)" not in recall  # one branch only
+
+
 def test_on_policy_draw_labels_the_learners_states_with_the_teacher(lab, spec):
     """DAgger plumbing: a stand-in learner that always waits acts on the twin; the teacher
     labels the states it reaches, and where the learner was wrong the case keeps the

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import random
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -263,6 +264,7 @@ def balance(
     idle_by_trigger: bool = False,
     idle_turns: int = 1,
     min_sop: int = 0,
+    by_branch: bool = False,
 ) -> dict[str, list[TestCase]]:
     """Keep every unexpected case and a stratified sample of the sop ones (by module and
     function, so rare steps stay) so that unexpected cases make up about ``ratio``.
@@ -277,7 +279,13 @@ def balance(
 
     ``min_sop``: keep at least this many sop cases (where there are so many) however few the
     unexpected ones are: a plant whose faults seldom reach an alert would otherwise keep only
-    a couple of sop cases per alert and lose most of what the teacher labelled."""
+    a couple of sop cases per alert and lose most of what the teacher labelled.
+
+    ``by_branch``: a stratum per branch of a step, not per function: ``set_diverter('divert')``
+    and ``set_diverter('continue')`` are two (calls that differ in their text arguments; numbers
+    do not make branches). A step that chooses by what it reads (divert a damaged parcel, else
+    continue) otherwise keeps its branches in the ratio the scenarios drew them, and a model
+    trained on it learns the commoner branch instead of the choice."""
     cases = [c for cs in suites.values() for c in cs]
     unexpected = [c for c in cases if c.type == "unexpected"]
     sop = [c for c in cases if c.type == "sop"]
@@ -287,7 +295,8 @@ def balance(
         target = min(target, max(0, max_cases - len(unexpected)))
     strata: dict[tuple[str, str], list[TestCase]] = {}
     for c in sop:
-        strata.setdefault((c.point.module, c.expected.split("(", 1)[0]), []).append(c)
+        kind = branch_of(c.expected) if by_branch else c.expected.split("(", 1)[0]
+        strata.setdefault((c.point.module, kind), []).append(c)
     turns = {}
     for key, group in strata.items():
         rng.shuffle(group)
@@ -305,6 +314,16 @@ def balance(
     keep_ids = {c.id for c in kept} | {c.id for c in unexpected}
     out = {name: [c for c in cs if c.id in keep_ids] for name, cs in suites.items()}
     return {name: cs for name, cs in out.items() if cs}
+
+
+_NUMBER = re.compile(r"(?<![\w'\"])-?\d+(\.\d+)?")
+
+
+def branch_of(call: str) -> str:
+    """The branch a call takes: its text without numeric arguments (``run_belts('forward', 6)`` and
+    ``run_belts('forward', 7)`` are one branch; ``set_diverter('divert')`` and
+    ``set_diverter('continue')`` two)."""
+    return _NUMBER.sub("#", call.strip())
 
 
 def _interleave_by_trigger(group: list[TestCase]) -> list[TestCase]:
@@ -339,6 +358,7 @@ def generate(
     visited: list[TestCase] | None = None,
     min_sop: int = 0,
     runs: dict[int, tuple[str, list[TestCase], str] | str] | None = None,
+    by_branch: bool = False,
 ) -> tuple[Manifest, GenerateStats]:
     """Generate ``scenarios`` suites into ``out`` (a dataset directory) reproducibly from ``seed``.
     ``params``: more to record in the manifest (e.g. where the spec is); ``visited``: a list
@@ -400,6 +420,7 @@ def generate(
             idle_by_trigger=spec.idle_by_trigger,
             idle_turns=spec.idle_turns,
             min_sop=min_sop,
+            by_branch=by_branch,
         )
     stats.kept = sum(len(cs) for cs in suites.values())
     generator = "sop-teacher-on-twin" + (" (on policy)" if learner else "")
@@ -416,6 +437,7 @@ def generate(
             "unexpected_ratio": spec.unexpected_ratio,
             "max_cases": max_cases,
             **({"min_sop": min_sop} if min_sop else {}),
+            **({"by_branch": True} if by_branch else {}),
             "recipes": [r.name for r in spec.recipes],
             **({"idle_by_trigger": True} if spec.idle_by_trigger else {}),
             **({"idle_turns": spec.idle_turns} if spec.idle_turns != 1 else {}),

@@ -317,7 +317,15 @@ class Adapter:
         while True:
             shutil.rmtree(out, ignore_errors=True)
             manifest, stats = generate(
-                self.loaded, spec, out, n, seed=c.seed, progress=progress, min_sop=MIN_SOP_PER_SCENARIO * n, runs=runs
+                self.loaded,
+                spec,
+                out,
+                n,
+                seed=c.seed,
+                progress=progress,
+                min_sop=MIN_SOP_PER_SCENARIO * n,
+                runs=runs,
+                by_branch=True,  # a step's branches in equal shares: the choice, not the commoner branch
             )
             split = {"train": 0, "validation": 0, "test": 0}
             for name, k in manifest.suites.items():
@@ -512,7 +520,12 @@ class Adapter:
             "cases": len(cases),
             "scores": rows,
             "kept": chosen,
-            "summary": ", ".join(f"{m} {s['lenient']:.1%} lenient" for m, s in rows.items() if m != final)
+            "summary": ", ".join(
+                f"{m} {s['lenient']:.1%} lenient"
+                + (f" (worst branch {s['worst_branch']:.0%})" if s.get("worst_branch") is not None else "")
+                for m, s in rows.items()
+                if m != final
+            )
             + f"; {c.name} is the {chosen}'s model",
         }
 
@@ -543,13 +556,34 @@ class Adapter:
 
 def _score(report: dict) -> dict:
     total = report.get("overall") or {}
+    branches = branch_recall(report.get("cases") or [])
     return {
         "strict": total.get("strict") or 0.0,
         "lenient": total.get("lenient") or 0.0,
         "n": total.get("n", 0),
         "sop_lenient": (report.get("sop") or {}).get("lenient"),
         "unexpected_lenient": (report.get("unexpected") or {}).get("lenient"),
+        **({"branches": branches, "worst_branch": min(b["recall"] for b in branches.values())} if branches else {}),
     }
+
+
+def branch_recall(cases: list[dict]) -> dict[str, dict]:
+    """For each step that chooses between branches (one function, several text arguments among the
+    expected calls: ``set_diverter('divert')`` / ``set_diverter('continue')``), each branch's
+    right answers: a model that always takes the commoner branch scores well overall and 0 here."""
+    from shopfloor.dataset.generate import branch_of
+
+    by_fn: dict[str, dict[str, list[bool]]] = {}
+    for c in cases:
+        if c.get("type") == "sop" and c.get("expected"):
+            br = branch_of(c["expected"])
+            by_fn.setdefault(br.split("(", 1)[0], {}).setdefault(br, []).append(bool(c.get("lenient")))
+    out = {}
+    for brs in by_fn.values():
+        if len(brs) > 1:
+            for br, ok in sorted(brs.items()):
+                out[br] = {"n": len(ok), "right": sum(ok), "recall": round(sum(ok) / len(ok), 4)}
+    return out
 
 
 def _suites(dataset: Path) -> dict:
