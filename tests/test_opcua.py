@@ -22,7 +22,7 @@ from .test_gateway import BOTTLING, _edited
 asyncua = pytest.importorskip("asyncua")
 from asyncua import Client, ua  # noqa: E402
 
-from shopfloor.interfaces.opcua_server import OpcUaGateway, is_loopback  # noqa: E402
+from shopfloor.interfaces.opcua_server import OpcUaGateway, is_loopback, plant_seconds  # noqa: E402
 
 
 def _free_port() -> int:
@@ -41,9 +41,13 @@ def _plant(tmp_path):
 class Edges:
     def __init__(self):
         self.values: list = []
+        self.events: list = []
 
     def datachange_notification(self, node, val, data):
         self.values.append(val)
+
+    def event_notification(self, event):
+        self.events.append(event)
 
 
 def test_opc_ua_clients_browse_follow_and_call_through_the_gateway(tmp_path, zenoh_pair):
@@ -85,6 +89,8 @@ def test_opc_ua_clients_browse_follow_and_call_through_the_gateway(tmp_path, zen
                     break
                 await asyncio.sleep(0.1)
             assert True in edges.values, f"no rising edge of {sensor} seen: {edges.values}"
+            # the module's log lines as OPC UA events, emitted by the module's object
+            await sub.subscribe_events(cell)
             # a method call: the gateway executes it on the twin
             gate = await cell.get_child(f"{idx}:set_reject_gate")
             executed, check, message, approval, t = await cell.call_method(gate, "pass")
@@ -97,6 +103,14 @@ def test_opc_ua_clients_browse_follow_and_call_through_the_gateway(tmp_path, zen
                 await occupied.write_value(False)
             latest = await (await cell.get_child(f"{idx}:LatestEvent")).read_value()
             assert latest.startswith("[Bottling Cell]")
+            line = "Bottling Cell issues set_reject_gate('pass')."
+            for _ in range(100):
+                if any(line in e.Message.Text for e in edges.events):
+                    break
+                await asyncio.sleep(0.1)
+            called = next(e for e in edges.events if line in e.Message.Text)
+            assert called.SourceName == "Bottling Cell" and called.Severity == 500  # an operator's line
+            assert abs(plant_seconds(called.Time) - t) < 1.0  # its plant time
 
     with (
         ObserverService(twin_side, keys, loaded, tmp_path / "events.jsonl"),

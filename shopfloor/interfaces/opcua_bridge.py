@@ -51,7 +51,7 @@ Shopfloor server in stepping mode, over a stepped twin) and publishes that tick'
 come in the answer, in order; a call's changes come with its answer. A whole episode on the
 control side is then the twin's own, line for line (``tests/test_opcua_lockstep.py``).
 
-Not bridged (yet): OPC UA events (the log is carried as the variables' changes).
+Not read: a line's OPC UA events (the log is built from the variables' changes, as on the twin).
 """
 
 from __future__ import annotations

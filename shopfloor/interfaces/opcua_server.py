@@ -6,7 +6,10 @@ The address space is generated from the plant file (no hand-written node list)::
     Objects/<plant>/                      a folder
         PlantTime                         the twin's clock, seconds since midnight (Double)
         <Module name>/                    an object per module
-            LatestEvent                   the module's latest event-log line (String)
+            LatestEvent                   the module's latest event-log line (String); each line is
+                                          also an OPC UA event emitted by the module's object
+                                          (BaseEventType: Message the line, Time its plant time,
+                                          SourceName the module, Severity by the event's source)
             LatestOutcome                 the module's latest function outcome (String, JSON:
                                           component, function, outcome, data, request_id, tseq)
             <component id>/               an object per component
@@ -130,6 +133,9 @@ OUTPUTS = [
     _out("PlantTime", ua.VariantType.Double, "The plant time of the gateway's answer (seconds since midnight)."),
 ]
 CHANGES = _out("Changes", ua.VariantType.String, "What changed, in order: JSON [[node id, value, plant time], ...].")
+#: OPC UA event severity (1-1000) by the log line's source: an operator's alert or a manager's
+#: report matter more than a sensor edge.
+EVENT_SEVERITY = {"System": 100, "Manager": 300, "Operator": 500}
 #: The stepping client's lockstep flag.
 STEPPER = "opcua-stepper"
 
@@ -213,6 +219,8 @@ class OpcUaGateway:
         self.clock: Any = None  # the PlantTime variable
         self._t = -1.0
         self.methods: dict[tuple[str, str], Any] = {}
+        self.events: dict[str, Any] = {}  # module -> its event generator
+        self.events_sent = 0
         self._pending: set[tuple[str, str, str]] = set()
         self._untyped: set[tuple[str, str, str]] = set()
         self.stepping = stepping
@@ -263,6 +271,8 @@ class OpcUaGateway:
             self.outcomes[mid] = await mod.add_variable(
                 outcome_node_id(self.idx, mid), ua.QualifiedName("LatestOutcome", self.idx), ""
             )
+            self.events[mid] = await self.server.get_event_generator(emitting_node=mod.nodeid)
+            self.events[mid].event.SourceName = m.name
             for c in m.components:
                 self.components[(mid, c.id)] = await mod.add_object(self.idx, c.id)
             for fn in m.functions:
@@ -315,7 +325,16 @@ class OpcUaGateway:
 
     def _event_soon(self, e) -> None:
         if self.loop is not None and not self.loop.is_closed() and e.module in self.latest:
-            asyncio.run_coroutine_threadsafe(self.latest[e.module].write_value(e.line()), self.loop)
+            asyncio.run_coroutine_threadsafe(self._event(e), self.loop).add_done_callback(_log_failure)
+
+    async def _event(self, e) -> None:
+        line = e.line()
+        await self.latest[e.module].write_value(line)
+        gen = self.events.get(e.module)
+        if gen is not None:
+            gen.event.Severity = EVENT_SEVERITY.get(e.source, 100)
+            await gen.trigger(time_attr=plant_timestamp(e.t), message=line)
+            self.events_sent += 1
 
     async def _state(self, c) -> None:
         obj = self.components.get((c.module, c.component))
