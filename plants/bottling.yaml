@@ -244,6 +244,12 @@ planning_examples:
       - {module: bottling_cell, task: "fill, cap and check one bottle of 'apple juice'"}
       - {module: palletizing_cell, task: "palletize the bottle if it passes the check"}
 
+# Who besides the operators may command the line through the gateway: the OPC UA server
+# (`shopfloor up plants/bottling.yaml -s twin -s observer -s opcua`: an HMI's calls).
+gateway:
+  identities:
+    opcua: {modules: ["*"], description: "the OPC UA server (an HMI or SCADA client's method calls)"}
+
 agents:
   bottling_operator:
     role: operator
