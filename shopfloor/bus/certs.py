@@ -72,39 +72,47 @@ def _sans(hosts: tuple[str, ...]) -> list:
     return sans
 
 
+def _leaf(ca, ca_key, name: str, public_key, sans: list, days: int, usage=None):
+    """A certificate for ``name`` (CN) signed by the development CA, for server and client use."""
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes
+    from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
+
+    now = dt.datetime.now(dt.UTC)
+    builder = (
+        x509.CertificateBuilder()
+        .subject_name(x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, name)]))
+        .issuer_name(ca.subject)
+        .public_key(public_key)
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(now - dt.timedelta(minutes=5))
+        .not_valid_after(now + dt.timedelta(days=days))
+        .add_extension(x509.SubjectAlternativeName(sans), critical=False)
+        .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
+        .add_extension(
+            x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]), critical=False
+        )
+    )
+    if usage is not None:
+        builder = builder.add_extension(usage, critical=True)
+    return builder.sign(ca_key, hashes.SHA256())
+
+
 def init_ca(
     out: Path, names: list[str], days: int = 365, hosts: tuple[str, ...] = ("localhost", "127.0.0.1")
 ) -> dict[str, Path]:
     """Write ``ca.pem`` / ``ca.key`` and ``<name>.pem`` / ``<name>.key`` for every name (CN =
     name; subject alternative names ``hosts``, so any of them may listen). Keeps an existing
     CA. Returns name → certificate path."""
-    from cryptography import x509
-    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives import serialization
     from cryptography.hazmat.primitives.asymmetric import ec
-    from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
     ca, ca_key = _ca(out, days)
-    now = dt.datetime.now(dt.UTC)
     sans = _sans(hosts)
     made = {}
     for n in names:
         key = ec.generate_private_key(ec.SECP256R1())
-        cert = (
-            x509.CertificateBuilder()
-            .subject_name(x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, n)]))
-            .issuer_name(ca.subject)
-            .public_key(key.public_key())
-            .serial_number(x509.random_serial_number())
-            .not_valid_before(now - dt.timedelta(minutes=5))
-            .not_valid_after(now + dt.timedelta(days=days))
-            .add_extension(x509.SubjectAlternativeName(sans), critical=False)
-            .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
-            .add_extension(
-                x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]),
-                critical=False,
-            )
-            .sign(ca_key, hashes.SHA256())
-        )
+        cert = _leaf(ca, ca_key, n, key.public_key(), sans, days)
         _write_key(out / f"{n}.key", key)
         (out / f"{n}.pem").write_bytes(cert.public_bytes(serialization.Encoding.PEM))
         made[n] = out / f"{n}.pem"
@@ -130,37 +138,19 @@ def init_opcua(
     given ``--opcua-trusted`` a folder holding ``ca.pem`` accepts every client the CA issued.
     Returns name → (certificate, key)."""
     from cryptography import x509
-    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives import serialization
     from cryptography.hazmat.primitives.asymmetric import rsa
-    from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
     ca, ca_key = _ca(out, days)
-    now = dt.datetime.now(dt.UTC)
     folder = out / OPCUA_DIR
     folder.mkdir(parents=True, exist_ok=True)
     made = {}
     for n in names:
         key = rsa.generate_private_key(public_exponent=65537, key_size=2048)
-        cert = (
-            x509.CertificateBuilder()
-            .subject_name(x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, n)]))
-            .issuer_name(ca.subject)
-            .public_key(key.public_key())
-            .serial_number(x509.random_serial_number())
-            .not_valid_before(now - dt.timedelta(minutes=5))
-            .not_valid_after(now + dt.timedelta(days=days))
-            .add_extension(
-                x509.SubjectAlternativeName([x509.UniformResourceIdentifier(opcua_uri(n)), *_sans(hosts)]),
-                critical=False,
-            )
-            .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
-            .add_extension(x509.KeyUsage(True, True, True, True, False, False, False, False, False), critical=True)
-            .add_extension(
-                x509.ExtendedKeyUsage([ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]),
-                critical=False,
-            )
-            .sign(ca_key, hashes.SHA256())
-        )
+        sans = [x509.UniformResourceIdentifier(opcua_uri(n)), *_sans(hosts)]
+        # OPC UA application certificates sign and encrypt with their key
+        usage = x509.KeyUsage(True, True, True, True, False, False, False, False, False)
+        cert = _leaf(ca, ca_key, n, key.public_key(), sans, days, usage)
         cert_path, key_path = folder / f"{n}.der", folder / f"{n}.pem"
         _write_key(key_path, key)
         cert_path.write_bytes(cert.public_bytes(serialization.Encoding.DER))
