@@ -201,9 +201,7 @@ class LockstepBarrier:
     # --- state ------------------------------------------------------------------------
     def step_open(self, sim_t: float) -> bool:
         """A stepping client lets time advance now: some plain flag's ``until_t`` is ahead of ``sim_t``."""
-        return any(
-            f.role is None and f.until_t is not None and sim_t < f.until_t - 1e-9 for f in self.flags.values()
-        )
+        return any(f.role is None and f.until_t is not None and sim_t < f.until_t - 1e-9 for f in self.flags.values())
 
     def step_reached(self, sim_t: float) -> bool:
         """A stepping client's step ended at ``sim_t`` (it is told: the clock is published)."""
