@@ -150,9 +150,13 @@ def test_adapt_end_to_end_on_the_real_model(tmp_path):
     a.repo_models = tmp_path / "repo_models"
     report = a.run()
     scores = report["stages"]["evaluate"]["scores"]
-    assert set(scores) == {"sop-program", config.start, a.model_string(config.name)}
+    main = {"sop-program", config.start, a.model_string(config.name)}
+    # with a retraining, its first round is scored too (and kept as -r2 when the first round wins)
+    rounds = {a.model_string(f"{config.name}-r1"), a.model_string(f"{config.name}-r2")}
+    retrained = bool(report["stages"]["retrain"].get("examples"))
+    assert main <= set(scores) <= (main | rounds if retrained else main), scores
     assert scores["sop-program"]["lenient"] == 1.0
     card = json.loads((a.models / config.name / "card.json").read_text())
-    assert {row["model"] for row in card["evaluation"]} == set(scores)
+    assert {row["model"] for row in card["evaluation"]} == main
     assert report["stages"]["install"]["installed"] in (True, False)
     assert adapt_mod.STATE_FILE in {p.name for p in (tmp_path / "work").iterdir()}
