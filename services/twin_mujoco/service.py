@@ -71,7 +71,6 @@ from shopfloor.bus.keys import Keys
 from shopfloor.bus.lockstep_host import LockstepHost
 from shopfloor.bus.payloads import (
     ApprovalReply,
-    ApprovalRequest,
     Clock,
     CommandReply,
     CommandRequest,
@@ -80,6 +79,7 @@ from shopfloor.bus.payloads import (
     ObserverWatermark,
     PayloadError,
     TaskAssignment,
+    approval_request,
     decode,
     encode,
 )
@@ -267,12 +267,8 @@ class TwinService(LockstepHost, Service):
 
     def _on_approval(self, query: zenoh.Query) -> None:
         """The gateway's humans: list pending approvals, approve / reject one, clear an interlock."""
-        try:
-            if query.payload is None:
-                raise PayloadError("an approvals query needs an ApprovalRequest payload")
-            req = decode(ApprovalRequest, query.payload.to_bytes())
-        except PayloadError as exc:
-            query.reply(query.key_expr, encode(ApprovalReply(ok=False, message=str(exc))))
+        req = approval_request(query)
+        if req is None:
             return
         gw = self.twin.gateway
         ok, message, executed = True, "", None

@@ -203,6 +203,18 @@ class ApprovalRequest(Payload):
     interlock: str | None = None
 
 
+def approval_request(query: Any) -> ApprovalRequest | None:
+    """The ``ApprovalRequest`` of a query on ``keys.approvals``; a bad one is answered with the
+    reason (``ApprovalReply(ok=False)``) and gives None."""
+    try:
+        if query.payload is None:
+            raise PayloadError("an approvals query needs an ApprovalRequest payload")
+        return decode(ApprovalRequest, query.payload.to_bytes())
+    except PayloadError as exc:
+        query.reply(query.key_expr, encode(ApprovalReply(ok=False, message=str(exc))))
+        return None
+
+
 class ApprovalReply(Payload):
     ok: bool
     message: str = ""

@@ -88,6 +88,7 @@ from shopfloor.bus.payloads import (
     PayloadError,
     StateChange,
     TaskAssignment,
+    approval_request,
     decode,
     encode,
 )
@@ -827,12 +828,8 @@ class OpcUaBridge(LockstepHost, Service):
 
     def _on_approval(self, query: zenoh.Query) -> None:
         """List the pending approvals, approve / reject one, clear an interlock (as on the twin)."""
-        try:
-            if query.payload is None:
-                raise PayloadError("an approvals query needs an ApprovalRequest payload")
-            req = decode(ApprovalRequest, query.payload.to_bytes())
-        except PayloadError as exc:
-            query.reply(query.key_expr, encode(ApprovalReply(ok=False, message=str(exc))))
+        req = approval_request(query)
+        if req is None:
             return
         query.reply(query.key_expr, encode(self.decide(req)))
 
