@@ -90,7 +90,10 @@ modules:
           - {when: parcel_arrived, do: "run_belts('forward', 6)", text: "When PE1 sees a parcel at the infeed, run the belts forward for 6 seconds."}
           - {when: parcel_at_gate, do: "read_tag()", text: "When PE3 sees a parcel at the gate, read its tag."}
           - {when: tag_read, do: "set_diverter('{{ 'divert' if task.criterion and task.criterion in data.info else 'continue' }}')",
-             text: "When the tag is read, set the diverter to divert if the tag matches the order's reject criterion, otherwise to continue."}
+             text: "When the tag is read, set the diverter to divert if the tag matches the order's reject criterion, otherwise to continue.",
+             # The reason states the two texts side by side before it decides: a small model
+             # compares what it has just written far better than two lines of the log apart.
+             reason: "Reject criterion '{{ task.criterion }}'; the tag reads '{{ data.info }}': {{ 'a match, so divert' if task.criterion and task.criterion in data.info else 'no match, so continue' }}."}
           - {when: diverter_set, do: "open_gate()", text: "When the diverter is set, open the gate."}
           - {when: parcel_left_gate, do: "run_belts('forward', 6)", text: "When the parcel has left the gate, run the belts forward for 6 seconds."}
     expected_reactions:

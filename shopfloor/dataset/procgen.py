@@ -386,11 +386,25 @@ _SWITCH_VALUES = (
 #: to reject; the others and "ok" pass).
 _TAG_PLACES = ("reading", "tag", "scan", "id_check", "label")
 _CONDITIONS = ("damaged", "cracked", "dented", "leaking", "expired", "mislabeled", "wet", "scratched")
-#: The SOP's words for the task-conditional step ({sw}, {d}: divert value, {p}: pass value).
+#: The SOP's words for the task-conditional step ({sw}, {d}: divert value, {p}: pass value), each
+#: with the reason the SOP program gives: it writes the job's condition and the tag side by side
+#: before it decides ({m}: the match test), so the decision rests on two texts next to each other.
 _CRITERION_TEXTS = (
-    "When the tag is read, set the {sw} to {d} if the tag says the condition the job rejects, otherwise to {p}.",
-    "When the tag is read: if it names the job's reject condition, set the {sw} to {d}; if not, set it to {p}.",
-    "When the tag is read, compare it with the job: set the {sw} to {d} if it shows the condition to reject, else to {p}.",
+    (
+        "When the tag is read, set the {sw} to {d} if the tag says the condition the job rejects, otherwise to {p}.",
+        "The job rejects '{{{{ task.criterion }}}}'; the tag reads '{{{{ data.info }}}}': "
+        "{{{{ 'a match, so {d}' if {m} else 'no match, so {p}' }}}}.",
+    ),
+    (
+        "When the tag is read: if it names the job's reject condition, set the {sw} to {d}; if not, set it to {p}.",
+        "Reject condition '{{{{ task.criterion }}}}', tag '{{{{ data.info }}}}': "
+        "{{{{ 'it names it, set the {sw} to {d}' if {m} else 'it does not, set the {sw} to {p}' }}}}.",
+    ),
+    (
+        "When the tag is read, compare it with the job: set the {sw} to {d} if it shows the condition to reject, else to {p}.",
+        "Condition to reject: '{{{{ task.criterion }}}}'. Tag: '{{{{ data.info }}}}'. "
+        "{{{{ 'It shows it: {d}' if {m} else 'It does not: {p}' }}}}.",
+    ),
 )
 _CRITERION_PHRASES = (
     "rejecting it if its tag says",
@@ -502,11 +516,13 @@ class _Module:
     def react(self, rid: str, reason: str) -> None:
         self.reactions[rid] = f"{self.alert}('{reason}')"
 
-    def step(self, when: str, do: str | None, text: str) -> None:
+    def step(self, when: str, do: str | None, text: str, reason: str | None = None) -> None:
         st: dict[str, Any] = {"when": when}
         if do is not None:
             st["do"] = do
         st["text"] = text
+        if reason is not None:
+            st["reason"] = reason
         self.steps.append(st)
 
 
@@ -1127,10 +1143,13 @@ class _Builder:
         )
         sw = self.switch_lane(m, p["main"], st)
         sfn, divert_v, pass_v = sw["fn"], sw["divert"], sw["pass"]
+        match = "task.criterion and task.criterion in data.info"
+        text, reason = self.rng.choice(_CRITERION_TEXTS)
         m.step(
             tag["read"],
-            f"{sfn}('{{{{ '{divert_v}' if task.criterion and task.criterion in data.info else '{pass_v}' }}}}')",
-            self.rng.choice(_CRITERION_TEXTS).format(sw=sw["human"], d=divert_v, p=pass_v),
+            f"{sfn}('{{{{ '{divert_v}' if {match} else '{pass_v}' }}}}')",
+            text.format(sw=sw["human"], d=divert_v, p=pass_v),
+            reason.format(sw=sw["human"], d=divert_v, p=pass_v, m=match),
         )
         m.step(sw["set"], f"{st['fn']}()", f"When the {sw['human']} is set, open {st['holder']}.")
         lane = sw["lane"]
