@@ -194,6 +194,22 @@ def test_a_sort_plant_takes_its_reject_condition_from_the_job_not_from_the_tag_a
     assert task_variables(task, patterns=module)["criterion"] in example.order
     other = next(v["other"] for v in crit if v["other"] != "ok")
     assert task_variables(task.rsplit("'", 2)[0] + f"'{other}'", patterns=module)["criterion"] == other
+    # the step's reason writes the job's condition and the tag side by side, then the verdict,
+    # which names the value the call sets
+    import jinja2
+
+    env = jinja2.Environment(undefined=jinja2.StrictUndefined)
+    step = next(st for proc in module.sop for st in proc.steps if "task.criterion" in (st.do or ""))
+    assert step.reason
+    calls = set()
+    for tag in (f"unit 4 {other}", "unit 4 ok"):
+        ctx = {"task": {"criterion": other}, "data": {"info": tag}}
+        reason = env.from_string(step.reason).render(**ctx)
+        call = env.from_string(step.do).render(**ctx)
+        value = call.split("'")[1]
+        assert reason.index(other) < reason.index(tag) < reason.rindex(value), (reason, call)
+        calls.add(call)
+    assert len(calls) == 2
     # the generator's recipes name the criterion in the order, the plan and the rejected tag
     spec = load_spec(d / "generator.yaml")
     bad = [r for r in spec.recipes if "one_bad" in r.name]

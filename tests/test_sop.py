@@ -138,3 +138,24 @@ def test_a_step_s_reason_template_names_the_task_value_its_call_comes_from(lab):
         tool = "drill" if "tool='drill'" in c.expected else "mill"
         assert f"tool='{tool}'" in command
         assert f"tool '{tool}'" in reason and ("Drilling" if tool == "drill" else "Milling") in reason
+
+
+def test_the_sorter_s_reason_sets_criterion_and_tag_side_by_side_before_it_decides():
+    """The task-conditional step's reason names the order's criterion and the tag it read, then
+    the verdict: the teacher's reason is the chain a small model follows to the branch."""
+    from shopfloor.plant.loader import load_plant
+
+    from .conftest import ROOT
+
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    order = "[Sorting Cell][Manager][08:00:00] order: «« sort one parcel, sending it to the reject bin if its tag says 'damaged' »»."
+    for condition, verdict, call in (
+        ("damaged", "a match, so divert", "set_diverter('divert')"),
+        ("ok", "no match, so continue", "set_diverter('continue')"),
+    ):
+        text = f"{order}\n[Sorting Cell][System][08:00:02] Tag of the parcel: «« parcel 7, condition: {condition} »»"
+        a = _answer(sorter, "sorting_cell", text)
+        assert a.call == call
+        assert a.reason == (
+            f"Reject criterion 'damaged'; the tag reads 'parcel 7, condition: {condition}': {verdict}."
+        ), a.reason
