@@ -8,7 +8,7 @@ plant:
   manager_scope: Dispatch
 
 models:
-  default: local/gemma3-270m+sorter-adapted
+  default: local/gemma3-270m+sorter-adapted3
 
 modules:
   sorting_cell:

@@ -40,6 +40,12 @@ from shopfloor.plant.loader import load_plant  # noqa: E402
 PLANTS = ROOT / "plants"
 
 
+def _shown(path: Path) -> str:
+    """``path`` relative to the repository when it lies inside it (out may be anywhere)."""
+    path = Path(path).resolve()
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+
+
 def _label(
     plant_file: Path,
     spec_file: Path | None,
@@ -62,8 +68,8 @@ def _label(
     manifest, stats = generate(loaded, spec, out, scenarios, seed=seed, visited=visited)
     return {
         "plant": loaded.plant.name,
-        "plant_file": str(plant_file.relative_to(ROOT)),
-        "dataset": str(out.relative_to(ROOT)),
+        "plant_file": _shown(plant_file),
+        "dataset": _shown(out),
         "cases": manifest.counts["total"]["cases"],
         "types": manifest.counts["type"],
         "failed_scenarios": len(stats.failures),

@@ -356,3 +356,28 @@ def test_demo_refuses_a_run_directory_that_holds_a_run(tmp_path):
     )
     assert result.exit_code == 1 and "holds a run already" in result.output
     assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+def test_eval_of_a_model_that_cannot_load_is_an_error_not_a_score_of_zero(tmp_path, monkeypatch):
+    """A model that answers no case (an adapter that is not there) fails the command with the
+    reason, instead of reading as 0 % in the table."""
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(tmp_path))
+    result = runner.invoke(
+        app,
+        [
+            "eval",
+            "--plant",
+            str(ROOT / "plants" / "lab.yaml"),
+            "--dataset",
+            str(ROOT / "datasets" / "lab"),
+            "--split",
+            "test",
+            "-m",
+            "local/gemma3-270m+no-such-adapter",
+            "--json",
+            str(tmp_path / "r.json"),
+        ],
+    )
+    assert result.exit_code != 0
+    assert "answered none of the" in result.output and "no trained model 'no-such-adapter'" in result.output
+    assert not (tmp_path / "r.json").exists()

@@ -39,7 +39,15 @@ def eval_cmd(
 ) -> None:
     """Score models on test cases: strict and lenient command correctness, reason
     similarity (and plausibility with --judge), split all / sop / unexpected."""
-    from shopfloor.dataset.evaluate import Judge, evaluate, misses, model_answerer, sop_program_answerer, table
+    from shopfloor.dataset.evaluate import (
+        Judge,
+        evaluate,
+        failed_model,
+        misses,
+        model_answerer,
+        sop_program_answerer,
+        table,
+    )
     from shopfloor.dataset.model import split_of
 
     lp = load_or_exit(plant or dataset_plant_or_exit(dataset))
@@ -75,6 +83,9 @@ def eval_cmd(
                 lp, backend_for(lp.plant.resolve_model(m)), lp.plant.resolve_model(m), grammar=not no_grammar
             )
         report = evaluate(lp, cases, answerer, m, str(dataset), judge=judge_obj, concurrency=concurrency)
+        broken = failed_model(report)
+        if broken is not None:
+            fail(f"{m} answered none of the {len(cases)} cases: {broken}")
         reports.append(report)
         typer.echo(misses(report))
     typer.echo(table(reports))

@@ -221,11 +221,21 @@ def table(reports: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def failed_model(report: dict) -> str | None:
+    """The error of a model that answered no case at all (it did not load, say), else None:
+    such a report is no measurement, and must not read as a score of 0 %."""
+    cases = report["cases"]
+    if cases and all(c.get("error") for c in cases):
+        return cases[0]["error"]
+    return None
+
+
 def misses(report: dict) -> str:
     out = [f"misses of {report['model']}:"]
     for c in report["cases"]:
         if not c["lenient"]:
-            out.append(f"  {c['id']} [{c['type']}] expected {c['expected']}  got {c['got']}")
+            got = f"error: {c['error']}" if c.get("error") else f"got {c['got']}"
+            out.append(f"  {c['id']} [{c['type']}] expected {c['expected']}  {got}")
     return "\n".join(out)
 
 
