@@ -44,11 +44,13 @@ def _campaign(tmp_path, models, scenario="lab_default.yaml", plant="lab.yaml", *
     return Campaign(tmp_path / "c", opts)
 
 
-def _lab_whose_operators_continue_after_an_alert(tmp_path) -> str:
+def _lab_whose_operators_continue_after_an_alert(tmp_path, history: int | None = None) -> str:
     data = yaml.safe_load((ROOT / "plants" / "lab.yaml").read_text())
     for agent in data["agents"].values():
         if agent.get("role") == "operator":
             agent["after_alert"] = "continue"
+            if history is not None:
+                agent["history"] = history
     data["plant"]["prompts"] = str((ROOT / "prompts").resolve())
     out = tmp_path / "lab_continue.yaml"
     out.write_text(yaml.safe_dump(data, sort_keys=False))
@@ -203,6 +205,40 @@ def test_harvest_writes_the_decisions_of_failed_episodes_labelled_by_the_sop_pro
     wrong = [x for x in cases if x.tags["learner"] == "wrong"]
     # the pretended alert is labelled with the SOP step it replaced
     assert wrong and not wrong[0].expected.startswith("alert_to_supervisor(")
+
+
+def test_harvested_cases_render_exactly_the_prompts_their_decisions_had(tmp_path):
+    """The module's current task included, when the task event lies before the prompt's window
+    of events (a short window here): a harvested case is the state the agent was in."""
+    from shopfloor.bus.payloads import Decision
+    from shopfloor.dataset.export import render_case
+    from shopfloor.hashing import digest
+    from shopfloor.prompts import PromptRenderer
+
+    opts = CampaignOptions(
+        plant=_lab_whose_operators_continue_after_an_alert(tmp_path, history=6),
+        models=["scripted:act_after_alert"],
+        episodes=1,
+        scenario=str(SCEN / "lab_default.yaml"),
+        record=False,
+    )
+    c = Campaign(tmp_path / "c", opts)
+    c.run(jobs=0)
+    lab = load_plant(opts.plant)
+    assert harvest_failures(c, lab, tmp_path / "harvest") > 0
+    cases = {x.id: x for x in read_dataset(tmp_path / "harvest")[1]["scripted:act_after_alert"]}
+    job = c.jobs()[0]
+    decisions = [
+        Decision.model_validate_json(x) for x in (Path(job.run_dir) / "decisions.jsonl").read_text().splitlines() if x
+    ]
+    renderer = PromptRenderer(lab)
+    pairs = [
+        (digest(render_case(renderer, cases[f"{job.id}-{k:03d}"])[0]), d.prompt_digest)
+        for k, d in enumerate(decisions)
+        if f"{job.id}-{k:03d}" in cases
+    ]
+    assert pairs and sum(a != b for a, b in pairs) == 0
+    assert any(len(x.point.events) > 6 for x in cases.values())
 
 
 def test_whereabouts_name_where_each_object_ended(tmp_path):

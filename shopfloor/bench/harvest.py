@@ -9,7 +9,7 @@ import os
 from pathlib import Path
 
 from shopfloor.bus.payloads import Decision
-from shopfloor.dataset.model import Manifest, TestCase, TestPoint, split_new_events, write_dataset
+from shopfloor.dataset.model import POINT_HISTORY, Manifest, TestCase, TestPoint, split_new_events, write_dataset
 from shopfloor.eventlog import EventLog
 from shopfloor.events import subscribed
 from shopfloor.plant.loader import LoadedPlant
@@ -31,7 +31,9 @@ def harvest_run(run_dir: Path, loaded: LoadedPlant, episode: str) -> list[TestCa
         seen = [
             e for e in events if e.seq <= d.answers_seq and subscribed(agent.subscription, e, own_scope=module.name)
         ]
-        history, new = split_new_events(seen[-agent.history :], module)
+        # as the generator keeps them: the prompt shows the last agent.history of these, and the
+        # module's current task comes from all of them (as the live agent's does)
+        history, new = split_new_events(seen[-POINT_HISTORY:], module)
         if not new:
             continue
         prog = programs.get(agent.module) or programs.setdefault(agent.module, SopProgram(loaded, agent.module))

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from shopfloor.dataset.model import TestCase, TestPoint, split_new_events
+from shopfloor.dataset.model import POINT_HISTORY, TestCase, TestPoint, split_new_events
 from shopfloor.eventlog import EventLog
 from shopfloor.events import Event, subscribed
 from shopfloor.gateway.audit import read_records, verify
@@ -50,7 +50,7 @@ def cases_from_run(
         if module is None or agent is None or agent.role != "operator":
             continue  # asked by someone who is not a plant operator: nothing a model would learn
         seen = [e for e in _before_request(events, gate) if subscribed(agent.subscription, e, own_scope=module.name)]
-        history, new = split_new_events(seen[-agent.history :], module)
+        history, new = split_new_events(seen[-POINT_HISTORY:], module)
         if not new:
             continue
         verdict = r["kind"]

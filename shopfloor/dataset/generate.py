@@ -24,13 +24,10 @@ import yaml
 from pydantic import Field
 
 from shopfloor.calls import calls_equal, calls_match_lenient, canonical_text
-from shopfloor.dataset.model import Manifest, TestCase, TestPoint, split_new_events, write_dataset
+from shopfloor.dataset.model import POINT_HISTORY, Manifest, TestCase, TestPoint, split_new_events, write_dataset
 from shopfloor.dataset.spec import StrictModel, load_yaml_model, render_spec
 from shopfloor.llm.answer import AnswerError, parse_decision
 from shopfloor.plant.loader import LoadedPlant
-
-#: Events of history a generated test point keeps (prompts show their agent's window of it).
-POINT_HISTORY = 60
 
 
 class Recipe(StrictModel):

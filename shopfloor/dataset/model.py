@@ -28,6 +28,12 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+#: Events a test point keeps before its decision: more than one prompt shows (an agent's
+#: ``history``), so that agents with a longer window can be evaluated on the same cases, and so
+#: that what a prompt takes from beyond its window (the module's current task) is still there.
+POINT_HISTORY = 60
+
+
 class TestPoint(_Model):
     __test__ = False  # not a pytest class
     module: str = Field(description="Module id of the agent that answers.")
