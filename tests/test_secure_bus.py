@@ -7,6 +7,7 @@ certificate."""
 from __future__ import annotations
 
 import json
+import time
 
 import pytest
 import zenoh
@@ -105,11 +106,18 @@ def test_certificates_and_the_acl_decide_who_may_command(lab, secured, tmp_path)
             sub = twin_session.declare_subscriber(
                 f"{keys.root}/probe/*", lambda sample: seen.append(str(sample.key_expr))
             )
-            viewer.put(f"{keys.root}/probe/viewer", b"x")
-            op.put(f"{keys.root}/probe/operator", b"x")
-            wait_until(lambda: seen, timeout=5, message="the operator's put")
+            # (puts repeat until one arrives: a new subscriber reaches the router a moment later)
+
+            def probe() -> bool:
+                viewer.put(f"{keys.root}/probe/viewer", b"x")
+                op.put(f"{keys.root}/probe/operator", b"x")
+                time.sleep(0.05)
+                return bool(seen)
+
+            wait_until(probe, timeout=10, message="the operator's put")
+            time.sleep(0.2)  # a viewer put in flight would land now
             sub.undeclare()
-            assert seen == [f"{keys.root}/probe/operator"]
+            assert seen and set(seen) == {f"{keys.root}/probe/operator"}, seen
             calls = [o for o in twin.history if o.type == "call"]
             assert [c.request_id for c in calls] == ["ok-1"], calls
     finally:
