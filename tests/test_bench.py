@@ -186,11 +186,11 @@ def test_replay_finds_the_first_divergence_and_closed_replay_diffs_the_logs(tmp_
         replay_open(tmp_path, lab, None, "x")
 
 
-def test_harvest_writes_the_decisions_of_failed_episodes_labelled_by_the_sop_program(tmp_path):
-    lab = load_plant(ROOT / "plants" / "lab.yaml")
+def _harvested(tmp_path, models: list[str], history: int | None = None):
+    """One lab default-order episode per model, run and harvested: (campaign, plant, cases written)."""
     opts = CampaignOptions(
-        plant=_lab_whose_operators_continue_after_an_alert(tmp_path),
-        models=["scripted:sop", "scripted:act_after_alert"],
+        plant=_lab_whose_operators_continue_after_an_alert(tmp_path, history=history),
+        models=models,
         episodes=1,
         scenario=str(SCEN / "lab_default.yaml"),
         record=False,
@@ -198,7 +198,11 @@ def test_harvest_writes_the_decisions_of_failed_episodes_labelled_by_the_sop_pro
     c = Campaign(tmp_path / "c", opts)
     c.run(jobs=0)
     lab = load_plant(opts.plant)
-    n = harvest_failures(c, lab, tmp_path / "harvest")
+    return c, lab, harvest_failures(c, lab, tmp_path / "harvest")
+
+
+def test_harvest_writes_the_decisions_of_failed_episodes_labelled_by_the_sop_program(tmp_path):
+    _, _, n = _harvested(tmp_path, ["scripted:sop", "scripted:act_after_alert"])
     suites = json.loads((tmp_path / "harvest" / "harvest.json").read_text())
     assert list(suites) == ["scripted:act_after_alert"] and n == suites["scripted:act_after_alert"] > 0
     cases = read_dataset(tmp_path / "harvest")[1]["scripted:act_after_alert"]
@@ -215,17 +219,8 @@ def test_harvested_cases_render_exactly_the_prompts_their_decisions_had(tmp_path
     from shopfloor.hashing import digest
     from shopfloor.prompts import PromptRenderer
 
-    opts = CampaignOptions(
-        plant=_lab_whose_operators_continue_after_an_alert(tmp_path, history=6),
-        models=["scripted:act_after_alert"],
-        episodes=1,
-        scenario=str(SCEN / "lab_default.yaml"),
-        record=False,
-    )
-    c = Campaign(tmp_path / "c", opts)
-    c.run(jobs=0)
-    lab = load_plant(opts.plant)
-    assert harvest_failures(c, lab, tmp_path / "harvest") > 0
+    c, lab, n = _harvested(tmp_path, ["scripted:act_after_alert"], history=6)
+    assert n > 0
     cases = {x.id: x for x in read_dataset(tmp_path / "harvest")[1]["scripted:act_after_alert"]}
     job = c.jobs()[0]
     decisions = [
