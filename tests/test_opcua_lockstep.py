@@ -105,6 +105,7 @@ def test_a_whole_episode_across_the_opc_ua_bridge_is_the_episode_log_line_for_li
 
     thread = threading.Thread(target=serve, daemon=True)
     started = []
+    bridge = None
     t0 = time.monotonic()
     try:
         line_observer.start()
@@ -152,17 +153,19 @@ def test_a_whole_episode_across_the_opc_ua_bridge_is_the_episode_log_line_for_li
         for svc in started:
             assert not svc.errors, (svc.kind, svc.errors)
         assert bridge.barrier_timeouts == 0, bridge.barrier.stats
-        steps, server_steps = bridge.steps, holder["server"].steps
     finally:
         for svc in reversed(started):
             svc.stop()
+        # counted once the bridge has stopped (its step thread joined): a step in flight while the
+        # order ended would be counted by the server and not yet by the bridge
+        counts = (bridge.steps, holder["server"].steps) if bridge is not None and "server" in holder else None
         server_ready.set()
         stop_server.set()
         thread.join(10)
         for s in sessions:
             s.close()
     assert not errors, errors
-    assert steps == server_steps > 0
+    assert counts is not None and counts[0] == counts[1] > 0, counts
     got = events[: len(expected)]
     diff = next((i for i, (a, b) in enumerate(zip(got, expected, strict=False)) if _line(a) != _line(b)), None)
     assert diff is None and len(got) == len(expected), (
@@ -172,4 +175,6 @@ def test_a_whole_episode_across_the_opc_ua_bridge_is_the_episode_log_line_for_li
         + "\n".join(f"  bridged: {_line(e)}" for e in got[max(0, (diff or 0) - 2) : (diff or 0) + 3])
     )
     assert final == result.state
-    print(f"across the OPC UA bridge: {len(expected)} events equal to the episode's, {steps} steps, {wall:.1f} s wall")
+    print(
+        f"across the OPC UA bridge: {len(expected)} events equal to the episode's, {counts[0]} steps, {wall:.1f} s wall"
+    )
