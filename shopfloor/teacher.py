@@ -40,11 +40,11 @@ class SopTeacher:
             # No call (a step without `do:`, nothing recognised): the module's idle function,
             # whatever the plant names it; a module without one is a ValueError saying so.
             command = answer.call or self.loaded.plant.modules[request.module_id].idle_call()
-            return ModelReply(json.dumps({"reason": answer.reason[:200], "command": command}))
+            return ModelReply(json.dumps({"reason": answer.reason[:200], "command": command}), model=self.name)
         if request.response == "plan":
             order = request.extra.get("order", "")
             tasks = self.plans.get(order, self.default_plan)
             if tasks is None:
                 raise RuntimeError(f"the SOP teacher has no plan for order {order!r}")
-            return ModelReply(json.dumps({"reason": "given plan", "tasks": tasks}))
-        return ModelReply("")
+            return ModelReply(json.dumps({"reason": "given plan", "tasks": tasks}), model=self.name)
+        return ModelReply("", model=self.name)

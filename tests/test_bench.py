@@ -144,10 +144,13 @@ def test_a_campaign_resumes_after_a_kill_and_refuses_other_options(tmp_path):
 
 
 def test_worker_processes_run_episodes_and_write_the_same_verdicts(tmp_path):
-    rep = _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", episodes=2).run(
-        jobs=1
-    )
+    c = _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", episodes=2)
+    rep = c.run(jobs=1)
     assert rep["models"]["sop-program"]["success"]["k"] == 2
+    # the decisions name the row's model, which answered them, not the plant's (local/...)
+    run_dir = Path(c.jobs()[0].run_dir)
+    decisions = [json.loads(x) for x in (run_dir / "decisions.jsonl").read_text().splitlines() if x]
+    assert decisions and {d["model"] for d in decisions} == {"sop-program"}
 
 
 def test_wilson_interval():

@@ -81,6 +81,8 @@ class OperatorAgent:
         self.module_id = self.agent.module
         self.module = loaded.plant.modules[self.module_id]
         self.model = loaded.plant.resolve_model(self.agent.model)
+        #: The model that gave the last answer (the backend's own, under an override).
+        self.answered_by = self.model
         self.backend = backend
         self.renderer = renderer or PromptRenderer(loaded)
         self.history: list[Event] = []
@@ -189,6 +191,7 @@ class OperatorAgent:
             try:
                 t0 = time.monotonic()
                 reply = self.backend.complete(request)
+                self.answered_by = reply.model or self.model
                 return (
                     reply.text,
                     reply.prompt_tokens,
@@ -254,7 +257,7 @@ class OperatorAgent:
         canonical = answer.call.canonical()
         decision = dict(
             agent=self.agent_id,
-            model=self.model,
+            model=self.answered_by,
             prompt_digest=prompt_digest,
             answers_seq=answers_seq,
             raw_output=raw[:4000],
@@ -322,7 +325,7 @@ class OperatorAgent:
             )
         decision = Decision(
             agent=self.agent_id,
-            model=self.model,
+            model=self.answered_by,
             prompt_digest=prompt_digest,
             answers_seq=answers_seq,
             raw_output=raw[:4000],

@@ -42,6 +42,9 @@ class ModelReply:
     prompt_tokens: int | None = None
     completion_tokens: int | None = None
     latency_s: float = 0.0
+    #: The model that answered, where the backend knows it (an override answers with its own
+    #: model, whatever the request names); decision records name it.
+    model: str | None = None
 
 
 class ModelBackend(Protocol):

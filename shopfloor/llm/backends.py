@@ -42,7 +42,7 @@ class LlmBackend:
         shape = RESPONSE_SHAPES.get(request.response)(request)
         _, provider = provider_for(request.model)
         c = provider.complete(request.model, request.prefix, request.rest, shape, request.decoding)
-        return ModelReply(c.text, c.prompt_tokens, c.completion_tokens, c.latency_s)
+        return ModelReply(c.text, c.prompt_tokens, c.completion_tokens, c.latency_s, model=self.model)
 
 
 _cache: dict[str, ModelBackend] = {}
