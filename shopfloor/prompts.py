@@ -50,6 +50,44 @@ def _and_list(items: list[str], word: str) -> str:
     return ", ".join(items[:-1]) + f"{',' if len(items) > 2 else ''} {word} " + items[-1]
 
 
+def reason_form(template: str) -> str:
+    """A step's ``reason:`` template as a reader sees it: each value the SOP program fills in
+    shown as ``<name>`` (``{{ task.criterion }}`` -> ``<criterion>``) and each choice as its
+    alternatives (``{{ 'a' if c else 'b' }}`` -> ``a / b``). The prompt shows it under its step,
+    so the reason a step asks for is in the prompt, not only in the plant's SOP program."""
+    from jinja2 import nodes
+
+    def value(node) -> str:
+        if isinstance(node, nodes.Const):
+            return str(node.value)
+        if isinstance(node, nodes.CondExpr):
+            alts = [value(node.expr1)] + ([value(node.expr2)] if node.expr2 is not None else [])
+            return " / ".join(a for a in alts if a)
+        if isinstance(node, nodes.Getattr):
+            return f"<{node.attr}>"
+        if isinstance(node, nodes.Getitem) and isinstance(node.arg, nodes.Const):
+            return f"<{node.arg.value}>"
+        if isinstance(node, nodes.Name):
+            return f"<{node.name}>"
+        if isinstance(node, nodes.Filter) and node.node is not None:
+            return value(node.node)
+        if isinstance(node, nodes.Concat):
+            return "".join(value(n) for n in node.nodes)
+        return "<value>"
+
+    try:
+        tree = jinja2.Environment().parse(template)
+    except jinja2.TemplateSyntaxError:
+        return template
+    out: list[str] = []
+    for node in tree.body:
+        if not isinstance(node, nodes.Output):
+            return template  # statements ({% if %} ...): shown as written
+        for part in node.nodes:
+            out.append(part.data if isinstance(part, nodes.TemplateData) else value(part))
+    return "".join(out)
+
+
 def param_hint(p: Param) -> str:
     """The 'Acceptable values ...' / 'Typical values ...' tail of a parameter line."""
     out = ""
@@ -219,6 +257,7 @@ class PromptRenderer:
         self.env.globals["param_hint"] = param_hint
         self.env.globals["call_of"] = call_of
         self.env.filters["json_string"] = lambda v: json.dumps(str(v), ensure_ascii=False)
+        self.env.filters["reason_form"] = reason_form
 
     # --- context ------------------------------------------------------------------
     def component_groups(self, module: Module) -> list[ComponentGroup]:

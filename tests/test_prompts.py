@@ -11,7 +11,7 @@ from shopfloor.events import Event, parse_event_log
 from shopfloor.plant.loader import load_plant
 from shopfloor.prompts import PromptRenderer
 
-from .conftest import PLANTS, SHARED
+from .conftest import PLANTS, ROOT, SHARED
 
 
 @pytest.mark.parametrize("path", PLANTS, ids=lambda p: p.stem)
@@ -105,3 +105,24 @@ def test_manager_prompt_lists_modules_and_quotes_the_order(lab):
 def test_summarizer_prompt_holds_the_log(lab):
     events = parse_event_log("[Robot][System][12:00:00] The workpiece is unloaded.")
     assert "[Robot][System][12:00:00] The workpiece is unloaded." in PromptRenderer(lab).summarizer(events)
+
+
+def test_a_steps_reason_template_is_shown_under_it_with_its_values_and_choices_named():
+    """A step with a ``reason:`` asks for that reason in the prompt: the values the SOP program
+    fills in show as ``<name>``, each choice as its alternatives, every step on its own line."""
+    from shopfloor.prompts import reason_form
+
+    assert reason_form("crit '{{ task.criterion }}', tag '{{ data.info }}': {{ 'yes' if a in b else 'no' }}.") == (
+        "crit '<criterion>', tag '<info>': yes / no."
+    )
+    assert reason_form("{{ data['value'] | upper }} {{ x }}") == "<value> <x>"
+    assert reason_form("{% if a %}b{% endif %}") == "{% if a %}b{% endif %}"  # statements: as written
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    text = PromptRenderer(sorter).operator("sorting_cell", [])
+    sop = text.split("# Standard operation procedure:\n", 1)[1].split("\nIf ", 1)[0].splitlines()
+    steps = [s for st in sorter.plant.modules["sorting_cell"].sop for s in st.steps]
+    assert len(sop) == len(steps)  # one line per step
+    for line, step in zip(sop, steps, strict=True):
+        assert line.startswith(f"- {step.text}")
+        assert ("Reason as:" in line) == (step.reason is not None), line
+    assert "Reason as: \"Reject criterion '<criterion>'; the tag reads '<info>': a match, so divert / no match" in text
