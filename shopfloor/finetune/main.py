@@ -32,6 +32,7 @@ from shopfloor.finetune.data import (
     parse_oversample,
     reshape,
 )
+from shopfloor.finetune.threads import ThreadGovernor, choose_threads, others_busy_cores
 from shopfloor.finetune.train import TrainConfig, log_stderr, seed_everything, train
 from shopfloor.llm.catalog import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 
@@ -59,37 +60,6 @@ def peak_rss_gb() -> float:
     return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6, 2)  # KiB on Linux
 
 
-def others_busy_cores(window_s: float = 1.0) -> float | None:
-    """How many cores other processes keep busy now: the machine's busy time over ``window_s``
-    (``/proc/stat``) less this process's own. None where ``/proc/stat`` cannot be read.
-
-    Not the load average: it trails by a minute, so right after a stage of this very process
-    (an on-policy round) it reads as if the cores were taken."""
-    import os
-    import time
-
-    def sample() -> tuple[float, float]:
-        with open("/proc/stat", encoding="ascii") as f:
-            parts = [float(x) for x in f.readline().split()[1:]]
-        idle = parts[3] + (parts[4] if len(parts) > 4 else 0.0)
-        return sum(parts), idle
-
-    try:
-        total0, idle0 = sample()
-        own0 = sum(os.times()[:2])
-        time.sleep(window_s)
-        total1, idle1 = sample()
-        own1 = sum(os.times()[:2])
-    except (OSError, ValueError, IndexError):
-        return None
-    ticks = total1 - total0
-    if ticks <= 0:
-        return None
-    cores = os.cpu_count() or 1
-    busy = (ticks - (idle1 - idle0)) / ticks * cores
-    return max(0.0, busy - (own1 - own0) / window_s)
-
-
 def auto_threads(log=log_stderr) -> int:
     """torch threads for this machine now: one when other processes keep the cores busy.
 
@@ -104,7 +74,7 @@ def auto_threads(log=log_stderr) -> int:
     cores = torch.get_num_threads()
     others = others_busy_cores()
     if others is not None:
-        n = 1 if cores > 1 and others >= 0.5 else cores
+        n = choose_threads(cores, others)
         log(f"torch threads: {n} (other processes busy on {others:.1f} of {cores} cores; set threads= to choose)")
         return n
     load = os.getloadavg()[0]
@@ -138,6 +108,7 @@ def run_finetune(
     limit: int | None = None,
     base_info: dict | None = None,
     convert=None,
+    governor: ThreadGovernor | None = None,
     log=log_stderr,
 ) -> dict:
     """Train ``model`` (already wrapped with LoRA for ``method='lora'``) and write ``out``.
@@ -174,7 +145,16 @@ def run_finetune(
     )
     seed_everything(config.seed)
     t_train = time.perf_counter()
-    history = train(model, tokenizer, train_ex, val_ex, loaded, config, log=log)
+    history = train(
+        model,
+        tokenizer,
+        train_ex,
+        val_ex,
+        loaded,
+        config,
+        log=log,
+        on_step=governor.poll if governor is not None else None,
+    )
     train_s = time.perf_counter() - t_train
 
     out.mkdir(parents=True, exist_ok=True)
@@ -355,7 +335,12 @@ def finetune_main(
     check_name(out.name)
     if device == "cuda" and not torch.cuda.is_available():
         raise ValueError("device cuda: torch sees no CUDA device (torch.cuda.is_available() is False)")
-    threads = threads or auto_threads(log)
+    cores = torch.get_num_threads()
+    governor = None
+    if not threads:
+        threads = auto_threads(log)
+        if device == "cpu":  # chosen again every minute from what other processes leave free
+            governor = ThreadGovernor(cores=cores, threads=threads, apply=torch.set_num_threads, log=log)
     torch.set_num_threads(threads)
     config = TrainConfig(
         method=method,
@@ -427,10 +412,13 @@ def finetune_main(
             limit=limit,
             base_info=base_info,
             convert=convert,
+            governor=governor,
             log=log,
         )
     finally:
         tokenizer.close()
+    if governor is not None and governor.changes:
+        card["hyperparameters"]["thread_changes"] = governor.changes
     card["wall_seconds"]["with_loading"] = round(time.perf_counter() - t0, 1)
     if device == "cuda":
         card["peak_cuda_gb"] = round(torch.cuda.max_memory_allocated() / 1e9, 2)

@@ -259,8 +259,10 @@ def train(
     loaded,
     config: TrainConfig,
     log: Log = log_stderr,
+    on_step: Callable[[], object] | None = None,
 ) -> list[EpochRecord]:
-    """Train ``model`` in place; evaluate on ``val_examples`` after every epoch."""
+    """Train ``model`` in place; evaluate on ``val_examples`` after every epoch. ``on_step`` is
+    called after every optimizer step (the thread governor looks at the machine there)."""
     import torch
 
     if not train_examples:
@@ -305,6 +307,8 @@ def train(
             optimizer.zero_grad(set_to_none=True)
             step += 1
             losses.append(group_loss)
+            if on_step is not None:
+                on_step()
             if step == 1 or step % config.log_every == 0 or step == total_steps:
                 dt = time.perf_counter() - t_step
                 elapsed = time.perf_counter() - t_start
