@@ -68,3 +68,12 @@ def test_a_busy_process_beside_this_one_is_seen():
     finally:
         spin.wait(10)
     assert seen is not None and seen >= 0.5
+
+
+def test_bf16_is_chosen_only_where_the_hardware_computes_it():
+    from shopfloor.finetune.threads import auto_precision
+
+    assert auto_precision("cpu", {"avx2", "fma", "f16c"})[0] == "fp32"  # AVX2 only: emulated bf16
+    assert auto_precision("cpu", {"avx2", "avx512f", "avx512_bf16"})[0] == "bf16"
+    assert auto_precision("cpu", {"avx2", "amx_bf16", "amx_tile"})[0] == "bf16"
+    assert auto_precision("cuda", set())[0] == "bf16"

@@ -39,6 +39,9 @@ def finetune(
         None, help="Validate on a seeded sample of this many validation cases (each epoch's pass stays short)."
     ),
     threads: int | None = typer.Option(None, help="Torch CPU threads (default: chosen by the load average)."),
+    precision: str = typer.Option(
+        "auto", help="auto (bf16 where the CPU or GPU computes it natively, else fp32), bf16 or fp32."
+    ),
     oversample: str | None = typer.Option(
         None,
         help="TAG=VALUE:K: train cases with this tag appear K times (e.g. learner=wrong:4 for on-policy mistakes).",
@@ -67,6 +70,7 @@ def finetune(
             init_adapter=init_adapter,
             validation_limit=validation_limit,
             threads=threads,
+            precision=precision,
             oversample=oversample,
         )
     except (ImportError, ValueError, FileNotFoundError) as exc:

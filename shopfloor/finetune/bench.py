@@ -41,6 +41,10 @@ def _one(args) -> dict:
     case = min((c for c in cases if c.type == "sop"), key=lambda c: abs(len(c.point.events) - args.events))
     example = ExampleBuilder(loaded, tok).build(case)
     tok.close()
+    if args.precision == "auto":
+        from shopfloor.finetune.threads import auto_precision
+
+        args.precision = auto_precision("cpu")[0]
     config = TrainConfig(precision=args.precision)
     dtype = torch.bfloat16 if args.precision == "bf16" else torch.float32
     torch.manual_seed(0)
@@ -83,7 +87,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--events", type=int, default=5, help="about this many events in the prompt")
     ap.add_argument("--steps", type=int, default=4)
     ap.add_argument("--threads", default="1,2", help="comma-separated torch thread counts")
-    ap.add_argument("--precision", default="bf16", choices=["bf16", "fp32"])
+    ap.add_argument(
+        "--precision", default="auto", choices=["auto", "bf16", "fp32"], help="auto: bf16 where native, else fp32"
+    )
     ap.add_argument("--json", type=Path)
     ap.add_argument("--one", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)

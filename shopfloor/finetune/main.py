@@ -32,7 +32,7 @@ from shopfloor.finetune.data import (
     parse_oversample,
     reshape,
 )
-from shopfloor.finetune.threads import ThreadGovernor, choose_threads, others_busy_cores
+from shopfloor.finetune.threads import ThreadGovernor, auto_precision, choose_threads, others_busy_cores
 from shopfloor.finetune.train import TrainConfig, log_stderr, seed_everything, train
 from shopfloor.llm.catalog import ADAPTER_FILE, BASES, FULL_MODEL_FILE, check_name, models_dir
 
@@ -275,7 +275,7 @@ def finetune_main(
     eval_generate: int = 8,
     max_steps: int | None = None,
     threads: int | None = None,
-    precision: str = "bf16",
+    precision: str = "auto",
     outtype: str = "f16",
     full_outtype: str = "q8_0",
     holdout_fault: str | None = None,
@@ -297,7 +297,9 @@ def finetune_main(
     (:func:`auto_threads`). ``init_adapter``: a trained LoRA model's folder (``models/NAME``)
     to go on training instead of a fresh adapter (its rank, alpha and targets). ``outtype``: the GGUF adapter's type (f16; f32 also works);
     ``full_outtype``: the full model's (q8_0, f16, f32). ``eval_generate``: validation
-    cases answered greedily each epoch for the command accuracy.
+    cases answered greedily each epoch for the command accuracy. ``precision``: auto (bf16 where
+    the hardware computes it natively, else fp32: :func:`~shopfloor.finetune.threads.auto_precision`),
+    bf16 or fp32.
 
     Raises ``ValueError`` / ``FileNotFoundError`` with a message for people on bad input,
     ``ImportError`` naming ``pip install -e '.[train]'`` without the training extra."""
@@ -335,6 +337,11 @@ def finetune_main(
     check_name(out.name)
     if device == "cuda" and not torch.cuda.is_available():
         raise ValueError("device cuda: torch sees no CUDA device (torch.cuda.is_available() is False)")
+    if precision == "auto":
+        precision, why = auto_precision(device)
+        log(f"precision: {precision} ({why}; precision= to choose)")
+    elif precision not in ("bf16", "fp32"):
+        raise ValueError(f"precision {precision!r}: choose auto, bf16 or fp32")
     cores = torch.get_num_threads()
     governor = None
     if not threads:

@@ -114,3 +114,36 @@ class ThreadGovernor:
             self.threads = wanted
             self.apply(wanted)
         return self.threads
+
+
+#: CPU flags (``/proc/cpuinfo``) under which torch computes bf16 matrix products natively.
+BF16_CPU_FLAGS = ("amx_bf16", "avx512_bf16")
+
+
+def cpu_flags() -> set[str]:
+    """The first CPU's feature flags (empty where ``/proc/cpuinfo`` cannot be read)."""
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
+def auto_precision(device: str, flags: set[str] | None = None) -> tuple[str, str]:
+    """(precision, why) for ``precision='auto'``: bf16 on a GPU and on a CPU with native bf16
+    (AMX or AVX-512 BF16: about 2x fp32 there), fp32 elsewhere. Measured on an AVX2-only
+    AMD EPYC (two cores): a bf16 matrix product 5x slower than fp32, a LoRA step at 1,162
+    tokens 17.5 s in fp32 and over 100 s in bf16."""
+    if device != "cpu":
+        return "bf16", f"device {device}"
+    flags = cpu_flags() if flags is None else flags
+    native = [f for f in BF16_CPU_FLAGS if f in flags]
+    if native:
+        return "bf16", f"the CPU computes bf16 natively ({', '.join(native)})"
+    return (
+        "fp32",
+        "the CPU has no native bf16 (no amx_bf16 or avx512_bf16 flag): bf16 would be emulated, several times slower",
+    )
