@@ -15,6 +15,7 @@ from services.summarizer.summarizer import Summarizer
 from shopfloor.bus.payloads import CommandReply
 from shopfloor.events import Event, parse_event_log
 from shopfloor.llm.answer import AnswerError, parse_decision
+from shopfloor.plant.loader import load_plant
 from shopfloor.testing import CannedBackend, ScriptedBackend
 
 
@@ -446,8 +447,9 @@ def test_after_its_own_alert_an_operator_holds_until_a_new_task(lab):
 
 def test_decide_on_sop_events_skips_events_the_sop_never_answers_and_still_completes(lab):
     """With ``decide_on: sop_events`` an operator decides only on events its SOP answers or
-    reacts to (and tasks, faults, timeouts); the default order still completes, with fewer
-    decisions, and every event is still in the prompt's window."""
+    reacts to (and faults, timeouts; a task only where a step answers it, as the SOP program);
+    the default order still completes, with fewer decisions, and every event is still in the
+    prompt's window."""
     from services.agent_runner.operator import actionable_rules
     from services.twin_mujoco import load_scenario
     from shopfloor.orchestration.episode import Episode
@@ -460,6 +462,8 @@ def test_decide_on_sop_events_skips_events_the_sop_never_answers_and_still_compl
     assert set(storage.expected_reactions) <= rules
     quiet = {r.id for r in storage.events} - rules  # e.g. a carrier passing a sensor: the SOP says nothing
     assert quiet
+    tasks = {r.id for r in storage.events if r.trigger.kind in ("task_assigned", "task_received")}
+    assert tasks and tasks <= quiet  # no storage step answers a task's event: it is shown, not decided on
     sc = load_scenario(ROOT / "plants" / "scenarios" / "lab_default.yaml", plant=lab.plant)
     results = {}
     for mode in ("every_event", "sop_events"):
@@ -494,3 +498,47 @@ def test_repeat_s_lets_a_chattering_sensor_start_one_decision_per_window(lab):
             assert started == [log[0][-70:], log[4][-70:], log[5][-70:]]  # 12:04:16 is 6 s after 12:04:10
             assert [e.text for e in agent.history].count(agent.history[0].text) == 5  # all shown
     assert counts == {0.0: (6, 0), 5.0: (3, 3)}
+
+
+def test_with_sop_events_a_task_decides_only_where_a_step_answers_it():
+    """The sorter's order names the reject criterion and no step answers it: with ``decide_on:
+    sop_events`` its event starts no decision (the adapter had set the diverter and opened the
+    gate on it, no parcel there); a parcel at the infeed does. A step whose ``when`` is the task's
+    rule makes the task actionable."""
+    from services.agent_runner.operator import OperatorAgent, actionable_rules
+
+    from .conftest import ROOT
+
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    agent_id, ag = next((a, g) for a, g in sorter.plant.agents.items() if g.role == "operator")
+    module = sorter.plant.modules[ag.module]
+    task_rule = next(r for r in module.events if r.trigger.kind == "task_assigned")
+    assert task_rule.id not in actionable_rules(module)
+    agent = OperatorAgent(sorter, agent_id, ScriptedBackend(sorter), decide_on="sop_events")
+    order = Event(
+        t=1.0,
+        seq=1,
+        module=ag.module,
+        scope=module.name,
+        source="Manager",
+        level="planning",
+        text="order: sort one parcel.",
+        rule=task_rule.id,
+    )
+    agent.observe([order])
+    assert not agent.pending and agent.history[-1] is order  # shown, not decided on
+    arrived = Event(
+        t=2.0,
+        seq=2,
+        module=ag.module,
+        scope=module.name,
+        source="System",
+        level="control",
+        text="PE1 sees a parcel at the infeed.",
+        rule="parcel_arrived",
+    )
+    agent.observe([arrived])
+    assert agent.pending
+    step = module.sop[0].steps[0].model_copy(update={"when": task_rule.id})
+    answered = module.model_copy(update={"sop": [module.sop[0].model_copy(update={"steps": [step]})]})
+    assert task_rule.id in actionable_rules(answered)

@@ -48,8 +48,12 @@ class DecisionOutcome:
     reply: CommandReply | None
 
 
-#: Trigger kinds whose events may always call for an action (a task, a fault, no progress).
-ALWAYS_ACTIONABLE = frozenset({"task_assigned", "task_received", "fault", "timeout"})
+#: Trigger kinds whose events may always call for an action (a fault, no progress). A task is
+#: not one of them: like the SOP program, an operator acts on a task's event only where a step
+#: answers it (its ``when``); the task stays in the prompt (``Current task:``) for the steps that
+#: read it. Deciding on it anyway is where an adapter acted too early: the sorter's set the
+#: diverter and opened the gate on the order, with no parcel at the gate.
+ALWAYS_ACTIONABLE = frozenset({"fault", "timeout"})
 
 
 def actionable_rules(module: Module) -> frozenset[str]:

@@ -397,7 +397,7 @@ class Agent(_Strict):
         "every_event",
         description="Which events start a decision: every event of a trigger source, or "
         "(sop_events) only those the module's SOP answers or reacts to (a step's `when`, an "
-        "expected reaction, a task, a fault, a timeout) and events no rule of the plant names; the "
+        "expected reaction, a fault, a timeout; a task only where a step answers it) and events no rule of the plant names; the "
         "others are still shown in the prompt, they only start no decision of their own (the SOP "
         "says nothing is to be done on them).",
     )
