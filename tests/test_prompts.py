@@ -107,9 +107,11 @@ def test_summarizer_prompt_holds_the_log(lab):
     assert "[Robot][System][12:00:00] The workpiece is unloaded." in PromptRenderer(lab).summarizer(events)
 
 
-def test_a_steps_reason_template_is_shown_under_it_with_its_values_and_choices_named():
-    """A step with a ``reason:`` asks for that reason in the prompt: the values the SOP program
-    fills in show as ``<name>``, each choice as its alternatives, every step on its own line."""
+def test_a_template_can_show_a_steps_reason_template_with_its_values_and_choices_named():
+    """The ``reason_form`` filter shows a step's ``reason:`` as a reader sees it: the values the
+    SOP program fills in as ``<name>``, each choice as its alternatives. The default operator
+    templates do not show it: on that prompt the sorter's adapter fell from 97.4% to 87.2% on the
+    held-out sorter cases (it copied the alternatives), and no generalist gained (session 15)."""
     from shopfloor.prompts import reason_form
 
     assert reason_form("crit '{{ task.criterion }}', tag '{{ data.info }}': {{ 'yes' if a in b else 'no' }}.") == (
@@ -118,11 +120,8 @@ def test_a_steps_reason_template_is_shown_under_it_with_its_values_and_choices_n
     assert reason_form("{{ data['value'] | upper }} {{ x }}") == "<value> <x>"
     assert reason_form("{% if a %}b{% endif %}") == "{% if a %}b{% endif %}"  # statements: as written
     sorter = load_plant(ROOT / "plants" / "sorter.yaml")
-    text = PromptRenderer(sorter).operator("sorting_cell", [])
-    sop = text.split("# Standard operation procedure:\n", 1)[1].split("\nIf ", 1)[0].splitlines()
-    steps = [s for st in sorter.plant.modules["sorting_cell"].sop for s in st.steps]
-    assert len(sop) == len(steps)  # one line per step
-    for line, step in zip(sop, steps, strict=True):
-        assert line.startswith(f"- {step.text}")
-        assert ("Reason as:" in line) == (step.reason is not None), line
-    assert "Reason as: \"Reject criterion '<criterion>'; the tag reads '<info>': a match, so divert / no match" in text
+    renderer = PromptRenderer(sorter)
+    step = next(s for st in sorter.plant.modules["sorting_cell"].sop for s in st.steps if s.reason)
+    shown = renderer.env.from_string("{{ step.reason | reason_form }}").render(step=step)
+    assert shown.startswith("Reject criterion '<criterion>'; the tag reads '<info>': a match, so divert / no match")
+    assert "Reason as" not in renderer.operator("sorting_cell", [])
