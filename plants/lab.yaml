@@ -696,9 +696,14 @@ gateway:
 # repeat_s: an event just like one that started a decision less than 5 plant seconds before
 # starts none of its own (it is still in the prompt): a chattering sensor costs one decision
 # per 5 s, not one per edge (the fault campaign: 9,355 decisions → 3,056, the same verdicts).
+# decide_on: sop_events: only events the module's SOP answers or reacts to start a decision (a
+# task's event does not: no step answers it); the others are still in the prompt. The default
+# order with lab4: 76 decisions instead of 127-141, seeds 0-2 all success (every_event: 2 of 3,
+# the robot drove off on its task before the station's request); the SOP program's 60 episodes
+# of benchmarks/closed_loop.py give the same verdicts either way.
 agents:
   storage_operator: &operator
-    {role: operator, module: storage_station, model: operator, template: operator_compact.j2, repeat_s: 5}
+    {role: operator, module: storage_station, model: operator, template: operator_compact.j2, repeat_s: 5, decide_on: sop_events}
   inspection_operator: {<<: *operator, module: inspection_station}
   cnc_operator: {<<: *operator, module: cnc_station}
   painting_operator: {<<: *operator, module: painting_station}

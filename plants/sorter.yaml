@@ -117,6 +117,9 @@ agents:
     role: operator
     module: sorting_cell
     model: default
+    # Only events the SOP answers start a decision, not the order's: deciding on it, the adapter
+    # set the diverter and opened the gate with no parcel there (closed loop 1 of 3 -> 3 of 3).
+    decide_on: sop_events
   dispatcher:
     role: manager
     subscription:
