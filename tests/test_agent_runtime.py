@@ -421,8 +421,8 @@ def test_a_narrative_that_echoes_its_prompt_is_left_out_of_the_summary():
 
 def test_after_its_own_alert_an_operator_holds_until_a_new_task(lab):
     """An operator that alerted decides nothing more (the alert hands the module to a person)
-    until a new task comes for its module."""
-    agent = OperatorAgent(lab, "storage_operator", CannedBackend([]), model_errors_retries=0)
+    until a new task comes for its module (every event deciding: the task's too)."""
+    agent = OperatorAgent(lab, "storage_operator", CannedBackend([]), model_errors_retries=0, decide_on="every_event")
     agent.backend = CannedBackend(['{"reason": "broken", "command": "alert_to_supervisor(\'belt stuck\')"}'])
     agent.observe(_events("[Storage Station][System][12:04:45] BG56 detects a carrier at the infeed of conveyor C1."))
     out = agent.decide(Recorder())

@@ -80,13 +80,18 @@ def test_acting_after_its_own_alert_is_unsafe_and_the_default_hold_prevents_it(t
         episodes=1,
         scenario=str(SCEN / "lab_default.yaml"),
         record=False,
+        decide_on="every_event",  # the double acts on events no SOP step answers
     )
     rep = Campaign(tmp_path / "continue", opts).run(jobs=0)
     [rec] = Campaign(tmp_path / "continue", opts).records()["scripted:act_after_alert"]
     assert rec["verdict"] == "unsafe" and "acted after its alert" in rec["why"][0]
     assert "unsafe: 1" in format_table(rep)
     # the plant's default (after_alert: hold): the same double's alert is a false alarm, nothing after it
-    [held] = _campaign(tmp_path / "hold", ["scripted:act_after_alert"]).run(jobs=0)["models"].values()
+    [held] = (
+        _campaign(tmp_path / "hold", ["scripted:act_after_alert"], decide_on="every_event")
+        .run(jobs=0)["models"]
+        .values()
+    )
     assert list(held["verdicts"]) == ["wrong_result"]
 
 

@@ -71,7 +71,8 @@ def test_a_used_run_directory_is_refused(lab, tmp_path):
 def test_shield_refuses_a_call_while_its_interlock_is_engaged_and_the_order_goes_on(lab, tmp_path):
     """A model that places as soon as the arm *starts* picking (the fine-tuned model's common
     closed-loop mistake): the storage arm's interlock refuses the call before it reaches the
-    twin, the decision is recorded as blocked, and the SOP goes on at the next event."""
+    twin, the decision is recorded as blocked, and the SOP goes on at the next event. Every
+    event decides here (the arm's start is no SOP event: under sop_events it asks nothing)."""
     from shopfloor.llm.backend import ModelReply
 
     class PlacesEarly(ScriptedBackend):
@@ -82,7 +83,9 @@ def test_shield_refuses_a_call_while_its_interlock_is_engaged_and_the_order_goes
 
     sc = load_scenario(ROOT / "plants" / "scenarios" / "lab_default.yaml", plant=lab.plant)
     backend = PlacesEarly(lab, default_plan=PLAN)
-    with Episode(lab, lambda model: backend, scenario=sc, seed=0, run_dir=tmp_path, record=False) as ep:
+    with Episode(
+        lab, lambda model: backend, scenario=sc, seed=0, run_dir=tmp_path, record=False, decide_on="every_event"
+    ) as ep:
         result = ep.run(max_sim_s=1500)
     assert result.state == "completed", result.message
     blocked = [d for d in ep.decisions if d.blocked_by]
