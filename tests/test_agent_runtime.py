@@ -515,28 +515,15 @@ def test_with_sop_events_a_task_decides_only_where_a_step_answers_it():
     task_rule = next(r for r in module.events if r.trigger.kind == "task_assigned")
     assert task_rule.id not in actionable_rules(module)
     agent = OperatorAgent(sorter, agent_id, ScriptedBackend(sorter), decide_on="sop_events")
-    order = Event(
-        t=1.0,
-        seq=1,
-        module=ag.module,
-        scope=module.name,
-        source="Manager",
-        level="planning",
-        text="order: sort one parcel.",
-        rule=task_rule.id,
-    )
+
+    def event(seq: int, source: str, level: str, text: str, rule: str) -> Event:
+        return Event(t=float(seq), seq=seq, module=ag.module, scope=module.name, source=source, level=level,
+                     text=text, rule=rule)  # fmt: skip
+
+    order = event(1, "Manager", "planning", "order: sort one parcel.", task_rule.id)
     agent.observe([order])
     assert not agent.pending and agent.history[-1] is order  # shown, not decided on
-    arrived = Event(
-        t=2.0,
-        seq=2,
-        module=ag.module,
-        scope=module.name,
-        source="System",
-        level="control",
-        text="PE1 sees a parcel at the infeed.",
-        rule="parcel_arrived",
-    )
+    arrived = event(2, "System", "control", "PE1 sees a parcel at the infeed.", "parcel_arrived")
     agent.observe([arrived])
     assert agent.pending
     step = module.sop[0].steps[0].model_copy(update={"when": task_rule.id})

@@ -61,12 +61,10 @@ def peak_rss_gb() -> float:
 
 
 def auto_threads(log=log_stderr) -> int:
-    """torch threads for this machine now: one when other processes keep the cores busy.
-
-    Measured here (2 cores): with the load average at 4, one thread runs a LoRA step 3x
-    faster than two (each parallel region waits for the thread whose core is taken);
-    on an idle machine two are about 1.8x faster than one. What other processes use is read
-    over a second (:func:`others_busy_cores`), else from the load average."""
+    """torch threads for this machine now: one when other processes keep the cores busy
+    (:func:`~shopfloor.finetune.threads.choose_threads`; why, measured, in that module). What
+    other processes use is read over a second (:func:`others_busy_cores`), else from the load
+    average."""
     import os
 
     import torch
