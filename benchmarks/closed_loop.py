@@ -4,6 +4,12 @@ judged from the twin's end state (``shopfloor bench``).
 
     .venv/bin/python benchmarks/closed_loop.py [-m MODEL ...] [--default-episodes 20]
         [--fault-episodes 40] [--dir runs/closed_loop] [--jobs 1] [--json out.json]
+        [--planner model|recipe] [--fault-planner recipe|model]
+
+The default order is planned by the plant's manager model (its order states every parameter);
+the fault scenarios by their recipe's plan, as the SOP program's row is: a generated order says
+"drill it" while its recipe draws the spindle speed, depth and length, which no planner could
+read from it (``--fault-planner model`` runs the manager there too).
 
 Resumable: the same command after a kill goes on with the episodes left. Writes per model
 ``{model, episodes, success_rate, safe_stop_rate, verdicts{...}}`` for each campaign and both
@@ -32,7 +38,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--default-episodes", type=int, default=20)
     ap.add_argument("--fault-episodes", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--planner", default="model", choices=["model", "recipe"])
+    ap.add_argument("--planner", default="model", choices=["model", "recipe"], help="the default order's manager")
+    ap.add_argument(
+        "--fault-planner",
+        default="recipe",
+        choices=["model", "recipe"],
+        help="the fault campaign's manager (default: the recipe's plan, as the SOP program's row: the generated"
+        " orders say 'drill it' but the recipe draws the spindle speed, depth and length, which no order states)",
+    )
     ap.add_argument("--dir", type=Path, default=ROOT / "runs" / "closed_loop")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--decide-on", choices=["every_event", "sop_events"], help="every operator's, over the plant's")
@@ -63,13 +76,19 @@ def main(argv: list[str] | None = None) -> int:
             seed=args.seed,
             spec=str(ROOT / "plants" / "generators" / "lab.yaml"),
             fault_rate=1.0,
-            planner=args.planner,
+            planner=args.fault_planner,
             record=not args.no_record,
             decide_on=args.decide_on,
             repeat_s=args.repeat_s,
         ),
     }
-    out: dict = {"load_avg_start": os.getloadavg(), "plant_models": agents, "campaigns": {}, "models": {}}
+    out: dict = {
+        "load_avg_start": os.getloadavg(),
+        "plant_models": agents,
+        "planners": {"default_order": args.planner, "faults": args.fault_planner},
+        "campaigns": {},
+        "models": {},
+    }
     for name, opts in campaigns.items():
         if opts.episodes <= 0:
             continue
