@@ -7,6 +7,11 @@ that the judge can be checked against it; none is ever a model's result."""
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -156,6 +161,58 @@ def test_worker_processes_run_episodes_and_write_the_same_verdicts(tmp_path):
     run_dir = Path(c.jobs()[0].run_dir)
     decisions = [json.loads(x) for x in (run_dir / "decisions.jsonl").read_text().splitlines() if x]
     assert decisions and {d["model"] for d in decisions} == {"sop-program"}
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+def _running(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").is_file(), reason="reads the process table from /proc")
+def test_a_killed_campaign_leaves_no_worker_running_episodes(tmp_path):
+    """Killed, the campaign process takes its worker with it: an orphaned worker went on with
+    its queued episodes, into the folder a resumed campaign would run in."""
+    out = tmp_path / "camp"
+    cmd = [sys.executable, "-m", "shopfloor.cli", "bench", "--plant", str(ROOT / "plants" / "sorter.yaml")]
+    cmd += ["--scenario", str(ROOT / "plants" / "scenarios" / "sorter_default.yaml"), "--episodes", "60"]
+    cmd += ["-m", "sop-program", "--dir", str(out), "--jobs", "1", "--no-record"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while not list(out.glob("*/*/verdict.json")):
+            assert proc.poll() is None and time.monotonic() < deadline, "the campaign judged no episode"
+            time.sleep(0.2)
+        workers = [c for c in _children(proc.pid) if _running(c)]
+        assert workers, "the campaign runs its episodes in a worker process"
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    deadline = time.monotonic() + 10
+    while any(_running(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    left = [w for w in workers if _running(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left, "a worker outlived its campaign"
+    done = len(list(out.glob("*/*/verdict.json")))
+    time.sleep(1.5)
+    assert len(list(out.glob("*/*/verdict.json"))) == done < 60
 
 
 def test_wilson_interval():

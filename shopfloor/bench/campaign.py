@@ -14,6 +14,8 @@ An episode is a scenario file (the same file for every seed) or a draw of a gene
 same command after a kill goes on with the rest. Episodes run in worker processes (``jobs``;
 one by default: two llama.cpp processes on two cores slow each other tenfold); a worker
 keeps its models loaded across episodes, and an episode that kills its worker is ``crashed``.
+A worker whose campaign process is gone (killed) stops too: left running, it went on with the
+episodes queued for it, into the folder a resumed campaign runs in.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import random
 import re
 import shutil
 import statistics
+import threading
 import time
 import traceback
 from collections.abc import Callable
@@ -295,6 +298,21 @@ def summarize(records: list[dict]) -> dict[str, Any]:
     }
 
 
+def exit_with_parent(parent: int, period_s: float = 0.5) -> None:
+    """In a worker process: end this process (at once, whatever it runs) once ``parent`` is no
+    longer its parent, i.e. the campaign process died; a daemon thread checks every ``period_s``.
+    The episode it was running has no verdict yet, so a resumed campaign runs it again."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(period_s)
+        os._exit(3)
+
+    if os.getppid() != parent:
+        os._exit(3)
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
 class Campaign:
     """A campaign folder: what is done, what is left, the report."""
 
@@ -361,7 +379,12 @@ class Campaign:
                     on_result(r, finished, total)
         else:
             while todo:
-                with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+                with ProcessPoolExecutor(
+                    max_workers=jobs,
+                    mp_context=get_context("spawn"),
+                    initializer=exit_with_parent,
+                    initargs=(os.getpid(),),
+                ) as pool:
                     futures = {pool.submit(run_job, j): j for j in todo}
                     try:
                         for fut in as_completed(futures):
