@@ -87,7 +87,10 @@ def test_task_check_refuses_another_recipe_than_the_task(lab):
     assert msg is not None and "the task sets tool='drill'" in msg and "spindle_rpm" not in msg.split("sets")[1]
     deeper = DRILL.replace("cutting_depth=1", "cutting_depth=2")
     assert "cutting_depth=1" in check.check(parse_and_bind(deeper, fm), DRILL_TASK).split("sets")[1]
-    assert check.check(parse_and_bind(MILL, fm), None) is None  # no task: nothing to check against
+    assert check.check(parse_and_bind(MILL, fm), None) is None  # no task: the gateway checks nothing
+    no_task = check.check(parse_and_bind(MILL, fm), None, require_task=True)  # an agent's model: refused
+    assert no_task is not None and "no task is assigned to CNC Station" in no_task
+    assert check.check(parse_and_bind("unload_workpiece()", fm), None, require_task=True) is None
     assert check.check(parse_and_bind("unload_workpiece()", fm), DRILL_TASK) is None  # not task-taking
     # A task whose text does not fill the template checks nothing.
     assert check.check(parse_and_bind(MILL, fm), "process the workpiece") is None
@@ -114,6 +117,25 @@ def test_a_recipe_still_wrong_after_the_retry_is_blocked(lab):
     assert rec.calls == []  # nothing reached the plant
     assert d.valid and not d.executed and d.blocked_by == TASK_CHECK and d.call == MILL
     assert "does not carry out the current task" in d.error
+
+
+def test_an_operator_runs_no_recipe_without_a_task(lab):
+    """A workpiece reached the CNC station whose task had not come (closed-loop fault episode
+    0017: the painting station's outlet sensor was dead, so the CNC task never fell due), and the
+    model milled it with the parameters it knew: asked again, and never executed."""
+    untasked = _events(CNC_LOG)[2:]
+    backend = CannedBackend([_answer(DRILL), _answer(DRILL)])
+    agent = OperatorAgent(lab, "cnc_operator", backend)
+    agent.observe(untasked)
+    rec = Recorder()
+    d = agent.decide(rec).decision
+    assert backend.calls == 2 and rec.calls == []
+    assert not d.executed and d.blocked_by == TASK_CHECK and "no task is assigned" in d.error
+    backend = CannedBackend([_answer(DRILL), _answer("no_action()")])  # it waits once told
+    agent = OperatorAgent(lab, "cnc_operator", backend)
+    agent.observe(untasked)
+    d = agent.decide(rec).decision
+    assert rec.calls == [] and d.call == "no_action()" and d.refused is not None and d.blocked_by is None
 
 
 def test_the_right_recipe_passes_at_the_first_answer(lab):

@@ -244,11 +244,12 @@ class OperatorAgent:
             except AnswerError as exc:
                 error = retry_error = str(exc)
                 continue
-            message = self.task_check.check(answer.call, task)
+            message = self.task_check.check(answer.call, task, require_task=True)
             if message is None:
                 error = None
                 break
-            # A valid call with another recipe than the task's: refused, the model asked again.
+            # A valid call with another recipe than the task's, or a recipe with no task: refused,
+            # the model asked again.
             log.info("%s: %s refused: %s", self.agent_id, answer.call.canonical(), message)
             refused, refusal, answer = answer, message, None
             error = retry_error = message

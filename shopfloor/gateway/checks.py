@@ -82,18 +82,28 @@ class TaskCheck:
     that template gives for the current task. A machine never runs another recipe than the
     order's: a call that differs is refused with the arguments that differ.
 
-    Only the SOP's own templates are used; a task they cannot fill checks nothing."""
+    Only the SOP's own templates are used; a task they cannot fill checks nothing. With no task,
+    the gateway checks nothing (a person at an HMI may run a machine by hand); an operator agent
+    asks with ``require_task``: its model runs a recipe only for a task of its module."""
 
     def __init__(self, module: Module) -> None:
         self.module = module
         self.functions = module.function_map
         self.templates = task_call_templates(module)
 
-    def check(self, call: BoundCall, task: str | None) -> str | None:
-        """The refusal message, or None if ``call`` is what the task asks for (or unchecked)."""
+    def check(self, call: BoundCall, task: str | None, require_task: bool = False) -> str | None:
+        """The refusal message, or None if ``call`` is what the task asks for (or unchecked).
+        ``require_task``: a task-taking call with no task is refused too."""
         templates = self.templates.get(call.name)
-        if not templates or not task:
+        if not templates:
             return None
+        if not task:
+            if not require_task:
+                return None
+            return (
+                f"{call.canonical()} runs the recipe of a task, and no task is assigned to {self.module.name}:"
+                " a machine runs only the recipe an order asks for"
+            )
         wanted: list[BoundCall] = []
         for template in templates:
             text = render_task_call(template, task, self.module)
