@@ -101,8 +101,8 @@ class TaskCheck:
             if not require_task:
                 return None
             return (
-                f"{call.canonical()} runs the recipe of a task, and no task is assigned to {self.module.name}:"
-                " a machine runs only the recipe an order asks for"
+                f"{call.canonical()} takes its arguments from a task, and no task is assigned to"
+                f" {self.module.name}: wait for the task"
             )
         wanted: list[BoundCall] = []
         for template in templates:
