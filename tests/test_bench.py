@@ -153,6 +153,41 @@ def test_a_campaign_resumes_after_a_kill_and_refuses_other_options(tmp_path):
         _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", seed=5)
 
 
+def test_only_runs_the_named_episodes_and_refuses_an_id_the_campaign_lacks(tmp_path):
+    c = _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", episodes=3)
+    ran = []
+    rep = c.run(jobs=0, on_result=lambda r, d, t: ran.append((r["id"], d, t)), only=["0001"])
+    jobs = c.jobs()
+    assert ran == [(jobs[1].id, 1, 1)]
+    assert [c.done(j) is not None for j in jobs] == [False, True, False]
+    assert rep["models"]["sop-program"]["episodes"] == 1
+    with pytest.raises(CampaignError, match="no episode of this campaign is '0009'"):
+        c.select(["0009"])
+    r = CliRunner().invoke(
+        app,
+        [
+            "bench",
+            "--plant",
+            str(ROOT / "plants" / "sorter.yaml"),
+            "--scenario",
+            str(SCEN / "sorter_default.yaml"),
+            "--episodes",
+            "3",
+            "-m",
+            "sop-program",
+            "--dir",
+            str(tmp_path / "cli"),
+            "--no-record",
+            "--jobs",
+            "0",
+            "--only",
+            "0002",
+        ],
+    )
+    assert r.exit_code == 0, r.output
+    assert sorted(p.parent.name for p in (tmp_path / "cli").glob("*/*/verdict.json")) == [jobs[2].id]
+
+
 def test_worker_processes_run_episodes_and_write_the_same_verdicts(tmp_path):
     c = _campaign(tmp_path, ["sop-program"], scenario="sorter_default.yaml", plant="sorter.yaml", episodes=2)
     rep = c.run(jobs=1)

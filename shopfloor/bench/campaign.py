@@ -366,10 +366,30 @@ class Campaign:
         except json.JSONDecodeError:
             return None
 
-    def run(self, jobs: int = 1, on_result: Callable[[dict, int, int], object] | None = None) -> dict[str, Any]:
-        """Run what is left (``jobs`` worker processes; 0: in this process) and write the report."""
-        todo = [j for j in self.jobs() if self.done(j) is None]
-        total = len(self.jobs())
+    def select(self, only: list[str] | None = None) -> list[Job]:
+        """The campaign's jobs, or those whose episode id starts with one of ``only`` (``0017``,
+        ``0017-full_order-sensor_dead``); an ``only`` that names no episode is an error."""
+        every = self.jobs()
+        if not only:
+            return every
+        for o in only:
+            if not any(j.id.startswith(o) for j in every):
+                ids = ", ".join(sorted({j.id for j in every})[:5])
+                raise CampaignError(f"no episode of this campaign is {o!r} (its episodes: {ids}, ...)")
+        return [j for j in every if any(j.id.startswith(o) for o in only)]
+
+    def run(
+        self,
+        jobs: int = 1,
+        on_result: Callable[[dict, int, int], object] | None = None,
+        only: list[str] | None = None,
+    ) -> dict[str, Any]:
+        """Run what is left (``jobs`` worker processes; 0: in this process) and write the report.
+        ``only``: run just those episodes (see :meth:`select`), e.g. a campaign's misses again
+        in a new folder after a fix; the report covers every episode that has a verdict."""
+        chosen = self.select(only)
+        todo = [j for j in chosen if self.done(j) is None]
+        total = len(chosen)
         finished = total - len(todo)
         if jobs <= 0:
             for j in todo:

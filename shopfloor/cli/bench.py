@@ -41,6 +41,9 @@ def bench(
     repeat_s: float | None = typer.Option(
         None, min=0.0, help="Every operator's repeat_s over the plant's (plant seconds; 0: off)."
     ),
+    only: list[str] = typer.Option(
+        [], "--only", help="Run just this episode (its id or the start of it, e.g. 0017; repeatable)."
+    ),
     no_record: bool = typer.Option(False, "--no-record", help="Write no .rrd recordings."),
     json_out: Path | None = typer.Option(None, "--json", help="Also write the report here."),
     html: Path | None = typer.Option(None, help="Write the verdict bars and plant-time distribution (HTML)."),
@@ -82,16 +85,20 @@ def bench(
         campaign = Campaign(out, opts)
     except (CampaignError, ValueError, OSError) as exc:
         fail(str(exc))
+    try:
+        chosen = campaign.select(list(only))
+    except CampaignError as exc:
+        fail(str(exc))
     tally: dict[str, int] = {}
-    progress = Progress("bench", len(campaign.jobs()), unit=" episodes")
-    progress.update(sum(campaign.done(j) is not None for j in campaign.jobs()), "")
+    progress = Progress("bench", len(chosen), unit=" episodes")
+    progress.update(sum(campaign.done(j) is not None for j in chosen), "")
 
     def on_result(r: dict, done: int, total: int) -> None:
         tally[r["verdict"]] = tally.get(r["verdict"], 0) + 1
         progress.update(done, " ".join(f"{k} {v}" for k, v in sorted(tally.items())) + f" | last {r['id']}")
 
     with progress:
-        report = campaign.run(jobs=jobs, on_result=on_result)
+        report = campaign.run(jobs=jobs, on_result=on_result, only=list(only))
     typer.echo(format_table(report))
     typer.echo(f"campaign: {out} (report.json; each episode's run folder holds its events, decisions, audit)")
     if json_out:
