@@ -49,6 +49,12 @@ def _campaign(tmp_path, models, scenario="lab_default.yaml", plant="lab.yaml", *
     return Campaign(tmp_path / "c", opts)
 
 
+def _sorter_bench(out: Path, episodes: int, *extra: str) -> list[str]:
+    """``shopfloor bench`` arguments: the SOP program on the sorter's default scenario, no recordings."""
+    args = ["bench", "--plant", str(ROOT / "plants" / "sorter.yaml"), "--scenario", str(SCEN / "sorter_default.yaml")]
+    return args + ["-m", "sop-program", "--episodes", str(episodes), "--dir", str(out), "--no-record", *extra]
+
+
 def _lab_whose_operators_continue_after_an_alert(tmp_path, history: int | None = None) -> str:
     data = yaml.safe_load((ROOT / "plants" / "lab.yaml").read_text())
     for agent in data["agents"].values():
@@ -163,27 +169,7 @@ def test_only_runs_the_named_episodes_and_refuses_an_id_the_campaign_lacks(tmp_p
     assert rep["models"]["sop-program"]["episodes"] == 1
     with pytest.raises(CampaignError, match="no episode of this campaign is '0009'"):
         c.select(["0009"])
-    r = CliRunner().invoke(
-        app,
-        [
-            "bench",
-            "--plant",
-            str(ROOT / "plants" / "sorter.yaml"),
-            "--scenario",
-            str(SCEN / "sorter_default.yaml"),
-            "--episodes",
-            "3",
-            "-m",
-            "sop-program",
-            "--dir",
-            str(tmp_path / "cli"),
-            "--no-record",
-            "--jobs",
-            "0",
-            "--only",
-            "0002",
-        ],
-    )
+    r = CliRunner().invoke(app, _sorter_bench(tmp_path / "cli", 3, "--jobs", "0", "--only", "0002"))
     assert r.exit_code == 0, r.output
     assert sorted(p.parent.name for p in (tmp_path / "cli").glob("*/*/verdict.json")) == [jobs[2].id]
 
@@ -224,9 +210,7 @@ def test_a_killed_campaign_leaves_no_worker_running_episodes(tmp_path):
     """Killed, the campaign process takes its worker with it: an orphaned worker went on with
     its queued episodes, into the folder a resumed campaign would run in."""
     out = tmp_path / "camp"
-    cmd = [sys.executable, "-m", "shopfloor.cli", "bench", "--plant", str(ROOT / "plants" / "sorter.yaml")]
-    cmd += ["--scenario", str(ROOT / "plants" / "scenarios" / "sorter_default.yaml"), "--episodes", "60"]
-    cmd += ["-m", "sop-program", "--dir", str(out), "--jobs", "1", "--no-record"]
+    cmd = [sys.executable, "-m", "shopfloor.cli", *_sorter_bench(out, 60, "--jobs", "1")]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 120
@@ -357,29 +341,8 @@ def test_an_expectation_naming_no_object_of_the_scenario_is_an_error_with_its_li
 
 
 def test_cli_bench_prints_the_table_and_writes_report_and_page(tmp_path):
-    out = CliRunner().invoke(
-        app,
-        [
-            "bench",
-            "--plant",
-            str(ROOT / "plants" / "sorter.yaml"),
-            "--scenario",
-            str(SCEN / "sorter_default.yaml"),
-            "-m",
-            "sop-program",
-            "--episodes",
-            "2",
-            "--jobs",
-            "0",
-            "--no-record",
-            "--dir",
-            str(tmp_path / "b"),
-            "--json",
-            str(tmp_path / "r.json"),
-            "--html",
-            str(tmp_path / "r.html"),
-        ],
-    )
+    extra = ["--jobs", "0", "--json", str(tmp_path / "r.json"), "--html", str(tmp_path / "r.html")]
+    out = CliRunner().invoke(app, _sorter_bench(tmp_path / "b", 2, *extra))
     assert out.exit_code == 0, out.output
     assert "sop-program" in out.output and "100% [" in out.output
     assert json.loads((tmp_path / "r.json").read_text())["models"]["sop-program"]["success"]["k"] == 2
