@@ -132,6 +132,39 @@ def test_install_only_when_the_new_model_beats_the_start(tmp_path, monkeypatch):
     assert yaml.safe_load(plant.read_text())["models"]["default"] == new
 
 
+def test_retrain_only_when_the_on_policy_round_found_enough_to_fix(tmp_path, monkeypatch):
+    """The retrain stage trains on the learner's mistakes only where it was right at fewer
+    than ``retrain_below`` of the points it reached; else the first round's model is the
+    model (the heat-treatment line: wrong at 1 of 97, twenty minutes for nothing to fix)."""
+    plant = _plant_copy(tmp_path)
+    trained: list[list[str]] = []
+
+    def fake_finetune(self, datasets, init, name):
+        trained.append(datasets)
+        return {"data": {"train": {"examples": 7}}}
+
+    monkeypatch.setattr(Adapter, "_finetune", fake_finetune)
+    a = Adapter(_config(tmp_path, plant))
+    r1 = a.models / "lab-adapted-r1"
+    r1.mkdir(parents=True)
+    (r1 / "card.json").write_text(json.dumps({"name": "lab-adapted-r1"}))
+    (r1 / "card.md").write_text("# lab-adapted-r1\n")
+    for wrong, cases, retrains in [(1, 97, False), (0, 40, False), (2, 97, True), (29, 140, True)]:
+        a.state.done["onpolicy"] = {"learner_wrong": wrong, "cases": cases}
+        before = len(trained)
+        out = a.stage_retrain()
+        assert (len(trained) > before) is retrains, (wrong, cases, out)
+        assert bool(out.get("examples")) is retrains
+        if not retrains:
+            assert "first round's model" in out["summary"] and (a.models / "lab-adapted" / "card.json").is_file()
+        assert a.estimate("retrain") == 0.0 or retrains
+    a.state.done["onpolicy"] = {"learner_wrong": 1, "cases": 97}
+    assert "99.0% of the points" in a.stage_retrain()["summary"]
+    # 1.0: retrain on any mistake.
+    a.config.retrain_below = 1.0
+    assert a.stage_retrain().get("examples") == 7
+
+
 @pytest.mark.slow
 def test_adapt_end_to_end_on_the_real_model(tmp_path):
     """All stages for real, tiny: a few scenarios, a few training steps on the real base."""

@@ -150,3 +150,48 @@ def test_cli_derive_spec_says_what_to_add(tmp_path):
     result = runner.invoke(app, ["dataset", "derive-spec", "--plant", str(path)])
     assert result.exit_code == 1
     assert "add a scenario file" in result.output and "Traceback" not in result.output
+
+
+def test_derived_spec_draws_the_values_tasks_pass_into_calls(tmp_path):
+    """plants/heat_treat.yaml's SOP heats to `{{ task.temperature }}` and engraves
+    `{{ task.code }}`: its one scenario file names 850 degrees and 'B-3107'. The derived spec
+    draws other temperatures within heat_shaft's range (at the example's step of 10) and codes of
+    the example's shape, each the same in the order and all four tasks, so the labelled calls
+    differ by what the task says."""
+    loaded = load_plant(PLANTS / "heat_treat.yaml")
+    d = derive(loaded, dry_run=False)
+    jobs = d.spec.variables["default_job"]
+    assert jobs[0]["order"] == "harden two shafts at 850 degrees and mark the good ones with batch code 'B-3107'"
+    temps, codes = set(), set()
+    for job in jobs:
+        t = int(job["order"].split(" at ")[1].split()[0])
+        code = job["order"].split("'")[1]
+        assert 700 <= t <= 1000 and t % 10 == 0
+        assert len(code) == 6 and code[0].isupper() and code[1] == "-" and code[2:].isdigit()
+        assert (
+            job["tasks"]
+            == [f"harden one shaft at {t} degrees", f"mark the shaft with batch code '{code}' and rack it"] * 2
+        )
+        temps.add(t)
+        codes.add(code)
+    assert len(temps) == len(codes) == len(jobs) >= 5
+    # The teacher's calls carry the drawn values, read from each scenario's own task.
+    visited: list = []
+    generate(loaded, d.spec, tmp_path / "ds", 8, seed=0, visited=visited)
+    calls = {c.expected for c in visited}
+    heats = {c for c in calls if c.startswith("heat_shaft(")}
+    engraves = {c for c in calls if c.startswith("engrave(")}
+    assert len(heats) > 1 and len(engraves) > 1, calls
+    assert {int(c[len("heat_shaft(") : -1]) for c in heats} <= temps
+
+
+def test_task_arguments_are_the_call_parameters_a_step_fills_from_its_task():
+    from shopfloor.dataset.derive import task_arguments
+
+    loaded = load_plant(PLANTS / "heat_treat.yaml")
+    hard = task_arguments(loaded.plant.modules["hardening_cell"])
+    assert {k: (p.name, p.min, p.max) for k, p in hard.items()} == {"temperature": ("temperature_c", 700, 1000)}
+    assert {k: p.name for k, p in task_arguments(loaded.plant.modules["marking_cell"]).items()} == {"code": "text"}
+    # A step whose argument is computed (a condition on the task) passes nothing straight in.
+    sorter = load_plant(PLANTS / "sorter.yaml")
+    assert task_arguments(sorter.plant.modules["sorting_cell"]) == {}

@@ -108,6 +108,13 @@ def adapt(
     scenarios: int = typer.Option(60, help="Scenarios labelled by the SOP teacher for the first round."),
     onpolicy_scenarios: int = typer.Option(16, help="Scenarios of the on-policy round (the trained model acts)."),
     onpolicy: bool = typer.Option(True, help="Run the on-policy round."),
+    retrain_below: float = typer.Option(
+        0.98,
+        min=0.0,
+        max=1.0,
+        help="Retrain on the on-policy mistakes only if the learner was right at fewer than this share "
+        "of the points it reached (1: on any mistake).",
+    ),
     device: str = typer.Option("cpu", help="cpu | cuda"),
     epochs: int = typer.Option(1),
     lr: float | None = typer.Option(None, help="Learning rate (default 2e-4)."),
@@ -150,6 +157,7 @@ def adapt(
         eval_limit=eval_limit,
         install=install,
         onpolicy=onpolicy,
+        retrain_below=retrain_below,
     )
     try:
         report = Adapter(config, restart=restart, log=lambda m: typer.echo(m, err=True)).run()

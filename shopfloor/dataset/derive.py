@@ -34,6 +34,7 @@ which SOP steps a dataset's cases reach.
 
 from __future__ import annotations
 
+import ast
 import difflib
 import json
 import random
@@ -51,7 +52,8 @@ from shopfloor.llm.capabilities import Choice, Slot, capability, matching
 from shopfloor.plant.components import Conveyor, ProcessMachine, ProximitySensor, ShelfStorage
 from shopfloor.plant.faults import FAULTS
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.plant.models import Module, Procedure
+from shopfloor.plant.models import Module, Param, Procedure
+from shopfloor.sop import task_variables
 
 #: Drawn alternatives per varied quantity (arrival times, shelf positions).
 DRAWS = 8
@@ -65,6 +67,130 @@ ARRIVAL_GAP = 15.0
 
 class DeriveError(ValueError):
     """The plant does not say enough to derive a spec; the message says what to add."""
+
+
+# --- task values ------------------------------------------------------------------------
+_TASK_REF = re.compile(r"\{\{\s*task\.([A-Za-z_][A-Za-z0-9_]*)\s*\}\}")
+
+
+def task_arguments(module: Module) -> dict[str, Param]:
+    """The task variables a step of the module passes straight into a call (``do:
+    "heat({{ task.temperature }})"``), each with the function parameter it fills."""
+    fns = {f.name: f for f in module.functions}
+    out: dict[str, Param] = {}
+    for proc in module.sop:
+        for st in proc.steps:
+            if not st.do or "task." not in st.do:
+                continue
+            refs = {f"__task_{m.group(1)}__": m.group(1) for m in _TASK_REF.finditer(st.do)}
+            text = _TASK_REF.sub(lambda m: f"__task_{m.group(1)}__", st.do)
+            try:
+                call = ast.parse(text.strip(), mode="eval").body
+            except SyntaxError:
+                continue  # a template with logic (``{% if %}``, a filter): not a plain argument
+            if not isinstance(call, ast.Call) or not isinstance(call.func, ast.Name) or call.func.id not in fns:
+                continue
+            params = fns[call.func.id].params
+            args = [(params[i] if i < len(params) else None, a) for i, a in enumerate(call.args)]
+            by_name = {p.name: p for p in params}
+            args += [(by_name.get(k.arg or ""), k.value) for k in call.keywords]
+            for param, node in args:
+                name = node.id if isinstance(node, ast.Name) else node.value if isinstance(node, ast.Constant) else None
+                if param is not None and isinstance(name, str) and name in refs:
+                    out.setdefault(refs[name], param)
+    return out
+
+
+def _nice_step(value: float) -> float:
+    """The step a value is written to: 850 -> 10, 1200 -> 100, 2.5 -> 0.5, 7 -> 1."""
+    if value != int(value):
+        return 0.5 if (value * 2) == int(value * 2) else 0.1
+    v, step = abs(int(value)), 1
+    while v and v % (step * 10) == 0:
+        step *= 10
+    return float(step)
+
+
+def _value_draws(param: Param, given: str, rng: random.Random, n: int) -> list[str]:
+    """Other values of a task variable, as text: within the parameter's range at the given
+    value's step for a number, the enum's values, or strings of the given one's shape (each
+    letter another letter, each digit another digit) for a free string."""
+    if param.enum:
+        return [str(v) for v in param.enum if str(v) != given]
+    if param.type in ("int", "float"):
+        try:
+            x = float(given)
+        except ValueError:
+            return []
+        lo = param.min if param.min is not None else x * 0.7
+        hi = param.max if param.max is not None else x * 1.3
+        step = _nice_step(x)
+        k_lo, k_hi = int(-(-lo // step)), int(hi // step)
+        if k_hi <= k_lo:
+            return []
+        picks = rng.sample(range(k_lo, k_hi + 1), min(n + 1, k_hi - k_lo + 1))
+        text = [str(int(k * step)) if param.type == "int" or step >= 1 else f"{k * step:g}" for k in picks]
+        return [t for t in text if t != given][:n]
+    if param.type == "string" and not param.free_text and given:
+        shaped: list[str] = []
+        for _ in range(n * 3):
+            cand = "".join(
+                rng.choice("ABCDEFGHJKLMNPRSTUVWXYZ")
+                if c.isupper()
+                else rng.choice("abcdefghjkmnprstuvwxyz")
+                if c.islower()
+                else rng.choice("0123456789")
+                if c.isdigit()
+                else c
+                for c in given
+            )
+            if cand != given and cand not in shaped:
+                shaped.append(cand)
+        return shaped[:n]
+    return []
+
+
+def task_value_jobs(
+    loaded: LoadedPlant, order: str, tasks: list[dict], rng: random.Random, n: int = DRAWS
+) -> list[dict]:
+    """The order and its plan with other values of what the tasks pass into calls (a
+    temperature, a batch code: see :func:`task_arguments`), each value replaced in the order's
+    text and in every task's: ``[{"order", "tasks": [task text...]}]``, the given one first.
+    Without them every labelled case would carry the example's value, and a model trained on
+    them could answer right without reading its task. Empty when nothing varies."""
+    plant = loaded.plant
+    found: dict[str, tuple[str, Param]] = {}
+    for t in tasks:
+        module = plant.modules.get(t["module"])
+        if module is None:
+            continue
+        args = task_arguments(module)
+        values = task_variables(t["task"], patterns=module)
+        for var, param in args.items():
+            if var in values and var not in found:
+                found[var] = (str(values[var]), param)
+    choices = []
+    for given, param in found.values():
+        pattern = re.compile(r"(?<![\w-])" + re.escape(given) + r"(?![\w-])")
+        if not pattern.search(order):
+            continue
+        draws = _value_draws(param, given, rng, n)
+        if draws:
+            choices.append((pattern, draws))
+    if not choices:
+        return []
+    jobs = [{"order": order, "tasks": [t["task"] for t in tasks]}]
+    for k in range(n - 1):
+        new_order, new_tasks = order, [t["task"] for t in tasks]
+        for pattern, draws in choices:
+            # The value is literal text, never a group reference: escape backslashes for sub.
+            value = draws[k % len(draws)].replace("\\", "\\\\")
+            new_order = pattern.sub(value, new_order)
+            new_tasks = [pattern.sub(value, x) for x in new_tasks]
+        plan = [{"module": t["module"], "task": x} for t, x in zip(tasks, new_tasks, strict=True)]
+        if _accepted(loaded, plan) and all(j["order"] != new_order for j in jobs):
+            jobs.append({"order": new_order, "tasks": new_tasks})
+    return jobs if len(jobs) > 1 else []
 
 
 # --- sources ----------------------------------------------------------------------------
@@ -451,7 +577,15 @@ def _make_recipes(
             tpl.variables[var] = variants
             _put(data, where, i, _mark(tpl, f"{var} | tojson"))
     order_t, plan_t = src.job.order, [dict(t) for t in src.job.tasks]
-    if jobs:
+    if not jobs:
+        # No requested object to draw: the values the tasks pass into calls are drawn instead.
+        jobs = task_value_jobs(loaded, src.job.order, src.job.tasks, rng)
+    if jobs and requested is None:
+        var = f"{name}_job"
+        tpl.variables[var] = jobs
+        order_t = "{{ " + var + ".order }}"
+        plan_t = [{"module": t["module"], "task": "{{ " + var + f".tasks[{k}] }}}}"} for k, t in enumerate(plan_t)]
+    elif jobs:
         var = f"{name}_job"
         tpl.variables[var] = jobs
         _put(data, requested[0], requested[1], _mark(tpl, f"{var}.object | tojson"))  # type: ignore[index]

@@ -11,7 +11,9 @@ from the first stage not done; a stage cut off part-way runs again from its star
 4. ``onpolicy``: the trained model acts on new scenarios, the teacher labels every state it
    reaches, each wrong answer kept (DAgger with intervention);
 5. ``retrain``: training goes on on those mistakes with replay of the first data (skipped
-   when the learner made none);
+   when the learner was right at ``retrain_below`` or more of the points it reached, 98 % by
+   default: on the heat-treatment line the first round was wrong at 1 of 97, and the 20
+   minutes of retraining had nothing left to fix);
 6. ``evaluate``: the held-out test split (suites never trained on) answered by the SOP
    program, the start model and the new model (greedy, grammar on), written into the card;
 7. ``install``: the new model is copied into ``models/`` and set as the plant's default
@@ -75,6 +77,8 @@ class AdaptConfig:
     eval_limit: int | None = None
     install: bool = True
     onpolicy: bool = True
+    # The on-policy accuracy at or above which the retrain stage is skipped (1.0: retrain on any mistake).
+    retrain_below: float = 0.98
 
     def key(self) -> str:
         """What a resumed run must share with the run it goes on from."""
@@ -263,7 +267,7 @@ class Adapter:
             n = c.replay + 40
             if c.train_limit:
                 n = min(n, c.train_limit)
-            return (r("load_s") + c.epochs * n * r("train_example_s")) if c.onpolicy else 0.0
+            return (r("load_s") + c.epochs * n * r("train_example_s")) if self._retrain_needed() else 0.0
         if stage == "evaluate":
             n = self.state.done.get("data", {}).get("test_cases", c.scenarios // 10 * 4)
             if c.eval_limit:
@@ -427,22 +431,42 @@ class Adapter:
         bar.close()
         self.state.rates["learner_scenario_s"] = (time.monotonic() - t) / max(1, c.onpolicy_scenarios)
         wrong = sum(1 for cases in _suites(out).values() for case in cases if case.tags.get("learner") == "wrong")
+        total = manifest.counts["total"]["cases"]
         return {
             "dataset": str(out),
-            "cases": manifest.counts["total"]["cases"],
+            "cases": total,
             "learner_wrong": wrong,
-            "summary": f"the learner was wrong at {wrong} of {manifest.counts['total']['cases']} decision points",
+            "summary": f"the learner was wrong at {wrong} of {total} decision points",
         }
+
+    def _onpolicy_score(self) -> tuple[int, float]:
+        """The on-policy round's mistakes and the share of its decision points the learner got right."""
+        onp = self.state.done.get("onpolicy", {})
+        wrong, total = onp.get("learner_wrong") or 0, onp.get("cases") or 0
+        return wrong, (1.0 - wrong / total if total else 1.0)
+
+    def _retrain_needed(self) -> bool:
+        onp = self.state.done.get("onpolicy")
+        if onp is None:
+            return self.config.onpolicy  # not known yet: as if it will
+        wrong, right = self._onpolicy_score()
+        return not onp.get("skipped") and wrong > 0 and right < self.config.retrain_below
 
     def stage_retrain(self) -> dict:
         c = self.config
         r1 = f"{c.name}-r1"
         onp = self.state.done.get("onpolicy", {})
-        if onp.get("skipped") or not onp.get("learner_wrong"):
+        wrong, right = self._onpolicy_score()
+        if not self._retrain_needed():
             shutil.rmtree(self.models / c.name, ignore_errors=True)
             shutil.copytree(self.models / r1, self.models / c.name, ignore=shutil.ignore_patterns("peft"))
             _rename_card(self.models / c.name, c.name, self.base)
-            return {"model": self.model_string(c.name), "summary": "nothing to retrain on: the first round's model"}
+            why = (
+                "nothing to retrain on"
+                if onp.get("skipped") or not wrong
+                else f"the learner was right at {right:.1%} of the points it reached (retrain below {c.retrain_below:.0%})"
+            )
+            return {"model": self.model_string(c.name), "summary": f"{why}: the first round's model"}
         datasets = [str(self.work / "onpolicy"), f"{self.work / 'data'}:{c.replay}"]
         card = self._finetune(datasets, self.models / r1, c.name)
         return {
