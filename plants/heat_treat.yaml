@@ -245,15 +245,23 @@ planning_examples:
       - {module: hardening_cell, task: "harden one shaft at 820 degrees"}
       - {module: marking_cell, task: "mark the shaft with batch code 'K-0412' and rack it"}
 
+# As in the lab: only events the module's SOP answers or reacts to start a decision (the others
+# are still in the prompt), and an event just like one that started a decision less than 5 plant
+# seconds before starts none (a chattering LS4, the hardening cell's outlet, had started 119
+# decisions, every one idle(), in 79 plant seconds).
 agents:
   hardening_operator:
     role: operator
     module: hardening_cell
     model: default
+    decide_on: sop_events
+    repeat_s: 5
   marking_operator:
     role: operator
     module: marking_cell
     model: default
+    decide_on: sop_events
+    repeat_s: 5
   shop_manager:
     role: manager
     subscription:
