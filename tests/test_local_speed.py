@@ -216,7 +216,7 @@ def test_forced_text_is_decoded_without_a_step_per_token(no_disk, monkeypatch):
 _CHILD = """
 import os, sys, time
 from shopfloor.llm.local import HostLock
-lock, log = HostLock(sys.argv[1]), sys.argv[2]
+lock, log = HostLock(sys.argv[1], slots=1), sys.argv[2]
 for _ in range(15):
     with lock.held():
         with open(log, "a") as f:
@@ -246,7 +246,7 @@ def test_host_lock_serializes_processes(tmp_path):
 _BUSY = """
 import os, sys, time
 from shopfloor.llm.local import HostLock
-lock, log, start = HostLock(sys.argv[1]), sys.argv[2], float(sys.argv[3])
+lock, log, start = HostLock(sys.argv[1], slots=1), sys.argv[2], float(sys.argv[3])
 while time.time() < start:
     time.sleep(0.001)
 for _ in range(12):
@@ -276,6 +276,52 @@ def test_host_lock_is_fair_between_busy_processes(tmp_path):
     body = order[first_alternation - 1 : -1]  # the last turns: one may finish first
     runs = [len(list(g)) for _, g in itertools.groupby(body)]
     assert max(runs) <= 1, order
+
+
+_SHARER = """
+import os, sys, time
+from shopfloor.llm.local import HostLock
+lock, log, start, rounds = HostLock(sys.argv[1], slots=2), sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
+while time.time() < start:
+    time.sleep(0.001)
+for _ in range(rounds):
+    with lock.held():  # asks again as soon as it has let go
+        with open(log, "a") as f:
+            f.write(f"in {os.getpid()} {lock.granted} {time.time()}\\n")
+        time.sleep(0.03)
+        with open(log, "a") as f:
+            f.write(f"out {os.getpid()} {lock.granted} {time.time()}\\n")
+"""
+
+
+def test_host_lock_shares_the_cores_between_busy_processes(tmp_path):
+    """With two slots (two cores), a process alone holds both; once a second one is busy, each
+    holds one and they compute side by side; the slots held at any moment never exceed two."""
+    log = tmp_path / "log"
+    env = {"PYTHONPATH": str(ROOT)}
+    now = time.time()
+    args = [sys.executable, "-c", _SHARER, str(tmp_path / "l.lock"), str(log)]
+    first = subprocess.Popen([*args, str(now + 1.0), "30"], env=env)  # alone for its first turns
+    second = subprocess.Popen([*args, str(now + 1.5), "10"], env=env)
+    for p in (first, second):
+        assert p.wait(timeout=60) == 0
+    events = sorted(
+        (float(t), kind, int(pid), int(n)) for kind, pid, n, t in (ln.split() for ln in log.read_text().splitlines())
+    )
+    held: dict[int, int] = {}
+    overlap = 0
+    for _, kind, pid, n in events:
+        if kind == "in":
+            held[pid] = n
+            assert sum(held.values()) <= 2, events
+            overlap += len(held) == 2
+        else:
+            held.pop(pid)
+    grants = [(pid, n) for _, kind, pid, n in events if kind == "in"]
+    assert grants[0] == (first.pid, 2)  # alone: both cores
+    assert overlap >= 5, events  # side by side, a core each
+    assert {n for pid, n in grants if pid == second.pid} == {1}
+    assert grants[-1] == (first.pid, 2)  # alone again after the second finished
 
 
 def _blocks(model: LocalModel) -> bool:

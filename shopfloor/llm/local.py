@@ -151,61 +151,100 @@ def host_lock_path() -> Path:
 
 
 class HostLock:
-    """An exclusive lock shared by every process (``flock`` on a file) and thread (a mutex) of a host.
+    """The host's cores shared by every process (``flock`` on files) and thread (a mutex).
 
-    llama.cpp spins every thread it is given: two processes computing at once on the same
-    cores slow each other many times over. Held around each completion's compute, they
-    take turns at full speed instead. A lock file that cannot be opened leaves the lock
-    to the threads of this process."""
+    llama.cpp spins every thread it is given: two processes computing with two threads each
+    on two cores slowed each other many times over. So each core is a slot (a lock file), and
+    a completion runs with one thread per slot it holds. Alone, a process takes every slot it
+    asks for; once another process waits, each takes one and they compute side by side, each
+    on its own core (on two quiet cores, a warm decision beside a second process deciding in a
+    loop took 1.35 s with a thread each against 2.65 s taking turns with two; decoding is
+    bound by memory, not by the second thread). ``slots=1`` is an exclusive lock: processes
+    take turns. Waiters queue on a gate file, so a process that lets go and asks again at once
+    waits behind them (plain ``flock`` lets one starve the other). A lock file that cannot be
+    opened leaves the cores to the threads of this process."""
 
-    def __init__(self, path: Path | str | None = None) -> None:
+    def __init__(self, path: Path | str | None = None, slots: int | None = None) -> None:
         self._path = Path(path) if path is not None else None
+        self._slots = slots
         self._mutex = threading.Lock()
-        self._fd: int | None = None
+        self._fds: list[int] = []
         self._gate: int | None = None
         self._opened = False
+        #: The slots the current holder got (the threads its completion may use).
+        self.granted = 0
 
     @property
     def path(self) -> Path:
         return self._path if self._path is not None else host_lock_path()
 
-    def _file(self) -> int | None:
+    @property
+    def slots(self) -> int:
+        """One per core this process may use, unless given (SHOPFLOOR_LOCAL_SHARE_CORES=0: one
+        slot, processes take turns with every core)."""
+        if self._slots is not None:
+            return max(1, self._slots)
+        return usable_cores() if _env_flag("SHOPFLOOR_LOCAL_SHARE_CORES", True) else 1
+
+    def _files(self) -> list[int]:
         if not self._opened:
             self._opened = True
             path = self.path
             try:
                 path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
-                self._fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+                names = [path] + [path.with_name(f"{path.name}.{i}") for i in range(1, self.slots)]
+                self._fds = [os.open(p, os.O_RDWR | os.O_CREAT, 0o600) for p in names]
                 self._gate = os.open(path.with_name(path.name + ".gate"), os.O_RDWR | os.O_CREAT, 0o600)
-            except OSError:  # no lock file: the threads of this process; no gate: exclusive, not fair
+            except OSError:  # no lock files: the threads of this process; no gate: not fair
                 pass
-        return self._fd
+        return self._fds
+
+    @staticmethod
+    def _try(fd: int) -> bool:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False
+        return True
 
     @contextmanager
-    def held(self) -> Iterator[float]:
-        """Hold the lock; yields the seconds spent waiting for it.
+    def held(self, want: int | None = None) -> Iterator[float]:
+        """Hold up to ``want`` slots (default all; at least one) while the block runs; yields the
+        seconds spent waiting, and :attr:`granted` says how many it holds.
 
-        Fair between processes: a waiter queues on a second lock file (the gate) and keeps it
-        until it holds the lock, so a process that releases the lock and asks again at once
-        (an agent deciding in a loop) waits behind it instead of taking the lock back. Two
-        busy processes so alternate; ``flock`` alone lets one of them starve the other."""
+        Free slots are taken at once, holding the gate meanwhile; one that finds every slot busy
+        waits for the first while it holds the gate, so the next to ask queues behind it. One
+        that finds the gate held queues on it and then takes a single slot. Two busy processes
+        so run side by side, a slot each; one alone gets them all back on its next completion
+        (with one slot they alternate)."""
         t0 = time.perf_counter()
+        want = max(1, min(want or self.slots, self.slots))
         with self._mutex:
-            fd = self._file()
-            if fd is not None:
-                if self._gate is not None:
-                    fcntl.flock(self._gate, fcntl.LOCK_EX)
-                    try:
-                        fcntl.flock(fd, fcntl.LOCK_EX)
-                    finally:
-                        fcntl.flock(self._gate, fcntl.LOCK_UN)
-                else:
-                    fcntl.flock(fd, fcntl.LOCK_EX)
+            fds = self._files()
+            got: list[int] = []
+            if fds:
+                gate = self._gate
+                # Someone queued already: queue behind them, and take one slot when it is our turn.
+                queued = gate is not None and not self._try(gate)
+                if queued and gate is not None:
+                    fcntl.flock(gate, fcntl.LOCK_EX)
+                try:
+                    for fd in fds:
+                        if len(got) < (1 if queued else want) and self._try(fd):
+                            got.append(fd)
+                    if not got:  # every slot busy: wait for the first, holding our place in the queue
+                        fcntl.flock(fds[0], fcntl.LOCK_EX)
+                        got = [fds[0]]
+                finally:
+                    if gate is not None:
+                        fcntl.flock(gate, fcntl.LOCK_UN)
+            self.granted = len(got) if fds else want
             try:
                 yield time.perf_counter() - t0
             finally:
-                if fd is not None:
+                for fd in got:
                     fcntl.flock(fd, fcntl.LOCK_UN)
+                self.granted = 0
 
 
 #: The process's host lock (every :class:`LocalModel` takes it unless its settings say not to).
@@ -319,8 +358,9 @@ class LocalSettings:
     #: llama.cpp's logits for a batch of several tokens differ from one-token decoding (by up to
     #: ~2 logits on this CPU build), so an answer can change.
     speculate: int = 0
-    #: Completions of every process of this user on this host take turns (:class:`HostLock`;
-    #: SHOPFLOOR_LOCAL_HOST_LOCK=0: off).
+    #: Completions of every process of this user on this host share its cores, a thread per core
+    #: each holds (:class:`HostLock`; SHOPFLOOR_LOCAL_SHARE_CORES=0: they take turns with every
+    #: core; SHOPFLOOR_LOCAL_HOST_LOCK=0: off).
     host_lock: bool = True
     #: Prefix KV states kept on disk too (:meth:`LocalModel.kv_cache_dir`; SHOPFLOOR_LOCAL_KV_CACHE=1: on),
     #: at most this many MiB (least recently used files dropped; SHOPFLOOR_LOCAL_KV_CACHE_MB). Opt-in:
@@ -418,6 +458,7 @@ class LocalModel:
         self._batch_size = 0
         self.last_wait_s = 0.0  # the last completion's wait for the host lock
         self.host_lock = HOST_LOCK
+        self.threads_now = self.settings.threads  # the threads the context computes with now
         self.disk_hits = 0  # prefixes restored from the on-disk cache
         self.disk_reads = True  # False: prefix states go to disk but are never read (a benchmark's cold start)
         self._identity: str | None = None
@@ -452,6 +493,7 @@ class LocalModel:
                     **extra,
                 )
                 _LOADED.add(self)
+                self.threads_now = s.threads
                 self.load_s = time.perf_counter() - t0
             return self._llama
 
@@ -712,6 +754,7 @@ class LocalModel:
                     "SHOPFLOOR_LOCAL_N_CTX"
                 )
             with self.compute_lock() as wait_s:
+                self._use_threads(self.host_lock.granted if self.settings.host_lock else self.settings.threads)
                 cached = self._prepare(prefix_tokens, tokens, key)
                 self._eval_prompt(tokens)
                 deadline = t0 + timeout_s if timeout_s else None
@@ -723,9 +766,18 @@ class LocalModel:
         return LocalResult(text, len(tokens), n_out, cached, latency, finish, wait_s)
 
     def compute_lock(self) -> AbstractContextManager[float]:
-        """:attr:`host_lock` held (unless the settings turn it off) around a completion's compute;
-        yields the seconds waited for it."""
-        return self.host_lock.held() if self.settings.host_lock else nullcontext(0.0)
+        """:attr:`host_lock` held (unless the settings turn it off) around a completion's compute,
+        for as many cores as the settings' threads; yields the seconds waited for it."""
+        return self.host_lock.held(self.settings.threads) if self.settings.host_lock else nullcontext(0.0)
+
+    def _use_threads(self, n: int) -> None:
+        """Compute with ``n`` threads (the cores the host lock granted), at most the settings'."""
+        n = max(1, min(n or self.settings.threads, self.settings.threads))
+        if n != self.threads_now:
+            import llama_cpp
+
+            llama_cpp.llama_set_n_threads(self.llama._ctx.ctx, n, n)
+            self.threads_now = n
 
     def _eval_prompt(self, tokens: list[int]) -> None:
         llm = self.llama
