@@ -324,6 +324,28 @@ def test_host_lock_shares_the_cores_between_busy_processes(tmp_path):
     assert grants[-1] == (first.pid, 2)  # alone again after the second finished
 
 
+def test_a_completion_computes_with_the_cores_it_was_granted(no_disk, tmp_path):
+    """Beside a holder of one of two slots, a completion gets the other and computes with one
+    thread; alone again, with two (llama_set_n_threads per completion)."""
+    model = no_disk
+    if model.settings.threads < 2:
+        pytest.skip("needs two usable cores")
+    prompts, gbnf = _robot()
+    prefix, rest = prompts[0]
+    saved = model.host_lock
+    model.host_lock = HostLock(tmp_path / "l.lock", slots=2)
+    try:
+        with HostLock(tmp_path / "l.lock", slots=2).held(1):  # another process on one core
+            beside = model.complete(prefix, rest, grammar=gbnf, max_tokens=120)
+            assert model.threads_now == 1
+        alone = model.complete(prefix, rest, grammar=gbnf, max_tokens=120)
+        assert model.threads_now == 2
+    finally:
+        model.host_lock = saved
+    assert call_grammar(load_plant(ROOT / "plants" / "lab.yaml").plant.modules["robot"].functions).matches(beside.text)
+    assert alone.text  # the context still answers after the thread count changed back
+
+
 def _blocks(model: LocalModel) -> bool:
     """Whether the model's compute lock waits while another holder has the lock file."""
     got = threading.Event()

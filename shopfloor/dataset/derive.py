@@ -580,15 +580,11 @@ def _make_recipes(
     if not jobs:
         # No requested object to draw: the values the tasks pass into calls are drawn instead.
         jobs = task_value_jobs(loaded, src.job.order, src.job.tasks, rng)
-    if jobs and requested is None:
+    if jobs:
         var = f"{name}_job"
         tpl.variables[var] = jobs
-        order_t = "{{ " + var + ".order }}"
-        plan_t = [{"module": t["module"], "task": "{{ " + var + f".tasks[{k}] }}}}"} for k, t in enumerate(plan_t)]
-    elif jobs:
-        var = f"{name}_job"
-        tpl.variables[var] = jobs
-        _put(data, requested[0], requested[1], _mark(tpl, f"{var}.object | tojson"))  # type: ignore[index]
+        if requested is not None:
+            _put(data, requested[0], requested[1], _mark(tpl, f"{var}.object | tojson"))
         order_t = "{{ " + var + ".order }}"
         plan_t = [{"module": t["module"], "task": "{{ " + var + f".tasks[{k}] }}}}"} for k, t in enumerate(plan_t)]
     recipes = [

@@ -12,7 +12,7 @@ from the first stage not done; a stage cut off part-way runs again from its star
    reaches, each wrong answer kept (DAgger with intervention);
 5. ``retrain``: training goes on on those mistakes with replay of the first data (skipped
    when the learner was right at ``retrain_below`` or more of the points it reached, 98 % by
-   default: on the heat-treatment line the first round was wrong at 1 of 97, and the 20
+   default: on the heat-treatment line the first round was wrong at 1 of 97, and the 25
    minutes of retraining had nothing left to fix);
 6. ``evaluate``: the held-out test split (suites never trained on) answered by the SOP
    program, the start model and the new model (greedy, grammar on), written into the card;
