@@ -27,6 +27,8 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
@@ -75,6 +77,21 @@ def _label(
         "failed_scenarios": len(stats.failures),
         "seconds": round(time.perf_counter() - t, 1),
     }
+
+
+def _drop_step_reasons(plant_file: Path) -> int:
+    """Remove every SOP step's ``reason:`` template from a plant file (the SOP program then
+    gives the step's text as its reason); the number removed."""
+    data = yaml.safe_load(plant_file.read_text(encoding="utf-8"))
+    n = 0
+    for module in (data.get("modules") or {}).values():
+        for sop in module.get("sop") or []:
+            for step in sop.get("steps") or []:
+                if step.pop("reason", None) is not None:
+                    n += 1
+    if n:
+        plant_file.write_text(yaml.safe_dump(data, sort_keys=False, width=120, allow_unicode=True), encoding="utf-8")
+    return n
 
 
 def _steps(loaded) -> set[tuple[str, str]]:
@@ -165,6 +182,12 @@ def main(argv: list[str] | None = None) -> int:
         help="generate only these trained families (repeatable; default: all but the held-out one)",
     )
     ap.add_argument("--no-bottling", action="store_true", help="leave the bottling plant itself out")
+    ap.add_argument(
+        "--step-text-reasons",
+        action="store_true",
+        help="generated plants' SOP steps keep no reason: template (a sort plant's conditional step "
+        "is then reasoned with its text, as every step of a plant that declares none)",
+    )
     ap.add_argument("--heldout-generated", type=int, default=3)
     ap.add_argument("--heldout-lab-variants", type=int, default=2, help="per held-out kind of edit")
     ap.add_argument("--scenarios", type=int, default=14, help="scenarios per trained plant")
@@ -211,6 +234,8 @@ def main(argv: list[str] | None = None) -> int:
                 gp = generate_plant(family, s + 1 + k, prechecks=args.prechecks)
                 target = plants_dir / f"{family}_{s + 1 + k}"
                 pf = write_generated(gp, target)
+                if args.step_text_reasons:
+                    _drop_step_reasons(pf)
                 add(pf, target / "generator.yaml", target.name, family=family)
                 if k < args.generated_variants:
                     # Step order and run times edited on plants other than the lab: the

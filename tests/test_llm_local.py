@@ -159,3 +159,24 @@ def test_generation_stops_at_the_timeout(model, lab):
     prefix, rest = PromptRenderer(lab).operator_parts("robot", _robot_events())
     result = model.complete(prefix, rest, max_tokens=64, timeout_s=1e-6)
     assert result.finish_reason == "timeout" and result.completion_tokens == 0
+
+
+def test_continuation_logprobs_agree_with_greedy_decoding(model):
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    cell_id, cell = next(iter(sorter.plant.modules.items()))
+    prefix, rest = PromptRenderer(sorter).operator_parts(
+        cell_id, [Event(t=29000, scope=cell.name, source="System", text="PE1 sees a parcel at the infeed.")]
+    )
+    first = model.complete(prefix, rest, max_tokens=6)
+    token = model.llama.detokenize(model.tokenize(first.text)[:1]).decode()
+    others = ["wait", "Hello", "zzz", "}"]
+    logp = model.continuation_logprobs(prefix, rest, [token, *others])
+    assert set(logp) == {token, *others} and all(v < 0 for v in logp.values())
+    # greedy took the likeliest token; any other text starts with a less likely one
+    assert all(logp[token] >= logp[o] for o in others if not o.startswith(token))
+    # a longer continuation is no likelier than its first token
+    two = model.continuation_logprobs(prefix, rest, [token, first.text])
+    assert two[first.text] <= two[token] + 1e-6
+    assert abs(two[token] - logp[token]) < 1e-3  # the same score every time
+    # the live cache was left empty: the next completion is the same greedy answer
+    assert model.complete(prefix, rest, max_tokens=6).text == first.text

@@ -405,6 +405,24 @@ _CRITERION_TEXTS = (
         "Condition to reject: '{{{{ task.criterion }}}}'. Tag: '{{{{ data.info }}}}'. "
         "{{{{ 'It shows it: {d}' if {m} else 'It does not: {p}' }}}}.",
     ),
+    # The pass value named first: a model that sets the value the step names first (what
+    # benchmarks/choice_probe.py found the generalists do) is wrong on half the parcels.
+    (
+        "When the tag is read, set the {sw} to {p}, or to {d} if the tag says the condition the job rejects.",
+        "The job rejects '{{{{ task.criterion }}}}'; the tag reads '{{{{ data.info }}}}': "
+        "{{{{ 'a match, so {d}' if {m} else 'no match, so {p}' }}}}.",
+    ),
+    (
+        "When the tag is read: set the {sw} to {p} unless it names the job's reject condition; then set it to {d}.",
+        "Reject condition '{{{{ task.criterion }}}}', tag '{{{{ data.info }}}}': "
+        "{{{{ 'it names it, set the {sw} to {d}' if {m} else 'it does not, set the {sw} to {p}' }}}}.",
+    ),
+    (
+        "When the tag is read, compare it with the job: set the {sw} to {p} if it does not show the condition to "
+        "reject, else to {d}.",
+        "Condition to reject: '{{{{ task.criterion }}}}'. Tag: '{{{{ data.info }}}}'. "
+        "{{{{ 'It shows it: {d}' if {m} else 'It does not: {p}' }}}}.",
+    ),
 )
 _CRITERION_PHRASES = (
     "rejecting it if its tag says",

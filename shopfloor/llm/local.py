@@ -256,6 +256,15 @@ HOST_LOCK = HostLock()
 _NGRAM = 4  # longest token n-gram looked up
 
 
+def _logits(llm, row: int = -1):
+    """The logits of one output row of ``llm``'s last batch (-1: its last token), as a numpy view
+    into llama.cpp's buffer (valid until the next decode)."""
+    import llama_cpp
+    import numpy as np
+
+    return np.ctypeslib.as_array(llama_cpp.llama_get_logits_ith(llm.ctx, row), shape=(llm.n_vocab(),))
+
+
 def gbnf_literals(gbnf: str) -> list[str]:
     """The string literals of a GBNF grammar (``"..."`` outside character classes), unescaped."""
     out: list[str] = []
@@ -765,6 +774,38 @@ class LocalModel:
             self.last_wait_s = wait_s
         return LocalResult(text, len(tokens), n_out, cached, latency, finish, wait_s)
 
+    def continuation_logprobs(self, prefix: str, text: str, continuations: list[str]) -> dict[str, float]:
+        """log P(c | prefix + text) for each continuation ``c`` (the sum over its tokens), read
+        from the model's logits without grammar or sampling: what the model itself prefers at a
+        point of an answer (``benchmarks/choice_probe.py``). The prefix is tokenized with BOS and
+        ``text`` apart, as :meth:`complete` does. Leaves the live cache empty (the next
+        completion restores its prefix)."""
+        import numpy as np
+
+        with self._lock:
+            llm = self.llama
+            base = self.tokenize(prefix, bos=True) + self.tokenize(text)
+            if len(base) + max((len(self.tokenize(c)) for c in continuations), default=0) > self.settings.n_ctx:
+                raise LocalModelError(f"{len(base)} tokens to score exceed the context of local model {self.name!r}")
+            out: dict[str, float] = {}
+            with self.compute_lock():
+                self._use_threads(self.host_lock.granted if self.settings.host_lock else self.settings.threads)
+                self._truncate(0)
+                llm.eval(base[:-1])
+                for c in continuations:
+                    # back to the text: its last token evaluated again, so the logits are its own
+                    self._truncate(len(base) - 1)
+                    llm.eval(base[-1:])
+                    total, toks = 0.0, self.tokenize(c)
+                    for k, t in enumerate(toks):
+                        if k:
+                            llm.eval([toks[k - 1]])
+                        logits = _logits(llm).astype(np.float64)
+                        total += float(logits[t] - np.logaddexp.reduce(logits))
+                    out[c] = total
+                self._truncate(0)
+        return out
+
     def compute_lock(self) -> AbstractContextManager[float]:
         """:attr:`host_lock` held (unless the settings turn it off) around a completion's compute,
         for as many cores as the settings' threads; yields the seconds waited for it."""
@@ -910,9 +951,7 @@ class LocalModel:
                 if deadline is not None and time.perf_counter() > deadline:
                     finish = "timeout"
                     break
-                ptr = llama_cpp.llama_get_logits_ith(llm.ctx, -1)
-                logits = np.ctypeslib.as_array(ptr, shape=(n_vocab,))
-                token = pick(logits)
+                token = pick(_logits(llm))
                 if token is None or llama_cpp.llama_vocab_is_eog(vocab, token):
                     finish = "stop"
                     break
@@ -1033,10 +1072,8 @@ class LocalModel:
         draft, that draft's row already holds the following logits. At the first mismatch
         the unverified drafts leave the KV cache and a new batch starts with the chosen token."""
         import llama_cpp
-        import numpy as np
 
         llm = self.llama
-        n_vocab = llm.n_vocab()
         n_ctx = self.settings.n_ctx
         k_max = self.settings.speculate
         lookup = PromptLookup(corpus)
@@ -1051,8 +1088,7 @@ class LocalModel:
             if deadline is not None and time.perf_counter() > deadline:
                 finish = "timeout"
                 break
-            ptr = llama_cpp.llama_get_logits_ith(llm.ctx, row)
-            token = pick(np.ctypeslib.as_array(ptr, shape=(n_vocab,)))
+            token = pick(_logits(llm, row))
             text, why = done(token, out)
             if why is not None:
                 finish = why

@@ -1,0 +1,81 @@
+"""The generalist's data and analysis tools (issue #17): scripts/generalist_data.py's
+``--step-text-reasons`` and benchmarks/choice_probe.py's choice of the probed argument."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import yaml
+
+from shopfloor.dataset.evaluate import sop_program_answerer
+from shopfloor.dataset.generate import generate, load_spec
+from shopfloor.dataset.model import TestCase, dataset_plant_file, read_dataset
+from shopfloor.dataset.procgen import generate_plant, write_generated
+from shopfloor.plant.loader import load_plant
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _script(path: Path):
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    assert spec and spec.loader
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[path.stem] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _steps(plant_file: Path) -> list[dict]:
+    data = yaml.safe_load(plant_file.read_text())
+    return [st for m in data["modules"].values() for sop in m["sop"] for st in sop["steps"]]
+
+
+def test_step_text_reasons_leave_a_generated_plant_whose_teacher_reasons_with_the_steps_text(tmp_path):
+    gen = _script(ROOT / "scripts" / "generalist_data.py")
+    pf = write_generated(generate_plant("sort", 3), tmp_path / "sort_3")
+    before = _steps(pf)
+    conditional = next(st for st in before if " if " in st.get("do", ""))
+    assert "reason" in conditional  # the family reasons its conditional step with both texts
+
+    assert gen._drop_step_reasons(pf) == sum("reason" in st for st in before)
+    after = _steps(pf)
+    assert not any("reason" in st for st in after)
+    # nothing else of the plant changed, and it still loads
+    assert [{k: v for k, v in st.items() if k != "reason"} for st in before] == after
+    loaded = load_plant(pf)
+    assert gen._drop_step_reasons(pf) == 0
+
+    # the SOP program now gives the conditional step's text as its reason
+    teacher = sop_program_answerer(loaded)
+    mid = next(iter(loaded.plant.modules))
+    generate(loaded, load_spec(pf.parent / "generator.yaml"), tmp_path / "data", 12, seed=1)
+    _, suites = read_dataset(tmp_path / "data")
+    fn = conditional["do"].split("(")[0]
+    cases = [c for cs in suites.values() for c in cs if (c.expected or "").startswith(fn + "(")]
+    assert cases, "no case reached the conditional step"
+    for case in cases:
+        assert case.point.module == mid
+        reason, call, _, _ = teacher(case)
+        assert call == case.expected
+        assert reason == conditional["text"]
+
+
+def test_the_choice_probe_reads_the_enum_argument_of_the_expected_call():
+    probe = _script(ROOT / "benchmarks" / "choice_probe.py")
+    ds = ROOT / "datasets" / "heldout" / "sorter" / "sorter"
+    loaded = load_plant(dataset_plant_file(ds))
+    _, suites = read_dataset(ds)
+    cases: list[TestCase] = [c for cs in suites.values() for c in cs]
+    picked = probe.choice_cases(cases, loaded, None)
+    assert picked, "the held-out sorter has diverter decisions"
+    diverter = [p for p in picked if p[1].name == "set_diverter"]
+    assert diverter, "the held-out sorter has diverter decisions"
+    for case, fn, param, value, head in picked:
+        assert value in param.enum and case.expected.startswith(f"{head}{value}'")
+    assert all(p[2].name == "action" and p[4] == "set_diverter('" for p in diverter)
+    # run_belts('forward', 6) has an enum too: its direction
+    belts = [p for p in picked if p[1].name == "run_belts"]
+    assert all(p[3] == "forward" and p[4] == "run_belts('" for p in belts)
+    assert probe.choice_cases(cases, loaded, "set_diverter") == [p for p in picked if p[1].name == "set_diverter"]
