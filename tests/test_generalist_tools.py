@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import yaml
 
 from shopfloor.dataset.evaluate import sop_program_answerer
 from shopfloor.dataset.generate import generate, load_spec
-from shopfloor.dataset.model import TestCase, dataset_plant_file, read_dataset
+from shopfloor.dataset.model import TestCase, dataset_plant_file, read_dataset, split_of
 from shopfloor.dataset.procgen import generate_plant, write_generated
 from shopfloor.plant.loader import load_plant
 
@@ -79,3 +80,39 @@ def test_the_choice_probe_reads_the_enum_argument_of_the_expected_call():
     belts = [p for p in picked if p[1].name == "run_belts"]
     assert all(p[3] == "forward" and p[4] == "run_belts('" for p in belts)
     assert probe.choice_cases(cases, loaded, "set_diverter") == [p for p in picked if p[1].name == "set_diverter"]
+
+
+def test_sort_mix_sorts_a_sort_plants_conditional_decisions_by_branch(tmp_path):
+    mix = _script(ROOT / "scripts" / "sort_mix.py")
+    pf = write_generated(generate_plant("sort", 3), tmp_path / "plants" / "sort_3")
+    fn, divert, passed = mix.conditional_step(pf)
+    assert divert != passed
+    data = tmp_path / "data"
+    generate(load_plant(pf), load_spec(pf.parent / "generator.yaml"), data / "train" / "sort_3", 24, seed=1)
+    manifest = data / "train" / "sort_3" / "manifest.json"
+    m = json.loads(manifest.read_text())
+    m["plant_file"] = "../../../plants/sort_3/plant.yaml"
+    manifest.write_text(json.dumps(m))
+
+    _, suites = read_dataset(data / "train" / "sort_3")
+    train = [c for name, cs in suites.items() if split_of(name) == "train" for c in cs]
+    sets = [c.expected for c in train if c.expected.startswith(fn + "(")]
+    assert f"{fn}('{divert}')" in sets and f"{fn}('{passed}')" in sets, "both branches were labelled"
+
+    assert mix.main([str(data), "--out", str(tmp_path / "mix"), "--divert", "1", "--pass", "1", "--other", "1"]) == 0
+    report = json.loads((tmp_path / "mix" / "mix.json").read_text())
+    assert report["divert"] == 1 and report["other"] == 1
+    assert report["pass"] + report["after_divert"] >= 1
+    out = tmp_path / "mix" / "sort_3"
+    assert dataset_plant_file(out) == pf.resolve()
+    _, suites = read_dataset(out)
+    (cases,) = suites.values()
+    assert len(cases) == report["examples"]
+    for c in cases:
+        kind = c.tags["conditional"]
+        if kind == "no":
+            assert not c.expected.startswith(fn + "(")
+            continue
+        assert c.expected == f"{fn}('{divert if kind == 'divert' else passed}')"
+        earlier = [e.data["call"] for e in c.point.history if str(e.data.get("call", "")).startswith(fn + "(")]
+        assert (kind == "after_divert") == (bool(earlier) and earlier[-1] == f"{fn}('{divert}')")
