@@ -280,48 +280,73 @@ def test_host_lock_is_fair_between_busy_processes(tmp_path):
 
 _SHARER = """
 import os, sys, time
+from pathlib import Path
 from shopfloor.llm.local import HostLock
-lock, log, start, rounds = HostLock(sys.argv[1], slots=2), sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
-while time.time() < start:
-    time.sleep(0.001)
-for _ in range(rounds):
+lock, log, role, ready, done = HostLock(sys.argv[1], slots=2), sys.argv[2], sys.argv[3], Path(sys.argv[4]), Path(sys.argv[5])
+deadline = time.time() + 50
+
+
+def turn(tag):
     with lock.held():  # asks again as soon as it has let go
         with open(log, "a") as f:
-            f.write(f"in {os.getpid()} {lock.granted} {time.time()}\\n")
+            f.write(f"in {os.getpid()} {lock.granted} {time.time()} {tag}\\n")
         time.sleep(0.03)
         with open(log, "a") as f:
-            f.write(f"out {os.getpid()} {lock.granted} {time.time()}\\n")
+            f.write(f"out {os.getpid()} {lock.granted} {time.time()} {tag}\\n")
+
+
+if role == "first":  # alone for a turn, busy while the second is, then alone again
+    turn("alone")
+    ready.touch()
+    while not done.exists() and time.time() < deadline:
+        turn("beside")
+    for _ in range(3):
+        turn("after")
+else:  # starts once the first is busy, and says when it has finished
+    while not ready.exists() and time.time() < deadline:
+        time.sleep(0.001)
+    for _ in range(12):
+        turn("busy")
+    done.touch()
 """
 
 
 def test_host_lock_shares_the_cores_between_busy_processes(tmp_path):
     """With two slots (two cores), a process alone holds both; once a second one is busy, each
-    holds one and they compute side by side; the slots held at any moment never exceed two."""
+    holds one and they compute side by side; the slots held at any moment never exceed two; once
+    the second has finished, the first gets both back. The processes start each other by files,
+    not by clocks, so a slow start on a loaded machine changes nothing."""
     log = tmp_path / "log"
     env = {"PYTHONPATH": str(ROOT)}
-    now = time.time()
-    args = [sys.executable, "-c", _SHARER, str(tmp_path / "l.lock"), str(log)]
-    first = subprocess.Popen([*args, str(now + 1.0), "30"], env=env)  # alone for its first turns
-    second = subprocess.Popen([*args, str(now + 1.5), "10"], env=env)
+    files = [str(tmp_path / "l.lock"), str(log)]
+    marks = [str(tmp_path / "ready"), str(tmp_path / "done")]
+    first = subprocess.Popen([sys.executable, "-c", _SHARER, *files, "first", *marks], env=env)
+    second = subprocess.Popen([sys.executable, "-c", _SHARER, *files, "second", *marks], env=env)
     for p in (first, second):
-        assert p.wait(timeout=60) == 0
+        assert p.wait(timeout=90) == 0
     events = sorted(
-        (float(t), kind, int(pid), int(n)) for kind, pid, n, t in (ln.split() for ln in log.read_text().splitlines())
+        (float(t), kind, int(pid), int(n), tag)
+        for kind, pid, n, t, tag in (ln.split() for ln in log.read_text().splitlines())
     )
     held: dict[int, int] = {}
     overlap = 0
-    for _, kind, pid, n in events:
+    for _, kind, pid, n, _tag in events:
         if kind == "in":
             held[pid] = n
             assert sum(held.values()) <= 2, events
             overlap += len(held) == 2
         else:
             held.pop(pid)
-    grants = [(pid, n) for _, kind, pid, n in events if kind == "in"]
-    assert grants[0] == (first.pid, 2)  # alone: both cores
-    assert overlap >= 5, events  # side by side, a core each
-    assert {n for pid, n in grants if pid == second.pid} == {1}
-    assert grants[-1] == (first.pid, 2)  # alone again after the second finished
+    grants = [(pid, n, tag) for _, kind, pid, n, tag in events if kind == "in"]
+    assert grants[0] == (first.pid, 2, "alone")  # alone: both cores
+    assert [g for g in grants if g[2] == "after"] == [(first.pid, 2, "after")] * 3  # alone again
+    assert len([g for g in grants if g[0] == second.pid]) == 12
+    # Side by side, a core each. (Either may get both in the instant the other is between two
+    # turns: that is the rule, "alone gets every slot", and the invariant above still holds.)
+    assert overlap >= 5, events
+    ours = [i for i, g in enumerate(grants) if g[0] == second.pid]
+    beside = [n for _, n, _ in grants[ours[0] : ours[-1] + 1]]  # while the second was busy
+    assert beside.count(1) > beside.count(2), grants
 
 
 def test_a_completion_computes_with_the_cores_it_was_granted(no_disk, tmp_path):
