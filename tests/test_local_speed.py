@@ -246,8 +246,11 @@ def test_host_lock_serializes_processes(tmp_path):
 _BUSY = """
 import os, sys, time
 from shopfloor.llm.local import HostLock
-lock, log, start = HostLock(sys.argv[1], slots=1), sys.argv[2], float(sys.argv[3])
-while time.time() < start:
+from pathlib import Path
+lock, log, here = HostLock(sys.argv[1], slots=1), sys.argv[2], Path(sys.argv[3])
+(here / f"ready.{os.getpid()}").touch()  # start together, however slowly each came up
+deadline = time.time() + 50
+while len(list(here.glob("ready.*"))) < 2 and time.time() < deadline:
     time.sleep(0.001)
 for _ in range(12):
     with lock.held():  # asks again as soon as it has let go, as an agent deciding in a loop does
@@ -262,9 +265,8 @@ def test_host_lock_is_fair_between_busy_processes(tmp_path):
     holds it twice in a row while the other waits (plain flock lets one of them starve the other)."""
     log = tmp_path / "log"
     env = {"PYTHONPATH": str(ROOT)}
-    start = time.time() + 1.0
     procs = [
-        subprocess.Popen([sys.executable, "-c", _BUSY, str(tmp_path / "l.lock"), str(log), str(start)], env=env)
+        subprocess.Popen([sys.executable, "-c", _BUSY, str(tmp_path / "l.lock"), str(log), str(tmp_path)], env=env)
         for _ in range(2)
     ]
     for p in procs:
