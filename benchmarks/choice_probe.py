@@ -85,8 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     probes = []
     for case, _fn, param, expected, head in choice_cases(cases, loaded, args.function):
         agent_id = case.point.agent or case.point.module
-        agent = loaded.plant.agents.get(agent_id)
-        shown = case.point.events[-agent.history :] if agent is not None else case.point.events
+        shown = loaded.plant.agent_window(agent_id, case.point.events)
         last_manager = max((i for i, e in enumerate(shown) if e.source == "Manager"), default=0)
         histories = {"full": shown, "task": shown[last_manager:]}
         own_reason, got, _, _ = ask(case)

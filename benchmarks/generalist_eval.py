@@ -73,11 +73,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--card", type=Path, action="append", default=[], help="a model folder (models/NAME): add its rows to its card"
     )
+    ap.add_argument(
+        "--history-from",
+        choices=("all", "task"),
+        help="every operator's history_from, whatever its plant file says (the prompt's events from the newest task on)",
+    )
     args = ap.parse_args(argv)
     rows = selections(args.heldout, args.dev, args.other_limit, args.edited_limit, args.seed)
+    if args.history_from:
+        for plant in {id(r["plant"]): r["plant"].plant for r in rows}.values():
+            for aid, agent in plant.agents.items():
+                if agent.role == "operator":
+                    plant.agents[aid] = agent.model_copy(update={"history_from": args.history_from})
+    results: dict = {"models": args.model, "load_avg_start": os.getloadavg(), "groups": {}}
+    results["history_from"] = args.history_from or "as the plant files say"
     if args.group:
         rows = [r for r in rows if r["group"] in args.group]
-    results: dict = {"models": args.model, "load_avg_start": os.getloadavg(), "groups": {}}
     for model in args.model:
         t0 = time.perf_counter()
         for r in rows:

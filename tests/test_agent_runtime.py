@@ -529,3 +529,41 @@ def test_with_sop_events_a_task_decides_only_where_a_step_answers_it():
     step = module.sop[0].steps[0].model_copy(update={"when": task_rule.id})
     answered = module.model_copy(update={"sop": [module.sop[0].model_copy(update={"steps": [step]})]})
     assert task_rule.id in actionable_rules(answered)
+
+
+def test_history_from_task_shows_an_operator_its_task_only_live_and_in_datasets():
+    """``history_from: task``: the sorter's operator deciding on the second parcel's tag sees the
+    events from the second task on, not the first parcel's set_diverter('divert'); the live agent,
+    the dataset export (training, evaluation) and the default window agree with each other."""
+    from shopfloor.dataset.export import render_case
+    from shopfloor.dataset.model import read_dataset
+    from shopfloor.prompts import PromptRenderer
+
+    from .conftest import ROOT
+
+    _, suites = read_dataset(ROOT / "datasets" / "heldout" / "sorter" / "sorter")
+    case = next(c for cs in suites.values() for c in cs if c.id == "0008-default-normal-008")
+    events = case.point.events
+    tasks = [i for i, e in enumerate(events) if e.source == "Manager"]
+    assert len(tasks) == 2 and "set_diverter('divert')" in " ".join(e.text for e in events[: tasks[1]])
+    shown: dict[str, list[Event]] = {}
+    for scope in ("all", "task"):
+        sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+        aid = case.point.agent
+        sorter.plant.agents[aid] = sorter.plant.agents[aid].model_copy(update={"history_from": scope})
+        seen = []
+
+        class Spy(CannedBackend):
+            def complete(self, request):
+                seen.append(request)
+                return super().complete(request)
+
+        agent = OperatorAgent(sorter, aid, Spy(['{"reason": "ok", "command": "wait()"}']), decide_on="every_event")
+        agent.observe(events)
+        agent.decide(Recorder())
+        shown[scope] = list(seen[0].events)
+        prompt, _ = render_case(PromptRenderer(sorter), case)
+        assert prompt == seen[0].prefix + seen[0].rest  # what training and evaluation show is what it sees live
+    assert shown["all"] == events[-40:]
+    assert shown["task"] == events[tasks[1] :]
+    assert "set_diverter" not in " ".join(e.text for e in shown["task"])

@@ -220,7 +220,7 @@ class OperatorAgent:
             return None
         answers_seq = self._pending_seq
         self._pending_seq = None
-        events = self.history[-self.agent.history :]
+        events = self.loaded.plant.agent_window(self.agent_id, self.history)
         self.last_events = events  # what this decision's prompt showed (for datasets)
         prompt_digest = digest(self.renderer.operator(self.agent_id, events, history=self.history))
         raw, error, answer = "", None, None

@@ -90,7 +90,7 @@ def replay_open(run_dir: Path, loaded: LoadedPlant, backend, model: str, limit: 
             i += 1
         agent.observe(events[fed[d.agent] : i])
         fed[d.agent] = i
-        window = agent.history[-agent.agent.history :]
+        window = loaded.plant.agent_window(d.agent, agent.history)
         matched = digest(renderer.operator(d.agent, window, history=agent.history)) == d.prompt_digest
         raw, _, _, latency = agent.ask(window)
         fns = agent.module.function_map

@@ -70,7 +70,7 @@ def model_answerer(
         agent_id = case.point.agent or mid
         agent = loaded.plant.agents.get(agent_id)
         decoding = (agent.decoding if agent else Decoding()).model_copy(update={"grammar": grammar})
-        events = case.point.events[-agent.history :] if agent is not None else case.point.events
+        events = loaded.plant.agent_window(agent_id, case.point.events)
         prefix, rest = renderer.operator_parts(agent_id, events, history=case.point.events)
         req = ModelRequest(
             model=model,

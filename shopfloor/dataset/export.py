@@ -21,8 +21,7 @@ FORMATS = ("openai", "trl", "hf")
 
 def render_case(renderer: PromptRenderer, case: TestCase) -> tuple[str, str]:
     """The prompt the case's agent would get now (its template, its history window) and the answer."""
-    agent = renderer.plant.agents.get(case.point.agent or "")
-    events = case.point.events[-agent.history :] if agent is not None else case.point.events
+    events = renderer.plant.agent_window(case.point.agent or "", case.point.events)
     prompt = renderer.operator(case.point.agent or case.point.module, events, history=case.point.events)
     return prompt, answer_json(case.reason, case.expected)
 

@@ -127,8 +127,7 @@ class ExampleBuilder:
         """(history, new) events the case's agent is shown: its last ``history`` events, as
         :func:`shopfloor.dataset.export.render_case` and the live agent show them."""
         point = case.point
-        agent = self.loaded.plant.agents.get(point.agent or "")
-        events = point.events[-agent.history :] if agent is not None else point.events
+        events = self.loaded.plant.agent_window(point.agent or "", point.events)
         n_new = min(len(point.new), len(events))
         return events[: len(events) - n_new], events[len(events) - n_new :]
 

@@ -7,8 +7,9 @@ shape. Cross-references between parts are checked by :mod:`shopfloor.plant.check
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from functools import cached_property
-from typing import Any, Literal
+from typing import Any, Literal, Protocol, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -387,6 +388,13 @@ class Agent(_Strict):
     model: str = Field("default", description="Alias from `models:` or a litellm model string.")
     template: str | None = Field(None, description="Prompt template; default <role>.j2.")
     history: int = Field(40, gt=0, description="Most recent subscribed events shown in the prompt.")
+    history_from: Literal["all", "task"] = Field(
+        "all",
+        description="Where the prompt's events begin: all (the newest `history` of them) or task (of "
+        "those, none before the module's newest task event: an operator whose tasks repeat, one "
+        "parcel after another, decides each as the first, without the previous task's calls in "
+        "view to pull its choice toward repeating them).",
+    )
     subscription: Subscription = Field(default_factory=Subscription)
     trigger_sources: list[Source] = Field(
         default_factory=lambda: ["System", "Manager", "Operator"],
@@ -506,6 +514,20 @@ class GatewaySpec(_Strict):
         return self.policy.get(risk, "auto")  # type: ignore[call-overload]
 
 
+#: Trigger kinds of a module's task events (the manager's assignment, its receipt).
+TASK_TRIGGER_KINDS = ("task_assigned", "task_received")
+
+
+class _Logged(Protocol):
+    @property
+    def rule(self) -> str | None: ...
+    @property
+    def module(self) -> str | None: ...
+
+
+_E = TypeVar("_E", bound=_Logged)
+
+
 class Plant(_Strict):
     plant: PlantInfo
     gateway: GatewaySpec = Field(default_factory=GatewaySpec)
@@ -546,3 +568,19 @@ class Plant(_Strict):
 
     def resolve_model(self, model: str) -> str:
         return self.models.get(model, model)
+
+    def agent_window(self, agent_id: str, events: Sequence[_E]) -> list[_E]:
+        """The events agent ``agent_id``'s prompt shows of its log ``events`` (oldest first): the
+        newest ``history`` of them, from its module's newest task event on where
+        ``history_from: task``. An unknown agent (a module id) is shown them all."""
+        agent = self.agents.get(agent_id)
+        if agent is None:
+            return list(events)
+        shown = list(events[-agent.history :])
+        module = self.modules.get(agent.module or "")
+        if agent.history_from == "task" and module is not None:
+            rules = {r.id for r in module.events if r.trigger.kind in TASK_TRIGGER_KINDS}
+            starts = [i for i, e in enumerate(shown) if e.rule in rules and e.module == agent.module]
+            if starts:
+                shown = shown[starts[-1] :]
+        return shown
