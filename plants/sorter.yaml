@@ -120,6 +120,10 @@ agents:
     # Only events the SOP answers start a decision, not the order's: deciding on it, the adapter
     # set the diverter and opened the gate with no parcel there (closed loop 1 of 3 -> 3 of 3).
     decide_on: sop_events
+    # Each parcel is a task: the prompt starts at the newest one, so the previous parcel's
+    # set_diverter('divert') does not pull this one's choice (held-out sorter, generalist12:
+    # 87.2% with the whole history, 94.9% from the task on; sorter-adapted3 100% either way).
+    history_from: task
   dispatcher:
     role: manager
     subscription:
