@@ -245,11 +245,19 @@ def test_wilson_interval():
 
 def test_replay_of_a_committed_run_gives_the_same_calls_on_the_same_prompts():
     sorter = load_plant(ROOT / "plants" / "sorter.yaml")
-    res = replay_open(RUN, sorter, backend_for("sop-program", sorter), "sop-program")
-    d = res.as_dict()
+    # The run was recorded before the sorter's operator got `history_from: task`: on the plant
+    # as it was, every prompt is rebuilt exactly; on the plant as it is now, replay notices that
+    # the later parcels' prompts differ (they start at their task), and the calls stay the same.
+    op = sorter.plant.agents["sorter_operator"]
+    assert op.history_from == "task"
+    now = replay_open(RUN, sorter, backend_for("sop-program", sorter), "sop-program").as_dict()
+    sorter.plant.agents["sorter_operator"] = op.model_copy(update={"history_from": "all"})
+    d = replay_open(RUN, sorter, backend_for("sop-program", sorter), "sop-program").as_dict()
     assert d["decisions"] == len((RUN / "decisions.jsonl").read_text().splitlines()) > 10
     assert d["prompts_matched"] == d["decisions"], "the prompts of the run were not rebuilt exactly"
     assert d["same"] == d["decisions"] and d["first_divergence"] is None
+    assert now["decisions"] == d["decisions"] and 0 < now["prompts_matched"] < d["decisions"]
+    assert now["same"] == d["decisions"]
 
 
 def test_replay_finds_the_first_divergence_and_closed_replay_diffs_the_logs(tmp_path):
