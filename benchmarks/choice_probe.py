@@ -13,8 +13,9 @@ four conditions:
 - reason ``model``: the model's own reason (its greedy answer, grammar on, as the runner asks);
 - reason ``verdict``: the SOP program's reason for the case on the plant as it is now (a step's
   ``reason:`` template states the compared values and the verdict; else the step's text);
-- history ``full``: the events the agent is shown; ``task``: only those from the latest event
-  of the manager (the order or task) on, so earlier decisions of the same kind are not in view.
+- history ``full``: the agent's whole window (``history_from: all``); ``task``: its window from
+  the module's newest task event on (``history_from: task``), so earlier decisions of the same
+  kind are not in view.
 
 Log-odds > 0: the expected value is the likeliest. Prints a table per case and a summary per
 condition (mean log-odds, the share of cases where the expected value wins); ``--json`` writes
@@ -85,9 +86,10 @@ def main(argv: list[str] | None = None) -> int:
     probes = []
     for case, _fn, param, expected, head in choice_cases(cases, loaded, args.function):
         agent_id = case.point.agent or case.point.module
-        shown = loaded.plant.agent_window(agent_id, case.point.events)
-        last_manager = max((i for i, e in enumerate(shown) if e.source == "Manager"), default=0)
-        histories = {"full": shown, "task": shown[last_manager:]}
+        histories = {
+            name: loaded.plant.agent_window(agent_id, case.point.events, history_from=window)
+            for name, window in (("full", "all"), ("task", "task"))
+        }
         own_reason, got, _, _ = ask(case)
         verdict_reason = teacher(case)[0]
         row = {"id": case.id, "expected": case.expected, "got": got, "model_reason": own_reason}

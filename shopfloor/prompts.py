@@ -19,7 +19,7 @@ from shopfloor.eventlog import first_quoted
 from shopfloor.events import Event, EventParseError, format_event_log, parse_event_line
 from shopfloor.plant.components import DEFAULT_GROUPS
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.plant.models import Function, Module, Param, Procedure, SopStep
+from shopfloor.plant.models import TASK_TRIGGER_KINDS, Function, Module, Param, Procedure, SopStep
 from shopfloor.registry import UnknownName, did_you_mean
 from shopfloor.sop import RuleMatcher
 
@@ -166,9 +166,6 @@ def _choose_procedure(procs: list[Procedure], task_text: str) -> Procedure | Non
     return best if score(best) > 0 else None
 
 
-_TASK_KINDS = ("task_assigned", "task_received")
-
-
 def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> str | None:
     """The module's current task: the text of its newest task event in ``events`` (an agent's
     whole log, not only its prompt window), without the «« »» data marks (templates put them
@@ -177,7 +174,7 @@ def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
     Events that name their rule are recognised by it; parsed log lines by the module's rules
     (whose variables come without the marks)."""
     module = loaded.plant.modules[module_id]
-    task_rules = {r.id for r in module.events if r.trigger.kind in _TASK_KINDS}
+    task_rules = module.task_rules
     matcher: RuleMatcher | None = None
     for e in reversed(_events_of(events)):
         if e.scope != module.name or (e.rule is not None and e.rule not in task_rules):
@@ -187,7 +184,7 @@ def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
             return quoted
         matcher = matcher or RuleMatcher(loaded, module_id)
         got = matcher.match(e.text)
-        if got is not None and got[0].rule.trigger.kind in _TASK_KINDS:
+        if got is not None and got[0].rule.trigger.kind in TASK_TRIGGER_KINDS:
             return str(got[1].get("task") or e.text)
         if e.rule is not None:
             return e.text  # a task event whose text its rule no longer reads: the whole line

@@ -22,7 +22,7 @@ import jinja2
 from shopfloor.events import Event
 from shopfloor.plant.effects import EFFECTS
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.plant.models import EventRule, Module, Procedure, SopStep
+from shopfloor.plant.models import TASK_TRIGGER_KINDS, EventRule, Module, Procedure, SopStep
 
 _EXPR = re.compile(r"\{\{\s*(.*?)\s*\}\}")
 _SIMPLE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$")
@@ -341,9 +341,7 @@ class SopProgram:
         # (The first task may arrive after its procedure began: a station can start on a
         # workpiece delivered before the manager assigns the task.)
         starts = [
-            i
-            for i, s in enumerate(seen)
-            if s.rule is not None and s.rule.rule.trigger.kind in ("task_assigned", "task_received")
+            i for i, s in enumerate(seen) if s.rule is not None and s.rule.rule.trigger.kind in TASK_TRIGGER_KINDS
         ]
         if starts:
             first = starts[-1]
@@ -356,7 +354,7 @@ class SopProgram:
         for s in seen:
             if s.rule is None:
                 continue
-            if s.rule.rule.trigger.kind in ("task_assigned", "task_received"):
+            if s.rule.rule.trigger.kind in TASK_TRIGGER_KINDS:
                 task_text = str(s.variables.get("task", task_text))
                 task_params = plain(s.event.data.get("params", {})) if s.event.data else {}
             memory[s.rule.ref.split(".")[-1]] = s.variables.get("data", {})

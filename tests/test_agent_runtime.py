@@ -462,7 +462,7 @@ def test_decide_on_sop_events_skips_events_the_sop_never_answers_and_still_compl
     assert set(storage.expected_reactions) <= rules
     quiet = {r.id for r in storage.events} - rules  # e.g. a carrier passing a sensor: the SOP says nothing
     assert quiet
-    tasks = {r.id for r in storage.events if r.trigger.kind in ("task_assigned", "task_received")}
+    tasks = storage.task_rules
     assert tasks and tasks <= quiet  # no storage step answers a task's event: it is shown, not decided on
     sc = load_scenario(ROOT / "plants" / "scenarios" / "lab_default.yaml", plant=lab.plant)
     results = {}

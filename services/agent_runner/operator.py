@@ -108,7 +108,7 @@ class OperatorAgent:
         #: task comes for its module (the alert hands the module to a person; an agent that
         #: went on acting after it would act on a plant it said it cannot run).
         self.held = False
-        self._task_rules = {r.id for r in self.module.events if r.trigger.kind in ("task_assigned", "task_received")}
+        self._task_rules = self.module.task_rules
         #: With decide_on sop_events: the module's rules whose events may call for an action.
         self._actionable = actionable_rules(self.module)
         #: repeat_s: when an event of each (module, rule, text) last started a decision

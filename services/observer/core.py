@@ -66,7 +66,7 @@ from shopfloor.eventlog import EventLog
 from shopfloor.events import Event, parse_clock
 from shopfloor.gateway import SILENT_NOTICES
 from shopfloor.plant.loader import LoadedPlant
-from shopfloor.plant.models import BUILTIN_CALL_TEXT, EventRule, Plant, Trigger
+from shopfloor.plant.models import BUILTIN_CALL_TEXT, TASK_TRIGGER_KINDS, EventRule, Plant, Trigger
 
 log = logging.getLogger("shopfloor.observer")
 
@@ -248,7 +248,7 @@ class Observer:
             data["params"] = task.params
         text_vars = {"task": shown, "params": task.params, "task_id": task.task_id, "order_id": task.order_id}
         out = Rendering()
-        for kind in ("task_assigned", "task_received"):
+        for kind in TASK_TRIGGER_KINDS:
             rules = self.rules.lookup(kind, mid) or self._builtins(kind, mid)
             for rule in rules:
                 self.rules.render(rule, t, text_vars, text_vars, data, out)

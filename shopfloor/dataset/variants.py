@@ -41,6 +41,7 @@ from pydantic import Field
 from shopfloor.dataset.generate import GeneratorSpec, draw
 from shopfloor.dataset.spec import StrictModel, load_yaml_model
 from shopfloor.plant.loader import LoadedPlant, PlantError, parse_plant
+from shopfloor.plant.models import TASK_TRIGGER_KINDS
 from shopfloor.registry import did_you_mean
 
 #: The kinds of edit, in the order they are applied (renames last: they map every name,
@@ -727,7 +728,7 @@ def _op_paraphrase(st: _State, spec: ParaphraseSpec) -> None:
         rules = part.get("events") or []
         texts = {e["text"] for e in rules}
         for e in rules:
-            if (e.get("trigger") or {}).get("kind") in ("call", "task_assigned", "task_received"):
+            if (e.get("trigger") or {}).get("kind") in ("call", *TASK_TRIGGER_KINDS):
                 continue
             new = _reword(e["text"], spec.events, rng, spec.share)
             if new == e["text"] or new in texts:

@@ -250,6 +250,10 @@ class Transfer(_Strict):
         return self
 
 
+#: Trigger kinds of a module's task events (the manager's assignment, its receipt).
+TASK_TRIGGER_KINDS = ("task_assigned", "task_received")
+
+
 class Module(_Strict):
     name: str = Field(description="Display name as used in events, e.g. 'Sorting Cell'.")
     role: str = Field(description="Role text of the operator prompt.")
@@ -312,6 +316,11 @@ class Module(_Strict):
     @cached_property
     def event_map(self) -> dict[str, EventRule]:
         return {e.id: e for e in self.events}
+
+    @cached_property
+    def task_rules(self) -> frozenset[str]:
+        """The ids of the module's task events (:data:`TASK_TRIGGER_KINDS`)."""
+        return frozenset(e.id for e in self.events if e.trigger.kind in TASK_TRIGGER_KINDS)
 
     def call_rules(self) -> list[EventRule]:
         """The rules that log this module's accepted calls (trigger ``call``), or the built-in
@@ -514,10 +523,6 @@ class GatewaySpec(_Strict):
         return self.policy.get(risk, "auto")  # type: ignore[call-overload]
 
 
-#: Trigger kinds of a module's task events (the manager's assignment, its receipt).
-TASK_TRIGGER_KINDS = ("task_assigned", "task_received")
-
-
 class _Logged(Protocol):
     @property
     def rule(self) -> str | None: ...
@@ -569,17 +574,20 @@ class Plant(_Strict):
     def resolve_model(self, model: str) -> str:
         return self.models.get(model, model)
 
-    def agent_window(self, agent_id: str, events: Sequence[_E]) -> list[_E]:
+    def agent_window(
+        self, agent_id: str, events: Sequence[_E], history_from: Literal["all", "task"] | None = None
+    ) -> list[_E]:
         """The events agent ``agent_id``'s prompt shows of its log ``events`` (oldest first): the
         newest ``history`` of them, from its module's newest task event on where
-        ``history_from: task``. An unknown agent (a module id) is shown them all."""
+        ``history_from: task`` (the agent's own setting unless ``history_from`` is given). An
+        unknown agent (a module id) is shown them all."""
         agent = self.agents.get(agent_id)
         if agent is None:
             return list(events)
         shown = list(events[-agent.history :])
         module = self.modules.get(agent.module or "")
-        if agent.history_from == "task" and module is not None:
-            rules = {r.id for r in module.events if r.trigger.kind in TASK_TRIGGER_KINDS}
+        if (history_from or agent.history_from) == "task" and module is not None:
+            rules = module.task_rules
             starts = [i for i, e in enumerate(shown) if e.rule in rules and e.module == agent.module]
             if starts:
                 shown = shown[starts[-1] :]
