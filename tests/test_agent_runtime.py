@@ -357,7 +357,7 @@ def test_summarizer_facts_come_from_the_log(lab):
     )
     summary = s.summarize(order_id="o", order="x")
     assert "operator calls: 1" in summary.text and "Holder H2 fails to be released." in summary.text
-    assert "Scripted summary." in summary.text
+    assert "Summary: Scripted summary of 3 events of Storage Station." in summary.text
     assert "Task 1, Storage Station: task assigned: x." in summary.text  # no data marks: the line
     assert "Machine run" not in summary.text  # a conveyor is not a machine's process
 
@@ -417,6 +417,21 @@ def test_a_narrative_that_echoes_its_prompt_is_left_out_of_the_summary():
         clean_narrative(told, prompt)
         == "The robot delivered the workpiece. No alerts. Step 0 ran. Step 1 ran. Step 2 ran."
     )
+
+
+def test_a_narrative_that_names_nothing_in_the_log_is_left_out_and_a_cut_off_repeat_is_dropped():
+    from services.summarizer.summarizer import clean_narrative
+
+    log = "[Robot][System][12:05:00] Robot starts navigating to user.\n[Robot][System][12:05:09] Robot arrives."
+    prompt = f"You are the summarization agent of the plant.\nEvent log:\n{log}\n\nSummary:"
+    # make demo's narrative in session 22/23 (base model, 270M): generic, then cut off mid-repeat
+    generic = "- The plant is a small one. - The plant is a small"
+    assert clean_narrative(generic, prompt) == "- The plant is a small one."
+    assert clean_narrative(generic, prompt, grounding=log) == ""
+    told = "The robot reached the user. No alerts. The robot reached"
+    assert clean_narrative(told, prompt, grounding=log) == "The robot reached the user. No alerts."
+    # filler words and the log's source labels do not make a sentence about this run
+    assert clean_narrative("The system was with them.", prompt, grounding=log) == ""
 
 
 def test_after_its_own_alert_an_operator_holds_until_a_new_task(lab):

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 from shopfloor.bus.payloads import Summary
 from shopfloor.eventlog import first_quoted
-from shopfloor.events import Event, format_clock, subscribed
+from shopfloor.events import Event, format_clock, format_event_log, subscribed
 from shopfloor.llm.backend import ModelBackend, ModelRequest
 from shopfloor.plant.effects import is_failure_outcome
 from shopfloor.plant.loader import LoadedPlant
@@ -31,30 +31,43 @@ def _shingles(words: list[str], n: int = 3) -> set[tuple[str, ...]]:
     return {tuple(words[i : i + n]) for i in range(len(words) - n + 1)}
 
 
-def clean_narrative(text: str, prompt: str, max_sentences: int = MAX_SENTENCES) -> str:
+#: Words too common to show that a sentence is about the log (see :func:`clean_narrative`).
+_FILLER = frozenset(
+    "that this with from were have been into then than they them their there which what when will "
+    "would also only some each after before while other system".split()
+)
+
+
+def clean_narrative(text: str, prompt: str, max_sentences: int = MAX_SENTENCES, grounding: str | None = None) -> str:
     """The model's narrative without what is not a summary: sentences (or log lines) that
-    mostly repeat the prompt (half their 3-word runs appear in it), repeated sentences, and
-    anything past ``max_sentences``. A small model often echoes its prompt; the facts part
-    of the summary does not depend on it."""
+    mostly repeat the prompt (half their 3-word runs appear in it), repeated sentences (also one
+    that only starts over an earlier one, as a completion cut off mid-repeat does), and anything
+    past ``max_sentences``. Where ``grounding`` (the log's text) is given, a narrative none of
+    whose sentences names a word of it (four letters or more, not a filler word) is left out
+    whole: it says nothing about this run. A small model often echoes its prompt or writes
+    generic text; the facts part of the summary does not depend on it."""
     norm = lambda t: re.findall(r"[a-z0-9_']+", t.lower())  # noqa: E731
     seen_prompt = _shingles(norm(prompt))
     pieces = [p.strip() for line in text.splitlines() for p in re.split(r"(?<=[.!?])\s+", line) if p.strip()]
     kept: list[str] = []
-    seen: set[str] = set()
+    kept_words: list[list[str]] = []
     for piece in pieces:
         words = norm(piece)
-        key = " ".join(words)
-        if not words or key in seen:
+        if not words or any(k[: len(words)] == words or words[: len(k)] == k for k in kept_words):
             continue
-        seen.add(key)
         sh = _shingles(words)
         if sh and sum(x in seen_prompt for x in sh) * 2 >= len(sh):
             continue
-        if not sh and key in " ".join(norm(prompt)):
+        if not sh and " ".join(words) in " ".join(norm(prompt)):
             continue
         kept.append(piece)
+        kept_words.append(words)
         if len(kept) >= max_sentences:
             break
+    if grounding is not None:
+        named = {w for w in norm(grounding) if len(w) >= 4 and w not in _FILLER}
+        if not any(named.intersection(words) for words in kept_words):
+            return ""
     return " ".join(kept)
 
 
@@ -155,7 +168,8 @@ class Summarizer:
         facts = self.facts(events)
         narrative = ""
         if self.backend is not None and events:
-            prompt = self.renderer.summarizer(events[-200:], order)
+            shown = events[-200:]
+            prompt = self.renderer.summarizer(shown, order)
             request = ModelRequest(
                 model=self.model,
                 prefix=prompt,
@@ -169,10 +183,10 @@ class Summarizer:
             try:
                 t0 = time.monotonic()
                 raw = self.backend.complete(request).text.strip()
-                narrative = clean_narrative(raw, prompt)
+                narrative = clean_narrative(raw, prompt, grounding=format_event_log(shown) + f"\n{order or ''}")
                 log.info("summary in %.1fs", time.monotonic() - t0)
                 if raw and not narrative:
-                    log.warning("the summarizer's narrative only repeated its prompt; left out")
+                    log.warning("the summarizer's narrative repeated its prompt or named nothing in the log; left out")
             except Exception as exc:
                 narrative = f"(the summarizer's model failed: {exc})"
         text = facts.text() + (f"\n\nSummary: {narrative}" if narrative else "")

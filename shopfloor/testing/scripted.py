@@ -25,8 +25,11 @@ class ScriptedBackend(SopTeacher):
 
     def complete(self, request):
         self.requests.append(request)
-        if request.response == "text":
-            return ModelReply("Scripted summary.")
+        if request.response == "text":  # a summary that names what the log holds, as a real one must
+            scopes = sorted({e.scope for e in request.events or []})
+            return ModelReply(
+                f"Scripted summary of {len(request.events or [])} events of {', '.join(scopes) or 'no module'}."
+            )
         return super().complete(request)
 
 
