@@ -31,7 +31,7 @@ from shopfloor.dataset.importer import import_reference_jsonl  # noqa: E402
 from shopfloor.dataset.metrics import summarize  # noqa: E402
 from shopfloor.dataset.model import dataset_plant_file, read_dataset, split_of  # noqa: E402
 from shopfloor.llm.backends import backend_for  # noqa: E402
-from shopfloor.llm.local import local_model  # noqa: E402
+from shopfloor.llm.local import LocalSettings, local_model  # noqa: E402
 from shopfloor.plant.loader import load_plant  # noqa: E402
 
 
@@ -87,6 +87,7 @@ def main(argv: list[str] | None = None) -> int:
                     plant.agents[aid] = agent.model_copy(update={"history_from": args.history_from})
     results: dict = {"models": args.model, "load_avg_start": os.getloadavg(), "groups": {}}
     results["history_from"] = args.history_from or "as the plant files say"
+    results["command_branches"] = LocalSettings.from_env().command_branches
     if args.group:
         rows = [r for r in rows if r["group"] in args.group]
     for model in args.model:
@@ -99,7 +100,10 @@ def main(argv: list[str] | None = None) -> int:
             g = results["groups"].setdefault(r["group"], {}).setdefault(model, [])
             g.append(report)
         if model.startswith("local/"):
-            local_model(model.split("/", 1)[1]).unload()
+            lm = local_model(model.split("/", 1)[1])
+            results.setdefault("branch_stats", {})[model] = dict(lm.branch_stats)
+            print(f"{model}: command branching {lm.branch_stats}")
+            lm.unload()
         results.setdefault("wall_s", {})[model] = round(time.perf_counter() - t0, 1)
     results["load_avg_end"] = os.getloadavg()
     summary: dict = {}

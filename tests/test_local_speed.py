@@ -412,3 +412,43 @@ def test_threads_default_to_usable_cores(monkeypatch):
     assert LocalSettings.from_env().threads == len(os.sched_getaffinity(0))
     monkeypatch.setenv("SHOPFLOOR_LOCAL_THREADS", "1")
     assert LocalSettings.from_env().threads == 1
+
+
+def test_command_closed_reads_the_answers_command_string():
+    from shopfloor.llm.local import _COMMAND_KEY, _command_closed
+
+    assert _COMMAND_KEY.search('{"reason":"the gate is open", "command":')
+    assert _COMMAND_KEY.search('{"reason":"x", "command": "')
+    assert not _COMMAND_KEY.search('{"reason":"x", "command":"open')
+    assert not _command_closed('{"reason":"x", "command":"open_gate(')
+    assert not _command_closed('{"reason":"the \\"command\\": is", "command":"call_operator(\'a \\"b')
+    assert _command_closed('{"reason":"x", "command":"call_operator(\'a \\"b\\"\')"')
+    assert _command_closed('{"reason":"x", "command":"open_gate()"')
+
+
+def test_command_branches_keep_answers_grammatical_and_the_cache_consistent(no_disk, monkeypatch):
+    """Branching at the command (SHOPFLOOR_LOCAL_COMMAND_BRANCHES): one branch is plain greedy;
+    with three, every answer is grammatical, every answer's command was chosen among branches,
+    and the live cache it leaves gives the next decision plain decoding gives."""
+    import llama_cpp
+
+    model = no_disk
+    prompts, gbnf = _robot()
+    _, (p2, r2), (p3, r3) = prompts
+    monkeypatch.setattr(model, "settings", replace(model.settings, speculate=0, command_branches=0))
+    plain = [_answer(model, p, r, gbnf, 0, cold=True) for p, r in prompts]
+    expected_next = _answer(model, p2, r2, gbnf, 0, cold=False)
+    monkeypatch.setattr(model, "settings", replace(model.settings, command_branches=1))
+    assert [_answer(model, p, r, gbnf, 0, cold=True) for p, r in prompts] == plain
+    monkeypatch.setattr(model, "settings", replace(model.settings, command_branches=3))
+    before = dict(model.branch_stats)
+    for prefix, rest in prompts:
+        text = _answer(model, prefix, rest, gbnf, 0, cold=True)
+        assert model.grammar_accepts(gbnf, text), text
+    assert model.branch_stats["commands"] - before["commands"] == len(prompts)
+    llm = model.llama
+    mem = llama_cpp.llama_get_memory(llm.ctx)
+    assert llama_cpp.llama_memory_seq_pos_max(mem, 0) == llm.n_tokens - 1
+    _answer(model, p3, r3, gbnf, 0, cold=True)  # branched, as the plain run's last answer was not
+    monkeypatch.setattr(model, "settings", replace(model.settings, command_branches=0))
+    assert _answer(model, p2, r2, gbnf, 0, cold=False) == expected_next

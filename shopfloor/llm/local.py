@@ -27,6 +27,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import sys
 import tempfile
 import threading
@@ -381,6 +382,11 @@ class LocalSettings:
     #: one function has, ...) is decoded as one batch of its own tokens, with logits for its
     #: last token only, instead of one full decoding step per token (SHOPFLOOR_LOCAL_FORCE=0: off).
     force: bool = True
+    #: Greedy answers with a grammar: at the start of the answer's command, the this many most
+    #: likely first tokens are each followed greedily to the end of the command, and the command
+    #: whose tokens have the highest summed log-probability is taken (the model's own choice of a
+    #: whole call instead of its first token's; SHOPFLOOR_LOCAL_COMMAND_BRANCHES). 0 or 1: off.
+    command_branches: int = 0
 
     @property
     def threads(self) -> int:
@@ -401,6 +407,7 @@ class LocalSettings:
             disk_cache=_env_flag("SHOPFLOOR_LOCAL_KV_CACHE", cls.disk_cache),
             disk_cache_mb=num("SHOPFLOOR_LOCAL_KV_CACHE_MB", cls.disk_cache_mb),
             force=_env_flag("SHOPFLOOR_LOCAL_FORCE", cls.force),
+            command_branches=num("SHOPFLOOR_LOCAL_COMMAND_BRANCHES", cls.command_branches),
         )
 
 
@@ -428,6 +435,22 @@ def _common_prefix(a, b) -> int:
             break
         n += 1
     return n
+
+
+_COMMAND_KEY = re.compile(r'"command"\s*:\s*"?$')
+_COMMAND_OPEN = re.compile(r'"command"\s*:\s*"')
+
+
+def _command_closed(text: str) -> bool:
+    """Whether ``text`` (an answer being written) holds the whole string value of its command."""
+    opened = list(_COMMAND_OPEN.finditer(text))
+    if not opened:
+        return False
+    try:
+        json.JSONDecoder().raw_decode(text, opened[-1].end() - 1)
+        return True
+    except ValueError:
+        return False
 
 
 def _holds_json_object(text: str) -> bool:
@@ -463,6 +486,10 @@ class LocalModel:
         #: grammar-forced text: runs found, tokens decoded in them without a decoding step each
         self.force_stats: dict[str, float] = {"runs": 0, "tokens": 0, "probe_s": 0.0}
         self._char_tokens: list[tuple[str, int]] | None = None
+        #: command branching (:attr:`LocalSettings.command_branches`): commands chosen, and how
+        #: many of them were not the greedy first token's
+        self.branch_stats = {"commands": 0, "changed": 0}
+        self.last_branches: list[tuple[float, str]] = []  # the last command's (score, text) per branch
         self._batch = None
         self._batch_size = 0
         self.last_wait_s = 0.0  # the last completion's wait for the host lock
@@ -937,6 +964,8 @@ class LocalModel:
         finish = "length"
         text = ""
         force = smpl is not None and self.settings.force
+        branch_k = self.settings.command_branches
+        branches = branch_k if smpl is not None and temperature <= 0 else 0
         try:
             pending: list[int] = []  # accepted tokens not yet decoded
             if force:
@@ -951,18 +980,26 @@ class LocalModel:
                 if deadline is not None and time.perf_counter() > deadline:
                     finish = "timeout"
                     break
-                token = pick(_logits(llm))
-                if token is None or llama_cpp.llama_vocab_is_eog(vocab, token):
-                    finish = "stop"
-                    break
-                out.append(token)
-                pending = [token]
-                if smpl is not None:
-                    llama_cpp.llama_sampler_accept(smpl, token)
-                    if force:
-                        more, complete = self._forced(smpl, allowed, eos, max_tokens - len(out))
-                        out.extend(more)
-                        pending.extend(more)
+                chosen = None
+                if branches > 1 and _COMMAND_KEY.search(text):
+                    branches = 0  # one command per answer
+                    chosen = self._best_command(smpl, eos, text, max_tokens - len(out), top_k_of=branch_k)
+                if chosen:
+                    pending = chosen
+                    out.extend(pending)
+                else:
+                    token = pick(_logits(llm))
+                    if token is None or llama_cpp.llama_vocab_is_eog(vocab, token):
+                        finish = "stop"
+                        break
+                    out.append(token)
+                    pending = [token]
+                    if smpl is not None:
+                        llama_cpp.llama_sampler_accept(smpl, token)
+                        if force:
+                            more, complete = self._forced(smpl, allowed, eos, max_tokens - len(out))
+                            out.extend(more)
+                            pending.extend(more)
                 text = llm.detokenize(out).decode("utf-8", errors="ignore")
                 hit = min((text.find(s) for s in stop if s and s in text), default=-1)
                 if hit >= 0:
@@ -979,6 +1016,82 @@ class LocalModel:
             if smpl is not None:
                 llama_cpp.llama_sampler_free(smpl)
         return text, len(out), finish
+
+    @staticmethod
+    def _fits(smpl, token: int) -> bool:
+        """Whether grammar sampler ``smpl`` lets ``token`` come next."""
+        import llama_cpp
+
+        one = (llama_cpp.llama_token_data * 1)()
+        one[0].id, one[0].logit, one[0].p = token, 0.0, 0.0
+        arr = llama_cpp.llama_token_data_array(data=one, size=1, selected=-1, sorted=False)
+        llama_cpp.llama_sampler_apply(smpl, ctypes.byref(arr))
+        return math.isfinite(one[0].logit)
+
+    def _best_command(self, smpl, eos: int, head: str, room: int, top_k_of: int, scan: int = 64) -> list[int]:
+        """The tokens of the command the model scores highest, accepted in ``smpl``; the KV cache
+        is left as it came (the caller evaluates them).
+
+        Called where the answer's command starts (``head`` is the text so far). Each of the ``top_k_of`` most likely tokens the grammar allows there is followed
+        greedily under the grammar until the command's string is closed; a branch scores the sum
+        of the log-probabilities (over the whole vocabulary) of the tokens the model chose, text
+        the grammar forces counting as certain. A command whose first token is less likely than
+        another's can win: a call whose arguments the model is sure of over one it doubts. Empty when
+        none of the likely tokens fits (the caller decodes as usual)."""
+        import llama_cpp
+        import numpy as np
+
+        llm = self.llama
+        base = llm.n_tokens
+        logits = np.array(_logits(llm), dtype=np.float64)
+        lse = float(np.logaddexp.reduce(logits))
+        top = np.argpartition(-logits, scan - 1)[:scan]
+        top = top[np.argsort(-logits[top], kind="stable")]
+        firsts = [int(t) for t in top if self._fits(smpl, int(t))][: max(top_k_of, 1)]
+        branches: list[tuple[float, list[int]]] = []
+        for first in firsts:
+            clone = llama_cpp.llama_sampler_clone(smpl)
+            try:
+                toks, score = [first], float(logits[first]) - lse
+                llama_cpp.llama_sampler_accept(clone, first)
+                fed = 0  # of toks, evaluated in the cache after ``base``
+                while len(toks) < room:
+                    if self.settings.force:
+                        more, _ = self._forced(clone, lambda t, c=clone: self._fits(c, t), eos, room - len(toks))
+                        toks.extend(more)
+                    text = head + llm.detokenize(toks).decode("utf-8", errors="ignore")
+                    if _command_closed(text) or self._fits(clone, eos):
+                        break
+                    llm.eval(toks[fed:])
+                    fed = len(toks)
+                    row = np.array(_logits(llm), dtype=np.float64)
+                    cand = np.argpartition(-row, scan - 1)[:scan]
+                    cand = cand[np.argsort(-row[cand], kind="stable")]
+                    nxt = next((int(t) for t in cand if self._fits(clone, int(t))), None)
+                    if nxt is None or llama_cpp.llama_vocab_is_eog(llm._model.vocab, nxt):
+                        score = float("-inf")  # the greedy path leaves the likely tokens: not a rival
+                        break
+                    score += float(row[nxt] - np.logaddexp.reduce(row))
+                    llama_cpp.llama_sampler_accept(clone, nxt)
+                    toks.append(nxt)
+                branches.append((score, toks))
+            finally:
+                llama_cpp.llama_sampler_free(clone)
+                self._truncate(base)
+        if not branches:
+            return []
+        self.branch_stats["commands"] += 1
+        best = max(range(len(branches)), key=lambda i: branches[i][0])
+        self.last_branches = [(sc, llm.detokenize(t).decode("utf-8", errors="ignore")) for sc, t in branches]
+        if best != 0:
+            self.branch_stats["changed"] += 1
+        taken: list[int] = []
+        for tok in branches[best][1]:
+            if not self._fits(smpl, tok):  # never accept what the grammar rejects (llama.cpp aborts)
+                break
+            llama_cpp.llama_sampler_accept(smpl, tok)
+            taken.append(tok)
+        return taken
 
     def _probe_tokens(self) -> list[tuple[str, int]]:
         """Single-character tokens the forced-text probe tries: printable ASCII, then a few others."""
