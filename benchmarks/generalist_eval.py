@@ -78,15 +78,22 @@ def main(argv: list[str] | None = None) -> int:
         choices=("all", "task"),
         help="every operator's history_from, whatever its plant file says (the prompt's events from the newest task on)",
     )
+    ap.add_argument(
+        "--sop-calls",
+        action="store_true",
+        help="every operator's prompt shows each SOP step's call after its text (agent option sop_calls)",
+    )
     args = ap.parse_args(argv)
     rows = selections(args.heldout, args.dev, args.other_limit, args.edited_limit, args.seed)
-    if args.history_from:
+    override: dict = {"history_from": args.history_from} if args.history_from else {}
+    if args.sop_calls:
+        override["sop_calls"] = True
+    if override:
         for plant in {id(r["plant"]): r["plant"].plant for r in rows}.values():
-            for aid, agent in plant.agents.items():
-                if agent.role == "operator":
-                    plant.agents[aid] = agent.model_copy(update={"history_from": args.history_from})
+            plant.set_operator_options(**override)
     results: dict = {"models": args.model, "load_avg_start": os.getloadavg(), "groups": {}}
     results["history_from"] = args.history_from or "as the plant files say"
+    results["sop_calls"] = args.sop_calls
     results["command_branches"] = LocalSettings.from_env().command_branches
     if args.group:
         rows = [r for r in rows if r["group"] in args.group]

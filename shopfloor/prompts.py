@@ -105,6 +105,12 @@ def param_hint(p: Param) -> str:
     return out
 
 
+def step_call(do: str) -> str:
+    """A step's ``do:`` as the prompt shows it: what the SOP program fills in from the events
+    (``{{ ... }}``) as ``...``."""
+    return _TEMPLATE_VAR.sub("...", do)
+
+
 def call_of(fn: Function, *values) -> str:
     """A call of ``fn`` with ``values`` for its parameters in order, written in the function's
     call style: ``call_of(alert, '<what>')`` gives ``alert_to_supervisor('<what>')``."""
@@ -255,6 +261,7 @@ class PromptRenderer:
         self.env.globals["call_of"] = call_of
         self.env.filters["json_string"] = lambda v: json.dumps(str(v), ensure_ascii=False)
         self.env.filters["reason_form"] = reason_form
+        self.env.filters["step_call"] = step_call
 
     # --- context ------------------------------------------------------------------
     def component_groups(self, module: Module) -> list[ComponentGroup]:
@@ -320,6 +327,8 @@ class PromptRenderer:
             raise ValueError(f"hint must be one of {HINTS}, got {hint!r}")
         module_id, module = self._agent_module(agent_or_module)
         template = self.env.get_template(self._template_for(agent_or_module, "operator.j2"))
+        agent = self.plant.agents.get(agent_or_module)
+        sop_calls = agent is not None and agent.role == "operator" and agent.sop_calls
         text = template.render(
             plant=self.plant,
             module=module,
@@ -330,6 +339,7 @@ class PromptRenderer:
             retry_error=retry_error,
             hint=latest_event_hint(self.loaded, module_id, events) if level != "none" else None,
             hint_calls=level == "call",
+            sop_calls=sop_calls,
             task=current_task(self.loaded, module_id, events if history is None else history),
             **effect_functions(module),
         )

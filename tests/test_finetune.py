@@ -360,6 +360,17 @@ def test_a_mixture_renders_each_dataset_with_the_plant_its_manifest_names(lab, t
     sorter_ex = next(e for e in examples if e.module == "sorting_cell")
     assert "run_belts" in sorter_ex.functions  # scored with the sorter's functions
 
+    # Trained for the sop_calls layout: every part's plant renders each step's call after its text.
+    fresh = load_plant(ROOT / "plants" / "lab.yaml")
+    splits, _ = load_mixture(
+        [DatasetPart(tmp_path / "lab_cases"), DatasetPart(out)], fresh, operator_options={"sop_calls": True}
+    )
+    examples, _ = build_examples(splits.train, lambda c: ExampleBuilder(splits.plant_for(c, fresh), tok))
+    shown = {e.module: tok.decode(e.prompt_ids) for e in examples}
+    assert "run the belts forward for 6 seconds. -> run_belts('forward', 6)" in shown["sorting_cell"]
+    assert " -> conveyor_1_run(" in shown["inspection_station"]
+    assert " -> " not in by_module["inspection_station"]
+
     # A manifest naming a plant file that is not there is a clear error, not the wrong prompt.
     bad = tmp_path / "bad"
     write_dataset(bad, suites, Manifest(plant="sorter", plant_digest="x", plant_file="nowhere.yaml", generator="t"))

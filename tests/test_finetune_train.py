@@ -299,8 +299,10 @@ def test_the_recipe_names_every_choice():
         grad_accum=4,
         holdout_fault="switch_stuck",
         init_adapter=Path("models/lab"),
+        sop_calls=True,
     )
     for part in (
+        "--sop-calls",
         "--dataset datasets/lab",
         "--epochs 1",
         "--lr 0.0001",

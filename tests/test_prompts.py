@@ -125,3 +125,32 @@ def test_a_template_can_show_a_steps_reason_template_with_its_values_and_choices
     shown = renderer.env.from_string("{{ step.reason | reason_form }}").render(step=step)
     assert shown.startswith("Reject criterion '<criterion>'; the tag reads '<info>': a match, so divert / no match")
     assert "Reason as" not in renderer.operator("sorting_cell", [])
+
+
+def test_sop_calls_shows_each_steps_call_after_its_text_and_is_off_by_default():
+    """An operator with ``sop_calls: true`` sees each step's ``do:`` after the step's text (what the
+    SOP program fills in as ``...``); without it the prompt is the reference layout, unchanged."""
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    aid = next(a for a, ag in sorter.plant.agents.items() if ag.role == "operator")
+    plain = PromptRenderer(sorter).operator(aid, [])
+    assert " -> " not in plain
+    sorter.plant.set_operator_options(sop_calls=True)
+    shown = PromptRenderer(sorter).operator(aid, [])
+    steps = [s for proc in sorter.plant.modules[sorter.plant.agents[aid].module].sop for s in proc.steps]
+    assert f"- {steps[0].text} -> {steps[0].do}\n" in shown
+    assert "the order's reject criterion, otherwise to continue. -> set_diverter('...')\n" in shown
+    assert re.sub(r" -> .*$", "", shown, flags=re.M) == plain  # only the SOP lines change
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    lab.plant.set_operator_options(sop_calls=True, template="operator_compact.j2")
+    aid = next(a for a, ag in lab.plant.agents.items() if ag.role == "operator")
+    first = lab.plant.modules[lab.plant.agents[aid].module].sop[0].steps[0]
+    assert f"- {first.text} -> {first.do}\n" in PromptRenderer(lab).operator(aid, [])
+
+
+def test_operator_options_are_checked_by_name():
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    with pytest.raises(ValueError, match="unknown operator option.*sop_call\\b"):
+        lab.plant.set_operator_options(sop_call=True)
+    lab.plant.set_operator_options(history_from="task")
+    assert {ag.history_from for ag in lab.plant.agents.values() if ag.role == "operator"} == {"task"}
+    assert all(ag.history_from == "all" for ag in lab.plant.agents.values() if ag.role != "operator")

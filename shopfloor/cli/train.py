@@ -46,6 +46,12 @@ def finetune(
         None,
         help="TAG=VALUE:K: train cases with this tag appear K times (e.g. learner=wrong:4 for on-policy mistakes).",
     ),
+    sop_calls: bool = typer.Option(
+        False,
+        "--sop-calls",
+        help="Render every prompt with each SOP step's call after its text (operator option sop_calls); "
+        "run the model on plants whose operators set sop_calls: true.",
+    ),
 ) -> None:
     """Fine-tune the embedded model on a dataset's train split (loss on the answer only),
     validate every epoch, convert the adapter to GGUF and write a card; the result runs
@@ -72,6 +78,7 @@ def finetune(
             threads=threads,
             precision=precision,
             oversample=oversample,
+            operator_options={"sop_calls": True} if sop_calls else None,
         )
     except (ImportError, ValueError, FileNotFoundError) as exc:
         fail(str(exc))

@@ -347,12 +347,18 @@ class DatasetPart:
 
 
 def load_mixture(
-    parts: Sequence[DatasetPart], loaded: LoadedPlant, holdout_fault: str | None = None, sample_seed: int = 0
+    parts: Sequence[DatasetPart],
+    loaded: LoadedPlant,
+    holdout_fault: str | None = None,
+    sample_seed: int = 0,
+    operator_options: dict | None = None,
 ) -> tuple[DatasetSplits, list[dict]]:
     """The splits of several datasets, concatenated in order (each split by suite as
     :func:`load_splits` does, so each one's test suites stay out of training), with a
     seeded sample of the train cases of the parts that ask for one. Returns the splits and,
-    per part, what the card records (path, manifest digest, sample, counts)."""
+    per part, what the card records (path, manifest digest, sample, counts).
+    ``operator_options``: set on every operator of every part's plant (the prompt layout the
+    model is trained for, e.g. ``sop_calls``; :meth:`Plant.set_operator_options`)."""
     if not parts:
         raise ValueError("no dataset given")
     train: list[TestCase] = []
@@ -365,6 +371,8 @@ def load_mixture(
     plant_cache: dict[Path, LoadedPlant] = {}
     for i, part in enumerate(parts):
         part_plant = plant_of_dataset(part.path, loaded, plant_cache)
+        if operator_options:
+            part_plant.plant.set_operator_options(**operator_options)
         s = load_splits(part.path, part_plant, holdout_fault=holdout_fault)
         if part_plant is not loaded:
             for c in s.train + s.validation + s.test:

@@ -280,6 +280,7 @@ def finetune_main(
     init_adapter: Path | None = None,
     validation_limit: int | None = None,
     oversample: str | None = None,
+    operator_options: dict | None = None,
     log=log_stderr,
 ) -> dict:
     """Fine-tune ``base`` on the train split of ``dataset`` and write ``out`` (default
@@ -297,7 +298,9 @@ def finetune_main(
     ``full_outtype``: the full model's (q8_0, f16, f32). ``eval_generate``: validation
     cases answered greedily each epoch for the command accuracy. ``precision``: auto (bf16 where
     the hardware computes it natively, else fp32: :func:`~shopfloor.finetune.threads.auto_precision`),
-    bf16 or fp32.
+    bf16 or fp32. ``operator_options``: operator agent fields set on every plant the examples are
+    rendered with (the prompt layout the model is for, e.g. ``{"sop_calls": True}``); the card
+    records them.
 
     Raises ``ValueError`` / ``FileNotFoundError`` with a message for people on bad input,
     ``ImportError`` naming ``pip install -e '.[train]'`` without the training extra."""
@@ -326,7 +329,11 @@ def finetune_main(
     spec = BASES.get(base)
     loaded = load_plant(Path(plant))
     parts = [DatasetPart.parse(d) for d in (dataset if isinstance(dataset, (list, tuple)) else [dataset])]
-    splits, parts_info = load_mixture(parts, loaded, holdout_fault=holdout_fault, sample_seed=seed)
+    if operator_options:
+        loaded.plant.set_operator_options(**operator_options)
+    splits, parts_info = load_mixture(
+        parts, loaded, holdout_fault=holdout_fault, sample_seed=seed, operator_options=operator_options
+    )
     selection = reshape(splits, wanted, validation_limit, seed)
     if "oversample" in selection:
         o = selection["oversample"]
@@ -427,6 +434,7 @@ def finetune_main(
     card["wall_seconds"]["with_loading"] = round(time.perf_counter() - t0, 1)
     if device == "cuda":
         card["peak_cuda_gb"] = round(torch.cuda.max_memory_allocated() / 1e9, 2)
+    card["data"]["operator_options"] = operator_options or {}
     card["data"]["holdout_fault"] = holdout_fault  # scenarios with this fault never reached training
     card["data"].update(selection)
     if len(parts) > 1 or parts[0].train_sample:
@@ -452,6 +460,7 @@ def finetune_main(
         init_adapter=init_adapter,
         validation_limit=validation_limit,
         oversample=oversample,
+        sop_calls=bool((operator_options or {}).get("sop_calls")),
     )
     write_card(out, card)
     return card
@@ -490,6 +499,7 @@ def recipe(
     init_adapter=None,
     validation_limit=None,
     oversample=None,
+    sop_calls=False,
 ) -> str:
     """The ``shopfloor finetune`` command line that trains this model again (the card's recipe)."""
     datasets = dataset if isinstance(dataset, (list, tuple)) else [dataset]
@@ -508,6 +518,7 @@ def recipe(
         f"--init-adapter {init_adapter}" if init_adapter else "",
         f"--validation-limit {validation_limit}" if validation_limit else "",
         f"--oversample {oversample}" if oversample else "",
+        "--sop-calls" if sop_calls else "",
         f"--seed {seed}",
         f"--device {device}",
         f"--out {out}",

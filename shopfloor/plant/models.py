@@ -404,6 +404,12 @@ class Agent(_Strict):
         "parcel after another, decides each as the first, without the previous task's calls in "
         "view to pull its choice toward repeating them).",
     )
+    sop_calls: bool = Field(
+        False,
+        description="Show each SOP step's call (its `do:`, a value the SOP program fills in as "
+        "'...') after the step's text in the prompt: an operator that names the step in its reason "
+        "then finds the call next to it, instead of matching the step's words to a function name.",
+    )
     subscription: Subscription = Field(default_factory=Subscription)
     trigger_sources: list[Source] = Field(
         default_factory=lambda: ["System", "Manager", "Operator"],
@@ -573,6 +579,16 @@ class Plant(_Strict):
 
     def resolve_model(self, model: str) -> str:
         return self.models.get(model, model)
+
+    def set_operator_options(self, **options) -> None:
+        """Set fields of every operator agent (``history_from``, ``sop_calls``, ...) whatever the
+        plant file says: an evaluation's or a training run's prompt layout for all its plants."""
+        unknown = sorted(set(options) - set(Agent.model_fields))
+        if unknown:
+            raise ValueError(f"unknown operator option(s) {', '.join(unknown)}; known: {', '.join(Agent.model_fields)}")
+        for aid, agent in self.agents.items():
+            if agent.role == "operator":
+                self.agents[aid] = Agent.model_validate({**agent.model_dump(exclude_unset=True), **options})
 
     def agent_window(
         self, agent_id: str, events: Sequence[_E], history_from: Literal["all", "task"] | None = None
