@@ -90,3 +90,25 @@ def test_litellm_knows_the_local_provider():
     register_litellm_local()
     register_litellm_local()
     assert [e["provider"] for e in litellm.custom_provider_map].count("local") == 1
+
+
+def test_an_agents_command_branches_reach_the_local_model(monkeypatch, lab):
+    """``decoding.command_branches`` (plant YAML) is passed to the embedded model per call; unset,
+    the model's own setting (SHOPFLOOR_LOCAL_COMMAND_BRANCHES) applies."""
+    import shopfloor.llm.providers as providers
+    from shopfloor.llm.local import LocalResult
+
+    seen: list = []
+
+    class Fake:
+        def complete(self, prefix, rest, **kw):
+            seen.append(kw.get("command_branches", "missing"))
+            return LocalResult('{"reason":"r", "command":"no_action()"}', 1, 1, 0, 0.0, "stop")
+
+    monkeypatch.setattr(providers, "local_model", lambda name: Fake())
+    fns = lab.plant.modules["robot"].functions
+    for decoding in (Decoding(command_branches=3), Decoding()):
+        LocalProvider().complete("local/gemma3-270m", "P", "R", CallAnswer(fns), decoding)
+    assert seen == [3, None]
+    with pytest.raises(ValueError):
+        Decoding(command_branches=-1)

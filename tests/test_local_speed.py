@@ -446,6 +446,9 @@ def test_command_branches_keep_answers_grammatical_and_the_cache_consistent(no_d
         text = _answer(model, prefix, rest, gbnf, 0, cold=True)
         assert model.grammar_accepts(gbnf, text), text
     assert model.branch_stats["commands"] - before["commands"] == len(prompts)
+    model.forget_prefixes()
+    assert model.complete(p2, r2, grammar=gbnf, max_tokens=160, command_branches=0).text == plain[1]  # per call
+    assert model.branch_stats["commands"] - before["commands"] == len(prompts)
     llm = model.llama
     mem = llama_cpp.llama_get_memory(llm.ctx)
     assert llama_cpp.llama_memory_seq_pos_max(mem, 0) == llm.n_tokens - 1

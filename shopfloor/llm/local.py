@@ -385,7 +385,8 @@ class LocalSettings:
     #: Greedy answers with a grammar: at the start of the answer's command, the this many most
     #: likely first tokens are each followed greedily to the end of the command, and the command
     #: whose tokens have the highest summed log-probability is taken (the model's own choice of a
-    #: whole call instead of its first token's; SHOPFLOOR_LOCAL_COMMAND_BRANCHES). 0 or 1: off.
+    #: whole call instead of its first token's; SHOPFLOOR_LOCAL_COMMAND_BRANCHES; an agent's
+    #: ``decoding.command_branches`` overrides it). 0 or 1: off. Not with ``speculate``.
     command_branches: int = 0
 
     @property
@@ -768,13 +769,15 @@ class LocalModel:
         top_k: int = 40,
         stop_on_json: bool = False,
         timeout_s: float | None = None,
+        command_branches: int | None = None,
     ) -> LocalResult:
         """Complete ``prefix + rest``; ``grammar`` (GBNF) constrains the output.
 
         Greedy when ``temperature`` is 0, else top-k sampling with ``seed``. ``stop_on_json``
         ends the output once it holds a complete JSON object (free-form answers).
         ``timeout_s`` stops generating (finish reason ``timeout``) once that much time has
-        passed; the prompt itself is always evaluated."""
+        passed; the prompt itself is always evaluated. ``command_branches``: branches at the
+        answer's command (:attr:`LocalSettings.command_branches`, the default when None)."""
         if grammar is not None:
             self.check_grammar(grammar)
         with self._lock:
@@ -794,8 +797,9 @@ class LocalModel:
                 cached = self._prepare(prefix_tokens, tokens, key)
                 self._eval_prompt(tokens)
                 deadline = t0 + timeout_s if timeout_s else None
+                branches = self.settings.command_branches if command_branches is None else command_branches
                 text, n_out, finish = self._sample(
-                    grammar, max_tokens, temperature, seed, stop or [], top_k, stop_on_json, deadline, tokens
+                    grammar, max_tokens, temperature, seed, stop or [], top_k, stop_on_json, deadline, tokens, branches
                 )
             latency = time.perf_counter() - t0
             self.last_wait_s = wait_s
@@ -870,6 +874,7 @@ class LocalModel:
         stop_on_json: bool = False,
         deadline: float | None = None,
         prompt: list[int] | None = None,
+        command_branches: int = 0,
     ) -> tuple[str, int, str]:
         """Generate after the evaluated prompt.
 
@@ -964,7 +969,7 @@ class LocalModel:
         finish = "length"
         text = ""
         force = smpl is not None and self.settings.force
-        branch_k = self.settings.command_branches
+        branch_k = command_branches
         branches = branch_k if smpl is not None and temperature <= 0 else 0
         try:
             pending: list[int] = []  # accepted tokens not yet decoded

@@ -389,6 +389,15 @@ class Decoding(_Strict):
         description="Longest a decision may take (an embedded model on a busy CPU evaluates a cold prompt slowly).",
     )
     retries: int = Field(1, ge=0)
+    command_branches: int | None = Field(
+        None,
+        ge=0,
+        description="Embedded model, greedy with the grammar: at the answer's command, follow this many of "
+        "the likeliest first tokens each to the command's end and take the command the model scores "
+        "highest (its summed log-probability) instead of the first token's greedy path; 0 or 1: off; "
+        "unset: the process's SHOPFLOOR_LOCAL_COMMAND_BRANCHES (default off). Costs about a decoding "
+        "step per command token per extra branch.",
+    )
 
 
 class Agent(_Strict):
