@@ -434,6 +434,23 @@ def test_a_narrative_that_names_nothing_in_the_log_is_left_out_and_a_cut_off_rep
     assert clean_narrative("The system was with them.", prompt, grounding=log) == ""
 
 
+def test_the_narratives_grounding_is_the_events_modules_and_texts_and_the_order():
+    """The summarizer grounds a narrative on what happened, not on the log's layout: a sentence
+    naming only a source label that every log has ('operator', 'manager') is not about this run."""
+    from services.summarizer.summarizer import clean_narrative, narrative_grounding
+
+    events = [
+        Event(t=43500, scope="Robot", source="Manager", level="planning", text="task assigned: go to user."),
+        Event(t=43509, scope="Robot", source="Operator", text="Robot arrives at user."),
+    ]
+    grounding = narrative_grounding(events, "bring the cube")
+    assert "Robot arrives at user." in grounding and "bring the cube" in grounding
+    assert "Operator" not in grounding and "Manager" not in grounding and "12:05" not in grounding
+    prompt = "Summarize.\nSummary:"
+    assert clean_narrative("The operator and the manager worked.", prompt, grounding=grounding) == ""
+    assert clean_narrative("The robot arrives at the user with the cube.", prompt, grounding=grounding) != ""
+
+
 def test_after_its_own_alert_an_operator_holds_until_a_new_task(lab):
     """An operator that alerted decides nothing more (the alert hands the module to a person)
     until a new task comes for its module (every event deciding: the task's too)."""

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 from shopfloor.bus.payloads import Summary
 from shopfloor.eventlog import first_quoted
-from shopfloor.events import Event, format_clock, format_event_log, subscribed
+from shopfloor.events import Event, format_clock, subscribed
 from shopfloor.llm.backend import ModelBackend, ModelRequest
 from shopfloor.plant.effects import is_failure_outcome
 from shopfloor.plant.loader import LoadedPlant
@@ -36,6 +36,13 @@ _FILLER = frozenset(
     "that this with from were have been into then than they them their there which what when will "
     "would also only some each after before while other system".split()
 )
+
+
+def narrative_grounding(events: list[Event], order: str | None = None) -> str:
+    """What a narrative must name a word of (:func:`clean_narrative`): each event's module and
+    text, and the order; not the log lines' source labels (``[Operator]``, ``[Manager]``) or
+    clock times, which every run's log has."""
+    return "\n".join([*(f"{e.scope} {e.text}" for e in events), order or ""])
 
 
 def clean_narrative(text: str, prompt: str, max_sentences: int = MAX_SENTENCES, grounding: str | None = None) -> str:
@@ -183,7 +190,7 @@ class Summarizer:
             try:
                 t0 = time.monotonic()
                 raw = self.backend.complete(request).text.strip()
-                narrative = clean_narrative(raw, prompt, grounding=format_event_log(shown) + f"\n{order or ''}")
+                narrative = clean_narrative(raw, prompt, grounding=narrative_grounding(shown, order))
                 log.info("summary in %.1fs", time.monotonic() - t0)
                 if raw and not narrative:
                     log.warning("the summarizer's narrative repeated its prompt or named nothing in the log; left out")
