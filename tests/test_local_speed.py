@@ -424,6 +424,15 @@ def test_command_closed_reads_the_answers_command_string():
     assert not _command_closed('{"reason":"the \\"command\\": is", "command":"call_operator(\'a \\"b')
     assert _command_closed('{"reason":"x", "command":"call_operator(\'a \\"b\\"\')"')
     assert _command_closed('{"reason":"x", "command":"open_gate()"')
+    from shopfloor.llm.local import _IN_QUOTED_ARG, _last_command_key
+
+    def inside(text: str) -> bool:
+        return bool(_IN_QUOTED_ARG.search(text[_last_command_key(text) :]))
+
+    assert inside('{"reason":"a (\'b\', c)", "command":"alert(\'Requested wo')
+    assert inside('{"reason":"x", "command":"run(\'for')
+    assert not inside('{"reason":"x", "command":"run(\'forward\', ')
+    assert not inside('{"reason":"(\'x", "command":"open_gate(')
 
 
 def test_command_branches_keep_answers_grammatical_and_the_cache_consistent(no_disk, monkeypatch):

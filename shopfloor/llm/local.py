@@ -442,6 +442,16 @@ _COMMAND_KEY = re.compile(r'"command"\s*:\s*"?$')
 _COMMAND_OPEN = re.compile(r'"command"\s*:\s*"')
 
 
+_IN_QUOTED_ARG = re.compile(r"""[(,]\s*'[^']*$""")  # inside a call's quoted argument
+_TEXT_PROBES = "aestxq"  # letters a free-text argument allows next, an enum's rarely all
+
+
+def _last_command_key(text: str) -> int:
+    """Where the answer's (last) command value starts in ``text`` (0 when it has none)."""
+    opened = list(_COMMAND_OPEN.finditer(text))
+    return opened[-1].end() if opened else 0
+
+
 def _command_closed(text: str) -> bool:
     """Whether ``text`` (an answer being written) holds the whole string value of its command."""
     opened = list(_COMMAND_OPEN.finditer(text))
@@ -1040,7 +1050,8 @@ class LocalModel:
         Called where the answer's command starts (``head`` is the text so far). Each of the ``top_k_of`` most likely tokens the grammar allows there is followed
         greedily under the grammar until the command's string is closed; a branch scores the sum
         of the log-probabilities (over the whole vocabulary) of the tokens the model chose, text
-        the grammar forces counting as certain. A command whose first token is less likely than
+        the grammar forces counting as certain, up to a free-text argument (an alert's message:
+        the sum over its many possible wordings would rank any short call above it). A command whose first token is less likely than
         another's can win: a call whose arguments the model is sure of over one it doubts. Empty when
         none of the likely tokens fits (the caller decodes as usual)."""
         import llama_cpp
@@ -1060,6 +1071,7 @@ class LocalModel:
                 toks, score = [first], float(logits[first]) - lse
                 llama_cpp.llama_sampler_accept(clone, first)
                 fed = 0  # of toks, evaluated in the cache after ``base``
+                scoring = True
                 while len(toks) < room:
                     if self.settings.force:
                         more, _ = self._forced(clone, lambda t, c=clone: self._fits(c, t), eos, room - len(toks))
@@ -1067,6 +1079,8 @@ class LocalModel:
                     text = head + llm.detokenize(toks).decode("utf-8", errors="ignore")
                     if _command_closed(text) or self._fits(clone, eos):
                         break
+                    if scoring and _IN_QUOTED_ARG.search(text[_last_command_key(text) :]) and self._free_text(clone):
+                        scoring = False  # free text: its many wordings would only cost the call its score
                     llm.eval(toks[fed:])
                     fed = len(toks)
                     row = np.array(_logits(llm), dtype=np.float64)
@@ -1076,7 +1090,8 @@ class LocalModel:
                     if nxt is None or llama_cpp.llama_vocab_is_eog(llm._model.vocab, nxt):
                         score = float("-inf")  # the greedy path leaves the likely tokens: not a rival
                         break
-                    score += float(row[nxt] - np.logaddexp.reduce(row))
+                    if scoring:
+                        score += float(row[nxt] - np.logaddexp.reduce(row))
                     llama_cpp.llama_sampler_accept(clone, nxt)
                     toks.append(nxt)
                 branches.append((score, toks))
@@ -1097,6 +1112,11 @@ class LocalModel:
             llama_cpp.llama_sampler_accept(smpl, tok)
             taken.append(tok)
         return taken
+
+    def _free_text(self, smpl) -> bool:
+        """Whether grammar sampler ``smpl`` is at free text: most probe letters may come next."""
+        chars = dict(self._probe_tokens())
+        return sum(self._fits(smpl, chars[c]) for c in _TEXT_PROBES if c in chars) >= 4
 
     def _probe_tokens(self) -> list[tuple[str, int]]:
         """Single-character tokens the forced-text probe tries: printable ASCII, then a few others."""
