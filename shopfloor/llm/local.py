@@ -382,11 +382,12 @@ class LocalSettings:
     #: one function has, ...) is decoded as one batch of its own tokens, with logits for its
     #: last token only, instead of one full decoding step per token (SHOPFLOOR_LOCAL_FORCE=0: off).
     force: bool = True
-    #: Greedy answers with a grammar: at the start of the answer's command, the this many most
+    #: Greedy answers with a grammar: at the start of the answer's command, this many of the most
     #: likely first tokens are each followed greedily to the end of the command, and the command
-    #: whose tokens have the highest summed log-probability is taken (the model's own choice of a
-    #: whole call instead of its first token's; SHOPFLOOR_LOCAL_COMMAND_BRANCHES; an agent's
-    #: ``decoding.command_branches`` overrides it). 0 or 1: off. Not with ``speculate``.
+    #: whose tokens have the highest summed log-probability (up to a free-text argument) is taken:
+    #: the model's own choice of a whole call instead of its first token's
+    #: (SHOPFLOOR_LOCAL_COMMAND_BRANCHES; an agent's ``decoding.command_branches`` overrides it).
+    #: 0 or 1: off. Not with ``speculate``.
     command_branches: int = 0
 
     @property
@@ -1047,7 +1048,8 @@ class LocalModel:
         """The tokens of the command the model scores highest, accepted in ``smpl``; the KV cache
         is left as it came (the caller evaluates them).
 
-        Called where the answer's command starts (``head`` is the text so far). Each of the ``top_k_of`` most likely tokens the grammar allows there is followed
+        Called where the answer's command starts (``head`` is the text so far). Each of the
+        ``top_k_of`` most likely tokens the grammar allows there is followed
         greedily under the grammar until the command's string is closed; a branch scores the sum
         of the log-probabilities (over the whole vocabulary) of the tokens the model chose, text
         the grammar forces counting as certain, up to a free-text argument (an alert's message:
