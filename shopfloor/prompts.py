@@ -233,7 +233,7 @@ def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] |
         later = [st for i, st in matching if i > done]
         steps: list[SopStep] = later[:1] or [st for _, st in matching][:2]
         steps = [st for st in steps if st.do] or steps
-        calls = tuple(_TEMPLATE_VAR.sub("...", st.do) for st in steps if st.do)
+        calls = tuple(step_call(st.do) for st in steps if st.do)
         return LatestEventHint(task, event.text, tuple(st.text for st in steps), calls)
     return LatestEventHint(task, event.text)
 

@@ -455,11 +455,11 @@ def _last_command_key(text: str) -> int:
 
 def _command_closed(text: str) -> bool:
     """Whether ``text`` (an answer being written) holds the whole string value of its command."""
-    opened = list(_COMMAND_OPEN.finditer(text))
-    if not opened:
+    start = _last_command_key(text)
+    if not start:
         return False
     try:
-        json.JSONDecoder().raw_decode(text, opened[-1].end() - 1)
+        json.JSONDecoder().raw_decode(text, start - 1)
         return True
     except ValueError:
         return False
@@ -980,8 +980,7 @@ class LocalModel:
         finish = "length"
         text = ""
         force = smpl is not None and self.settings.force
-        branch_k = command_branches
-        branches = branch_k if smpl is not None and temperature <= 0 else 0
+        branches = command_branches if smpl is not None and temperature <= 0 else 0
         try:
             pending: list[int] = []  # accepted tokens not yet decoded
             if force:
@@ -999,7 +998,7 @@ class LocalModel:
                 chosen = None
                 if branches > 1 and _COMMAND_KEY.search(text):
                     branches = 0  # one command per answer
-                    chosen = self._best_command(smpl, eos, text, max_tokens - len(out), top_k_of=branch_k)
+                    chosen = self._best_command(smpl, eos, text, max_tokens - len(out), top_k_of=command_branches)
                 if chosen:
                     pending = chosen
                     out.extend(pending)
@@ -1053,9 +1052,10 @@ class LocalModel:
         greedily under the grammar until the command's string is closed; a branch scores the sum
         of the log-probabilities (over the whole vocabulary) of the tokens the model chose, text
         the grammar forces counting as certain, up to a free-text argument (an alert's message:
-        the sum over its many possible wordings would rank any short call above it). A command whose first token is less likely than
-        another's can win: a call whose arguments the model is sure of over one it doubts. Empty when
-        none of the likely tokens fits (the caller decodes as usual)."""
+        the sum over its many possible wordings would rank any short call above it). A command
+        whose first token is less likely than another's can win: a call whose arguments the model
+        is sure of over one it doubts. Empty when none of the likely tokens fits (the caller
+        decodes as usual)."""
         import llama_cpp
         import numpy as np
 

@@ -93,7 +93,7 @@ class LocalProvider:
             stop=list(ask.stop),
             stop_on_json=ask.stop_on_json,
             timeout_s=decoding.timeout_s if ask.timeout else None,
-            command_branches=getattr(decoding, "command_branches", None),
+            command_branches=decoding.command_branches,
         )
         latency = time.perf_counter() - t0
         return Completion(

@@ -395,8 +395,8 @@ class Decoding(_Strict):
         description="Embedded model, greedy with the grammar: at the answer's command, follow this many of "
         "the likeliest first tokens each to the command's end and take the command the model scores "
         "highest (its summed log-probability) instead of the first token's greedy path; 0 or 1: off; "
-        "unset: the process's SHOPFLOOR_LOCAL_COMMAND_BRANCHES (default off). Costs about a decoding "
-        "step per command token per extra branch.",
+        "unset: the process's SHOPFLOOR_LOCAL_COMMAND_BRANCHES (default off). Most command tokens are "
+        "forced by the grammar, so it costs little (3 branches: p50 +9% on the held-out divert plants).",
     )
 
 
