@@ -19,6 +19,11 @@ plants (spread evenly: plants take turns) and ``--other`` cases of the rest per 
 fraction is a chance), and writes ``OUT/<plant>/`` datasets (train split only, manifests
 naming the plant file, each case tagged ``conditional=divert|pass|after_divert|no``), then
 ``OUT/mix.json`` with the counts. Pass the folders to ``shopfloor finetune -d OUT/<plant>``.
+
+``--history-from task`` writes a copy of each plant file as ``OUT/<plant>/plant.yaml`` whose
+operators set ``history_from: task`` (the prompt's events start at the module's newest task, as
+``plants/sorter.yaml`` does), and the manifest names that copy: the training prompts then show
+each object's decision without the previous object's.
 """
 
 from __future__ import annotations
@@ -75,6 +80,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--pass", dest="passed", type=int, default=60, help="pass decisions (none earlier) over all plants")
     ap.add_argument("--after-divert", type=int, default=10**6, help="pass decisions right after a divert")
     ap.add_argument("--other", type=float, default=0.5, help="other decisions per plant (a fraction is a chance)")
+    ap.add_argument(
+        "--history-from",
+        choices=("all", "task"),
+        default=None,
+        help="set history_from on every operator of a copy of each plant file (default: the plant's own)",
+    )
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     rng = random.Random(args.seed)
@@ -125,6 +136,8 @@ def main(argv: list[str] | None = None) -> int:
         manifest, plant_file = sources[name]
         target = args.out / name
         target.mkdir(parents=True, exist_ok=True)
+        if args.history_from:
+            plant_file = with_history_from(Path(plant_file), target / "plant.yaml", args.history_from)
         shown = os.path.relpath(Path(plant_file).resolve(), target.resolve())
         manifest = manifest.model_copy(
             update={"plant_file": shown, "params": {**manifest.params, "sort_mix": vars_of(args)}}
@@ -135,6 +148,21 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "mix.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     print(json.dumps(report))
     return 0
+
+
+def with_history_from(plant_file: Path, out: Path, history_from: str) -> Path:
+    """Write ``plant_file`` to ``out`` with ``history_from`` set on every operator; checked by loading it."""
+    from shopfloor.plant.loader import load_plant
+
+    data = yaml.safe_load(plant_file.read_text(encoding="utf-8"))
+    operators = [a for a in (data.get("agents") or {}).values() if isinstance(a, dict) and a.get("role") == "operator"]
+    if not operators:
+        raise SystemExit(f"{plant_file}: no operator agent to set history_from on")
+    for agent in operators:
+        agent["history_from"] = history_from
+    out.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True), encoding="utf-8")
+    load_plant(out)
+    return out
 
 
 def vars_of(args) -> dict:

@@ -16,6 +16,7 @@ import yaml
 from shopfloor.finetune import adapt as adapt_mod
 from shopfloor.finetune.adapt import STAGES, AdaptConfig, Adapter, AdaptError, set_default_model
 from shopfloor.plant.loader import load_plant
+from shopfloor.prompts import PromptRenderer
 
 from .conftest import ROOT
 
@@ -193,3 +194,88 @@ def test_adapt_end_to_end_on_the_real_model(tmp_path):
     assert {row["model"] for row in card["evaluation"]} == main
     assert report["stages"]["install"]["installed"] in (True, False)
     assert adapt_mod.STATE_FILE in {p.name for p in (tmp_path / "work").iterdir()}
+
+
+def _start_model(tmp_path, monkeypatch, options):
+    """A models folder holding a start model ``g`` whose card says the layout it was trained for."""
+    models = tmp_path / "start_models"
+    (models / "g").mkdir(parents=True)
+    (models / "g" / "adapter.gguf").write_bytes(b"")
+    (models / "g" / "card.json").write_text(json.dumps({"data": {"operator_options": options}}))
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(models))
+    return "local/gemma3-270m+g"
+
+
+def test_a_start_models_prompt_layout_is_trained_evaluated_and_installed_with_it(tmp_path, monkeypatch):
+    """A start model trained with ``--sop-calls`` (its card's ``data.operator_options``) is
+    adapted in that layout: the plant every stage renders has it, training gets it, and the
+    install writes it onto the plant file's operators beside the new default model."""
+    plant = _plant_copy(tmp_path)
+    start = _start_model(tmp_path, monkeypatch, {"sop_calls": True})
+    a = Adapter(AdaptConfig(plant=plant, start=start, name="lab-adapted", work=tmp_path / "work"), log=lambda m: None)
+    ops = [aid for aid, ag in a.loaded.plant.agents.items() if ag.role == "operator"]
+    assert len(ops) == 5 and all(a.loaded.plant.agents[o].sop_calls for o in ops)
+    assert " -> " in PromptRenderer(a.loaded).operator(ops[0], [])  # each SOP step's call after its text
+    seen = {}
+
+    def fake_finetune_main(datasets, plant_file, **kw):
+        seen.update(kw)
+        return {"data": {"train": {"examples": 1}}, "wall_seconds": {"train": 1.0}}
+
+    monkeypatch.setattr("shopfloor.finetune.main.finetune_main", fake_finetune_main)
+    a._finetune(["x"], None, "lab-adapted-r1")
+    assert seen["operator_options"] == {"sop_calls": True}
+
+    a.repo_models = tmp_path / "repo_models"
+    (a.models / "lab-adapted").mkdir(parents=True)
+    (a.models / "lab-adapted" / "card.json").write_text("{}")
+    new = a.model_string("lab-adapted")
+    a.state.done["evaluate"] = {
+        "scores": {new: {"lenient": 0.95, "strict": 0.9}, start: {"lenient": 0.9, "strict": 0.8}}
+    }
+    before = plant.read_text()
+    got = a.stage_install()
+    assert got["installed"] and got["operator_options"] == {"sop_calls": True} and "sop_calls: True" in got["summary"]
+    installed = load_plant(plant).plant
+    assert all(installed.agents[o].sop_calls for o in ops)
+    assert installed.agents["manager"] == load_plant(ROOT / "plants" / "lab.yaml").plant.agents["manager"]
+    # Only the operators' lines and the default model's line changed; nothing was removed.
+    removed = set(before.splitlines()) - set(plant.read_text().splitlines())
+    assert all("role: operator" in ln or "<<: *operator" in ln or "default:" in ln for ln in removed), removed
+
+    # Set again, a flow mapping's value is replaced, not repeated.
+    count = plant.read_text().count("sop_calls")
+    adapt_mod.set_operator_options_in_file(plant, {"sop_calls": False})
+    assert plant.read_text().count("sop_calls") == count
+    assert not any(load_plant(plant).plant.agents[o].sop_calls for o in ops)
+
+    # A card naming an option no agent has is refused when the run is set up.
+    bad = _start_model(tmp_path / "bad", monkeypatch, {"sop_callz": True})
+    with pytest.raises(AdaptError, match="sop_callz"):
+        Adapter(AdaptConfig(plant=plant, start=bad, name="x", work=tmp_path / "w2"))
+
+
+def test_setting_operator_options_in_a_plant_file_keeps_the_rest_of_it(tmp_path):
+    # Block-style operator with comments (the sorter), then the value replaced, not repeated.
+    sorter = tmp_path / "sorter.yaml"
+    text = (ROOT / "plants" / "sorter.yaml").read_text()
+    sorter.write_text(text.replace("prompts: ../prompts", f"prompts: {ROOT / 'prompts'}"))
+    original = sorter.read_text()
+    assert adapt_mod.set_operator_options_in_file(sorter, {"sop_calls": True}) == {"sorter_operator": {}}
+    edited = sorter.read_text()
+    assert [ln for ln in edited.splitlines() if ln not in original.splitlines()] == ["    sop_calls: true"]
+    assert load_plant(sorter).plant.agents["sorter_operator"].sop_calls
+    assert adapt_mod.set_operator_options_in_file(sorter, {"sop_calls": False}) == {
+        "sorter_operator": {"sop_calls": True}
+    }
+    assert (
+        sorter.read_text().count("sop_calls") == 1 and not load_plant(sorter).plant.agents["sorter_operator"].sop_calls
+    )
+    # An operator written as a flow mapping over several lines cannot be edited line by line:
+    # a clear error, and the file as it was.
+    odd = tmp_path / "odd.yaml"
+    odd.write_text("plant: {name: x}\nmodules: {}\nagents:\n  op: {role: operator,\n    module: m}\n")
+    kept = odd.read_text()
+    with pytest.raises(AdaptError, match="by hand"):
+        adapt_mod.set_operator_options_in_file(odd, {"sop_calls": True})
+    assert odd.read_text() == kept

@@ -116,3 +116,24 @@ def test_sort_mix_sorts_a_sort_plants_conditional_decisions_by_branch(tmp_path):
         assert c.expected == f"{fn}('{divert if kind == 'divert' else passed}')"
         earlier = [e.data["call"] for e in c.point.history if str(e.data.get("call", "")).startswith(fn + "(")]
         assert (kind == "after_divert") == (bool(earlier) and earlier[-1] == f"{fn}('{divert}')")
+
+    # --history-from task: the mix names a copy of the plant whose operators show events from the
+    # newest task on, so a later object's prompt no longer shows the earlier object's decision.
+    args = [str(data), "--out", str(tmp_path / "mix_task"), "--divert", "2", "--pass", "2", "--other", "1"]
+    assert mix.main([*args, "--history-from", "task"]) == 0
+    out = tmp_path / "mix_task" / "sort_3"
+    copy = dataset_plant_file(out)
+    assert copy == (out / "plant.yaml").resolve() and copy != pf.resolve()
+    loaded, original = load_plant(copy), load_plant(pf)
+    ops = [aid for aid, a in loaded.plant.agents.items() if a.role == "operator"]
+    assert ops and all(loaded.plant.agents[a].history_from == "task" for a in ops)
+    assert all(original.plant.agents[a].history_from == "all" for a in ops)
+    assert loaded.plant.modules.keys() == original.plant.modules.keys()
+    _, suites = read_dataset(out)
+    cut = 0
+    for c in (c for cs in suites.values() for c in cs):
+        events = c.point.history + c.point.new
+        window = loaded.plant.agent_window(ops[0], events)
+        assert window[0].rule in loaded.plant.modules[loaded.plant.agents[ops[0]].module].task_rules
+        cut += len(window) < len(original.plant.agent_window(ops[0], events))
+    assert cut, "some decision had an earlier task's events, which the window leaves out"

@@ -19,6 +19,11 @@ from the first stage not done; a stage cut off part-way runs again from its star
 7. ``install``: the new model is copied into ``models/`` and set as the plant's default
    model (``models: default:``) only if it beats the start model on that split.
 
+A start model trained for a prompt layout (its card's ``data.operator_options``, e.g.
+``sop_calls: true`` from ``shopfloor finetune --sop-calls``) is adapted in that layout: every
+stage renders the plant's operators with those options, the new model's card records them, and
+``install`` writes them onto the plant file's operators with the model.
+
 Time: every stage reports progress on stderr, and after each one the time left is estimated
 from the rates measured so far in this run (scenarios per second, seconds per training
 example, per evaluated case), with defaults measured on two CPU cores before a rate is known.
@@ -163,6 +168,101 @@ MIN_TEST_CASES = 20
 MIN_SOP_PER_SCENARIO = 6
 
 
+def start_operator_options(start_dir: Path | None) -> dict:
+    """The operator options a start model was trained for (its card's ``data.operator_options``)."""
+    card = start_dir / "card.json" if start_dir is not None else None
+    if card is None or not card.is_file():
+        return {}
+    try:
+        options = json.loads(card.read_text(encoding="utf-8")).get("data", {}).get("operator_options") or {}
+    except (json.JSONDecodeError, AttributeError) as exc:
+        raise AdaptError(f"start model card {card}: {exc}") from None
+    if not isinstance(options, dict):
+        raise AdaptError(f"start model card {card}: data.operator_options must be a mapping, got {options!r}")
+    return options
+
+
+def _yaml_scalar(value) -> str:
+    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+
+
+def _indent(line: str) -> int:
+    return len(line) - len(line.lstrip())
+
+
+def set_operator_options_in_file(plant_file: Path, options: dict) -> dict[str, dict]:
+    """Set ``options`` on every operator agent of a plant file, keeping the rest of the text
+    (comments, order, anchors) as it is; returns, per operator, the values it had before.
+
+    An agent written as a block gets a line per option (or its line replaced); one written as a
+    one-line flow mapping (``name: {role: operator, ...}``, also on the line after an anchor)
+    gets ``, key: value`` before its closing brace (or its value replaced). The result is
+    checked by loading it; where that fails the file is left as it was and :class:`AdaptError`
+    says what to add by hand."""
+    if not options:
+        return {}
+    text = Path(plant_file).read_text(encoding="utf-8")
+    raw = yaml.safe_load(text)
+    agents: dict = (raw.get("agents") if isinstance(raw, dict) else None) or {}
+    operators = [a for a, v in agents.items() if isinstance(v, dict) and v.get("role") == "operator"]
+    before = {a: {k: agents[a][k] for k in options if k in agents[a]} for a in operators}
+    lines = text.splitlines(keepends=True)
+    top = next((i for i, ln in enumerate(lines) if re.match(r"^agents:\s*(#.*)?$", ln)), None)
+    if top is None or not operators:
+        return before
+    end = next((i for i in range(top + 1, len(lines)) if re.match(r"^[^\s#]", lines[i])), len(lines))
+    inserts: list[tuple[int, str]] = []  # (line index, text inserted before it)
+    for aid in operators:
+        head = next((i for i in range(top + 1, end) if re.match(rf"^\s+{re.escape(aid)}:(\s|$)", lines[i])), None)
+        if head is None:
+            continue
+        stop = next(
+            (i for i in range(head + 1, end) if lines[i].strip() and _indent(lines[i]) <= _indent(lines[head])), end
+        )
+        body = [i for i in range(head + 1, stop) if lines[i].strip() and not lines[i].lstrip().startswith("#")]
+        value = re.sub(r"^\s+\S+:\s*(&\S+\s*)?", "", lines[head].split("#", 1)[0]).strip()
+        flow = head if value.startswith("{") else (body[0] if not value and len(body) == 1 else None)
+        if flow is not None:
+            line = lines[flow].rstrip("\n")
+            for key, v in options.items():
+                pattern = rf"([{{,]\s*){re.escape(key)}:\s*[^,}}]*"
+                if re.search(pattern, line):
+                    setting = f"{key}: {_yaml_scalar(v)}".replace("\\", "\\\\")
+                    line = re.sub(pattern, r"\g<1>" + setting, line, count=1)
+                else:
+                    cut = line.rfind("}")
+                    line = f"{line[:cut]}, {key}: {_yaml_scalar(v)}{line[cut:]}" if cut >= 0 else line
+            lines[flow] = line + "\n"
+            continue
+        if not body:
+            continue
+        indent = lines[body[0]][: _indent(lines[body[0]])]
+        for key, v in options.items():
+            have = next((i for i in body if re.match(rf"^{re.escape(indent)}{re.escape(key)}:", lines[i])), None)
+            if have is not None:
+                lines[have] = f"{indent}{key}: {_yaml_scalar(v)}\n"
+            else:
+                inserts.append((body[-1] + 1, f"{indent}{key}: {_yaml_scalar(v)}\n"))
+    for at, line in sorted(inserts, key=lambda e: e[0], reverse=True):
+        lines.insert(at, line)
+    edited = "".join(lines)
+    try:
+        check = yaml.safe_load(edited)
+        ok = all(all(check["agents"][a].get(k) == v for k, v in options.items()) for a in operators) and {
+            k: v for k, v in check.items() if k != "agents"
+        } == {k: v for k, v in raw.items() if k != "agents"}
+    except (yaml.YAMLError, KeyError, TypeError, AttributeError):
+        ok = False
+    if not ok:
+        wanted = ", ".join(f"{k}: {_yaml_scalar(v)}" for k, v in options.items())
+        raise AdaptError(
+            f"{plant_file}: could not set {wanted} on its operators ({', '.join(operators)}); the file is left as "
+            "it was: add it to each operator agent by hand"
+        )
+    Path(plant_file).write_text(edited, encoding="utf-8")
+    return before
+
+
 def _fmt(seconds: float) -> str:
     seconds = max(0, int(seconds))
     return f"{seconds // 60} min {seconds % 60:02d} s" if seconds >= 60 else f"{seconds} s"
@@ -184,6 +284,13 @@ class Adapter:
         if self.start_dir is not None and not (self.start_dir / "adapter.gguf").is_file():
             raise AdaptError(f"start model {config.start!r}: no adapter at {self.start_dir / 'adapter.gguf'}")
         self.repo_models = models_dir()
+        # The prompt layout the start model was trained for: every stage renders it.
+        self.operator_options = start_operator_options(self.start_dir)
+        if self.operator_options:
+            try:
+                self.loaded.plant.set_operator_options(**self.operator_options)
+            except ValueError as exc:
+                raise AdaptError(f"start model {config.start!r}: {exc}") from None
         self.state = AdaptState.load(self.work, config.key(), restart)
         self.t0 = time.monotonic()
 
@@ -381,6 +488,7 @@ class Adapter:
             grad_accum=4,
             init_adapter=init,
             validation_limit=16,
+            operator_options=self.operator_options or None,
             log=lambda m: self.log(f"  {m}"),
         )
         n = card["data"]["train"]["examples"] * c.epochs
@@ -569,12 +677,22 @@ class Adapter:
         target = self.repo_models / c.name
         shutil.rmtree(target, ignore_errors=True)
         shutil.copytree(self.models / c.name, target, ignore=shutil.ignore_patterns("peft"))
-        before = set_default_model(Path(c.plant), self.model_string(c.name))
+        original = Path(c.plant).read_text(encoding="utf-8")
+        layout = set_operator_options_in_file(Path(c.plant), self.operator_options)
+        try:
+            before = set_default_model(Path(c.plant), self.model_string(c.name))
+        except AdaptError:
+            Path(c.plant).write_text(original, encoding="utf-8")  # the layout without its model: neither
+            raise
+        options = ", ".join(f"{k}: {v}" for k, v in self.operator_options.items())
         return {
             "installed": True,
             "model_dir": str(target),
             "previous_default": before,
-            "summary": f"installed {target}; {c.plant} models: default: {self.model_string(c.name)} (was {before or '-'})",
+            "operator_options": self.operator_options,
+            "previous_operator_options": layout,
+            "summary": f"installed {target}; {c.plant} models: default: {self.model_string(c.name)} (was {before or '-'})"
+            + (f"; its operators set {options}" if options else ""),
         }
 
 
