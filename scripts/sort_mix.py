@@ -160,6 +160,10 @@ def with_history_from(plant_file: Path, out: Path, history_from: str) -> Path:
         raise SystemExit(f"{plant_file}: no operator agent to set history_from on")
     for agent in operators:
         agent["history_from"] = history_from
+    meta = data.get("plant") or {}
+    if isinstance(meta.get("prompts"), str) and not Path(meta["prompts"]).is_absolute():
+        # a path relative to the plant file: the same folder, seen from the copy
+        meta["prompts"] = os.path.relpath((plant_file.parent / meta["prompts"]).resolve(), out.parent.resolve())
     out.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True), encoding="utf-8")
     load_plant(out)
     return out

@@ -119,9 +119,10 @@ def test_sort_mix_sorts_a_sort_plants_conditional_decisions_by_branch(tmp_path):
 
     # --history-from task: the mix names a copy of the plant whose operators show events from the
     # newest task on, so a later object's prompt no longer shows the earlier object's decision.
-    args = [str(data), "--out", str(tmp_path / "mix_task"), "--divert", "2", "--pass", "2", "--other", "1"]
+    # (one level deeper than the plant: the copy's relative prompts folder is the same folder)
+    args = [str(data), "--out", str(tmp_path / "runs" / "mix_task"), "--divert", "2", "--pass", "2", "--other", "1"]
     assert mix.main([*args, "--history-from", "task"]) == 0
-    out = tmp_path / "mix_task" / "sort_3"
+    out = tmp_path / "runs" / "mix_task" / "sort_3"
     copy = dataset_plant_file(out)
     assert copy == (out / "plant.yaml").resolve() and copy != pf.resolve()
     loaded, original = load_plant(copy), load_plant(pf)
