@@ -19,6 +19,34 @@ def test_validate_ok_for_every_plant():
     assert result.output.count("ok: ") == len(PLANTS)
 
 
+def test_validate_warns_where_an_operator_renders_another_layout_than_its_model_was_trained_on(
+    tmp_path, monkeypatch
+):
+    """A model trained with ``--sop-calls`` (its card's ``data.operator_options``) on an operator
+    that does not set ``sop_calls``: the plant is valid, and validate says what to set."""
+    from shopfloor.llm.catalog import layout_mismatch
+    from shopfloor.plant.loader import load_plant
+
+    models = tmp_path / "models"
+    (models / "g").mkdir(parents=True)
+    (models / "g" / "card.json").write_text(json.dumps({"data": {"operator_options": {"sop_calls": True}}}))
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(models))
+    text = (ROOT / "plants" / "sorter.yaml").read_text().replace("prompts: ../prompts", f"prompts: {ROOT / 'prompts'}")
+    plant = tmp_path / "sorter.yaml"
+    plant.write_text(text.replace("    model: default\n", "    model: local/gemma3-270m+g\n", 1))
+    result = runner.invoke(app, ["validate", str(plant)])
+    assert result.exit_code == 0 and "ok: " in result.output, result.output
+    assert "warning: " in result.output and "'sorter_operator'" in result.output
+    assert "Set sop_calls: true on the agent" in result.output
+    loaded = load_plant(plant)
+    assert layout_mismatch(loaded.plant, "dispatcher") is None  # not an operator
+    loaded.plant.set_operator_options(sop_calls=True)
+    assert layout_mismatch(loaded.plant, "sorter_operator") is None
+    # The committed plants and models agree.
+    monkeypatch.delenv("SHOPFLOOR_MODELS_DIR")
+    assert "warning" not in runner.invoke(app, ["validate", *map(str, PLANTS)]).output
+
+
 def test_validate_broken_plant_is_one_line_per_problem_and_exit_1(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("plant: {name: x}\nmodules:\n  m: {name: M, role: r, componets: []}\n")

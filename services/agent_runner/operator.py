@@ -31,6 +31,7 @@ from shopfloor.gateway import SILENT_NOTICES
 from shopfloor.hashing import digest
 from shopfloor.llm.answer import AnswerError, BoundAnswer, parse_decision
 from shopfloor.llm.backend import ModelBackend, ModelRequest
+from shopfloor.llm.catalog import layout_mismatch
 from shopfloor.plant.loader import LoadedPlant
 from shopfloor.plant.models import Module
 from shopfloor.prompts import PromptRenderer, current_task
@@ -85,6 +86,9 @@ class OperatorAgent:
         self.module_id = self.agent.module
         self.module = loaded.plant.modules[self.module_id]
         self.model = loaded.plant.resolve_model(self.agent.model)
+        mismatch = layout_mismatch(loaded.plant, agent_id)
+        if mismatch:
+            log.warning("%s", mismatch)
         #: The model that gave the last answer (the backend's own, under an override).
         self.answered_by = self.model
         self.backend = backend

@@ -30,6 +30,10 @@ def validate(plants: list[Path] = typer.Argument(..., help="Plant YAML files to 
                 typer.echo(f"error: {p}", err=True)
             continue
         p = lp.plant
+        from shopfloor.llm.catalog import layout_mismatches
+
+        for line in layout_mismatches(p):
+            typer.echo(f"warning: {path}: {line}", err=True)
         typer.echo(
             f"ok: {path}: plant {p.name!r}, {len(p.modules)} modules, "
             f"{sum(len(m.functions) for m in p.modules.values())} functions, "

@@ -16,8 +16,12 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from shopfloor.registry import Registry, UnknownName, did_you_mean
+
+if TYPE_CHECKING:
+    from shopfloor.plant.models import Plant
 
 #: Directory of trained models; ``SHOPFLOOR_MODELS_DIR`` overrides it.
 MODELS_ENV = "SHOPFLOOR_MODELS_DIR"
@@ -110,6 +114,45 @@ def read_card(name: str) -> dict:
     if not path.is_file():
         return {}
     return json.loads(path.read_text(encoding="utf-8"))
+
+
+def trained_layout(name: str) -> dict:
+    """The operator options a trained model's prompts were rendered with (its card's
+    ``data.operator_options``, e.g. ``{"sop_calls": True}``); {} when it records none."""
+    options = read_card(name).get("data", {}).get("operator_options") or {}
+    return dict(options) if isinstance(options, dict) else {}
+
+
+def layout_mismatch(plant: Plant, agent_id: str) -> str | None:
+    """Where operator ``agent_id``'s embedded model was trained on a prompt layout the agent does
+    not render (the card's ``data.operator_options`` against the agent's own fields), what to
+    set; such an agent runs, but shows its model prompts it was not trained on. Else None."""
+    agent = plant.agents.get(agent_id)
+    if agent is None or agent.role != "operator":
+        return None
+    model = plant.resolve_model(agent.model)
+    if not model.startswith("local/"):
+        return None
+    try:
+        _, name = split_model_name(model)
+    except ValueError:
+        return None
+    if name is None or not _NAME.match(name) or not (models_dir() / name).is_dir():
+        return None
+    differ = {k: v for k, v in trained_layout(name).items() if getattr(agent, k, v) != v}
+    if not differ:
+        return None
+    wanted = ", ".join(f"{k}: {json.dumps(v)}" for k, v in differ.items())
+    shown = ", ".join(f"{k}: {json.dumps(getattr(agent, k))}" for k in differ)
+    return (
+        f"agent {agent_id!r} runs {model}, trained on prompts with {wanted}; the agent renders {shown}. "
+        f"Set {wanted} on the agent in the plant file"
+    )
+
+
+def layout_mismatches(plant: Plant) -> list[str]:
+    """:func:`layout_mismatch` of every agent that has one."""
+    return [line for aid in plant.agents if (line := layout_mismatch(plant, aid))]
 
 
 @dataclass(frozen=True)
