@@ -19,9 +19,7 @@ def test_validate_ok_for_every_plant():
     assert result.output.count("ok: ") == len(PLANTS)
 
 
-def test_validate_warns_where_an_operator_renders_another_layout_than_its_model_was_trained_on(
-    tmp_path, monkeypatch
-):
+def test_validate_warns_where_an_operator_renders_another_layout_than_its_model_was_trained_on(tmp_path, monkeypatch):
     """A model trained with ``--sop-calls`` (its card's ``data.operator_options``) on an operator
     that does not set ``sop_calls``: the plant is valid, and validate says what to set."""
     from shopfloor.llm.catalog import layout_mismatch
