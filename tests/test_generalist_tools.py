@@ -138,3 +138,25 @@ def test_sort_mix_sorts_a_sort_plants_conditional_decisions_by_branch(tmp_path):
         assert window[0].rule in loaded.plant.modules[loaded.plant.agents[ops[0]].module].task_rules
         cut += len(window) < len(original.plant.agent_window(ops[0], events))
     assert cut, "some decision had an earlier task's events, which the window leaves out"
+
+
+def test_eval_diff_pairs_cases_by_id_and_counts_fixed_and_broken(tmp_path, capsys):
+    d = _script(ROOT / "benchmarks" / "eval_diff.py")
+
+    def report(model, rows):
+        cases = [{"id": i, "expected": e, "got": g, "lenient": e == g, "reason": "r"} for i, e, g in rows]
+        return {"models": [model], "groups": {"divert": {model: [{"cases": cases}]}}}
+
+    before = report("a", [("1", "x()", "x()"), ("2", "y()", "x()"), ("3", "z()", "z()"), ("4", "w()", "w()")])
+    after = report("b", [("1", "x()", "y()"), ("2", "y()", "y()"), ("3", "z()", "z()"), ("5", "v()", "v()")])
+    (tmp_path / "a.json").write_text(json.dumps(before))
+    (tmp_path / "b.json").write_text(json.dumps(after))
+    assert d.main([str(tmp_path / "a.json"), str(tmp_path / "b.json"), "--json", str(tmp_path / "d.json")]) == 0
+    g = json.loads((tmp_path / "d.json").read_text())["groups"]["divert"]
+    assert (g["n"], g["unpaired"], g["fixed"], g["broken"]) == (3, 2, 1, 1)
+    assert g["before"] == g["after"] == 2 / 3
+    assert [(c["id"], c["change"], c["before"], c["after"]) for c in g["changed"]] == [
+        ("1", "broken", "x()", "y()"),
+        ("2", "fixed", "x()", "y()"),
+    ]
+    assert "+1 -1, 2 unpaired" in capsys.readouterr().out
