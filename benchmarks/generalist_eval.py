@@ -60,9 +60,29 @@ def selections(heldout: Path, dev: Path | None, other_limit: int, edited_limit: 
     return out
 
 
+def add_to_card(results: dict, folder: Path) -> None:
+    """Add the rows of ``folder``'s model (``models/NAME``: ``...+NAME``) to its card, one per
+    group, with the prompt layout and decoding the report was measured with."""
+    from shopfloor.finetune.card import add_evaluation
+
+    how = (
+        f"history_from {results.get('history_from')}, sop_calls {results.get('sop_calls')}, "
+        f"command_branches {results.get('command_branches')}"
+    )
+    for group, by_model in results["groups"].items():
+        for model, reports in by_model.items():
+            if not model.endswith("+" + folder.name):
+                continue
+            cases = [c for rep in reports for c in rep["cases"]]
+            merged = {"model": model, "dataset": f"held-out group {group} ({how})", **summarize(cases), "cases": cases}
+            selection = {"dataset": f"group {group} ({how})", "split": None, "tags": {}, "grammar": True}
+            add_evaluation(folder, [merged], selection)
+    print(f"added to {folder / 'card.md'}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("-m", "--model", action="append", required=True)
+    ap.add_argument("-m", "--model", action="append", default=[])
     ap.add_argument("--heldout", type=Path, default=ROOT / "datasets" / "heldout")
     ap.add_argument("--dev", type=Path, default=ROOT.parent / "shared" / "benchmarks" / "paper_dev.jsonl")
     ap.add_argument("--group", action="append", help="only these groups (repeatable)")
@@ -83,7 +103,19 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="every operator's prompt shows each SOP step's call after its text (agent option sop_calls)",
     )
+    ap.add_argument(
+        "--report",
+        type=Path,
+        help="a --json report written before: add its rows to the --card folders, evaluate nothing",
+    )
     args = ap.parse_args(argv)
+    if args.report:
+        saved = json.loads(args.report.read_text(encoding="utf-8"))
+        for folder in args.card:
+            add_to_card(saved, folder)
+        return 0
+    if not args.model:
+        ap.error("-m/--model is required (or --report with --card)")
     rows = selections(args.heldout, args.dev, args.other_limit, args.edited_limit, args.seed)
     override: dict = {"history_from": args.history_from} if args.history_from else {}
     if args.sop_calls:
@@ -137,18 +169,7 @@ def main(argv: list[str] | None = None) -> int:
             )
     results["summary"] = summary
     for folder in args.card:
-        from shopfloor.finetune.card import add_evaluation
-
-        for group, by_model in results["groups"].items():
-            for model, reports in by_model.items():
-                if not model.endswith("+" + folder.name):
-                    continue
-                cases = [c for rep in reports for c in rep["cases"]]
-                merged = {"model": model, "dataset": f"held-out group {group}", **summarize(cases), "cases": cases}
-                add_evaluation(
-                    folder, [merged], {"dataset": f"group {group}", "split": None, "tags": {}, "grammar": True}
-                )
-        print(f"added to {folder / 'card.md'}")
+        add_to_card(results, folder)
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(results, indent=2, ensure_ascii=False, default=str) + "\n")
