@@ -476,6 +476,28 @@ def _holds_json_object(text: str) -> bool:
         return False
 
 
+class _GrammarCheck:
+    """Whether a grammar sampler lets one token come next: the token is offered alone to the
+    sampler, never accepted (llama.cpp aborts on accepting a token the grammar rejects). One
+    token array, allocated once and reused: this runs for every candidate token of every step.
+    Not thread-safe: a model's decoding holds its lock."""
+
+    def __init__(self) -> None:
+        import llama_cpp
+
+        self._apply = llama_cpp.llama_sampler_apply
+        self._one = (llama_cpp.llama_token_data * 1)()
+        self._arr = llama_cpp.llama_token_data_array(data=self._one, size=1, selected=-1, sorted=False)
+        self._ref = ctypes.byref(self._arr)
+
+    def __call__(self, smpl, token: int) -> bool:
+        one, arr = self._one, self._arr
+        one[0].id, one[0].logit, one[0].p = token, 0.0, 0.0
+        arr.size, arr.selected, arr.sorted = 1, -1, False
+        self._apply(smpl, self._ref)
+        return math.isfinite(one[0].logit)
+
+
 class LocalModel:
     """One llama.cpp model with per-prefix KV states. Use :func:`local_model` to get one."""
 
@@ -491,6 +513,7 @@ class LocalModel:
         self._states: OrderedDict[str, _PrefixState] = OrderedDict()
         self._prefix_tokens: OrderedDict[str, list[int]] = OrderedDict()
         self._grammars_ok: set[str] = set()
+        self._check: _GrammarCheck | None = None  # made on first use (it needs llama_cpp)
         self.load_s: float | None = None
         self.full_grammar_passes = 0  # decoding steps where no likely token fitted the grammar
         #: speculative greedy decoding: verification batches, tokens drafted, drafts accepted
@@ -603,18 +626,11 @@ class LocalModel:
             llm = self.llama
             smpl = llama_cpp.llama_sampler_init_grammar(llm._model.vocab, gbnf.encode("utf-8"), b"root")
             try:
-
-                def allowed(token: int) -> bool:
-                    data = (llama_cpp.llama_token_data * 1)(llama_cpp.llama_token_data(token, 0.0, 0.0))
-                    arr = llama_cpp.llama_token_data_array(data=data, size=1, selected=-1, sorted=False)
-                    llama_cpp.llama_sampler_apply(smpl, ctypes.byref(arr))
-                    return math.isfinite(data[0].logit)
-
                 for token in llm.tokenize(text.encode("utf-8"), add_bos=False, special=False):
-                    if not allowed(token):
+                    if not self._fits(smpl, token):
                         return False
                     llama_cpp.llama_sampler_accept(smpl, token)
-                return allowed(llm.token_eos())
+                return self._fits(smpl, llm.token_eos())
             finally:
                 llama_cpp.llama_sampler_free(smpl)
 
@@ -906,16 +922,10 @@ class LocalModel:
             smpl = llama_cpp.llama_sampler_init_grammar(vocab, grammar.encode("utf-8"), b"root")
             if not smpl:
                 raise GrammarError("llama.cpp rejected the grammar")
-        one = (llama_cpp.llama_token_data * 1)()
-        one_arr = llama_cpp.llama_token_data_array(data=one, size=1, selected=-1, sorted=False)
+        check = self._grammar_check()
 
         def allowed(token: int) -> bool:
-            if smpl is None:
-                return True
-            one[0].id, one[0].logit, one[0].p = token, 0.0, 0.0
-            one_arr.size, one_arr.selected, one_arr.sorted = 1, -1, False
-            llama_cpp.llama_sampler_apply(smpl, ctypes.byref(one_arr))
-            return math.isfinite(one[0].logit)
+            return smpl is None or check(smpl, token)
 
         def choose(ids, logits_of) -> int:
             if temperature <= 0:
@@ -1032,16 +1042,14 @@ class LocalModel:
                 llama_cpp.llama_sampler_free(smpl)
         return text, len(out), finish
 
-    @staticmethod
-    def _fits(smpl, token: int) -> bool:
+    def _fits(self, smpl, token: int) -> bool:
         """Whether grammar sampler ``smpl`` lets ``token`` come next."""
-        import llama_cpp
+        return self._grammar_check()(smpl, token)
 
-        one = (llama_cpp.llama_token_data * 1)()
-        one[0].id, one[0].logit, one[0].p = token, 0.0, 0.0
-        arr = llama_cpp.llama_token_data_array(data=one, size=1, selected=-1, sorted=False)
-        llama_cpp.llama_sampler_apply(smpl, ctypes.byref(arr))
-        return math.isfinite(one[0].logit)
+    def _grammar_check(self) -> _GrammarCheck:
+        if self._check is None:
+            self._check = _GrammarCheck()
+        return self._check
 
     def _best_command(self, smpl, eos: int, head: str, room: int, top_k_of: int, scan: int = 64) -> list[int]:
         """The tokens of the command the model scores highest, accepted in ``smpl``; the KV cache
@@ -1146,14 +1154,10 @@ class LocalModel:
         t0 = time.perf_counter()
         probe = self._probe_tokens()
         clone = llama_cpp.llama_sampler_clone(smpl)
-        one = (llama_cpp.llama_token_data * 1)()
-        arr = llama_cpp.llama_token_data_array(data=one, size=1, selected=-1, sorted=False)
+        check = self._grammar_check()
 
         def fits(token: int) -> bool:
-            one[0].id, one[0].logit, one[0].p = token, 0.0, 0.0
-            arr.size, arr.selected, arr.sorted = 1, -1, False
-            llama_cpp.llama_sampler_apply(clone, ctypes.byref(arr))
-            return math.isfinite(one[0].logit)
+            return check(clone, token)
 
         chars: list[str] = []
         complete = False
