@@ -279,3 +279,9 @@ def test_setting_operator_options_in_a_plant_file_keeps_the_rest_of_it(tmp_path)
     with pytest.raises(AdaptError, match="by hand"):
         adapt_mod.set_operator_options_in_file(odd, {"sop_calls": True})
     assert odd.read_text() == kept
+    flow = tmp_path / "flow.yaml"
+    flow.write_text("plant: {name: x}\nmodules: {}\nagents: {op: {role: operator, module: m}}\n")
+    kept = flow.read_text()
+    with pytest.raises(AdaptError, match="by hand"):
+        adapt_mod.set_operator_options_in_file(flow, {"sop_calls": True})
+    assert flow.read_text() == kept

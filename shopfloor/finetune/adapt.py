@@ -208,8 +208,14 @@ def set_operator_options_in_file(plant_file: Path, options: dict) -> dict[str, d
     before = {a: {k: agents[a][k] for k in options if k in agents[a]} for a in operators}
     lines = text.splitlines(keepends=True)
     top = next((i for i, ln in enumerate(lines) if re.match(r"^agents:\s*(#.*)?$", ln)), None)
-    if top is None or not operators:
+    if not operators:
         return before
+    if top is None:
+        raise AdaptError(
+            f"{plant_file}: its agents are not a block (`agents:` on a line of its own); set "
+            + ", ".join(f"{k}: {_yaml_scalar(v)}" for k, v in options.items())
+            + " on each operator agent by hand"
+        )
     end = next((i for i in range(top + 1, len(lines)) if re.match(r"^[^\s#]", lines[i])), len(lines))
     inserts: list[tuple[int, str]] = []  # (line index, text inserted before it)
     for aid in operators:
