@@ -271,17 +271,15 @@ def test_setting_operator_options_in_a_plant_file_keeps_the_rest_of_it(tmp_path)
     assert (
         sorter.read_text().count("sop_calls") == 1 and not load_plant(sorter).plant.agents["sorter_operator"].sop_calls
     )
-    # An operator written as a flow mapping over several lines cannot be edited line by line:
-    # a clear error, and the file as it was.
-    odd = tmp_path / "odd.yaml"
-    odd.write_text("plant: {name: x}\nmodules: {}\nagents:\n  op: {role: operator,\n    module: m}\n")
-    kept = odd.read_text()
-    with pytest.raises(AdaptError, match="by hand"):
-        adapt_mod.set_operator_options_in_file(odd, {"sop_calls": True})
-    assert odd.read_text() == kept
-    flow = tmp_path / "flow.yaml"
-    flow.write_text("plant: {name: x}\nmodules: {}\nagents: {op: {role: operator, module: m}}\n")
-    kept = flow.read_text()
-    with pytest.raises(AdaptError, match="by hand"):
-        adapt_mod.set_operator_options_in_file(flow, {"sop_calls": True})
-    assert flow.read_text() == kept
+    # An operator written as a flow mapping over several lines, or agents written as one flow
+    # mapping, cannot be edited line by line: a clear error, and the file as it was.
+    for name, agents in [
+        ("odd", "agents:\n  op: {role: operator,\n    module: m}\n"),
+        ("flow", "agents: {op: {role: operator, module: m}}\n"),
+    ]:
+        bad = tmp_path / f"{name}.yaml"
+        bad.write_text("plant: {name: x}\nmodules: {}\n" + agents)
+        kept = bad.read_text()
+        with pytest.raises(AdaptError, match="by hand"):
+            adapt_mod.set_operator_options_in_file(bad, {"sop_calls": True})
+        assert bad.read_text() == kept, name

@@ -43,7 +43,7 @@ from pathlib import Path
 import yaml
 
 from shopfloor.hashing import digest
-from shopfloor.llm.catalog import check_name, models_dir, split_model_name
+from shopfloor.llm.catalog import check_name, models_dir, split_model_name, trained_layout
 from shopfloor.plant.loader import LoadedPlant, load_plant
 
 STAGES = ("spec", "data", "train", "onpolicy", "retrain", "evaluate", "install")
@@ -168,20 +168,6 @@ MIN_TEST_CASES = 20
 MIN_SOP_PER_SCENARIO = 6
 
 
-def start_operator_options(start_dir: Path | None) -> dict:
-    """The operator options a start model was trained for (its card's ``data.operator_options``)."""
-    card = start_dir / "card.json" if start_dir is not None else None
-    if card is None or not card.is_file():
-        return {}
-    try:
-        options = json.loads(card.read_text(encoding="utf-8")).get("data", {}).get("operator_options") or {}
-    except (json.JSONDecodeError, AttributeError) as exc:
-        raise AdaptError(f"start model card {card}: {exc}") from None
-    if not isinstance(options, dict):
-        raise AdaptError(f"start model card {card}: data.operator_options must be a mapping, got {options!r}")
-    return options
-
-
 def _yaml_scalar(value) -> str:
     return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
 
@@ -291,7 +277,7 @@ class Adapter:
             raise AdaptError(f"start model {config.start!r}: no adapter at {self.start_dir / 'adapter.gguf'}")
         self.repo_models = models_dir()
         # The prompt layout the start model was trained for: every stage renders it.
-        self.operator_options = start_operator_options(self.start_dir)
+        self.operator_options = trained_layout(start_name) if start_name else {}
         if self.operator_options:
             try:
                 self.loaded.plant.set_operator_options(**self.operator_options)
