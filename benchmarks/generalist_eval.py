@@ -67,7 +67,7 @@ def add_to_card(results: dict, folder: Path) -> None:
 
     how = (
         f"history_from {results.get('history_from')}, sop_calls {results.get('sop_calls')}, "
-        f"command_branches {results.get('command_branches')}"
+        f"latest_event {results.get('latest_event', False)}, command_branches {results.get('command_branches')}"
     )
     for group, by_model in results["groups"].items():
         for model, reports in by_model.items():
@@ -104,6 +104,11 @@ def main(argv: list[str] | None = None) -> int:
         help="every operator's prompt shows each SOP step's call after its text (agent option sop_calls)",
     )
     ap.add_argument(
+        "--latest-event",
+        action="store_true",
+        help="every operator's prompt names the newest event again after the log (agent option latest_event)",
+    )
+    ap.add_argument(
         "--report",
         type=Path,
         help="a --json report written before: add its rows to the --card folders, evaluate nothing",
@@ -120,12 +125,15 @@ def main(argv: list[str] | None = None) -> int:
     override: dict = {"history_from": args.history_from} if args.history_from else {}
     if args.sop_calls:
         override["sop_calls"] = True
+    if args.latest_event:
+        override["latest_event"] = True
     if override:
         for plant in {id(r["plant"]): r["plant"].plant for r in rows}.values():
             plant.set_operator_options(**override)
     results: dict = {"models": args.model, "load_avg_start": os.getloadavg(), "groups": {}}
     results["history_from"] = args.history_from or "as the plant files say"
     results["sop_calls"] = args.sop_calls
+    results["latest_event"] = args.latest_event
     results["command_branches"] = LocalSettings.from_env().command_branches
     if args.group:
         rows = [r for r in rows if r["group"] in args.group]

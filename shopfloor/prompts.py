@@ -11,6 +11,7 @@ import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import jinja2
 
@@ -197,14 +198,27 @@ def current_task(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
     return None
 
 
-def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> LatestEventHint:
-    """The task, the newest event that is not the log line of a call, and the SOP steps for it."""
-    module = loaded.plant.modules[module_id]
+def _matched(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> list[tuple[Event, Any, dict]]:
+    """Each event with the module's rule that reads it (None where none does) and its variables."""
     matcher = RuleMatcher(loaded, module_id)
     seen = []
     for e in _events_of(events):
         got = matcher.match(e.text)
         seen.append((e, got[0] if got else None, got[1] if got else {}))
+    return seen
+
+
+def latest_event(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> str | None:
+    """The text of the newest event that is not the log line of a call (None if there is none):
+    what operator option ``latest_event`` names again after the log."""
+    seen = _matched(loaded, module_id, events)
+    return next((e.text for e, r, _ in reversed(seen) if r is None or r.rule.trigger.kind != "call"), None)
+
+
+def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> LatestEventHint:
+    """The task, the newest event that is not the log line of a call, and the SOP steps for it."""
+    module = loaded.plant.modules[module_id]
+    seen = _matched(loaded, module_id, events)
     task = current_task(loaded, module_id, events)
     calls = [
         str(v.get("call", "")).split("(", 1)[0].strip()
@@ -328,7 +342,15 @@ class PromptRenderer:
         module_id, module = self._agent_module(agent_or_module)
         template = self.env.get_template(self._template_for(agent_or_module, "operator.j2"))
         agent = self.plant.agents.get(agent_or_module)
-        sop_calls = agent is not None and agent.role == "operator" and agent.sop_calls
+        operator = agent if agent is not None and agent.role == "operator" else None
+        hint_value = latest_event_hint(self.loaded, module_id, events) if level != "none" else None
+        latest = (
+            hint_value.event
+            if hint_value is not None
+            else latest_event(self.loaded, module_id, events)
+            if operator is not None and operator.latest_event
+            else None
+        )
         text = template.render(
             plant=self.plant,
             module=module,
@@ -337,9 +359,10 @@ class PromptRenderer:
             functions=module.functions,
             events_text=_SPLIT,
             retry_error=retry_error,
-            hint=latest_event_hint(self.loaded, module_id, events) if level != "none" else None,
+            hint=hint_value,
             hint_calls=level == "call",
-            sop_calls=sop_calls,
+            sop_calls=operator is not None and operator.sop_calls,
+            latest_event=latest,
             task=current_task(self.loaded, module_id, events if history is None else history),
             **effect_functions(module),
         )

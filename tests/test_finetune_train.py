@@ -299,10 +299,11 @@ def test_the_recipe_names_every_choice():
         grad_accum=4,
         holdout_fault="switch_stuck",
         init_adapter=Path("models/lab"),
-        sop_calls=True,
+        operator_options={"sop_calls": True, "latest_event": True},
     )
     for part in (
         "--sop-calls",
+        "--latest-event",
         "--dataset datasets/lab",
         "--epochs 1",
         "--lr 0.0001",

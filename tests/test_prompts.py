@@ -147,6 +147,37 @@ def test_sop_calls_shows_each_steps_call_after_its_text_and_is_off_by_default():
     assert f"- {first.text} -> {first.do}\n" in PromptRenderer(lab).operator(aid, [])
 
 
+LAB_LOG = """[Storage Station][Manager][12:04:23] task assigned: retrieve a 'white plastic cylinder' from the storage station.
+[Storage Station][System][12:04:23] BG56 detects a carrier at the infeed of conveyor C1.
+[Storage Station][Operator][12:04:45] Storage Station calls function: conveyor_1_run('forward', 13).
+[Storage Station][Operator][12:04:45] Conveyor C1 starts running for 13 seconds.
+[Storage Station][System][12:04:46] A carrier passes BG56.
+[Storage Station][Operator][12:04:47] Storage Station calls function: no_action()."""
+
+
+@pytest.mark.parametrize("template", ["operator.j2", "operator_compact.j2"])
+def test_latest_event_names_the_newest_event_after_the_log_and_is_off_by_default(template):
+    """``latest_event: true`` names the newest event again after the log, the log lines of calls
+    skipped; only the dynamic part changes (the KV-cached prefix stays), and without the option
+    the prompt is as before."""
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    lab.plant.set_operator_options(template=template)
+    aid = next(a for a, ag in lab.plant.agents.items() if ag.module == "storage_station")
+    plain_prefix, plain_rest = PromptRenderer(lab).operator_parts(aid, LAB_LOG)
+    assert "Latest event" not in plain_rest
+    lab.plant.set_operator_options(latest_event=True)
+    prefix, rest = PromptRenderer(lab).operator_parts(aid, LAB_LOG)
+    assert prefix == plain_prefix
+    assert rest.count("Latest event:") == 1
+    assert "Latest event: A carrier passes BG56.\n" in rest  # not the no_action() call line after it
+    assert rest.replace("Latest event: A carrier passes BG56.\n", "").replace("\n\n\n", "\n\n") == plain_rest
+    # Events parsed by rule (the runner's Event objects) give the same line.
+    assert PromptRenderer(lab).operator_parts(aid, parse_event_log(LAB_LOG))[1] == rest
+    # A log with only call lines, or none, names no event.
+    assert "Latest event" not in PromptRenderer(lab).operator_parts(aid, LAB_LOG.splitlines()[-1])[1]
+    assert "Latest event" not in PromptRenderer(lab).operator_parts(aid, [])[1]
+
+
 def test_operator_options_are_checked_by_name():
     lab = load_plant(ROOT / "plants" / "lab.yaml")
     with pytest.raises(ValueError, match="unknown operator option.*sop_call\\b"):

@@ -52,6 +52,12 @@ def finetune(
         help="Render every prompt with each SOP step's call after its text (operator option sop_calls); "
         "run the model on plants whose operators set sop_calls: true.",
     ),
+    latest_event: bool = typer.Option(
+        False,
+        "--latest-event",
+        help="Render every prompt with the newest event named again after the log (operator option "
+        "latest_event); run the model on plants whose operators set latest_event: true.",
+    ),
 ) -> None:
     """Fine-tune the embedded model on a dataset's train split (loss on the answer only),
     validate every epoch, convert the adapter to GGUF and write a card; the result runs
@@ -78,7 +84,8 @@ def finetune(
             threads=threads,
             precision=precision,
             oversample=oversample,
-            operator_options={"sop_calls": True} if sop_calls else None,
+            operator_options={k: True for k, on in (("sop_calls", sop_calls), ("latest_event", latest_event)) if on}
+            or None,
         )
     except (ImportError, ValueError, FileNotFoundError) as exc:
         fail(str(exc))

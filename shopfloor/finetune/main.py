@@ -460,7 +460,7 @@ def finetune_main(
         init_adapter=init_adapter,
         validation_limit=validation_limit,
         oversample=oversample,
-        sop_calls=bool((operator_options or {}).get("sop_calls")),
+        operator_options=operator_options,
     )
     write_card(out, card)
     return card
@@ -499,7 +499,7 @@ def recipe(
     init_adapter=None,
     validation_limit=None,
     oversample=None,
-    sop_calls=False,
+    operator_options=None,
 ) -> str:
     """The ``shopfloor finetune`` command line that trains this model again (the card's recipe)."""
     datasets = dataset if isinstance(dataset, (list, tuple)) else [dataset]
@@ -518,7 +518,7 @@ def recipe(
         f"--init-adapter {init_adapter}" if init_adapter else "",
         f"--validation-limit {validation_limit}" if validation_limit else "",
         f"--oversample {oversample}" if oversample else "",
-        "--sop-calls" if sop_calls else "",
+        *(f"--{k.replace('_', '-')}" for k, v in (operator_options or {}).items() if v is True),
         f"--seed {seed}",
         f"--device {device}",
         f"--out {out}",

@@ -419,6 +419,12 @@ class Agent(_Strict):
         "'...') after the step's text in the prompt: an operator that names the step in its reason "
         "then finds the call next to it, instead of matching the step's words to a function name.",
     )
+    latest_event: bool = Field(
+        False,
+        description="Name the newest event again after the event log ('Latest event: ...'; the log "
+        "lines of calls are skipped), where a small model attends most: the decision is about that "
+        "event, not an earlier one whose step was already done. Plant-neutral: no SOP lookup.",
+    )
     subscription: Subscription = Field(default_factory=Subscription)
     trigger_sources: list[Source] = Field(
         default_factory=lambda: ["System", "Manager", "Operator"],
