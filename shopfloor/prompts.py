@@ -208,11 +208,16 @@ def _matched(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> 
     return seen
 
 
+def _newest_not_call(seen: list[tuple[Event, Any, dict]]) -> tuple[Event, Any] | None:
+    """The newest of :func:`_matched`'s events that is not the log line of a call, with its rule."""
+    return next(((e, r) for e, r, _ in reversed(seen) if r is None or r.rule.trigger.kind != "call"), None)
+
+
 def latest_event(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> str | None:
     """The text of the newest event that is not the log line of a call (None if there is none):
     what operator option ``latest_event`` names again after the log."""
-    seen = _matched(loaded, module_id, events)
-    return next((e.text for e, r, _ in reversed(seen) if r is None or r.rule.trigger.kind != "call"), None)
+    newest = _newest_not_call(_matched(loaded, module_id, events))
+    return newest[0].text if newest else None
 
 
 def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> LatestEventHint:
@@ -225,7 +230,7 @@ def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] |
         for _, r, v in seen
         if r is not None and r.rule.trigger.kind == "call"
     ]
-    latest = next(((e, r) for e, r, _ in reversed(seen) if r is None or r.rule.trigger.kind != "call"), None)
+    latest = _newest_not_call(seen)
     if latest is None:
         return LatestEventHint(task, None)
     event, rule = latest
