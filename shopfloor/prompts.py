@@ -349,13 +349,12 @@ class PromptRenderer:
         agent = self.plant.agents.get(agent_or_module)
         operator = agent if agent is not None and agent.role == "operator" else None
         hint_value = latest_event_hint(self.loaded, module_id, events) if level != "none" else None
-        latest = (
-            hint_value.event
-            if hint_value is not None
-            else latest_event(self.loaded, module_id, events)
-            if operator is not None and operator.latest_event
-            else None
-        )
+        # The hint names its own event; without one, the layout option names the newest event.
+        latest: str | None = None
+        if hint_value is not None:
+            latest = hint_value.event
+        elif operator is not None and operator.latest_event:
+            latest = latest_event(self.loaded, module_id, events)
         text = template.render(
             plant=self.plant,
             module=module,
