@@ -60,6 +60,28 @@ def selections(heldout: Path, dev: Path | None, other_limit: int, edited_limit: 
     return out
 
 
+def selection_rows(train_dirs: list[Path], lab_limit: int, seed: int) -> list[dict]:
+    """The selection set, for choosing between models without looking at the held-out groups: the
+    test split (never trained on) of every dataset under ``train_dirs`` (the training plants), as
+    group ``select``, and ``lab_limit`` seeded cases of the lab's validation split, as ``select_lab``."""
+    out: list[dict] = []
+    for root in train_dirs:
+        for ds in sorted(p for p in Path(root).iterdir() if (p / "manifest.json").is_file()):
+            _, suites = read_dataset(ds)
+            cases = [c for name, cs in sorted(suites.items()) if split_of(name) == "test" for c in cs]
+            if cases:
+                plant = load_plant(dataset_plant_file(ds) or ROOT / "plants" / "lab.yaml")
+                out.append({"group": "select", "dataset": f"{ds} (split test)", "plant": plant, "cases": cases})
+    if lab_limit > 0:
+        _, suites = read_dataset(ROOT / "datasets" / "lab")
+        val = [c for name, cs in sorted(suites.items()) if split_of(name) == "validation" for c in cs]
+        random.Random(seed).shuffle(val)
+        lab = load_plant(ROOT / "plants" / "lab.yaml")
+        cases = sorted(val[:lab_limit], key=lambda c: c.id)
+        out.append({"group": "select_lab", "dataset": "datasets/lab (split validation)", "plant": lab, "cases": cases})
+    return out
+
+
 def add_to_card(results: dict, folder: Path) -> None:
     """Add the rows of ``folder``'s model (``models/NAME``: ``...+NAME``) to its card, one per
     group, with the prompt layout and decoding the report was measured with."""
@@ -109,6 +131,16 @@ def main(argv: list[str] | None = None) -> int:
         help="every operator's prompt names the newest event again after the log (agent option latest_event)",
     )
     ap.add_argument(
+        "--select",
+        type=Path,
+        action="append",
+        default=[],
+        help="also the selection groups: the test split of every dataset in this folder of training "
+        "datasets (group select) and --select-lab-limit cases of the lab's validation split (select_lab); "
+        "choose between models on these, then report the held-out groups",
+    )
+    ap.add_argument("--select-lab-limit", type=int, default=30)
+    ap.add_argument(
         "--report",
         type=Path,
         help="a --json report written before: add its rows to the --card folders, evaluate nothing",
@@ -122,6 +154,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.model:
         ap.error("-m/--model is required (or --report with --card)")
     rows = selections(args.heldout, args.dev, args.other_limit, args.edited_limit, args.seed)
+    if args.select:
+        rows += selection_rows(args.select, args.select_lab_limit, args.seed)
     override: dict = {"history_from": args.history_from} if args.history_from else {}
     if args.sop_calls:
         override["sop_calls"] = True

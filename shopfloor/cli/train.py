@@ -101,6 +101,31 @@ def finetune(
     )
 
 
+@app.command()
+def interpolate(
+    a: Path = typer.Argument(..., help="Model folder the line starts at (models/NAME)."),
+    b: Path = typer.Argument(..., help="Model folder it ends at (usually trained from A with --init-adapter)."),
+    weight: float = typer.Option(0.5, help="w in (1 - w) * A + w * B: 0 gives A, 1 gives B."),
+    out: Path = typer.Option(..., help="Output model folder (models/NAME to use it as local/<base>+NAME)."),
+    base: str = typer.Option("gemma3-270m", help="Embedded base model both were trained on."),
+) -> None:
+    """Interpolate two LoRA adapters of one base and prompt layout: the model whose weight changes are
+    (1 - w) * A + w * B, exactly (the adapters concatenated along the rank), written as a model folder
+    with its card. From a model to one trained on from it, this keeps more of what the first could
+    do (WiSE-FT); choose w on data that is not held out. Needs the training extra."""
+    from shopfloor.finetune.merge import MergeError, interpolate_models
+
+    try:
+        card = interpolate_models(a, b, weight, out, base=base, log=lambda m: typer.echo(m, err=True))
+    except ImportError as exc:
+        fail(f"shopfloor interpolate needs the training extra (pip install -e '.[train]'): {exc}")
+    except (MergeError, FileNotFoundError) as exc:
+        fail(str(exc))
+    typer.echo(
+        f"wrote {out} ({card['artifacts']['adapter']['bytes']} bytes): (1 - {weight}) * {a.name} + {weight} * {b.name}"
+    )
+
+
 #: The generalist operator models, newest first (the default start of `shopfloor adapt`).
 GENERALISTS = ("generalist3", "generalist")
 

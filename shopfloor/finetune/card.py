@@ -99,6 +99,20 @@ def _selection(row: dict) -> str:
     return ", ".join(split + [f"{k}={v}" for k, v in (row.get("tags") or {}).items()]) or "all"
 
 
+def _interpolated(card: dict) -> list[str]:
+    """The lines that say a model was interpolated from two others (``shopfloor interpolate``)."""
+    it = card.get("interpolated")
+    if not it:
+        return []
+    a, b = it.get("a", {}), it.get("b", {})
+    return [
+        f"Interpolated, not trained: `(1 - {it.get('weight')}) * {a.get('name')} + {it.get('weight')} * "
+        f"{b.get('name')}` (the two adapters' weight changes, exactly; `shopfloor interpolate`). The data and "
+        f"training below are those of `{b.get('name')}`.",
+        "",
+    ]
+
+
 def card_markdown(card: dict) -> str:
     hp = card.get("hyperparameters", {})
     data = card.get("data", {})
@@ -109,6 +123,7 @@ def card_markdown(card: dict) -> str:
         f"{'manager (MES) agent' if 'tasks' in str(data.get('completion_layout')) else 'operator agents'} of plant "
         f"`{data.get('plant')}`. Model string: `{card.get('model_string') or '-'}`.",
         "",
+        *_interpolated(card),
         "## Data",
         f"- dataset: `{data.get('dataset')}`, manifest sha256 `{data.get('manifest_sha256') or '-'}`",
         *(
