@@ -15,28 +15,11 @@ pytest.importorskip("peft")
 from shopfloor.finetune.merge import MergeError, interpolate_adapters  # noqa: E402
 from shopfloor.finetune.model import add_lora  # noqa: E402
 
+from .tiny_models import tiny_gemma3  # noqa: E402
+
 
 def tiny_base():
-    from transformers import Gemma3ForCausalLM, Gemma3TextConfig
-
-    config = Gemma3TextConfig(
-        vocab_size=64,
-        hidden_size=32,
-        intermediate_size=64,
-        num_hidden_layers=2,
-        num_attention_heads=2,
-        num_key_value_heads=1,
-        head_dim=16,
-        sliding_window=64,
-        layer_types=["sliding_attention", "full_attention"],
-        max_position_embeddings=256,
-        pad_token_id=0,
-        eos_token_id=1,
-        bos_token_id=2,
-        query_pre_attn_scalar=16,
-    )
-    torch.manual_seed(0)
-    return Gemma3ForCausalLM(config)
+    return tiny_gemma3(64)
 
 
 def saved_adapter(path, seed: int, r: int, alpha: int, targets=("q_proj", "v_proj", "up_proj")):

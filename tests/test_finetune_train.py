@@ -29,6 +29,8 @@ from shopfloor.finetune.train import (  # noqa: E402
     train,
 )
 
+from .tiny_models import tiny_gemma3  # noqa: E402
+
 MODULES = ["robot", "inspection_station"]
 
 
@@ -71,33 +73,6 @@ def tokenizer(lab, sample):
         tokenizer_object=tok, bos_token="[BOS]", eos_token="[EOS]", pad_token="[PAD]", unk_token="[UNK]"
     )
     return HFTokenizer(fast)
-
-
-def tiny_gemma3(vocab_size: int):
-    from transformers import Gemma3ForCausalLM, Gemma3TextConfig
-
-    config = Gemma3TextConfig(
-        vocab_size=vocab_size,
-        hidden_size=32,
-        intermediate_size=64,
-        num_hidden_layers=2,
-        num_attention_heads=2,
-        num_key_value_heads=1,
-        head_dim=16,
-        sliding_window=64,
-        layer_types=["sliding_attention", "full_attention"],
-        max_position_embeddings=4096,
-        pad_token_id=0,
-        eos_token_id=1,
-        bos_token_id=2,
-        query_pre_attn_scalar=16,
-    )
-    torch.manual_seed(0)
-    model = Gemma3ForCausalLM(config)
-    # Tied output layer: with the usual 0.02 init every logit is near 0 whatever the hidden
-    # state, and a frozen-embedding LoRA could never fit anything.
-    torch.nn.init.normal_(model.model.embed_tokens.weight, std=0.15)
-    return model
 
 
 @pytest.fixture()
