@@ -15,7 +15,7 @@ pytest.importorskip("peft")
 from shopfloor.finetune.merge import MergeError, interpolate_adapters  # noqa: E402
 from shopfloor.finetune.model import add_lora  # noqa: E402
 
-from .tiny_models import tiny_gemma3  # noqa: E402
+from .tiny_models import one_thread, tiny_gemma3  # noqa: E402, F401 (one_thread: autouse fixture)
 
 
 def tiny_base():
@@ -38,14 +38,6 @@ def merged_weights(adapter_dir) -> dict:
 
     model = PeftModel.from_pretrained(tiny_base(), str(adapter_dir)).merge_and_unload()
     return {k: v.detach().clone() for k, v in model.state_dict().items()}
-
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
 
 
 @pytest.mark.parametrize("weight", [0.0, 0.3, 1.0])

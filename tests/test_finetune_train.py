@@ -29,18 +29,9 @@ from shopfloor.finetune.train import (  # noqa: E402
     train,
 )
 
-from .tiny_models import tiny_gemma3  # noqa: E402
+from .tiny_models import one_thread, tiny_gemma3  # noqa: E402, F401 (one_thread: autouse fixture)
 
 MODULES = ["robot", "inspection_station"]
-
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    """Tiny tensors: one thread is faster, and far faster when others load the CPU too."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
 
 
 @pytest.fixture(scope="module")

@@ -3,6 +3,8 @@ the training-extra tests: builds in milliseconds. Import only where torch and tr
 
 from __future__ import annotations
 
+import pytest
+
 
 def tiny_gemma3(vocab_size: int):
     import torch
@@ -30,3 +32,15 @@ def tiny_gemma3(vocab_size: int):
     # state, and a frozen-embedding LoRA could never fit anything.
     torch.nn.init.normal_(model.model.embed_tokens.weight, std=0.15)
     return model
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    """Tiny tensors: one thread is faster, and far faster when others load the CPU too. Autouse in
+    every test module that imports it."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
