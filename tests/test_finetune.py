@@ -376,3 +376,22 @@ def test_a_mixture_renders_each_dataset_with_the_plant_its_manifest_names(lab, t
     write_dataset(bad, suites, Manifest(plant="sorter", plant_digest="x", plant_file="nowhere.yaml", generator="t"))
     with pytest.raises(ValueError, match="plant_file 'nowhere.yaml' does not exist"):
         load_mixture([DatasetPart(bad)], lab)
+
+
+def test_interpolate_refuses_models_of_different_prompt_layouts(tmp_path):
+    """`shopfloor interpolate`, before any conversion (no training extra needed): two models trained
+    on other prompt layouts would give prompts neither knows."""
+    from typer.testing import CliRunner
+
+    from shopfloor.cli import app
+
+    for name, options in (("a", {"sop_calls": True}), ("b", {})):
+        (tmp_path / name).mkdir()
+        card = {"base": "gemma3-270m", "method": "lora", "data": {"operator_options": options}}
+        (tmp_path / name / "card.json").write_text(json.dumps(card))
+    result = CliRunner().invoke(
+        app, ["interpolate", str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "ab")]
+    )
+    assert result.exit_code == 1
+    assert "different prompt layouts" in result.output
+    assert not (tmp_path / "ab").exists()

@@ -68,21 +68,3 @@ def test_adapters_that_cannot_be_interpolated_are_refused(tmp_path):
     with pytest.raises(MergeError, match="not a PEFT adapter"):
         interpolate_adapters(a, tmp_path / "missing", 0.5, tmp_path / "x")
     assert not (tmp_path / "x").exists()
-
-
-def test_the_cli_refuses_models_of_different_prompt_layouts(tmp_path):
-    """Before any conversion: two models trained on other layouts would give prompts neither knows."""
-    from typer.testing import CliRunner
-
-    from shopfloor.cli import app
-
-    for name, options in (("a", {"sop_calls": True}), ("b", {})):
-        (tmp_path / name).mkdir()
-        card = {"base": "gemma3-270m", "method": "lora", "data": {"operator_options": options}}
-        (tmp_path / name / "card.json").write_text(json.dumps(card))
-    result = CliRunner().invoke(
-        app, ["interpolate", str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "ab")]
-    )
-    assert result.exit_code == 1
-    assert "different prompt layouts" in result.output
-    assert not (tmp_path / "ab").exists()
