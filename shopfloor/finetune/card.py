@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import subprocess
 from pathlib import Path
@@ -23,6 +24,12 @@ def code_commit() -> str | None:
     if rev.returncode != 0:
         return None
     return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
+def file_info(path: Path) -> dict:
+    """A card's record of an artifact file: its name, size and sha256."""
+    data = Path(path).read_bytes()
+    return {"path": Path(path).name, "bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
 
 
 def write_card(out: Path, card: dict) -> tuple[Path, Path]:

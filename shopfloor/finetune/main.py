@@ -11,7 +11,6 @@ every epoch, and writes ``<out>/``: ``peft/`` (the adapter for transformers),
 from __future__ import annotations
 
 import datetime as _dt
-import hashlib
 import importlib.metadata
 import json
 import resource
@@ -20,7 +19,7 @@ import time
 from pathlib import Path
 
 from shopfloor.finetune.card import code_commit as _git_commit
-from shopfloor.finetune.card import write_card
+from shopfloor.finetune.card import file_info, write_card
 from shopfloor.finetune.data import (
     DatasetPart,
     DatasetSplits,
@@ -49,11 +48,6 @@ def _versions() -> dict:
         except importlib.metadata.PackageNotFoundError:
             out[pkg] = None
     return out
-
-
-def _file_info(path: Path) -> dict:
-    data = path.read_bytes()
-    return {"path": path.name, "bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
 
 
 def peak_rss_gb() -> float:
@@ -169,7 +163,7 @@ def run_finetune(
         runtime = convert(model, out)
         runtime["seconds"] = round(time.perf_counter() - t_conv, 1)
         runtime_file = out / (ADAPTER_FILE if config.method == "lora" else FULL_MODEL_FILE)
-        artifacts["adapter" if config.method == "lora" else "gguf"] = _file_info(runtime_file)
+        artifacts["adapter" if config.method == "lora" else "gguf"] = file_info(runtime_file)
     else:
         notes.append("not converted for the embedded runtime (no converter given)")
     answers = [{"epoch": e.epoch, "answers": e.validation.pop("answers", [])} for e in history]

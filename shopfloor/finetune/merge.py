@@ -29,6 +29,11 @@ class MergeError(ValueError):
     """The two adapters cannot be interpolated (another base, other modules, DoRA/rsLoRA, ...)."""
 
 
+def _check_weight(weight: float) -> None:
+    if not 0.0 <= weight <= 1.0:
+        raise MergeError(f"weight must lie in [0, 1], got {weight}")
+
+
 def _config(peft_dir: Path) -> dict:
     path = Path(peft_dir) / CONFIG_FILE
     if not path.is_file():
@@ -68,8 +73,7 @@ def interpolate_adapters(a_dir: Path, b_dir: Path, weight: float, out_dir: Path)
     """Write to ``out_dir`` the PEFT adapter ``(1 - weight) * a + weight * b`` (see the module doc)."""
     from safetensors.torch import load_file, save_file
 
-    if not 0.0 <= weight <= 1.0:
-        raise MergeError(f"weight must lie in [0, 1], got {weight}")
+    _check_weight(weight)
     ca, cb = _config(a_dir), _config(b_dir)
     for field in ("base_model_name_or_path", "target_modules", "bias", "task_type"):
         va, vb = ca.get(field), cb.get(field)
@@ -118,11 +122,10 @@ def interpolate_models(a: Path, b: Path, weight: float, out: Path, base: str = "
     folders (``models/NAME``, with ``peft/`` or only ``adapter.gguf``) of base ``base``, as GGUF
     for the runtime, with a card that records both parents and the weight. Both must have been
     trained on the same prompt layout (their cards' ``data.operator_options``). Returns the card."""
-    import hashlib
     import tempfile
     from datetime import UTC, datetime
 
-    from shopfloor.finetune.card import code_commit, write_card
+    from shopfloor.finetune.card import code_commit, file_info, write_card
     from shopfloor.finetune.convert import convert_lora
     from shopfloor.finetune.model import dequantized_checkpoint
     from shopfloor.llm.catalog import ADAPTER_FILE, BASES
@@ -137,8 +140,7 @@ def interpolate_models(a: Path, b: Path, weight: float, out: Path, base: str = "
     layout_b = (card_b.get("data") or {}).get("operator_options") or {}
     if layout_a != layout_b:
         raise MergeError(f"the models were trained on different prompt layouts: {layout_a} and {layout_b}")
-    if not 0.0 <= weight <= 1.0:
-        raise MergeError(f"weight must lie in [0, 1], got {weight}")
+    _check_weight(weight)
     checkpoint, _, _ = dequantized_checkpoint(BASES.get(base), log=log)
     out = Path(out)
     with tempfile.TemporaryDirectory(prefix="shopfloor-merge-") as tmp:
@@ -146,7 +148,6 @@ def interpolate_models(a: Path, b: Path, weight: float, out: Path, base: str = "
         interpolate_adapters(pa, pb, weight, out / "peft")
     log(f"converting the interpolated adapter to {out / ADAPTER_FILE}")
     convert_lora(out / "peft", checkpoint, out / ADAPTER_FILE)
-    adapter = out / ADAPTER_FILE
     parents = {
         "a": {"name": Path(a).name, "path": str(a), "recipe": card_a.get("recipe")},
         "b": {"name": Path(b).name, "path": str(b), "recipe": card_b.get("recipe")},
@@ -160,14 +161,7 @@ def interpolate_models(a: Path, b: Path, weight: float, out: Path, base: str = "
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "code": code_commit(),
         "interpolated": {"weight": weight, "formula": "(1 - weight) * a + weight * b", **parents},
-        "artifacts": {
-            "peft": "peft/",
-            "adapter": {
-                "path": ADAPTER_FILE,
-                "bytes": adapter.stat().st_size,
-                "sha256": hashlib.sha256(adapter.read_bytes()).hexdigest(),
-            },
-        },
+        "artifacts": {"peft": "peft/", "adapter": file_info(out / ADAPTER_FILE)},
         "recipe": f"shopfloor interpolate {a} {b} --weight {weight} --out {out}",
     }
     write_card(out, card)
