@@ -1,5 +1,6 @@
 """The generalist's data and analysis tools (issue #17): scripts/generalist_data.py's
-``--step-text-reasons`` and benchmarks/choice_probe.py's choice of the probed argument."""
+``--step-text-reasons``, benchmarks/choice_probe.py's choice of the probed argument, and the
+act-or-wait pairs of scripts/wait_pairs.py."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from shopfloor.dataset.generate import generate, load_spec
 from shopfloor.dataset.model import TestCase, dataset_plant_file, read_dataset, split_of
 from shopfloor.dataset.procgen import generate_plant, write_generated
 from shopfloor.plant.loader import load_plant
+from shopfloor.sop import SopProgram
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -160,3 +162,44 @@ def test_eval_diff_pairs_cases_by_id_and_counts_fixed_and_broken(tmp_path, capsy
         ("2", "fixed", "x()", "y()"),
     ]
     assert "+1 -1, 2 unpaired" in capsys.readouterr().out
+
+
+def test_wait_pairs_cut_a_steps_log_before_its_event_and_label_it_with_the_sop_program(tmp_path):
+    pairs = _script(ROOT / "scripts" / "wait_pairs.py")
+    source = ROOT / "datasets" / "generalist2" / "train" / "cell_1"
+    assert pairs.main([str(source), "--out", str(tmp_path / "pairs"), "--pairs", "100"]) == 0
+    report = json.loads((tmp_path / "pairs" / "pairs.json").read_text())["cell_1"]
+    out = tmp_path / "pairs" / "cell_1"
+    assert dataset_plant_file(out) == dataset_plant_file(source)
+    loaded = load_plant(dataset_plant_file(out))
+    _, suites = read_dataset(out)
+    assert all(split_of(name) == "train" for name in suites), "finetune trains on every pair"
+    cases = {c.id: c for cs in suites.values() for c in cs}
+    acts = [c for c in cases.values() if c.tags["contrast"] == "act"]
+    assert len(acts) == report["kept"] >= 2
+
+    def program(case: TestCase) -> str:
+        call = SopProgram(loaded, case.point.module).decide(case.point.events).call
+        return call or loaded.plant.modules[case.point.module].idle_call()
+
+    early = 0
+    for act in acts:
+        idle = loaded.plant.modules[act.point.module].idle_call()
+        events = act.point.events
+        assert act.expected != idle and events[-1].source == "System"
+        assert not (events[-1].data or {}).get("request_id"), "a plant event, not the outcome of a call"
+        wait = cases[f"{act.id}-wait"]
+        assert wait.tags["pair"] == act.id and wait.expected == idle
+        assert [e.seq for e in wait.point.events] == [e.seq for e in events[:-1]], "the same log, cut before the event"
+        # Each label is the SOP program's on its own log, not copied from the act case.
+        assert program(act) == act.expected and program(wait) == idle
+        if f"{act.id}-early" not in cases:
+            continue
+        early += 1
+        moved = cases[f"{act.id}-early"].point.events
+        seqs = [e.seq for e in moved]
+        assert sorted(seqs) == sorted(e.seq for e in events) and seqs != [e.seq for e in events]
+        after = moved[seqs.index(events[-1].seq) + 1 :]
+        assert after and all(e.level == "planning" for e in after), "the event now comes before its task"
+        assert cases[f"{act.id}-early"].expected == act.expected == program(cases[f"{act.id}-early"])
+    assert early == report["early"] >= 1

@@ -1,0 +1,181 @@
+"""Act-or-wait pairs: a step's decision and the same point just before its event (issue #17).
+
+    .venv/bin/python scripts/wait_pairs.py DATASET... --out OUT [--pairs 3] [--seed 0]
+
+Every miss that training on one family costs another family has one shape: the model answers
+"act" where the event the step waits for is not in the log yet (a job just arrived, no sensor
+event), or "wait" where it is (the sensor event came, then the task). One answer can be learned
+for both only where the data shows one side. This writes both sides, on the same plant:
+
+- **act**: a train-split SOP case whose expected call answers a plant event (a sensor, not the
+  outcome of a call: no ``request_id``), the newest event of its log;
+- **wait**: the same log cut just before that event, labelled by the plant's SOP program
+  (:class:`shopfloor.sop.SopProgram`, the teacher that labels every case on the twin); kept only
+  where the program says to wait (the module's idle function), and where the cut log does not
+  end with a call line (the runner decides on what follows a call, not on the call itself);
+- **early**, where the event came right after the module's task: the same log with the event
+  before the task (an object delivered before the manager assigns its task, as the twin
+  produces on the lab), kept where the SOP program gives the act case's call there too.
+
+Up to ``--pairs`` pairs are kept per dataset (seeded), each case tagged
+``contrast=act|wait|early`` and ``pair=<act case id>``, and written as ``OUT/<dataset>/`` (train split only, the manifest naming
+the source plant file), then ``OUT/pairs.json`` with the counts. Pass the folders to
+``shopfloor finetune -d OUT/<dataset>``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from shopfloor.dataset.model import (  # noqa: E402
+    Manifest,
+    TestCase,
+    TestPoint,
+    counts,
+    dataset_plant_file,
+    read_dataset,
+    split_new_events,
+    split_of,
+    write_dataset,
+)
+from shopfloor.plant.loader import load_plant  # noqa: E402
+from shopfloor.sop import SopProgram  # noqa: E402
+
+
+def trigger_index(case: TestCase) -> int | None:
+    """Index in the case's log of the plant event its decision answers: the newest event, if it
+    is a plant event (source System, level control, not the outcome of a call)."""
+    events = case.point.events
+    last = events[-1]
+    if last.source != "System" or last.level != "control" or (last.data or {}).get("request_id"):
+        return None
+    return len(events) - 1
+
+
+def wait_twin(case: TestCase, program: SopProgram, module) -> TestCase | None:
+    """The point just before the case's trigger event, if the SOP program waits there."""
+    i = trigger_index(case)
+    if i is None or i < 1:
+        return None
+    cut = case.point.events[:i]
+    if any(r.id == cut[-1].rule for r in module.call_rules()):
+        return None
+    answer = program.decide(cut)
+    if answer.call is not None and answer.call != module.idle_call():
+        return None
+    history, new = split_new_events(cut, module)
+    point = TestPoint(module=case.point.module, agent=case.point.agent, history=history, new=new)
+    tags = dict(case.tags, contrast="wait", pair=case.id)
+    return TestCase(
+        id=f"{case.id}-wait", point=point, expected=module.idle_call(), reason=answer.reason, type="sop", tags=tags
+    )
+
+
+def early_twin(case: TestCase, program: SopProgram, module) -> TestCase | None:
+    """The case with its trigger event moved before the task events it directly follows, if
+    the SOP program answers it with the same call."""
+    i = trigger_index(case)
+    events = case.point.events
+    if i is None:
+        return None
+    # The task block the event follows: its planning events (assigned, received) share one time.
+    j = i
+    while j > 0 and events[j - 1].level == "planning" and events[j - 1].t == events[i - 1].t:
+        j -= 1
+    if j == i:
+        return None
+    trigger = events[i].model_copy(update={"t": events[j].t})
+    moved = events[:j] + [trigger] + events[j:i]
+    answer = program.decide(moved)
+    if answer.call != case.expected:
+        return None
+    history, new = split_new_events(moved, module)
+    point = TestPoint(module=case.point.module, agent=case.point.agent, history=history, new=new)
+    tags = dict(case.tags, contrast="early", pair=case.id)
+    return TestCase(
+        id=f"{case.id}-early", point=point, expected=case.expected, reason=answer.reason, type="sop", tags=tags
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("datasets", type=Path, nargs="+")
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--pairs", type=int, default=3, help="pairs kept per dataset")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    rng = random.Random(args.seed)
+    totals: dict[str, dict[str, int]] = {}
+    for d in args.datasets:
+        manifest, suites = read_dataset(d)
+        plant_file = dataset_plant_file(d, manifest)
+        if manifest is None or plant_file is None:
+            print(f"{d}: no manifest or plant file, skipped", file=sys.stderr)
+            continue
+        loaded = load_plant(plant_file)
+        programs: dict[str, SopProgram] = {}
+        pairs: list[list[TestCase]] = []
+        candidates = 0
+        for name, cases in sorted(suites.items()):
+            if split_of(name) != "train":
+                continue
+            for c in cases:
+                module = loaded.plant.modules[c.point.module]
+                if c.type != "sop" or c.expected == module.idle_call() or trigger_index(c) is None:
+                    continue
+                candidates += 1
+                program = programs.setdefault(c.point.module, SopProgram(loaded, c.point.module))
+                twin = wait_twin(c, program, module)
+                if twin is not None:
+                    act = c.model_copy(update={"tags": dict(c.tags, contrast="act", pair=c.id)})
+                    early = early_twin(c, program, module)
+                    pairs.append([act, twin] + ([early] if early is not None else []))
+        rng.shuffle(pairs)
+        kept = pairs[: args.pairs]
+        totals[d.name] = {
+            "act_candidates": candidates,
+            "pairs": len(pairs),
+            "kept": len(kept),
+            "early": sum(len(p) == 3 for p in kept),
+        }
+        if not kept:
+            continue
+        out = args.out / d.name
+        by_suite: dict[str, list[TestCase]] = {}
+        for group in kept:
+            by_suite.setdefault(group[0].tags.get("scenario", "pairs"), []).extend(group)
+        # Suite names that split_of puts in train, so finetune trains on every kept pair.
+        named = {}
+        for suite, cases in sorted(by_suite.items()):
+            n = 0
+            while split_of(f"{suite}-p{n}") != "train":
+                n += 1
+            named[f"{suite}-p{n}"] = cases
+        all_cases = [c for cs in named.values() for c in cs]
+        m = Manifest(
+            plant=manifest.plant,
+            plant_digest=manifest.plant_digest,
+            plant_file=os.path.relpath(plant_file.resolve(), out.resolve()),
+            generator="wait-pairs",
+            seed=args.seed,
+            params={"source": str(d), "pairs": args.pairs},
+            suites={k: len(v) for k, v in named.items()},
+            counts=counts(all_cases),
+        )
+        write_dataset(out, named, m)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "pairs.json").write_text(json.dumps(totals, indent=2) + "\n", encoding="utf-8")
+    print(json.dumps({k: v for k, v in totals.items()}, indent=None))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
