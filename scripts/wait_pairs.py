@@ -17,7 +17,8 @@ for both only where the data shows one side. This writes both sides, on the same
   before the task (an object delivered before the manager assigns its task, as the twin
   produces on the lab), kept where the SOP program gives the act case's call there too.
 
-Up to ``--pairs`` pairs are kept per dataset (seeded), each case tagged
+``--at-task`` keeps only the pairs that have an early case: the event came right after the task,
+so the wait case is the first decision of a job. Up to ``--pairs`` pairs are kept per dataset (seeded), each case tagged
 ``contrast=act|wait|early`` and ``pair=<act case id>``, and written as ``OUT/<dataset>/`` (train split only, the manifest naming
 the source plant file), then ``OUT/pairs.json`` with the counts. Pass the folders to
 ``shopfloor finetune -d OUT/<dataset>``.
@@ -110,6 +111,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("datasets", type=Path, nargs="+")
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--pairs", type=int, default=3, help="pairs kept per dataset")
+    ap.add_argument(
+        "--at-task",
+        action="store_true",
+        help="only pairs whose event came right after the module's task (the first decision of a job)",
+    )
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     rng = random.Random(args.seed)
@@ -137,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
                 if twin is not None:
                     act = c.model_copy(update={"tags": dict(c.tags, contrast="act", pair=c.id)})
                     early = early_twin(c, program, module)
+                    if args.at_task and early is None:
+                        continue
                     pairs.append([act, twin] + ([early] if early is not None else []))
         rng.shuffle(pairs)
         kept = pairs[: args.pairs]
@@ -166,7 +174,7 @@ def main(argv: list[str] | None = None) -> int:
             plant_file=os.path.relpath(plant_file.resolve(), out.resolve()),
             generator="wait-pairs",
             seed=args.seed,
-            params={"source": str(d), "pairs": args.pairs},
+            params={"source": str(d), "pairs": args.pairs, "at_task": args.at_task},
             suites={k: len(v) for k, v in named.items()},
             counts=counts(all_cases),
         )

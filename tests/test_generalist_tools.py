@@ -203,3 +203,11 @@ def test_wait_pairs_cut_a_steps_log_before_its_event_and_label_it_with_the_sop_p
         assert after and all(e.level == "planning" for e in after), "the event now comes before its task"
         assert cases[f"{act.id}-early"].expected == act.expected == program(cases[f"{act.id}-early"])
     assert early == report["early"] >= 1
+
+    # --at-task: only the pairs at a job's first decision, each with its early case.
+    assert pairs.main([str(source), "--out", str(tmp_path / "task"), "--pairs", "100", "--at-task"]) == 0
+    _, suites = read_dataset(tmp_path / "task" / "cell_1")
+    kept = [c for cs in suites.values() for c in cs]
+    acts = {c.id for c in kept if c.tags["contrast"] == "act"}
+    assert len(acts) == early and {c.tags["pair"] for c in kept} == acts
+    assert sorted(c.tags["contrast"] for c in kept) == sorted(["act", "early", "wait"] * early)
