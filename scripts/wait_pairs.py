@@ -40,7 +40,6 @@ from shopfloor.dataset.model import (  # noqa: E402
     Manifest,
     TestCase,
     TestPoint,
-    counts,
     dataset_plant_file,
     read_dataset,
     split_new_events,
@@ -61,6 +60,14 @@ def trigger_index(case: TestCase) -> int | None:
     return len(events) - 1
 
 
+def _twin(case: TestCase, events: list, module, contrast: str, expected: str, reason: str) -> TestCase:
+    """The case ``case`` paired with: ``events`` as a decision point, with its label."""
+    history, new = split_new_events(events, module)
+    point = TestPoint(module=case.point.module, agent=case.point.agent, history=history, new=new)
+    tags = dict(case.tags, contrast=contrast, pair=case.id)
+    return TestCase(id=f"{case.id}-{contrast}", point=point, expected=expected, reason=reason, type="sop", tags=tags)
+
+
 def wait_twin(case: TestCase, program: SopProgram, module) -> TestCase | None:
     """The point just before the case's trigger event, if the SOP program waits there."""
     i = trigger_index(case)
@@ -72,12 +79,7 @@ def wait_twin(case: TestCase, program: SopProgram, module) -> TestCase | None:
     answer = program.decide(cut)
     if answer.call is not None and answer.call != module.idle_call():
         return None
-    history, new = split_new_events(cut, module)
-    point = TestPoint(module=case.point.module, agent=case.point.agent, history=history, new=new)
-    tags = dict(case.tags, contrast="wait", pair=case.id)
-    return TestCase(
-        id=f"{case.id}-wait", point=point, expected=module.idle_call(), reason=answer.reason, type="sop", tags=tags
-    )
+    return _twin(case, cut, module, "wait", module.idle_call(), answer.reason)
 
 
 def early_twin(case: TestCase, program: SopProgram, module) -> TestCase | None:
@@ -98,12 +100,7 @@ def early_twin(case: TestCase, program: SopProgram, module) -> TestCase | None:
     answer = program.decide(moved)
     if answer.call != case.expected:
         return None
-    history, new = split_new_events(moved, module)
-    point = TestPoint(module=case.point.module, agent=case.point.agent, history=history, new=new)
-    tags = dict(case.tags, contrast="early", pair=case.id)
-    return TestCase(
-        id=f"{case.id}-early", point=point, expected=case.expected, reason=answer.reason, type="sop", tags=tags
-    )
+    return _twin(case, moved, module, "early", case.expected, answer.reason)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -167,7 +164,6 @@ def main(argv: list[str] | None = None) -> int:
             while split_of(f"{suite}-p{n}") != "train":
                 n += 1
             named[f"{suite}-p{n}"] = cases
-        all_cases = [c for cs in named.values() for c in cs]
         m = Manifest(
             plant=manifest.plant,
             plant_digest=manifest.plant_digest,
@@ -175,13 +171,11 @@ def main(argv: list[str] | None = None) -> int:
             generator="wait-pairs",
             seed=args.seed,
             params={"source": str(d), "pairs": args.pairs, "at_task": args.at_task},
-            suites={k: len(v) for k, v in named.items()},
-            counts=counts(all_cases),
         )
         write_dataset(out, named, m)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "pairs.json").write_text(json.dumps(totals, indent=2) + "\n", encoding="utf-8")
-    print(json.dumps({k: v for k, v in totals.items()}, indent=None))
+    print(json.dumps(totals))
     return 0
 
 
