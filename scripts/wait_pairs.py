@@ -18,7 +18,8 @@ for both only where the data shows one side. This writes both sides, on the same
   produces on the lab), kept where the SOP program gives the act case's call there too.
 
 ``--at-task`` keeps only the pairs that have an early case: the event came right after the task,
-so the wait case is the first decision of a job. Up to ``--pairs`` pairs are kept per dataset (seeded), each case tagged
+so the wait case is the first decision of a job. ``--no-early`` writes the act and wait cases
+only (the pairs are chosen as before; their early case is left out). Up to ``--pairs`` pairs are kept per dataset (seeded), each case tagged
 ``contrast=act|wait|early`` and ``pair=<act case id>``, and written as ``OUT/<dataset>/`` (train split only, the manifest naming
 the source plant file), then ``OUT/pairs.json`` with the counts. Pass the folders to
 ``shopfloor finetune -d OUT/<dataset>``.
@@ -113,6 +114,11 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="only pairs whose event came right after the module's task (the first decision of a job)",
     )
+    ap.add_argument(
+        "--no-early",
+        action="store_true",
+        help="write only the act and wait cases (the early case of a pair is left out)",
+    )
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     rng = random.Random(args.seed)
@@ -142,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
                     early = early_twin(c, program, module)
                     if args.at_task and early is None:
                         continue
-                    pairs.append([act, twin] + ([early] if early is not None else []))
+                    pairs.append([act, twin] + ([early] if early is not None and not args.no_early else []))
         rng.shuffle(pairs)
         kept = pairs[: args.pairs]
         totals[d.name] = {
@@ -170,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
             plant_file=os.path.relpath(plant_file.resolve(), out.resolve()),
             generator="wait-pairs",
             seed=args.seed,
-            params={"source": str(d), "pairs": args.pairs, "at_task": args.at_task},
+            params={"source": str(d), "pairs": args.pairs, "at_task": args.at_task, "no_early": args.no_early},
         )
         write_dataset(out, named, m)
     args.out.mkdir(parents=True, exist_ok=True)

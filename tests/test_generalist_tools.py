@@ -211,3 +211,9 @@ def test_wait_pairs_cut_a_steps_log_before_its_event_and_label_it_with_the_sop_p
     acts = {c.id for c in kept if c.tags["contrast"] == "act"}
     assert len(acts) == early and {c.tags["pair"] for c in kept} == acts
     assert sorted(c.tags["contrast"] for c in kept) == sorted(["act", "early", "wait"] * early)
+
+    # --no-early: the same pairs, the early case left out.
+    assert pairs.main([str(source), "--out", str(tmp_path / "no"), "--pairs", "100", "--at-task", "--no-early"]) == 0
+    _, suites = read_dataset(tmp_path / "no" / "cell_1")
+    left = [c for cs in suites.values() for c in cs]
+    assert sorted(c.id for c in left) == sorted(c.id for c in kept if c.tags["contrast"] != "early")
