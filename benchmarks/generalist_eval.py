@@ -89,7 +89,9 @@ def add_to_card(results: dict, folder: Path) -> None:
 
     how = (
         f"history_from {results.get('history_from')}, sop_calls {results.get('sop_calls')}, "
-        f"latest_event {results.get('latest_event', False)}, command_branches {results.get('command_branches')}"
+        f"latest_event {results.get('latest_event', False)}, "
+        f"latest_plant_event {results.get('latest_plant_event', False)}, "
+        f"command_branches {results.get('command_branches')}"
     )
     for group, by_model in results["groups"].items():
         for model, reports in by_model.items():
@@ -131,6 +133,11 @@ def main(argv: list[str] | None = None) -> int:
         help="every operator's prompt names the newest event again after the log (agent option latest_event)",
     )
     ap.add_argument(
+        "--latest-plant-event",
+        action="store_true",
+        help="every operator's prompt names the newest plant event since its last call (agent option latest_plant_event)",
+    )
+    ap.add_argument(
         "--select",
         type=Path,
         action="append",
@@ -161,6 +168,8 @@ def main(argv: list[str] | None = None) -> int:
         override["sop_calls"] = True
     if args.latest_event:
         override["latest_event"] = True
+    if args.latest_plant_event:
+        override["latest_plant_event"] = True
     if override:
         for plant in {id(r["plant"]): r["plant"].plant for r in rows}.values():
             plant.set_operator_options(**override)
@@ -168,6 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     results["history_from"] = args.history_from or "as the plant files say"
     results["sop_calls"] = args.sop_calls
     results["latest_event"] = args.latest_event
+    results["latest_plant_event"] = args.latest_plant_event
     results["command_branches"] = LocalSettings.from_env().command_branches
     if args.group:
         rows = [r for r in rows if r["group"] in args.group]

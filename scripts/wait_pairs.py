@@ -5,24 +5,24 @@
 Every miss that training on one family costs another family has one shape: the model answers
 "act" where the event the step waits for is not in the log yet (a job just arrived, no sensor
 event), or "wait" where it is (the sensor event came, then the task). One answer can be learned
-for both only where the data shows one side. This writes both sides, on the same plant:
+for both only where the data shows one side. This writes both sides, on the same plant, from
+the train split (the contrasts of :mod:`shopfloor.dataset.pairs`):
 
-- **act**: a train-split SOP case whose expected call answers a plant event (a sensor, not the
-  outcome of a call: no ``request_id``), the newest event of its log;
-- **wait**: the same log cut just before that event, labelled by the plant's SOP program
-  (:class:`shopfloor.sop.SopProgram`, the teacher that labels every case on the twin); kept only
-  where the program says to wait (the module's idle function), and where the cut log does not
-  end with a call line (the runner decides on what follows a call, not on the call itself);
+- **act**: an SOP case whose expected call answers a plant event (a sensor, not the outcome of
+  a call), the newest event of its log;
+- **wait**: the same log cut just before that event, labelled by the plant's SOP program (the
+  teacher that labels every case on the twin), where the program waits;
 - **early**, where the event came right after the module's task: the same log with the event
   before the task (an object delivered before the manager assigns its task, as the twin
-  produces on the lab), kept where the SOP program gives the act case's call there too.
+  produces on the lab), where the program gives the act case's call there too.
 
 ``--at-task`` keeps only the pairs that have an early case: the event came right after the task,
 so the wait case is the first decision of a job. ``--no-early`` writes the act and wait cases
-only (the pairs are chosen as before; their early case is left out). Up to ``--pairs`` pairs are kept per dataset (seeded), each case tagged
-``contrast=act|wait|early`` and ``pair=<act case id>``, and written as ``OUT/<dataset>/`` (train split only, the manifest naming
-the source plant file), then ``OUT/pairs.json`` with the counts. Pass the folders to
-``shopfloor finetune -d OUT/<dataset>``.
+only (the pairs are chosen as before; their early case is left out). Up to ``--pairs`` pairs
+are kept per dataset (seeded), each case tagged ``contrast=act|wait|early`` and ``pair=<act
+case id>``, and written as ``OUT/<dataset>/`` (train split only, the manifest naming the source
+plant file), then ``OUT/pairs.json`` with the counts. Pass the folders to ``shopfloor finetune
+-d OUT/<dataset>``. ``benchmarks/trigger_probe.py`` scores the same contrasts under a model.
 """
 
 from __future__ import annotations
@@ -40,68 +40,13 @@ sys.path.insert(0, str(ROOT))
 from shopfloor.dataset.model import (  # noqa: E402
     Manifest,
     TestCase,
-    TestPoint,
     dataset_plant_file,
     read_dataset,
-    split_new_events,
     split_of,
     write_dataset,
 )
+from shopfloor.dataset.pairs import contrasts  # noqa: E402
 from shopfloor.plant.loader import load_plant  # noqa: E402
-from shopfloor.sop import SopProgram  # noqa: E402
-
-
-def trigger_index(case: TestCase) -> int | None:
-    """Index in the case's log of the plant event its decision answers: the newest event, if it
-    is a plant event (source System, level control, not the outcome of a call)."""
-    events = case.point.events
-    last = events[-1]
-    if last.source != "System" or last.level != "control" or (last.data or {}).get("request_id"):
-        return None
-    return len(events) - 1
-
-
-def _twin(case: TestCase, events: list, module, contrast: str, expected: str, reason: str) -> TestCase:
-    """The case ``case`` paired with: ``events`` as a decision point, with its label."""
-    history, new = split_new_events(events, module)
-    point = TestPoint(module=case.point.module, agent=case.point.agent, history=history, new=new)
-    tags = dict(case.tags, contrast=contrast, pair=case.id)
-    return TestCase(id=f"{case.id}-{contrast}", point=point, expected=expected, reason=reason, type="sop", tags=tags)
-
-
-def wait_twin(case: TestCase, program: SopProgram, module) -> TestCase | None:
-    """The point just before the case's trigger event, if the SOP program waits there."""
-    i = trigger_index(case)
-    if i is None or i < 1:
-        return None
-    cut = case.point.events[:i]
-    if any(r.id == cut[-1].rule for r in module.call_rules()):
-        return None
-    answer = program.decide(cut)
-    if answer.call is not None and answer.call != module.idle_call():
-        return None
-    return _twin(case, cut, module, "wait", module.idle_call(), answer.reason)
-
-
-def early_twin(case: TestCase, program: SopProgram, module) -> TestCase | None:
-    """The case with its trigger event moved before the task events it directly follows, if
-    the SOP program answers it with the same call."""
-    i = trigger_index(case)
-    events = case.point.events
-    if i is None:
-        return None
-    # The task block the event follows: its planning events (assigned, received) share one time.
-    j = i
-    while j > 0 and events[j - 1].level == "planning" and events[j - 1].t == events[i - 1].t:
-        j -= 1
-    if j == i:
-        return None
-    trigger = events[i].model_copy(update={"t": events[j].t})
-    moved = events[:j] + [trigger] + events[j:i]
-    answer = program.decide(moved)
-    if answer.call != case.expected:
-        return None
-    return _twin(case, moved, module, "early", case.expected, answer.reason)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -130,25 +75,14 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{d}: no manifest or plant file, skipped", file=sys.stderr)
             continue
         loaded = load_plant(plant_file)
-        programs: dict[str, SopProgram] = {}
-        pairs: list[list[TestCase]] = []
-        candidates = 0
-        for name, cases in sorted(suites.items()):
-            if split_of(name) != "train":
-                continue
-            for c in cases:
-                module = loaded.plant.modules[c.point.module]
-                if c.type != "sop" or c.expected == module.idle_call() or trigger_index(c) is None:
-                    continue
-                candidates += 1
-                program = programs.setdefault(c.point.module, SopProgram(loaded, c.point.module))
-                twin = wait_twin(c, program, module)
-                if twin is not None:
-                    act = c.model_copy(update={"tags": dict(c.tags, contrast="act", pair=c.id)})
-                    early = early_twin(c, program, module)
-                    if args.at_task and early is None:
-                        continue
-                    pairs.append([act, twin] + ([early] if early is not None and not args.no_early else []))
+        train = [c for name, cs in sorted(suites.items()) if split_of(name) == "train" for c in cs]
+        counter: list[int] = []
+        pairs = [
+            x.cases(early=not args.no_early)
+            for x in contrasts(train, loaded, counter)
+            if not (args.at_task and x.early is None)
+        ]
+        candidates = counter[0]
         rng.shuffle(pairs)
         kept = pairs[: args.pairs]
         totals[d.name] = {

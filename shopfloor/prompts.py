@@ -220,6 +220,24 @@ def latest_event(loaded: LoadedPlant, module_id: str, events: list[Event] | str)
     return newest[0].text if newest else None
 
 
+NO_PLANT_EVENT = "none"
+
+
+def latest_plant_event(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> str:
+    """The text of the newest plant event since the module's last call (:data:`NO_PLANT_EVENT`
+    if there is none): what operator option ``latest_plant_event`` names after the log. Task
+    events (level planning, or read by a task rule) are skipped; the log line of a call ends
+    the search."""
+    for e, r, _ in reversed(_matched(loaded, module_id, events)):
+        kind = r.rule.trigger.kind if r is not None else None
+        if kind == "call":
+            break
+        if e.level == "planning" or kind in TASK_TRIGGER_KINDS:
+            continue
+        return e.text
+    return NO_PLANT_EVENT
+
+
 def latest_event_hint(loaded: LoadedPlant, module_id: str, events: list[Event] | str) -> LatestEventHint:
     """The task, the newest event that is not the log line of a call, and the SOP steps for it."""
     module = loaded.plant.modules[module_id]
@@ -367,6 +385,11 @@ class PromptRenderer:
             hint_calls=level == "call",
             sop_calls=operator is not None and operator.sop_calls,
             latest_event=latest,
+            latest_plant_event=(
+                latest_plant_event(self.loaded, module_id, events)
+                if operator is not None and operator.latest_plant_event
+                else None
+            ),
             task=current_task(self.loaded, module_id, events if history is None else history),
             **effect_functions(module),
         )

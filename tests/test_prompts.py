@@ -178,6 +178,39 @@ def test_latest_event_names_the_newest_event_after_the_log_and_is_off_by_default
     assert "Latest event" not in PromptRenderer(lab).operator_parts(aid, [])[1]
 
 
+@pytest.mark.parametrize("template", ["operator.j2", "operator_compact.j2"])
+def test_latest_plant_event_names_the_newest_event_since_the_last_call_skipping_tasks(template):
+    """``latest_plant_event: true`` names, after the log, the newest event since the module's last
+    call that is not a task event, or none: a sensor event that came just before the task is
+    named, a task with no event yet says none (the two logs a job's first decision is told apart
+    by). Only the dynamic part changes, and without the option the prompt is as before."""
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    lab.plant.set_operator_options(template=template)
+    aid = next(a for a, ag in lab.plant.agents.items() if ag.module == "storage_station")
+    task, sensor, call, outcome, passes, idle = LAB_LOG.splitlines()
+    line = "Newest plant event since your last call: "
+    early, wait = "\n".join([sensor, task]), task
+    plain_prefix, plain_rest = PromptRenderer(lab).operator_parts(aid, early)
+    assert line not in plain_rest
+    lab.plant.set_operator_options(latest_plant_event=True)
+
+    def named(log: str) -> str:
+        prefix, rest = PromptRenderer(lab).operator_parts(aid, log)
+        assert prefix == plain_prefix and rest.count(line) == 1
+        # the same line for the runner's Event objects
+        assert PromptRenderer(lab).operator_parts(aid, parse_event_log(log))[1] == rest
+        return rest.split(line, 1)[1].split("\n", 1)[0]
+
+    assert named(early) == "BG56 detects a carrier at the infeed of conveyor C1."
+    assert named(wait) == named("") == "none"
+    assert named("\n".join([task, sensor, call])) == "none"  # the call answered the sensor event
+    assert named("\n".join([task, sensor, call, outcome])) == "Conveyor C1 starts running for 13 seconds."
+    assert named("\n".join([task, sensor, call, outcome, passes, idle])) == "none"
+    assert named("\n".join([task, sensor, call, outcome, passes, idle, task])) == "none"
+    rest = PromptRenderer(lab).operator_parts(aid, early)[1]
+    assert rest.replace(line + named(early) + "\n", "").replace("\n\n\n", "\n\n") == plain_rest
+
+
 def test_operator_options_are_checked_by_name():
     lab = load_plant(ROOT / "plants" / "lab.yaml")
     with pytest.raises(ValueError, match="unknown operator option.*sop_call\\b"):

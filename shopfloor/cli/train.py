@@ -58,6 +58,13 @@ def finetune(
         help="Render every prompt with the newest event named again after the log (operator option "
         "latest_event); run the model on plants whose operators set latest_event: true.",
     ),
+    latest_plant_event: bool = typer.Option(
+        False,
+        "--latest-plant-event",
+        help="Render every prompt with the newest plant event since the module's last call named "
+        "after the log, or none (operator option latest_plant_event); run the model on plants whose "
+        "operators set latest_plant_event: true.",
+    ),
 ) -> None:
     """Fine-tune the embedded model on a dataset's train split (loss on the answer only),
     validate every epoch, convert the adapter to GGUF and write a card; the result runs
@@ -84,7 +91,15 @@ def finetune(
             threads=threads,
             precision=precision,
             oversample=oversample,
-            operator_options={k: True for k, on in (("sop_calls", sop_calls), ("latest_event", latest_event)) if on}
+            operator_options={
+                k: True
+                for k, on in (
+                    ("sop_calls", sop_calls),
+                    ("latest_event", latest_event),
+                    ("latest_plant_event", latest_plant_event),
+                )
+                if on
+            }
             or None,
         )
     except (ImportError, ValueError, FileNotFoundError) as exc:

@@ -836,20 +836,29 @@ class LocalModel:
         """log P(c | prefix + text) for each continuation ``c`` (the sum over its tokens), read
         from the model's logits without grammar or sampling: what the model itself prefers at a
         point of an answer (``benchmarks/choice_probe.py``). The prefix is tokenized with BOS and
-        ``text`` apart, as :meth:`complete` does. Leaves the live cache empty (the next
-        completion restores its prefix)."""
+        ``text`` apart, as :meth:`complete` does. The prefix is evaluated as one batch and the
+        text as another, so the scores do not depend on what the cache held before (a batch split
+        elsewhere moves them by about 0.1 nats); a prefix already in the live cache is reused
+        (cases of one module share their static prefix) and left there for the next call."""
         import numpy as np
 
         with self._lock:
             llm = self.llama
-            base = self.tokenize(prefix, bos=True) + self.tokenize(text)
+            head = self.tokenize(prefix, bos=True)
+            base = head + self.tokenize(text)
             if len(base) + max((len(self.tokenize(c)) for c in continuations), default=0) > self.settings.n_ctx:
                 raise LocalModelError(f"{len(base)} tokens to score exceed the context of local model {self.name!r}")
             out: dict[str, float] = {}
             with self.compute_lock():
                 self._use_threads(self.host_lock.granted if self.settings.host_lock else self.settings.threads)
-                self._truncate(0)
-                llm.eval(base[:-1])
+                cached = llm.n_tokens >= len(head) and _common_prefix(llm._input_ids, head) == len(head)
+                if len(base) - 1 > len(head) and cached:
+                    self._truncate(len(head))
+                else:
+                    self._truncate(0)
+                    llm.eval(head[: len(base) - 1])
+                if len(base) - 1 > len(head):
+                    llm.eval(base[len(head) : -1])
                 for c in continuations:
                     # back to the text: its last token evaluated again, so the logits are its own
                     self._truncate(len(base) - 1)
@@ -861,7 +870,7 @@ class LocalModel:
                         logits = _logits(llm).astype(np.float64)
                         total += float(logits[t] - np.logaddexp.reduce(logits))
                     out[c] = total
-                self._truncate(0)
+                self._truncate(min(len(head), len(base) - 1))
         return out
 
     def compute_lock(self) -> AbstractContextManager[float]:

@@ -425,6 +425,13 @@ class Agent(_Strict):
         "lines of calls are skipped), where a small model attends most: the decision is about that "
         "event, not an earlier one whose step was already done. Plant-neutral: no SOP lookup.",
     )
+    latest_plant_event: bool = Field(
+        False,
+        description="Name after the event log the newest plant event since the module's last call "
+        "('Newest plant event since your last call: ...', or 'none'): task events and call lines "
+        "skipped, so a sensor event that came just before the task is named, and a task with no "
+        "event yet says none. Plant-neutral: no SOP lookup.",
+    )
     subscription: Subscription = Field(default_factory=Subscription)
     trigger_sources: list[Source] = Field(
         default_factory=lambda: ["System", "Manager", "Operator"],
