@@ -178,11 +178,14 @@ def test_continuation_logprobs_agree_with_greedy_decoding(model):
     two = model.continuation_logprobs(prefix, rest, [token, first.text])
     assert two[first.text] <= two[token] + 1e-6
     assert abs(two[token] - logp[token]) < 1e-3  # the same score every time
-    # the live cache keeps the prompt: a cold score of another text after the same prefix
-    # equals the one read after it, and the next completion is the same greedy answer
+    # the live cache keeps the prefix: a cold score of another text after it equals the one
+    # read on the cached prefix (which complete() may have cached in another batch split: a
+    # tenth of a nat; a stale cache would be nats off), and then exactly a second warm one
     other = rest + "\n"
     warm = model.continuation_logprobs(prefix, other, [token, first.text])
     model.forget_prefixes()
     cold = model.continuation_logprobs(prefix, other, [token, first.text])
-    assert all(abs(warm[k] - cold[k]) < 1e-3 for k in cold), (warm, cold)
+    assert all(abs(warm[k] - cold[k]) < 0.3 for k in cold), (warm, cold)
+    again = model.continuation_logprobs(prefix, other, [token, first.text])
+    assert all(abs(again[k] - cold[k]) < 1e-3 for k in cold), (again, cold)
     assert model.complete(prefix, rest, max_tokens=6).text == first.text

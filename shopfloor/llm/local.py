@@ -836,10 +836,11 @@ class LocalModel:
         """log P(c | prefix + text) for each continuation ``c`` (the sum over its tokens), read
         from the model's logits without grammar or sampling: what the model itself prefers at a
         point of an answer (``benchmarks/choice_probe.py``). The prefix is tokenized with BOS and
-        ``text`` apart, as :meth:`complete` does. The prefix is evaluated as one batch and the
-        text as another, so the scores do not depend on what the cache held before (a batch split
-        elsewhere moves them by about 0.1 nats); a prefix already in the live cache is reused
-        (cases of one module share their static prefix) and left there for the next call."""
+        ``text`` apart, as :meth:`complete` does. A prefix already in the live cache is reused
+        (cases of one module share their static prefix) and left there for the next call; else
+        it is evaluated as one batch, and the text as another. Calls of this method alone give
+        the same scores in any order; a prefix that :meth:`complete` cached (in another batch
+        split) moves them by about 0.1 nats."""
         import numpy as np
 
         with self._lock:
