@@ -25,15 +25,13 @@ both with the load average. Needs only the dataset and the model: nothing is tra
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from shopfloor.bench.report import write_report  # noqa: E402
 from shopfloor.calls import parse_and_bind  # noqa: E402
 from shopfloor.dataset.evaluate import model_answerer, sop_program_answerer  # noqa: E402
 from shopfloor.dataset.model import dataset_plant_file, read_dataset  # noqa: E402
@@ -120,19 +118,9 @@ def main(argv: list[str] | None = None) -> int:
     for k, s in summary.items():
         print(f"  {k:14s} {s['mean_log_odds']:+.2f}  {s['expected_wins']}/{s['n']}")
     if args.json:
-        args.json.write_text(
-            json.dumps(
-                {
-                    "model": args.model,
-                    "dataset": str(args.dataset),
-                    "load_avg": os.getloadavg(),
-                    "when": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                    "summary": summary,
-                    "cases": probes,
-                },
-                indent=2,
-            )
-            + "\n"
+        write_report(
+            args.json,
+            {"model": args.model, "dataset": str(args.dataset), "summary": summary, "cases": probes},
         )
     return 0
 

@@ -27,8 +27,6 @@ would write. Prints one line per contrast and a summary per group (``--dataset``
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import random
 import statistics
 import sys
@@ -38,6 +36,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from shopfloor.bench.report import write_report  # noqa: E402
 from shopfloor.dataset.model import dataset_plant_file, read_dataset  # noqa: E402
 from shopfloor.dataset.pairs import contrasts  # noqa: E402
 from shopfloor.finetune.data import completion_text  # noqa: E402
@@ -136,21 +135,16 @@ def main(argv: list[str] | None = None) -> int:
         ]
         print(f"  {g:<14} n={s['n']:<3} " + "  ".join(cells))
     if args.json:
-        args.json.write_text(
-            json.dumps(
-                {
-                    "model": args.model,
-                    "sop_calls": args.sop_calls,
-                    "latest_plant_event": args.latest_plant_event,
-                    "load_avg": os.getloadavg(),
-                    "wall_s": round(time.perf_counter() - t0, 1),
-                    "when": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                    "summary": summary,
-                    "cases": rows,
-                },
-                indent=2,
-            )
-            + "\n"
+        write_report(
+            args.json,
+            {
+                "model": args.model,
+                "sop_calls": args.sop_calls,
+                "latest_plant_event": args.latest_plant_event,
+                "summary": summary,
+                "cases": rows,
+            },
+            started=t0,
         )
     return 0
 

@@ -22,6 +22,7 @@ from services.twin_mujoco import ScenarioError, load_scenario, parse_scenario
 from shopfloor.bench.campaign import Campaign, CampaignError, CampaignOptions, format_table, wilson
 from shopfloor.bench.harvest import harvest_failures
 from shopfloor.bench.replay import ReplayError, replay_closed, replay_open
+from shopfloor.bench.report import write_report
 from shopfloor.cli import app
 from shopfloor.dataset.model import read_dataset
 from shopfloor.llm.backends import backend_for
@@ -241,6 +242,20 @@ def test_wilson_interval():
     assert (lo, hi) == (0.0, 1.0)
     lo, hi = wilson(5, 10)
     assert lo == pytest.approx(1 - hi, abs=1e-9)
+
+
+def test_a_report_carries_its_fields_the_load_average_the_wall_time_and_the_date(tmp_path):
+    started = time.perf_counter() - 2.0
+    path = tmp_path / "r.json"
+    written = write_report(path, {"model": "m", "summary": {"a": 1}}, started=started)
+    report = json.loads(path.read_text())
+    assert report == written
+    assert report["model"] == "m" and report["summary"] == {"a": 1}
+    assert len(report["load_avg"]) == 3 and all(x >= 0 for x in report["load_avg"])
+    assert 2.0 <= report["wall_s"] < 60
+    assert time.strptime(report["when"], "%Y-%m-%dT%H:%M:%S")
+    write_report(path, {"model": "n"})  # no start given: no wall time
+    assert "wall_s" not in json.loads(path.read_text())
 
 
 def test_replay_of_a_committed_run_gives_the_same_calls_on_the_same_prompts():
