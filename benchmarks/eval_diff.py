@@ -7,6 +7,11 @@ right after, lenient), broken (the other way) and the same; prints one line per 
 (id, expected, the answer before and after, the reason after). Without ``-m``/``-M`` each
 report's first model is taken. Two reports of different case selections (other limits or
 seeds) pair only their common ids, and the line says how many were unpaired.
+
+Each group also carries ``p_exact``: the two-sided exact McNemar (sign) test on the changed
+cases. Under "the two models are equally good here", each changed case is as likely fixed as
+broken, so ``+2 -7`` on 92 cases (p = 0.18) is not yet evidence that one is better; 0 -9 is
+(p = 0.004). Two runs of one recipe with another seed give the spread a difference has to clear.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from math import comb
 from pathlib import Path
 
 
@@ -27,6 +33,15 @@ def _cases(report: dict, model: str | None) -> tuple[str, dict[str, dict[str, di
     if not out:
         raise SystemExit(f"no groups for model {model!r}; the report holds {', '.join(report['models'])}")
     return model, out
+
+
+def sign_test(fixed: int, broken: int) -> float:
+    """Two-sided exact McNemar p-value: the chance of a split at least this uneven of
+    ``fixed + broken`` changed cases, were each as likely fixed as broken (1.0 with none)."""
+    n, k = fixed + broken, min(fixed, broken)
+    if n == 0:
+        return 1.0
+    return min(1.0, 2 * sum(comb(n, i) for i in range(k + 1)) / 2**n)
 
 
 def diff(before: dict, after: dict, model_before: str | None = None, model_after: str | None = None) -> dict:
@@ -58,8 +73,10 @@ def diff(before: dict, after: dict, model_before: str | None = None, model_after
             "after": sum(bool(b[group][i]["lenient"]) for i in ids) / n if n else None,
             "fixed": sum(c["change"] == "fixed" for c in changed),
             "broken": sum(c["change"] == "broken" for c in changed),
+            "p_exact": None,
             "changed": changed,
         }
+        groups[group]["p_exact"] = round(sign_test(groups[group]["fixed"], groups[group]["broken"]), 4)
     return {"before": mb, "after": ma, "groups": groups}
 
 
@@ -78,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
         pct = lambda v: "-" if v is None else f"{v:.1%}"  # noqa: E731
         extra = f", {g['unpaired']} unpaired" if g["unpaired"] else ""
         print(
-            f"{group:<14}{g['n']:>4} cases  {pct(g['before']):>7} -> {pct(g['after']):>7}  +{g['fixed']} -{g['broken']}{extra}"
+            f"{group:<14}{g['n']:>4} cases  {pct(g['before']):>7} -> {pct(g['after']):>7}  +{g['fixed']} -{g['broken']}  p={g['p_exact']:.3g}{extra}"
         )
         for c in g["changed"]:
             print(f"    {c['change']:<7}{c['id']}: expected {c['expected']}; {c['before']} -> {c['after']}")

@@ -161,7 +161,18 @@ def test_eval_diff_pairs_cases_by_id_and_counts_fixed_and_broken(tmp_path, capsy
         ("1", "broken", "x()", "y()"),
         ("2", "fixed", "x()", "y()"),
     ]
-    assert "+1 -1, 2 unpaired" in capsys.readouterr().out
+    assert g["p_exact"] == 1.0, "one fixed, one broken: no evidence either way"
+    assert "+1 -1  p=1, 2 unpaired" in capsys.readouterr().out
+
+
+def test_eval_diffs_sign_test_is_the_exact_two_sided_binomial_tail():
+    d = _script(ROOT / "benchmarks" / "eval_diff.py")
+    assert d.sign_test(0, 0) == 1.0
+    assert d.sign_test(0, 9) == d.sign_test(9, 0) == 2 / 2**9
+    # +2 -7: P(X <= 2) for X ~ Bin(9, 1/2) is (1 + 9 + 36) / 512, doubled.
+    assert abs(d.sign_test(2, 7) - 92 / 512) < 1e-12
+    assert d.sign_test(5, 5) == 1.0, "an even split is capped at 1"
+    assert d.sign_test(3, 4) == 1.0
 
 
 def test_wait_pairs_cut_a_steps_log_before_its_event_and_label_it_with_the_sop_program(tmp_path):
