@@ -101,8 +101,14 @@ def test_opc_ua_clients_browse_follow_and_call_through_the_gateway(tmp_path, zen
             # the variables are read-only: a write would go around the gateway
             with pytest.raises(ua.UaStatusCodeError):
                 await occupied.write_value(False)
-            latest = await (await cell.get_child(f"{idx}:LatestEvent")).read_value()
-            assert latest.startswith("[Bottling Cell]")
+            # the module's newest log line; the first one reaches the gateway over the bus, so wait for it
+            latest_node = await cell.get_child(f"{idx}:LatestEvent")
+            for _ in range(100):
+                latest = await latest_node.read_value()
+                if latest:
+                    break
+                await asyncio.sleep(0.1)
+            assert latest.startswith("[Bottling Cell]"), f"LatestEvent: {latest!r}"
             line = "Bottling Cell issues set_reject_gate('pass')."
             for _ in range(100):
                 if any(line in e.Message.Text for e in edges.events):
