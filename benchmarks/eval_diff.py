@@ -66,17 +66,18 @@ def diff(before: dict, after: dict, model_before: str | None = None, model_after
                     }
                 )
         n = len(ids)
+        fixed = sum(c["change"] == "fixed" for c in changed)
+        broken = len(changed) - fixed
         groups[group] = {
             "n": n,
             "unpaired": len(set(a[group]) ^ set(b[group])),
             "before": sum(bool(a[group][i]["lenient"]) for i in ids) / n if n else None,
             "after": sum(bool(b[group][i]["lenient"]) for i in ids) / n if n else None,
-            "fixed": sum(c["change"] == "fixed" for c in changed),
-            "broken": sum(c["change"] == "broken" for c in changed),
-            "p_exact": None,
+            "fixed": fixed,
+            "broken": broken,
+            "p_exact": round(sign_test(fixed, broken), 4),
             "changed": changed,
         }
-        groups[group]["p_exact"] = round(sign_test(groups[group]["fixed"], groups[group]["broken"]), 4)
     return {"before": mb, "after": ma, "groups": groups}
 
 
