@@ -228,3 +228,31 @@ def test_wait_pairs_cut_a_steps_log_before_its_event_and_label_it_with_the_sop_p
     _, suites = read_dataset(tmp_path / "no" / "cell_1")
     left = [c for cs in suites.values() for c in cs]
     assert sorted(c.id for c in left) == sorted(c.id for c in kept if c.tags["contrast"] != "early")
+
+
+def test_edit_variants_label_run_time_edits_on_the_twin_and_eval_reports_their_edited_steps_apart(tmp_path):
+    ev = _script(ROOT / "scripts" / "edit_variants.py")
+    ge = _script(ROOT / "benchmarks" / "generalist_eval.py")
+    train, held = tmp_path / "train", tmp_path / "held" / "edit_retime"
+    args = [str(ROOT / "plants" / "bottling.yaml"), "--kind", "retime", "--scenarios", "6", "--seed", "2"]
+    assert ev.main([*args, "--edited-only", "--out", str(train)]) == 0
+    (row,) = json.loads((train / "groups.json").read_text())["variants"]
+    assert row["edits"] and all(e.startswith("retime: ") for e in row["edits"])
+    new_calls = {part.split(" -> ")[1].strip() for e in row["edits"] for part in e.split("; ")}
+    _, suites = read_dataset(Path(row["dataset"]))  # tmp_path lies outside the repository: shown whole
+    cases = [c for cs in suites.values() for c in cs]
+    assert cases and len(cases) == row["cases"]
+    # only the cases on an edited step are kept, and each answers with the edited number
+    assert all(c.tags["edited_step"] == "yes" and c.expected in new_calls for c in cases)
+    assert dataset_plant_file(train / row["plant"]).parent.name == row["plant"]
+    assert load_plant(dataset_plant_file(train / row["plant"])).plant.name == row["plant"]
+
+    # all cases kept: the benchmark samples the edited ones apart, as for the lab's edits
+    assert ev.main([*args, "--out", str(held)]) == 0
+    (row,) = json.loads((held / "groups.json").read_text())["variants"]
+    _, suites = read_dataset(held / row["plant"])
+    tags = [c.tags["edited_step"] for cs in suites.values() for c in cs]
+    assert "yes" in tags and "no" in tags
+    (sel,) = [r for r in ge.selections(held.parent, None, 2, 3, 0) if r["group"] == "edit_retime"]
+    picked = [c.tags["edited_step"] for c in sel["cases"]]
+    assert picked.count("yes") == min(3, tags.count("yes")) and picked.count("no") == min(2, tags.count("no"))
