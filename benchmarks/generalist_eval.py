@@ -5,9 +5,9 @@
 
 Groups: every ``<heldout>/<group>/<dataset>/`` (each dataset rendered with the plant its
 manifest names), the lab's own test split (``datasets/lab``, split test) and the reference
-dev file when it is there. For ``lab_*`` groups (edits of the lab), and any group whose cases
-carry the tag (scripts/edit_variants.py), the cases on an edited SOP step (``edited_step=yes``)
-are reported apart; a seeded sample of ``--edited-limit`` of
+dev file when it is there. For groups whose cases carry the ``edited_step`` tag (the ``lab_*``
+edits of the lab, scripts/edit_variants.py folders), the cases on an edited SOP step
+(``edited_step=yes``) are reported apart; a seeded sample of ``--edited-limit`` of
 them and ``--other-limit`` of the other cases is evaluated per dataset there.
 Models run one after another (one llama.cpp model in memory at a time); the SOP program is
 the reference (100 % by construction on teacher-labelled cases). Prints a table; ``--json``
@@ -44,7 +44,7 @@ def selections(heldout: Path, dev: Path | None, other_limit: int, edited_limit: 
             plant = load_plant(dataset_plant_file(ds) or ROOT / "plants" / "lab.yaml")
             _, suites = read_dataset(ds)
             cases = [c for _, cs in sorted(suites.items()) for c in cs]
-            if group_dir.name.startswith("lab_") or any("edited_step" in c.tags for c in cases):
+            if any("edited_step" in c.tags for c in cases):  # every lab_* group is tagged
                 edited = [c for c in cases if c.tags.get("edited_step") == "yes"]
                 others = [c for c in cases if c.tags.get("edited_step") != "yes"]
                 random.Random(seed).shuffle(edited)
