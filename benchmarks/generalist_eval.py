@@ -8,7 +8,9 @@ manifest names), the lab's own test split (``datasets/lab``, split test) and the
 dev file when it is there. For groups whose cases carry the ``edited_step`` tag (the ``lab_*``
 edits of the lab, scripts/edit_variants.py folders), the cases on an edited SOP step
 (``edited_step=yes``) are reported apart; a seeded sample of ``--edited-limit`` of
-them and ``--other-limit`` of the other cases is evaluated per dataset there.
+them and ``--other-limit`` of the other cases is evaluated per dataset there. For groups
+whose cases carry their SOP step (``step``, scripts/confusable_steps.py folders), each step's
+accuracy, their mean and the worst step are reported too.
 Models run one after another (one llama.cpp model in memory at a time); the SOP program is
 the reference (100 % by construction on teacher-labelled cases). Prints a table; ``--json``
 writes every report (rows per case included).
@@ -81,6 +83,28 @@ def selection_rows(train_dirs: list[Path], lab_limit: int, seed: int) -> list[di
         cases = sorted(val[:lab_limit], key=lambda c: c.id)
         out.append({"group": "select_lab", "dataset": "datasets/lab (split validation)", "plant": lab, "cases": cases})
     return out
+
+
+def per_step(reports: list[dict], rows: list[dict]) -> dict:
+    """For cases tagged with their SOP step (scripts/confusable_steps.py): lenient accuracy per
+    step, their mean (each step counts once) and the worst step; empty when none is tagged."""
+    by: dict[str, list[bool]] = {}
+    for rep, row in zip(reports, rows, strict=True):
+        tagged = {c.id: c.tags["step"] for c in row["cases"] if "step" in c.tags}
+        for c in rep["cases"]:
+            if c["id"] in tagged:
+                # A step of another plant is another step, though its key may read the same.
+                key = tagged[c["id"]] if len(rows) == 1 else f"{Path(row['dataset']).name}:{tagged[c['id']]}"
+                by.setdefault(key, []).append(bool(c["lenient"]))
+    if not by:
+        return {}
+    steps = {k: {"n": len(v), "lenient": sum(v) / len(v)} for k, v in by.items()}
+    worst = min(steps, key=lambda k: (steps[k]["lenient"], k))
+    return {
+        "steps": steps,
+        "step_mean": sum(v["lenient"] for v in steps.values()) / len(steps),
+        "worst_step": {"step": worst, **steps[worst]},
+    }
 
 
 def add_to_card(results: dict, folder: Path) -> None:
@@ -210,6 +234,7 @@ def main(argv: list[str] | None = None) -> int:
                 ids = {c.id for c in sel["cases"] if c.tags.get("edited_step") == "yes"}
                 edited += [c for c in rep["cases"] if c["id"] in ids]
             s["edited_step"] = summarize(edited)["overall"] if edited else None
+            s.update(per_step(reports, [x for x in rows if x["group"] == group]))
             edited_rows.setdefault(group, {})[model] = edited
             summary.setdefault(group, {})[model] = s
 
@@ -220,6 +245,14 @@ def main(argv: list[str] | None = None) -> int:
                 f"{group:<14}{model[-32:]:<34}{cell(s['overall']):>18}{cell(s['sop']):>18}"
                 f"{cell(s['unexpected']):>18}{cell(s['edited_step']):>18}"
             )
+    for group, by_model in summary.items():
+        for model, s in by_model.items():
+            if s.get("steps"):
+                low = [f"{k} {v['lenient']:.0%}" for k, v in sorted(s["steps"].items()) if v["lenient"] < 0.5]
+                print(
+                    f"steps {group} {model[-32:]}: {len(s['steps'])} steps, mean {s['step_mean']:.1%}, "
+                    f"worst {s['worst_step']['lenient']:.0%} ({s['worst_step']['step']}); under 50%: {', '.join(low) or '-'}"
+                )
     results["summary"] = summary
     for folder in args.card:
         add_to_card(results, folder)

@@ -256,3 +256,47 @@ def test_edit_variants_label_run_time_edits_on_the_twin_and_eval_reports_their_e
     (sel,) = [r for r in ge.selections(held.parent, None, 2, 3, 0) if r["group"] == "edit_retime"]
     picked = [c.tags["edited_step"] for c in sel["cases"]]
     assert picked.count("yes") == min(3, tags.count("yes")) and picked.count("no") == min(2, tags.count("no"))
+
+
+def test_confusable_steps_keep_a_few_teacher_cases_per_step_and_eval_reports_each_step(tmp_path):
+    cs = _script(ROOT / "scripts" / "confusable_steps.py")
+    ge = _script(ROOT / "benchmarks" / "generalist_eval.py")
+    lab = load_plant(ROOT / "plants" / "lab.yaml")
+    table = cs.confusable_steps(lab)
+    # the storage station's C1 runs 13 s at the infeed, 8 s after the RFID check, 2 s at the outlet
+    step, others, kind = table[("storage_station", "retrieval:0")]
+    assert step.do == "conveyor_1_run('forward', 13)" and kind == "samefn"
+    assert {o.do for o in others} == {"conveyor_1_run('forward', 8)", "conveyor_1_run('forward', 2)"}
+    # BG51 at the holder: the inventory query when retrieving, the import check when storing
+    step, others, kind = table[("storage_station", "retrieval:1")]
+    assert kind == "samewhen" and [o.do for o in others] == ["import_verify('{{ task.workpiece }}')"]
+    assert ("storage_station", "retrieval:5") not in table  # robot_arm_reset(): one call, nothing to confuse
+
+    out = tmp_path / "conf" / "conf_lab"
+    args = [str(ROOT / "plants" / "lab.yaml"), "--scenarios", "6", "--per-step", "2", "--seed", "3", "--out", str(out)]
+    assert cs.main([*args, "--split", "train"]) == 0
+    manifest, suites = read_dataset(out / "lab")
+    assert suites and all(split_of(name) == "train" for name in suites)
+    cases = [c for cs_ in suites.values() for c in cs_]
+    counts = json.loads((out / "steps.json").read_text())["plants"]["lab"]["steps"]
+    assert len(cases) == sum(v["kept"] for v in counts.values())
+    per: dict[str, int] = {}
+    programs = {m: SopProgram(lab, m) for m in lab.plant.modules}
+    for c in cases:
+        mid = c.point.module
+        per[c.tags["step"]] = per.get(c.tags["step"], 0) + 1
+        assert c.tags["step"].startswith(f"{mid}/") and (mid, c.tags["step"].split("/", 1)[1]) in table
+        # the teacher's call, of the tagged step, and not one of the calls it could be taken for
+        ans = programs[mid].decide(c.point.events)
+        assert ans.call == c.expected and " ".join(ans.step.do.split()) == c.tags["step_call"]
+        assert c.expected not in c.tags["tempting"].split(" | ")
+    assert max(per.values()) <= 2 and len(per) >= 10
+
+    # the benchmark: each step's accuracy, their mean, the worst step
+    (sel,) = [r for r in ge.selections(out.parent, None, 2, 3, 0) if r["group"] == "conf_lab"]
+    first = sel["cases"][0]
+    report = {"cases": [{"id": c.id, "lenient": c.tags["step"] != first.tags["step"]} for c in sel["cases"]]}
+    s = ge.per_step([report], [sel])
+    assert s["worst_step"] == {"step": first.tags["step"], "n": per[first.tags["step"]], "lenient": 0.0}
+    assert s["step_mean"] == (len(per) - 1) / len(per)
+    assert ge.per_step([{"cases": []}], [{"dataset": "x", "cases": []}]) == {}
