@@ -22,6 +22,7 @@ import argparse
 import json
 import os
 import random
+import re
 import sys
 import time
 from pathlib import Path
@@ -85,25 +86,42 @@ def selection_rows(train_dirs: list[Path], lab_limit: int, seed: int) -> list[di
     return out
 
 
+def _fills(template: str, call: str) -> bool:
+    """Whether ``call`` is ``template`` with its ``{{ ... }}`` parts filled in somehow."""
+    parts = re.split(r"\{\{.*?\}\}", " ".join(template.split()))
+    return re.fullmatch(".+?".join(re.escape(p) for p in parts), " ".join(call.split())) is not None
+
+
 def per_step(reports: list[dict], rows: list[dict]) -> dict:
     """For cases tagged with their SOP step (scripts/confusable_steps.py): lenient accuracy per
-    step, their mean (each step counts once) and the worst step; empty when none is tagged."""
-    by: dict[str, list[bool]] = {}
+    step, their mean (each step counts once) and the worst step; and per step how many wrong
+    answers are a confusable step's call (``tempting``). Empty when no case is tagged."""
+    by: dict[str, list[tuple[bool, bool]]] = {}
     for rep, row in zip(reports, rows, strict=True):
-        tagged = {c.id: c.tags["step"] for c in row["cases"] if "step" in c.tags}
+        tagged = {c.id: c.tags for c in row["cases"] if "step" in c.tags}
         for c in rep["cases"]:
-            if c["id"] in tagged:
-                # A step of another plant is another step, though its key may read the same.
-                key = tagged[c["id"]] if len(rows) == 1 else f"{Path(row['dataset']).name}:{tagged[c['id']]}"
-                by.setdefault(key, []).append(bool(c["lenient"]))
+            tags = tagged.get(c["id"])
+            if tags is None:
+                continue
+            # A step of another plant is another step, though its key may read the same.
+            key = tags["step"] if len(rows) == 1 else f"{Path(row['dataset']).name}:{tags['step']}"
+            ok = bool(c["lenient"])
+            others = [t for t in tags.get("tempting", "").split(" | ") if t]
+            tempted = not ok and any(_fills(t, str(c.get("got") or "")) for t in others)
+            by.setdefault(key, []).append((ok, tempted))
     if not by:
         return {}
-    steps = {k: {"n": len(v), "lenient": sum(v) / len(v)} for k, v in by.items()}
+    steps = {
+        k: {"n": len(v), "lenient": sum(ok for ok, _ in v) / len(v), "tempting": sum(t for _, t in v)}
+        for k, v in by.items()
+    }
     worst = min(steps, key=lambda k: (steps[k]["lenient"], k))
     return {
         "steps": steps,
         "step_mean": sum(v["lenient"] for v in steps.values()) / len(steps),
         "worst_step": {"step": worst, **steps[worst]},
+        "wrong": sum(round(v["n"] * (1 - v["lenient"])) for v in steps.values()),
+        "tempting": sum(v["tempting"] for v in steps.values()),
     }
 
 
@@ -251,7 +269,9 @@ def main(argv: list[str] | None = None) -> int:
                 low = [f"{k} {v['lenient']:.0%}" for k, v in sorted(s["steps"].items()) if v["lenient"] < 0.5]
                 print(
                     f"steps {group} {model[-32:]}: {len(s['steps'])} steps, mean {s['step_mean']:.1%}, "
-                    f"worst {s['worst_step']['lenient']:.0%} ({s['worst_step']['step']}); under 50%: {', '.join(low) or '-'}"
+                    f"worst {s['worst_step']['lenient']:.0%} ({s['worst_step']['step']}); "
+                    f"{s['tempting']} of {s['wrong']} wrong answers a confusable step's call; "
+                    f"under 50%: {', '.join(low) or '-'}"
                 )
     results["summary"] = summary
     for folder in args.card:

@@ -295,8 +295,18 @@ def test_confusable_steps_keep_a_few_teacher_cases_per_step_and_eval_reports_eac
     # the benchmark: each step's accuracy, their mean, the worst step
     (sel,) = [r for r in ge.selections(out.parent, None, 2, 3, 0) if r["group"] == "conf_lab"]
     first = sel["cases"][0]
-    report = {"cases": [{"id": c.id, "lenient": c.tags["step"] != first.tags["step"]} for c in sel["cases"]]}
+    # every case of the first step wrong: one answered with a confusable step's call, the others not
+    tempting = first.tags["tempting"].split(" | ")[0].replace("{{ task.workpiece }}", "x")
+    report = {
+        "cases": [
+            {"id": c.id, "lenient": c.tags["step"] != first.tags["step"], "got": tempting if c is first else "z()"}
+            for c in sel["cases"]
+        ]
+    }
     s = ge.per_step([report], [sel])
-    assert s["worst_step"] == {"step": first.tags["step"], "n": per[first.tags["step"]], "lenient": 0.0}
-    assert s["step_mean"] == (len(per) - 1) / len(per)
+    n = per[first.tags["step"]]
+    assert s["worst_step"] == {"step": first.tags["step"], "n": n, "lenient": 0.0, "tempting": 1}
+    assert s["step_mean"] == (len(per) - 1) / len(per) and (s["wrong"], s["tempting"]) == (n, 1)
+    assert ge._fills("robot_arm_pick('{{ data.position }}')", "robot_arm_pick('A_11')")
+    assert not ge._fills("robot_arm_pick('{{ data.position }}')", "robot_arm_place('A_11')")
     assert ge.per_step([{"cases": []}], [{"dataset": "x", "cases": []}]) == {}
