@@ -46,6 +46,7 @@ sys.path.insert(0, str(HERE))
 from generalist_data import _label  # noqa: E402
 
 from shopfloor.calls import calls_equal  # noqa: E402
+from shopfloor.dataset.derive import derive_spec, spec_to_yaml  # noqa: E402
 from shopfloor.dataset.model import Manifest, TestCase, read_dataset, split_of, write_dataset  # noqa: E402
 from shopfloor.plant.loader import LoadedPlant, load_plant  # noqa: E402
 from shopfloor.sop import SopProgram  # noqa: E402
@@ -186,7 +187,10 @@ def main(argv: list[str] | None = None) -> int:
             continue
         visited: list[TestCase] = []
         with tempfile.TemporaryDirectory() as tmp:
-            row = _label(pf, spec if spec.is_file() else None, Path(tmp) / "ds", args.scenarios, args.seed + i, visited)
+            if not spec.is_file():  # derived into the scratch folder: never written beside a plant of plants/
+                spec = Path(tmp) / "generator.yaml"
+                spec.write_text(spec_to_yaml(derive_spec(loaded)), encoding="utf-8")
+            row = _label(pf, spec, Path(tmp) / "ds", args.scenarios, args.seed + i, visited)
             manifest, _ = read_dataset(Path(tmp) / "ds")
         kept, counts = pick_cases(loaded, visited, args.per_step, rng)
         name = loaded.plant.name

@@ -61,7 +61,11 @@ def _label(
     loaded = load_plant(plant_file)
     if spec_file is None or not spec_file.is_file():
         # Derived beside the plant when the plant is a generated one, else beside the data's plants.
-        base = plant_file.parent if plant_file.parent != PLANTS else out.parent.parent / "plants" / loaded.plant.name
+        base = (
+            plant_file.parent
+            if plant_file.resolve().parent != PLANTS.resolve()
+            else out.parent.parent / "plants" / loaded.plant.name
+        )
         base.mkdir(parents=True, exist_ok=True)
         spec_file = base / "generator.yaml"
         spec_file.write_text(spec_to_yaml(derive_spec(loaded)), encoding="utf-8")

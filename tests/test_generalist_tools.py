@@ -258,7 +258,7 @@ def test_edit_variants_label_run_time_edits_on_the_twin_and_eval_reports_their_e
     assert picked.count("yes") == min(3, tags.count("yes")) and picked.count("no") == min(2, tags.count("no"))
 
 
-def test_confusable_steps_keep_a_few_teacher_cases_per_step_and_eval_reports_each_step(tmp_path):
+def test_confusable_steps_keep_a_few_teacher_cases_per_step_and_eval_reports_each_step(tmp_path, monkeypatch):
     cs = _script(ROOT / "scripts" / "confusable_steps.py")
     ge = _script(ROOT / "benchmarks" / "generalist_eval.py")
     lab = load_plant(ROOT / "plants" / "lab.yaml")
@@ -273,8 +273,13 @@ def test_confusable_steps_keep_a_few_teacher_cases_per_step_and_eval_reports_eac
     assert ("storage_station", "retrieval:5") not in table  # robot_arm_reset(): one call, nothing to confuse
 
     out = tmp_path / "conf" / "conf_lab"
-    args = [str(ROOT / "plants" / "lab.yaml"), "--scenarios", "6", "--per-step", "2", "--seed", "3", "--out", str(out)]
+    # given as a path relative to the checkout, as on the command line: the derived generator
+    # spec goes to a scratch folder, never beside the plant files
+    monkeypatch.chdir(ROOT)
+    before = sorted(p.name for p in (ROOT / "plants").iterdir())
+    args = ["plants/lab.yaml", "--scenarios", "6", "--per-step", "2", "--seed", "3", "--out", str(out)]
     assert cs.main([*args, "--split", "train"]) == 0
+    assert sorted(p.name for p in (ROOT / "plants").iterdir()) == before
     manifest, suites = read_dataset(out / "lab")
     assert suites and all(split_of(name) == "train" for name in suites)
     cases = [c for cs_ in suites.values() for c in cs_]
