@@ -24,10 +24,11 @@ from shopfloor.finetune.data import (
 )
 from shopfloor.finetune.sample import sample_dataset, sop_walk
 from shopfloor.llm.catalog import BASES, models_dir, trained_models
+from shopfloor.plant.loader import load_plant
 from shopfloor.registry import UnknownName
 from shopfloor.sop import SopProgram
 
-from .conftest import ROOT
+from .conftest import PLANTS, ROOT
 
 
 class CharTokenizer:
@@ -157,6 +158,17 @@ def test_the_completion_has_the_answer_grammars_layout(lab):
     grammar = pytest.importorskip("shopfloor.llm.grammar")
     fns = lab.plant.modules["inspection_station"].functions
     assert grammar.call_grammar(fns).matches(text)
+
+
+@pytest.mark.parametrize("plant_file", PLANTS, ids=lambda p: p.stem)
+def test_every_sop_step_of_the_plants_fits_a_reason_whole(plant_file):
+    """A reason copies its step's text; the run time at the end of a conveyor step ("... for 13
+    seconds to the inspection point.") must not be cut off (at 120 the lab's longest steps were)."""
+    plant = load_plant(plant_file).plant
+    texts = [step.text for module in plant.modules.values() for proc in module.sop for step in proc.steps]
+    assert texts
+    for text in texts:
+        assert grammar_reason(text) == " ".join(text.split()).replace('"', "'"), text
 
 
 def test_the_expected_call_is_written_canonically(lab):

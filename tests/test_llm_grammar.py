@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from shopfloor.calls import CallError, parse_and_bind
 from shopfloor.llm.grammar import (
+    REASON_MAX,
     Grammar,
     GrammarError,
     GrammarOptions,
@@ -75,7 +76,7 @@ def test_random_members_of_the_grammar_are_valid_calls(module):
         assert grammar.matches(text), text
         answer = json.loads(text)
         assert set(answer) == {"reason", "command"}
-        assert 1 <= len(answer["reason"]) <= 120
+        assert 1 <= len(answer["reason"]) <= REASON_MAX
         call = parse_and_bind(answer["command"], module.function_map)  # raises if invalid
         seen.add(call.name)
     assert len(seen) >= min(len(module.functions), 5)
@@ -129,7 +130,8 @@ def test_lab_grammar_rejects_invalid_calls(lab):
     ]:  # trailing junk
         assert not g.matches(_answer(bad)), bad
     assert not g.matches(_answer("robot_arm_reset()", reason=""))
-    assert not g.matches(_answer("robot_arm_reset()", reason="x" * 121))
+    assert g.matches(_answer("robot_arm_reset()", reason="x" * REASON_MAX))
+    assert not g.matches(_answer("robot_arm_reset()", reason="x" * (REASON_MAX + 1)))
     assert not g.matches(_answer("robot_arm_reset()", reason="two\nlines"))
     assert not g.matches('{"command":"robot_arm_reset()", "reason":"r"}')
 

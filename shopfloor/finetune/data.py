@@ -31,11 +31,11 @@ from shopfloor.calls import CallError, canonical_text
 from shopfloor.dataset.export import split_cases
 from shopfloor.dataset.model import TestCase, dataset_plant_file, read_dataset, split_of
 from shopfloor.dataset.plans import PlanCase, is_plan_dataset, load_plan_cases, plan_json
+from shopfloor.llm.grammar import REASON_MAX  # the answer grammar's reason length: training cuts as it does
 from shopfloor.plant.loader import LoadedPlant, load_plant
 from shopfloor.prompts import PromptRenderer
 
 IGNORE = -100  # label of a position without loss (PyTorch's cross-entropy ignore_index)
-REASON_MAX = 120  # the answer grammar's default reason length (shopfloor.llm.grammar)
 # Characters the answer grammar never lets a reason hold: quotes, backslashes, controls.
 _REASON_FORBIDDEN = re.compile(r'["\\\x00-\x1f\x7f]+')
 

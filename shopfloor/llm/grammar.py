@@ -379,6 +379,13 @@ def number_range(lo: float | None, hi: float | None, integer: bool, fraction_dig
 
 # --- options -----------------------------------------------------------------------------
 
+# Longest reason an answer may hold: 160 characters hold a whole SOP step (the longest step texts
+# of the lab and its variants run 122-154: "When the sensor BG56 detects the workpiece at the infeed
+# of conveyor C1, transport the workpiece on conveyor C1 for 13 seconds to the inspection point.").
+# At 120, one in fourteen training reasons lost its end, often the run time the command must carry,
+# and a model trained on such cuts closed its reason before the number (session 36).
+REASON_MAX = 160
+
 NumberPolicy = Literal["range", "typical", "observed"]
 StringPolicy = Literal["any", "observed"]
 
@@ -399,7 +406,7 @@ class GrammarOptions:
       ``{"reason":"...", "command":"`` that the prompt already holds (prefilled reason).
     """
 
-    reason_max: int = 120
+    reason_max: int = REASON_MAX
     string_max: int = 60
     numbers: NumberPolicy = "range"
     strings: StringPolicy = "any"
@@ -593,7 +600,7 @@ def call_grammar(functions: Sequence[Function], options: GrammarOptions | None =
     return Grammar(rules)
 
 
-def function_name_grammar(functions: Sequence[Function], reason_max: int = 120) -> Grammar:
+def function_name_grammar(functions: Sequence[Function], reason_max: int = REASON_MAX) -> Grammar:
     """Answers that stop right after the function name: ``{"reason":"...", "command":"name(``.
 
     The first stage of two-stage decoding: choose the function, then its arguments."""
