@@ -380,8 +380,7 @@ def number_range(lo: float | None, hi: float | None, integer: bool, fraction_dig
 # --- options -----------------------------------------------------------------------------
 
 # Longest reason an answer may hold: 160 characters hold a whole SOP step (the longest step texts
-# of the lab and its variants run 122-154: "When the sensor BG56 detects the workpiece at the infeed
-# of conveyor C1, transport the workpiece on conveyor C1 for 13 seconds to the inspection point.").
+# of the lab and its variants run 122-154 characters: a conveyor step whose run time comes last).
 # At 120, one in fourteen training reasons lost its end, often the run time the command must carry,
 # and a model trained on such cuts closed its reason before the number (session 36).
 REASON_MAX = 160
