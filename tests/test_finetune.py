@@ -168,7 +168,7 @@ def test_every_sop_step_of_the_plants_fits_a_reason_whole(plant_file):
     texts = [step.text for module in plant.modules.values() for proc in module.sop for step in proc.steps]
     assert texts
     for text in texts:
-        assert grammar_reason(text) == " ".join(text.split()).replace('"', "'"), text
+        assert grammar_reason(text) == grammar_reason(text, limit=10**6), text
 
 
 def test_the_expected_call_is_written_canonically(lab):

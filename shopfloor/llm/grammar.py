@@ -381,7 +381,7 @@ def number_range(lo: float | None, hi: float | None, integer: bool, fraction_dig
 
 # Longest reason an answer may hold: 160 characters hold a whole SOP step (the longest step texts
 # of the lab and its variants run 122-154 characters: a conveyor step whose run time comes last).
-# At 120, one in fourteen training reasons lost its end, often the run time the command must carry,
+# At 120, one in fifteen training reasons lost its end, often the run time the command must carry,
 # and a model trained on such cuts closed its reason before the number (session 36).
 REASON_MAX = 160
 
