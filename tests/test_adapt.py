@@ -50,7 +50,7 @@ def test_set_default_model_edits_only_that_line(tmp_path):
 
 
 def _config(tmp_path, plant, **kw):
-    kw = {"scenarios": 30, **kw}
+    kw = {"scenarios": 30, "test_scenarios": 4, **kw}
     return AdaptConfig(plant=plant, start="local/gemma3-270m+lab4", name="lab-adapted", work=tmp_path / "work", **kw)
 
 
@@ -67,7 +67,7 @@ def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch
 
         return run
 
-    # The heavy stages are stand-ins here (real ones: the slow test below); spec and data run.
+    # The heavy stages are stand-ins here (real ones: the slow test below); spec, data and heldout run.
     for stage in ("train", "onpolicy", "retrain", "evaluate", "install"):
         monkeypatch.setattr(Adapter, f"stage_{stage}", fake(stage))
     calls = []
@@ -82,9 +82,13 @@ def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch
     with pytest.raises(KeyboardInterrupt):
         Adapter(_config(tmp_path, plant), log=logs.append).run()
     state = json.loads((tmp_path / "work" / "state.json").read_text())
-    assert list(state["done"]) == ["spec", "data"]
+    assert list(state["done"]) == ["spec", "data", "heldout"]
     data = state["done"]["data"]
     assert data["test_cases"] > 0 and data["train_cases"] > data["test_cases"]
+    # the fresh held-out scenarios: their own seed, the first draws covering every fault kind
+    held = state["done"]["heldout"]
+    assert held["scenarios"] == 4 and held["seed"] == adapt_mod.HELDOUT_SEED
+    assert held["types"].get("unexpected", 0) >= 1 and held["types"].get("sop", 0) >= 1
     # more scenarios are drawn while the test split is too small (each time from the start)
     assert (tmp_path / "work" / "data" / "manifest.json").is_file() and len(calls) >= 1
     made = len(calls)
@@ -99,6 +103,53 @@ def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch
     with pytest.raises(AdaptError, match="other options"):
         Adapter(_config(tmp_path, plant, scenarios=31))
     Adapter(_config(tmp_path, plant, scenarios=31), restart=True)  # --restart starts over
+
+
+def test_another_number_of_fresh_scenarios_redraws_them_and_evaluates_again(tmp_path, monkeypatch):
+    plant = _plant_copy(tmp_path)
+    ran: list[str] = []
+    for stage in ("train", "onpolicy", "retrain", "evaluate", "install"):
+        monkeypatch.setattr(Adapter, f"stage_{stage}", lambda self, s=stage: ran.append(s) or {"summary": s})
+    Adapter(_config(tmp_path, plant, test_scenarios=2), log=lambda m: None).run()
+    first = json.loads((tmp_path / "work" / "heldout" / "manifest.json").read_text())["params"]["scenarios"]
+    ran.clear()
+    report = Adapter(_config(tmp_path, plant, test_scenarios=3), log=lambda m: None).run()
+    assert first == 2 and report["stages"]["heldout"]["scenarios"] == 3
+    assert ran == ["evaluate", "install"]  # the model is not trained again
+    ran.clear()
+    Adapter(_config(tmp_path, plant, test_scenarios=3), log=lambda m: None).run()
+    assert ran == []
+
+
+def test_the_evaluation_reports_each_held_out_set_and_decides_on_both(tmp_path, monkeypatch):
+    """Plumbing: every model is answered here by the SOP program (the real models: the slow
+    test below). Each held-out set is a row of the card, and the scores carry both."""
+    from shopfloor.dataset import evaluate as ev
+
+    plant = _plant_copy(tmp_path)
+    models = tmp_path / "start_models"
+    (models / "lab4").mkdir(parents=True)
+    (models / "lab4" / "adapter.gguf").write_bytes(b"")  # never loaded: the SOP program answers
+    shutil.copyfile(ROOT / "models" / "lab4" / "card.json", models / "lab4" / "card.json")
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(models))
+    monkeypatch.setattr(ev, "model_answerer", lambda loaded, *a, **kw: ev.sop_program_answerer(loaded))
+    for stage in ("train", "onpolicy", "retrain", "install"):
+        monkeypatch.setattr(Adapter, f"stage_{stage}", lambda self, s=stage: {"summary": s})
+    a = Adapter(_config(tmp_path, plant, onpolicy=False), log=lambda m: None)
+    shutil.copytree(models / "lab4", a.models / "lab-adapted")  # the "new" model: a card to write into
+    report = a.run()
+    ev_stage = report["stages"]["evaluate"]
+    n_split, n_fresh = ev_stage["test_split_cases"], ev_stage["fresh_cases"]
+    assert n_split > 0 and n_fresh > 0 and ev_stage["cases"] == n_split + n_fresh
+    scores = ev_stage["scores"]
+    for m in ("sop-program", a.config.start, a.model_string("lab-adapted")):
+        assert scores[m]["n"] == n_split + n_fresh
+        assert {k: v["n"] for k, v in scores[m]["sets"].items()} == {"test split": n_split, "fresh scenarios": n_fresh}
+    card = json.loads((a.models / "lab-adapted" / "card.json").read_text())
+    rows = [r for r in card["evaluation"] if r["dataset"].startswith(str(tmp_path))]
+    by_set = {(r["dataset"], r["split"]): r["overall"]["n"] for r in rows if r["model"] == "sop-program"}
+    assert by_set == {(str(a.work / "data"), "test"): n_split, (str(a.work / "heldout"), None): n_fresh}
+    assert len(rows) == 6  # three models, two sets
 
 
 def test_bad_input_is_a_clear_error(tmp_path):
@@ -179,7 +230,9 @@ def test_adapt_end_to_end_on_the_real_model(tmp_path):
     except ConverterError as exc:
         pytest.skip(f"LoRA converter unavailable: {exc}")
     plant = _plant_copy(tmp_path)
-    config = _config(tmp_path, plant, train_limit=4, onpolicy_scenarios=1, eval_limit=3, max_tokens=2200)
+    config = _config(
+        tmp_path, plant, train_limit=4, onpolicy_scenarios=1, eval_limit=3, test_scenarios=2, max_tokens=2200
+    )
     a = Adapter(config, log=lambda m: None)
     a.repo_models = tmp_path / "repo_models"
     report = a.run()
@@ -192,6 +245,8 @@ def test_adapt_end_to_end_on_the_real_model(tmp_path):
     assert scores["sop-program"]["lenient"] == 1.0
     card = json.loads((a.models / config.name / "card.json").read_text())
     assert {row["model"] for row in card["evaluation"]} == main
+    fresh = [row for row in card["evaluation"] if row["dataset"] == str(a.work / "heldout")]
+    assert {row["model"] for row in fresh} == main and all(row["overall"]["n"] == 3 for row in fresh)
     assert report["stages"]["install"]["installed"] in (True, False)
     assert adapt_mod.STATE_FILE in {p.name for p in (tmp_path / "work").iterdir()}
 

@@ -175,14 +175,22 @@ def adapt(
     max_tokens: int = typer.Option(2500, help="Longest training example in tokens."),
     train_limit: int | None = typer.Option(None, help="Train on at most this many examples per round."),
     replay: int = typer.Option(120, help="First-round train cases replayed in the on-policy round."),
-    eval_limit: int | None = typer.Option(None, help="Evaluate on at most this many test cases."),
+    eval_limit: int | None = typer.Option(
+        None, help="Evaluate on at most this many cases of each held-out set (test split, fresh scenarios)."
+    ),
+    test_scenarios: int = typer.Option(
+        16,
+        min=0,
+        help="Fresh scenarios (another seed, never trained on) evaluated beside the test split; 0: the split alone.",
+    ),
     install: bool = typer.Option(True, help="Install the new model if it beats the start model."),
     seed: int = typer.Option(0),
     restart: bool = typer.Option(False, help="Start over in the working folder instead of going on."),
 ) -> None:
     """From a plant file to an operator model for it: generate scenarios, label them with the
     SOP teacher on the twin, train a LoRA from the generalist, run the on-policy round,
-    evaluate on the held-out split against the SOP program and the start model, write the card,
+    evaluate on held-out cases (the test split and fresh scenarios) against the SOP program and
+    the start model, write the card,
     and install the model in the plant's models: only if it beats the start model. Resumable:
     run the same command again after a kill. Needs the training extra."""
     from shopfloor.finetune.adapt import AdaptConfig, Adapter, AdaptError
@@ -209,6 +217,7 @@ def adapt(
         train_limit=train_limit,
         replay=replay,
         eval_limit=eval_limit,
+        test_scenarios=test_scenarios,
         install=install,
         onpolicy=onpolicy,
         retrain_below=retrain_below,

@@ -7,17 +7,23 @@ from the first stage not done; a stage cut off part-way runs again from its star
    the plant, else one derived from the plant by :func:`shopfloor.dataset.derive.derive_spec`);
 2. ``data``: scenarios drawn from it, run on the twin in lockstep with every agent answered
    by the SOP teacher, every decision point recorded (``shopfloor dataset generate``);
-3. ``train``: a LoRA trained from the start model (its adapter, else a fresh one);
-4. ``onpolicy``: the trained model acts on new scenarios, the teacher labels every state it
+3. ``heldout``: fresh scenarios drawn with another seed and labelled the same way, the first
+   ones covering every fault kind, balanced as ``shopfloor dataset generate`` balances: never
+   trained on. The data's test split alone is a few suites of one recipe (the bottling line's
+   had 23 cases, 1 of them unexpected; its adapter scored 100 % there and 78.3 % on 23 fresh
+   cases with 7 faults), so the evaluation adds these;
+4. ``train``: a LoRA trained from the start model (its adapter, else a fresh one);
+5. ``onpolicy``: the trained model acts on new scenarios, the teacher labels every state it
    reaches, each wrong answer kept (DAgger with intervention);
-5. ``retrain``: training goes on on those mistakes with replay of the first data (skipped
+6. ``retrain``: training goes on on those mistakes with replay of the first data (skipped
    when the learner was right at ``retrain_below`` or more of the points it reached, 98 % by
    default: on the heat-treatment line the first round was wrong at 1 of 97, and the 25
    minutes of retraining had nothing left to fix);
-6. ``evaluate``: the held-out test split (suites never trained on) answered by the SOP
-   program, the start model and the new model (greedy, grammar on), written into the card;
-7. ``install``: the new model is copied into ``models/`` and set as the plant's default
-   model (``models: default:``) only if it beats the start model on that split.
+7. ``evaluate``: the held-out cases (the data's test split and the fresh scenarios, suites
+   never trained on) answered by the SOP program, the start model and the new model (greedy,
+   grammar on); each set is a row of the card, the two together decide;
+8. ``install``: the new model is copied into ``models/`` and set as the plant's default
+   model (``models: default:``) only if it beats the start model on all held-out cases.
 
 A start model trained for a prompt layout (its card's ``data.operator_options``, e.g.
 ``sop_calls: true`` from ``shopfloor finetune --sop-calls``) is adapted in that layout: every
@@ -46,7 +52,7 @@ from shopfloor.hashing import digest
 from shopfloor.llm.catalog import check_name, models_dir, split_model_name, trained_layout
 from shopfloor.plant.loader import LoadedPlant, load_plant
 
-STAGES = ("spec", "data", "train", "onpolicy", "retrain", "evaluate", "install")
+STAGES = ("spec", "data", "heldout", "train", "onpolicy", "retrain", "evaluate", "install")
 STATE_FILE = "state.json"
 
 #: Rates before this run has measured its own (two busy CPU cores, Gemma 3 270M).
@@ -79,7 +85,8 @@ class AdaptConfig:
     max_tokens: int = 2500
     train_limit: int | None = None
     replay: int = 120  # first-round train cases replayed in the on-policy round
-    eval_limit: int | None = None
+    eval_limit: int | None = None  # per held-out set: the test split, the fresh scenarios
+    test_scenarios: int = 16  # fresh scenarios for the held-out evaluation (0: the test split alone)
     install: bool = True
     onpolicy: bool = True
     # The on-policy accuracy at or above which the retrain stage is skipped (1.0: retrain on any mistake).
@@ -88,7 +95,9 @@ class AdaptConfig:
     def key(self) -> str:
         """What a resumed run must share with the run it goes on from."""
         d = asdict(self)
-        for k in ("install", "eval_limit"):
+        # What only the held-out evaluation uses: a run goes on with other values (and runs made
+        # before the fresh scenarios existed stay resumable).
+        for k in ("install", "eval_limit", "test_scenarios"):
             d.pop(k)
         return digest(json.dumps(d, sort_keys=True, default=str))
 
@@ -166,6 +175,8 @@ MIN_TEST_SHARE = 0.05
 MIN_TEST_CASES = 20
 #: SOP-step cases kept per scenario drawn, however few alerts the faults led to (see ``balance``).
 MIN_SOP_PER_SCENARIO = 6
+#: The held-out scenarios' seed is the run's seed plus this (the on-policy round's adds 100,000).
+HELDOUT_SEED = 200_000
 
 
 def _yaml_scalar(value) -> str:
@@ -302,6 +313,12 @@ class Adapter:
             link = self.models / self.start_dir.name
             if not link.exists():
                 link.symlink_to(self.start_dir.resolve(), target_is_directory=True)
+        held = self.state.done.get("heldout")
+        if held is not None and held.get("scenarios") != self.config.test_scenarios:
+            # another --test-scenarios on a run that goes on: that set is drawn again, and the
+            # evaluation and the install decision made on it are made again
+            for stage in ("heldout", "evaluate", "install"):
+                self.state.done.pop(stage, None)
         previous = os.environ.get("SHOPFLOOR_MODELS_DIR")
         os.environ["SHOPFLOOR_MODELS_DIR"] = str(self.models.resolve())
         try:
@@ -342,10 +359,11 @@ class Adapter:
         return {
             "spec": "the generator spec" + (f" {c.spec}" if c.spec else ""),
             "data": f"{c.scenarios} scenarios labelled by the SOP teacher on the twin",
+            "heldout": f"{c.test_scenarios} fresh scenarios for the evaluation, never trained on",
             "train": f"LoRA from {c.start}, {c.epochs} epoch(s), device {c.device}",
             "onpolicy": f"{c.onpolicy_scenarios} scenarios with the trained model acting",
             "retrain": "training on the learner's mistakes with replay",
-            "evaluate": "the held-out test split: SOP program, start model, new model",
+            "evaluate": "the held-out cases: SOP program, start model, new model",
             "install": "install the new model if it beats the start model",
         }[stage] + f" (estimated {_fmt(self.estimate(stage))})"
 
@@ -358,6 +376,8 @@ class Adapter:
             return 1.0
         if stage == "data":
             return c.scenarios * r("scenario_s")
+        if stage == "heldout":
+            return c.test_scenarios * r("scenario_s")
         if stage == "train":
             return r("load_s") + c.epochs * train_cases * r("train_example_s")
         if stage == "onpolicy":
@@ -368,9 +388,11 @@ class Adapter:
                 n = min(n, c.train_limit)
             return (r("load_s") + c.epochs * n * r("train_example_s")) if self._retrain_needed() else 0.0
         if stage == "evaluate":
-            n = self.state.done.get("data", {}).get("test_cases", c.scenarios // 10 * 4)
-            if c.eval_limit:
-                n = min(n, c.eval_limit)
+            sets = [
+                self.state.done.get("data", {}).get("test_cases", c.scenarios // 10 * 4),
+                self.state.done.get("heldout", {}).get("cases", c.test_scenarios * 3),
+            ]
+            n = sum(min(k, c.eval_limit) if c.eval_limit else k for k in sets)
             return 2 * n * r("eval_case_s") + 2 * r("load_s") / 4
         return 1.0
 
@@ -458,6 +480,42 @@ class Adapter:
             "scenarios": n,
             "failed_scenarios": stats.failures[:10],
             "summary": f"{manifest.counts['total']['cases']} cases ({split['train']} train, {split['test']} test)",
+        }
+
+    def stage_heldout(self) -> dict:
+        from shopfloor.dataset.generate import generate, load_spec
+        from shopfloor.progress import Progress
+
+        c = self.config
+        out = self.work / "heldout"
+        shutil.rmtree(out, ignore_errors=True)
+        if c.test_scenarios <= 0:
+            return {"cases": 0, "scenarios": 0, "summary": "none (--test-scenarios 0): the test split alone"}
+        spec = load_spec(self.work / "generator.yaml")
+        bar = Progress("adapt: held-out", c.test_scenarios, unit=" scenarios")
+
+        def progress(i, n, name, state, kept):
+            bar.update(i, f"{name}: {state}, {kept} cases")
+
+        # Another seed than the data (c.seed) and the on-policy round (c.seed + 100_000); the
+        # first draws cover every fault kind, and the cases are balanced by the spec's
+        # unexpected ratio alone (no min_sop): faults as often as `shopfloor dataset generate`
+        # gives them, which a plant's own check would run.
+        manifest, stats = generate(
+            self.loaded, spec, out, c.test_scenarios, seed=c.seed + HELDOUT_SEED, progress=progress, by_branch=True
+        )
+        bar.close()
+        types = manifest.counts["type"]
+        total = manifest.counts["total"]["cases"]
+        return {
+            "dataset": str(out),
+            "cases": total,
+            "types": types,
+            "scenarios": c.test_scenarios,
+            "seed": c.seed + HELDOUT_SEED,
+            "failed_scenarios": stats.failures[:10],
+            "summary": f"{total} cases ({types.get('sop', 0)} SOP steps, {types.get('unexpected', 0)} unexpected) "
+            f"from {c.test_scenarios} scenarios",
         }
 
     def _finetune(self, datasets: list[str], init: Path | None, name: str) -> dict:
@@ -585,9 +643,22 @@ class Adapter:
 
         c = self.config
         suites = _suites(self.work / "data")
-        cases = [case for name, cs in sorted(suites.items()) if split_of(name) == "test" for case in cs]
+        split_cases = [case for name, cs in sorted(suites.items()) if split_of(name) == "test" for case in cs]
+        fresh = self.work / "heldout"
+        fresh_cases = (
+            [case for _, cs in sorted(_suites(fresh).items()) for case in cs]
+            if (fresh / "manifest.json").is_file()
+            else []
+        )
         if c.eval_limit:
-            cases = cases[: c.eval_limit]
+            split_cases, fresh_cases = split_cases[: c.eval_limit], fresh_cases[: c.eval_limit]
+        # Every model answers both sets in one pass (cases of a module share their prompt's
+        # prefix); each set is reported on its own and the two together decide.
+        cases = split_cases + fresh_cases
+        selections = [
+            ({"dataset": str(self.work / "data"), "split": "test", "tags": {}, "grammar": True}, 0, len(split_cases)),
+            ({"dataset": str(fresh), "split": None, "tags": {}, "grammar": True}, len(split_cases), len(cases)),
+        ]
         t = time.monotonic()
         reports = []
         r1 = f"{c.name}-r1"
@@ -609,8 +680,14 @@ class Adapter:
                 local_model(m.split("/", 1)[1]).unload()  # one embedded model in memory at a time
         if n_llm:
             self.state.rates["eval_case_s"] = (time.monotonic() - t) / n_llm
+        for r in reports:
+            r["sets"] = {
+                ("test split" if sel["split"] else "fresh scenarios"): _score(_part(r, sel, a, b))
+                for sel, a, b in selections
+                if b > a
+            }
         (self.work / "eval.json").write_text(json.dumps(reports, indent=2, ensure_ascii=False) + "\n")
-        rows = {r["model"]: _score(r) for r in reports}
+        rows = {r["model"]: _score(r) | {"sets": r["sets"]} for r in reports}
         final = self.model_string(c.name)
         chosen = "on-policy round" if retrained else "first round"
         if retrained:
@@ -635,13 +712,17 @@ class Adapter:
                     self.model_string(f"{c.name}-r2"): second,
                     final: first,
                 }
-        add_evaluation(
-            self.models / c.name,
-            [r for r in reports if r["model"] in ("sop-program", c.start, final)],
-            {"dataset": str(self.work / "data"), "split": "test", "tags": {}, "grammar": True},
-        )
+        for sel, a, b in selections:
+            if b > a:
+                add_evaluation(
+                    self.models / c.name,
+                    [_part(r, sel, a, b) for r in reports if r["model"] in ("sop-program", c.start, final)],
+                    sel,
+                )
         return {
             "cases": len(cases),
+            "test_split_cases": len(split_cases),
+            "fresh_cases": len(fresh_cases),
             "scores": rows,
             "kept": chosen,
             "summary": ", ".join(
@@ -686,6 +767,14 @@ class Adapter:
             "summary": f"installed {target}; {c.plant} models: default: {self.model_string(c.name)} (was {before or '-'})"
             + (f"; its operators set {options}" if options else ""),
         }
+
+
+def _part(report: dict, selection: dict, a: int, b: int) -> dict:
+    """The report of the held-out cases ``a:b`` of ``report`` (one of the sets answered together)."""
+    from shopfloor.dataset import metrics
+
+    rows = report["cases"][a:b]
+    return {"model": report["model"], "dataset": selection["dataset"], **metrics.summarize(rows), "cases": rows}
 
 
 def _score(report: dict) -> dict:
