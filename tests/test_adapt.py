@@ -152,6 +152,37 @@ def test_the_evaluation_reports_each_held_out_set_and_decides_on_both(tmp_path, 
     assert len(rows) == 6  # three models, two sets
 
 
+def test_a_train_limit_samples_every_scenario_with_faults_at_the_specs_ratio(tmp_path):
+    from shopfloor.dataset.generate import load_spec
+    from shopfloor.dataset.model import read_dataset, split_of
+
+    plant = _plant_copy(tmp_path)
+    a = Adapter(_config(tmp_path, plant, train_limit=40), log=lambda m: None)
+    a.work.mkdir(parents=True)
+    a.state.done["spec"] = a.stage_spec()
+    a.stage_data()
+    _, suites = read_dataset(tmp_path / "work" / "data")
+    train = [c for n, cs in sorted(suites.items()) if split_of(n) == "train" for c in cs]
+    assert len(train) > 40
+    folder, sample = a.train_selection()
+    _, picked = read_dataset(folder)
+    chosen = [c for n, cs in picked.items() if split_of(n) == "train" for c in cs]
+    ratio = load_spec(tmp_path / "work" / "generator.yaml").unexpected_ratio
+    unexpected = sum(c.type == "unexpected" for c in train)
+    assert len(chosen) == sample["train_sample"] == 40 and sample["of"] == len(train)
+    assert sum(c.type == "unexpected" for c in chosen) == sample["unexpected"] == min(unexpected, round(40 * ratio))
+    assert {c.id for c in chosen} <= {c.id for c in train}
+    # from more scenarios than the first 40 cases in suite order (what finetune --limit keeps)
+    first = {c.id.rsplit("-", 1)[0] for c in train[:40]}
+    assert sample["scenarios"] > len(first)
+    # validation suites whole, no test suite
+    assert {n for n in picked if split_of(n) == "validation"} == {n for n in suites if split_of(n) == "validation"}
+    assert not any(split_of(n) == "test" for n in picked)
+    assert a.train_selection() == (folder, sample)  # the same seed, the same sample
+    a.config.train_limit = None
+    assert a.train_selection() == (tmp_path / "work" / "data", {})
+
+
 def test_bad_input_is_a_clear_error(tmp_path):
     plant = _plant_copy(tmp_path)
     with pytest.raises(AdaptError, match="no adapter"):

@@ -173,7 +173,11 @@ def adapt(
     epochs: int = typer.Option(1),
     lr: float | None = typer.Option(None, help="Learning rate (default 2e-4)."),
     max_tokens: int = typer.Option(2500, help="Longest training example in tokens."),
-    train_limit: int | None = typer.Option(None, help="Train on at most this many examples per round."),
+    train_limit: int | None = typer.Option(
+        None,
+        help="Train on at most this many examples per round (the first: a seeded sample from every scenario, "
+        "faults at the spec's unexpected ratio).",
+    ),
     replay: int = typer.Option(120, help="First-round train cases replayed in the on-policy round."),
     eval_limit: int | None = typer.Option(
         None, help="Evaluate on at most this many cases of each held-out set (test split, fresh scenarios)."

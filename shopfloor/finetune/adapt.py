@@ -12,7 +12,9 @@ from the first stage not done; a stage cut off part-way runs again from its star
    trained on. The data's test split alone is a few suites of one recipe (the bottling line's
    had 23 cases, 1 of them unexpected; its adapter scored 100 % there and 78.3 % on 23 fresh
    cases with 7 faults), so the evaluation adds these;
-4. ``train``: a LoRA trained from the start model (its adapter, else a fresh one);
+4. ``train``: a LoRA trained from the start model (its adapter, else a fresh one) on the
+   train cases, with ``--train-limit`` on a seeded sample of them drawn from every scenario,
+   faults at the spec's unexpected ratio (:meth:`Adapter.train_selection`);
 5. ``onpolicy``: the trained model acts on new scenarios, the teacher labels every state it
    reaches, each wrong answer kept (DAgger with intervention);
 6. ``retrain``: training goes on on those mistakes with replay of the first data (skipped
@@ -548,15 +550,67 @@ class Adapter:
         self.state.rates["load_s"] = max(0.0, time.monotonic() - t - train_s)
         return card
 
+    def train_selection(self) -> tuple[Path, dict]:
+        """The first round's train cases: all of the data's, or with ``--train-limit`` a seeded
+        sample of that many drawn from every scenario, faults at the spec's unexpected ratio.
+
+        ``finetune --limit`` keeps the first cases in suite order, i.e. only the first scenarios
+        drawn (150 of the bottling line's 60 scenarios' cases came from its first ones), and the
+        data stage's floor of SOP steps per scenario leaves faults rarer than the spec asks: the
+        bottling line's adapter then answered ``stand_by()`` to 4 of 11 fresh faults its start
+        had alerted to. The sample is written as ``<work>/train`` with the validation suites
+        (suites keep their names, so their split); the test suites stay out."""
+        import random
+
+        from shopfloor.dataset.generate import load_spec
+        from shopfloor.dataset.model import read_dataset, split_of, write_dataset
+
+        c = self.config
+        data = self.work / "data"
+        if not c.train_limit:
+            return data, {}
+        manifest, suites = read_dataset(data)
+        train = [case for name, cs in sorted(suites.items()) if split_of(name) == "train" for case in cs]
+        if len(train) <= c.train_limit:
+            return data, {}
+        ratio = load_spec(self.work / "generator.yaml").unexpected_ratio
+        rng = random.Random(c.seed)
+        unexpected = [x for x in train if x.type == "unexpected"]
+        sop = [x for x in train if x.type != "unexpected"]
+        k = min(len(unexpected), round(c.train_limit * ratio))
+        chosen = rng.sample(unexpected, k) + rng.sample(sop, min(len(sop), c.train_limit - k))
+        ids = {x.id for x in chosen}
+        kept = {
+            name: ([x for x in cs if x.id in ids] if split_of(name) == "train" else cs)
+            for name, cs in suites.items()
+            if split_of(name) != "test"  # validation suites whole: training validates on them
+        }
+        out = self.work / "train"
+        shutil.rmtree(out, ignore_errors=True)
+        write_dataset(out, {n: cs for n, cs in kept.items() if cs}, manifest)
+        return out, {
+            "train_sample": len(chosen),
+            "of": len(train),
+            "unexpected": k,
+            "scenarios": sum(1 for name, cs in kept.items() if cs and split_of(name) == "train"),
+        }
+
     def stage_train(self) -> dict:
         name = f"{self.config.name}-r1"
-        card = self._finetune([str(self.work / "data")], self.start_dir, name)
+        dataset, sample = self.train_selection()
+        card = self._finetune([str(dataset)], self.start_dir, name)
         v = card.get("validation", {}).get("command") or {}
         return {
             "model": self.model_string(name),
             "examples": card["data"]["train"]["examples"],
             "validation_lenient": v.get("lenient"),
-            "summary": f"{self.model_string(name)} trained on {card['data']['train']['examples']} examples",
+            **({"sample": sample} if sample else {}),
+            "summary": f"{self.model_string(name)} trained on {card['data']['train']['examples']} examples"
+            + (
+                f" (a sample of {sample['of']} from {sample['scenarios']} scenarios, {sample['unexpected']} unexpected)"
+                if sample
+                else ""
+            ),
         }
 
     def stage_onpolicy(self) -> dict:
