@@ -570,6 +570,8 @@ class Adapter:
         if not c.train_limit:
             return data, {}
         manifest, suites = read_dataset(data)
+        if manifest is None:
+            raise AdaptError(f"{data}: no manifest.json (the data stage writes one): run with --restart")
         train = [case for name, cs in sorted(suites.items()) if split_of(name) == "train" for case in cs]
         if len(train) <= c.train_limit:
             return data, {}
@@ -709,7 +711,7 @@ class Adapter:
         # Every model answers both sets in one pass (cases of a module share their prompt's
         # prefix); each set is reported on its own and the two together decide.
         cases = split_cases + fresh_cases
-        selections = [
+        selections: list[tuple[dict, int, int]] = [
             ({"dataset": str(self.work / "data"), "split": "test", "tags": {}, "grammar": True}, 0, len(split_cases)),
             ({"dataset": str(fresh), "split": None, "tags": {}, "grammar": True}, len(split_cases), len(cases)),
         ]
