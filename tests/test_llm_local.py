@@ -189,3 +189,36 @@ def test_continuation_logprobs_agree_with_greedy_decoding(model):
     again = model.continuation_logprobs(prefix, other, [token, first.text])
     assert all(abs(again[k] - cold[k]) < 1e-3 for k in cold), (again, cold)
     assert model.complete(prefix, rest, max_tokens=6).text == first.text
+
+
+def _fake_model(folder, name, adapter: bytes):
+    (folder / name).mkdir(parents=True, exist_ok=True)
+    (folder / name / "adapter.gguf").write_bytes(adapter)
+    return folder / name / "adapter.gguf"
+
+
+def test_a_fine_tuned_name_is_the_files_it_names_now(model, tmp_path, monkeypatch):
+    """``local_model`` keyed by the name alone kept a model made from one models folder (a
+    test's placeholder adapter) answering for another's: the lab's operator then ran on an
+    empty adapter and llama.cpp crashed the process. The name is the files it resolves to now."""
+    first = _fake_model(tmp_path / "a", "g", b"GGUF one")
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(tmp_path / "a"))
+    a = local_model("gemma3-270m+g")
+    assert a.lora_path == str(first) and local_model("gemma3-270m+g") is a
+    second = _fake_model(tmp_path / "b", "g", b"GGUF two")
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(tmp_path / "b"))
+    b = local_model("gemma3-270m+g")
+    assert b is not a and b.lora_path == str(second)
+    second.write_bytes(b"GGUF written again, longer")  # an adapter converted again in place
+    c = local_model("gemma3-270m+g")
+    assert c is not b and c.lora_path == str(second) and local_model("gemma3-270m+g") is c
+
+
+def test_an_adapter_that_is_not_gguf_is_a_clear_error(model, tmp_path, monkeypatch):
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(tmp_path))
+    _fake_model(tmp_path, "empty", b"")
+    with pytest.raises(LocalModelError, match="not a GGUF file .it is empty"):
+        local_model("gemma3-270m+empty").complete("You are an operator.", "Answer.", max_tokens=4)
+    _fake_model(tmp_path, "cut", b"PK\x03\x04 not gguf")
+    with pytest.raises(LocalModelError, match="not a GGUF file"):
+        local_model("gemma3-270m+cut").complete("You are an operator.", "Answer.", max_tokens=4)

@@ -41,7 +41,7 @@ from pathlib import Path
 from typing import TextIO
 
 from shopfloor.hashing import digest
-from shopfloor.llm.catalog import resolve_local_model
+from shopfloor.llm.catalog import LocalModelFiles, models_dir, resolve_local_model
 from shopfloor.llm.grammar import GrammarError
 from shopfloor.registry import Registry
 
@@ -498,6 +498,25 @@ class _GrammarCheck:
         return math.isfinite(one[0].logit)
 
 
+GGUF_MAGIC = b"GGUF"
+
+
+def _check_gguf(name: str, what: str, path: str) -> None:
+    """A file llama.cpp is given must be a GGUF file: an empty or cut-off adapter (a copy that
+    failed, a placeholder) made llama.cpp crash the process later, in its first decode."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(len(GGUF_MAGIC))
+    except OSError as exc:
+        raise LocalModelError(f"local model {name!r}: cannot read its {what} {path}: {exc}") from exc
+    if head != GGUF_MAGIC:
+        raise LocalModelError(
+            f"local model {name!r}: its {what} {path} is not a GGUF file"
+            + (" (it is empty)" if not head else f" (it starts {head!r})")
+            + "; convert or copy it again (shopfloor finetune writes adapter.gguf)"
+        )
+
+
 class LocalModel:
     """One llama.cpp model with per-prefix KV states. Use :func:`local_model` to get one."""
 
@@ -533,6 +552,8 @@ class LocalModel:
         self.disk_hits = 0  # prefixes restored from the on-disk cache
         self.disk_reads = True  # False: prefix states go to disk but are never read (a benchmark's cold start)
         self._identity: str | None = None
+        #: what :func:`local_model` made this model from (the base GGUF, the adapter file's stamp)
+        self.files_stamp: tuple[str, tuple[str, int, int] | None] | None = None
 
     # --- loading --------------------------------------------------------------------
     @property
@@ -546,12 +567,14 @@ class LocalModel:
                 path = self._path_fn()
                 if not Path(path).is_file():
                     raise LocalModelError(f"local model {self.name!r}: no GGUF file at {path}")
+                _check_gguf(self.name, "model", path)
                 t0 = time.perf_counter()
                 s = self.settings
                 extra = {}
                 if self.lora_path is not None:
                     if not Path(self.lora_path).is_file():
                         raise LocalModelError(f"local model {self.name!r}: no adapter at {self.lora_path}")
+                    _check_gguf(self.name, "adapter", self.lora_path)
                     extra["lora_path"] = str(self.lora_path)
                 self._llama = Llama(
                     model_path=path,
@@ -1291,24 +1314,44 @@ class LocalModel:
 
 
 _MODELS: dict[str, LocalModel] = {}
+_RESOLVED: dict[tuple[str, str], LocalModelFiles] = {}  # (name, models folder) -> its files
 _MODELS_LOCK = threading.Lock()
 
 
+def _file_stamp(path: str | None) -> tuple[str, int, int] | None:
+    """A file as it is now (its path, size and modification time); None when there is none."""
+    if path is None:
+        return None
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (path, st.st_size, st.st_mtime_ns)
+
+
 def local_model(name: str) -> LocalModel:
-    """The process-wide :class:`LocalModel` for ``name`` (created on first use, loaded lazily)."""
+    """The process-wide :class:`LocalModel` for ``name`` (created on first use, loaded lazily).
+
+    A fine-tuned ``<base>+<NAME>`` is the files the name resolves to now: another models
+    folder (``SHOPFLOOR_MODELS_DIR``, as ``shopfloor adapt`` sets for its run) or an adapter
+    file written again gives a fresh model, and the one loaded before is freed. Keyed by the
+    name alone, a model loaded from one folder kept answering for another folder's files."""
     with _MODELS_LOCK:
         model = _MODELS.get(name)
-        if model is None:
-            if "+" in name:  # <base>+<NAME>: a model fine-tuned with `shopfloor finetune` (models/NAME)
-                files = resolve_local_model(name)
-                gguf = str(files.gguf)
-                model = LocalModel(
-                    name,
-                    lambda: gguf,
-                    LocalSettings.from_env(),
-                    lora_path=str(files.adapter) if files.adapter else None,
-                )
-            else:
-                model = LocalModel(name, LOCAL_MODELS.get(name), LocalSettings.from_env())
-            _MODELS[name] = model
+        if "+" in name:  # <base>+<NAME>: a model fine-tuned with `shopfloor finetune` (models/NAME)
+            where = (name, str(models_dir()))
+            files = _RESOLVED.get(where)
+            if files is None:  # resolving reads the card and finds the base's package: not per call
+                files = _RESOLVED[where] = resolve_local_model(name)
+            gguf = str(files.gguf)
+            lora = str(files.adapter) if files.adapter else None
+            if model is not None and model.files_stamp != (gguf, _file_stamp(lora)):
+                model.unload()
+                model = None
+            if model is None:
+                model = LocalModel(name, lambda: gguf, LocalSettings.from_env(), lora_path=lora)
+                model.files_stamp = (gguf, _file_stamp(lora))
+        elif model is None:
+            model = LocalModel(name, LOCAL_MODELS.get(name), LocalSettings.from_env())
+        _MODELS[name] = model
         return model
