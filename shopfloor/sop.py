@@ -143,13 +143,29 @@ class RuleMatcher:
 _PAIR = re.compile(r"['\"]?([A-Za-z_][A-Za-z0-9_]*)['\"]?\s*[:=]\s*('[^']*'|\"[^\"]*\"|[-+0-9.]+|[A-Za-z_]+)")
 
 
+class Unset(jinja2.StrictUndefined):
+    """A task variable the plant declares (a named group of its ``task_patterns``) that this
+    task does not set: false in a test (``task.criterion and ...``, ``is defined``), an error
+    where a template writes it (a call is never filled with a missing value)."""
+
+    def __bool__(self) -> bool:
+        return False
+
+
 def task_variables(
-    task: str, params: dict[str, Any] | None = None, patterns: Module | list[str] | None = None
+    task: str,
+    params: dict[str, Any] | None = None,
+    patterns: Module | list[str] | None = None,
+    declared: bool = False,
 ) -> dict[str, Any]:
     """Variables of a task for SOP templates: its text, its ``key: value`` / ``key=value``
     pairs, what the plant's declared ``task_patterns`` read out of it (``patterns``: the
     module whose patterns apply, or the patterns themselves; named groups of each pattern
-    that matches, later patterns winning) and the task's declared params."""
+    that matches, later patterns winning) and the task's declared params.
+
+    ``declared``: every named group of the patterns is a variable, :class:`Unset` where no
+    pattern matched (for templates: the sorter's ``'divert' if task.criterion and ...`` for a
+    task with no reject criterion failed to fill, and its teacher answered ``wait()``)."""
     out: dict[str, Any] = {"text": task}
     for key, raw in _PAIR.findall(task):
         try:
@@ -159,6 +175,11 @@ def task_variables(
         out[key] = value
     if isinstance(patterns, Module):
         patterns = patterns.task_patterns
+    if declared:
+        for pattern in patterns or ():
+            for k in _compiled(pattern).groupindex:
+                if not k.startswith("_"):
+                    out.setdefault(k, Unset(name=k))
     for pattern in patterns or ():
         m = _compiled(pattern).search(task)
         if m is None:
@@ -373,7 +394,11 @@ class SopProgram:
             return self._idle("no recognised event to act on")
         window = self._next_steps(proc, last_index) if proc is not None else set()
         for s in reversed(fresh):
-            context = {"task": task_variables(task_text, task_params, self.module), "memory": memory, **s.variables}
+            context = {
+                "task": task_variables(task_text, task_params, self.module, declared=True),
+                "memory": memory,
+                **s.variables,
+            }
             context.setdefault("data", {})
             ref = s.rule.ref
             reaction = self.module.expected_reactions.get(ref)
@@ -443,6 +468,6 @@ def render_task_call(template: str, task_text: str, module: Module | None = None
     """The call a task-taking ``do`` template gives for ``task_text`` (read with ``module``'s
     task patterns); None if the task does not fill it (a variable it lacks)."""
     try:
-        return _ENV.from_string(template).render(task=task_variables(task_text, patterns=module))
+        return _ENV.from_string(template).render(task=task_variables(task_text, patterns=module, declared=True))
     except jinja2.UndefinedError:
         return None

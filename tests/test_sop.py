@@ -159,3 +159,26 @@ def test_the_sorter_s_reason_sets_criterion_and_tag_side_by_side_before_it_decid
         assert a.reason == (
             f"Reject criterion 'damaged'; the tag reads 'parcel 7, condition: {condition}': {verdict}."
         ), a.reason
+
+
+def test_a_declared_task_variable_the_task_does_not_set_is_false_not_a_failure():
+    """A sorting task with no reject criterion: the step's ``'divert' if task.criterion and
+    ...`` continues (it failed to fill, and the teacher labelled such points ``wait()``); a
+    template that writes the missing value still cannot be filled."""
+    from shopfloor.plant.loader import load_plant
+    from shopfloor.sop import render_task_call
+
+    from .conftest import ROOT
+
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    order = "[Sorting Cell][Manager][08:00:00] order: «« sort the incoming parcels »»."
+    text = f"{order}\n[Sorting Cell][System][08:00:02] Tag of the parcel: «« parcel 7, condition: damaged »»"
+    a = _answer(sorter, "sorting_cell", text)
+    assert a.call == "set_diverter('continue')", a.reason
+    module = sorter.plant.modules["sorting_cell"]
+    v = task_variables("sort the incoming parcels", patterns=module, declared=True)
+    assert not v["criterion"] and "criterion" not in task_variables("sort the incoming parcels", patterns=module)
+    assert render_task_call("call_operator('{{ task.criterion }}')", "sort the incoming parcels", module) is None
+    assert render_task_call("call_operator('{{ task.criterion }}')", "reject what says 'wet'", module) == (
+        "call_operator('wet')"
+    )
