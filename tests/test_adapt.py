@@ -21,6 +21,28 @@ from shopfloor.prompts import PromptRenderer
 from .conftest import ROOT
 
 
+@pytest.fixture(autouse=True)
+def _own_machine_rates(tmp_path, monkeypatch):
+    """Runs here keep their measured rates in the test's folder, not this machine's cache."""
+    monkeypatch.setenv(adapt_mod.RATES_ENV, str(tmp_path / "adapt_rates.json"))
+
+
+def test_a_new_run_estimates_from_the_rates_the_last_runs_measured_here(tmp_path):
+    """The first estimate of a run (before it has measured anything) used fixed rates, a
+    bf16 figure four times too fast for fp32 training on these cores; the rates each run
+    measures are now the next run's prior, whatever its plant."""
+    default = adapt_mod.DEFAULT_RATES["train_example_s"]
+    fresh = adapt_mod.AdaptState("a plant")
+    assert fresh.rate("train_example_s") == default
+    adapt_mod.AdaptState("another plant", rates={"train_example_s": 12.5}).save(tmp_path / "w1")
+    fresh = adapt_mod.AdaptState("a plant")
+    assert fresh.rate("train_example_s") == 12.5 and fresh.rate("eval_case_s") == adapt_mod.DEFAULT_RATES["eval_case_s"]
+    fresh.rates["train_example_s"] = 9.0  # what this run measured comes first
+    assert fresh.rate("train_example_s") == 9.0
+    adapt_mod.machine_rates_path().write_text("{not json")
+    assert adapt_mod.AdaptState("a plant").rate("train_example_s") == default  # a broken cache is no cache
+
+
 def _plant_copy(tmp_path):
     """plants/lab.yaml and its generator spec where this test may edit them."""
     plants = tmp_path / "plants"

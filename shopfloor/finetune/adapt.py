@@ -61,10 +61,45 @@ STATE_FILE = "state.json"
 DEFAULT_RATES = {
     "scenario_s": 1.0,  # one scenario on the twin with the SOP teacher
     "learner_scenario_s": 60.0,  # one scenario with the learner acting (an LLM call per decision)
-    "train_example_s": 3.5,  # one training example (LoRA, bf16, tail logits), CPU
+    # one training example (LoRA, tail logits) on CPU: fp32 where the CPU has no native bf16,
+    # 7-15 s measured on two cores for 1,200-1,500-token examples (3.5 s was a bf16 figure)
+    "train_example_s": 10.0,
     "eval_case_s": 2.5,  # one evaluated case, embedded model
     "load_s": 60.0,  # loading and dequantizing the base for training, converting the adapter
 }
+RATES_ENV = "SHOPFLOOR_ADAPT_RATES"
+
+
+def machine_rates_path() -> Path:
+    """Where the rates measured by adapt runs on this machine are kept (``$SHOPFLOOR_ADAPT_RATES``,
+    else ``~/.cache/shopfloor/adapt_rates.json``): a new run's estimate starts from them."""
+    raw = os.environ.get(RATES_ENV)
+    return Path(raw) if raw else Path.home() / ".cache" / "shopfloor" / "adapt_rates.json"
+
+
+def machine_rates() -> dict[str, float]:
+    """The rates the last runs on this machine measured ({} when none, or unreadable)."""
+    try:
+        raw = json.loads(machine_rates_path().read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(raw, dict):
+        return {}
+    return {k: float(v) for k, v in raw.items() if k in DEFAULT_RATES and isinstance(v, int | float) and v > 0}
+
+
+def remember_rates(rates: dict[str, float]) -> None:
+    """Keep a run's measured rates for the next run's estimate (a cache: failures are ignored)."""
+    if not rates:
+        return
+    path = machine_rates_path()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(machine_rates() | rates, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+        tmp.replace(path)
+    except OSError:
+        pass
 
 
 class AdaptError(RuntimeError):
@@ -128,9 +163,13 @@ class AdaptState:
         tmp = work / (STATE_FILE + ".tmp")
         tmp.write_text(json.dumps(asdict(self), indent=2, default=str) + "\n", encoding="utf-8")
         tmp.replace(work / STATE_FILE)
+        remember_rates(self.rates)
 
     def rate(self, name: str) -> float:
-        return self.rates.get(name, DEFAULT_RATES[name])
+        """This run's measured rate, else the last runs' on this machine, else the default."""
+        if name in self.rates:
+            return self.rates[name]
+        return machine_rates().get(name, DEFAULT_RATES[name])
 
 
 def default_spec_path(plant: Path) -> Path | None:
