@@ -70,6 +70,11 @@ def test_two_rules_on_one_outcome_told_apart_by_where_are_branches(tmp_path, tag
     assert SopProgram(loaded, "sorting_cell").decide(events).call == "open_gate()"
 
 
+# While the tag is read, another parcel at the infeed: the next step waits for the tag, so no
+# step answers (the module's idle function does).
+IDLE_EVENT = "[Sorting Cell][System][08:00:07] PE1 sees a parcel at the infeed.\n"
+
+
 def _request(module_id: str, events: list[Event]) -> ModelRequest:
     return ModelRequest(
         model="sop-program", prefix="", rest="", functions=None, decoding=Decoding(), module_id=module_id, events=events
@@ -78,9 +83,9 @@ def _request(module_id: str, events: list[Event]) -> ModelRequest:
 
 def test_the_teacher_answers_the_module_s_idle_function_whatever_its_name(tmp_path):
     loaded = _plant(tmp_path, SORTER.replace("      - name: wait\n", "      - name: stand_by\n"))
-    events = parse_event_log(LOG + "[Sorting Cell][System][08:00:07] Tag of the parcel: «« fragile »»\n")
+    events = parse_event_log(LOG + IDLE_EVENT)
     reply = SopTeacher(loaded).complete(_request("sorting_cell", events))
-    assert json.loads(reply.text)["command"] == "stand_by()"  # the SOP step has no `do:`
+    assert json.loads(reply.text)["command"] == "stand_by()"  # no SOP step answers the event
 
 
 def test_a_module_without_an_idle_function_is_a_clear_error(tmp_path):
@@ -89,7 +94,7 @@ def test_a_module_without_an_idle_function_is_a_clear_error(tmp_path):
     )
     assert "name: wait" not in text
     loaded = _plant(tmp_path, text)
-    events = parse_event_log(LOG + "[Sorting Cell][System][08:00:07] Tag of the parcel: «« fragile »»\n")
+    events = parse_event_log(LOG + IDLE_EVENT)
     with pytest.raises(ValueError, match="has no function of effect 'no_action'.*declare one"):
         SopTeacher(loaded).complete(_request("sorting_cell", events))
 
