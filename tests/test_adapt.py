@@ -90,7 +90,7 @@ def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch
         return run
 
     # The heavy stages are stand-ins here (real ones: the slow test below); spec, data and heldout run.
-    for stage in ("train", "onpolicy", "retrain", "evaluate", "install"):
+    for stage in ("train", "check", "onpolicy", "retrain", "evaluate", "install"):
         monkeypatch.setattr(Adapter, f"stage_{stage}", fake(stage))
     calls = []
     real_generate = __import__("shopfloor.dataset.generate", fromlist=["generate"]).generate
@@ -118,7 +118,7 @@ def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch
 
     report = Adapter(_config(tmp_path, plant), log=logs.append).run()
     assert len(calls) == made  # the data were not made again
-    assert ran == ["train", "train", "onpolicy", "retrain", "evaluate", "install"]
+    assert ran == ["train", "train", "check", "onpolicy", "retrain", "evaluate", "install"]
     assert list(report["stages"]) == list(STAGES)
     assert any("data: done before" in line for line in logs)
 
@@ -130,7 +130,7 @@ def test_a_killed_run_goes_on_from_the_stage_it_stopped_in(tmp_path, monkeypatch
 def test_another_number_of_fresh_scenarios_redraws_them_and_evaluates_again(tmp_path, monkeypatch):
     plant = _plant_copy(tmp_path)
     ran: list[str] = []
-    for stage in ("train", "onpolicy", "retrain", "evaluate", "install"):
+    for stage in ("train", "check", "onpolicy", "retrain", "evaluate", "install"):
         monkeypatch.setattr(Adapter, f"stage_{stage}", lambda self, s=stage: ran.append(s) or {"summary": s})
     Adapter(_config(tmp_path, plant, test_scenarios=2), log=lambda m: None).run()
     first = json.loads((tmp_path / "work" / "heldout" / "manifest.json").read_text())["params"]["scenarios"]
@@ -268,6 +268,47 @@ def test_retrain_only_when_the_on_policy_round_found_enough_to_fix(tmp_path, mon
     # 1.0: retrain on any mistake.
     a.config.retrain_below = 1.0
     assert a.stage_retrain().get("examples") == 7
+
+
+def test_a_first_round_at_its_target_on_the_validation_suites_is_kept_as_it_is(tmp_path, monkeypatch):
+    """The check stage scores the first round's model on the data's validation suites (here the
+    SOP program answers for it: plumbing; the real model: the slow test below). At the target
+    the on-policy round and the retraining are skipped; under it, or with --target above 1,
+    they run; with --budget they are skipped when they would not fit."""
+    from shopfloor.dataset import evaluate as ev
+    from shopfloor.dataset.model import read_dataset, split_of
+
+    plant = _plant_copy(tmp_path)
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(ROOT / "models"))
+    monkeypatch.setattr(ev, "model_answerer", lambda loaded, *a, **kw: ev.sop_program_answerer(loaded))
+    monkeypatch.setattr("shopfloor.llm.local.local_model", lambda name: type("M", (), {"unload": lambda s: None})())
+    a = Adapter(_config(tmp_path, plant), log=lambda m: None)
+    a.work.mkdir(parents=True)
+    a.state.done["spec"] = a.stage_spec()
+    a.state.done["data"] = a.stage_data()
+    a.state.done["train"] = {"model": a.model_string("lab-adapted-r1")}
+    _, suites = read_dataset(a.work / "data")
+    n_val = sum(len(cs) for n, cs in suites.items() if split_of(n) == "validation")
+    assert n_val > 0
+    assert a.estimate("onpolicy") > 0 and a.estimate("retrain") > 0  # before the check: as if they run
+    check = a.stage_check()
+    assert check["cases"] == n_val and check["lenient"] == 1.0 and check["kept"]
+    a.state.done["check"] = check
+    assert a.estimate("onpolicy") == 0.0 and a.estimate("retrain") == 0.0
+    onp = a.stage_onpolicy()
+    assert onp["skipped"] and f"on {n_val} validation cases" in onp["summary"]
+    # under the target: the on-policy round would run
+    a.config.target = 1.01
+    assert a._skip_onpolicy() is None and a.estimate("onpolicy") > 0
+    # a budget the on-policy round, the retraining and the evaluation cannot fit in
+    a.config.budget_min = 1.0
+    a.state.done["data"]["seconds"] = 30.0
+    assert "budget" in (a._skip_onpolicy() or "") and a.estimate("retrain") == 0.0
+    a.config.budget_min = 10_000.0
+    assert a._skip_onpolicy() is None
+    # without the on-policy round there is nothing to decide
+    a.config.onpolicy = False
+    assert a.stage_check()["skipped"]
 
 
 @pytest.mark.slow

@@ -169,6 +169,18 @@ def adapt(
         help="Retrain on the on-policy mistakes only if the learner was right at fewer than this share "
         "of the points it reached (1: on any mistake).",
     ),
+    target: float = typer.Option(
+        0.95,
+        min=0.0,
+        help="Keep the first round's model as it is (no on-policy round, no retraining) when it scores this "
+        "share or more of the data's validation cases (above 1: always run them).",
+    ),
+    budget: float | None = typer.Option(
+        None,
+        min=1.0,
+        help="Minutes the whole run may take: the on-policy round and the retraining are skipped when, by the "
+        "estimates, they and the evaluation would not fit in what is left.",
+    ),
     device: str = typer.Option("cpu", help="cpu | cuda"),
     epochs: int = typer.Option(1),
     lr: float | None = typer.Option(None, help="Learning rate (default 2e-4)."),
@@ -192,7 +204,8 @@ def adapt(
     restart: bool = typer.Option(False, help="Start over in the working folder instead of going on."),
 ) -> None:
     """From a plant file to an operator model for it: generate scenarios, label them with the
-    SOP teacher on the twin, train a LoRA from the generalist, run the on-policy round,
+    SOP teacher on the twin, train a LoRA from the generalist, check it on the validation suites
+    and, below --target, run the on-policy round and retrain,
     evaluate on held-out cases (the test split and fresh scenarios) against the SOP program and
     the start model, write the card,
     and install the model in the plant's models: only if it beats the start model. Resumable:
@@ -225,6 +238,8 @@ def adapt(
         install=install,
         onpolicy=onpolicy,
         retrain_below=retrain_below,
+        target=target,
+        budget_min=budget,
     )
     try:
         report = Adapter(config, restart=restart, log=lambda m: typer.echo(m, err=True)).run()

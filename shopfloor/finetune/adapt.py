@@ -15,16 +15,23 @@ from the first stage not done; a stage cut off part-way runs again from its star
 4. ``train``: a LoRA trained from the start model (its adapter, else a fresh one) on the
    train cases, with ``--train-limit`` on a seeded sample of them drawn from every scenario,
    faults at the spec's unexpected ratio (:meth:`Adapter.train_selection`);
-5. ``onpolicy``: the trained model acts on new scenarios, the teacher labels every state it
-   reaches, each wrong answer kept (DAgger with intervention);
-6. ``retrain``: training goes on on those mistakes with replay of the first data (skipped
+5. ``check``: the first round's model (embedded, grammar on, as deployed) answers the data's
+   validation suites (never trained on, and neither of the held-out sets that report and decide
+   the install). At ``--target`` or better (95 % by default) it is kept as it is: no on-policy
+   round and no retraining. On the bottling line the first round scored 97.2 % on fresh held-out
+   cases and the retraining the on-policy round asked for would have added some 40 minutes;
+6. ``onpolicy``: the trained model acts on new scenarios, the teacher labels every state it
+   reaches, each wrong answer kept (DAgger with intervention); skipped when the check passed, or
+   when with ``--budget`` the on-policy round, the retraining and the evaluation would not fit in
+   the minutes left;
+7. ``retrain``: training goes on on those mistakes with replay of the first data (skipped
    when the learner was right at ``retrain_below`` or more of the points it reached, 98 % by
    default: on the heat-treatment line the first round was wrong at 1 of 97, and the 25
    minutes of retraining had nothing left to fix);
-7. ``evaluate``: the held-out cases (the data's test split and the fresh scenarios, suites
+8. ``evaluate``: the held-out cases (the data's test split and the fresh scenarios, suites
    never trained on) answered by the SOP program, the start model and the new model (greedy,
    grammar on); each set is a row of the card, the two together decide;
-8. ``install``: the new model is copied into ``models/`` and set as the plant's default
+9. ``install``: the new model is copied into ``models/`` and set as the plant's default
    model (``models: default:``) only if it beats the start model on all held-out cases.
 
 A start model trained for a prompt layout (its card's ``data.operator_options``, e.g.
@@ -54,7 +61,7 @@ from shopfloor.hashing import digest
 from shopfloor.llm.catalog import check_name, models_dir, split_model_name, trained_layout
 from shopfloor.plant.loader import LoadedPlant, load_plant
 
-STAGES = ("spec", "data", "heldout", "train", "onpolicy", "retrain", "evaluate", "install")
+STAGES = ("spec", "data", "heldout", "train", "check", "onpolicy", "retrain", "evaluate", "install")
 STATE_FILE = "state.json"
 
 #: Rates before this run has measured its own (two busy CPU cores, Gemma 3 270M).
@@ -128,13 +135,19 @@ class AdaptConfig:
     onpolicy: bool = True
     # The on-policy accuracy at or above which the retrain stage is skipped (1.0: retrain on any mistake).
     retrain_below: float = 0.98
+    # The first round's validation score at which it is kept without an on-policy round (above 1: never).
+    target: float = 0.95
+    # Minutes of stages the whole run may take (None: no limit): the on-policy round and the
+    # retraining are skipped when, by the estimates, they and the evaluation would not fit.
+    budget_min: float | None = None
 
     def key(self) -> str:
         """What a resumed run must share with the run it goes on from."""
         d = asdict(self)
         # What only the held-out evaluation uses: a run goes on with other values (and runs made
         # before the fresh scenarios existed stay resumable).
-        for k in ("install", "eval_limit", "test_scenarios"):
+        # The first round's gate too: the stages it skips or runs are decided when they start.
+        for k in ("install", "eval_limit", "test_scenarios", "target", "budget_min"):
             d.pop(k)
         return digest(json.dumps(d, sort_keys=True, default=str))
 
@@ -402,6 +415,7 @@ class Adapter:
             "data": f"{c.scenarios} scenarios labelled by the SOP teacher on the twin",
             "heldout": f"{c.test_scenarios} fresh scenarios for the evaluation, never trained on",
             "train": f"LoRA from {c.start}, {c.epochs} epoch(s), device {c.device}",
+            "check": f"the first round's model on the validation suites (kept as it is at {c.target:.0%} or more)",
             "onpolicy": f"{c.onpolicy_scenarios} scenarios with the trained model acting",
             "retrain": "training on the learner's mistakes with replay",
             "evaluate": "the held-out cases: SOP program, start model, new model",
@@ -421,13 +435,13 @@ class Adapter:
             return c.test_scenarios * r("scenario_s")
         if stage == "train":
             return r("load_s") + c.epochs * train_cases * r("train_example_s")
+        if stage == "check":
+            n = self.state.done.get("data", {}).get("validation_cases", c.scenarios // 10 * 4)
+            return (n * r("eval_case_s") + r("load_s") / 4) if c.onpolicy else 0.0
         if stage == "onpolicy":
-            return c.onpolicy_scenarios * r("learner_scenario_s") if c.onpolicy else 0.0
+            return c.onpolicy_scenarios * r("learner_scenario_s") if self._onpolicy_wanted() else 0.0
         if stage == "retrain":
-            n = c.replay + 40
-            if c.train_limit:
-                n = min(n, c.train_limit)
-            return (r("load_s") + c.epochs * n * r("train_example_s")) if self._retrain_needed() else 0.0
+            return self._if_run("retrain") if self._retrain_needed() else 0.0
         if stage == "evaluate":
             sets = [
                 self.state.done.get("data", {}).get("test_cases", c.scenarios // 10 * 4),
@@ -439,6 +453,50 @@ class Adapter:
 
     def estimate_left(self) -> float:
         return sum(self.estimate(s) for s in STAGES if s not in self.state.done)
+
+    def spent(self) -> float:
+        """Seconds the stages done so far took (over every run that went on in this folder)."""
+        return sum(float(d.get("seconds") or 0.0) for d in self.state.done.values())
+
+    def _onpolicy_wanted(self) -> bool:
+        return self._skip_onpolicy() is None
+
+    def _skip_onpolicy(self) -> str | None:
+        """Why the on-policy round (and so the retraining) does not run, or None when it does."""
+        c = self.config
+        if not c.onpolicy:
+            return "skipped (--no-onpolicy)"
+        check = self.state.done.get("check") or {}
+        score = check.get("lenient")
+        if score is not None and check.get("cases") and score >= c.target:
+            return (
+                f"skipped: the first round's model scored {score:.1%} on {check['cases']} validation cases "
+                f"(target {c.target:.0%})"
+            )
+        if c.budget_min is not None and "onpolicy" not in self.state.done:
+            # on-policy, retraining (as if needed) and evaluation against the minutes left
+            need = sum(self._if_run(s) for s in ("onpolicy", "retrain", "evaluate", "install"))
+            left = c.budget_min * 60 - self.spent()
+            if need > left:
+                return (
+                    f"skipped for the budget: the on-policy round, the retraining and the evaluation would take "
+                    f"about {_fmt(need)}, {_fmt(max(0.0, left))} of --budget {c.budget_min:g} min is left"
+                )
+        return None
+
+    def _if_run(self, stage: str) -> float:
+        """A stage's estimate if the on-policy round runs and finds mistakes to retrain on."""
+        c, r = self.config, self.state.rate
+        if stage == "onpolicy":
+            return c.onpolicy_scenarios * r("learner_scenario_s")
+        if stage == "retrain":
+            n = c.replay + 40
+            if c.train_limit:
+                n = min(n, c.train_limit)
+            return r("load_s") + c.epochs * n * r("train_example_s")
+        if stage == "evaluate":
+            return self.estimate("evaluate") * 1.5  # a third model: both rounds are scored
+        return self.estimate(stage)
 
     # --- stages ------------------------------------------------------------------------
     def stage_spec(self) -> dict:
@@ -654,13 +712,49 @@ class Adapter:
             ),
         }
 
+    def stage_check(self) -> dict:
+        from shopfloor.dataset.evaluate import evaluate, model_answerer
+        from shopfloor.dataset.model import split_of
+        from shopfloor.llm.backends import backend_for
+        from shopfloor.llm.local import local_model
+        from shopfloor.progress import Progress
+
+        c = self.config
+        if not c.onpolicy:
+            return {"skipped": True, "summary": "nothing to decide (--no-onpolicy)"}
+        suites = _suites(self.work / "data")
+        cases = [case for name, cs in sorted(suites.items()) if split_of(name) == "validation" for case in cs]
+        if not cases:
+            return {"cases": 0, "summary": "no validation suites: the on-policy round decides"}
+        m = self.state.done["train"]["model"]
+        bar = Progress("adapt: check", len(cases))
+        t = time.monotonic()
+        report = evaluate(
+            self.loaded, cases, model_answerer(self.loaded, backend_for(m), m, grammar=True), m, "", progress=bar
+        )
+        bar.close()
+        local_model(m.split("/", 1)[1]).unload()
+        self.state.rates["eval_case_s"] = (time.monotonic() - t) / len(cases)
+        score = _score(report)
+        kept = score["lenient"] >= c.target
+        return {
+            "model": m,
+            "cases": len(cases),
+            "lenient": score["lenient"],
+            "strict": score["strict"],
+            "kept": kept,
+            "summary": f"{score['lenient']:.1%} lenient on {len(cases)} validation cases: "
+            + ("kept as it is" if kept else f"under the target {c.target:.0%}, the on-policy round runs"),
+        }
+
     def stage_onpolicy(self) -> dict:
         from shopfloor.dataset.generate import generate, load_spec
         from shopfloor.progress import Progress
 
         c = self.config
-        if not c.onpolicy:
-            return {"skipped": True, "summary": "skipped (--no-onpolicy)"}
+        skip = self._skip_onpolicy()
+        if skip is not None:
+            return {"skipped": True, "summary": skip}
         spec = load_spec(self.work / "generator.yaml")
         out = self.work / "onpolicy"
         learner = self.state.done["train"]["model"]
@@ -701,7 +795,7 @@ class Adapter:
     def _retrain_needed(self) -> bool:
         onp = self.state.done.get("onpolicy")
         if onp is None:
-            return self.config.onpolicy  # not known yet: as if it will
+            return self._onpolicy_wanted()  # not known yet: as if it will find mistakes
         wrong, right = self._onpolicy_score()
         return not onp.get("skipped") and wrong > 0 and right < self.config.retrain_below
 
@@ -715,8 +809,10 @@ class Adapter:
             shutil.copytree(self.models / r1, self.models / c.name, ignore=shutil.ignore_patterns("peft"))
             _rename_card(self.models / c.name, c.name, self.base)
             why = (
-                "nothing to retrain on"
-                if onp.get("skipped") or not wrong
+                "no on-policy round"
+                if onp.get("skipped")
+                else "nothing to retrain on"
+                if not wrong
                 else f"the learner was right at {right:.1%} of the points it reached (retrain below {c.retrain_below:.0%})"
             )
             return {"model": self.model_string(c.name), "summary": f"{why}: the first round's model"}
