@@ -297,6 +297,10 @@ def test_a_first_round_at_its_target_on_the_validation_suites_is_kept_as_it_is(t
     assert a.estimate("onpolicy") == 0.0 and a.estimate("retrain") == 0.0
     onp = a.stage_onpolicy()
     assert onp["skipped"] and f"on {n_val} validation cases" in onp["summary"]
+    # a run that goes on after an on-policy round made before the check: no retraining either
+    a.state.done["onpolicy"] = {"learner_wrong": 50, "cases": 158}
+    assert not a._retrain_needed() and "validation cases" in (a._skip_retrain() or "")
+    del a.state.done["onpolicy"]
     # under the target: the on-policy round would run
     a.config.target = 1.01
     assert a._skip_onpolicy() is None and a.estimate("onpolicy") > 0
@@ -306,6 +310,12 @@ def test_a_first_round_at_its_target_on_the_validation_suites_is_kept_as_it_is(t
     assert "budget" in (a._skip_onpolicy() or "") and a.estimate("retrain") == 0.0
     a.config.budget_min = 10_000.0
     assert a._skip_onpolicy() is None
+    # the on-policy round found mistakes, and the retraining alone would not fit
+    a.state.done["onpolicy"] = {"learner_wrong": 50, "cases": 158, "seconds": 200.0}
+    assert a._retrain_needed()
+    a.config.budget_min = 5.0
+    assert "budget" in (a._skip_retrain() or "")
+    del a.state.done["onpolicy"]
     # without the on-policy round there is nothing to decide
     a.config.onpolicy = False
     assert a.stage_check()["skipped"]

@@ -466,13 +466,9 @@ class Adapter:
         c = self.config
         if not c.onpolicy:
             return "skipped (--no-onpolicy)"
-        check = self.state.done.get("check") or {}
-        score = check.get("lenient")
-        if score is not None and check.get("cases") and score >= c.target:
-            return (
-                f"skipped: the first round's model scored {score:.1%} on {check['cases']} validation cases "
-                f"(target {c.target:.0%})"
-            )
+        kept = self._first_round_kept()
+        if kept is not None:
+            return f"skipped: {kept}"
         if c.budget_min is not None and "onpolicy" not in self.state.done:
             # on-policy, retraining (as if needed) and evaluation against the minutes left
             need = sum(self._if_run(s) for s in ("onpolicy", "retrain", "evaluate", "install"))
@@ -482,6 +478,17 @@ class Adapter:
                     f"skipped for the budget: the on-policy round, the retraining and the evaluation would take "
                     f"about {_fmt(need)}, {_fmt(max(0.0, left))} of --budget {c.budget_min:g} min is left"
                 )
+        return None
+
+    def _first_round_kept(self) -> str | None:
+        """Why the check kept the first round's model as it is, or None when it did not."""
+        check = self.state.done.get("check") or {}
+        score = check.get("lenient")
+        if score is not None and check.get("cases") and score >= self.config.target:
+            return (
+                f"the first round's model scored {score:.1%} on {check['cases']} validation cases "
+                f"(target {self.config.target:.0%})"
+            )
         return None
 
     def _if_run(self, stage: str) -> float:
@@ -793,28 +800,44 @@ class Adapter:
         return wrong, (1.0 - wrong / total if total else 1.0)
 
     def _retrain_needed(self) -> bool:
+        return self._skip_retrain() is None
+
+    def _skip_retrain(self) -> str | None:
+        """Why the retraining does not run, or None when it does."""
+        c = self.config
         onp = self.state.done.get("onpolicy")
         if onp is None:
-            return self._onpolicy_wanted()  # not known yet: as if it will find mistakes
+            return self._skip_onpolicy()  # not known yet: as if the round will find mistakes
+        if onp.get("skipped"):
+            return "no on-policy round"
+        skip = self._first_round_kept()  # a run that goes on after its check passed
+        if skip is not None:
+            return skip
         wrong, right = self._onpolicy_score()
-        return not onp.get("skipped") and wrong > 0 and right < self.config.retrain_below
+        if not wrong:
+            return "nothing to retrain on"
+        if right >= c.retrain_below:
+            return (
+                f"the learner was right at {right:.1%} of the points it reached (retrain below {c.retrain_below:.0%})"
+            )
+        if c.budget_min is not None and "retrain" not in self.state.done:
+            need = self._if_run("retrain") + self._if_run("evaluate")
+            left = c.budget_min * 60 - self.spent()
+            if need > left:
+                return (
+                    f"skipped for the budget: the retraining and the evaluation would take about {_fmt(need)}, "
+                    f"{_fmt(max(0.0, left))} of --budget {c.budget_min:g} min is left"
+                )
+        return None
 
     def stage_retrain(self) -> dict:
         c = self.config
         r1 = f"{c.name}-r1"
-        onp = self.state.done.get("onpolicy", {})
-        wrong, right = self._onpolicy_score()
-        if not self._retrain_needed():
+        why = self._skip_retrain()
+        if why is not None:
             shutil.rmtree(self.models / c.name, ignore_errors=True)
             shutil.copytree(self.models / r1, self.models / c.name, ignore=shutil.ignore_patterns("peft"))
             _rename_card(self.models / c.name, c.name, self.base)
-            why = (
-                "no on-policy round"
-                if onp.get("skipped")
-                else "nothing to retrain on"
-                if not wrong
-                else f"the learner was right at {right:.1%} of the points it reached (retrain below {c.retrain_below:.0%})"
-            )
             return {"model": self.model_string(c.name), "summary": f"{why}: the first round's model"}
         datasets = [str(self.work / "onpolicy"), f"{self.work / 'data'}:{c.replay}"]
         card = self._finetune(datasets, self.models / r1, c.name)
