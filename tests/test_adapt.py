@@ -237,6 +237,40 @@ def test_install_only_when_the_new_model_beats_the_start(tmp_path, monkeypatch):
     assert yaml.safe_load(plant.read_text())["models"]["default"] == new
 
 
+def test_an_earlier_runs_model_on_the_plant_must_be_beaten_too(tmp_path, monkeypatch):
+    """A plant that already runs an adapted model of the same base and prompt layout keeps it
+    unless the new model beats it as well: it is evaluated beside the start model."""
+    plant = _plant_copy(tmp_path)
+    monkeypatch.setenv("SHOPFLOOR_MODELS_DIR", str(ROOT / "models"))
+    current = "local/gemma3-270m+generalist3"  # stands for an earlier run's model (same layout as lab4)
+    set_default_model(plant, current)
+    a = Adapter(_config(tmp_path, plant))
+    assert a.incumbent == current and a.incumbent_dir == ROOT / "models" / "generalist3"
+    assert a.estimate("evaluate") > Adapter(_config(tmp_path, _plant_copy(tmp_path / "b"))).estimate("evaluate")
+    a.repo_models = tmp_path / "repo_models"
+    new = a.model_string("lab-adapted")
+    (a.models / "lab-adapted").mkdir(parents=True)
+    (a.models / "lab-adapted" / "card.json").write_text("{}")
+    a.state.done["evaluate"] = {
+        "incumbent": current,
+        "scores": {
+            new: {"lenient": 0.95, "strict": 0.9},
+            a.config.start: {"lenient": 0.9, "strict": 0.8},
+            current: {"lenient": 0.97, "strict": 0.9},
+        },
+    }
+    got = a.stage_install()
+    assert not got["installed"] and f"the plant's current model {current}" in got["summary"]
+    assert yaml.safe_load(plant.read_text())["models"]["default"] == current
+    a.state.done["evaluate"]["scores"][current] = {"lenient": 0.93, "strict": 0.9}
+    assert a.stage_install()["installed"]
+    assert yaml.safe_load(plant.read_text())["models"]["default"] == new
+    # the start model, a model of another layout or one not installed: no such rival
+    for other in ("local/gemma3-270m+lab4", "local/gemma3-270m+generalist25", "local/gemma3-270m+nothing-here"):
+        set_default_model(plant, other)
+        assert Adapter(_config(tmp_path, plant)).incumbent is None, other
+
+
 def test_retrain_only_when_the_on_policy_round_found_enough_to_fix(tmp_path, monkeypatch):
     """The retrain stage trains on the learner's mistakes only where it was right at fewer
     than ``retrain_below`` of the points it reached; else the first round's model is the

@@ -32,7 +32,9 @@ from the first stage not done; a stage cut off part-way runs again from its star
    never trained on) answered by the SOP program, the start model and the new model (greedy,
    grammar on); each set is a row of the card, the two together decide;
 9. ``install``: the new model is copied into ``models/`` and set as the plant's default
-   model (``models: default:``) only if it beats the start model on all held-out cases.
+   model (``models: default:``) only if it beats the start model on all held-out cases, and
+   the plant's current default too where that is another fine-tuned model of the same base
+   and prompt layout (an earlier run's: evaluated beside them).
 
 A start model trained for a prompt layout (its card's ``data.operator_options``, e.g.
 ``sop_calls: true`` from ``shopfloor finetune --sop-calls``) is adapted in that layout: every
@@ -350,6 +352,25 @@ class Adapter:
                 raise AdaptError(f"start model {config.start!r}: {exc}") from None
         self.state = AdaptState.load(self.work, config.key(), restart)
         self.t0 = time.monotonic()
+        self.incumbent, self.incumbent_dir = self._incumbent()
+
+    def _incumbent(self) -> tuple[str | None, Path | None]:
+        """The plant's current default model where it is another fine-tuned model of this base,
+        trained for the same prompt layout (an earlier adapt run's): the new model must beat it
+        too to replace it. (None, None) otherwise."""
+        current = (self.loaded.plant.models or {}).get("default") or ""
+        if not current.startswith("local/") or current == self.config.start:
+            return None, None
+        try:
+            base, name = split_model_name(current)
+        except ValueError:
+            return None, None
+        if base != self.base or not name or name in (self.config.name, f"{self.config.name}-r1"):
+            return None, None
+        folder = self.repo_models / name
+        if not (folder / "adapter.gguf").is_file() or trained_layout(name) != self.operator_options:
+            return None, None
+        return current, folder
 
     # --- paths -----------------------------------------------------------------------
     @property
@@ -363,10 +384,11 @@ class Adapter:
     # --- the run ---------------------------------------------------------------------
     def run(self) -> dict:
         self.models.mkdir(parents=True, exist_ok=True)
-        if self.start_dir is not None:
-            link = self.models / self.start_dir.name
-            if not link.exists():
-                link.symlink_to(self.start_dir.resolve(), target_is_directory=True)
+        for folder in (self.start_dir, self.incumbent_dir):
+            if folder is not None:
+                link = self.models / folder.name
+                if not link.exists():
+                    link.symlink_to(folder.resolve(), target_is_directory=True)
         held = self.state.done.get("heldout")
         if held is not None and held.get("scenarios") != self.config.test_scenarios:
             # another --test-scenarios on a run that goes on: that set is drawn again, and the
@@ -448,7 +470,8 @@ class Adapter:
                 self.state.done.get("heldout", {}).get("cases", c.test_scenarios * 3),
             ]
             n = sum(min(k, c.eval_limit) if c.eval_limit else k for k in sets)
-            return 2 * n * r("eval_case_s") + 2 * r("load_s") / 4
+            k = 3 if self.incumbent else 2  # the start, the plant's current model, the new one
+            return k * n * r("eval_case_s") + k * r("load_s") / 4
         return 1.0
 
     def estimate_left(self) -> float:
@@ -879,7 +902,12 @@ class Adapter:
         # The on-policy round can cost more than it gains (it did on the sorter: 96.5 % after the
         # first round, 87.7 % after it): both rounds' models are scored, the better one kept.
         retrained = bool(self.state.done.get("retrain", {}).get("examples"))
-        models = ["sop-program", c.start] + ([self.model_string(r1)] if retrained else []) + [self.model_string(c.name)]
+        models = (
+            ["sop-program", c.start]
+            + ([self.incumbent] if self.incumbent else [])
+            + ([self.model_string(r1)] if retrained else [])
+            + [self.model_string(c.name)]
+        )
         n_llm = 0
         for m in models:
             bar = Progress(f"adapt: eval {m}", len(cases))
@@ -930,7 +958,11 @@ class Adapter:
             if b > a:
                 add_evaluation(
                     self.models / c.name,
-                    [_part(r, sel, a, b) for r in reports if r["model"] in ("sop-program", c.start, final)],
+                    [
+                        _part(r, sel, a, b)
+                        for r in reports
+                        if r["model"] in ("sop-program", c.start, final) or r["model"] == self.incumbent
+                    ],
                     sel,
                 )
         return {
@@ -939,6 +971,7 @@ class Adapter:
             "fresh_cases": len(fresh_cases),
             "scores": rows,
             "kept": chosen,
+            "incumbent": self.incumbent,
             "summary": ", ".join(
                 f"{m} {s['lenient']:.1%} lenient"
                 + (f" (worst branch {s['worst_branch']:.0%})" if s.get("worst_branch") is not None else "")
@@ -951,16 +984,24 @@ class Adapter:
     def stage_install(self) -> dict:
         c = self.config
         scores = self.state.done["evaluate"]["scores"]
-        new, old = scores[self.model_string(c.name)], scores[c.start]
-        better = new["lenient"] > old["lenient"] or (new["lenient"] == old["lenient"] and new["strict"] > old["strict"])
+        new = scores[self.model_string(c.name)]
+
+        def beats(old: dict) -> bool:
+            return (new["lenient"], new["strict"]) > (old["lenient"], old["strict"])
+
         if not c.install:
             return {"installed": False, "summary": "not installed (--no-install)"}
-        if not better:
-            return {
-                "installed": False,
-                "summary": f"not installed: {new['lenient']:.1%} lenient does not beat the start model's "
-                f"{old['lenient']:.1%}",
-            }
+        rivals = [("the start model", c.start)]
+        incumbent = self.state.done.get("evaluate", {}).get("incumbent")
+        if incumbent and incumbent in scores:
+            rivals.append((f"the plant's current model {incumbent}", incumbent))
+        for what, m in rivals:
+            if not beats(scores[m]):
+                return {
+                    "installed": False,
+                    "summary": f"not installed: {new['lenient']:.1%} lenient does not beat {what}'s "
+                    f"{scores[m]['lenient']:.1%}",
+                }
         target = self.repo_models / c.name
         shutil.rmtree(target, ignore_errors=True)
         shutil.copytree(self.models / c.name, target, ignore=shutil.ignore_patterns("peft"))
