@@ -350,6 +350,15 @@ def test_a_first_round_at_its_target_on_the_validation_suites_is_kept_as_it_is(t
     a.config.budget_min = 5.0
     assert "budget" in (a._skip_retrain() or "")
     del a.state.done["onpolicy"]
+    # before the check, its estimate counts against the budget: the estimate of the time left knows early
+    del a.state.done["check"]
+    need = sum(a._if_run(s) for s in ("onpolicy", "retrain", "evaluate", "install"))
+    ahead = a.estimate("check")
+    assert ahead > 0
+    a.config.budget_min = (a.spent() + need + ahead / 2) / 60  # room for them, not for the check too
+    assert "budget" in (a._skip_onpolicy() or "") and a.estimate("onpolicy") == 0.0
+    a.config.budget_min = (a.spent() + need + ahead * 2) / 60
+    assert a._skip_onpolicy() is None
     # without the on-policy round there is nothing to decide
     a.config.onpolicy = False
     assert a.stage_check()["skipped"]

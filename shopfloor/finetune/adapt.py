@@ -440,8 +440,11 @@ class Adapter:
             "check": f"the first round's model on the validation suites (kept as it is at {c.target:.0%} or more)",
             "onpolicy": f"{c.onpolicy_scenarios} scenarios with the trained model acting",
             "retrain": "training on the learner's mistakes with replay",
-            "evaluate": "the held-out cases: SOP program, start model, new model",
-            "install": "install the new model if it beats the start model",
+            "evaluate": "the held-out cases: SOP program, start model, "
+            + (f"the plant's current model {self.incumbent}, " if self.incumbent else "")
+            + "new model",
+            "install": "install the new model if it beats the start model"
+            + (" and the plant's current model" if self.incumbent else ""),
         }[stage] + f" (estimated {_fmt(self.estimate(stage))})"
 
     def estimate(self, stage: str) -> float:
@@ -495,7 +498,11 @@ class Adapter:
         if c.budget_min is not None and "onpolicy" not in self.state.done:
             # on-policy, retraining (as if needed) and evaluation against the minutes left
             need = sum(self._if_run(s) for s in ("onpolicy", "retrain", "evaluate", "install"))
-            left = c.budget_min * 60 - self.spent()
+            # before the first round is done, its estimate counts as spent: the time left is known early
+            ahead = sum(
+                self.estimate(s) for s in ("spec", "data", "heldout", "train", "check") if s not in self.state.done
+            )
+            left = c.budget_min * 60 - self.spent() - ahead
             if need > left:
                 return (
                     f"skipped for the budget: the on-policy round, the retraining and the evaluation would take "
