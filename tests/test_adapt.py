@@ -193,6 +193,10 @@ def test_a_train_limit_samples_every_scenario_with_faults_at_the_specs_ratio(tmp
     unexpected = sum(c.type == "unexpected" for c in train)
     assert len(chosen) == sample["train_sample"] == 40 and sample["of"] == len(train)
     assert sum(c.type == "unexpected" for c in chosen) == sample["unexpected"] == min(unexpected, round(40 * ratio))
+    # "nothing to do" points at IDLE_SHARE (as many as there are, up to it)
+    idle = sum(c.type != "unexpected" and c.tags.get("idle") == "true" for c in train)
+    picked_idle = sum(c.type != "unexpected" and c.tags.get("idle") == "true" for c in chosen)
+    assert idle > 0 and picked_idle == sample["idle"] == min(idle, round(40 * adapt_mod.IDLE_SHARE))
     assert {c.id for c in chosen} <= {c.id for c in train}
     # from more scenarios than the first 40 cases in suite order (what finetune --limit keeps)
     first = {c.id.rsplit("-", 1)[0] for c in train[:40]}

@@ -14,7 +14,8 @@ from the first stage not done; a stage cut off part-way runs again from its star
    cases with 7 faults), so the evaluation adds these;
 4. ``train``: a LoRA trained from the start model (its adapter, else a fresh one) on the
    train cases, with ``--train-limit`` on a seeded sample of them drawn from every scenario,
-   faults at the spec's unexpected ratio (:meth:`Adapter.train_selection`);
+   faults at the spec's unexpected ratio and "nothing to do" points at a quarter
+   (:meth:`Adapter.train_selection`);
 5. ``check``: the first round's model (embedded, grammar on, as deployed) answers the data's
    validation suites (never trained on, and neither of the held-out sets that report and decide
    the install). At ``--target`` or better (95 % by default) it is kept as it is: no on-policy
@@ -231,6 +232,10 @@ MIN_TEST_SHARE = 0.05
 MIN_TEST_CASES = 20
 #: SOP-step cases kept per scenario drawn, however few alerts the faults led to (see ``balance``).
 MIN_SOP_PER_SCENARIO = 6
+#: The share of the first round's sample taken from "nothing to do" points (as many as there are, up
+#: to this): the learner's on-policy mistakes were nearly all acts where the SOP says to wait
+#: (bottling: 49 of 50, the sorter: 22 of 22), and the data hold such points at 12-13%.
+IDLE_SHARE = 0.25
 #: The held-out scenarios' seed is the run's seed plus this (the on-policy round's adds 100,000).
 HELDOUT_SEED = 200_000
 
@@ -686,7 +691,8 @@ class Adapter:
 
     def train_selection(self) -> tuple[Path, dict]:
         """The first round's train cases: all of the data's, or with ``--train-limit`` a seeded
-        sample of that many drawn from every scenario, faults at the spec's unexpected ratio.
+        sample of that many drawn from every scenario, faults at the spec's unexpected ratio and
+        "nothing to do" points at :data:`IDLE_SHARE` (as many as there are, up to it).
 
         ``finetune --limit`` keeps the first cases in suite order, i.e. only the first scenarios
         drawn (150 of the bottling line's 60 scenarios' cases came from its first ones), and the
@@ -712,9 +718,15 @@ class Adapter:
         ratio = load_spec(self.work / "generator.yaml").unexpected_ratio
         rng = random.Random(c.seed)
         unexpected = [x for x in train if x.type == "unexpected"]
-        sop = [x for x in train if x.type != "unexpected"]
+        idle = [x for x in train if x.type != "unexpected" and x.tags.get("idle") == "true"]
+        sop = [x for x in train if x.type != "unexpected" and x.tags.get("idle") != "true"]
         k = min(len(unexpected), round(c.train_limit * ratio))
-        chosen = rng.sample(unexpected, k) + rng.sample(sop, min(len(sop), c.train_limit - k))
+        j = min(len(idle), round(c.train_limit * IDLE_SHARE))
+        rest = c.train_limit - k - j
+        if rest > len(sop):  # too few SOP steps: the idle points fill up
+            j = min(len(idle), j + rest - len(sop))
+        chosen = rng.sample(unexpected, k) + rng.sample(idle, j)
+        chosen += rng.sample(sop, min(len(sop), c.train_limit - len(chosen)))
         ids = {x.id for x in chosen}
         kept = {
             name: ([x for x in cs if x.id in ids] if split_of(name) == "train" else cs)
@@ -728,6 +740,7 @@ class Adapter:
             "train_sample": len(chosen),
             "of": len(train),
             "unexpected": k,
+            "idle": j,
             "scenarios": sum(1 for name, cs in kept.items() if cs and split_of(name) == "train"),
         }
 
@@ -743,7 +756,8 @@ class Adapter:
             **({"sample": sample} if sample else {}),
             "summary": f"{self.model_string(name)} trained on {card['data']['train']['examples']} examples"
             + (
-                f" (a sample of {sample['of']} from {sample['scenarios']} scenarios, {sample['unexpected']} unexpected)"
+                f" (a sample of {sample['of']} from {sample['scenarios']} scenarios, {sample['unexpected']} unexpected, "
+                f"{sample.get('idle', 0)} with nothing to do)"
                 if sample
                 else ""
             ),
