@@ -12,7 +12,7 @@ plant:
   manager_scope: Line Control
 
 models:
-  default: local/gemma3-270m+bottling-adapted2
+  default: local/gemma3-270m+bottling-adapted3
 
 objects:
   bottle: {id_prefix: bottle}
