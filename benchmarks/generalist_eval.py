@@ -30,7 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from shopfloor.dataset.evaluate import evaluate, model_answerer  # noqa: E402
+from shopfloor.dataset.evaluate import evaluate, model_answerer, sop_program_answerer  # noqa: E402
 from shopfloor.dataset.importer import import_reference_jsonl  # noqa: E402
 from shopfloor.dataset.metrics import summarize  # noqa: E402
 from shopfloor.dataset.model import dataset_plant_file, read_dataset, split_of  # noqa: E402
@@ -228,8 +228,11 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         for r in rows:
             lp = r["plant"]
-            resolved = lp.plant.resolve_model(model)
-            answerer = model_answerer(lp, backend_for(resolved), resolved, grammar=True)
+            if model == "sop-program":  # the SOP program of each case's own plant file
+                answerer = sop_program_answerer(lp)
+            else:
+                resolved = lp.plant.resolve_model(model)
+                answerer = model_answerer(lp, backend_for(resolved), resolved, grammar=True)
             report = evaluate(lp, r["cases"], answerer, model, r["dataset"], progress=True)
             g = results["groups"].setdefault(r["group"], {}).setdefault(model, [])
             g.append(report)

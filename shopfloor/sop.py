@@ -249,12 +249,26 @@ class SopProgram:
         last_call: str | None = None
         effects = self._effect_functions()
 
+        since: set[str] = set()  # the events since the last call line
+
+        def fn_of(step: SopStep) -> str | None:
+            return step.do.split("(", 1)[0].strip() if step.do else None
+
         def advance(name: str) -> None:
             nonlocal last_index
-            for i, step in enumerate(proc.steps):
-                if i > last_index and step.do and step.do.split("(", 1)[0].strip() == name:
-                    last_index = i
-                    return
+            later = [i for i, step in enumerate(proc.steps) if i > last_index and fn_of(step) == name]
+            # A call again of the step just carried out, answering its own event once more (a
+            # chattering sensor: the belts run again for the same parcel), is that step, not a
+            # later step with the same call whose event has not come.
+            if (
+                last_index >= 0
+                and fn_of(proc.steps[last_index]) == name
+                and proc.steps[last_index].when in since
+                and not any(proc.steps[i].when in since for i in later)
+            ):
+                return
+            if later:
+                last_index = next((i for i in later if proc.steps[i].when in since), later[0])
 
         for s in seen:
             if s.rule is None:
@@ -262,7 +276,9 @@ class SopProgram:
             if s.rule.rule.trigger.kind == "call":
                 last_call = str(s.variables.get("call", "")).split("(", 1)[0].strip()
                 advance(last_call)
+                since = set()
                 continue
+            since.add(s.rule.ref)
             fns = effects.get(s.rule.ref, set())
             if fns and last_call not in fns:
                 # The effect of a call that is not the last one logged: its line is missing.
@@ -310,6 +326,11 @@ class SopProgram:
             return True
         lo, hi = min(i, j), max(i, j)
         return not any(self._calls_subject(st, a) for st in proc.steps[lo:hi])
+
+    @staticmethod
+    def _finished(proc: Procedure, last_index: int) -> bool:
+        """Whether the step at ``last_index`` leaves no step with a call to carry out."""
+        return last_index >= 0 and not any(st.do for st in proc.steps[last_index + 1 :])
 
     def _next_steps(self, proc: Procedure, last_index: int) -> set[int]:
         """The steps that may answer now: the next one, and its branches (other outcomes of
@@ -370,6 +391,13 @@ class SopProgram:
                 first -= 1
             if any(i < first for i in starts):
                 seen = seen[first:]
+            elif first > 0:
+                # Steps before the task that already carry its procedure to the end were the
+                # previous task's: a history window that starts inside the previous workpiece's
+                # steps (the sorter's last two calls for one parcel, then the order for the next).
+                proc = self._procedure(str(seen[first].variables.get("task", "")))
+                if proc is not None and self._finished(proc, self._progress(proc, seen[:first])):
+                    seen = seen[first:]
         task_text, task_params = "", {}
         memory: dict[str, Any] = {}
         for s in seen:

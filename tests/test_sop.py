@@ -161,6 +161,65 @@ def test_the_sorter_s_reason_sets_criterion_and_tag_side_by_side_before_it_decid
         ), a.reason
 
 
+def test_steps_before_the_task_that_finished_its_procedure_were_the_previous_task_s():
+    """A history window that starts inside the previous parcel's last steps (open the gate, run
+    the belts on), then the order for the next parcel and its steps up to the tag: the tag is
+    answered (the program had the procedure done already and answered no step). A window whose
+    steps before the order are the procedure's first ones keeps them: that workpiece came
+    before its task."""
+    from shopfloor.plant.loader import load_plant
+
+    from .conftest import ROOT
+
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    previous = """\
+[Sorting Cell][Operator][08:00:00] Sorting Cell calls function: open_gate().
+[Sorting Cell][System][08:00:00] The gate is open.
+[Sorting Cell][System][08:00:01] The parcel has left the gate.
+[Sorting Cell][Operator][08:00:01] Sorting Cell calls function: run_belts('forward', 6).
+[Sorting Cell][Operator][08:00:01] The belts run for 6 seconds.
+[Sorting Cell][System][08:00:02] PE1 sees a parcel at the infeed."""
+    order = "[Sorting Cell][Manager][08:00:03] order: «« sort one parcel, sending it to the reject bin if its tag says 'damaged' »»."
+    steps = """\
+[Sorting Cell][Operator][08:00:04] Sorting Cell calls function: run_belts('forward', 6).
+[Sorting Cell][Operator][08:00:04] The belts run for 6 seconds.
+[Sorting Cell][System][08:00:05] PE3 sees a parcel at the gate.
+[Sorting Cell][Operator][08:00:05] Sorting Cell calls function: read_tag().
+[Sorting Cell][System][08:00:06] Tag of the parcel: «« parcel 1001, condition: ok »»"""
+    a = _answer(sorter, "sorting_cell", f"{previous}\n{order}\n{steps}")
+    assert a.call == "set_diverter('continue')", a.reason
+    # the parcel's first step before its order: kept, the gate is the next step to answer
+    early = """\
+[Sorting Cell][System][08:00:00] PE1 sees a parcel at the infeed.
+[Sorting Cell][Operator][08:00:00] Sorting Cell calls function: run_belts('forward', 6).
+[Sorting Cell][Operator][08:00:00] The belts run for 6 seconds."""
+    late = "[Sorting Cell][System][08:00:05] PE3 sees a parcel at the gate."
+    assert _answer(sorter, "sorting_cell", f"{early}\n{order}\n{late}").call == "read_tag()"
+
+
+def test_a_step_called_again_for_its_own_event_is_that_step_not_a_later_one_with_the_same_call():
+    """A chattering PE1: the belts run again for the same parcel. That second call answers the
+    first step once more; it is not the procedure's last step (the same call, answering the
+    parcel leaving the gate), which left the tag unanswered."""
+    from shopfloor.plant.loader import load_plant
+
+    from .conftest import ROOT
+
+    sorter = load_plant(ROOT / "plants" / "sorter.yaml")
+    text = """\
+[Sorting Cell][Manager][08:00:00] order: «« sort one parcel, sending it to the reject bin if its tag says 'damaged' »».
+[Sorting Cell][System][08:00:01] PE1 sees a parcel at the infeed.
+[Sorting Cell][Operator][08:00:01] Sorting Cell calls function: run_belts('forward', 6).
+[Sorting Cell][Operator][08:00:01] The belts run for 6 seconds.
+[Sorting Cell][System][08:00:07] PE1 sees a parcel at the infeed.
+[Sorting Cell][Operator][08:00:07] Sorting Cell calls function: run_belts('forward', 6).
+[Sorting Cell][Operator][08:00:07] The belts run for 6 seconds.
+[Sorting Cell][System][08:00:09] PE3 sees a parcel at the gate.
+[Sorting Cell][Operator][08:00:09] Sorting Cell calls function: read_tag().
+[Sorting Cell][System][08:00:10] Tag of the parcel: «« parcel 1001, condition: damaged »»"""
+    assert _answer(sorter, "sorting_cell", text).call == "set_diverter('divert')"
+
+
 def test_a_declared_task_variable_the_task_does_not_set_is_false_not_a_failure():
     """A sorting task with no reject criterion: the step's ``'divert' if task.criterion and
     ...`` continues (it failed to fill, and the teacher labelled such points ``wait()``); a
