@@ -54,6 +54,31 @@ def _plant_copy(tmp_path):
     return plants / "lab.yaml"
 
 
+def test_the_training_estimate_goes_with_the_length_of_the_plants_prompts(tmp_path, monkeypatch):
+    """A rate per example carried from a plant with short prompts to one with long ones was a
+    third short; a rate per prompt token (measured by each training) carries over."""
+    plant = _plant_copy(tmp_path)
+    a = Adapter(_config(tmp_path, plant), log=lambda m: None)
+    assert a.prompt_tokens() is None  # before the data stage
+    a.work.mkdir(parents=True)
+    a.state.done["spec"] = a.stage_spec()
+    a.state.done["data"] = a.stage_data()
+    tokens = a.prompt_tokens()
+    assert tokens is not None and tokens > 300  # the lab's operator prompts: role, components, SOP, log
+    assert a.example_s() == a.state.rate("train_example_s")  # no rate per token measured yet
+    card = {"data": {"train": {"examples": 10}}, "wall_seconds": {"train": 100.0}}
+    monkeypatch.setattr("shopfloor.finetune.main.finetune_main", lambda *args, **kw: card)
+    a._finetune(["x"], None, "lab-adapted-r1")
+    assert a.state.rates["train_example_s"] == 10.0
+    assert a.state.rates["train_token_s"] == pytest.approx(10.0 / tokens)
+    a.state.save(a.work)  # what the next run on this machine starts from
+    # a new run elsewhere (other prompts) estimates by its own prompts' length
+    b = Adapter(_config(tmp_path / "b", _plant_copy(tmp_path / "b")), log=lambda m: None)
+    b._tokens = tokens * 2
+    assert b.example_s() == pytest.approx(20.0)
+    assert b.estimate("train") == pytest.approx(b.state.rate("load_s") + b.config.scenarios * 4 * 20.0)
+
+
 def test_set_default_model_edits_only_that_line(tmp_path):
     plant = _plant_copy(tmp_path)
     before_text = plant.read_text()

@@ -77,6 +77,9 @@ DEFAULT_RATES = {
     "eval_case_s": 2.5,  # one evaluated case, embedded model
     "load_s": 60.0,  # loading and dequantizing the base for training, converting the adapter
 }
+#: Rates with no default: used only once a run has measured them (seconds per prompt token of a
+#: training example; see :meth:`Adapter.prompt_tokens`).
+MEASURED_ONLY = {"train_token_s"}
 RATES_ENV = "SHOPFLOOR_ADAPT_RATES"
 
 
@@ -95,7 +98,8 @@ def machine_rates() -> dict[str, float]:
         return {}
     if not isinstance(raw, dict):
         return {}
-    return {k: float(v) for k, v in raw.items() if k in DEFAULT_RATES and isinstance(v, int | float) and v > 0}
+    known = set(DEFAULT_RATES) | MEASURED_ONLY
+    return {k: float(v) for k, v in raw.items() if k in known and isinstance(v, int | float) and v > 0}
 
 
 def remember_rates(rates: dict[str, float]) -> None:
@@ -186,6 +190,10 @@ class AdaptState:
         if name in self.rates:
             return self.rates[name]
         return machine_rates().get(name, DEFAULT_RATES[name])
+
+    def measured(self, name: str) -> float | None:
+        """A rate this run or an earlier one on this machine measured; None when none did."""
+        return self.rates.get(name, machine_rates().get(name))
 
 
 def default_spec_path(plant: Path) -> Path | None:
@@ -358,6 +366,57 @@ class Adapter:
         self.state = AdaptState.load(self.work, config.key(), restart)
         self.t0 = time.monotonic()
         self.incumbent, self.incumbent_dir = self._incumbent()
+        self._tokens: float | None = None
+
+    def prompt_tokens(self) -> float | None:
+        """Mean tokens of the operator prompts of (up to 40 of) the data's train cases, as the
+        stages render them (the base's own tokenizer; characters / 3.5 without it); None before
+        the data stage. A training example's time goes with its length: 7.8 and 8.5 ms a token
+        measured for the sorter's and the bottling line's examples (1,086 and 1,451 prompt tokens,
+        8.5 and 12.4 s an example): bottling's first round, estimated from the sorter's rate per
+        example, was a third short (21 min for 31); by its rate per token, 9 % short."""
+        if self._tokens is not None:
+            return self._tokens
+        import random
+
+        from shopfloor.dataset.model import split_of
+        from shopfloor.prompts import PromptRenderer
+
+        data = self.work / "data"
+        if not (data / "manifest.json").is_file():
+            return None
+        cases = [x for name, cs in sorted(_suites(data).items()) if split_of(name) == "train" for x in cs]
+        if not cases:
+            return None
+        sample = random.Random(self.config.seed).sample(cases, min(40, len(cases)))
+        renderer = PromptRenderer(self.loaded)
+        texts = []
+        for case in sample:
+            agent_id = case.point.agent or case.point.module
+            events = self.loaded.plant.agent_window(agent_id, case.point.events)
+            prefix, rest = renderer.operator_parts(agent_id, events, history=case.point.events)
+            texts.append(prefix + rest)
+        try:
+            from shopfloor.finetune.tokenization import LlamaCppTokenizer
+            from shopfloor.llm.catalog import resolve_local_model
+
+            tok = LlamaCppTokenizer(resolve_local_model(self.base).gguf)
+            try:
+                total = sum(len(tok.encode(t)) for t in texts)
+            finally:
+                tok.close()
+        except Exception:  # no embedded runtime or base file: an estimate, not a failure
+            total = round(sum(len(t) for t in texts) / 3.5)
+        self._tokens = total / len(texts)
+        return self._tokens
+
+    def example_s(self) -> float:
+        """Seconds a training example is expected to take: by the prompt length where a rate per
+        token was measured (this run or an earlier one here), else per example."""
+        per_token, tokens = self.state.measured("train_token_s"), self.prompt_tokens()
+        if per_token and tokens:
+            return per_token * tokens
+        return self.state.rate("train_example_s")
 
     def _incumbent(self) -> tuple[str | None, Path | None]:
         """The plant's current default model where it is another fine-tuned model of this base,
@@ -464,7 +523,7 @@ class Adapter:
         if stage == "heldout":
             return c.test_scenarios * r("scenario_s")
         if stage == "train":
-            return r("load_s") + c.epochs * train_cases * r("train_example_s")
+            return r("load_s") + c.epochs * train_cases * self.example_s()
         if stage == "check":
             n = self.state.done.get("data", {}).get("validation_cases", c.scenarios // 10 * 4)
             return (n * r("eval_case_s") + r("load_s") / 4) if c.onpolicy else 0.0
@@ -535,7 +594,7 @@ class Adapter:
             n = c.replay + 40
             if c.train_limit:
                 n = min(n, c.train_limit)
-            return r("load_s") + c.epochs * n * r("train_example_s")
+            return r("load_s") + c.epochs * n * self.example_s()
         if stage == "evaluate":
             return self.estimate("evaluate") * 1.5  # a third model: both rounds are scored
         return self.estimate(stage)
@@ -686,6 +745,9 @@ class Adapter:
         train_s = card["wall_seconds"]["train"]
         if n:
             self.state.rates["train_example_s"] = train_s / n
+            tokens = self.prompt_tokens()
+            if tokens:
+                self.state.rates["train_token_s"] = train_s / n / tokens
         self.state.rates["load_s"] = max(0.0, time.monotonic() - t - train_s)
         return card
 
