@@ -43,8 +43,9 @@ stage renders the plant's operators with those options, the new model's card rec
 ``install`` writes them onto the plant file's operators with the model.
 
 Time: every stage reports progress on stderr, and after each one the time left is estimated
-from the rates measured so far in this run (scenarios per second, seconds per training
-example, per evaluated case), with defaults measured on two CPU cores before a rate is known.
+from the rates measured so far in this run (scenarios per second, seconds per prompt token of
+a training example, per evaluated case), else the last runs' on this machine, else defaults
+measured on two CPU cores.
 """
 
 from __future__ import annotations
