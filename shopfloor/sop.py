@@ -283,9 +283,7 @@ class SopProgram:
             if fns and last_call not in fns:
                 # The effect of a call that is not the last one logged: its line is missing.
                 candidates = [
-                    st.do.split("(", 1)[0].strip()
-                    for st in proc.steps[last_index + 1 :]
-                    if st.do and st.do.split("(", 1)[0].strip() in fns
+                    name for st in proc.steps[last_index + 1 :] if (name := fn_of(st)) is not None and name in fns
                 ]
                 if candidates:
                     advance(candidates[0])

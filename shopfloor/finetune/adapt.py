@@ -380,13 +380,12 @@ class Adapter:
             return self._tokens
         import random
 
-        from shopfloor.dataset.model import split_of
         from shopfloor.prompts import PromptRenderer
 
         data = self.work / "data"
         if not (data / "manifest.json").is_file():
             return None
-        cases = [x for name, cs in sorted(_suites(data).items()) if split_of(name) == "train" for x in cs]
+        cases = _split_cases(_suites(data), "train")
         if not cases:
             return None
         sample = random.Random(self.config.seed).sample(cases, min(40, len(cases)))
@@ -775,7 +774,7 @@ class Adapter:
         manifest, suites = read_dataset(data)
         if manifest is None:
             raise AdaptError(f"{data}: no manifest.json (the data stage writes one): run with --restart")
-        train = [case for name, cs in sorted(suites.items()) if split_of(name) == "train" for case in cs]
+        train = _split_cases(suites, "train")
         if len(train) <= c.train_limit:
             return data, {}
         ratio = load_spec(self.work / "generator.yaml").unexpected_ratio
@@ -828,7 +827,6 @@ class Adapter:
 
     def stage_check(self) -> dict:
         from shopfloor.dataset.evaluate import evaluate, model_answerer
-        from shopfloor.dataset.model import split_of
         from shopfloor.llm.backends import backend_for
         from shopfloor.llm.local import local_model
         from shopfloor.progress import Progress
@@ -836,8 +834,7 @@ class Adapter:
         c = self.config
         if not c.onpolicy:
             return {"skipped": True, "summary": "nothing to decide (--no-onpolicy)"}
-        suites = _suites(self.work / "data")
-        cases = [case for name, cs in sorted(suites.items()) if split_of(name) == "validation" for case in cs]
+        cases = _split_cases(_suites(self.work / "data"), "validation")
         if not cases:
             return {"cases": 0, "summary": "no validation suites: the on-policy round decides"}
         m = self.state.done["train"]["model"]
@@ -956,15 +953,13 @@ class Adapter:
 
     def stage_evaluate(self) -> dict:
         from shopfloor.dataset.evaluate import evaluate, model_answerer, sop_program_answerer
-        from shopfloor.dataset.model import split_of
         from shopfloor.finetune.card import add_evaluation
         from shopfloor.llm.backends import backend_for
         from shopfloor.llm.local import local_model
         from shopfloor.progress import Progress
 
         c = self.config
-        suites = _suites(self.work / "data")
-        split_cases = [case for name, cs in sorted(suites.items()) if split_of(name) == "test" for case in cs]
+        split_cases = _split_cases(_suites(self.work / "data"), "test")
         fresh = self.work / "heldout"
         fresh_cases = (
             [case for _, cs in sorted(_suites(fresh).items()) for case in cs]
@@ -1146,6 +1141,13 @@ def branch_recall(cases: list[dict]) -> dict[str, dict]:
             for br, ok in sorted(brs.items()):
                 out[br] = {"n": len(ok), "right": sum(ok), "recall": round(sum(ok) / len(ok), 4)}
     return out
+
+
+def _split_cases(suites: dict, split: str) -> list:
+    """The cases of the suites of one split (train / validation / test), in suite order."""
+    from shopfloor.dataset.model import split_of
+
+    return [case for name, cs in sorted(suites.items()) if split_of(name) == split for case in cs]
 
 
 def _suites(dataset: Path) -> dict:
